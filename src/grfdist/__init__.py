@@ -1,0 +1,26 @@
+"""grfdist: ground-reaction-force distribution strategies for legged locomotion.
+
+One :class:`Problem` (demand wrench + contacts over a trajectory), a registry of
+strategies that split the demand between the contacts, one :class:`Solution` type,
+an independent equilibrium check and one set of metrics for all of them.
+"""
+
+from importlib.metadata import PackageNotFoundError, version
+
+from .contact import admissibility, cop_margin, friction_demand
+from .equilibrium import equilibrium_residual
+from .problem import Problem, ProblemError
+from .registry import available_strategies, get_strategy, register, solve, strategy_class
+from .solution import Solution, Status
+from .strategy import SolvedArrays, Strategy, StrategyError
+
+try:
+    __version__ = version("grfdist")
+except PackageNotFoundError:  # running from a source tree without installation
+    __version__ = "0.0.0+unknown"
+
+__all__ = [
+    "Problem", "ProblemError", "Solution", "SolvedArrays", "Status", "Strategy", "StrategyError",
+    "admissibility", "available_strategies", "cop_margin", "equilibrium_residual",
+    "friction_demand", "get_strategy", "register", "solve", "strategy_class", "__version__",
+]

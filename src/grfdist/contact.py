@@ -1,0 +1,109 @@
+"""Quantities of single contacts: sole frames, CoP margin, friction demand, CoP form.
+
+All soles are horizontal rectangles (normal = world z), so a sole frame differs from
+the world only by its yaw about z and its centre.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .problem import Problem
+
+__all__ = [
+    "AdmissibilityTolerance",
+    "admissibility",
+    "cop_from_centre_wrench",
+    "cop_margin",
+    "friction_demand",
+    "to_sole_frame",
+]
+
+
+def to_sole_frame(problem: Problem, points: np.ndarray) -> np.ndarray:
+    """(T, N, 2) horizontal coordinates (u, v) [m] of ``points`` (T, N, 3) in each sole
+    frame: ``(u, v) = Rz(-yaw) (p - o)_xy`` with ``o`` the sole centre."""
+    d = points[..., :2] - problem.contact_positions[..., :2]
+    c, s = np.cos(problem.contact_yaw), np.sin(problem.contact_yaw)
+    return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
+
+
+def cop_margin(problem: Problem, cops: np.ndarray) -> np.ndarray:
+    """(T, N) signed distance [m] from each CoP to its sole's edge: positive inside,
+    ``min(X - |u|, Y - |v|)``; negative outside, minus the Euclidean distance to the
+    rectangle ``-sqrt(max(|u| - X, 0)^2 + max(|v| - Y, 0)^2)``."""
+    uv = np.abs(to_sole_frame(problem, cops))
+    du = uv[..., 0] - problem.half_length
+    dv = uv[..., 1] - problem.half_width
+    inside = np.minimum(-du, -dv)
+    outside = -np.hypot(np.maximum(du, 0.0), np.maximum(dv, 0.0))
+    return np.where((du <= 0) & (dv <= 0), inside, outside)
+
+
+def friction_demand(forces: np.ndarray) -> np.ndarray:
+    """Eq. (16): friction coefficient needed by each contact,
+    ``mu_k = sqrt(f_x^2 + f_y^2) / |f_z|``; 0 for a contact carrying nothing, inf for a
+    tangential force without normal force."""
+    tangential = np.hypot(forces[..., 0], forces[..., 1])
+    normal = np.abs(forces[..., 2])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mu = tangential / normal
+    return np.where(tangential == 0, 0.0, mu)
+
+
+def cop_from_centre_wrench(centres: np.ndarray, forces: np.ndarray, centre_moments: np.ndarray,
+                           min_normal: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:
+    """Centre of pressure and free moment of a wrench given at the sole centre.
+
+    For ``f_z > min_normal`` [N]: ``r = (-tau_y / f_z, tau_x / f_z, 0)``, ``p = o + r``
+    and the free moment ``(0, 0, tau_z - (r x f)_z)`` so that ``r x f + tau_free`` equals
+    the moment at the centre. Otherwise the CoP stays at the centre and the whole
+    moment is kept as the free moment. Returns ``(cops, free_moments)``, both (..., 3).
+    """
+    fz = forces[..., 2]
+    pressing = fz > min_normal
+    safe_fz = np.where(pressing, fz, 1.0)
+    rx = np.where(pressing, -centre_moments[..., 1] / safe_fz, 0.0)
+    ry = np.where(pressing, centre_moments[..., 0] / safe_fz, 0.0)
+    cops = centres.copy()
+    cops[..., 0] += rx
+    cops[..., 1] += ry
+    free = np.where(pressing[..., None], 0.0, centre_moments)
+    free[..., 2] = np.where(pressing,
+                            centre_moments[..., 2] - (rx * forces[..., 1] - ry * forces[..., 0]),
+                            centre_moments[..., 2])
+    return cops, free
+
+
+class AdmissibilityTolerance(NamedTuple):
+    """Slack allowed before a contact counts as violating a limit."""
+
+    normal_force: float = 1e-6  # N: f_z >= -normal_force
+    cop: float = 1e-6  # m: cop_margin >= -cop
+    friction: float = 1e-6  # relative: mu_k <= friction_k (1 + friction)
+
+
+class Admissibility(NamedTuple):
+    """(T, N) booleans per supporting contact (True for swing contacts)."""
+
+    unilateral: np.ndarray
+    cop_in_sole: np.ndarray
+    friction: np.ndarray
+
+    @property
+    def all(self) -> np.ndarray:
+        """(T,) True where every contact of the sample meets every limit."""
+        return (self.unilateral & self.cop_in_sole & self.friction).all(axis=1)
+
+
+def admissibility(problem: Problem, forces: np.ndarray, cops: np.ndarray,
+                  tol: AdmissibilityTolerance = AdmissibilityTolerance()) -> Admissibility:
+    """Physical limits per contact: unilateral ``f_z >= 0``, CoP inside the sole,
+    friction demand (eq. 16) within the contact's coefficient."""
+    swing = ~problem.support
+    unilateral = forces[..., 2] >= -tol.normal_force
+    cop_ok = cop_margin(problem, cops) >= -tol.cop
+    friction_ok = friction_demand(forces) <= problem.friction * (1.0 + tol.friction)
+    return Admissibility(unilateral | swing, cop_ok | swing, friction_ok | swing)

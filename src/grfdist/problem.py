@@ -1,0 +1,359 @@
+"""The force-distribution problem of a whole trajectory.
+
+A :class:`Problem` holds, for T time samples and N contacts, the total contact
+wrench the ground must supply (the *demand*) and the contacts that may supply it.
+
+Conventions (world frame, z up, SI units):
+
+- demand force ``F = m (c'' - g)`` [N], with ``g = (0, 0, -gravity)``;
+- demand moment about the world origin ``M_O = c x F + Ldot_G`` [N m];
+- contact k is a horizontal rectangular sole centred at ``contact_positions[:, k]``
+  [m], half-length ``half_length[k]`` along the sole's x axis and half-width
+  ``half_width[k]`` [m], turned by ``contact_yaw[:, k]`` [rad] about z;
+- forces are exerted *by the ground on the robot*.
+
+Every strategy reads only the demand wrench and the contacts, so a Problem built
+from a CoM motion (:meth:`Problem.from_arrays`) and one built from a measured total
+wrench (:meth:`Problem.from_wrench`) are solved the same way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Sequence
+
+import numpy as np
+
+__all__ = ["Problem", "ProblemError", "line_of_action_point"]
+
+
+class ProblemError(ValueError):
+    """Invalid problem data; the message names the field and, where it applies, the sample."""
+
+
+def _as_float_array(name: str, value, shape: tuple[int, ...], shape_text: str) -> np.ndarray:
+    try:
+        array = np.array(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ProblemError(f"{name} must be numeric with shape {shape_text}: {exc}") from None
+    if array.shape != shape:
+        raise ProblemError(f"{name} must have shape {shape_text} = {shape}, got {array.shape}")
+    bad = ~np.isfinite(array)
+    if bad.any():
+        first = np.argwhere(bad)[0]
+        where = f"sample {first[0]}" if array.ndim >= 1 and shape_text.startswith("(T") else f"index {tuple(first)}"
+        raise ProblemError(f"{name} has a non-finite value at {where}")
+    array.setflags(write=False)
+    return array
+
+
+def _per_contact(name: str, value, n: int) -> np.ndarray:
+    """A scalar or an (N,) array, broadcast to (N,)."""
+    array = np.array(value, dtype=float)
+    if array.ndim == 0:
+        array = np.full(n, float(array))
+    return _as_float_array(name, array, (n,), "(N,)")
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """Demand wrench and contacts of a trajectory (arrays with a leading time axis).
+
+    Build it with :meth:`from_arrays` (CoM motion) or :meth:`from_wrench` (total
+    wrench); the constructor itself takes already validated arrays.
+    """
+
+    time: np.ndarray  # (T,) s
+    force: np.ndarray  # (T, 3) N, total contact force F
+    moment: np.ndarray  # (T, 3) N m, total contact moment about the world origin M_O
+    contact_positions: np.ndarray  # (T, N, 3) m, sole centres
+    support: np.ndarray  # (T, N) bool
+    half_length: np.ndarray  # (N,) m
+    half_width: np.ndarray  # (N,) m
+    contact_yaw: np.ndarray  # (T, N) rad
+    friction: np.ndarray  # (N,)
+    ankle_offset: np.ndarray  # (N, 3) m, in the sole frame; z is the ankle height h_0
+    names: tuple[str, ...]
+    gravity: float = 9.81  # m/s^2
+    mass: float | None = None  # kg; None when built from a wrench without a known mass
+    com: np.ndarray | None = None  # (T, 3) m
+    com_acc: np.ndarray | None = None  # (T, 3) m/s^2
+    angmom_rate: np.ndarray | None = None  # (T, 3) N m, Ldot_G
+    _cache: dict = field(default_factory=dict, repr=False, compare=False)
+
+    # ------------------------------------------------------------------ builders
+    @classmethod
+    def from_arrays(
+        cls,
+        *,
+        mass: float,
+        com,
+        com_acc,
+        contact_positions,
+        support,
+        half_length,
+        half_width,
+        friction,
+        angmom_rate=None,
+        contact_yaw=None,
+        ankle_offset=None,
+        gravity: float = 9.81,
+        names: Sequence[str] | None = None,
+        time=None,
+    ) -> "Problem":
+        """Problem from a CoM motion: ``F = m (c'' - g)``, ``M_O = c x F + Ldot_G``.
+
+        Shapes: ``com``, ``com_acc``, ``angmom_rate`` (T, 3); ``contact_positions``
+        (T, N, 3); ``support`` and ``contact_yaw`` (T, N); ``half_length``,
+        ``half_width``, ``friction`` (N,) or scalars; ``ankle_offset`` (N, 3).
+        ``angmom_rate=None`` means Ldot_G = 0 (point mass / non-rotating trunk).
+        ``time=None`` numbers the samples 0, 1, 2, ... (seconds).
+        """
+        try:
+            mass = float(mass)
+        except (TypeError, ValueError):
+            raise ProblemError(f"mass must be a number in kg, got {mass!r}") from None
+        if not np.isfinite(mass) or mass <= 0:
+            raise ProblemError(f"mass must be positive and finite, got {mass} kg")
+        gravity = _check_gravity(gravity)
+        com_arr = np.asarray(com, dtype=float)
+        if com_arr.ndim != 2:
+            raise ProblemError(f"com must have shape (T, 3), got {com_arr.shape}")
+        t = com_arr.shape[0]
+        com = _as_float_array("com", com_arr, (t, 3), "(T, 3)")
+        com_acc = _as_float_array("com_acc", com_acc, (t, 3), "(T, 3)")
+        if angmom_rate is None:
+            angmom_rate = np.zeros((t, 3))
+        angmom_rate = _as_float_array("angmom_rate", angmom_rate, (t, 3), "(T, 3)")
+        g_vec = np.array([0.0, 0.0, -gravity])
+        force = mass * (com_acc - g_vec)
+        moment = np.cross(com, force) + angmom_rate
+        return cls._build(
+            force=force,
+            moment=moment,
+            contact_positions=contact_positions,
+            support=support,
+            half_length=half_length,
+            half_width=half_width,
+            friction=friction,
+            contact_yaw=contact_yaw,
+            ankle_offset=ankle_offset,
+            gravity=gravity,
+            names=names,
+            time=time,
+            mass=mass,
+            com=com,
+            com_acc=com_acc,
+            angmom_rate=angmom_rate,
+        )
+
+    @classmethod
+    def from_wrench(
+        cls,
+        *,
+        force,
+        moment,
+        contact_positions,
+        support,
+        half_length,
+        half_width,
+        friction,
+        contact_yaw=None,
+        ankle_offset=None,
+        gravity: float = 9.81,
+        names: Sequence[str] | None = None,
+        time=None,
+        mass: float | None = None,
+    ) -> "Problem":
+        """Problem from a total contact wrench: ``force`` (T, 3) N and ``moment``
+        (T, 3) N m about the world origin (for example the sum of force plates).
+
+        ``mass`` [kg] is optional and used only to express results in body weight.
+        """
+        if mass is not None:
+            mass = float(mass)
+            if not np.isfinite(mass) or mass <= 0:
+                raise ProblemError(f"mass must be positive and finite, got {mass} kg")
+        return cls._build(
+            force=force,
+            moment=moment,
+            contact_positions=contact_positions,
+            support=support,
+            half_length=half_length,
+            half_width=half_width,
+            friction=friction,
+            contact_yaw=contact_yaw,
+            ankle_offset=ankle_offset,
+            gravity=_check_gravity(gravity),
+            names=names,
+            time=time,
+            mass=mass,
+        )
+
+    @classmethod
+    def _build(cls, *, force, moment, contact_positions, support, half_length, half_width,
+               friction, contact_yaw, ankle_offset, gravity, names, time, mass,
+               com=None, com_acc=None, angmom_rate=None) -> "Problem":
+        force_arr = np.asarray(force, dtype=float)
+        if force_arr.ndim != 2 or force_arr.shape[0] == 0:
+            raise ProblemError(f"force must have shape (T, 3) with T >= 1, got {force_arr.shape}")
+        t = force_arr.shape[0]
+        force = _as_float_array("force", force_arr, (t, 3), "(T, 3)")
+        moment = _as_float_array("moment", moment, (t, 3), "(T, 3)")
+        positions = np.asarray(contact_positions, dtype=float)
+        if positions.ndim != 3 or positions.shape[0] != t or positions.shape[2] != 3:
+            raise ProblemError(
+                f"contact_positions must have shape (T, N, 3) with T = {t}, got {positions.shape}")
+        n = positions.shape[1]
+        if n < 1:
+            raise ProblemError("contact_positions must describe at least one contact (N >= 1)")
+        positions = _as_float_array("contact_positions", positions, (t, n, 3), "(T, N, 3)")
+
+        support_arr = np.asarray(support)
+        if support_arr.shape != (t, n):
+            raise ProblemError(f"support must have shape (T, N) = {(t, n)}, got {support_arr.shape}")
+        if support_arr.dtype != bool:
+            if not np.isin(support_arr, (0, 1)).all():
+                raise ProblemError("support must be boolean (or 0/1) per sample and contact")
+            support_arr = support_arr.astype(bool)
+        support_arr = support_arr.copy()
+        support_arr.setflags(write=False)
+        no_support = ~support_arr.any(axis=1)
+        if no_support.any():
+            first = int(np.argmax(no_support))
+            raise ProblemError(f"support: no supporting contact at sample {first}; "
+                               "every sample needs at least one contact on the ground")
+
+        half_length = _per_contact("half_length", half_length, n)
+        half_width = _per_contact("half_width", half_width, n)
+        friction = _per_contact("friction", friction, n)
+        for name, arr in (("half_length", half_length), ("half_width", half_width), ("friction", friction)):
+            if (arr <= 0).any():
+                k = int(np.argmax(arr <= 0))
+                raise ProblemError(f"{name} must be positive, got {arr[k]} for contact {k}")
+
+        if contact_yaw is None:
+            contact_yaw = np.zeros((t, n))
+        contact_yaw = _as_float_array("contact_yaw", contact_yaw, (t, n), "(T, N)")
+        if ankle_offset is None:
+            ankle_offset = np.zeros((n, 3))
+        ankle_offset = _as_float_array("ankle_offset", ankle_offset, (n, 3), "(N, 3)")
+
+        if names is None:
+            names = ("L", "R") if n == 2 else tuple(f"c{k}" for k in range(n))
+        names = tuple(str(x) for x in names)
+        if len(names) != n or len(set(names)) != n:
+            raise ProblemError(f"names must be {n} distinct strings, got {names}")
+
+        if time is None:
+            time = np.arange(t, dtype=float)
+        time = _as_float_array("time", time, (t,), "(T,)")
+        if t > 1 and (np.diff(time) <= 0).any():
+            k = int(np.argmax(np.diff(time) <= 0)) + 1
+            raise ProblemError(f"time must increase strictly; it does not at sample {k}")
+
+        not_pushing = force[:, 2] <= 0
+        if not_pushing.any():
+            k = int(np.argmax(not_pushing))
+            raise ProblemError(
+                f"force: the demand's normal component must be positive at every sample, got "
+                f"F_z = {force[k, 2]:.6g} N at sample {k}; unilateral contacts cannot pull")
+
+        return cls(time=time, force=force, moment=moment, contact_positions=positions,
+                   support=support_arr, half_length=half_length, half_width=half_width,
+                   contact_yaw=contact_yaw, friction=friction, ankle_offset=ankle_offset,
+                   names=names, gravity=gravity, mass=mass, com=com, com_acc=com_acc,
+                   angmom_rate=angmom_rate)
+
+    # ------------------------------------------------------------------ sizes
+    @property
+    def n_samples(self) -> int:
+        return self.force.shape[0]
+
+    @property
+    def n_contacts(self) -> int:
+        return self.contact_positions.shape[1]
+
+    @property
+    def n_support(self) -> np.ndarray:
+        """(T,) number of supporting contacts per sample."""
+        return self.support.sum(axis=1)
+
+    @property
+    def weight(self) -> float | None:
+        """Body weight m g [N], or None when the mass is unknown."""
+        return None if self.mass is None else self.mass * self.gravity
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def ground_height(self) -> np.ndarray:
+        """(T,) height z_g [m] of the ground plane: mean height of the supporting soles."""
+        return self._cached("ground_height", lambda: (
+            (self.contact_positions[:, :, 2] * self.support).sum(axis=1) / self.n_support))
+
+    @property
+    def zmp(self) -> np.ndarray:
+        """(T, 3) ZMP [m]: where the demand's line of action meets the plane z = z_g.
+
+        ``x = (z_g F_x - M_y) / F_z``, ``y = (M_x + z_g F_y) / F_z``, ``z = z_g``.
+        """
+        return self._cached("zmp", lambda: self.point_on_line_of_action(self.ground_height))
+
+    def point_on_line_of_action(self, height) -> np.ndarray:
+        """(T, 3) point of the plane z = ``height`` about which the demand's horizontal
+        moment vanishes (the ZMP of that plane), [m]."""
+        return line_of_action_point(self.force, self.moment, height)
+
+    @property
+    def ankle_points(self) -> np.ndarray:
+        """(T, N, 3) ankle points [m]: sole centre + Rz(yaw) ankle_offset."""
+        def compute():
+            c, s = np.cos(self.contact_yaw), np.sin(self.contact_yaw)
+            ox, oy, oz = self.ankle_offset.T
+            return self.contact_positions + np.stack(
+                [c * ox - s * oy, s * ox + c * oy, np.broadcast_to(oz, c.shape)], axis=-1)
+        return self._cached("ankle_points", compute)
+
+    @property
+    def heading_yaw(self) -> np.ndarray:
+        """(T,) heading [rad]: circular mean of the supporting soles' yaw angles."""
+        return self._cached("heading_yaw", lambda: np.arctan2(
+            (np.sin(self.contact_yaw) * self.support).sum(axis=1),
+            (np.cos(self.contact_yaw) * self.support).sum(axis=1)))
+
+    def select(self, index) -> "Problem":
+        """A Problem made of the samples ``index`` (a slice, an int array or a mask)."""
+        if isinstance(index, (int, np.integer)):
+            index = [int(index)]
+        pick = lambda a: None if a is None else a[index]
+        return Problem._build(
+            force=self.force[index], moment=self.moment[index],
+            contact_positions=self.contact_positions[index], support=self.support[index],
+            half_length=self.half_length, half_width=self.half_width, friction=self.friction,
+            contact_yaw=self.contact_yaw[index], ankle_offset=self.ankle_offset,
+            gravity=self.gravity, names=self.names, time=self.time[index], mass=self.mass,
+            com=pick(self.com), com_acc=pick(self.com_acc), angmom_rate=pick(self.angmom_rate))
+
+    def _cached(self, key, compute):
+        if key not in self._cache:
+            value = np.asarray(compute())
+            value.setflags(write=False)
+            self._cache[key] = value
+        return self._cache[key]
+
+
+def _check_gravity(gravity) -> float:
+    gravity = float(gravity)
+    if not np.isfinite(gravity) or gravity <= 0:
+        raise ProblemError(f"gravity must be a positive magnitude in m/s^2, got {gravity}")
+    return gravity
+
+
+def line_of_action_point(force: np.ndarray, moment: np.ndarray, height) -> np.ndarray:
+    """(S, 3) point on the plane z = ``height`` about which the wrench (``force`` (S, 3)
+    N, ``moment`` (S, 3) N m about the origin) has no horizontal moment:
+    ``x = (z F_x - M_y) / F_z``, ``y = (M_x + z F_y) / F_z`` [m]."""
+    z = np.broadcast_to(np.asarray(height, dtype=float), force.shape[:1])
+    x = (z * force[:, 0] - moment[:, 1]) / force[:, 2]
+    y = (moment[:, 0] + z * force[:, 1]) / force[:, 2]
+    return np.stack([x, y, z], axis=1)
