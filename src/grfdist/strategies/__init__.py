@@ -1,3 +1,8 @@
-"""Built-in strategies; importing this package registers each of them."""
+"""Built-in strategies, one module each; importing this package imports (and so
+registers) every module in it."""
 
-from . import pseudo_inverse, zielinska_trojnecki  # noqa: F401
+import importlib
+import pkgutil
+
+for _module in pkgutil.iter_modules(__path__):
+    importlib.import_module(f"{__name__}.{_module.name}")
