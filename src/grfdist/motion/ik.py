@@ -1,0 +1,216 @@
+"""Inverse kinematics that tracks a gait's CoM and feet with a floating-base robot.
+
+Per sample t the configuration q_t solves, to ``tolerance``, the task equations
+
+    c(q) = c_t                                  CoM [m]                      (3 rows)
+    p_k(q) = p_k,t,  R_k(q) = Rz(yaw_k,t)        every sole-centre frame      (6 rows each)
+    R_trunk(q) = Rz(heading_t)                   trunk upright, facing the heading (3 rows)
+
+(flat soles, swing feet included; the heading is the circular mean of the feet's yaw).
+The solver is pinocchio's own kinematics in a damped least-squares (Levenberg-Marquardt)
+loop, chosen over pink because it needs nothing beyond pinocchio and the task set is
+small and fixed. Each iteration stacks the task Jacobians J (CoM Jacobian; frame
+Jacobians in the LOCAL_WORLD_ALIGNED frame) and the errors e (position differences;
+orientation errors log3(R_target R^T) as world rotation vectors) and steps
+
+    dq = J^T (J J^T + lambda^2 I)^-1 e + V y,     lambda^2 = |e|^2 + damping^2,
+    q <- integrate(q, dq),
+
+where V is an orthonormal basis of the null space of J (from its SVD) and y the
+least-squares step that brings the actuated joints towards q_reference: the posture
+task, strictly below the tracking tasks, which matters only for redundant robots such
+as Talos (the 12-DoF biped has as many task rows as velocity coordinates, V is empty). The damping fades with the error
+(Sugihara's rule), so the converged solution is not biased. A sample has converged
+when every task error and every step component is below ``tolerance`` (m or rad).
+Sample t starts from q_{t-1} extrapolated by the last step, q_{t-1} (+) (q_{t-1} (-) q_{t-2}).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from .robot import RobotModel
+
+__all__ = ["IKError", "IKResult", "track"]
+
+
+class IKError(RuntimeError):
+    """The inverse kinematics did not reach its tolerance; the message names the sample."""
+
+
+class IKResult(NamedTuple):
+    """Joint trajectory and tracking errors of :func:`track` (T samples, N feet)."""
+
+    q: np.ndarray  # (T, nq) configurations
+    com_error: np.ndarray  # (T,) m, |c(q) - c_target|
+    foot_position_error: np.ndarray  # (T, N) m
+    foot_orientation_error: np.ndarray  # (T, N) rad, angle of R_target R^T
+    trunk_orientation_error: np.ndarray  # (T,) rad
+    iterations: np.ndarray  # (T,) iterations used
+    converged: np.ndarray  # (T,) bool
+    within_limits: np.ndarray  # (T,) bool, every joint inside the model's position limits
+
+    @property
+    def max_position_error(self) -> float:
+        """Largest CoM or foot position error over the trajectory [m]."""
+        return float(max(self.com_error.max(), self.foot_position_error.max()))
+
+    @property
+    def max_orientation_error(self) -> float:
+        """Largest foot or trunk orientation error over the trajectory [rad]."""
+        return float(max(self.foot_orientation_error.max(), self.trunk_orientation_error.max()))
+
+
+def _rot_z(yaw: float) -> np.ndarray:
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _check_targets(com, feet, foot_yaw, n_feet: int):
+    com = np.asarray(com, dtype=float)
+    feet = np.asarray(feet, dtype=float)
+    foot_yaw = np.asarray(foot_yaw, dtype=float)
+    if com.ndim != 2 or com.shape[1] != 3 or com.shape[0] < 1:
+        raise ValueError(f"com must have shape (T, 3), got {com.shape}")
+    t = com.shape[0]
+    if feet.shape != (t, n_feet, 3):
+        raise ValueError(f"feet must have shape (T, N, 3) = {(t, n_feet, 3)}, got {feet.shape}")
+    if foot_yaw.shape != (t, n_feet):
+        raise ValueError(f"foot_yaw must have shape (T, N) = {(t, n_feet)}, got {foot_yaw.shape}")
+    for name, array in (("com", com), ("feet", feet), ("foot_yaw", foot_yaw)):
+        bad = ~np.isfinite(array)
+        if bad.any():
+            raise ValueError(f"{name} has a non-finite value at sample {np.argwhere(bad)[0][0]}")
+    return com, feet, foot_yaw
+
+
+class _Tracker:
+    """Task Jacobians and errors of one robot; keeps a pinocchio Data between calls."""
+
+    def __init__(self, robot: RobotModel):
+        self.model = robot.model
+        self.data = robot.model.createData()
+        self.feet = robot.foot_frame_ids
+        self.trunk = robot.trunk_frame_id
+        self.q_reference = np.array(robot.q_reference)
+        self.posture_mask = np.ones(robot.model.nv)
+        self.posture_mask[:6] = 0.0  # the free-flyer is not part of the posture
+        n_rows = 3 + 6 * len(self.feet) + 3
+        self.jacobian = np.zeros((n_rows, robot.model.nv))
+        self.error = np.zeros(n_rows)
+
+    def evaluate(self, q, com, feet, rotations, trunk_rotation):
+        """Fill the stacked Jacobian and error at ``q``; return the per-task errors."""
+        model, data = self.model, self.data
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        self.jacobian[0:3] = pin.jacobianCenterOfMass(model, data, True)
+        self.error[0:3] = com - data.com[0]
+        foot_pos = np.empty(len(self.feet))
+        foot_rot = np.empty(len(self.feet))
+        row = 3
+        for k, frame in enumerate(self.feet):
+            placement = data.oMf[frame]
+            self.jacobian[row:row + 6] = pin.getFrameJacobian(
+                model, data, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            self.error[row:row + 3] = feet[k] - placement.translation
+            self.error[row + 3:row + 6] = pin.log3(rotations[k] @ placement.rotation.T)
+            foot_pos[k] = np.linalg.norm(self.error[row:row + 3])
+            foot_rot[k] = np.linalg.norm(self.error[row + 3:row + 6])
+            row += 6
+        self.jacobian[row:row + 3] = pin.getFrameJacobian(
+            model, data, self.trunk, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[3:6]
+        self.error[row:row + 3] = pin.log3(trunk_rotation @ data.oMf[self.trunk].rotation.T)
+        return (np.linalg.norm(self.error[0:3]), foot_pos, foot_rot,
+                np.linalg.norm(self.error[row:row + 3]))
+
+    def step(self, q, damping: float) -> np.ndarray:
+        """Damped least-squares task step plus the posture step in the task null space."""
+        j, e = self.jacobian, self.error
+        u, sigma, vt = np.linalg.svd(j, full_matrices=True)
+        lam2 = e @ e + damping**2
+        task_step = vt[:sigma.size].T @ (sigma / (sigma**2 + lam2) * (u.T @ e))
+        rank = int((sigma > 1e-10 * sigma[0]).sum())
+        null_basis = vt[rank:].T  # (nv, nv - rank), orthonormal
+        if null_basis.shape[1] == 0:
+            return task_step
+        posture = pin.difference(self.model, q, self.q_reference) - task_step
+        weights = self.posture_mask[:, None]
+        y = np.linalg.lstsq(weights * null_basis, self.posture_mask * posture, rcond=None)[0]
+        return task_step + null_basis @ y
+
+
+def track(robot: RobotModel, com, feet, foot_yaw, *, tolerance: float = 1e-10,
+          max_iterations: int = 30, first_iterations: int = 300, damping: float = 1e-6,
+          q_start=None, on_failure: str = "raise") -> IKResult:
+    """Configurations (T, nq) of ``robot`` that track ``com`` (T, 3) [m], the sole
+    centres ``feet`` (T, N, 3) [m] (in the order of ``robot.foot_frames``) and their
+    yaw ``foot_yaw`` (T, N) [rad]; see the module docstring for the tasks and the solver.
+
+    ``q_start`` (nq,) starts the first sample (default: the reference configuration
+    moved over the first feet and turned to their heading), which gets
+    ``first_iterations``; later samples get ``max_iterations``. ``on_failure="raise"``
+    raises :class:`IKError` at the first sample that does not converge;
+    ``"keep"`` keeps going and reports it in ``IKResult.converged``.
+    """
+    if on_failure not in ("raise", "keep"):
+        raise ValueError(f"on_failure must be 'raise' or 'keep', got {on_failure!r}")
+    if not (tolerance > 0 and damping >= 0 and max_iterations >= 1 and first_iterations >= 1):
+        raise ValueError(f"track needs tolerance > 0, damping >= 0 and at least one iteration, got "
+                         f"tolerance={tolerance}, damping={damping}, max_iterations={max_iterations}, "
+                         f"first_iterations={first_iterations}")
+    model = robot.model
+    n_feet = len(robot.foot_frames)
+    com, feet, foot_yaw = _check_targets(com, feet, foot_yaw, n_feet)
+    n_samples = com.shape[0]
+    heading = np.arctan2(np.sin(foot_yaw).sum(axis=1), np.cos(foot_yaw).sum(axis=1))
+
+    if q_start is None:
+        q = np.array(robot.q_reference)
+        q[0:2] += feet[0, :, 0:2].mean(axis=0)
+        q[3:7] = pin.Quaternion(_rot_z(heading[0])).coeffs()
+    else:
+        q = np.asarray(q_start, dtype=float)
+        if q.shape != (model.nq,):
+            raise ValueError(f"q_start must have {model.nq} entries, got {q.shape}")
+
+    tracker = _Tracker(robot)
+    out_q = np.empty((n_samples, model.nq))
+    com_err = np.empty(n_samples)
+    foot_pos_err = np.empty((n_samples, n_feet))
+    foot_rot_err = np.empty((n_samples, n_feet))
+    trunk_err = np.empty(n_samples)
+    iterations = np.zeros(n_samples, dtype=int)
+    converged = np.zeros(n_samples, dtype=bool)
+    for t in range(n_samples):
+        if t >= 2:
+            q = pin.integrate(model, out_q[t - 1], pin.difference(model, out_q[t - 2], out_q[t - 1]))
+        elif t == 1:
+            q = np.array(out_q[0])
+        rotations = [_rot_z(yaw) for yaw in foot_yaw[t]]
+        trunk_rotation = _rot_z(heading[t])
+        budget = first_iterations if t == 0 else max_iterations
+        for it in range(budget + 1):
+            errors = tracker.evaluate(q, com[t], feet[t], rotations, trunk_rotation)
+            if it == budget:
+                break
+            dq = tracker.step(q, damping)
+            q = pin.integrate(model, q, dq)
+            iterations[t] = it + 1
+            if np.abs(tracker.error).max() <= tolerance and np.abs(dq).max() <= tolerance:
+                errors = tracker.evaluate(q, com[t], feet[t], rotations, trunk_rotation)
+                break
+        com_err[t], foot_pos_err[t], foot_rot_err[t], trunk_err[t] = errors
+        converged[t] = np.abs(tracker.error).max() <= tolerance
+        out_q[t] = q
+        if not converged[t] and on_failure == "raise":
+            raise IKError(f"inverse kinematics of {robot.label} did not converge at sample {t} "
+                          f"after {budget} iterations: CoM error {com_err[t]:.3g} m, feet "
+                          f"{foot_pos_err[t].max():.3g} m / {foot_rot_err[t].max():.3g} rad, trunk "
+                          f"{trunk_err[t]:.3g} rad (is the CoM height reachable by the legs?)")
+    low, high = model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
+    within = ((out_q[:, 7:] >= low - 1e-9) & (out_q[:, 7:] <= high + 1e-9)).all(axis=1)
+    return IKResult(out_q, com_err, foot_pos_err, foot_rot_err, trunk_err, iterations, converged, within)
