@@ -87,6 +87,10 @@ def plot_cop_traces(problem: Problem, solutions: list[Solution], path: Path) -> 
     rows = int(np.ceil(n / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.6 * rows), squeeze=False)
     prints = _footprints(problem)
+    corners = np.vstack(prints + [problem.zmp[:, :2]])
+    low, high = corners.min(axis=0), corners.max(axis=0)
+    pad = 0.15 * (high - low).max() + 0.02
+    low, high = low - pad, high + pad
     for ax, sol in zip(axes.ravel(), solutions):
         for corners in prints[:400]:
             ax.add_patch(Polygon(corners, closed=True, fill=False, lw=0.6, color="0.4"))
@@ -94,8 +98,13 @@ def plot_cop_traces(problem: Problem, solutions: list[Solution], path: Path) -> 
         for k in range(problem.n_contacts):
             on = problem.support[:, k]
             ax.plot(sol.cops[on, k, 0], sol.cops[on, k, 1], ".", ms=1.5, label=f"CoP {problem.names[k]}")
-        ax.set_title(sol.strategy, fontsize=9)
-        ax.set_aspect("equal", adjustable="datalim")
+        cops = sol.cops[problem.support][:, :2]
+        outside = int((((cops < low) | (cops > high)).any(axis=1)).sum())
+        title = sol.strategy + (f" ({outside} CoPs beyond the view)" if outside else "")
+        ax.set_title(title, fontsize=9)
+        ax.set_xlim(low[0], high[0])
+        ax.set_ylim(low[1], high[1])
+        ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.grid(alpha=0.3)
