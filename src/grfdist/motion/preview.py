@@ -1,0 +1,161 @@
+"""ZMP preview control of the cart-table model (Kajita et al., ICRA 2003).
+
+Cart-table model of one horizontal axis, CoM at the constant height ``z_c`` [m] above
+the ground, state ``x = (c, c', c'')`` [m, m/s, m/s^2], input the jerk ``u = c'''``
+held constant over a sampling period ``dt`` [s]:
+
+    x_(k+1) = A x_k + B u_k,   A = [[1, dt, dt^2/2], [0, 1, dt], [0, 0, 1]],
+                               B = [dt^3/6, dt^2/2, dt],
+    p_k = C x_k,               C = [1, 0, -z_c / g]          (the ZMP, m).
+
+Controller (the servo form with integral action that Kajita et al. use, after
+Katayama et al. 1985): with the tracking error ``e_k = p_k - p_ref,k``, the
+increments ``dx_k = x_k - x_(k-1)``, ``du_k = u_k - u_(k-1)`` and the augmented state
+``X_k = (e_k, dx_k)``,
+
+    X_(k+1) = At X_k + Bt du_k - It dp_ref,(k+1),
+    At = [[1, C A], [0, A]],  Bt = [C B, B],  It = (1, 0, 0, 0),
+
+minimise  ``sum_k  Q_e e_k^2 + R du_k^2``  knowing the reference ``N_L`` samples ahead.
+With P the stabilising solution of the discrete algebraic Riccati equation of
+(At, Bt, diag(Q_e, 0, 0, 0), R) (``scipy.linalg.solve_discrete_are``),
+``[G_i, G_x] = (R + Bt' P Bt)^-1 Bt' P At``, ``Ac = At - Bt [G_i, G_x]``, and
+
+    G_d(1) = -G_i,   X_1 = -Ac' P It,
+    G_d(j) = (R + Bt' P Bt)^-1 Bt' X_(j-1),   X_j = Ac' X_(j-1)   (j = 2 .. N_L),
+
+the control summed back to the jerk is
+
+    u_k = -G_i sum_(i<=k) e_i - G_x x_k - sum_(j=1..N_L) G_d(j) p_ref,(k+j).
+
+Past the end of the reference the last value is held. Both horizontal axes use the same
+gains. The accelerations returned are the model's state, so ``p = c - z_c c'' / g``
+holds exactly at every sample and ``c`` is the cubic spline of the piecewise-constant
+jerk (no finite differences).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from scipy.linalg import solve_discrete_are
+
+__all__ = ["CartTableTrajectory", "PreviewGains", "cart_table_model", "preview_gains", "track_zmp"]
+
+
+class PreviewGains(NamedTuple):
+    """Gains of the preview controller (see the module docstring) and its model."""
+
+    A: np.ndarray  # (3, 3)
+    B: np.ndarray  # (3,)
+    C: np.ndarray  # (3,)
+    integral: float  # G_i [1/(m s^3)] per sample
+    state: np.ndarray  # G_x (3,)
+    preview: np.ndarray  # G_d(1 .. N_L) (N_L,)
+    riccati: np.ndarray  # P (4, 4), for checks
+    dt: float
+    com_height: float
+    gravity: float
+
+
+class CartTableTrajectory(NamedTuple):
+    """CoM motion along the tracked axes (T, D): ``position`` [m], ``velocity`` [m/s],
+    ``acceleration`` [m/s^2], ``jerk`` [m/s^3] (held over [t_k, t_(k+1))), and the
+    cart-table ``zmp`` [m]."""
+
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    jerk: np.ndarray
+    zmp: np.ndarray
+
+
+def cart_table_model(dt: float, com_height: float, gravity: float = 9.81):
+    """``(A, B, C)`` of the discrete cart-table model (see the module docstring)."""
+    for name, value in (("dt", dt), ("com_height", com_height), ("gravity", gravity)):
+        if not (np.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be positive and finite, got {value}")
+    a = np.array([[1.0, dt, dt**2 / 2], [0.0, 1.0, dt], [0.0, 0.0, 1.0]])
+    b = np.array([dt**3 / 6, dt**2 / 2, dt])
+    c = np.array([1.0, 0.0, -com_height / gravity])
+    return a, b, c
+
+
+def preview_gains(dt: float, com_height: float, gravity: float = 9.81, *,
+                  preview_time: float = 1.6, error_weight: float = 1.0,
+                  input_weight: float = 1e-6) -> PreviewGains:
+    """Gains of the ZMP preview controller.
+
+    ``dt`` [s] sampling period; ``com_height`` z_c [m]; ``preview_time`` [s] how far
+    ahead the reference is known (N_L = round(preview_time / dt) samples);
+    ``error_weight`` Q_e [1/m^2] and ``input_weight`` R [s^6/m^2] of the cost. The
+    defaults are Kajita et al.'s (1.6 s, Q_e = 1, R = 1e-6 at dt = 5 ms).
+    """
+    a, b, c = cart_table_model(dt, com_height, gravity)
+    if not (np.isfinite(preview_time) and preview_time >= dt):
+        raise ValueError(f"preview_time must be at least one sample ({dt} s), got {preview_time}")
+    if not (error_weight > 0 and input_weight > 0):
+        raise ValueError(f"error_weight and input_weight must be positive, got "
+                         f"{error_weight} and {input_weight}")
+    n_preview = int(round(preview_time / dt))
+    at = np.zeros((4, 4))
+    at[0, 0] = 1.0
+    at[0, 1:] = c @ a
+    at[1:, 1:] = a
+    bt = np.concatenate([[c @ b], b])[:, None]
+    qt = np.zeros((4, 4))
+    qt[0, 0] = error_weight
+    r = np.array([[input_weight]])
+    p = solve_discrete_are(at, bt, qt, r)
+    inv = 1.0 / (input_weight + (bt.T @ p @ bt).item())
+    k = inv * (bt.T @ p @ at)[0]  # [G_i, G_x]
+    ac = at - bt @ k[None, :]
+    it = np.array([1.0, 0.0, 0.0, 0.0])
+    gd = np.empty(n_preview)
+    gd[0] = -k[0]
+    x = -ac.T @ p @ it
+    for j in range(1, n_preview):
+        gd[j] = inv * (bt[:, 0] @ x)
+        x = ac.T @ x
+    return PreviewGains(a, b, c, float(k[0]), k[1:].copy(), gd, p, float(dt),
+                        float(com_height), float(gravity))
+
+
+def track_zmp(zmp_ref, gains: PreviewGains, initial_position=None) -> CartTableTrajectory:
+    """CoM motion whose cart-table ZMP tracks ``zmp_ref`` (T, D) [m].
+
+    The CoM starts at rest at ``initial_position`` (D,) [m] (default: the first
+    reference point), with zero velocity and acceleration.
+    """
+    ref = np.asarray(zmp_ref, dtype=float)
+    if ref.ndim != 2 or ref.shape[0] < 1:
+        raise ValueError(f"zmp_ref must have shape (T, D) with T >= 1, got {ref.shape}")
+    if not np.isfinite(ref).all():
+        k = int(np.argmax(~np.isfinite(ref).all(axis=1)))
+        raise ValueError(f"zmp_ref has a non-finite value at sample {k}")
+    n, dim = ref.shape
+    n_preview = gains.preview.size
+    start = ref[0] if initial_position is None else np.asarray(initial_position, dtype=float)
+    if start.shape != (dim,) or not np.isfinite(start).all():
+        raise ValueError(f"initial_position must be {dim} finite numbers, got {initial_position!r}")
+    # feed-forward from the future reference: sum_j G_d(j) p_ref(k + j), last value held
+    padded = np.concatenate([ref, np.repeat(ref[-1:], n_preview, axis=0)])
+    windows = np.lib.stride_tricks.sliding_window_view(padded[1:], n_preview, axis=0)[:n]
+    feed_forward = windows @ gains.preview  # (T, D)
+
+    a, b, c = gains.A, gains.B, gains.C
+    gx, gi = gains.state, gains.integral
+    state = np.zeros((n, 3, dim))
+    jerk = np.empty((n, dim))
+    x = np.zeros((3, dim))
+    x[0] = start
+    error_sum = np.zeros(dim)
+    for k in range(n):
+        state[k] = x
+        error_sum += c @ x - ref[k]
+        u = -gi * error_sum - gx @ x - feed_forward[k]
+        jerk[k] = u
+        x = a @ x + np.outer(b, u)
+    zmp = np.einsum("j,tjd->td", c, state)
+    return CartTableTrajectory(state[:, 0], state[:, 1], state[:, 2], jerk, zmp)
