@@ -1,0 +1,101 @@
+"""Batches of small equality-constrained least-squares QPs, one per sample.
+
+Each sample i of a batch is
+
+    minimise  1/2 ||C_i x - d_i||^2   subject to  A_i x = b_i,  G_i x <= h_i.
+
+The equalities are eliminated once per sample, in batch, before any solver runs:
+with the complete QR factorisation ``A_i^T = [Q1 Q2] [R1; 0]``,
+
+    x = x0 + Z z,   x0 = Q1 R1^-T b_i,   Z = Q2     (A_i Z = 0, Z^T Z = I),
+
+so ``A_i x = b_i`` holds to rounding whatever the solver's tolerance. The reduced QP
+in ``z`` (``C Z``, ``d - C x0``, ``G Z``, ``h - G x0``) goes to the backend. A sample
+without free variables (``A_i`` square, e.g. a single supporting contact) is solved
+by ``x0`` alone. Per-sample outcome:
+
+- ``OK``: the backend solved the reduced QP and ``G x <= h`` holds within
+  :data:`FEASIBILITY_TOL`;
+- ``INFEASIBLE``: no ``x`` meets the inequalities; ``x`` is the least-violation
+  solution (see :mod:`grfdist.qp.backends`), equalities kept;
+- ``FALLBACK``: the backend failed on the sample; its least-violation problem still
+  gave an ``x`` meeting the inequalities (status fallback, answer usable), or it
+  failed too and ``x`` is NaN for the caller to replace by its documented fallback.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..solution import Status
+from .backends import Backend
+
+__all__ = ["FEASIBILITY_TOL", "BatchResult", "eliminate", "solve_batch"]
+
+#: allowed violation of G x <= h in the batch's (scaled) units
+FEASIBILITY_TOL = 1e-7
+
+
+class BatchResult(NamedTuple):
+    x: np.ndarray  # (S, m); NaN rows where status is FALLBACK and no answer was found
+    status: np.ndarray  # (S,) Status codes
+    violation: np.ndarray  # (S,) max(G x - h, 0)
+
+
+def eliminate(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Particular solution ``x0`` (S, m) and orthonormal null-space basis ``Z``
+    (S, m, m - e) of the full-row-rank equalities ``A`` (S, e, m), ``b`` (S, e)."""
+    e = A.shape[1]
+    q, r = np.linalg.qr(np.swapaxes(A, 1, 2), mode="complete")
+    r1 = r[:, :e, :]
+    y = np.linalg.solve(np.swapaxes(r1, 1, 2), b[..., None])  # R1^T y = b
+    x0 = (q[:, :, :e] @ y)[..., 0]
+    return x0, q[:, :, e:]
+
+
+def solve_batch(C, d, A, b, G, h, backend: Backend) -> BatchResult:
+    """Solve every sample of the batch (shapes (S, p, m), (S, p), (S, e, m), (S, e),
+    (S, r, m), (S, r)) with ``backend``, warm-starting each sample from the previous one."""
+    s_count, m = C.shape[0], C.shape[2]
+    x0, Z = eliminate(A, b)
+    n_free = Z.shape[2]
+    x = np.array(x0)
+    status = np.full(s_count, Status.OK, dtype=np.int8)
+    if n_free > 0:
+        Cz = C @ Z
+        dz = d - np.einsum("spm,sm->sp", C, x0)
+        Gz = G @ Z
+        hz = h - np.einsum("srm,sm->sr", G, x0)
+        P = np.swapaxes(Cz, 1, 2) @ Cz
+        q = -np.einsum("spn,sp->sn", Cz, dz)
+        session = backend.session(n_free, C.shape[1], G.shape[1])
+        z_all = np.zeros((s_count, n_free))
+        warm = None
+        for i in range(s_count):
+            z = None
+            try:
+                z = session.solve(P[i], q[i], Cz[i], dz[i], Gz[i], hz[i], initvals=warm)
+            except Exception:  # noqa: BLE001 - one sample's solver error must not stop the rest
+                status[i] = Status.FALLBACK
+            if z is not None and (Gz[i] @ z - hz[i]).max(initial=0.0) > FEASIBILITY_TOL:
+                z = None
+            if z is None:
+                try:
+                    z, _ = session.solve_least_violation(P[i], q[i], Cz[i], dz[i], Gz[i], hz[i])
+                except Exception:  # noqa: BLE001 - SolverFailure or a solver crash
+                    status[i] = Status.FALLBACK
+                    z_all[i] = np.nan
+                    warm = None
+                    continue
+                feasible = (Gz[i] @ z - hz[i]).max(initial=0.0) <= FEASIBILITY_TOL
+                if status[i] != Status.FALLBACK:
+                    status[i] = Status.FALLBACK if feasible else Status.INFEASIBLE
+            z_all[i] = z
+            warm = z
+        x = x0 + np.einsum("smn,sn->sm", Z, z_all)
+    violation = np.maximum(np.einsum("srm,sm->sr", G, x) - h, 0.0).max(axis=1, initial=0.0)
+    if n_free == 0:
+        status[violation > FEASIBILITY_TOL] = Status.INFEASIBLE
+    return BatchResult(x, status, violation)

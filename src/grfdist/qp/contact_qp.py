@@ -1,0 +1,142 @@
+"""Base class of the strategies that solve one small QP per sample.
+
+Decision variables of a sample: the world-frame wrench ``w_k = (f_k, tau_k)`` [N, N m]
+at the centre ``o_k`` of every *supporting* contact k, stacked in contact order
+(``x`` has 6 n entries); swing contacts have no variables and carry exactly zero.
+Equilibrium (the default equalities), about the mean supporting centre ``o``, with
+``r_k = o_k - o``:
+
+    sum_k f_k = F,    sum_k (r_k x f_k + tau_k) = M_O - o x F.
+
+Samples are grouped by support pattern; each group's matrices are built in batch
+with numpy, scaled by the demand's normal force ``F_z`` (wrenches in units of
+``F_z``, so tolerances are relative to the load), the equalities are eliminated
+(:func:`grfdist.qp.batch.eliminate`) and the reduced QPs are solved one by one by the
+``solver=`` backend (:mod:`grfdist.qp.backends`). The centre wrenches are returned as
+CoP + free moment (:func:`grfdist.contact.cop_from_centre_wrench`).
+
+Statuses: ``ok``; ``infeasible`` with the least-violation solution (equilibrium kept)
+where the demand lies outside the constraints; ``fallback`` where the solver failed;
+if its least-violation problem failed as well, the sample gets the ``pseudo_inverse``
+split (default weights), which also meets equilibrium. ``extras["violation"]`` (T,)
+is the largest constraint violation of each sample in units of ``F_z``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..contact import cop_from_centre_wrench
+from ..problem import Problem
+from ..solution import Status
+from ..strategy import SolvedArrays, Strategy
+from .backends import resolve_solver
+from .batch import solve_batch
+
+__all__ = ["ContactQP", "equilibrium_rows", "skew", "support_groups"]
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) matrices ``[v]x`` with ``[v]x u = v x u``."""
+    out = np.zeros(v.shape[:-1] + (3, 3))
+    out[..., 0, 1], out[..., 0, 2] = -v[..., 2], v[..., 1]
+    out[..., 1, 0], out[..., 1, 2] = v[..., 2], -v[..., 0]
+    out[..., 2, 0], out[..., 2, 1] = -v[..., 1], v[..., 0]
+    return out
+
+
+def support_groups(problem: Problem):
+    """Yield ``(samples, contacts)`` index arrays, one pair per support pattern."""
+    patterns, inverse = np.unique(problem.support, axis=0, return_inverse=True)
+    inverse = np.asarray(inverse).reshape(-1)
+    for g, pattern in enumerate(patterns):
+        yield np.flatnonzero(inverse == g), np.flatnonzero(pattern)
+
+
+def equilibrium_rows(problem: Problem, samples: np.ndarray, contacts: np.ndarray):
+    """Equilibrium ``A x = b``: ``A`` (S, 6, 6 n), ``b`` (S, 6) [N, N m], about the mean
+    supporting centre (see the module docstring)."""
+    centres = problem.contact_positions[np.ix_(samples, contacts)]  # (S, n, 3)
+    origin = centres.mean(axis=1)
+    r = centres - origin[:, None, :]
+    n = contacts.size
+    A = np.zeros((samples.size, 6, 6 * n))
+    eye = np.eye(3)
+    for j in range(n):
+        A[:, 0:3, 6 * j:6 * j + 3] = eye
+        A[:, 3:6, 6 * j:6 * j + 3] = skew(r[:, j])
+        A[:, 3:6, 6 * j + 3:6 * j + 6] = eye
+    force = problem.force[samples]
+    b = np.concatenate([force, problem.moment[samples] - np.cross(origin, force)], axis=1)
+    return A, b
+
+
+class ContactQP(Strategy):
+    """Subclasses set ``self.solver`` (validated with :meth:`_set_solver`) and implement
+    :meth:`_objective` and :meth:`_inequalities`; :meth:`_equalities` defaults to
+    equilibrium. All three return physical units for the samples and contacts given."""
+
+    solver: str
+
+    def _set_solver(self, solver: str) -> None:
+        self._backend = resolve_solver(solver)
+        self.solver = solver
+
+    def _objective(self, problem: Problem, samples, contacts):
+        """``C`` (S, p, 6 n), ``d`` (S, p) of ``1/2 ||C x - d||^2`` (d in units of x)."""
+        raise NotImplementedError
+
+    def _inequalities(self, problem: Problem, samples, contacts):
+        """``G`` (S, r, 6 n), ``h`` (S, r) of ``G x <= h``."""
+        raise NotImplementedError
+
+    def _equalities(self, problem: Problem, samples, contacts):
+        """``A`` (S, e, 6 n), ``b`` (S, e) of ``A x = b`` (full row rank)."""
+        return equilibrium_rows(problem, samples, contacts)
+
+    def _solve_wrenches(self, problem: Problem):
+        """Centre wrenches (T, N, 6), statuses (T,) and violations (T,) of every sample."""
+        t, n = problem.support.shape
+        wrenches = np.zeros((t, n, 6))
+        status = np.full(t, Status.OK, dtype=np.int8)
+        violation = np.zeros(t)
+        for samples, contacts in support_groups(problem):
+            scale = problem.force[samples, 2]
+            C, d = self._objective(problem, samples, contacts)
+            A, b = self._equalities(problem, samples, contacts)
+            G, h = self._inequalities(problem, samples, contacts)
+            result = solve_batch(C, d / scale[:, None], A, b / scale[:, None], G,
+                                 h / scale[:, None], self._backend)
+            x = result.x * scale[:, None]
+            wrenches[np.ix_(samples, contacts)] = x.reshape(samples.size, contacts.size, 6)
+            status[samples] = result.status
+            violation[samples] = result.violation
+        lost = ~np.isfinite(wrenches).all(axis=(1, 2))
+        if lost.any():
+            wrenches[lost] = _pseudo_inverse_wrenches(problem.select(np.flatnonzero(lost)))
+            status[lost] = Status.FALLBACK
+            violation[lost] = np.nan
+        return wrenches, status, violation
+
+    def _solve(self, problem: Problem) -> SolvedArrays:
+        wrenches, status, violation = self._solve_wrenches(problem)
+        return wrench_solution(problem, wrenches, status, {"violation": violation})
+
+
+def wrench_solution(problem: Problem, wrenches: np.ndarray, status: np.ndarray,
+                    extras: dict) -> SolvedArrays:
+    """SolvedArrays from centre wrenches (T, N, 6) (swing rows must be zero)."""
+    forces = np.ascontiguousarray(wrenches[..., :3])
+    cops, moments = cop_from_centre_wrench(np.array(problem.contact_positions), forces,
+                                           np.ascontiguousarray(wrenches[..., 3:]))
+    return SolvedArrays(forces, cops, moments, status, extras)
+
+
+def _pseudo_inverse_wrenches(problem: Problem) -> np.ndarray:
+    """Centre wrenches (T, N, 6) of the pseudo_inverse split (the documented fallback)."""
+    from ..strategies.pseudo_inverse import PseudoInverse
+
+    sol = PseudoInverse().solve(problem)
+    lever = sol.cops - problem.contact_positions
+    centre_moments = np.cross(lever, sol.forces) + sol.moments
+    return np.concatenate([sol.forces, centre_moments], axis=-1)

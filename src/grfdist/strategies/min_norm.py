@@ -1,0 +1,58 @@
+"""Weighted minimum-norm contact wrenches inside the contact wrench cone.
+
+Per sample, over the centre wrenches ``w_k = (f_k, tau_k)`` of the supporting contacts
+(world frame, N and N m):
+
+    minimise   sum_k  force_weight ||f_k||^2 + moment_weight ||tau_k||^2
+    subject to equilibrium  sum_k f_k = F,  sum_k (o_k x f_k + tau_k) = M_O,
+               the 16-row contact wrench cone of each sole (inner friction pyramid
+               mu / sqrt(2), :mod:`grfdist.wrench_cone`),
+               f_z,k >= min_normal_force [N].
+
+Weights: ``force_weight`` [1/N^2], ``moment_weight`` [1/(N m)^2] (the defaults match
+``pseudo_inverse``, which is this QP without inequalities). ``solver`` picks the backend
+(:mod:`grfdist.qp.backends`). Statuses and fallbacks: :mod:`grfdist.qp.contact_qp`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..qp import DEFAULT_SOLVER, ContactQP
+from ..registry import register
+from ..strategy import StrategyError
+from ..wrench_cone import contact_inequalities
+
+
+def weighted_norm_rows(samples: np.ndarray, n_contacts: int, force_weight: float,
+                       moment_weight: float):
+    """``C`` (S, 6 n, 6 n) and ``d = 0`` of ``1/2 ||C x||^2 = 1/2 sum_k (w_f ||f_k||^2 +
+    w_tau ||tau_k||^2)``."""
+    diag = np.tile(np.sqrt(np.r_[[force_weight] * 3, [moment_weight] * 3]), n_contacts)
+    C = np.broadcast_to(np.diag(diag), (samples.size, diag.size, diag.size))
+    return C, np.zeros((samples.size, diag.size))
+
+
+@register
+class MinNorm(ContactQP):
+    name = "min_norm"
+    summary = "Weighted minimum-norm wrenches under equilibrium and the contact wrench cone (QP)"
+
+    def __init__(self, *, force_weight: float = 1.0, moment_weight: float = 100.0,
+                 min_normal_force: float = 0.0, solver: str = DEFAULT_SOLVER):
+        if not (force_weight > 0 and moment_weight > 0):
+            raise StrategyError(f"min_norm weights must be positive, got force_weight="
+                                f"{force_weight}, moment_weight={moment_weight}")
+        if not min_normal_force >= 0:
+            raise StrategyError(f"min_normal_force must be >= 0 N, got {min_normal_force}")
+        self.force_weight = float(force_weight)
+        self.moment_weight = float(moment_weight)
+        self.min_normal_force = float(min_normal_force)
+        self._set_solver(solver)
+
+    def _objective(self, problem, samples, contacts):
+        return weighted_norm_rows(samples, contacts.size, self.force_weight, self.moment_weight)
+
+    def _inequalities(self, problem, samples, contacts):
+        return contact_inequalities(problem, samples, contacts,
+                                    min_normal_force=self.min_normal_force)
