@@ -1,0 +1,22 @@
+"""Recorded human walking: readers, markers -> feet, gait events, trial -> Problem,
+scores against the measured per-foot wrenches, and the validation over a folder.
+
+Data of the default settings: Schreiber & Moissenet (2019), Scientific Data 6:111,
+doi:10.1038/s41597-019-0124-4 (OpenSim conversion, one force plate per foot).
+"""
+
+from .events import GaitEvent, detect_events, support_from_events
+from .feet import FootGeometry, foot_geometry
+from .frames import frame_matrix, to_z_up
+from .readers import read_external_loads, read_mot, read_trc
+from .scoring import pearson_r, rmse, score_split
+from .settings import FootMarkers, LabSettings, PlateColumns
+from .trial import MeasuredFeet, Trial, load_trial
+from .validation import CITATION, ValidationResult, validate, write_validation
+
+__all__ = [
+    "CITATION", "FootGeometry", "FootMarkers", "GaitEvent", "LabSettings", "MeasuredFeet",
+    "PlateColumns", "Trial", "ValidationResult", "detect_events", "foot_geometry",
+    "frame_matrix", "load_trial", "pearson_r", "read_external_loads", "read_mot", "read_trc",
+    "rmse", "score_split", "support_from_events", "to_z_up", "validate", "write_validation",
+]

@@ -1,0 +1,84 @@
+"""Scores of a predicted split against the measured per-foot wrenches.
+
+Over the scoring window (samples where both feet's plates carry more than the
+threshold, 20 N, intersected with the Problem's samples), per foot k and component
+c in {vertical, antero-posterior, medio-lateral} (the latter two along and across
+the walking heading ``psi``: ``ap = f_x cos psi + f_y sin psi``,
+``ml = -f_x sin psi + f_y cos psi``, ml positive to the left):
+
+- ``rmse_bw = 100 sqrt(mean_t (f_pred - f_meas)^2) / (m g)`` [% body weight];
+- ``r``: Pearson correlation of predicted and measured (NaN if either is constant);
+- CoP error: mean horizontal distance ``|p_pred - p_meas|`` [mm];
+- free moment: ``sqrt(mean_t (tau_z,pred - tau_z,meas)^2)`` [N m].
+
+The pooled scores of a trial are the means over its two feet.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = ["COMPONENTS", "FootScores", "pearson_r", "rmse", "score_split"]
+
+COMPONENTS = ("vertical", "ap", "ml")
+
+
+class FootScores(NamedTuple):
+    """Scores of one foot (keys of the component dicts: :data:`COMPONENTS`)."""
+
+    rmse_bw: dict
+    r: dict
+    cop_error_mm: float
+    free_moment_rmse: float
+    samples: int
+
+
+def rmse(pred: np.ndarray, meas: np.ndarray) -> float:
+    """Root-mean-square difference; NaN for no samples."""
+    pred, meas = np.asarray(pred, float), np.asarray(meas, float)
+    if pred.size == 0:
+        return float("nan")
+    return float(np.sqrt(np.mean((pred - meas) ** 2)))
+
+
+def pearson_r(pred: np.ndarray, meas: np.ndarray) -> float:
+    """Pearson correlation ``cov(a, b) / (sd(a) sd(b))``; NaN with fewer than two
+    samples or a constant series."""
+    a, b = np.asarray(pred, float), np.asarray(meas, float)
+    if a.size < 2:
+        return float("nan")
+    da, db = a - a.mean(), b - b.mean()
+    den = np.sqrt((da * da).sum() * (db * db).sum())
+    if den <= 1e-12 * max(1.0, np.abs(a).max() * np.abs(b).max()):
+        return float("nan")
+    return float((da * db).sum() / den)
+
+
+def _components(forces: np.ndarray, heading: np.ndarray) -> dict:
+    c, s = np.cos(heading), np.sin(heading)
+    return {"vertical": forces[:, 2], "ap": c * forces[:, 0] + s * forces[:, 1],
+            "ml": -s * forces[:, 0] + c * forces[:, 1]}
+
+
+def score_split(pred_forces, pred_cops, pred_free, meas_forces, meas_cops, meas_free,
+                heading, weight: float) -> list[FootScores]:
+    """Scores per foot. Arrays over the scoring window only: forces and CoPs (S, N, 3),
+    free moments (S, N) [N m, vertical], ``heading`` (S,) rad, ``weight`` m g [N]."""
+    if not weight > 0:
+        raise ValueError(f"weight must be a positive body weight in N, got {weight}")
+    pred_forces = np.asarray(pred_forces, float)
+    out = []
+    for k in range(pred_forces.shape[1]):
+        p = _components(pred_forces[:, k], heading)
+        m = _components(np.asarray(meas_forces, float)[:, k], heading)
+        cop_err = np.linalg.norm(np.asarray(pred_cops)[:, k, :2] - np.asarray(meas_cops)[:, k, :2],
+                                 axis=1)
+        out.append(FootScores(
+            rmse_bw={c: 100.0 * rmse(p[c], m[c]) / weight for c in COMPONENTS},
+            r={c: pearson_r(p[c], m[c]) for c in COMPONENTS},
+            cop_error_mm=float(1000.0 * np.mean(cop_err)) if cop_err.size else float("nan"),
+            free_moment_rmse=rmse(np.asarray(pred_free)[:, k], np.asarray(meas_free)[:, k]),
+            samples=int(pred_forces.shape[0])))
+    return out

@@ -1,0 +1,148 @@
+"""Naming and layout of a laboratory's recordings, in one settings object.
+
+Every name that differs between laboratories lives here: the marker of each foot
+landmark, the ``.mot`` column identifiers of each force plate, which plate carries
+which foot, the axes of the laboratory frame and the marker units. The defaults
+describe the OpenSim conversion of Schreiber & Moissenet (2019, Sci. Data 6:111);
+:meth:`LabSettings.from_dict` builds the object from plain data (for example a YAML
+mapping), so a recording from another laboratory loads without code changes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, Mapping
+
+__all__ = ["FootMarkers", "LabSettings", "PlateColumns", "SettingsError"]
+
+
+class SettingsError(ValueError):
+    """Invalid laboratory settings; the message names the field."""
+
+
+#: foot landmark roles a FootMarkers entry may name (None: not recorded)
+FOOT_ROLES = ("heel", "first_met", "second_met", "fifth_met", "toe",
+              "lateral_malleolus", "medial_malleolus")
+
+
+@dataclass(frozen=True)
+class FootMarkers:
+    """Marker names of one foot's landmarks (None where the laboratory has none).
+
+    ``heel``: posterior calcaneus; ``first_met`` / ``second_met`` / ``fifth_met``:
+    metatarsal heads; ``toe``: toe tip; ``lateral_malleolus`` / ``medial_malleolus``.
+    """
+
+    heel: str | None = None
+    first_met: str | None = None
+    second_met: str | None = None
+    fifth_met: str | None = None
+    toe: str | None = None
+    lateral_malleolus: str | None = None
+    medial_malleolus: str | None = None
+
+    @classmethod
+    def with_prefix(cls, prefix: str, **names: str | None) -> "FootMarkers":
+        """Markers named ``prefix + name`` for every role given in ``names``."""
+        unknown = sorted(set(names) - set(FOOT_ROLES))
+        if unknown:
+            raise SettingsError(f"unknown foot marker role(s) {unknown}; roles: {FOOT_ROLES}")
+        return cls(**{role: None if name is None else prefix + name for role, name in names.items()})
+
+    def as_dict(self) -> dict[str, str | None]:
+        return {role: getattr(self, role) for role in FOOT_ROLES}
+
+
+@dataclass(frozen=True)
+class PlateColumns:
+    """``.mot`` column identifiers of one plate: force ``<force>x|y|z`` [N], centre of
+    pressure ``<point>x|y|z`` [m], moment ``<torque>x|y|z`` [N m] (OpenSim stores the
+    plate's free moment at the CoP there), and the foot (a key of
+    :attr:`LabSettings.feet`) that stands on it."""
+
+    force: str
+    point: str
+    torque: str
+    foot: str
+
+
+def _schreiber_foot(side: str) -> FootMarkers:
+    return FootMarkers.with_prefix(f"{side}_", heel="FCC", first_met="FM1", second_met="FM2",
+                                   fifth_met="FM5", lateral_malleolus="FAL",
+                                   medial_malleolus="TAM")
+
+
+@dataclass(frozen=True)
+class LabSettings:
+    """How to read one laboratory's trials.
+
+    - ``feet``: foot name -> :class:`FootMarkers`; the names become the Problem's
+      contact names (order kept).
+    - ``plates``: the plates' columns and feet; ``None`` reads them from the trial's
+      OpenSim ``_grf.xml`` (``force_identifier``, ``point_identifier``,
+      ``torque_identifier``, ``applied_to_body``), mapping bodies with ``body_to_foot``.
+    - ``frame``: the laboratory axes that become grfdist's x, y, z (z up), each
+      ``"x"``, ``"-x"``, ``"y"``, ... ; OpenSim's Y-up frame (X forward, Z right)
+      is ``("x", "-z", "y")``.
+    - ``marker_units``: length unit of marker files when the file does not say it.
+    - ``pelvis_markers``: markers whose mean is the pelvis centre (gait events).
+    - ``ground_height``: height [m, z-up frame] of the walkway surface, where the
+      soles are placed (the plates of this dataset report their CoPs at -2 mm).
+    - ``toe_extension``: toe length beyond the metatarsal heads as a fraction of the
+      heel-to-metatarsal distance (used when no toe marker exists).
+    """
+
+    feet: Mapping[str, FootMarkers] = field(default_factory=lambda: {
+        "L": _schreiber_foot("L"), "R": _schreiber_foot("R")})
+    plates: tuple[PlateColumns, ...] | None = None
+    body_to_foot: Mapping[str, str] = field(default_factory=lambda: {"calcn_l": "L", "calcn_r": "R"})
+    frame: tuple[str, str, str] = ("x", "-z", "y")
+    marker_units: str = "mm"
+    pelvis_markers: tuple[str, ...] = ("L_IAS", "R_IAS", "L_IPS", "R_IPS")
+    ground_height: float = 0.0
+    toe_extension: float = 0.35
+
+    def __post_init__(self):
+        if len(self.feet) != 2:
+            raise SettingsError(f"feet must name exactly two feet, got {list(self.feet)}")
+        for name, markers in self.feet.items():
+            if not isinstance(markers, FootMarkers):
+                raise SettingsError(f"feet[{name!r}] must be FootMarkers, got {type(markers).__name__}")
+            if markers.heel is None and markers.lateral_malleolus is None:
+                raise SettingsError(f"feet[{name!r}] needs at least a heel or an ankle marker")
+        if self.plates is not None:
+            for plate in self.plates:
+                if plate.foot not in self.feet:
+                    raise SettingsError(f"plates: foot {plate.foot!r} of plate {plate.force!r} is "
+                                        f"not one of feet {list(self.feet)}")
+        if not 0.0 <= self.toe_extension <= 1.0:
+            raise SettingsError(f"toe_extension must be a fraction in [0, 1], got {self.toe_extension}")
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> "LabSettings":
+        """Settings from plain data: ``feet`` maps names to role -> marker dicts,
+        ``plates`` is a list of dicts with keys force, point, torque, foot; other keys
+        are the dataclass fields. Missing keys keep this dataset's defaults."""
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - known)
+        if unknown:
+            raise SettingsError(f"unknown settings key(s) {unknown}; known: {sorted(known)}")
+        kwargs: dict[str, Any] = {}
+        for key, value in data.items():
+            if key == "feet":
+                try:
+                    value = {str(k): FootMarkers(**dict(v)) for k, v in value.items()}
+                except TypeError as exc:
+                    raise SettingsError(f"feet: {exc}; roles: {FOOT_ROLES}") from None
+            elif key == "plates" and value is not None:
+                try:
+                    value = tuple(PlateColumns(**dict(p)) for p in value)
+                except TypeError as exc:
+                    raise SettingsError(f"plates: {exc}") from None
+            elif key in ("frame", "pelvis_markers"):
+                value = tuple(value)
+            kwargs[key] = value
+        return cls(**kwargs)
+
+    def replace(self, **changes) -> "LabSettings":
+        return replace(self, **changes)

@@ -1,0 +1,314 @@
+"""A recorded walking trial as a grfdist :class:`~grfdist.problem.Problem`, with the
+measured per-foot wrenches to compare against.
+
+Demand: the sum of all plates' wrenches in grfdist's frame,
+``F = sum_i f_i`` [N] and ``M_O = sum_i (p_i x f_i + tau_i)`` [N m] with ``p_i`` the
+plate's CoP and ``tau_i`` its free moment (at the CoP).
+
+Contacts: the two feet, geometry from markers only (:mod:`grfdist.human.feet`);
+support from kinematic gait events (:mod:`grfdist.human.events`), or, in the
+*oracle* mode ``support="plates"`` (reported separately), from the plates
+(foot in support while its plates carry more than ``threshold`` N).
+
+Resampling: markers (100 Hz here) are interpolated with a cubic spline to the plate
+samples (1000 Hz); plate samples outside the marker time span are dropped. The
+plates are not filtered or decimated.
+
+Window of the Problem: a Problem needs the demand to be the *whole* ground reaction.
+In the kinematic mode the window runs over one double support on the plates
+(the kinematic double support with the highest mean total vertical force, the
+demand itself) together with the single supports next to it: from the later of the
+leaving foot's heel strike and the arriving foot's previous toe off, to the earlier
+of the arriving foot's toe off and the leaving foot's next heel strike, cut to the
+samples where the total vertical force exceeds ``threshold``. In the oracle mode the
+window is every sample where the total exceeds ``threshold``.
+
+The measured per-foot wrench (sum of the foot's plates; CoP where its horizontal
+moment vanishes on the plate surface) is kept for scoring only.
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from ..problem import Problem, line_of_action_point
+from .events import GaitEvent, detect_events, support_from_events
+from .feet import FootGeometry, foot_geometry
+from .frames import to_z_up
+from .readers import MarkerData, read_external_loads, read_mot, read_trc
+from .settings import LabSettings, PlateColumns
+
+__all__ = ["MeasuredFeet", "Trial", "TrialError", "load_trial", "plate_columns"]
+
+#: friction coefficient given to both feet (shoe on a force plate); strategies that
+#: use friction only flag or bound with it
+FRICTION = 0.8
+
+
+class TrialError(ValueError):
+    """A trial that cannot be turned into a Problem; the message says which part."""
+
+
+@dataclass(frozen=True)
+class MeasuredFeet:
+    """Measured wrench of each foot (order of the trial's feet), grfdist frame:
+    ``forces`` (T, N, 3) N, ``cops`` (T, N, 3) m (NaN where the foot's plates carry
+    less than 1 N), ``free_moments`` (T, N) N m vertical free moment at the CoP."""
+
+    forces: np.ndarray
+    cops: np.ndarray
+    free_moments: np.ndarray
+
+
+@dataclass
+class Trial:
+    """One trial at the plate rate: ``time`` (T,) s, demand ``force``/``moment``
+    (T, 3), ``measured`` per-foot wrenches, foot ``geometry``, kinematic ``events``."""
+
+    name: str
+    subject: str
+    time: np.ndarray
+    force: np.ndarray
+    moment: np.ndarray
+    measured: MeasuredFeet
+    geometry: dict
+    events: list
+    mass: float | None
+    feet: tuple[str, ...]
+    threshold: float = 20.0
+    gravity: float = 9.81
+    notes: list = field(default_factory=list)
+
+    @property
+    def plate_loaded(self) -> np.ndarray:
+        """(T, N) foot's plates carry more than ``threshold`` N vertically."""
+        return self.measured.forces[..., 2] > self.threshold
+
+    @property
+    def measured_double_support(self) -> np.ndarray:
+        """(T,) both feet's plates above ``threshold`` (the scoring window)."""
+        return self.plate_loaded.all(axis=1)
+
+    def kinematic_support(self) -> np.ndarray:
+        """(T, N) support from the kinematic events over the whole trial."""
+        return support_from_events(self.time, self.events, self.feet)
+
+    def window(self, support: str = "kinematic") -> tuple[np.ndarray, np.ndarray]:
+        """(index (S,), support (S, N)) of the Problem's samples; see the module docstring."""
+        total_ok = self.force[:, 2] > self.threshold
+        if support == "plates":
+            mask = self.plate_loaded.copy()
+            none = ~mask.any(axis=1)
+            mask[none, np.argmax(self.measured.forces[none, :, 2], axis=1)] = True
+            idx = _longest_run(total_ok)
+            return idx, mask[idx]
+        if support != "kinematic":
+            raise TrialError(f"support must be 'kinematic' or 'plates', got {support!r}")
+        kin = self.kinematic_support()
+        both = kin.all(axis=1)
+        runs = _runs(both)
+        if not runs:
+            raise TrialError(f"trial {self.name}: the kinematic events give no double support")
+        start, stop = max(runs, key=lambda r: self.force[r[0]:r[1], 2].mean())
+        # the foot in support before the double support leaves at its end
+        before = max(start - 1, 0)
+        leaving = int(np.argmax(kin[before])) if kin[before].sum() == 1 else None
+        if leaving is None:
+            after = min(stop, len(self.time) - 1)
+            arriving = int(np.argmax(kin[after])) if kin[after].sum() == 1 else 0
+            leaving = 1 - arriving
+        arriving = 1 - leaving
+        lo = start
+        while lo > 0 and kin[lo - 1, leaving] and not kin[lo - 1, arriving]:
+            lo -= 1
+        hi = stop
+        while hi < len(self.time) and kin[hi, arriving] and not kin[hi, leaving]:
+            hi += 1
+        span = np.zeros(len(self.time), dtype=bool)
+        span[lo:hi] = True
+        idx = _longest_run(span & total_ok)
+        return idx, kin[idx]
+
+    def problem(self, support: str = "kinematic") -> tuple[Problem, np.ndarray]:
+        """(Problem, index of its samples in the trial) for ``support`` = 'kinematic'
+        (gait events from markers) or 'plates' (oracle support mask)."""
+        idx, mask = self.window(support)
+        if idx.size == 0:
+            raise TrialError(f"trial {self.name}: empty {support} window")
+        g = [self.geometry[f] for f in self.feet]
+        positions = np.stack([geo.centre[idx] for geo in g], axis=1)
+        yaw = np.stack([geo.yaw[idx] for geo in g], axis=1)
+        problem = Problem.from_wrench(
+            force=self.force[idx], moment=self.moment[idx], contact_positions=positions,
+            support=mask, half_length=[geo.half_length for geo in g],
+            half_width=[geo.half_width for geo in g], friction=FRICTION,
+            contact_yaw=yaw, ankle_offset=[geo.ankle_offset for geo in g],
+            gravity=self.gravity, names=self.feet, time=self.time[idx], mass=self.mass)
+        return problem, idx
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """[start, stop) of every run of True."""
+    padded = np.concatenate([[False], mask, [False]]).astype(int)
+    edges = np.flatnonzero(np.diff(padded))
+    return list(zip(edges[::2], edges[1::2]))
+
+
+def _longest_run(mask: np.ndarray) -> np.ndarray:
+    runs = _runs(mask)
+    if not runs:
+        return np.zeros(0, dtype=int)
+    start, stop = max(runs, key=lambda r: r[1] - r[0])
+    return np.arange(start, stop)
+
+
+def plate_columns(mot_path, settings: LabSettings) -> tuple[PlateColumns, ...]:
+    """The plates of a trial: from ``settings.plates`` or else the OpenSim ``_grf.xml``
+    next to the ``.mot`` (same name, ``.xml``), bodies mapped by ``settings.body_to_foot``."""
+    if settings.plates is not None:
+        return settings.plates
+    xml = Path(mot_path).with_suffix(".xml")
+    if not xml.exists():
+        raise TrialError(f"{mot_path}: settings.plates is None and there is no {xml.name} "
+                         "to tell which plate carries which foot")
+    plates = []
+    for ef in read_external_loads(xml):
+        if ef.body not in settings.body_to_foot:
+            raise TrialError(f"{xml}: body {ef.body!r} is not in settings.body_to_foot "
+                             f"{dict(settings.body_to_foot)}")
+        plates.append(PlateColumns(ef.force_identifier, ef.point_identifier,
+                                   ef.torque_identifier, settings.body_to_foot[ef.body]))
+    return tuple(plates)
+
+
+def _plate_wrenches(table, plates, frame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(P, T, 3) forces, CoPs and free moments of the plates, grfdist frame."""
+    def block(prefix: str) -> np.ndarray:
+        cols = [prefix + a for a in "xyz"]
+        missing = [c for c in cols if c not in table.columns]
+        if missing:
+            raise TrialError(f".mot: no column(s) {missing}; columns are {list(table.columns)}")
+        return to_z_up(table[cols].to_numpy(), frame)
+    forces = np.stack([block(p.force) for p in plates])
+    cops = np.stack([block(p.point) for p in plates])
+    torques = np.stack([block(p.torque) for p in plates])
+    return forces, cops, torques
+
+
+def _marker(markers: MarkerData, name: str | None, frame, scale: float, times: np.ndarray,
+            notes: list) -> np.ndarray | None:
+    """A marker at ``times`` (cubic spline through its frames), or None when absent."""
+    if name is None:
+        return None
+    if name not in markers.positions:
+        notes.append(f"marker {name} is not in the file")
+        warnings.warn(f"marker {name} is not in the marker file; using a fallback",
+                      UserWarning, stacklevel=3)
+        return None
+    xyz = to_z_up(markers.positions[name], frame, scale)
+    seen = np.isfinite(xyz).all(axis=1)
+    if seen.sum() < 4:
+        notes.append(f"marker {name} has fewer than 4 frames")
+        warnings.warn(f"marker {name} is seen in fewer than 4 frames; using a fallback",
+                      UserWarning, stacklevel=3)
+        return None
+    return CubicSpline(markers.time[seen], xyz[seen])(times)
+
+
+def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
+               mass: float | None = None, subject: str | None = None,
+               threshold: float = 20.0, gravity: float = 9.81) -> Trial:
+    """Read a trial: markers ``trc_path``, plates ``mot_path`` (default: the ``.trc``
+    name with ``_grf.mot``). ``mass`` [kg] expresses the scores in body weight."""
+    settings = settings or LabSettings()
+    trc_path = Path(trc_path)
+    mot_path = Path(mot_path) if mot_path else trc_path.with_name(trc_path.stem + "_grf.mot")
+    markers = read_trc(trc_path, default_units=settings.marker_units)
+    table = read_mot(mot_path)
+    plates = plate_columns(mot_path, settings)
+    frame = settings.frame
+    forces, cops, torques = _plate_wrenches(table, plates, frame)
+
+    t_all = table["time"].to_numpy()
+    keep = (t_all >= markers.time[0] - 1e-9) & (t_all <= markers.time[-1] + 1e-9)
+    if keep.sum() < 2:
+        raise TrialError(f"{mot_path}: no plate sample inside the marker time span "
+                         f"[{markers.time[0]}, {markers.time[-1]}] s")
+    time = t_all[keep]
+    forces, cops, torques = forces[:, keep], cops[:, keep], torques[:, keep]
+
+    demand_force = forces.sum(axis=0)
+    demand_moment = (np.cross(cops, forces) + torques).sum(axis=0)
+
+    feet = tuple(settings.feet)
+    foot_forces = np.zeros((len(time), len(feet), 3))
+    foot_moment = np.zeros((len(time), len(feet), 3))
+    plate_z = np.zeros((len(time), len(feet)))
+    for i, plate in enumerate(plates):
+        k = feet.index(plate.foot)
+        foot_forces[:, k] += forces[i]
+        foot_moment[:, k] += np.cross(cops[i], forces[i]) + torques[i]
+        plate_z[:, k] = np.where(forces[i, :, 2] > 1.0, cops[i, :, 2], plate_z[:, k])
+    loaded = foot_forces[..., 2] > 1.0
+    foot_cops = np.full_like(foot_forces, np.nan)
+    free = np.full(foot_forces.shape[:2], np.nan)
+    for k in range(len(feet)):
+        on = loaded[:, k]
+        p = line_of_action_point(foot_forces[on, k], foot_moment[on, k], plate_z[on, k])
+        foot_cops[on, k] = p
+        free[on, k] = foot_moment[on, k, 2] - (p[:, 0] * foot_forces[on, k, 1]
+                                               - p[:, 1] * foot_forces[on, k, 0])
+
+    notes: list[str] = []
+    scale = markers.scale_to_metres()
+    geometry: dict[str, FootGeometry] = {}
+    frame_markers = {}
+    for name, roles in settings.feet.items():
+        sampled = {role: _marker(markers, marker, frame, scale, time, notes)
+                   for role, marker in roles.as_dict().items()}
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            geometry[name] = foot_geometry(name, sampled, toe_extension=settings.toe_extension,
+                                           ground_height=settings.ground_height)
+        for w in caught:
+            notes.append(str(w.message))
+            warnings.warn(f"{trc_path.name}: {w.message}", UserWarning, stacklevel=2)
+        at_frames = {role: _marker(markers, marker, frame, scale, markers.time, [])
+                     for role, marker in roles.as_dict().items() if role in ("heel",)}
+        fore_role = _forefoot_role(roles.as_dict(), markers)
+        frame_markers[name] = (at_frames["heel"],
+                               _marker(markers, roles.as_dict()[fore_role], frame, scale,
+                                       markers.time, []))
+    pelvis_parts = [to_z_up(markers.positions[m], frame, scale) for m in settings.pelvis_markers
+                    if m in markers.positions]
+    pelvis = np.nanmean(pelvis_parts, axis=0) if pelvis_parts else None
+    if pelvis is None:
+        notes.append("no pelvis marker; events use the mean of the heels")
+    events = detect_events(markers.time, frame_markers, pelvis)
+
+    subject = subject or trc_path.parent.name
+    return Trial(name=trc_path.stem, subject=subject, time=time, force=demand_force,
+                 moment=demand_moment, measured=MeasuredFeet(foot_forces, foot_cops, free),
+                 geometry=geometry, events=events, mass=mass, feet=feet, threshold=threshold,
+                 gravity=gravity, notes=notes)
+
+
+def _forefoot_role(roles: dict, markers: MarkerData) -> str:
+    """The forefoot marker role the events use: the first present of second_met, toe,
+    first_met, fifth_met."""
+    for role in ("second_met", "toe", "first_met", "fifth_met"):
+        if roles.get(role) and roles[role] in markers.positions:
+            return role
+    raise TrialError("no forefoot marker (second_met, toe, first_met, fifth_met) in the file")
+
+
+def trial_condition(name: str) -> str:
+    """The condition code of a trial name like ``2014001_C4_05`` (``C4``), or ''."""
+    match = re.search(r"_(C\d+)_", name)
+    return match.group(1) if match else ""

@@ -1,0 +1,275 @@
+"""Validation of every strategy against measured human double support.
+
+Data: Schreiber C. & Moissenet F. (2019), *A multimodal dataset of human gait at
+different walking speeds established on injury-free adult participants*, Scientific
+Data 6:111, doi:10.1038/s41597-019-0124-4 (OpenSim conversion: one plate per foot).
+
+:func:`validate` turns each trial of a folder into a Problem (feet from markers,
+support from kinematic events, or from the plates with ``oracle=True``), solves it
+with each strategy, checks equilibrium with :func:`grfdist.equilibrium_residual`
+and scores the split over the measured double support (:mod:`.scoring`).
+:func:`write_validation` writes ``validation.csv``, ``validation_summary.csv``,
+``validation_summary.md`` and one figure per trial.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..equilibrium import equilibrium_residual
+from ..registry import available_strategies, get_strategy
+from ..solution import Status
+from .scoring import COMPONENTS, score_split
+from .settings import LabSettings
+from .trial import Trial, load_trial, trial_condition
+
+__all__ = ["CITATION", "SUMMARY_COLUMNS", "ValidationResult", "find_trials", "read_masses",
+           "validate", "write_validation"]
+
+CITATION = ("Schreiber C. & Moissenet F. (2019). A multimodal dataset of human gait at "
+            "different walking speeds established on injury-free adult participants. "
+            "Scientific Data 6:111, doi:10.1038/s41597-019-0124-4.")
+
+SUMMARY_COLUMNS = ["strategy", "trials", "vertical_rmse_bw_mean", "vertical_rmse_bw_max",
+                   "ap_rmse_bw_mean", "ml_rmse_bw_mean", "vertical_r_mean", "cop_error_mm_mean"]
+EXTRA_SUMMARY_COLUMNS = ["support", "vertical_rmse_bw_median", "ap_rmse_bw_median",
+                         "ap_rmse_bw_max", "ml_rmse_bw_median", "ml_rmse_bw_max", "ap_r_mean",
+                         "ml_r_mean", "cop_error_mm_median", "cop_error_mm_max",
+                         "free_moment_rmse_mean", "failed_trials", "max_force_residual",
+                         "max_moment_residual", "non_ok_samples"]
+
+SUPPORT_LABELS = {"kinematic": "kinematic events", "plates": "plates (oracle)"}
+
+
+@dataclass
+class ValidationResult:
+    """``validation`` (one row per strategy x trial x component), ``summary`` (one row
+    per strategy), ``traces`` per trial for the figures, ``notes`` (warnings)."""
+
+    validation: pd.DataFrame
+    summary: pd.DataFrame
+    traces: dict = field(default_factory=dict)
+    notes: list = field(default_factory=list)
+
+
+def find_trials(data_dir) -> list[Path]:
+    """Every ``.trc`` under ``data_dir`` that has a ``<name>_grf.mot`` next to it, sorted."""
+    data_dir = Path(data_dir)
+    if not data_dir.is_dir():
+        raise FileNotFoundError(f"data folder {data_dir} does not exist")
+    return sorted(p for p in data_dir.rglob("*.trc") if p.with_name(p.stem + "_grf.mot").exists())
+
+
+def read_masses(data_dir) -> dict[str, float]:
+    """subject -> mass [kg] from every ``anthropometrics.csv`` under ``data_dir``
+    (columns ``subjectID`` and ``mass``)."""
+    masses: dict[str, float] = {}
+    for path in Path(data_dir).rglob("anthropometrics.csv"):
+        table = pd.read_csv(path)
+        for col in ("subjectID", "mass"):
+            if col not in table.columns:
+                raise ValueError(f"{path}: no column {col!r}")
+        masses.update({str(s): float(m) for s, m in zip(table["subjectID"], table["mass"])})
+    return masses
+
+
+def _strategy_list(strategies) -> list[tuple[str, dict]]:
+    if strategies is None:
+        return [(name, {}) for name in available_strategies()]
+    out = []
+    for item in strategies:
+        if isinstance(item, str):
+            out.append((item, {}))
+        else:
+            name, params = item
+            out.append((name, dict(params)))
+    return out
+
+
+def _label(name: str, params: dict) -> str:
+    if not params:
+        return name
+    return name + "(" + ", ".join(f"{k}={v}" for k, v in sorted(params.items())) + ")"
+
+
+def _score_rows(trial: Trial, label: str, support: str, solution, problem, idx) -> list[dict]:
+    """The component rows of one strategy on one trial."""
+    window = trial.measured_double_support[idx]
+    residual = equilibrium_residual(problem, solution)
+    heading = problem.heading_yaw[window]
+    meas = trial.measured
+    scores = score_split(solution.forces[window], solution.cops[window],
+                         solution.moments[window, :, 2], meas.forces[idx][window],
+                         meas.cops[idx][window], meas.free_moments[idx][window], heading,
+                         trial.mass * trial.gravity)
+    base = {"strategy": label, "support": SUPPORT_LABELS[support], "trial": trial.name,
+            "subject": trial.subject, "condition": trial_condition(trial.name),
+            "samples": int(window.sum()),
+            "max_force_residual": float(np.abs(residual[:, :3]).max()),
+            "max_moment_residual": float(np.abs(residual[:, 3:]).max()),
+            "non_ok_samples": int((solution.status[window] != Status.OK).sum()), "error": ""}
+    rows = []
+    for comp in COMPONENTS:
+        row = dict(base, component=comp, unit="% BW",
+                   value=float(np.mean([s.rmse_bw[comp] for s in scores])),
+                   r=float(np.mean([s.r[comp] for s in scores])))
+        for foot, s in zip(trial.feet, scores):
+            row[f"value_{foot}"] = s.rmse_bw[comp]
+            row[f"r_{foot}"] = s.r[comp]
+        rows.append(row)
+    for comp, unit, attr in (("cop", "mm", "cop_error_mm"), ("free_moment", "N m", "free_moment_rmse")):
+        row = dict(base, component=comp, unit=unit,
+                   value=float(np.mean([getattr(s, attr) for s in scores])), r=np.nan)
+        for foot, s in zip(trial.feet, scores):
+            row[f"value_{foot}"] = getattr(s, attr)
+        rows.append(row)
+    return rows
+
+
+def _failed_rows(trial: Trial, label: str, support: str, error: str) -> list[dict]:
+    return [{"strategy": label, "support": SUPPORT_LABELS[support], "trial": trial.name,
+             "subject": trial.subject, "condition": trial_condition(trial.name),
+             "component": comp, "value": np.nan, "r": np.nan, "error": error}
+            for comp in COMPONENTS + ("cop", "free_moment")]
+
+
+def summarise(validation: pd.DataFrame) -> pd.DataFrame:
+    """One row per strategy: mean / median / max over trials (columns
+    :data:`SUMMARY_COLUMNS` then :data:`EXTRA_SUMMARY_COLUMNS`)."""
+    rows = []
+    for label, group in validation.groupby("strategy", sort=False):
+        by = {c: g.set_index("trial") for c, g in group.groupby("component")}
+        ok = by["vertical"]["value"].notna()
+        row = {"strategy": label, "support": group["support"].iloc[0], "trials": int(ok.sum()),
+               "failed_trials": int((~ok).sum())}
+        for comp in COMPONENTS:
+            v = by[comp]["value"]
+            row[f"{comp}_rmse_bw_mean"] = v.mean()
+            row[f"{comp}_rmse_bw_median"] = v.median()
+            row[f"{comp}_rmse_bw_max"] = v.max()
+            row[f"{comp}_r_mean"] = by[comp]["r"].mean()
+        cop = by["cop"]["value"]
+        row.update(cop_error_mm_mean=cop.mean(), cop_error_mm_median=cop.median(),
+                   cop_error_mm_max=cop.max(),
+                   free_moment_rmse_mean=by["free_moment"]["value"].mean(),
+                   max_force_residual=by["vertical"].get("max_force_residual", pd.Series()).max(),
+                   max_moment_residual=by["vertical"].get("max_moment_residual", pd.Series()).max(),
+                   non_ok_samples=by["vertical"].get("non_ok_samples", pd.Series()).sum())
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    if table.empty:
+        return pd.DataFrame(columns=SUMMARY_COLUMNS + EXTRA_SUMMARY_COLUMNS)
+    return table[SUMMARY_COLUMNS + EXTRA_SUMMARY_COLUMNS].sort_values(
+        "vertical_rmse_bw_mean", na_position="last").reset_index(drop=True)
+
+
+def validate(data_dir, strategies=None, oracle: bool = False, *,
+             settings: LabSettings | None = None, masses: dict | None = None,
+             threshold: float = 20.0, trials=None) -> ValidationResult:
+    """Run ``strategies`` (None: every registered one; else names or (name, params)
+    pairs) over the trials of ``data_dir`` (or the ``trials`` paths given).
+
+    ``oracle=False``: support from kinematic events; ``oracle=True``: support mask
+    from the plates (labelled ``plates (oracle)``). ``masses`` subject -> kg defaults
+    to the ``anthropometrics.csv`` found under ``data_dir``.
+    """
+    support = "plates" if oracle else "kinematic"
+    paths = [Path(p) for p in trials] if trials is not None else find_trials(data_dir)
+    if not paths:
+        raise FileNotFoundError(f"no trials (.trc with a _grf.mot) under {data_dir}")
+    masses = read_masses(data_dir) if masses is None else masses
+    rows: list[dict] = []
+    traces: dict = {}
+    notes: list[str] = []
+    for path in paths:
+        subject = path.parent.name
+        if subject not in masses:
+            raise ValueError(f"no mass for subject {subject!r} (trial {path.name}); "
+                             "give masses= or an anthropometrics.csv")
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            trial = load_trial(path, settings=settings, mass=masses[subject], subject=subject,
+                               threshold=threshold)
+        notes += [f"{path.stem}: {w.message}" for w in caught]
+        problem, idx = trial.problem(support)
+        trace = {"time": problem.time, "measured": trial.measured.forces[idx, :, 2],
+                 "window": trial.measured_double_support[idx], "feet": trial.feet,
+                 "weight": trial.mass * trial.gravity, "predicted": {}}
+        for name, params in _strategy_list(strategies):
+            label = _label(name, params)
+            try:
+                solution = get_strategy(name, **params).solve(problem)
+            except Exception as exc:  # one failing strategy must not stop the others
+                rows += _failed_rows(trial, label, support, f"{type(exc).__name__}: {exc}")
+                notes.append(f"{trial.name}: {label} failed: {exc}")
+                continue
+            rows += _score_rows(trial, label, support, solution, problem, idx)
+            trace["predicted"][label] = solution.forces[..., 2]
+        traces[trial.name] = trace
+    validation = pd.DataFrame(rows)
+    return ValidationResult(validation, summarise(validation), traces, notes)
+
+
+def _markdown(summary: pd.DataFrame, support: str) -> str:
+    cols = SUMMARY_COLUMNS + ["vertical_rmse_bw_median", "free_moment_rmse_mean", "failed_trials"]
+    lines = [f"# Validation against measured double support ({support})", "",
+             f"Data: {CITATION}", "",
+             "Errors over the measured double support (both plates > 20 N); RMSE in % body "
+             "weight, CoP error in mm, free moment RMSE in N m; mean over trials unless named.",
+             "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for _, row in summary.iterrows():
+        cells = []
+        for c in cols:
+            v = row[c]
+            cells.append(f"{v:.3g}" if isinstance(v, float) else str(v))
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _figure(name: str, trace: dict, path: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    feet = trace["feet"]
+    fig, axes = plt.subplots(1, len(feet), figsize=(5 * len(feet), 3.6), sharey=True)
+    t = trace["time"]
+    window = trace["window"]
+    bw = trace["weight"]
+    for k, (ax, foot) in enumerate(zip(np.atleast_1d(axes), feet)):
+        if window.any():
+            ax.axvspan(t[window][0], t[window][-1], color="0.9", label="measured double support")
+        ax.plot(t, trace["measured"][:, k] / bw, color="k", lw=2.0, label="measured")
+        for label, fz in trace["predicted"].items():
+            ax.plot(t, fz[:, k] / bw, lw=1.0, label=label)
+        if window.any():
+            ax.set_xlim(t[window][0] - 0.1, t[window][-1] + 0.1)
+        ax.set_title(f"{name}: foot {foot}")
+        ax.set_xlabel("time [s]")
+        if k == 0:
+            ax.set_ylabel("vertical force [body weight]")
+    np.atleast_1d(axes)[-1].legend(fontsize=6, loc="best")
+    fig.text(0.01, 0.01, "Data: Schreiber & Moissenet 2019, Sci. Data 6:111", fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def write_validation(result: ValidationResult, out_dir, figures: bool = True) -> Path:
+    """Write ``validation.csv``, ``validation_summary.csv``, ``validation_summary.md``
+    and (``figures``) ``<trial>_vertical.png`` into ``out_dir``; returns ``out_dir``."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    result.validation.to_csv(out / "validation.csv", index=False)
+    result.summary.to_csv(out / "validation_summary.csv", index=False)
+    support = result.summary["support"].iloc[0] if len(result.summary) else ""
+    (out / "validation_summary.md").write_text(_markdown(result.summary, support))
+    if figures:
+        for name, trace in result.traces.items():
+            _figure(name, trace, out / f"{name}_vertical.png")
+    return out
