@@ -1,0 +1,195 @@
+"""Kajita et al. (IROS 2010) distribution ratio, closed form, vectorised over time.
+
+Double support (contacts 0 and 1, by default "L" and "R"):
+
+- closest points ``c_0``, ``c_1`` of the two sole rectangles (horizontal projections,
+  each turned by its yaw), computed in batch over the 2 x 4 x 4 vertex-edge pairs;
+- ratio ``alpha = clip((z - c_0) . (c_1 - c_0) / |c_1 - c_0|^2, 0, 1)`` with ``z`` the
+  ZMP (``Problem.zmp``, plane at the mean sole height): the ZMP's projection on the
+  segment ``c_0 c_1``. A ZMP inside sole 1 gives ``alpha = 1`` and one inside sole 0
+  gives ``alpha = 0`` without a special case (the rule of Kajita's paper and
+  hrpsys-base): the line through ``c_k`` normal to ``c_1 - c_0`` separates the two
+  soles, so every point of sole 0 projects to ``alpha <= 0`` and every point of sole 1
+  to ``alpha >= 1``. Where two sole edges are parallel the closest points are not
+  unique, but every choice differs by a shift along the edges, perpendicular to
+  ``c_1 - c_0``, so alpha is the same;
+- shares ``s_1 = alpha``, ``s_0 = 1 - alpha``: ``f_k = s_k F`` (all three components).
+
+Single support: the supporting foot takes the whole demand (``s = 1``), applied at the
+ZMP of its sole's plane, as in the seed paper's eqs. (4)-(5), plus the vertical free
+moment that closes the yaw equation.
+
+Ankle moments split the same way (Kajita's ``tau_R = alpha tau_0``). With ``a_k`` the
+ankle points, the ankles must supply the moment left over by the forces applied there,
+
+    tau_0 = M_O - sum_k a_k x f_k                                   [N m],
+
+and foot k gets ``tau_k = s_k tau_0``. Then ``sum_k (a_k x f_k + tau_k) = M_O`` and
+``sum_k f_k = F`` hold identically, for any ZMP, height or ``Ldot_G``. Each ankle
+wrench ``(f_k, tau_k)`` is then written as a CoP on the sole's plane plus a vertical
+free moment (:func:`cops_from_ankle_wrenches`), which is exact whenever ``f_k,z > 0``.
+In closed form the CoP is the ZMP moved by the ankle's offset from the share-weighted
+ankle point: foot k's moment about the origin is ``s_k (M_O + (a_k - a_bar) x F)``,
+``a_bar = sum_j s_j a_j``, i.e. the demand's line of action shifted by ``a_k - a_bar``.
+
+Per-sample statuses: ``singular`` where the soles touch or overlap (closest-point
+distance below ``min_separation``; substitute: the ZMP's projection on the segment
+between the sole centres, clamped) or a foot with a vanishing normal force would need
+a horizontal moment (substitute: that moment is kept as a free moment at the sole
+centre); ``inadmissible`` where a CoP leaves its sole or the friction demand (16)
+exceeds the coefficient (with ``alpha`` in [0, 1] no foot pulls).
+
+hrpsys-base (``SimpleZMPDistributor``) and mc_rtc's LIPM stabilizer use variants: the
+former takes the points of each sole nearest to the ZMP and applies the split to
+vertical forces only; the latter puts a pressure ratio as a soft term in its QP.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..contact import admissibility, cop_from_centre_wrench
+from ..problem import Problem
+from ..registry import register
+from ..solution import Status
+from ..strategy import SolvedArrays, Strategy, StrategyError
+from .zielinska_trojnecki import _segment_share
+
+__all__ = ["KajitaRatio", "ankle_moment_demand", "closest_points", "cops_from_ankle_wrenches",
+           "sole_corners"]
+
+
+@register
+class KajitaRatio(Strategy):
+    name = "kajita_ratio"
+    summary = "Kajita 2010 ratio: ZMP projected between the soles' closest points, wrench split by it"
+    max_contacts = 2
+
+    def __init__(self, *, min_separation: float = 1e-6):
+        if not min_separation >= 0:
+            raise StrategyError(f"kajita_ratio min_separation must be >= 0 m, got {min_separation}")
+        self.min_separation = float(min_separation)  # m
+
+    def _solve(self, problem: Problem) -> SolvedArrays:
+        t, n = problem.support.shape
+        shares = problem.support.astype(float)  # single support: s = 1 for the foot down
+        status = np.full(t, Status.OK, dtype=np.int8)
+        distance = np.full(t, np.nan)
+
+        double = np.flatnonzero(problem.n_support == 2)
+        if double.size:
+            alpha, distance[double], touching = self._alpha(problem, double)
+            shares[double] = np.stack([1.0 - alpha, alpha], axis=1)
+            status[double[touching]] = Status.SINGULAR
+
+        forces = shares[..., None] * problem.force[:, None, :]
+        ankle_moments = shares[..., None] * ankle_moment_demand(problem, forces)[:, None, :]
+        cops, moments, substituted = cops_from_ankle_wrenches(problem, forces, ankle_moments)
+        status[substituted] = Status.SINGULAR
+
+        inadmissible = ~admissibility(problem, forces, cops).all & (status == Status.OK)
+        status[inadmissible] = Status.INADMISSIBLE
+        alpha_all = shares[:, 1] if n == 2 else np.zeros(t)
+        return SolvedArrays(forces, cops, moments, status,
+                            extras={"alpha": alpha_all, "sole_distance": distance})
+
+    def _alpha(self, problem: Problem, idx: np.ndarray):
+        """(D,) alpha, (D,) distance between the soles [m], (D,) touching flags."""
+        corners = sole_corners(problem)[idx]  # (D, 2, 4, 2)
+        c0, c1, distance = closest_points(corners[:, 0], corners[:, 1])
+        zmp = problem.zmp[idx, :2]
+        touching = distance < self.min_separation
+        alpha = _segment_share(c1, c0, zmp)
+        if touching.any():
+            centres = problem.contact_positions[idx][touching][..., :2]
+            alpha[touching] = _segment_share(centres[:, 1], centres[:, 0], zmp[touching])
+        return alpha, distance, touching
+
+
+def sole_corners(problem: Problem) -> np.ndarray:
+    """(T, N, 4, 2) horizontal corners [m] of every sole rectangle, counter-clockwise:
+    ``o + Rz(yaw) (+-X, +-Y)``."""
+    signs = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
+    local = signs[None, :, :] * np.stack([problem.half_length, problem.half_width], axis=1)[:, None, :]
+    c, s = np.cos(problem.contact_yaw)[..., None], np.sin(problem.contact_yaw)[..., None]
+    u, v = local[None, ..., 0], local[None, ..., 1]  # (1, N, 4)
+    centre = problem.contact_positions[..., None, :2]
+    return centre + np.stack([c * u - s * v, s * u + c * v], axis=-1)
+
+
+def closest_points(poly_a: np.ndarray, poly_b: np.ndarray):
+    """Closest points of two convex polygons, in batch.
+
+    ``poly_a``, ``poly_b``: (S, V, 2) vertices in order [m]. For disjoint convex
+    polygons a closest pair always contains a vertex of one polygon, so the minimum
+    over every (vertex of one, edge of the other) pair is exact. Returns
+    ``(p_a, p_b, distance)``: (S, 2), (S, 2), (S,). Overlapping polygons give distance
+    0 and an arbitrary common point.
+    """
+    def vertex_to_edges(vertices, poly):
+        start = poly[:, None, :, :]  # (S, 1, V, 2)
+        edge = np.roll(poly, -1, axis=1)[:, None, :, :] - start
+        rel = vertices[:, :, None, :] - start  # (S, V, V, 2)
+        length2 = (edge * edge).sum(axis=-1)
+        u = np.clip((rel * edge).sum(axis=-1) / np.where(length2 > 0, length2, 1.0), 0.0, 1.0)
+        foot = start + u[..., None] * edge
+        gap = vertices[:, :, None, :] - foot
+        return (gap * gap).sum(axis=-1).reshape(len(poly), -1), \
+            np.broadcast_to(vertices[:, :, None, :], foot.shape).reshape(len(poly), -1, 2), \
+            foot.reshape(len(poly), -1, 2)
+
+    d_ab, va, fb = vertex_to_edges(poly_a, poly_b)  # vertex of a, point of b
+    d_ba, vb, fa = vertex_to_edges(poly_b, poly_a)  # vertex of b, point of a
+    d2 = np.concatenate([d_ab, d_ba], axis=1)
+    pa = np.concatenate([va, fa], axis=1)
+    pb = np.concatenate([fb, vb], axis=1)
+    best = np.argmin(d2, axis=1)
+    rows = np.arange(len(d2))
+    distance = np.sqrt(d2[rows, best])
+    overlap = _overlapping(poly_a, poly_b)
+    distance = np.where(overlap, 0.0, distance)
+    return pa[rows, best], pb[rows, best], distance
+
+
+def _overlapping(poly_a: np.ndarray, poly_b: np.ndarray) -> np.ndarray:
+    """(S,) True where the convex polygons intersect (separating-axis test on the edge
+    normals of both)."""
+    separated = np.zeros(len(poly_a), dtype=bool)
+    for poly in (poly_a, poly_b):
+        edge = np.roll(poly, -1, axis=1) - poly
+        normal = np.stack([-edge[..., 1], edge[..., 0]], axis=-1)  # (S, V, 2)
+        pa = np.einsum("svi,swi->svw", normal, poly_a)
+        pb = np.einsum("svi,swi->svw", normal, poly_b)
+        gap = (pa.min(axis=2) > pb.max(axis=2)) | (pb.min(axis=2) > pa.max(axis=2))
+        separated |= gap.any(axis=1)
+    return ~separated
+
+
+def ankle_moment_demand(problem: Problem, forces: np.ndarray) -> np.ndarray:
+    """(T, 3) moment the ankles must supply [N m]: ``M_O - sum_k a_k x f_k`` with the
+    forces ``forces`` (T, N, 3) applied at the ankle points ``a_k``."""
+    return problem.moment - np.cross(problem.ankle_points, forces).sum(axis=1)
+
+
+def cops_from_ankle_wrenches(problem: Problem, forces: np.ndarray, ankle_moments: np.ndarray,
+                             min_normal_share: float = 1e-9):
+    """CoP on each sole's plane and vertical free moment of the wrench ``(f_k, tau_k)``
+    given at the ankle point ``a_k``.
+
+    The moment at the sole centre ``o_k`` is ``tau_k + (a_k - o_k) x f_k``; it is turned
+    into a CoP by :func:`grfdist.contact.cop_from_centre_wrench`, exact for
+    ``f_k,z > min_normal_share F_z``. Below that the wrench stays at the sole centre
+    with its whole moment as free moment (still exact). Swing contacts get zero.
+
+    Returns ``(cops, free_moments, substituted)``: (T, N, 3), (T, N, 3) and (T,) True
+    where a supporting contact keeps a non-zero horizontal free moment.
+    """
+    support = problem.support[..., None]
+    forces = np.where(support, forces, 0.0)
+    lever = problem.ankle_points - problem.contact_positions
+    centre_moments = np.where(support, ankle_moments + np.cross(lever, forces), 0.0)
+    threshold = min_normal_share * problem.force[:, 2:3]  # (T, 1) N
+    cops, free = cop_from_centre_wrench(np.array(problem.contact_positions), forces,
+                                        centre_moments, min_normal=threshold)
+    substituted = ((free[..., :2] != 0).any(axis=-1) & problem.support).any(axis=1)
+    return cops, free, substituted
