@@ -55,7 +55,7 @@ class FootstepPlan:
     preview-controlled CoM reacts to the first weight shift as soon as it enters the
     preview window; if it is in the window already at t = 0 (``initial_standing`` too
     short) the ZMP makes an excursion at the start: keep ``initial_standing`` near the
-    preview time for a tall body (the human gait: 0.24 m excursion with 0.5 s, none
+    preview time for a tall body (the human gait: 0.23 m excursion with 0.5 s, none
     beyond the 7 mm walking error with 1.6 s).
     The defaults are those of the small biped (:data:`grfdist.motion.lipm.SMALL_BIPED`).
     """

@@ -28,7 +28,12 @@ the control summed back to the jerk is
 
     u_k = -G_i sum_(i<=k) e_i - G_x x_k - sum_(j=1..N_L) G_d(j) p_ref,(k+j).
 
-Past the end of the reference the last value is held. Both horizontal axes use the same
+The controller takes the reference as held at its last previewed value beyond the
+window: the tail ``sum_(j > N_L) G_d(j) = (R + Bt' P Bt)^-1 Bt' (I - Ac')^-1 X_(N_L)``
+is added to ``G_d(N_L)``. Then ``sum_j G_d(j) = -G_x[0]`` and a body standing on a
+constant reference stays at rest wherever it stands (a truncated sum would push it by
+a jerk proportional to its distance from the origin). Past the end of the reference
+its last value is held. Both horizontal axes use the same
 gains. The accelerations returned are the model's state, so ``p = c - z_c c'' / g``
 holds exactly at every sample and ``c`` is the cubic spline of the piecewise-constant
 jerk (no finite differences).
@@ -118,6 +123,9 @@ def preview_gains(dt: float, com_height: float, gravity: float = 9.81, *,
     for j in range(1, n_preview):
         gd[j] = inv * (bt[:, 0] @ x)
         x = ac.T @ x
+    # the reference is taken as held beyond the window: the tail sum_(j > N_L) G_d(j)
+    # = (R + Bt' P Bt)^-1 Bt' (I - Ac')^-1 X_(N_L) goes to the last gain
+    gd[-1] += inv * (bt[:, 0] @ np.linalg.solve(np.eye(4) - ac.T, x))
     return PreviewGains(a, b, c, float(k[0]), k[1:].copy(), gd, p, float(dt),
                         float(com_height), float(gravity))
 
