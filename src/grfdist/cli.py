@@ -1,33 +1,45 @@
-"""Command line: ``grfdist demo``, ``grfdist strategies``, ``grfdist --version``."""
+"""Command line of grfdist.
+
+    grfdist run [CONFIG] [--out DIR] [--set KEY=VALUE ...] [--quiet] [--debug]
+    grfdist check CONFIG [--set KEY=VALUE ...]
+    grfdist strategies
+    grfdist --version
+"""
 
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 
 import pandas as pd
 
 from . import __version__
-from .registry import available_strategies, solve, strategy_class
+
+log = logging.getLogger("grfdist")
 
 
-def _demo(_args) -> int:
-    from .examples import double_support_transfer
-    from .metrics import summary_table
+def _run(args) -> int:
+    from .runner import run_experiment
+    result = run_experiment(args.config, overrides=args.set or [], out_dir=args.out,
+                            progress=not args.quiet and sys.stderr.isatty())
+    if not args.quiet:
+        print((result.out_dir / "summary.md").read_text(), end="")
+        print(f"results in {result.out_dir}/ ({result.timings.get('total', 0.0):.1f} s)")
+    return 0
 
-    problem = double_support_transfer()
-    solutions = [solve(problem, name) for name in available_strategies()
-                 if strategy_class(name).supports(problem.n_contacts)]
-    table = summary_table(problem, solutions)
-    print(f"grfdist {__version__}: one double-support phase, {problem.n_samples} samples, "
-          f"mass {problem.mass:g} kg, load passing from foot {problem.names[1]} to {problem.names[0]}")
-    with pd.option_context("display.width", 200, "display.max_columns", None,
-                           "display.float_format", "{:.4g}".format):
-        print(table.set_index("strategy").T.to_string())
+
+def _check(args) -> int:
+    from .config import load_config
+    cfg, _ = load_config(args.config, args.set or [])
+    points = len(cfg.sweep.expand()) if cfg.sweep else 0
+    print(f"{args.config}: valid ({cfg.motion.source} motion"
+          + (f", sweep of {points} points" if points else "") + ")")
     return 0
 
 
 def _strategies(_args) -> int:
+    from .registry import available_strategies, strategy_class
     rows = []
     for name in available_strategies():
         cls = strategy_class(name)
@@ -40,18 +52,42 @@ def _strategies(_args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="grfdist", description=__doc__)
+    parser = argparse.ArgumentParser(prog="grfdist", description="Ground-reaction-force distribution "
+                                     "strategies compared on the same equilibrium equations.")
     parser.add_argument("--version", action="version", version=f"grfdist {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logging")
     sub = parser.add_subparsers(dest="command", required=True)
-    sub.add_parser("demo", help="compare every strategy on a built-in double-support phase"
-                   ).set_defaults(func=_demo)
+    run = sub.add_parser("run", help="run an experiment (default: configs/default.yaml)")
+    run.add_argument("config", nargs="?", default=None, help="YAML experiment configuration")
+    run.add_argument("--out", default=None, help="result folder (default: results/<name>/)")
+    run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a config key")
+    run.add_argument("--quiet", action="store_true", help="no progress bar, no table")
+    run.set_defaults(func=_run)
+    check = sub.add_parser("check", help="validate a configuration without running it")
+    check.add_argument("config")
+    check.add_argument("--set", action="append", metavar="KEY=VALUE")
+    check.set_defaults(func=_check)
     sub.add_parser("strategies", help="list the registered strategies").set_defaults(func=_strategies)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
+    from .config_loading import ConfigError
+    from .problem import ProblemError
+    from .runner import RunError
+    from .strategy import StrategyError
+
     args = build_parser().parse_args(argv)
-    return args.func(args)
+    quiet = getattr(args, "quiet", False)
+    logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING if quiet else logging.INFO,
+                        format="%(levelname)s %(name)s: %(message)s")
+    try:
+        return args.func(args)
+    except (ConfigError, RunError, ProblemError, StrategyError) as exc:
+        if args.debug:
+            raise
+        print(f"grfdist: error: {exc}", file=sys.stderr)
+        return 2 if isinstance(exc, ConfigError) else 1
 
 
 if __name__ == "__main__":

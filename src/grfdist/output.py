@@ -13,7 +13,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["atomic_folder", "environment_versions", "git_commit", "write_json"]
+__all__ = ["atomic_folder", "environment_versions", "git_commit", "json_text", "write_atomic", "write_json"]
 
 _VERSIONED = ("grfdist", "numpy", "scipy", "pandas", "pyarrow", "cvxpy", "clarabel", "qpsolvers",
               "daqp", "quadprog", "osqp", "pin", "pydantic", "pyyaml", "matplotlib")
@@ -62,7 +62,7 @@ def git_commit(folder: Path | None = None) -> str | None:
     return out.stdout.strip() or None if out.returncode == 0 else None
 
 
-def write_json(path: Path, data) -> None:
+def json_text(data) -> str:
     """Pretty JSON; numpy scalars and paths become plain values."""
     def default(obj):
         if hasattr(obj, "item"):
@@ -70,4 +70,18 @@ def write_json(path: Path, data) -> None:
         if isinstance(obj, Path):
             return str(obj)
         raise TypeError(f"cannot write {type(obj).__name__} to JSON")
-    Path(path).write_text(json.dumps(data, indent=2, default=default, sort_keys=False) + "\n")
+    return json.dumps(data, indent=2, default=default) + "\n"
+
+
+def write_json(path: Path, data) -> None:
+    """Write ``data`` as pretty JSON to ``path``."""
+    Path(path).write_text(json_text(data))
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to a temporary file beside ``path``, then rename it over ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.partial")
+    tmp.write_text(text)
+    os.replace(tmp, path)

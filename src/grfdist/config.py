@@ -1,0 +1,145 @@
+"""Experiment configuration (validated YAML).
+
+Sections: ``name``, ``description``, ``motion`` (the motion source, selected by its
+``source`` key), ``robot`` (mass, CoM height), ``contacts`` (sole sizes, friction, ankle height), ``strategies``
+(``all`` or a list of ``{name, label, params}``), ``metrics`` (admissibility
+tolerances), ``output`` (folder, figures, samples) and an optional ``sweep``.
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, NonNegativeFloat, PositiveInt, field_validator, \
+    model_validator
+
+from .config_loading import ConfigError, apply_overrides, read_yaml, validate
+from .contact import AdmissibilityTolerance
+from .sources import ContactsConfig, MotionConfig, RobotConfig
+
+__all__ = ["ExperimentConfig", "load_config", "DEFAULT_CONFIG"]
+
+#: the configuration ``grfdist run`` uses without arguments
+DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "default.yaml"
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class StrategyEntry(Strict):
+    """One strategy of the comparison; ``label`` tells apart two entries of one strategy."""
+
+    name: str
+    label: str | None = None
+    params: dict[str, Any] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _known_to_the_registry(self):
+        from .registry import get_strategy
+        from .strategy import StrategyError
+        try:
+            get_strategy(self.name, **self.params)
+        except StrategyError as exc:
+            raise ValueError(str(exc)) from None
+        return self
+
+    @property
+    def display_name(self) -> str:
+        return self.label or self.name
+
+
+class MetricsConfig(Strict):
+    """Slack before a contact counts as violating a limit."""
+
+    normal_force_tol: NonNegativeFloat = 1e-6  # N
+    cop_tol: NonNegativeFloat = 1e-6  # m
+    friction_tol: NonNegativeFloat = 1e-6  # relative
+
+    def tolerance(self) -> AdmissibilityTolerance:
+        return AdmissibilityTolerance(self.normal_force_tol, self.cop_tol, self.friction_tol)
+
+
+class OutputConfig(Strict):
+    dir: Path | None = Field(None, description="default: results/<name>/")
+    figures: bool = True
+    samples: bool = True
+
+
+class SweepConfig(Strict):
+    """Runs over a grid (every combination) and/or explicit points of dotted keys."""
+
+    grid: dict[str, list[Any]] = Field(default_factory=dict)
+    points: list[dict[str, Any]] = Field(default_factory=list)
+    executor: Literal["local", "dask"] = "local"
+    jobs: PositiveInt = 1
+    address: str | None = Field(None, description="dask scheduler address, e.g. tcp://127.0.0.1:8786")
+
+    @model_validator(mode="after")
+    def _has_points(self):
+        if not self.grid and not self.points:
+            raise ValueError("a sweep needs a 'grid' or 'points'")
+        for key in list(self.grid) + [k for p in self.points for k in p]:
+            if key.split(".")[0] in ("sweep", "output"):
+                raise ValueError(f"cannot sweep over {key!r}")
+        for key, values in self.grid.items():
+            if not values:
+                raise ValueError(f"grid key {key!r} has no values")
+        if self.executor == "dask" and not self.address:
+            raise ValueError("executor 'dask' needs the scheduler 'address'")
+        return self
+
+    def expand(self) -> list[dict[str, Any]]:
+        """Every sweep point as a {dotted key: value} mapping: the grid's product, then
+        the explicit points."""
+        keys = list(self.grid)
+        grid = [dict(zip(keys, values)) for values in itertools.product(*self.grid.values())] if keys else []
+        return grid + [dict(p) for p in self.points]
+
+
+class ExperimentConfig(Strict):
+    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    description: str = ""
+    motion: MotionConfig
+    robot: RobotConfig = RobotConfig()
+    contacts: ContactsConfig = ContactsConfig()
+    strategies: Literal["all"] | list[StrategyEntry] = "all"
+    metrics: MetricsConfig = MetricsConfig()
+    output: OutputConfig = OutputConfig()
+    sweep: SweepConfig | None = None
+
+    @field_validator("strategies")
+    @classmethod
+    def _distinct_labels(cls, value):
+        if isinstance(value, list):
+            labels = [s.display_name for s in value]
+            repeated = sorted({x for x in labels if labels.count(x) > 1})
+            if repeated:
+                raise ValueError(f"strategy entries must have distinct labels, repeated: {repeated}")
+            if not value:
+                raise ValueError("the strategy list is empty")
+        return value
+
+    def output_dir(self) -> Path:
+        return self.output.dir if self.output.dir is not None else Path("results") / self.name
+
+
+def load_config(source: str | Path | dict | ExperimentConfig | None = None,
+                overrides: list[str] | tuple[str, ...] = ()) -> tuple[ExperimentConfig, dict]:
+    """Validated config and the raw mapping it came from (after ``overrides``).
+    ``source``: a YAML path (None: ``configs/default.yaml``), a mapping or a config."""
+    if isinstance(source, ExperimentConfig):
+        raw = source.model_dump(mode="json", exclude_none=True)
+        label = f"config {source.name!r}"
+    elif isinstance(source, dict):
+        raw, label = source, "config"
+    else:
+        path = Path(source) if source is not None else DEFAULT_CONFIG
+        raw, label = read_yaml(path), str(path)
+    raw = apply_overrides(raw, list(overrides))
+    return validate(ExperimentConfig, raw, label), raw
+
+
+__all__ += ["ConfigError"]
