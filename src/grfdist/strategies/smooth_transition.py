@@ -1,0 +1,254 @@
+"""Smooth transition assumption (Ren, Jones & Howard 2008, J Biomech; as in OpenSimRT).
+
+During double support the trailing foot's load decays along fixed curves of time and
+the leading foot takes the rest. With ``t`` the time since the leading foot's heel
+strike and ``T`` half the double-support duration, ``x = t / T`` in [0, 2]:
+
+- vertical force, medio-lateral force and the ankle moments:
+  ``c_v(x) = exp(-x^3)`` (1 at x = 0, e^-1 at x = 1, e^-8 at x = 2);
+- antero-posterior force:
+  ``c_ap(x) = k1 exp(-(x - 2/3)^2) - k2 x``, ``k1 = e^(4/9)``, ``k2 = (k1 / 2) e^(-16/9)``
+  (``Tp = 2T/3``; 1 at x = 0 and 0 at x = 2; peaks near 1.47 at x = 2/3: the trailing
+  foot pushes harder than the total while the leading foot brakes).
+
+Trailing force ``f_T = c_ap (W . e_ap) e_ap + c_v (W . e_ml) e_ml + c_v W_z e_z`` with
+``e_ap = (cos psi, sin psi, 0)``, ``e_ml = (-sin psi, cos psi, 0)`` the heading frame
+(``psi = Problem.heading_yaw``) and ``W`` the reference force; leading ``f_L = F - f_T``.
+``reference="instantaneous"`` (default): ``W = F(t)``, the current total.
+``reference="heel_strike"``: ``W = F(t_HS)``, the total at the leading foot's heel strike
+(Ren et al.'s and OpenSimRT's form); a phase whose heel strike is not observed uses its
+first sample. ``anterior="exponential"`` replaces ``c_ap`` by ``c_v`` (what OpenSimRT's
+current code does).
+
+Moments: with the forces applied at the ankle points ``a_k``, the ankles must supply
+``tau_0 = M_O - sum_k a_k x f_k``. The trailing ankle moment is ``c_v tau_0`` (or, with
+``reference="heel_strike"``, ``c_v`` times the trailing ankle moment at the reference
+sample, ``M_O - a_T x F`` there) and the leading one the rest, so both the force and the
+moment equations hold identically. Each ankle wrench becomes a CoP on its sole's plane
+plus a vertical free moment, exact while ``f_z > 0`` (see
+:func:`~grfdist.strategies.kajita_ratio.cops_from_ankle_wrenches`). Single support:
+the whole demand at the ZMP of the sole's plane plus the free yaw moment.
+
+Timing from the support schedule (:mod:`grfdist.schedule`; events at the first sample
+of the new state). A complete phase has ``t = time - heel_strike`` and
+``2T = toe_off - heel_strike``. A phase cut by the trajectory borrows the duration
+``D_ref`` of the nearest complete phase (nearest start time, the earlier on a tie):
+
+- heel strike seen, toe off not (cut at the end): ``t`` from the heel strike,
+  ``2T = max(D_ref, time[last] - heel_strike)``;
+- toe off seen, heel strike not (cut at the start): ``2T = max(D_ref, toe_off -
+  time[first])`` and the heel strike is placed at ``toe_off - 2T``;
+- neither seen: ``t`` from the first sample, ``2T = max(D_ref, time[last] -
+  time[first])``.
+
+The ``max`` keeps ``x`` in [0, 2]. Real time stamps are required (``Problem.time``
+strictly increasing, in seconds); a Problem built without them numbers the samples
+0, 1, 2 s, which this rule would take literally.
+
+Per-sample statuses: ``singular`` where the documented substitutes are used: no
+complete phase to borrow a duration from (the observed span is used), roles unknown
+(both events unobserved; the foot whose ankle is further forward along ``e_ap`` is taken
+as leading), the landing foot lifts off again (``consistent = False``; it stays the
+leading foot), or a foot with a vanishing normal force (below ``min_normal_share F_z``)
+would need a horizontal moment (kept as a free moment at the sole centre);
+``inadmissible`` where a foot pulls, a CoP leaves its sole or the friction demand (16)
+exceeds the coefficient.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..contact import admissibility
+from ..problem import Problem
+from ..registry import register
+from ..schedule import ScheduleError, SupportSchedule, support_schedule
+from ..solution import Status
+from ..strategy import SolvedArrays, Strategy, StrategyError
+from .kajita_ratio import ankle_moment_demand, cops_from_ankle_wrenches
+
+__all__ = ["K1", "K2", "PhaseClock", "SmoothTransition", "anterior_curve", "phase_clock", "vertical_curve"]
+
+K1 = float(np.exp(4.0 / 9.0))
+K2 = float(K1 / 2.0 * np.exp(-16.0 / 9.0))
+
+
+def vertical_curve(x):
+    """Trailing share of the vertical and medio-lateral force and of the moments,
+    ``exp(-x^3)``, at ``x = t / T``."""
+    x = np.asarray(x, dtype=float)
+    return np.exp(-x**3)
+
+
+def anterior_curve(x):
+    """Trailing share of the antero-posterior force,
+    ``k1 exp(-(x - 2/3)^2) - k2 x``, at ``x = t / T``."""
+    x = np.asarray(x, dtype=float)
+    return K1 * np.exp(-(x - 2.0 / 3.0) ** 2) - K2 * x
+
+
+class PhaseClock(NamedTuple):
+    """Per-sample timing of the double-support phases, arrays of length T (NaN or -1
+    outside double support)."""
+
+    x: np.ndarray  # t / T
+    t: np.ndarray  # s, time since the (possibly placed) heel strike
+    half_duration: np.ndarray  # s, T
+    leading: np.ndarray  # contact index
+    trailing: np.ndarray  # contact index
+    reference: np.ndarray  # sample index of the phase's first sample (its heel strike if seen)
+    borrowed: np.ndarray  # bool, duration taken from the nearest complete phase
+    substituted: np.ndarray  # bool, a singular substitute was used
+
+
+def phase_clock(problem: Problem, schedule: SupportSchedule) -> PhaseClock:
+    """Time since heel strike and half duration of every double-support sample, by the
+    rules of the module docstring. Loops over phases, not samples."""
+    n_t = problem.n_samples
+    time = problem.time
+    clock = PhaseClock(
+        x=np.full(n_t, np.nan), t=np.full(n_t, np.nan), half_duration=np.full(n_t, np.nan),
+        leading=np.full(n_t, -1), trailing=np.full(n_t, -1), reference=np.full(n_t, -1),
+        borrowed=np.zeros(n_t, bool), substituted=np.zeros(n_t, bool))
+    complete = [(float(time[p.start]), p.duration) for p in schedule.phases if p.complete]
+    starts = np.array([c[0] for c in complete])
+    durations = np.array([c[1] for c in complete])
+    psi = problem.heading_yaw
+    for phase in schedule.phases:
+        rows = slice(phase.start, phase.stop)
+        first, last = float(time[phase.start]), float(time[phase.stop - 1])
+        substituted = not phase.consistent
+        borrowed = False
+        if phase.complete:
+            origin, duration = phase.heel_strike, phase.duration
+        else:
+            if durations.size:
+                d_ref = float(durations[np.argmin(np.abs(starts - first))])
+                borrowed = True
+            else:
+                d_ref, substituted = 0.0, True
+            if phase.heel_strike is not None:
+                origin = phase.heel_strike
+                duration = max(d_ref, last - origin)
+            elif phase.toe_off is not None:
+                duration = max(d_ref, phase.toe_off - first)
+                origin = phase.toe_off - duration
+            else:
+                origin, duration, substituted = first, max(d_ref, last - first), True
+        leading, trailing = phase.leading, phase.trailing
+        if leading < 0:  # roles unknown: the foot further forward along the heading leads
+            a = problem.ankle_points[phase.start, list(phase.pair), :2]
+            forward = a @ np.array([np.cos(psi[phase.start]), np.sin(psi[phase.start])])
+            leading = phase.pair[int(np.argmax(forward))]
+            trailing = phase.pair[1] if leading == phase.pair[0] else phase.pair[0]
+            substituted = True
+        t = time[rows] - origin
+        clock.t[rows] = t
+        clock.half_duration[rows] = duration / 2.0
+        clock.x[rows] = 2.0 * t / duration if duration > 0 else 0.0
+        clock.leading[rows] = leading
+        clock.trailing[rows] = trailing
+        clock.reference[rows] = phase.start
+        clock.borrowed[rows] = borrowed
+        clock.substituted[rows] = substituted
+    return clock
+
+
+@register
+class SmoothTransition(Strategy):
+    name = "smooth_transition"
+    summary = "Smooth transition assumption: trailing foot's load decays along fixed curves of time"
+    max_contacts = 2
+
+    def __init__(self, *, reference: str = "instantaneous", anterior: str = "ren",
+                 min_normal_share: float = 1e-6):
+        if reference not in ("instantaneous", "heel_strike"):
+            raise StrategyError(f"smooth_transition reference must be 'instantaneous' or "
+                                f"'heel_strike', got {reference!r}")
+        if anterior not in ("ren", "exponential"):
+            raise StrategyError(f"smooth_transition anterior must be 'ren' or 'exponential', "
+                                f"got {anterior!r}")
+        if not 0 <= min_normal_share < 1:
+            raise StrategyError(f"smooth_transition min_normal_share must be in [0, 1), "
+                                f"got {min_normal_share}")
+        self.reference = reference
+        self.anterior = anterior
+        self.min_normal_share = float(min_normal_share)
+
+    def _solve(self, problem: Problem) -> SolvedArrays:
+        _check_time(problem.time)
+        try:
+            schedule = support_schedule(problem.support, problem.time)
+        except ScheduleError as exc:
+            raise StrategyError(f"smooth_transition: {exc}") from None
+        n_t, n = problem.support.shape
+        status = np.full(n_t, Status.OK, dtype=np.int8)
+        forces = problem.support[..., None] * problem.force[:, None, :]  # single support
+        moment_share = problem.support.astype(float)
+
+        clock = phase_clock(problem, schedule)
+        ds = np.flatnonzero(clock.trailing >= 0)
+        if ds.size:
+            x = clock.x[ds]
+            c_v = vertical_curve(x)
+            c_ap = anterior_curve(x) if self.anterior == "ren" else c_v
+            lead, trail = clock.leading[ds], clock.trailing[ds]
+            ref = ds if self.reference == "instantaneous" else clock.reference[ds]
+            f_trail = _trailing_force(problem.force[ref], problem.heading_yaw[ref],
+                                      problem.heading_yaw[ds], c_ap, c_v)
+            forces[ds, trail] = f_trail
+            forces[ds, lead] = problem.force[ds] - f_trail
+            status[ds[clock.substituted[ds]]] = Status.SINGULAR
+
+        tau_0 = ankle_moment_demand(problem, forces)
+        ankle_moments = moment_share[..., None] * tau_0[:, None, :]
+        if ds.size:
+            if self.reference == "instantaneous":
+                tau_trail = c_v[:, None] * tau_0[ds]
+            else:
+                a_trail = problem.ankle_points[ref, trail]
+                whole = problem.moment[ref] - np.cross(a_trail, problem.force[ref])
+                tau_trail = c_v[:, None] * whole
+            ankle_moments[ds, trail] = tau_trail
+            ankle_moments[ds, lead] = tau_0[ds] - tau_trail
+
+        cops, moments, substituted = cops_from_ankle_wrenches(
+            problem, forces, ankle_moments, min_normal_share=self.min_normal_share)
+        status[substituted] = Status.SINGULAR
+        inadmissible = ~admissibility(problem, forces, cops).all & (status == Status.OK)
+        status[inadmissible] = Status.INADMISSIBLE
+        extras = {"x": clock.x, "phase_time": clock.t, "half_duration": clock.half_duration,
+                  "trailing": clock.trailing, "duration_borrowed": clock.borrowed}
+        return SolvedArrays(forces, cops, moments, status, extras=extras)
+
+
+def _trailing_force(reference_force, reference_yaw, yaw, c_ap, c_v) -> np.ndarray:
+    """(D, 3) trailing force: the reference force's heading-frame components (at the
+    reference sample's heading) scaled by the curves, along the current heading axes."""
+    ap_ref = np.stack([np.cos(reference_yaw), np.sin(reference_yaw)], axis=1)
+    ml_ref = np.stack([-np.sin(reference_yaw), np.cos(reference_yaw)], axis=1)
+    ap_now = np.stack([np.cos(yaw), np.sin(yaw)], axis=1)
+    ml_now = np.stack([-np.sin(yaw), np.cos(yaw)], axis=1)
+    f_ap = (reference_force[:, :2] * ap_ref).sum(axis=1)
+    f_ml = (reference_force[:, :2] * ml_ref).sum(axis=1)
+    horizontal = (c_ap * f_ap)[:, None] * ap_now + (c_v * f_ml)[:, None] * ml_now
+    return np.column_stack([horizontal, c_v * reference_force[:, 2]])
+
+
+def _check_time(time: np.ndarray) -> None:
+    """Clear errors for time stamps that the phase clock cannot use."""
+    time = np.asarray(time, dtype=float)
+    if time.ndim != 1:
+        raise StrategyError(f"smooth_transition needs time stamps of shape (T,), got {time.shape}")
+    bad = ~np.isfinite(time)
+    if bad.any():
+        raise StrategyError(f"smooth_transition needs finite time stamps; problem.time is "
+                            f"not finite at sample {int(np.argmax(bad))}")
+    steps = np.diff(time)
+    if (steps <= 0).any():
+        k = int(np.argmax(steps <= 0)) + 1
+        raise StrategyError(f"smooth_transition needs strictly increasing time stamps [s]; "
+                            f"problem.time does not increase at sample {k} "
+                            f"({time[k - 1]:.9g} s then {time[k]:.9g} s)")
