@@ -64,7 +64,7 @@ QPSOLVERS_SETTINGS: dict[str, dict] = {
     "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "eps_prim_inf": 1e-12, "eps_dual_inf": 1e-12,
              "polishing": False, "max_iter": 200000},
     "proxqp": {"eps_abs": 1e-10, "eps_rel": 0.0},
-    "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
+    "clarabel": {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12, "tol_ktratio": 1e-10},
     "piqp": {"eps_abs": 1e-10, "eps_rel": 1e-10},
     "highs": {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10,
               "output_flag": False},
@@ -73,7 +73,7 @@ QPSOLVERS_SETTINGS: dict[str, dict] = {
 
 #: reference-path solvers of cvxpy with explicit tolerances
 CVXPY_SETTINGS: dict[str, dict] = {
-    "clarabel": {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10},
+    "clarabel": {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12, "tol_ktratio": 1e-10},
     "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 200000},
     "scs": {"eps_abs": 1e-10, "eps_rel": 1e-10, "max_iters": 200000},
 }

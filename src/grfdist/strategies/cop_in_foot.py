@@ -1,0 +1,94 @@
+"""Minimum ankle torques under the full contact wrench cone (mc_rtc LIPM stabilizer style).
+
+Per sample, over the centre wrenches ``w_k = (f_k, tau_k)`` of the supporting feet
+(world frame), with ``a_k`` the ankle point and ``tau_a,k = tau_k + (o_k - a_k) x f_k``
+the moment about the ankle:
+
+    minimise   ankle_torque_weight  sum_k ||(tau_a,k)_xy||^2
+             + pressure_ratio_weight ((1 - s) f_z,1 - s f_z,2)^2       (two feet only)
+             + wrench_weight sum_k (||f_k||^2 + ||tau_k||^2)
+    subject to equilibrium (sum of the wrenches = the demand, exactly),
+               the 16-row contact wrench cone of each sole shrunk by ``cop_margin`` [m]
+               (inner friction pyramid mu / sqrt(2), :mod:`grfdist.wrench_cone`),
+               f_z,k >= min_normal_force [N].
+
+``s`` is the desired share of the first foot: the projection of the ZMP on the segment
+from the second ankle to the first, clamped to [0, 1] (the pressure ratio of mc_rtc's
+stabilizer). Weights are in 1/(N m)^2 and 1/N^2; the defaults keep mc_rtc's ratio
+ankle torques : pressure ratio = 100 : 1. mc_rtc's third term, the net-wrench error
+(weight 1e4), is a hard equality here (the limit of an infinite weight) so that every
+solution meets equilibrium to rounding; ``wrench_weight`` is a small tie-break that
+makes the QP strictly convex (the solution unique). mc_rtc also asks f_z >= 15 N per
+foot; grfdist's default ``min_normal_force`` is 0 N.
+
+Handles one or two supporting feet. ``solver`` picks the backend
+(:mod:`grfdist.qp.backends`); statuses and fallbacks: :mod:`grfdist.qp.contact_qp`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..problem import line_of_action_point
+from ..qp import DEFAULT_SOLVER, ContactQP
+from ..qp.contact_qp import skew
+from ..registry import register
+from ..strategy import StrategyError
+from ..wrench_cone import contact_inequalities
+from .zielinska_trojnecki import _segment_share
+
+
+@register
+class CopInFoot(ContactQP):
+    name = "cop_in_foot"
+    summary = "Minimum ankle torques and pressure-ratio tracking under the contact wrench cone (QP)"
+    max_contacts = 2
+
+    def __init__(self, *, ankle_torque_weight: float = 100.0, pressure_ratio_weight: float = 1.0,
+                 wrench_weight: float = 1e-3, cop_margin: float = 0.0,
+                 min_normal_force: float = 0.0, solver: str = DEFAULT_SOLVER):
+        weights = {"ankle_torque_weight": ankle_torque_weight,
+                   "pressure_ratio_weight": pressure_ratio_weight, "wrench_weight": wrench_weight}
+        for key, value in weights.items():
+            if not value >= 0:
+                raise StrategyError(f"cop_in_foot {key} must be >= 0, got {value}")
+        if not wrench_weight > 0:
+            raise StrategyError("cop_in_foot wrench_weight must be > 0 (it makes the solution unique)")
+        if not cop_margin >= 0:
+            raise StrategyError(f"cop_margin must be >= 0 m, got {cop_margin}")
+        if not min_normal_force >= 0:
+            raise StrategyError(f"min_normal_force must be >= 0 N, got {min_normal_force}")
+        self.ankle_torque_weight = float(ankle_torque_weight)
+        self.pressure_ratio_weight = float(pressure_ratio_weight)
+        self.wrench_weight = float(wrench_weight)
+        self.cop_margin = float(cop_margin)
+        self.min_normal_force = float(min_normal_force)
+        self._set_solver(solver)
+
+    def _objective(self, problem, samples, contacts):
+        n, s_count = contacts.size, samples.size
+        m = 6 * n
+        ankles = problem.ankle_points[np.ix_(samples, contacts)]
+        lever = problem.contact_positions[np.ix_(samples, contacts)] - ankles  # o_k - a_k
+        rows = []
+        # ankle torques: (tau_k + [o_k - a_k]x f_k)_xy
+        ankle = np.zeros((s_count, 2 * n, m))
+        for j in range(n):
+            ankle[:, 2 * j:2 * j + 2, 6 * j:6 * j + 3] = skew(lever[:, j])[:, :2, :]
+            ankle[:, 2 * j:2 * j + 2, 6 * j + 3:6 * j + 5] = np.eye(2)
+        rows.append(np.sqrt(self.ankle_torque_weight) * ankle)
+        if n == 2:
+            zmp = line_of_action_point(problem.force[samples], problem.moment[samples],
+                                       problem.contact_positions[samples][:, contacts, 2].mean(axis=1))
+            share = _segment_share(ankles[:, 0, :2], ankles[:, 1, :2], zmp[:, :2])
+            ratio = np.zeros((s_count, 1, m))
+            ratio[:, 0, 2] = 1.0 - share
+            ratio[:, 0, 8] = -share
+            rows.append(np.sqrt(self.pressure_ratio_weight) * ratio)
+        rows.append(np.broadcast_to(np.sqrt(self.wrench_weight) * np.eye(m), (s_count, m, m)))
+        C = np.concatenate(rows, axis=1)
+        return C, np.zeros(C.shape[:2])
+
+    def _inequalities(self, problem, samples, contacts):
+        return contact_inequalities(problem, samples, contacts, cop_margin=self.cop_margin,
+                                    min_normal_force=self.min_normal_force)

@@ -1,0 +1,230 @@
+"""Minimum friction demand: minimise the largest friction coefficient any foot needs.
+
+Per sample, over the centre wrenches ``w_k = (f_k, tau_k)`` of the supporting contacts:
+
+    minimise   max_k mu_k,   mu_k = ||(f_x,k, f_y,k)|| / f_z,k        (eq. 16)
+    subject to equilibrium, CoP inside each sole (|tau_x| <= Y f_z, |tau_y| <= X f_z in
+               the sole frame), f_z,k >= min_normal_force [N]; tau_z is free.
+
+Exact solution in two steps:
+
+1. Lower bound. Since ``sum_k f_k = F`` and ``sum_k f_z,k = F_z``, any split has
+   ``||F_t|| <= sum_k ||f_t,k|| <= max_k mu_k F_z`` (mediant inequality), so
+   ``max_k mu_k >= mu_F = ||F_t|| / F_z``, with equality only if every ``f_k`` is
+   parallel to ``F``. Step 1 therefore solves the QP over parallel splits (``f_k``
+   along ``F``: 2 equality rows per contact, plus the component of the force
+   equation along F and the three moment equations) with the CoP rows; when it is
+   feasible its answer is optimal with ``max_k mu_k = mu_F``. On coplanar horizontal
+   feet with the ZMP in the support area this is the seed paper's rule
+   (``zielinska_trojnecki``), hence the same max mu.
+2. Otherwise (two or more feet): bisection on ``mu`` in ``[mu_F, mu_hi]`` with the
+   second-order-cone feasibility problem ``||f_t,k|| <= mu f_z,k`` (exact circular
+   cones) plus the CoP rows and equilibrium, to ``bisection_tol``; ``mu_hi`` is the
+   friction demand of the CoP-only problem's answer. If even that problem is
+   infeasible (ZMP outside the support area) the sample is ``infeasible`` and keeps
+   step 1's least-violation parallel split.
+
+Many splits reach the optimum; the answer is the one of least weighted norm
+``force_weight ||f||^2 + moment_weight ||tau||^2`` (a tie-break that makes it unique).
+The achieved ``max_k mu_k`` is ``extras["mu"]`` (T,); ``extras["mu_bound"]`` is
+``mu_F``. A single supporting foot takes the demand itself (no solver). Status
+``inadmissible`` where the optimum exceeds a foot's friction coefficient (the
+strategy minimises friction, it does not bound it).
+
+``solver`` picks the QP backend of step 1 (:mod:`grfdist.qp.backends`). The conic
+step always runs through a parametrised cvxpy problem (built once per contact
+count), with the conic solver named by ``solver="cvxpy:clarabel"`` /
+``"cvxpy:scs"`` and Clarabel otherwise; its answer is projected back onto the
+equilibrium equations so they hold to rounding.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..contact import admissibility, friction_demand
+from ..qp import DEFAULT_SOLVER, ContactQP, wrench_solution
+from ..qp.contact_qp import equilibrium_rows
+from ..registry import register
+from ..solution import Status
+from ..strategy import SolvedArrays, StrategyError
+from ..wrench_cone import contact_inequalities
+from .min_norm import weighted_norm_rows
+
+#: conic solvers of step 2 and their tolerances (scaled units; second-order cones do
+#: not reach the QP path's 1e-12)
+CONIC_SETTINGS = {
+    "clarabel": {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9},
+    "scs": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200000},
+}
+
+
+def _orthonormal_complement(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors (S, 3) completing the unit vectors ``u`` (S, 3) to a basis."""
+    helper = np.where((np.abs(u[:, 2]) < 0.9)[:, None], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0])
+    e1 = np.cross(u, helper)
+    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+    return e1, np.cross(u, e1)
+
+
+def parallel_split_rows(problem, samples, contacts):
+    """Equalities (S, 4 + 2 n, 6 n) of splits with every ``f_k`` parallel to ``F``: the
+    force equation along ``F``, the three moment equations and ``e_i . f_k = 0`` for two
+    unit vectors ``e_i`` orthogonal to ``F``."""
+    A_eq, b_eq = equilibrium_rows(problem, samples, contacts)
+    force = problem.force[samples]
+    unit = force / np.linalg.norm(force, axis=1, keepdims=True)
+    e1, e2 = _orthonormal_complement(unit)
+    n = contacts.size
+    A = np.zeros((samples.size, 4 + 2 * n, 6 * n))
+    b = np.zeros((samples.size, 4 + 2 * n))
+    A[:, 0] = np.einsum("si,sim->sm", unit, A_eq[:, 0:3])
+    b[:, 0] = np.einsum("si,si->s", unit, b_eq[:, 0:3])
+    A[:, 1:4], b[:, 1:4] = A_eq[:, 3:6], b_eq[:, 3:6]
+    for j in range(n):
+        A[:, 4 + 2 * j, 6 * j:6 * j + 3] = e1
+        A[:, 5 + 2 * j, 6 * j:6 * j + 3] = e2
+    return A, b
+
+
+@register
+class MinFriction(ContactQP):
+    name = "min_friction"
+    summary = "Least max friction demand (eq. 16) under equilibrium and CoP in the soles (exact)"
+
+    def __init__(self, *, force_weight: float = 1.0, moment_weight: float = 100.0,
+                 min_normal_force: float = 0.0, bisection_tol: float = 1e-7,
+                 solver: str = DEFAULT_SOLVER):
+        if not (force_weight > 0 and moment_weight > 0):
+            raise StrategyError(f"min_friction weights must be positive, got force_weight="
+                                f"{force_weight}, moment_weight={moment_weight}")
+        if not min_normal_force >= 0:
+            raise StrategyError(f"min_normal_force must be >= 0 N, got {min_normal_force}")
+        if not bisection_tol > 0:
+            raise StrategyError(f"bisection_tol must be positive, got {bisection_tol}")
+        self.force_weight = float(force_weight)
+        self.moment_weight = float(moment_weight)
+        self.min_normal_force = float(min_normal_force)
+        self.bisection_tol = float(bisection_tol)
+        self._set_solver(solver)
+        self._conic: dict[int, _ConicFriction] = {}
+
+    # step 1: the QP over parallel splits
+    def _objective(self, problem, samples, contacts):
+        return weighted_norm_rows(samples, contacts.size, self.force_weight, self.moment_weight)
+
+    def _equalities(self, problem, samples, contacts):
+        return parallel_split_rows(problem, samples, contacts)
+
+    def _inequalities(self, problem, samples, contacts):
+        return contact_inequalities(problem, samples, contacts, blocks=("cop",),
+                                    min_normal_force=self.min_normal_force)
+
+    def _solve(self, problem) -> SolvedArrays:
+        wrenches, status, violation = self._solve_wrenches(problem)
+        retry = np.flatnonzero((status != Status.OK) & (problem.n_support >= 2))
+        for t in retry:
+            answer, cop_feasible = self._conic_step(problem, t)
+            if answer is not None:
+                wrenches[t], status[t], violation[t] = answer, Status.OK, 0.0
+            elif cop_feasible or status[t] != Status.INFEASIBLE:
+                status[t] = Status.FALLBACK  # conic solver failure: step 1's answer kept
+        out = wrench_solution(problem, wrenches, status, {"violation": violation})
+        mu = np.where(problem.support, friction_demand(out.forces), 0.0).max(axis=1)
+        force = problem.force
+        bound = np.hypot(force[:, 0], force[:, 1]) / force[:, 2]
+        too_slippery = ~admissibility(problem, out.forces, out.cops).friction.all(axis=1)
+        out.status[too_slippery & (out.status == Status.OK)] = Status.INADMISSIBLE
+        return out._replace(extras={"mu": mu, "mu_bound": bound, "violation": violation})
+
+    # step 2: bisection with the exact friction cones
+    def _conic_step(self, problem, t: int):
+        """``(wrenches, cop_feasible)``: centre wrenches (N, 6) of sample ``t`` at the least
+        max mu, or None when the CoP constraints alone are infeasible (``cop_feasible``
+        False) or the conic solver fails."""
+        samples = np.array([t])
+        contacts = np.flatnonzero(problem.support[t])
+        scale = problem.force[t, 2]
+        A, b = equilibrium_rows(problem, samples, contacts)
+        G, h = self._inequalities(problem, samples, contacts)
+        conic = self._conic.get(contacts.size)
+        if conic is None:
+            conic = self._conic[contacts.size] = _ConicFriction(
+                contacts.size, A.shape[1], G.shape[1], self._conic_solver(),
+                weighted_norm_rows(samples, contacts.size, self.force_weight,
+                                   self.moment_weight)[0][0])
+        conic.set_data(A[0], b[0] / scale, G[0], h[0] / scale)
+        x = conic.least_norm(mu=None)
+        if x is None:
+            return None, not conic.infeasible
+        lo = float(np.hypot(*problem.force[t, :2]) / scale)
+        hi = float(friction_demand(x.reshape(-1, 6)[:, :3]).max())
+        while hi - lo > self.bisection_tol:
+            mid = 0.5 * (lo + hi)
+            if conic.feasible(mid):
+                hi = mid
+            else:
+                lo = mid
+        x = conic.least_norm(mu=hi)
+        if x is None:
+            return None, True
+        out = np.zeros((problem.n_contacts, 6))
+        out[contacts] = conic.project(x).reshape(-1, 6) * scale
+        return out, True
+
+    def _conic_solver(self) -> str:
+        name = self._backend.name
+        return name if self._backend.kind == "cvxpy" and name in CONIC_SETTINGS else "clarabel"
+
+
+class _ConicFriction:
+    """Parametrised cvxpy problems of one contact count (scaled units): friction-cone
+    feasibility at a given ``mu``, and least weighted norm with or without the cones."""
+
+    def __init__(self, n: int, n_eq: int, n_ineq: int, solver: str, weights: np.ndarray):
+        import cvxpy as cp
+
+        self.cp = cp
+        self.solver = solver.upper()
+        self.settings = CONIC_SETTINGS[solver]
+        self.A = cp.Parameter((n_eq, 6 * n))
+        self.b = cp.Parameter(n_eq)
+        self.G = cp.Parameter((n_ineq, 6 * n))
+        self.h = cp.Parameter(n_ineq)
+        self.mu = cp.Parameter(nonneg=True)
+        self.x = x = cp.Variable(6 * n)
+        base = [self.A @ x == self.b, self.G @ x <= self.h]
+        cones = [cp.norm(x[6 * j:6 * j + 2]) <= self.mu * x[6 * j + 2] for j in range(n)]
+        norm = cp.Minimize(cp.sum_squares(weights @ x))
+        self._feasibility = cp.Problem(cp.Minimize(0), base + cones)
+        self._least = cp.Problem(norm, base + cones)
+        self._least_free = cp.Problem(norm, base)
+
+    def set_data(self, A, b, G, h):
+        self.A.value, self.b.value, self.G.value, self.h.value = A, b, G, h
+        self._a, self._b = A, b
+
+    def _run(self, problem) -> bool:
+        try:
+            problem.solve(solver=self.solver, **self.settings)
+        except self.cp.error.SolverError:
+            self.infeasible = False
+            return False
+        self.infeasible = problem.status == self.cp.INFEASIBLE
+        self.last_status = problem.status
+        return problem.status == self.cp.OPTIMAL
+
+    def feasible(self, mu: float) -> bool:
+        self.mu.value = mu
+        return self._run(self._feasibility)
+
+    def least_norm(self, mu: float | None):
+        if mu is None:
+            return self.x.value.copy() if self._run(self._least_free) else None
+        self.mu.value = mu
+        return self.x.value.copy() if self._run(self._least) else None
+
+    def project(self, x: np.ndarray) -> np.ndarray:
+        """``x`` moved onto ``A x = b`` by the least-squares correction."""
+        a = self._a
+        return x - a.T @ np.linalg.solve(a @ a.T, a @ x - self._b)
