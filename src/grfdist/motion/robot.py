@@ -21,7 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 __all__ = ["RobotModel", "RobotModelError", "RobotUnavailable", "load_talos", "load_urdf",
-           "talos_available"]
+           "soles_on_ground", "talos_available"]
 
 
 class RobotModelError(ValueError):
