@@ -6,8 +6,7 @@ import pytest
 import yaml
 
 from grfdist.motion.biped_model import BipedParameters, build_biped
-from grfdist.motion.robot import (RobotModelError, RobotUnavailable, load_talos, load_urdf,
-                                  talos_available)
+from grfdist.motion.robot import RobotModelError, RobotUnavailable, load_talos, load_urdf, talos_available
 
 # A non-default biped, written as it would be in a YAML configuration.
 CUSTOM_YAML = """
@@ -142,7 +141,9 @@ def test_talos_wrong_frame_lists_the_sole_frames():
         load_urdf(urdf, foot_frames=("left_sole", "right_sole"), trunk_frame="base_link")
 
 
-@pytest.mark.skipif(talos_available(), reason="example-robot-data is installed")
-def test_talos_absent_gives_an_install_hint():
+def test_talos_absent_gives_an_install_hint(monkeypatch):
+    from grfdist.motion import robot as robot_module
+    monkeypatch.setattr(robot_module, "_talos_directory", lambda: None)
+    assert not robot_module.talos_available()
     with pytest.raises(RobotUnavailable, match="example-robot-data"):
-        load_talos()
+        robot_module.load_talos()
