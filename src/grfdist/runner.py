@@ -91,7 +91,7 @@ def solve_all(cfg: ExperimentConfig, problem: Problem, progress: bool = False):
     else:
         entries = [(e.display_name, e.name, e.params) for e in cfg.strategies]
     solutions, skipped = [], {}
-    bar = _progress(entries, progress, "strategies")
+    bar = progress_bar(entries, progress, "strategies")
     for label, name, params in bar:
         cls = strategy_class(name)
         if not cls.supports(problem.n_contacts):
@@ -114,7 +114,8 @@ def solve_all(cfg: ExperimentConfig, problem: Problem, progress: bool = False):
     return solutions, skipped
 
 
-def _progress(items, enabled: bool, unit: str):
+def progress_bar(items, enabled: bool, unit: str):
+    """``items`` wrapped in a tqdm progress bar when ``enabled``."""
     if not enabled:
         return items
     from tqdm.auto import tqdm

@@ -60,7 +60,7 @@ def _run_point(config_json: str, folder: str) -> str:
 def run_sweep(cfg: ExperimentConfig, raw: dict, *, out_dir=None, write: bool = True,
               progress: bool = False):
     """Run every point of ``cfg.sweep`` and aggregate the summaries."""
-    from .runner import Result, _progress
+    from .runner import Result, progress_bar
     start = time.perf_counter()
     out = Path(out_dir) if out_dir is not None else cfg.output_dir()
     points = sweep_points(cfg, raw)
@@ -74,10 +74,10 @@ def run_sweep(cfg: ExperimentConfig, raw: dict, *, out_dir=None, write: bool = T
     elif cfg.sweep.jobs > 1 and len(jobs) > 1:
         from concurrent.futures import ProcessPoolExecutor
         with ProcessPoolExecutor(max_workers=cfg.sweep.jobs) as pool:
-            for _ in _progress(pool.map(_run_point, *zip(*jobs)), progress, "points"):
+            for _ in progress_bar(pool.map(_run_point, *zip(*jobs)), progress, "points"):
                 pass
     else:
-        for job in _progress(jobs, progress, "points"):
+        for job in progress_bar(jobs, progress, "points"):
             _run_point(*job)
 
     frames = []
@@ -103,11 +103,12 @@ def run_sweep(cfg: ExperimentConfig, raw: dict, *, out_dir=None, write: bool = T
 
 
 def _run_on_dask(address: str, jobs: list[tuple[str, str]], progress: bool) -> None:
+    from .runner import progress_bar
     try:
         from dask.distributed import Client, as_completed
     except ImportError:
         raise ConfigError("sweep.executor 'dask' needs dask.distributed: pip install 'grfdist[dask]'") from None
     with Client(address, timeout="20s") as client:
         futures = [client.submit(_run_point, *job, pure=False) for job in jobs]
-        for future in _progress(as_completed(futures), progress, "points"):
+        for future in progress_bar(as_completed(futures), progress, "points"):
             future.result()
