@@ -40,8 +40,13 @@ centre); ``inadmissible`` where a CoP leaves its sole or the friction demand (16
 exceeds the coefficient (with ``alpha`` in [0, 1] no foot pulls).
 
 hrpsys-base (``SimpleZMPDistributor``) and mc_rtc's LIPM stabilizer use variants: the
-former takes the points of each sole nearest to the ZMP and applies the split to
-vertical forces only; the latter puts a pressure ratio as a soft term in its QP.
+former projects the ZMP on the segment between the points of each sole nearest to the
+ZMP, sets vertical forces only and splits the ankle moments by alpha as here; the
+latter uses a planned left-foot ratio as a soft pressure term of its wrench QP.
+
+``extras``: ``alpha`` (T,) share of contact 1 (1 or 0 in single support, NaN when the
+problem has one contact); ``sole_distance`` (T,) closest-point distance of the soles
+[m] in double support, NaN elsewhere.
 """
 
 from __future__ import annotations
@@ -89,7 +94,7 @@ class KajitaRatio(Strategy):
 
         inadmissible = ~admissibility(problem, forces, cops).all & (status == Status.OK)
         status[inadmissible] = Status.INADMISSIBLE
-        alpha_all = shares[:, 1] if n == 2 else np.zeros(t)
+        alpha_all = shares[:, 1] if n == 2 else np.full(t, np.nan)
         return SolvedArrays(forces, cops, moments, status,
                             extras={"alpha": alpha_all, "sole_distance": distance})
 

@@ -52,7 +52,13 @@ as leading), the landing foot lifts off again (``consistent = False``; it stays 
 leading foot), or a foot with a vanishing normal force (below ``min_normal_share F_z``)
 would need a horizontal moment (kept as a free moment at the sole centre);
 ``inadmissible`` where a foot pulls, a CoP leaves its sole or the friction demand (16)
-exceeds the coefficient.
+exceeds the coefficient. The curves ignore the ZMP, so with exact moment equilibrium
+the CoPs often leave the soles: near ``x = 0`` the leading foot carries ``~x^3 F_z``
+of normal force but ``~1.2 x F_ap`` of antero-posterior force (friction, and a lever
+``h_0 f_ap / f_z`` at the ankle), near ``x = 2`` the trailing foot likewise.
+
+``extras`` (T,) arrays, NaN or -1 outside double support: ``x``, ``phase_time`` t [s],
+``half_duration`` T [s], ``trailing`` contact index, ``duration_borrowed``.
 """
 
 from __future__ import annotations
