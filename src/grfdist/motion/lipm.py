@@ -13,6 +13,13 @@ Pipeline (world frame, z up, flat ground z = 0, SI units):
 4. swing feet (:mod:`grfdist.motion.swing`) and the support mask, from the timing
    (a foot supports unless it swings) or, with ``support_from="springs"``, from the
    paper's foot-spring rule applied to the feet's lift (:mod:`grfdist.motion.springs`).
+   With the paper's threshold R_min = k_s (h_max - h_min) a foot supports only while
+   its lift is zero, so the spring mask equals the timing mask except at the lift-off
+   samples (lift still 0). A lower threshold keeps a foot in support while its lift is
+   below ``(h_max - h_min) (1 - R_min / (k_s (h_max - h_min)))``; such a foot is drawn on
+   the ground (its lower foot touches while the spring extends) but its horizontal
+   swing has started: it moves by up to ``blend(tau)`` of the stride (5.5 mm of a 10 cm
+   stride for R_min = 1.5 N and a 2 cm step height, measured 5.2 mm).
 
 The walk starts and ends standing still in double support with the CoM above the
 centre of the feet.
@@ -27,7 +34,8 @@ machinery that :func:`grfdist.motion.quadruped.trot` also uses.
 :class:`~grfdist.motion.footsteps.Phase`; ``"footholds"`` (n+1, N, 3) poses
 ``(x, y, yaw)`` after each step; ``"com_vel"`` (T, 3) m/s; ``"com_jerk"`` (T, 3) m/s^3;
 ``"zmp_cart_table"`` (T, 3) the cart-table ZMP of the CoM; ``"zmp_tracking_error"``
-max over samples of ``|p - p_ref|`` [m]; ``"swinging"`` (T, N) bool (timing);
+largest ``|p - p_ref|`` over samples and the x, y axes [m] (measured with the defaults:
+1.9 mm for :data:`SMALL_BIPED`, 7.0 mm for :data:`HUMAN`, 3.6 mm for the trot); ``"swinging"`` (T, N) bool (timing);
 ``"support_from"``; ``"preview"`` the :class:`~grfdist.motion.preview.PreviewGains`.
 """
 
@@ -178,6 +186,8 @@ def preview_gait(plan: FootstepPlan, *, offsets, groups: Sequence[Sequence[int]]
                             f"{phase.end - phase.start:.6g} s, shorter than dt = {dt} s")
     poses = footholds(plan, offsets, groups)
     n_feet = poses.shape[1]
+    if n_feet != len(names):
+        raise PlanError(f"names must name the {n_feet} feet, got {names}")
     n_samples = int(np.floor(plan.duration / dt + 1e-9)) + 1
     time = dt * np.arange(n_samples)
 
@@ -206,8 +216,6 @@ def preview_gait(plan: FootstepPlan, *, offsets, groups: Sequence[Sequence[int]]
         "zmp_tracking_error": float(np.abs(cart.zmp - zmp_ref).max()),
         "swinging": feet.swinging, "support_from": support_from, "preview": gains,
     }
-    if n_feet != len(names):
-        raise PlanError(f"names must name the {n_feet} feet, got {names}")
     return Gait(time=time, com=com, com_acc=com_acc, feet=positions, foot_yaw=feet.yaw,
                 support=support, mass=float(mass), names=tuple(names), zmp_ref=zmp_ref3,
                 gravity=float(gravity), info=info)

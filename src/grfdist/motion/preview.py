@@ -158,12 +158,13 @@ def track_zmp(zmp_ref, gains: PreviewGains, initial_position=None) -> CartTableT
     jerk = np.empty((n, dim))
     x = np.zeros((3, dim))
     x[0] = start
+    b_column = b[:, None]
     error_sum = np.zeros(dim)
     for k in range(n):
         state[k] = x
         error_sum += c @ x - ref[k]
         u = -gi * error_sum - gx @ x - feed_forward[k]
         jerk[k] = u
-        x = a @ x + np.outer(b, u)
+        x = a @ x + b_column * u
     zmp = np.einsum("j,tjd->td", c, state)
     return CartTableTrajectory(state[:, 0], state[:, 1], state[:, 2], jerk, zmp)

@@ -77,6 +77,7 @@ def foot_trajectories(time, schedule: Sequence[Phase], poses: np.ndarray,
         if phase.kind != "swing":
             continue
         feet = list(swing_group(phase.step, groups))
+        rows = np.flatnonzero(rows)
         tau = np.clip((time[rows] - phase.start) / (phase.end - phase.start), 0.0, 1.0)
         b = blend(tau)[:, None]
         start, end = poses[phase.step - 1, feet], poses[phase.step, feet]
