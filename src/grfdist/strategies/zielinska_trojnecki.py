@@ -22,7 +22,8 @@ Double support (contacts 1, 2), with ``A_k`` the ankle points (the paper's F_k) 
 Enforced exactly: the force equations and the two horizontal moment equations.
 The yaw equation holds when ``Ldot_G = 0`` (then the demand has no free moment about
 its ZMP); otherwise the point-contact model leaves the residual
-``-(Ldot_G . (c'' - g)) / (c''_z + g)``. ``yaw_moment=True`` (not in the paper) closes
+``-(Ldot_G . (c'' - g)) / (c''_z + g)``, in single support (the demand at the ZMP)
+as in double support. ``yaw_moment=True`` (not in the paper) closes
 it with a vertical free moment at each CoP, shared in proportion to ``s_k``.
 
 Per-sample statuses: ``singular`` where the feet are in line
