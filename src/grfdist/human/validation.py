@@ -28,8 +28,8 @@ from .scoring import COMPONENTS, score_split
 from .settings import LabSettings
 from .trial import Trial, load_trial, trial_condition
 
-__all__ = ["CITATION", "SUMMARY_COLUMNS", "ValidationResult", "find_trials", "read_masses",
-           "validate", "write_validation"]
+__all__ = ["CITATION", "SUMMARY_COLUMNS", "PreparedTrial", "ValidationResult", "evaluate",
+           "find_trials", "markdown_table", "prepare", "read_masses", "summarise", "validate", "write_validation"]
 
 CITATION = ("Schreiber C. & Moissenet F. (2019). A multimodal dataset of human gait at "
             "different walking speeds established on injury-free adult participants. "
@@ -168,24 +168,28 @@ def summarise(validation: pd.DataFrame) -> pd.DataFrame:
         "vertical_rmse_bw_mean", na_position="last").reset_index(drop=True)
 
 
-def validate(data_dir, strategies=None, oracle: bool = False, *,
-             settings: LabSettings | None = None, masses: dict | None = None,
-             threshold: float = 20.0, trials=None) -> ValidationResult:
-    """Run ``strategies`` (None: every registered one; else names or (name, params)
-    pairs) over the trials of ``data_dir`` (or the ``trials`` paths given).
+@dataclass
+class PreparedTrial:
+    """A loaded trial with its Problem (``index``: the Problem's samples in the trial)."""
 
-    ``oracle=False``: support from kinematic events; ``oracle=True``: support mask
-    from the plates (labelled ``plates (oracle)``). ``masses`` subject -> kg defaults
-    to the ``anthropometrics.csv`` found under ``data_dir``.
-    """
+    trial: Trial
+    problem: object
+    index: np.ndarray
+    support: str
+
+
+def prepare(data_dir, oracle: bool = False, *, settings: LabSettings | None = None,
+            masses: dict | None = None, threshold: float = 20.0, trials=None,
+            notes: list | None = None) -> list[PreparedTrial]:
+    """Load the trials of ``data_dir`` (or the ``trials`` paths) and build their
+    Problems (support from kinematic events, or from the plates with ``oracle``).
+    Warnings (missing markers, fallbacks) are appended to ``notes``."""
     support = "plates" if oracle else "kinematic"
     paths = [Path(p) for p in trials] if trials is not None else find_trials(data_dir)
     if not paths:
         raise FileNotFoundError(f"no trials (.trc with a _grf.mot) under {data_dir}")
     masses = read_masses(data_dir) if masses is None else masses
-    rows: list[dict] = []
-    traces: dict = {}
-    notes: list[str] = []
+    out = []
     for path in paths:
         subject = path.parent.name
         if subject not in masses:
@@ -195,8 +199,21 @@ def validate(data_dir, strategies=None, oracle: bool = False, *,
             warnings.simplefilter("always")
             trial = load_trial(path, settings=settings, mass=masses[subject], subject=subject,
                                threshold=threshold)
-        notes += [f"{path.stem}: {w.message}" for w in caught]
+        if notes is not None:
+            notes += [f"{path.stem}: {w.message}" for w in caught]
         problem, idx = trial.problem(support)
+        out.append(PreparedTrial(trial, problem, idx, support))
+    return out
+
+
+def evaluate(prepared: list[PreparedTrial], strategies=None) -> ValidationResult:
+    """Solve and score every prepared trial with ``strategies`` (None: every
+    registered one; else names or (name, params) pairs)."""
+    rows: list[dict] = []
+    traces: dict = {}
+    notes: list[str] = []
+    for item in prepared:
+        trial, problem, idx, support = item.trial, item.problem, item.index, item.support
         trace = {"time": problem.time, "measured": trial.measured.forces[idx, :, 2],
                  "window": trial.measured_double_support[idx], "feet": trial.feet,
                  "weight": trial.mass * trial.gravity, "predicted": {}}
@@ -215,20 +232,40 @@ def validate(data_dir, strategies=None, oracle: bool = False, *,
     return ValidationResult(validation, summarise(validation), traces, notes)
 
 
+def validate(data_dir, strategies=None, oracle: bool = False, *,
+             settings: LabSettings | None = None, masses: dict | None = None,
+             threshold: float = 20.0, trials=None) -> ValidationResult:
+    """Run ``strategies`` (None: every registered one; else names or (name, params)
+    pairs) over the trials of ``data_dir`` (or the ``trials`` paths given).
+
+    ``oracle=False``: support from kinematic events; ``oracle=True``: support mask
+    from the plates (labelled ``plates (oracle)``). ``masses`` subject -> kg defaults
+    to the ``anthropometrics.csv`` found under ``data_dir``.
+    """
+    notes: list[str] = []
+    prepared = prepare(data_dir, oracle, settings=settings, masses=masses,
+                       threshold=threshold, trials=trials, notes=notes)
+    result = evaluate(prepared, strategies)
+    result.notes = notes + result.notes
+    return result
+
+
+def markdown_table(table: pd.DataFrame, digits: int = 3) -> str:
+    """A GitHub markdown table of ``table`` (floats with ``digits`` significant digits)."""
+    def cell(v) -> str:
+        return f"{v:.{digits}g}" if isinstance(v, (float, np.floating)) else str(v)
+    lines = ["| " + " | ".join(map(str, table.columns)) + " |", "|" + "---|" * len(table.columns)]
+    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in table.itertuples(index=False)]
+    return "\n".join(lines)
+
+
 def _markdown(summary: pd.DataFrame, support: str) -> str:
     cols = SUMMARY_COLUMNS + ["vertical_rmse_bw_median", "free_moment_rmse_mean", "failed_trials"]
-    lines = [f"# Validation against measured double support ({support})", "",
-             f"Data: {CITATION}", "",
-             "Errors over the measured double support (both plates > 20 N); RMSE in % body "
-             "weight, CoP error in mm, free moment RMSE in N m; mean over trials unless named.",
-             "", "| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    for _, row in summary.iterrows():
-        cells = []
-        for c in cols:
-            v = row[c]
-            cells.append(f"{v:.3g}" if isinstance(v, float) else str(v))
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
+    return "\n".join([
+        f"# Validation against measured double support ({support})", "", f"Data: {CITATION}", "",
+        "Errors over the measured double support (both plates > 20 N); RMSE in % body "
+        "weight, CoP error in mm, free moment RMSE in N m; mean over trials unless named.",
+        "", markdown_table(summary[cols])]) + "\n"
 
 
 def _figure(name: str, trace: dict, path: Path) -> None:
@@ -273,3 +310,30 @@ def write_validation(result: ValidationResult, out_dir, figures: bool = True) ->
         for name, trace in result.traces.items():
             _figure(name, trace, out / f"{name}_vertical.png")
     return out
+
+
+def event_errors(prepared: list[PreparedTrial]) -> pd.DataFrame:
+    """Kinematic event minus plate event [ms] per trial and foot: heel strike vs the
+    first sample the foot's plates exceed the threshold, toe off vs the last one
+    (plate events at the edges of the recording are skipped). A diagnostic of the
+    marker-based events; the plates are not used to place them."""
+    rows = []
+    for item in prepared:
+        trial = item.trial
+        for k, foot in enumerate(trial.feet):
+            on = np.flatnonzero(trial.plate_loaded[:, k])
+            if on.size == 0:
+                continue
+            for kind, t_plate in (("heel_strike", trial.time[on[0]]), ("toe_off", trial.time[on[-1]])):
+                # a plate loaded at the start (or the end) of the recording has no event
+                # the markers could see: a heel strike needs the swing before it
+                if t_plate - trial.time[0] < 0.1 or trial.time[-1] - t_plate < 0.02:
+                    continue
+                times = [e.time for e in trial.events if e.foot == foot and e.kind == kind]
+                nearest = min(times, key=lambda x: abs(x - t_plate)) if times else np.nan
+                if abs(nearest - t_plate) > 0.15:
+                    nearest = np.nan
+                rows.append({"trial": trial.name, "subject": trial.subject, "foot": foot,
+                             "event": kind, "plate_time": t_plate, "kinematic_time": nearest,
+                             "error_ms": 1000.0 * (nearest - t_plate)})
+    return pd.DataFrame(rows)

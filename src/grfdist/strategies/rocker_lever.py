@@ -1,0 +1,188 @@
+"""Rocker lever: the ZMP shared between physiological CoP priors of the two soles,
+forces through a virtual pivot above the ZMP. Closed form, vectorised over time.
+
+Walking double support has a typical CoP in each foot (foot rockers): the trailing
+foot rolls over its forefoot, the leading foot has just landed on its heel and its
+CoP advances as it takes the load. With ``r_k`` the rear edge of sole k, ``u_k`` its
+long axis and ``L_k = 2 X_k`` its length, the prior CoPs are
+
+    trailing  p_T = r_T + a_T L_T u_T,
+    leading   p_L(s) = r_L + (a_0 + a_1 s) L_L u_L,
+
+with ``s`` the leading foot's share of the normal force. The leading foot is the one
+further forward along the heading (``Problem.heading_yaw``), so the rule is for
+forward walking. Defaults (fractions of sole length from the rear edge):
+``trailing_cop = 0.70`` (about the metatarsal heads), ``leading_cop_start = 0.08``
+(under the heel) and ``leading_cop_gain = 0.17`` (the heel-to-midfoot advance over
+the loading); see ``experiments/validate_human.py`` for how they were chosen
+(leave-one-subject-out).
+
+Share: the ZMP ``z`` (plane at the mean sole height) must be ``(1 - s) p_T + s p_L(s)``
+along the heading ``h``:
+
+    a_1 L_L (u_L . h) s^2 + (p_L(0) - p_T) . h s - (z - p_T) . h = 0,
+
+whose root in [0, 1] is taken (clamped; ``s`` is monotonic in ``(z - p_T) . h``
+while ``p_L(0)`` is ahead of ``p_T``). The CoPs are the priors shifted by the same
+vector ``e = q - (1 - s) p_T - s p_L`` (the least ``sum_k s_k |shift_k|^2`` that puts
+the share-weighted CoP on the demand's line of action, ``q`` its point on the plane
+``z = sum_k s_k z_k``); with the quadratic root ``e`` is lateral.
+
+Forces: a virtual pivot ``P = q + (h_p / F_z) F`` on the demand's line of action,
+``h_p`` = ``pivot_height`` above the ZMP (ground reaction forces of walking point near
+the centre of mass). In the sagittal plane each foot's force points at ``P``:
+
+    f_k = s_k F + s_k F_z [((q - p_k) . h) h + (q_z - z_k) e_z] / h_p,
+
+so the trailing foot pushes forward and the leading foot brakes, while the lateral
+force is shared like the vertical one (a lateral lever towards ``P`` would make the
+feet push inwards far more than measured). ``sum_k f_k = F`` because
+``sum_k s_k (q - p_k) = 0``. The moment equations are then closed exactly: both CoPs
+move by the same horizontal ``delta`` that cancels the horizontal moment left about
+the origin (``delta_x = -R_y / F_z``, ``delta_y = R_x / F_z``; zero on coplanar
+soles), and the vertical moment left, ``tau = M_z - sum_k (p_k x f_k)_z``, is shared
+as free moments ``tau_k = s_k tau``. All six equations hold to rounding.
+
+Single support: the foot takes ``F`` at the ZMP of its sole's plane plus the vertical
+free moment that closes the yaw equation. Statuses: ``singular`` where the share is
+clamped (the ZMP lies behind the trailing prior or ahead of the leading one) or the
+prior CoPs do not separate along the heading; ``inadmissible`` where a CoP leaves its
+sole or the friction demand (16) exceeds the coefficient.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..contact import admissibility
+from ..problem import Problem, line_of_action_point
+from ..registry import register
+from ..solution import Status
+from ..strategy import SolvedArrays, Strategy, StrategyError
+
+__all__ = ["RockerLever"]
+
+
+@register
+class RockerLever(Strategy):
+    name = "rocker_lever"
+    summary = ("ZMP lever between foot-rocker CoP priors (trailing forefoot, advancing "
+               "leading heel), forces through a virtual pivot")
+    max_contacts = 2
+
+    def __init__(self, *, trailing_cop: float = 0.70, leading_cop_start: float = 0.08,
+                 leading_cop_gain: float = 0.17, pivot_height: float = 1.0,
+                 min_separation: float = 1e-3):
+        for label, value in (("trailing_cop", trailing_cop), ("leading_cop_start", leading_cop_start)):
+            if not 0.0 <= value <= 1.0:
+                raise StrategyError(f"rocker_lever: {label} is a fraction of sole length in "
+                                    f"[0, 1], got {value}")
+        if not 0.0 <= leading_cop_start + leading_cop_gain <= 1.0:
+            raise StrategyError("rocker_lever: leading_cop_start + leading_cop_gain must be in "
+                                f"[0, 1], got {leading_cop_start + leading_cop_gain}")
+        if not pivot_height > 0:
+            raise StrategyError(f"rocker_lever: pivot_height must be positive [m], got {pivot_height}")
+        self.trailing_cop = float(trailing_cop)
+        self.leading_cop_start = float(leading_cop_start)
+        self.leading_cop_gain = float(leading_cop_gain)
+        self.pivot_height = float(pivot_height)  # m
+        self.min_separation = float(min_separation)  # m
+
+    def _solve(self, problem: Problem) -> SolvedArrays:
+        t, n = problem.support.shape
+        forces = np.zeros((t, n, 3))
+        cops = np.array(problem.contact_positions)
+        moments = np.zeros((t, n, 3))
+        status = np.full(t, Status.OK, dtype=np.int8)
+
+        single = np.flatnonzero(problem.n_support == 1)
+        if single.size:
+            k = np.argmax(problem.support[single], axis=1)
+            z = problem.contact_positions[single, k, 2]
+            p = line_of_action_point(problem.force[single], problem.moment[single], z)
+            forces[single, k] = problem.force[single]
+            cops[single, k] = p
+            moments[single, k, 2] = _yaw_about(problem.force[single], problem.moment[single], p)
+
+        double = np.flatnonzero(problem.n_support == 2)
+        if double.size:
+            f, p, tau, singular = self._double_support(problem, double)
+            forces[double], cops[double], moments[double] = f, p, tau
+            status[double[singular]] = Status.SINGULAR
+
+        bad = ~admissibility(problem, forces, cops).all & (status == Status.OK)
+        status[bad] = Status.INADMISSIBLE
+        return SolvedArrays(forces, cops, moments, status)
+
+    def _double_support(self, problem: Problem, idx: np.ndarray):
+        F = problem.force[idx]
+        M = problem.moment[idx]
+        centres = problem.contact_positions[idx]  # (D, 2, 3)
+        yaw = problem.contact_yaw[idx]
+        u = np.stack([np.cos(yaw), np.sin(yaw)], axis=-1)  # (D, 2, 2)
+        length = 2.0 * problem.half_length  # (2,)
+        rear = centres[..., :2] - (length / 2)[None, :, None] * u
+        psi = problem.heading_yaw[idx]
+        h = np.stack([np.cos(psi), np.sin(psi)], axis=1)  # (D, 2)
+
+        forward = np.einsum("dkj,dj->dk", centres[..., :2], h)
+        lead = np.argmax(forward, axis=1)
+        trail = 1 - lead
+        rows = np.arange(idx.size)
+        u_l, u_t = u[rows, lead], u[rows, trail]
+        len_l, len_t = length[lead], length[trail]
+        p_t = rear[rows, trail] + (self.trailing_cop * len_t)[:, None] * u_t
+        p_l0 = rear[rows, lead] + (self.leading_cop_start * len_l)[:, None] * u_l
+        gain = (self.leading_cop_gain * len_l)[:, None] * u_l  # p_L(s) = p_l0 + s gain
+
+        z_soles = centres[..., 2]
+        zmp = line_of_action_point(F, M, z_soles.mean(axis=1))[:, :2]
+        a = (gain * h).sum(axis=1)
+        b = ((p_l0 - p_t) * h).sum(axis=1)
+        c = -((zmp - p_t) * h).sum(axis=1)
+        separated = b > self.min_separation
+        s = _quadratic_share(a, np.where(separated, b, 1.0), c)
+        clamped = (s < 0.0) | (s > 1.0) | ~separated
+        s = np.where(separated, np.clip(s, 0.0, 1.0), 0.5)
+
+        shares = np.zeros((idx.size, 2))
+        shares[rows, lead] = s
+        shares[rows, trail] = 1.0 - s
+        prior = np.zeros((idx.size, 2, 2))
+        prior[rows, lead] = p_l0 + s[:, None] * gain
+        prior[rows, trail] = p_t
+        q_z = (shares * z_soles).sum(axis=1)
+        q = line_of_action_point(F, M, q_z)
+        shift = q[:, :2] - np.einsum("dk,dkj->dj", shares, prior)
+        cops = np.concatenate([prior + shift[:, None, :], z_soles[..., None]], axis=-1)
+
+        lever = q[:, None, :] - cops  # (D, 2, 3)
+        along = np.einsum("dkj,dj->dk", lever[..., :2], h)
+        sagittal = np.concatenate([along[..., None] * h[:, None, :], lever[..., 2:]], axis=-1)
+        forces = shares[..., None] * (F[:, None, :]
+                                      + F[:, 2, None, None] * sagittal / self.pivot_height)
+        residual = M - np.cross(cops, forces).sum(axis=1)  # moment the forces leave, about O
+        cops[..., 0] += (-residual[:, 1] / F[:, 2])[:, None]
+        cops[..., 1] += (residual[:, 0] / F[:, 2])[:, None]
+        yaw_left = M[:, 2] - np.cross(cops, forces).sum(axis=1)[:, 2]
+        moments = np.zeros_like(forces)
+        moments[..., 2] = shares * yaw_left[:, None]
+        return forces, cops, moments, clamped
+
+
+def _quadratic_share(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Root of ``a s^2 + b s + c = 0`` continuous with ``-c / b`` as ``a -> 0``
+    (b > 0): ``s = 2 (-c) / (b + sqrt(b^2 - 4 a c))``; where the discriminant is
+    negative the vertex ``-b / (2 a)`` (then clamped by the caller)."""
+    disc = b * b - 4.0 * a * c
+    root = np.sqrt(np.maximum(disc, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = -2.0 * c / (b + root)
+        vertex = -b / (2.0 * a)
+    return np.where(disc >= 0, s, vertex)
+
+
+def _yaw_about(force: np.ndarray, moment: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """(S,) vertical moment [N m] of the wrench (force, moment about the origin) about
+    ``point``: ``M_z - (p_x F_y - p_y F_x)``."""
+    return moment[:, 2] - (point[:, 0] * force[:, 1] - point[:, 1] * force[:, 0])
