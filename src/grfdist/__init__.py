@@ -20,7 +20,16 @@ except PackageNotFoundError:  # running from a source tree without installation
     __version__ = "0.0.0+unknown"
 
 __all__ = [
-    "Problem", "ProblemError", "Solution", "SolvedArrays", "Status", "Strategy", "StrategyError",
+    "Problem", "ProblemError", "Result", "RunError", "Solution", "SolvedArrays", "Status", "Strategy", "StrategyError",
     "admissibility", "available_strategies", "cop_margin", "equilibrium_residual",
-    "friction_demand", "get_strategy", "register", "solve", "strategy_class", "__version__",
+    "friction_demand", "get_strategy", "register", "run_experiment", "solve", "strategy_class",
+    "__version__",
 ]
+
+
+def __getattr__(name):
+    # the experiment runner pulls in pydantic, pinocchio and matplotlib: load it on first use
+    if name in ("Result", "RunError", "run_experiment"):
+        from . import runner
+        return getattr(runner, name)
+    raise AttributeError(f"module 'grfdist' has no attribute {name!r}")
