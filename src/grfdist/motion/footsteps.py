@@ -25,6 +25,7 @@ by a transfer (``double_support``), and standing still again (``final_standing``
 from __future__ import annotations
 
 from dataclasses import dataclass
+from numbers import Real
 from typing import NamedTuple, Sequence
 
 import numpy as np
@@ -78,7 +79,7 @@ class FootstepPlan:
         for name in ("step_length", "step_width", "turn", "single_support", "double_support",
                      "step_height", "initial_standing", "final_standing"):
             value = getattr(self, name)
-            if not isinstance(value, (int, float, np.floating, np.integer)) or not np.isfinite(value):
+            if not isinstance(value, Real) or isinstance(value, bool) or not np.isfinite(value):
                 raise PlanError(f"{name} must be a finite number, got {value!r}")
         for name in ("step_width", "single_support", "double_support", "step_height"):
             if getattr(self, name) <= 0:

@@ -42,6 +42,7 @@ largest ``|p - p_ref|`` over samples and the x, y axes [m] (measured with the de
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from numbers import Real
 from typing import Callable, Sequence
 
 import numpy as np
@@ -76,7 +77,7 @@ class Biped:
 
     def __post_init__(self):
         for name, value in asdict(self).items():
-            if not (isinstance(value, (int, float)) and np.isfinite(value)):
+            if not (isinstance(value, Real) and not isinstance(value, bool) and np.isfinite(value)):
                 raise PlanError(f"Biped.{name} must be a finite number, got {value!r}")
         for name in ("mass", "com_height", "sole_half_length", "sole_half_width", "friction"):
             if getattr(self, name) <= 0:

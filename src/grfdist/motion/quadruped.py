@@ -20,6 +20,7 @@ biped-only and refuse this gait.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from numbers import Real
 
 import numpy as np
 
@@ -47,7 +48,8 @@ class Quadruped:
 
     def __post_init__(self):
         for name, value in asdict(self).items():
-            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+            number = isinstance(value, Real) and not isinstance(value, bool)
+            if not (number and np.isfinite(value) and value > 0):
                 raise PlanError(f"Quadruped.{name} must be positive and finite, got {value!r}")
 
     def contact(self) -> dict:

@@ -12,8 +12,8 @@ rigid stop. The vertical ground reaction R_j [N] on foot j, eq. (15):
   whole leg load plus the lower foot's weight: ``R_j = R_z,j - m_6 g_z`` with
   ``g_z = -g`` the vertical component of gravity (z up), i.e. ``R_j = R_z,j + m_6 g``,
   ``R_z,j`` [N] the normal force the leg passes to the foot (the foot's share of the
-  demand from a force distribution). As printed, the paper neglects m_6 in the spring
-  branch; so does this model.
+  demand from a force distribution). Eq. (15) has no m_6 in the spring branch;
+  neither has this model.
 
 Support rule: foot j is in support when ``R_j >= R_min``, ``R_min = k_s (h_max - h_min)``
 (3 N with the paper's values). On the stop the spring already gives R_min and the stop
