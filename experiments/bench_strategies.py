@@ -1,0 +1,139 @@
+"""Benchmark: every registered strategy x every installed solver backend.
+
+Trajectory: ``--samples`` double-support samples (default 10000) made of repeated
+:func:`grfdist.examples.double_support_transfer` phases (201 samples each), every phase
+with its own random step length, step width, CoM height, phase duration and mass, and
+the soles turned by a random yaw; the phases are laid end to end in time.
+
+For each strategy (closed forms once; strategies with a ``solver`` parameter once per
+installed backend) the script solves the trajectory ``--repeats`` times and prints the
+median microseconds per sample (the strategy's own ``solve_seconds``, so matrix
+building, the per-sample solves and the conversion to CoPs are all included), the
+largest equilibrium residual in units of m g (force) and m g x 1 m (moment), and the
+status counts. Slow backends run on the first ``--slow-samples`` samples and the cvxpy
+path on the first ``--cvxpy-samples``; the ``samples`` column says how many.
+
+Targets on the 2-core reference machine: QP strategies on their default backend
+<= 60 us per sample, closed forms <= 1 us per sample (column ``target``).
+
+    python experiments/bench_strategies.py                  # full run (several minutes)
+    python experiments/bench_strategies.py --samples 2000 --repeats 1   # quick look
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import warnings
+
+import numpy as np
+
+import grfdist
+from grfdist import Problem
+from grfdist.examples import double_support_transfer
+from grfdist.qp import DEFAULT_SOLVER, installed_solvers
+
+FAST_BACKENDS = ("daqp", "quadprog")
+QP_TARGET_US = 60.0
+CLOSED_FORM_TARGET_US = 1.0
+
+
+def walking_trajectory(n_samples: int, seed: int = 0) -> Problem:
+    """Double-support phases with perturbed gait parameters, laid end to end."""
+    rng = np.random.default_rng(seed)
+    phase = 201
+    parts, t0 = [], 0.0
+    mass = 60.0
+    while sum(p.n_samples for p, _ in parts) < n_samples:
+        duration = rng.uniform(0.15, 0.3)
+        p = double_support_transfer(n_samples=phase, duration=duration, mass=mass,
+                                    com_height=rng.uniform(0.75, 0.9),
+                                    step_length=rng.uniform(0.2, 0.4),
+                                    step_width=rng.uniform(0.15, 0.25))
+        parts.append((p, t0))
+        t0 += duration + 1e-3
+    cat = lambda get: np.concatenate([get(p) for p, _ in parts])[:n_samples]
+    yaw = np.concatenate([np.broadcast_to(rng.uniform(-0.2, 0.2, size=2), (p.n_samples, 2))
+                          for p, _ in parts])[:n_samples]
+    return Problem.from_arrays(
+        mass=mass, com=cat(lambda p: p.com), com_acc=cat(lambda p: p.com_acc),
+        contact_positions=cat(lambda p: p.contact_positions), support=cat(lambda p: p.support),
+        half_length=0.11, half_width=0.05, friction=0.7, contact_yaw=yaw,
+        ankle_offset=[[0.0, 0.0, 0.05]] * 2, names=("L", "R"),
+        time=np.concatenate([p.time + t for p, t in parts])[:n_samples])
+
+
+def measure(problem: Problem, name: str, params: dict, repeats: int):
+    """(median us/sample, max force residual / mg, max moment residual / mg m, counts)."""
+    times, solution = [], None
+    for _ in range(repeats):
+        solution = grfdist.solve(problem, name, **params)
+        times.append(solution.us_per_sample)
+    res = grfdist.equilibrium_residual(problem, solution)
+    weight = problem.weight
+    return (statistics.median(times), np.abs(res[:, :3]).max() / weight,
+            np.abs(res[:, 3:]).max() / weight, solution.status_counts())
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--samples", type=int, default=10000, help="trajectory length T")
+    parser.add_argument("--repeats", type=int, default=3, help="repeats per entry (median)")
+    parser.add_argument("--slow-samples", type=int, default=2000,
+                        help="samples for the dense backends other than daqp/quadprog")
+    parser.add_argument("--cvxpy-samples", type=int, default=300, help="samples for cvxpy:*")
+    args = parser.parse_args(argv)
+    if args.samples < 1 or args.repeats < 1:
+        parser.error("--samples and --repeats must be positive")
+
+    problem = walking_trajectory(args.samples)
+    subsets = {}
+
+    def subset(n):
+        n = min(n, problem.n_samples)
+        if n not in subsets:
+            subsets[n] = problem if n == problem.n_samples else problem.select(slice(0, n))
+        return subsets[n]
+
+    backends = installed_solvers()
+    print(f"trajectory: {problem.n_samples} double-support samples, {args.repeats} repeat(s); "
+          f"installed backends: {', '.join(backends)}")
+    print(f"slow dense backends on {min(args.slow_samples, args.samples)} samples, "
+          f"cvxpy on {min(args.cvxpy_samples, args.samples)} samples")
+    header = (f"{'strategy':<22}{'backend':<17}{'samples':>8}{'us/sample':>12}"
+              f"{'max |res_f|/mg':>16}{'max |res_m|/mg m':>18}  {'target':<12}statuses")
+    print(header)
+    print("-" * len(header))
+    for name in grfdist.available_strategies():
+        cls = grfdist.strategy_class(name)
+        if "solver" in cls.parameters():
+            runs = [(b, subset(args.samples if b in FAST_BACKENDS else
+                               args.cvxpy_samples if b.startswith("cvxpy:") else args.slow_samples))
+                    for b in backends]
+        else:
+            runs = [(None, problem)]
+        for backend, prob in runs:
+            params = {} if backend is None else {"solver": backend}
+            label = "closed form" if backend is None else backend
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    us, res_f, res_m, counts = measure(prob, name, params, args.repeats)
+            except Exception as exc:  # report, keep benchmarking the others
+                print(f"{name:<22}{label:<17}{prob.n_samples:>8}  error: {type(exc).__name__}: {exc}")
+                continue
+            if backend is None:
+                target = f"<= {CLOSED_FORM_TARGET_US:g} us " + ("ok" if us <= CLOSED_FORM_TARGET_US else "MISS")
+            elif backend == DEFAULT_SOLVER:
+                target = f"<= {QP_TARGET_US:g} us " + ("ok" if us <= QP_TARGET_US else "MISS")
+            else:
+                target = "-"
+            shown = ", ".join(f"{k} {v}" for k, v in counts.items() if v)
+            print(f"{name:<22}{label:<17}{prob.n_samples:>8}{us:>12.2f}{res_f:>16.2e}{res_m:>18.2e}"
+                  f"  {target:<15}{shown}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
