@@ -8,7 +8,7 @@ import pytest
 from scipy.spatial import ConvexHull
 
 from grfdist import equilibrium_residual, solve
-from grfdist.motion.footsteps import FootstepPlan, PlanError
+from grfdist.motion.footsteps import PlanError
 from grfdist.motion.lipm import HUMAN, HUMAN_PLAN, SMALL_BIPED, SMALL_BIPED_PLAN, human_walk, lipm_walk
 from grfdist.motion.springs import FootSpring
 

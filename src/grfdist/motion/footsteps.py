@@ -30,7 +30,7 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
-__all__ = ["FootstepPlan", "Phase", "PlanError", "centre_line", "footholds", "phases"]
+__all__ = ["FootstepPlan", "Phase", "PlanError", "centre_line", "footholds", "phases", "swing_group"]
 
 #: largest heading change per step [rad]; beyond it the inner foot would cross the outer one
 MAX_TURN = np.pi / 4
