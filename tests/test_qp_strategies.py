@@ -84,7 +84,7 @@ def test_qpsolvers_and_cvxpy_paths_agree(shared_problem, name):
     reference = grfdist.solve(problem, name, solver="cvxpy:clarabel")
     assert (reference.status == Status.OK).all(), reference.status_counts()
     assert_equilibrium(problem, reference)
-    for solver in DENSE:
+    for solver in [s for s in installed_solvers() if s != "cvxpy:clarabel"]:
         sol = grfdist.solve(problem, name, solver=solver)
         assert (sol.status == Status.OK).all(), (solver, sol.status_counts())
         assert_equilibrium(problem, sol)
@@ -239,6 +239,40 @@ def test_infeasible_demand_is_data(name, solver):
     assert summary(problem, sol)["infeasible_samples"] == bad.sum()
     # least violation: the CoP of the front foot goes to (about) its front edge, not wild
     assert cop_margin(problem, sol.cops)[bad].min() > -0.3
+
+
+def leaning_problem(lean):
+    """double_support_transfer with ``lean * F_z`` added to F_x on samples 8-10, acting
+    at the ZMP (the ZMP does not move)."""
+    base = double_support_transfer(n_samples=11)
+    force = np.array(base.force)
+    force[:, 0] += np.where(np.arange(11) >= 8, lean, 0.0) * force[:, 2]
+    moment = np.array(base.moment) + np.cross(base.zmp, force - base.force)
+    return Problem.from_wrench(force=force, moment=moment,
+                               contact_positions=base.contact_positions, support=base.support,
+                               half_length=0.11, half_width=0.05, friction=0.7,
+                               ankle_offset=base.ankle_offset, mass=MASS)
+
+
+@pytest.mark.parametrize("name", ["min_norm", "cop_in_foot"])
+def test_friction_demand_above_the_pyramid_is_infeasible(name):
+    """Leaning 0.6 > 0.7 / sqrt(2) (the inner pyramid along x): no split inside the
+    cones. min_friction (exact circular cones, mu = 0.7) still finds one."""
+    problem = leaning_problem(0.6)
+    sol = grfdist.solve(problem, name)
+    assert (sol.status[8:] == Status.INFEASIBLE).all() and (sol.status[:8] == Status.OK).all()
+    assert_equilibrium(problem, sol)
+    exact = grfdist.solve(problem, "min_friction")
+    assert (exact.status == Status.OK).all()
+    assert (exact.extras["mu"][8:] > 0.6).all() and (exact.extras["mu"] < 0.7).all()
+
+
+def test_min_friction_flags_demand_above_the_coefficient():
+    problem = leaning_problem(0.8)
+    sol = grfdist.solve(problem, "min_friction")
+    assert (sol.status[8:] == Status.INADMISSIBLE).all() and (sol.status[:8] == Status.OK).all()
+    assert (sol.extras["mu"][8:] > 0.8).all()
+    assert_equilibrium(problem, sol)
 
 
 def test_solver_error_on_one_sample_falls_back(monkeypatch):
