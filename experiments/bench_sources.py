@@ -1,0 +1,62 @@
+"""Time each motion source takes for about 10 s of walking, and the generator's ZMP
+tracking error (medians of repeats in one run; the machine is shared, so compare
+ratios rather than absolute numbers).
+
+    .venv/bin/python experiments/bench_sources.py [--repeats 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import statistics
+import time
+
+from grfdist.motion import (HUMAN_PLAN, SMALL_BIPED, SMALL_BIPED_PLAN, TROT_PLAN, human_walk,
+                            lipm_walk, trot)
+
+
+def median_time(make, repeats: int):
+    times, out = [], None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        out = make()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), out
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    from grfdist.motion import build_biped, load_talos, multibody_gait, talos_available
+
+    biped_plan = dataclasses.replace(SMALL_BIPED_PLAN, n_steps=10)
+    cases = [
+        ("generator: small biped", lambda: lipm_walk(biped_plan)),
+        ("generator: human", lambda: human_walk(dataclasses.replace(HUMAN_PLAN, n_steps=11))),
+        ("quadruped trot", lambda: trot(dataclasses.replace(TROT_PLAN, n_steps=20))),
+    ]
+    robot = build_biped()
+    body = dataclasses.replace(SMALL_BIPED, mass=robot.mass)
+    cases.append(("multibody: parametric biped",
+                  lambda: multibody_gait(lipm_walk(biped_plan, body), robot)))
+    if talos_available():
+        from grfdist.motion import Biped, FootstepPlan
+        talos = load_talos()
+        tbody = Biped(mass=talos.mass, com_height=0.85, sole_half_length=0.10, sole_half_width=0.05,
+                      friction=0.8, ankle_height=0.107, zmp_travel=0.06)
+        tplan = FootstepPlan(n_steps=7, step_length=0.2, step_width=0.17, single_support=0.8,
+                             double_support=0.2, step_height=0.05, initial_standing=1.6,
+                             final_standing=1.0)
+        cases.append(("multibody: Talos", lambda: multibody_gait(lipm_walk(tplan, tbody), talos)))
+    print(f"{'source':30s} {'walk [s]':>9s} {'samples':>8s} {'median [s]':>11s} {'ZMP track [mm]':>15s}")
+    for label, make in cases:
+        repeats = args.repeats if "multibody" not in label else max(1, args.repeats // 2)
+        seconds, gait = median_time(make, repeats)
+        track = gait.info.get("zmp_tracking_error", float("nan")) * 1e3
+        print(f"{label:30s} {gait.time[-1]:9.2f} {gait.time.size:8d} {seconds:11.3f} {track:15.2f}")
+
+
+if __name__ == "__main__":
+    main()
