@@ -129,23 +129,10 @@ class Problem:
         force = mass * (com_acc - g_vec)
         moment = np.cross(com, force) + angmom_rate
         return cls._build(
-            force=force,
-            moment=moment,
-            contact_positions=contact_positions,
-            support=support,
-            half_length=half_length,
-            half_width=half_width,
-            friction=friction,
-            contact_yaw=contact_yaw,
-            ankle_offset=ankle_offset,
-            gravity=gravity,
-            names=names,
-            time=time,
-            mass=mass,
-            com=com,
-            com_acc=com_acc,
-            angmom_rate=angmom_rate,
-        )
+            force=force, moment=moment, contact_positions=contact_positions, support=support,
+            half_length=half_length, half_width=half_width, friction=friction,
+            contact_yaw=contact_yaw, ankle_offset=ankle_offset, gravity=gravity, names=names,
+            time=time, mass=mass, com=com, com_acc=com_acc, angmom_rate=angmom_rate)
 
     @classmethod
     def from_wrench(
@@ -175,20 +162,10 @@ class Problem:
             if not np.isfinite(mass) or mass <= 0:
                 raise ProblemError(f"mass must be positive and finite, got {mass} kg")
         return cls._build(
-            force=force,
-            moment=moment,
-            contact_positions=contact_positions,
-            support=support,
-            half_length=half_length,
-            half_width=half_width,
-            friction=friction,
-            contact_yaw=contact_yaw,
-            ankle_offset=ankle_offset,
-            gravity=_check_gravity(gravity),
-            names=names,
-            time=time,
-            mass=mass,
-        )
+            force=force, moment=moment, contact_positions=contact_positions, support=support,
+            half_length=half_length, half_width=half_width, friction=friction,
+            contact_yaw=contact_yaw, ankle_offset=ankle_offset, gravity=_check_gravity(gravity),
+            names=names, time=time, mass=mass)
 
     @classmethod
     def _build(cls, *, force, moment, contact_positions, support, half_length, half_width,
