@@ -102,7 +102,7 @@ def main(argv=None) -> int:
     print(f"slow dense backends on {min(args.slow_samples, args.samples)} samples, "
           f"cvxpy on {min(args.cvxpy_samples, args.samples)} samples")
     header = (f"{'strategy':<22}{'backend':<17}{'samples':>8}{'us/sample':>12}"
-              f"{'max |res_f|/mg':>16}{'max |res_m|/mg m':>18}  {'target':<12}statuses")
+              f"{'max |res_f|/mg':>16}{'max |res_m|/mg m':>18}  {'target':<15}statuses")
     print(header)
     print("-" * len(header))
     for name in grfdist.available_strategies():

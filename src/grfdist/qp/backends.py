@@ -62,7 +62,7 @@ QPSOLVERS_SETTINGS: dict[str, dict] = {
     "daqp": {"primal_tol": 1e-10, "dual_tol": 1e-10},
     "quadprog": {},  # dual active set, exact up to rounding: no tolerance to set
     "osqp": {"eps_abs": 1e-10, "eps_rel": 1e-10, "eps_prim_inf": 1e-12, "eps_dual_inf": 1e-12,
-             "polishing": False, "max_iter": 200000},
+             "polishing": False, "max_iter": 200000, "raise_error": False},
     "proxqp": {"eps_abs": 1e-10, "eps_rel": 0.0},
     "clarabel": {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12, "tol_ktratio": 1e-10},
     "piqp": {"eps_abs": 1e-10, "eps_rel": 1e-10},

@@ -19,8 +19,10 @@ Exact solution in two steps:
    (``zielinska_trojnecki``), hence the same max mu.
 2. Otherwise (two or more feet): bisection on ``mu`` in ``[mu_F, mu_hi]`` with the
    second-order-cone feasibility problem ``||f_t,k|| <= mu f_z,k`` (exact circular
-   cones) plus the CoP rows and equilibrium, to ``bisection_tol``; ``mu_hi`` is the
-   friction demand of the CoP-only problem's answer. If even that problem is
+   cones) plus the CoP rows and equilibrium, to ``bisection_tol`` (absolute, on mu;
+   the answer is the least-norm split at the feasible end); ``mu_hi`` is the
+   friction demand of the CoP-only problem's answer (at most :data:`MU_CAP`; a sample
+   needing more gets status ``fallback``). If even that problem is
    infeasible (ZMP outside the support area) the sample is ``infeasible`` and keeps
    step 1's least-violation parallel split.
 
@@ -40,6 +42,8 @@ equilibrium equations so they hold to rounding.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from ..contact import admissibility, friction_demand
@@ -50,6 +54,9 @@ from ..solution import Status
 from ..strategy import SolvedArrays, StrategyError
 from ..wrench_cone import contact_inequalities
 from .min_norm import weighted_norm_rows
+
+#: largest friction coefficient the bisection of step 2 searches up to
+MU_CAP = 100.0
 
 #: conic solvers of step 2 and their tolerances (scaled units; second-order cones do
 #: not reach the QP path's 1e-12)
@@ -159,6 +166,10 @@ class MinFriction(ContactQP):
             return None, not conic.infeasible
         lo = float(np.hypot(*problem.force[t, :2]) / scale)
         hi = float(friction_demand(x.reshape(-1, 6)[:, :3]).max())
+        if not hi <= MU_CAP:  # a nearly unloaded foot with a tangential force (or inf)
+            hi = MU_CAP
+            if not conic.feasible(hi):
+                return None, True
         while hi - lo > self.bisection_tol:
             mid = 0.5 * (lo + hi)
             if conic.feasible(mid):
@@ -205,13 +216,16 @@ class _ConicFriction:
         self._a, self._b = A, b
 
     def _run(self, problem) -> bool:
+        """Solve; True only for status ``optimal`` (an inaccurate answer counts as not
+        feasible, which keeps the bisection's upper end feasible)."""
         try:
-            problem.solve(solver=self.solver, **self.settings)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)  # the status says it all
+                problem.solve(solver=self.solver, **self.settings)
         except self.cp.error.SolverError:
             self.infeasible = False
             return False
         self.infeasible = problem.status == self.cp.INFEASIBLE
-        self.last_status = problem.status
         return problem.status == self.cp.OPTIMAL
 
     def feasible(self, mu: float) -> bool:
