@@ -42,14 +42,10 @@ def main():
     cases.append(("multibody: parametric biped",
                   lambda: multibody_gait(lipm_walk(biped_plan, body), robot)))
     if talos_available():
-        from grfdist.motion import Biped, FootstepPlan
+        from grfdist.motion import TALOS, TALOS_PLAN
         talos = load_talos()
-        tbody = Biped(mass=talos.mass, com_height=0.85, sole_half_length=0.10, sole_half_width=0.05,
-                      friction=0.8, ankle_height=0.107, zmp_travel=0.06)
-        tplan = FootstepPlan(n_steps=7, step_length=0.2, step_width=0.17, single_support=0.8,
-                             double_support=0.2, step_height=0.05, initial_standing=1.6,
-                             final_standing=1.0)
-        cases.append(("multibody: Talos", lambda: multibody_gait(lipm_walk(tplan, tbody), talos)))
+        tbody = dataclasses.replace(TALOS, mass=talos.mass)
+        cases.append(("multibody: Talos", lambda: multibody_gait(lipm_walk(TALOS_PLAN, tbody), talos)))
     print(f"{'source':30s} {'walk [s]':>9s} {'samples':>8s} {'median [s]':>11s} {'ZMP track [mm]':>15s}")
     for label, make in cases:
         repeats = args.repeats if "multibody" not in label else max(1, args.repeats // 2)

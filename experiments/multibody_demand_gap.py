@@ -20,7 +20,7 @@ import numpy as np
 import grfdist
 from grfdist.motion.biped_model import build_biped
 from grfdist.motion.footsteps import FootstepPlan
-from grfdist.motion.lipm import SMALL_BIPED, Biped, lipm_walk
+from grfdist.motion.lipm import SMALL_BIPED, TALOS, TALOS_PLAN, lipm_walk
 from grfdist.motion.multibody import demand_gap, multibody_gait
 from grfdist.motion.robot import load_talos, talos_available
 
@@ -32,12 +32,7 @@ def cases():
            dataclasses.replace(SMALL_BIPED, mass=biped.mass))
     if talos_available():
         talos = load_talos()
-        body = Biped(mass=talos.mass, com_height=0.85, sole_half_length=0.10, sole_half_width=0.05,
-                     friction=0.8, ankle_height=0.107, zmp_travel=0.06)
-        plan = FootstepPlan(n_steps=7, step_length=0.2, step_width=0.17, single_support=0.8,
-                            double_support=0.2, step_height=0.05, initial_standing=1.6,
-                            final_standing=1.0)  # 9.8 s
-        yield "talos", talos, plan, body
+        yield "talos", talos, TALOS_PLAN, dataclasses.replace(TALOS, mass=talos.mass)  # 9.8 s
     else:
         print("talos: skipped (example-robot-data not installed)")
 

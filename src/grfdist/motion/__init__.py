@@ -12,8 +12,9 @@ The pinocchio-based names are imported on first use.
 
 from .footsteps import FootstepPlan, PlanError
 from .gait import Gait
-from .lipm import HUMAN, HUMAN_PLAN, SMALL_BIPED, SMALL_BIPED_PLAN, Biped, human_walk, lipm_walk
-from .quadruped import QUADRUPED, TROT_PLAN, Quadruped, trot
+from .lipm import (HUMAN, HUMAN_PLAN, SMALL_BIPED, SMALL_BIPED_PLAN, TALOS, TALOS_PLAN, Biped,
+                   human_walk, lipm_walk, preview_gait)
+from .quadruped import QUADRUPED, QUADRUPED_NAMES, TROT_PLAN, Quadruped, trot
 from .springs import FootSpring
 
 _LAZY = {
@@ -26,8 +27,8 @@ _LAZY = {
 }
 
 __all__ = ["Biped", "FootSpring", "FootstepPlan", "Gait", "HUMAN", "HUMAN_PLAN", "PlanError",
-           "QUADRUPED", "Quadruped", "SMALL_BIPED", "SMALL_BIPED_PLAN", "TROT_PLAN", "human_walk",
-           "lipm_walk", "trot", *_LAZY]
+           "QUADRUPED", "QUADRUPED_NAMES", "Quadruped", "SMALL_BIPED", "SMALL_BIPED_PLAN", "TALOS",
+           "TALOS_PLAN", "TROT_PLAN", "human_walk", "lipm_walk", "preview_gait", "trot", *_LAZY]
 
 
 def __getattr__(name):

@@ -53,8 +53,8 @@ from .preview import preview_gains, track_zmp
 from .springs import FootSpring
 from .swing import foot_trajectories
 
-__all__ = ["Biped", "HUMAN", "HUMAN_PLAN", "SMALL_BIPED", "SMALL_BIPED_PLAN", "human_walk",
-           "lipm_walk", "preview_gait"]
+__all__ = ["Biped", "HUMAN", "HUMAN_PLAN", "SMALL_BIPED", "SMALL_BIPED_PLAN", "TALOS", "TALOS_PLAN",
+           "human_walk", "lipm_walk", "preview_gait"]
 
 
 @dataclass(frozen=True)
@@ -110,6 +110,17 @@ HUMAN = Biped(mass=70.0, com_height=0.8, sole_half_length=0.11, sole_half_width=
 HUMAN_PLAN = FootstepPlan(n_steps=10, step_length=0.4, step_width=0.18, single_support=0.45,
                           double_support=0.15, step_height=0.08, initial_standing=1.6,
                           final_standing=1.5)
+
+#: Walking body of the Talos humanoid (example-robot-data) for the generator: CoM 0.85 m
+#: above the ground, soles 0.20 m x 0.10 m, ankle 0.107 m above the sole, friction 0.8,
+#: ZMP travel 6 cm. ``mass`` is a placeholder: use ``dataclasses.replace(TALOS, mass=
+#: robot.mass)`` with the loaded model's mass.
+TALOS = Biped(mass=90.0, com_height=0.85, sole_half_length=0.10, sole_half_width=0.05,
+              friction=0.8, ankle_height=0.107, zmp_travel=0.06)
+#: its walk: 7 steps of 0.2 m, feet 0.17 m apart, 0.8 s single / 0.2 s double support (9.8 s).
+TALOS_PLAN = FootstepPlan(n_steps=7, step_length=0.2, step_width=0.17, single_support=0.8,
+                          double_support=0.2, step_height=0.05, initial_standing=1.6,
+                          final_standing=1.0)
 
 #: feet of a biped: left (+y), right (-y)
 BIPED_NAMES = ("L", "R")
