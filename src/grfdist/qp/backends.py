@@ -80,8 +80,9 @@ CVXPY_SETTINGS: dict[str, dict] = {
 
 #: solvers that want sparse matrices from qpsolvers
 _SPARSE = {"osqp", "clarabel", "highs", "scs", "piqp", "proxqp"}
-#: solvers that use a primal warm start (the previous sample's answer)
-_WARM_START = {"daqp", "osqp", "proxqp"}
+#: solvers given the previous sample's answer as a primal warm start (DAQP accepts
+#: one too but measured slower with it on these problems)
+_WARM_START = {"osqp", "proxqp"}
 
 
 class UnknownSolverError(StrategyError):

@@ -44,6 +44,11 @@ class BatchResult(NamedTuple):
     violation: np.ndarray  # (S,) max(G x - h, 0)
 
 
+def _matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Batched ``M_i v_i``: (S, a, b) x (S, b) -> (S, a)."""
+    return (M @ v[..., None])[..., 0]
+
+
 def eliminate(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Particular solution ``x0`` (S, m) and orthonormal null-space basis ``Z``
     (S, m, m - e) of the full-row-rank equalities ``A`` (S, e, m), ``b`` (S, e)."""
@@ -65,11 +70,11 @@ def solve_batch(C, d, A, b, G, h, backend: Backend) -> BatchResult:
     status = np.full(s_count, Status.OK, dtype=np.int8)
     if n_free > 0:
         Cz = C @ Z
-        dz = d - np.einsum("spm,sm->sp", C, x0)
+        dz = d - _matvec(C, x0)
         Gz = G @ Z
-        hz = h - np.einsum("srm,sm->sr", G, x0)
+        hz = h - _matvec(G, x0)
         P = np.swapaxes(Cz, 1, 2) @ Cz
-        q = -np.einsum("spn,sp->sn", Cz, dz)
+        q = -_matvec(np.swapaxes(Cz, 1, 2), dz)
         session = backend.session(n_free, C.shape[1], G.shape[1])
         z_all = np.zeros((s_count, n_free))
         warm = None
@@ -94,8 +99,8 @@ def solve_batch(C, d, A, b, G, h, backend: Backend) -> BatchResult:
                     status[i] = Status.FALLBACK if feasible else Status.INFEASIBLE
             z_all[i] = z
             warm = z
-        x = x0 + np.einsum("smn,sn->sm", Z, z_all)
-    violation = np.maximum(np.einsum("srm,sm->sr", G, x) - h, 0.0).max(axis=1, initial=0.0)
+        x = x0 + _matvec(Z, z_all)
+    violation = np.maximum(_matvec(G, x) - h, 0.0).max(axis=1, initial=0.0)
     if n_free == 0:
         status[violation > FEASIBILITY_TOL] = Status.INFEASIBLE
     return BatchResult(x, status, violation)
