@@ -62,45 +62,51 @@ def eliminate(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def solve_batch(C, d, A, b, G, h, backend: Backend) -> BatchResult:
     """Solve every sample of the batch (shapes (S, p, m), (S, p), (S, e, m), (S, e),
-    (S, r, m), (S, r)) with ``backend``, warm-starting each sample from the previous one."""
-    s_count, m = C.shape[0], C.shape[2]
+    (S, r, m), (S, r)) with ``backend``: first every reduced QP (warm-started from the
+    previous sample where the solver uses it), then, in a second pass, the
+    least-violation problem of the samples without a feasible answer."""
+    s_count = C.shape[0]
     x0, Z = eliminate(A, b)
     n_free = Z.shape[2]
-    x = np.array(x0)
     status = np.full(s_count, Status.OK, dtype=np.int8)
-    if n_free > 0:
-        Cz = C @ Z
-        dz = d - _matvec(C, x0)
-        Gz = G @ Z
-        hz = h - _matvec(G, x0)
-        P = np.swapaxes(Cz, 1, 2) @ Cz
-        q = -_matvec(np.swapaxes(Cz, 1, 2), dz)
-        session = backend.session(n_free, C.shape[1], G.shape[1])
-        z_all = np.zeros((s_count, n_free))
-        warm = None
-        for i in range(s_count):
-            z = None
-            try:
-                z = session.solve(P[i], q[i], Cz[i], dz[i], Gz[i], hz[i], initvals=warm)
-            except Exception:  # noqa: BLE001 - one sample's solver error must not stop the rest
-                status[i] = Status.FALLBACK
-            if z is not None and (Gz[i] @ z - hz[i]).max(initial=0.0) > FEASIBILITY_TOL:
-                z = None
-            if z is None:
-                try:
-                    z, _ = session.solve_least_violation(P[i], q[i], Cz[i], dz[i], Gz[i], hz[i])
-                except Exception:  # noqa: BLE001 - SolverFailure or a solver crash
-                    status[i] = Status.FALLBACK
-                    z_all[i] = np.nan
-                    warm = None
-                    continue
-                feasible = (Gz[i] @ z - hz[i]).max(initial=0.0) <= FEASIBILITY_TOL
-                if status[i] != Status.FALLBACK:
-                    status[i] = Status.FALLBACK if feasible else Status.INFEASIBLE
-            z_all[i] = z
-            warm = z
-        x = x0 + _matvec(Z, z_all)
-    violation = np.maximum(_matvec(G, x) - h, 0.0).max(axis=1, initial=0.0)
     if n_free == 0:
+        violation = _violation(G, h, x0)
         status[violation > FEASIBILITY_TOL] = Status.INFEASIBLE
-    return BatchResult(x, status, violation)
+        return BatchResult(x0, status, violation)
+
+    Cz = C @ Z
+    dz = d - _matvec(C, x0)
+    Gz = G @ Z
+    hz = h - _matvec(G, x0)
+    Ct = np.swapaxes(Cz, 1, 2)
+    P = Ct @ Cz
+    q = -_matvec(Ct, dz)
+    session = backend.session(n_free, C.shape[1], G.shape[1])
+    z_all = np.full((s_count, n_free), np.nan)
+    warm = None
+    for i in range(s_count):
+        try:
+            z = session.solve(P[i], q[i], Cz[i], dz[i], Gz[i], hz[i], initvals=warm)
+        except Exception:  # noqa: BLE001 - one sample's solver error must not stop the rest
+            status[i] = Status.FALLBACK
+            z = None
+        if z is not None:
+            z_all[i] = warm = z
+    unsolved = ~np.isfinite(z_all).all(axis=1) | (_violation(Gz, hz, z_all) > FEASIBILITY_TOL)
+    for i in np.flatnonzero(unsolved):
+        try:
+            z_all[i], _ = session.solve_least_violation(P[i], q[i], Cz[i], dz[i], Gz[i], hz[i])
+        except Exception:  # noqa: BLE001 - SolverFailure or a solver crash
+            status[i] = Status.FALLBACK
+            z_all[i] = np.nan
+            continue
+        if status[i] != Status.FALLBACK:
+            feasible = _violation(Gz[i:i + 1], hz[i:i + 1], z_all[i:i + 1])[0] <= FEASIBILITY_TOL
+            status[i] = Status.FALLBACK if feasible else Status.INFEASIBLE
+    x = x0 + _matvec(Z, z_all)
+    return BatchResult(x, status, _violation(G, h, x))
+
+
+def _violation(G: np.ndarray, h: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """(S,) ``max(G x - h, 0)`` per sample (NaN where x is NaN)."""
+    return np.maximum(_matvec(G, x) - h, 0.0).max(axis=1, initial=0.0)
