@@ -16,7 +16,6 @@ doi:10.1038/s41597-019-0124-4.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
@@ -24,8 +23,8 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import minimize
 
-from grfdist.human.validation import (CITATION, evaluate, event_errors, markdown_table,
-                                      prepare, write_validation)
+from grfdist.human.validation import (CITATION, default_data_dir, evaluate, event_errors,
+                                      markdown_table, prepare, write_validation)
 
 #: rocker_lever parameters fitted to vertical force, with their bounds
 VERTICAL_PARAMS = {"trailing_cop": (0.4, 1.0), "leading_cop_start": (0.0, 0.5),
@@ -35,17 +34,6 @@ PIVOT_BOUNDS = (0.4, 2.5)
 COLUMNS = ["strategy", "trials", "vertical_rmse_bw_mean", "vertical_rmse_bw_median",
            "vertical_rmse_bw_max", "ap_rmse_bw_mean", "ml_rmse_bw_mean", "vertical_r_mean",
            "cop_error_mm_mean", "free_moment_rmse_mean", "failed_trials"]
-
-
-def default_data_dir() -> Path:
-    env = os.environ.get("GRFDIST_GAIT_DATA")
-    if env:
-        return Path(env)
-    here = Path(__file__).resolve().parents[1]
-    for candidate in (here.parent / "shared" / "gait", Path("/work/shared/gait")):
-        if candidate.is_dir():
-            return candidate
-    return Path("/work/shared/gait")
 
 
 def _mean_score(prepared, params: dict, component: str) -> float:

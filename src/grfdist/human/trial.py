@@ -95,12 +95,24 @@ class Trial:
         """(T,) both feet's plates above ``threshold`` (the scoring window)."""
         return self.plate_loaded.all(axis=1)
 
-    def kinematic_support(self) -> np.ndarray:
-        """(T, N) support from the kinematic events over the whole trial."""
-        return support_from_events(self.time, self.events, self.feet)
+    def kinematic_support(self, margin: float = 0.0) -> np.ndarray:
+        """(T, N) support from the kinematic events over the whole trial, each stance
+        widened by ``margin`` seconds at both ends (heel strike earlier, toe off later)."""
+        support = support_from_events(self.time, self.events, self.feet)
+        if margin < 0:
+            raise TrialError(f"margin must be >= 0 s, got {margin}")
+        if margin == 0:
+            return support
+        widened = support.copy()
+        for k in range(support.shape[1]):
+            for start, stop in _runs(support[:, k]):
+                t0, t1 = self.time[start] - margin, self.time[stop - 1] + margin
+                widened[(self.time >= t0) & (self.time <= t1), k] = True
+        return widened
 
-    def window(self, support: str = "kinematic") -> tuple[np.ndarray, np.ndarray]:
-        """(index (S,), support (S, N)) of the Problem's samples; see the module docstring."""
+    def window(self, support: str = "kinematic", margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """(index (S,), support (S, N)) of the Problem's samples; see the module docstring.
+        ``margin`` [s] widens the kinematic stances (:meth:`kinematic_support`)."""
         total_ok = self.force[:, 2] > self.threshold
         if support == "plates":
             mask = self.plate_loaded.copy()
@@ -110,7 +122,7 @@ class Trial:
             return idx, mask[idx]
         if support != "kinematic":
             raise TrialError(f"support must be 'kinematic' or 'plates', got {support!r}")
-        kin = self.kinematic_support()
+        kin = self.kinematic_support(margin)
         both = kin.all(axis=1)
         runs = _runs(both)
         if not runs:
@@ -135,10 +147,11 @@ class Trial:
         idx = _longest_run(span & total_ok)
         return idx, kin[idx]
 
-    def problem(self, support: str = "kinematic") -> tuple[Problem, np.ndarray]:
+    def problem(self, support: str = "kinematic", margin: float = 0.0) -> tuple[Problem, np.ndarray]:
         """(Problem, index of its samples in the trial) for ``support`` = 'kinematic'
-        (gait events from markers) or 'plates' (oracle support mask)."""
-        idx, mask = self.window(support)
+        (gait events from markers; ``margin`` [s] widens each stance at both ends) or
+        'plates' (oracle support mask)."""
+        idx, mask = self.window(support, margin)
         if idx.size == 0:
             raise TrialError(f"trial {self.name}: empty {support} window")
         g = [self.geometry[f] for f in self.feet]

@@ -28,7 +28,8 @@ from .scoring import COMPONENTS, score_split
 from .settings import LabSettings
 from .trial import Trial, load_trial, trial_condition
 
-__all__ = ["CITATION", "SUMMARY_COLUMNS", "PreparedTrial", "ValidationResult", "evaluate",
+__all__ = ["CITATION", "SUMMARY_COLUMNS", "PreparedTrial", "ValidationResult", "default_data_dir",
+           "evaluate",
            "find_trials", "markdown_table", "prepare", "read_masses", "summarise", "validate", "write_validation"]
 
 CITATION = ("Schreiber C. & Moissenet F. (2019). A multimodal dataset of human gait at "
@@ -55,6 +56,17 @@ class ValidationResult:
     summary: pd.DataFrame
     traces: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
+
+
+def default_data_dir() -> Path | None:
+    """The gait data folder: ``$GRFDIST_GAIT_DATA``, else ``../shared/gait`` next to the
+    repository, else ``/work/shared/gait``; None when none exists."""
+    import os
+    env = os.environ.get("GRFDIST_GAIT_DATA")
+    candidates = [Path(env)] if env else []
+    candidates += [Path(__file__).resolve().parents[3].parent / "shared" / "gait",
+                   Path("/work/shared/gait")]
+    return next((c for c in candidates if c.is_dir()), None)
 
 
 def find_trials(data_dir) -> list[Path]:
@@ -107,7 +119,7 @@ def _score_rows(trial: Trial, label: str, support: str, solution, problem, idx) 
                          solution.moments[window, :, 2], meas.forces[idx][window],
                          meas.cops[idx][window], meas.free_moments[idx][window], heading,
                          trial.mass * trial.gravity)
-    base = {"strategy": label, "support": SUPPORT_LABELS[support], "trial": trial.name,
+    base = {"strategy": label, "support": support, "trial": trial.name,
             "subject": trial.subject, "condition": trial_condition(trial.name),
             "samples": int(window.sum()),
             "max_force_residual": float(np.abs(residual[:, :3]).max()),
@@ -132,7 +144,7 @@ def _score_rows(trial: Trial, label: str, support: str, solution, problem, idx) 
 
 
 def _failed_rows(trial: Trial, label: str, support: str, error: str) -> list[dict]:
-    return [{"strategy": label, "support": SUPPORT_LABELS[support], "trial": trial.name,
+    return [{"strategy": label, "support": support, "trial": trial.name,
              "subject": trial.subject, "condition": trial_condition(trial.name),
              "component": comp, "value": np.nan, "r": np.nan, "error": error}
             for comp in COMPONENTS + ("cop", "free_moment")]
@@ -170,20 +182,30 @@ def summarise(validation: pd.DataFrame) -> pd.DataFrame:
 
 @dataclass
 class PreparedTrial:
-    """A loaded trial with its Problem (``index``: the Problem's samples in the trial)."""
+    """A loaded trial with its Problem (``index``: the Problem's samples in the trial;
+    ``support`` 'kinematic' or 'plates'; ``margin`` [s] the stance widening)."""
 
     trial: Trial
     problem: object
     index: np.ndarray
     support: str
+    margin: float = 0.0
+
+    @property
+    def support_label(self) -> str:
+        label = SUPPORT_LABELS[self.support]
+        if self.support == "kinematic" and self.margin > 0:
+            label += f", stances widened by {1000 * self.margin:g} ms"
+        return label
 
 
 def prepare(data_dir, oracle: bool = False, *, settings: LabSettings | None = None,
             masses: dict | None = None, threshold: float = 20.0, trials=None,
-            notes: list | None = None) -> list[PreparedTrial]:
+            notes: list | None = None, margin: float = 0.0) -> list[PreparedTrial]:
     """Load the trials of ``data_dir`` (or the ``trials`` paths) and build their
-    Problems (support from kinematic events, or from the plates with ``oracle``).
-    Warnings (missing markers, fallbacks) are appended to ``notes``."""
+    Problems (support from kinematic events, each stance widened by ``margin`` s at
+    both ends, or from the plates with ``oracle``). Warnings (missing markers,
+    fallbacks) are appended to ``notes``."""
     support = "plates" if oracle else "kinematic"
     paths = [Path(p) for p in trials] if trials is not None else find_trials(data_dir)
     if not paths:
@@ -201,8 +223,8 @@ def prepare(data_dir, oracle: bool = False, *, settings: LabSettings | None = No
                                threshold=threshold)
         if notes is not None:
             notes += [f"{path.stem}: {w.message}" for w in caught]
-        problem, idx = trial.problem(support)
-        out.append(PreparedTrial(trial, problem, idx, support))
+        problem, idx = trial.problem(support, margin)
+        out.append(PreparedTrial(trial, problem, idx, support, margin))
     return out
 
 
@@ -213,7 +235,7 @@ def evaluate(prepared: list[PreparedTrial], strategies=None) -> ValidationResult
     traces: dict = {}
     notes: list[str] = []
     for item in prepared:
-        trial, problem, idx, support = item.trial, item.problem, item.index, item.support
+        trial, problem, idx, support = item.trial, item.problem, item.index, item.support_label
         trace = {"time": problem.time, "measured": trial.measured.forces[idx, :, 2],
                  "window": trial.measured_double_support[idx], "feet": trial.feet,
                  "weight": trial.mass * trial.gravity, "predicted": {}}
@@ -234,17 +256,18 @@ def evaluate(prepared: list[PreparedTrial], strategies=None) -> ValidationResult
 
 def validate(data_dir, strategies=None, oracle: bool = False, *,
              settings: LabSettings | None = None, masses: dict | None = None,
-             threshold: float = 20.0, trials=None) -> ValidationResult:
+             threshold: float = 20.0, trials=None, margin: float = 0.0) -> ValidationResult:
     """Run ``strategies`` (None: every registered one; else names or (name, params)
     pairs) over the trials of ``data_dir`` (or the ``trials`` paths given).
 
     ``oracle=False``: support from kinematic events; ``oracle=True``: support mask
-    from the plates (labelled ``plates (oracle)``). ``masses`` subject -> kg defaults
-    to the ``anthropometrics.csv`` found under ``data_dir``.
+    from the plates (labelled ``plates (oracle)``). ``margin`` [s] widens each
+    kinematic stance at both ends (labelled in the ``support`` column). ``masses``
+    subject -> kg defaults to the ``anthropometrics.csv`` found under ``data_dir``.
     """
     notes: list[str] = []
     prepared = prepare(data_dir, oracle, settings=settings, masses=masses,
-                       threshold=threshold, trials=trials, notes=notes)
+                       threshold=threshold, trials=trials, notes=notes, margin=margin)
     result = evaluate(prepared, strategies)
     result.notes = notes + result.notes
     return result

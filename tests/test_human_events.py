@@ -1,0 +1,47 @@
+"""Gait events from marker motion on a synthetic step with a known answer."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from grfdist.human import detect_events, support_from_events
+
+V = 1.0  # m/s pelvis speed
+D, T_OFF, T_SW = 0.8, 0.4, 0.4  # step [m], lift-off [s], swing duration [s]
+
+
+def heel_x(t):
+    tau = np.clip((t - T_OFF) / T_SW, 0.0, 1.0)
+    return D * (1 - np.cos(np.pi * tau)) / 2
+
+
+def test_heel_strike_and_toe_off_of_a_synthetic_swing():
+    t = np.arange(0.0, 1.6001, 0.01)  # 100 Hz markers
+    zeros = np.zeros_like(t)
+    heel = np.column_stack([heel_x(t), zeros, zeros + 0.03])
+    fore = heel + [0.18, 0.0, 0.0]
+    pelvis = np.column_stack([V * t, zeros, zeros + 1.0])
+    events = detect_events(t, {"R": (heel, fore)}, pelvis, heel_speed=0.3)
+    kinds = [(e.kind, e.foot) for e in events]
+    assert kinds == [("toe_off", "R"), ("heel_strike", "R")]
+    # heel speed during the swing: (D pi / 2 T_SW) sin(pi tau) = pi sin(pi tau)
+    amplitude = D * np.pi / (2 * T_SW)
+    # Zeni toe off: forefoot as fast as the pelvis, first root of amplitude sin = V
+    expected_to = T_OFF + T_SW * np.arcsin(V / amplitude) / np.pi
+    # heel strike: after the heel's forward-most point, heel speed falls below 0.3 m/s
+    expected_hs = T_OFF + T_SW * (1 - np.arcsin(0.3 / amplitude) / np.pi)
+    assert events[0].time == pytest.approx(expected_to, abs=0.003)
+    assert events[1].time == pytest.approx(expected_hs, abs=0.003)
+
+    support = support_from_events(t, events, ["R"])[:, 0]
+    assert support[t < expected_to - 0.01].all()
+    assert not support[(t > expected_to + 0.01) & (t < expected_hs - 0.01)].any()
+    assert support[t > expected_hs + 0.01].all()
+
+
+def test_a_pelvis_that_does_not_travel_is_an_error():
+    t = np.arange(0.0, 1.0, 0.01)
+    still = np.zeros((t.size, 3))
+    with pytest.raises(ValueError, match="walking direction"):
+        detect_events(t, {"R": (still, still + [0.2, 0, 0])}, still)
