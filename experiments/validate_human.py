@@ -5,9 +5,11 @@
 
 Writes, under OUT: the kinematic-support validation (validation.csv,
 validation_summary.csv, validation_summary.md, one figure per trial), the same with
-the plates' support mask under OUT/oracle (an oracle: it uses the plates to say when
-a foot is on the ground), events.csv (marker events vs plate events), and with
---loso the leave-one-subject-out fit of ``rocker_lever`` (loso.csv, loso.md).
+every kinematic stance widened by 20 ms at both ends under OUT/margin_20ms, the same
+with the plates' support mask under OUT/oracle (an oracle: it uses the plates to say
+when a foot is on the ground), events.csv (marker events vs plate events), and with
+--loso the leave-one-subject-out fit of ``rocker_lever`` for each of the three
+(loso_*.csv, loso_params_*.csv, loso.md).
 
 Data: Schreiber C. & Moissenet F. (2019), Scientific Data 6:111,
 doi:10.1038/s41597-019-0124-4.
@@ -83,19 +85,25 @@ def loso(prepared) -> tuple[pd.DataFrame, pd.DataFrame]:
     return pd.concat(scores, ignore_index=True), pd.DataFrame(folds)
 
 
-def _loso_markdown(scores: pd.DataFrame, folds: pd.DataFrame) -> str:
+def _loso_markdown(scores: pd.DataFrame, folds: pd.DataFrame, support: str) -> str:
     held = scores[scores.held_out != "(all: in-sample)"]
     ins = scores[scores.held_out == "(all: in-sample)"]
-    lines = ["# rocker_lever: leave-one-subject-out fit", "", f"Data: {CITATION}", "",
+    lines = [f"# rocker_lever: leave-one-subject-out fit (support: {support})", "",
+             f"Data: {CITATION}", "",
              "Parameters per fold (fitted on the other subjects):", "",
              markdown_table(folds), "",
-             "| scores over 12 trials | vertical % BW mean | median | max | AP % BW mean | "
+             "| scores over the trials | vertical % BW mean | median | max | AP % BW mean | "
              "ML % BW mean | CoP mm mean |", "|---|---|---|---|---|---|---|"]
     for label, t in (("held-out (LOSO)", held), ("in-sample (fit on all)", ins)):
         lines.append(f"| {label} | {t.vertical.mean():.2f} | {t.vertical.median():.2f} | "
                      f"{t.vertical.max():.2f} | {t.ap.mean():.2f} | {t.ml.mean():.2f} | "
                      f"{t.cop.mean():.1f} |")
     return "\n".join(lines) + "\n"
+
+
+#: stance widening [s] of the second kinematic table: about the largest heel-strike
+#: error of the marker events on these trials (events.csv; SD 12.5 ms, max 23 ms)
+MARGIN = 0.02
 
 
 def main(argv=None) -> int:
@@ -105,21 +113,24 @@ def main(argv=None) -> int:
     parser.add_argument("--loso", action="store_true", help="leave-one-subject-out fit of rocker_lever")
     parser.add_argument("--no-figures", action="store_true")
     args = parser.parse_args(argv)
+    if args.data is None:
+        parser.error("no gait data folder found; pass --data or set GRFDIST_GAIT_DATA")
     pd.set_option("display.width", 200)
     pd.set_option("display.max_columns", 20)
 
     notes: list[str] = []
-    kinematic = prepare(args.data, oracle=False, notes=notes)
-    oracle = prepare(args.data, oracle=True)
-    for label, prepared, out in (("kinematic events", kinematic, args.out),
-                                 ("plates (ORACLE support mask)", oracle, args.out / "oracle")):
+    runs = [("kinematic", prepare(args.data, notes=notes), args.out),
+            (f"kinematic_margin_{int(1000 * MARGIN)}ms", prepare(args.data, margin=MARGIN),
+             args.out / f"margin_{int(1000 * MARGIN)}ms"),
+             ("oracle", prepare(args.data, oracle=True), args.out / "oracle")]
+    for _, prepared, out in runs:
         result = evaluate(prepared)
         write_validation(result, out, figures=not args.no_figures)
-        print(f"\n== support: {label}; {len(prepared)} trials; written to {out}")
+        print(f"\n== support: {prepared[0].support_label}; {len(prepared)} trials; written to {out}")
         print(result.summary[COLUMNS].to_string(index=False, float_format=lambda v: f"{v:.3g}"))
         for note in result.notes:
             print("  note:", note)
-    events = event_errors(kinematic)
+    events = event_errors(runs[0][1])
     events.to_csv(args.out / "events.csv", index=False)
     print("\n== marker events minus plate events [ms]")
     print(events.groupby("event")["error_ms"].describe().round(1).to_string())
@@ -127,10 +138,13 @@ def main(argv=None) -> int:
         print("  note:", note)
 
     if args.loso:
-        scores, folds = loso(kinematic)
-        scores.to_csv(args.out / "loso.csv", index=False)
-        folds.to_csv(args.out / "loso_params.csv", index=False)
-        text = _loso_markdown(scores, folds)
+        texts = []
+        for tag, prepared, _ in runs:
+            scores, folds = loso(prepared)
+            scores.to_csv(args.out / f"loso_{tag}.csv", index=False)
+            folds.to_csv(args.out / f"loso_params_{tag}.csv", index=False)
+            texts.append(_loso_markdown(scores, folds, prepared[0].support_label))
+        text = "\n".join(texts)
         (args.out / "loso.md").write_text(text)
         print("\n" + text)
     print(f"\nData: {CITATION}")

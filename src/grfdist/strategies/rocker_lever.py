@@ -12,10 +12,13 @@ long axis and ``L_k = 2 X_k`` its length, the prior CoPs are
 with ``s`` the leading foot's share of the normal force. The leading foot is the one
 further forward along the heading (``Problem.heading_yaw``), so the rule is for
 forward walking. Defaults (fractions of sole length from the rear edge):
-``trailing_cop = 0.70`` (about the metatarsal heads), ``leading_cop_start = 0.08``
-(under the heel) and ``leading_cop_gain = 0.17`` (the heel-to-midfoot advance over
-the loading); see ``experiments/validate_human.py`` for how they were chosen
-(leave-one-subject-out).
+``trailing_cop = 0.68`` (the metatarsal heads: with the sole of
+:mod:`grfdist.human.feet` they sit at 1/1.35 = 0.74 of its length),
+``leading_cop_start = 0.15`` (under the heel) and ``leading_cop_gain = 0.11`` (the
+heel-rocker advance while the foot takes the load), ``pivot_height = 1.4`` m. They
+are the rounded fit to the 12 trials of Schreiber & Moissenet (2019, Sci. Data
+6:111) with the plates' support mask; ``experiments/validate_human.py --loso``
+repeats the fit leaving one subject out and reports held-out and in-sample scores.
 
 Share: the ZMP ``z`` (plane at the mean sole height) must be ``(1 - s) p_T + s p_L(s)``
 along the heading ``h``:
@@ -70,8 +73,8 @@ class RockerLever(Strategy):
                "leading heel), forces through a virtual pivot")
     max_contacts = 2
 
-    def __init__(self, *, trailing_cop: float = 0.70, leading_cop_start: float = 0.08,
-                 leading_cop_gain: float = 0.17, pivot_height: float = 1.0,
+    def __init__(self, *, trailing_cop: float = 0.68, leading_cop_start: float = 0.15,
+                 leading_cop_gain: float = 0.11, pivot_height: float = 1.4,
                  min_separation: float = 1e-3):
         for label, value in (("trailing_cop", trailing_cop), ("leading_cop_start", leading_cop_start)):
             if not 0.0 <= value <= 1.0:
