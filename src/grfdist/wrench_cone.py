@@ -93,12 +93,12 @@ def world_wrench_cone(mu, half_length, half_width, yaw) -> np.ndarray:
     rot[..., 0, 0], rot[..., 0, 1], rot[..., 1, 0], rot[..., 1, 1] = c, -s, s, c
     rot[..., 2, 2] = 1.0
     lead = np.broadcast_shapes(u.shape[:-2], yaw.shape)
+    rot_t = np.swapaxes(np.broadcast_to(rot, lead + (3, 3)), -1, -2)
     u = np.broadcast_to(u, lead + (16, 6))
-    rot = np.broadcast_to(rot, lead + (3, 3))
     out = np.empty(u.shape)
     # U_world = U_sole blockdiag(R^T, R^T): w_sole = R^T w_world
-    out[..., 0:3] = np.einsum("...ri,...ji->...rj", u[..., 0:3], rot)
-    out[..., 3:6] = np.einsum("...ri,...ji->...rj", u[..., 3:6], rot)
+    out[..., 0:3] = u[..., 0:3] @ rot_t
+    out[..., 3:6] = u[..., 3:6] @ rot_t
     return out
 
 
