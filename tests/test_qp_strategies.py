@@ -5,7 +5,7 @@ import pytest
 
 import grfdist
 from grfdist import Problem, Status
-from grfdist.contact import cop_from_centre_wrench, cop_margin, friction_demand
+from grfdist.contact import cop_margin, friction_demand
 from grfdist.examples import double_support_transfer
 from grfdist.metrics import summary
 from grfdist.qp import UnknownSolverError, installed_solvers

@@ -5,8 +5,8 @@ import pytest
 from scipy.optimize import linprog
 
 from grfdist.examples import double_support_transfer
-from grfdist.wrench_cone import (PYRAMID_SCALING, contact_inequalities, pyramid_coefficient,
-                                 sole_wrench_cone, world_wrench_cone)
+from grfdist.wrench_cone import (contact_inequalities, pyramid_coefficient, sole_wrench_cone,
+                                 world_wrench_cone)
 
 X, Y, MU = 0.11, 0.05, 0.7
 
