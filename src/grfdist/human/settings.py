@@ -84,6 +84,9 @@ class LabSettings:
     - ``frame``: the laboratory axes that become grfdist's x, y, z (z up), each
       ``"x"``, ``"-x"``, ``"y"``, ... ; OpenSim's Y-up frame (X forward, Z right)
       is ``("x", "-z", "y")``.
+    - ``c3d_frame``: the same for the C3D files (this dataset's C3D lab frame is
+      turned 180 degrees about the vertical from its OpenSim files: X backward,
+      Y to the right, Z up, so ``("-x", "-y", "z")``).
     - ``marker_units``: length unit of marker files when the file does not say it.
     - ``pelvis_markers``: markers whose mean is the pelvis centre (gait events).
     - ``ground_height``: height [m, z-up frame] of the walkway surface, where the
@@ -97,6 +100,7 @@ class LabSettings:
     plates: tuple[PlateColumns, ...] | None = None
     body_to_foot: Mapping[str, str] = field(default_factory=lambda: {"calcn_l": "L", "calcn_r": "R"})
     frame: tuple[str, str, str] = ("x", "-z", "y")
+    c3d_frame: tuple[str, str, str] = ("-x", "-y", "z")
     marker_units: str = "mm"
     pelvis_markers: tuple[str, ...] = ("L_IAS", "R_IAS", "L_IPS", "R_IPS")
     ground_height: float = 0.0
@@ -139,7 +143,7 @@ class LabSettings:
                     value = tuple(PlateColumns(**dict(p)) for p in value)
                 except TypeError as exc:
                     raise SettingsError(f"plates: {exc}") from None
-            elif key in ("frame", "pelvis_markers"):
+            elif key in ("frame", "c3d_frame", "pelvis_markers"):
                 value = tuple(value)
             kwargs[key] = value
         return cls(**kwargs)

@@ -44,7 +44,7 @@ from .frames import to_z_up
 from .readers import MarkerData, read_external_loads, read_mot, read_trc
 from .settings import LabSettings, PlateColumns
 
-__all__ = ["MeasuredFeet", "Trial", "TrialError", "load_trial", "plate_columns"]
+__all__ = ["MeasuredFeet", "Trial", "TrialError", "build_trial", "load_trial", "plate_columns"]
 
 #: friction coefficient given to both feet (shoe on a force plate); strategies that
 #: use friction only flag or bound with it
@@ -245,13 +245,31 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
     markers = read_trc(trc_path, default_units=settings.marker_units)
     table = read_mot(mot_path)
     plates = plate_columns(mot_path, settings)
-    frame = settings.frame
-    forces, cops, torques = _plate_wrenches(table, plates, frame)
+    forces, cops, torques = _plate_wrenches(table, plates, settings.frame)
+    return build_trial(trc_path.stem, subject or trc_path.parent.name, markers, settings.frame,
+                       table["time"].to_numpy(), forces, cops, torques,
+                       [p.foot for p in plates], settings=settings, mass=mass,
+                       threshold=threshold, gravity=gravity)
 
-    t_all = table["time"].to_numpy()
+
+def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plate_time,
+                forces, cops, torques, plate_feet, *, settings: LabSettings,
+                mass: float | None = None, threshold: float = 20.0,
+                gravity: float = 9.81) -> Trial:
+    """A Trial from data already read: ``markers`` in the laboratory frame
+    ``marker_frame`` (see :mod:`.frames`) and units; plates in grfdist's frame, each
+    (P, T, 3): reaction ``forces`` [N], ``cops`` [m], free moments ``torques`` [N m]
+    at the CoPs, sampled at ``plate_time`` [s]; ``plate_feet`` the foot of each plate."""
+    forces, cops, torques = (np.asarray(a, dtype=float) for a in (forces, cops, torques))
+    for label, arr in (("forces", forces), ("cops", cops), ("torques", torques)):
+        if not np.isfinite(arr).all():
+            p, t = np.argwhere(~np.isfinite(arr).all(axis=-1))[0]
+            raise TrialError(f"{name}: plate {p} {label} are not finite at sample {t}")
+    frame = marker_frame
+    t_all = np.asarray(plate_time, dtype=float)
     keep = (t_all >= markers.time[0] - 1e-9) & (t_all <= markers.time[-1] + 1e-9)
     if keep.sum() < 2:
-        raise TrialError(f"{mot_path}: no plate sample inside the marker time span "
+        raise TrialError(f"{name}: no plate sample inside the marker time span "
                          f"[{markers.time[0]}, {markers.time[-1]}] s")
     time = t_all[keep]
     forces, cops, torques = forces[:, keep], cops[:, keep], torques[:, keep]
@@ -263,8 +281,10 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
     foot_forces = np.zeros((len(time), len(feet), 3))
     foot_moment = np.zeros((len(time), len(feet), 3))
     plate_z = np.zeros((len(time), len(feet)))
-    for i, plate in enumerate(plates):
-        k = feet.index(plate.foot)
+    for i, foot in enumerate(plate_feet):
+        if foot not in feet:
+            raise TrialError(f"{name}: plate {i} is under foot {foot!r}, not one of {feet}")
+        k = feet.index(foot)
         foot_forces[:, k] += forces[i]
         foot_moment[:, k] += np.cross(cops[i], forces[i]) + torques[i]
         plate_z[:, k] = np.where(forces[i, :, 2] > 1.0, cops[i, :, 2], plate_z[:, k])
@@ -282,22 +302,22 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
     scale = markers.scale_to_metres()
     geometry: dict[str, FootGeometry] = {}
     frame_markers = {}
-    for name, roles in settings.feet.items():
+    for foot_name, roles in settings.feet.items():
         sampled = {role: _marker(markers, marker, frame, scale, time, notes)
                    for role, marker in roles.as_dict().items()}
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
-            geometry[name] = foot_geometry(name, sampled, toe_extension=settings.toe_extension,
-                                           ground_height=settings.ground_height)
+            geometry[foot_name] = foot_geometry(foot_name, sampled,
+                                                toe_extension=settings.toe_extension,
+                                                ground_height=settings.ground_height)
         for w in caught:
             notes.append(str(w.message))
-            warnings.warn(f"{trc_path.name}: {w.message}", UserWarning, stacklevel=2)
-        at_frames = {role: _marker(markers, marker, frame, scale, markers.time, [])
-                     for role, marker in roles.as_dict().items() if role in ("heel",)}
-        fore_role = _forefoot_role(roles.as_dict(), markers)
-        frame_markers[name] = (at_frames["heel"],
-                               _marker(markers, roles.as_dict()[fore_role], frame, scale,
-                                       markers.time, []))
+            warnings.warn(f"{name}: {w.message}", UserWarning, stacklevel=2)
+        # events work at the marker frames (their own spline), not at the plate rate
+        heel_frames = _marker(markers, roles.heel, frame, scale, markers.time, [])
+        fore_frames = _marker(markers, roles.as_dict()[_forefoot_role(roles.as_dict(), markers)],
+                              frame, scale, markers.time, [])
+        frame_markers[foot_name] = (heel_frames, fore_frames)
     pelvis_parts = [to_z_up(markers.positions[m], frame, scale) for m in settings.pelvis_markers
                     if m in markers.positions]
     pelvis = np.nanmean(pelvis_parts, axis=0) if pelvis_parts else None
@@ -305,8 +325,7 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
         notes.append("no pelvis marker; events use the mean of the heels")
     events = detect_events(markers.time, frame_markers, pelvis)
 
-    subject = subject or trc_path.parent.name
-    return Trial(name=trc_path.stem, subject=subject, time=time, force=demand_force,
+    return Trial(name=name, subject=subject, time=time, force=demand_force,
                  moment=demand_moment, measured=MeasuredFeet(foot_forces, foot_cops, free),
                  geometry=geometry, events=events, mass=mass, feet=feet, threshold=threshold,
                  gravity=gravity, notes=notes)
