@@ -339,3 +339,20 @@ def test_cop_in_foot_reduces_ankle_torque_against_min_norm():
         return (tau[..., :2] ** 2).sum()
 
     assert ankle_cost(grfdist.solve(problem, "cop_in_foot")) < ankle_cost(grfdist.solve(problem, "min_norm"))
+
+
+def test_cop_in_foot_soft_net_wrench_as_in_mc_rtc():
+    """net_wrench_weight turns equilibrium into mc_rtc's soft term: CoPs stay in the
+    soles even for the unreachable demand, the unmet wrench is reported, and a large
+    weight approaches the hard-equality answer."""
+    problem = zmp_outside_problem()
+    hard = grfdist.solve(problem, "cop_in_foot")
+    soft = grfdist.solve(problem, "cop_in_foot", net_wrench_weight=1e4)
+    residual = np.abs(grfdist.equilibrium_residual(problem, soft)).max(axis=1)
+    np.testing.assert_allclose(soft.extras["net_wrench_error"], residual)
+    assert (soft.status == Status.INADMISSIBLE).all()  # equilibrium is not met exactly
+    assert (cop_margin(problem, soft.cops) >= -1e-7).all()
+    bad = np.arange(21) >= 17
+    assert (residual[bad] > 10.0).all() and (residual[~bad] < 1e-3 * WEIGHT).all()
+    stiff = grfdist.solve(problem, "cop_in_foot", net_wrench_weight=1e7)
+    np.testing.assert_allclose(stiff.forces[~bad], hard.forces[~bad], atol=1e-5 * WEIGHT)

@@ -51,8 +51,11 @@ def _matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 def eliminate(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Particular solution ``x0`` (S, m) and orthonormal null-space basis ``Z``
-    (S, m, m - e) of the full-row-rank equalities ``A`` (S, e, m), ``b`` (S, e)."""
-    e = A.shape[1]
+    (S, m, m - e) of the full-row-rank equalities ``A`` (S, e, m), ``b`` (S, e).
+    Without equalities (e = 0): ``x0 = 0``, ``Z = I``."""
+    s_count, e, m = A.shape
+    if e == 0:
+        return np.zeros((s_count, m)), np.broadcast_to(np.eye(m), (s_count, m, m))
     q, r = np.linalg.qr(np.swapaxes(A, 1, 2), mode="complete")
     r1 = r[:, :e, :]
     y = np.linalg.solve(np.swapaxes(r1, 1, 2), b[..., None])  # R1^T y = b

@@ -7,7 +7,7 @@ the moment about the ankle:
     minimise   ankle_torque_weight  sum_k ||(tau_a,k)_xy||^2
              + pressure_ratio_weight ((1 - s) f_z,1 - s f_z,2)^2       (two feet only)
              + wrench_weight sum_k (||f_k||^2 + ||tau_k||^2)
-    subject to equilibrium (sum of the wrenches = the demand, exactly),
+    subject to equilibrium (sum of the wrenches = the demand, exactly; see below),
                the 16-row contact wrench cone of each sole shrunk by ``cop_margin`` [m]
                (inner friction pyramid mu / sqrt(2), :mod:`grfdist.wrench_cone`),
                f_z,k >= min_normal_force [N].
@@ -16,10 +16,18 @@ the moment about the ankle:
 from the second ankle to the first, clamped to [0, 1] (the pressure ratio of mc_rtc's
 stabilizer). Weights are in 1/(N m)^2 and 1/N^2; the defaults keep mc_rtc's ratio
 ankle torques : pressure ratio = 100 : 1. mc_rtc's third term, the net-wrench error
-(weight 1e4), is a hard equality here (the limit of an infinite weight) so that every
-solution meets equilibrium to rounding; ``wrench_weight`` is a small tie-break that
-makes the QP strictly convex (the solution unique). mc_rtc also asks f_z >= 15 N per
-foot; grfdist's default ``min_normal_force`` is 0 N.
+``net_wrench_weight ||sum_k w_k - demand||^2`` (weight 1e4 there; here the moments
+are taken about the mean supporting sole centre), is by default
+(``net_wrench_weight=None``) a hard equality, the limit of an infinite weight, so that
+every solution meets equilibrium to rounding and a demand outside the cones is
+reported ``infeasible``. With a number, the equality becomes that soft term as in
+mc_rtc: the QP is then always feasible, and the equilibrium residual is *not* zero
+(it is the price the weights put on the other terms, and the whole unmet demand where
+the demand lies outside the cones; such samples get status ``inadmissible`` when the
+residual exceeds 1e-6 of the demand's normal force; weights beyond about 1e8 make the
+QP ill-conditioned, use the hard equality instead). ``wrench_weight`` is a small
+tie-break that makes the QP strictly convex (the solution unique). mc_rtc also asks
+f_z >= 15 N per foot; grfdist's default ``min_normal_force`` is 0 N.
 
 Handles one or two supporting feet. ``solver`` picks the backend
 (:mod:`grfdist.qp.backends`); statuses and fallbacks: :mod:`grfdist.qp.contact_qp`.
@@ -31,8 +39,10 @@ import numpy as np
 
 from ..problem import line_of_action_point
 from ..qp import DEFAULT_SOLVER, ContactQP
-from ..qp.contact_qp import skew
+from ..equilibrium import equilibrium_residual
+from ..qp.contact_qp import equilibrium_rows, skew
 from ..registry import register
+from ..solution import Solution, Status
 from ..strategy import StrategyError
 from ..wrench_cone import contact_inequalities
 from .zielinska_trojnecki import _segment_share
@@ -46,7 +56,8 @@ class CopInFoot(ContactQP):
 
     def __init__(self, *, ankle_torque_weight: float = 100.0, pressure_ratio_weight: float = 1.0,
                  wrench_weight: float = 1e-3, cop_margin: float = 0.0,
-                 min_normal_force: float = 0.0, solver: str = DEFAULT_SOLVER):
+                 min_normal_force: float = 0.0, net_wrench_weight: float | None = None,
+                 solver: str = DEFAULT_SOLVER):
         weights = {"ankle_torque_weight": ankle_torque_weight,
                    "pressure_ratio_weight": pressure_ratio_weight, "wrench_weight": wrench_weight}
         for key, value in weights.items():
@@ -54,6 +65,9 @@ class CopInFoot(ContactQP):
                 raise StrategyError(f"cop_in_foot {key} must be >= 0, got {value}")
         if not wrench_weight > 0:
             raise StrategyError("cop_in_foot wrench_weight must be > 0 (it makes the solution unique)")
+        if net_wrench_weight is not None and not net_wrench_weight > 0:
+            raise StrategyError(f"net_wrench_weight must be > 0 or None (hard equality), "
+                                f"got {net_wrench_weight}")
         if not cop_margin >= 0:
             raise StrategyError(f"cop_margin must be >= 0 m, got {cop_margin}")
         if not min_normal_force >= 0:
@@ -63,6 +77,7 @@ class CopInFoot(ContactQP):
         self.wrench_weight = float(wrench_weight)
         self.cop_margin = float(cop_margin)
         self.min_normal_force = float(min_normal_force)
+        self.net_wrench_weight = None if net_wrench_weight is None else float(net_wrench_weight)
         self._set_solver(solver)
 
     def _objective(self, problem, samples, contacts):
@@ -87,7 +102,29 @@ class CopInFoot(ContactQP):
             rows.append(np.sqrt(self.pressure_ratio_weight) * ratio)
         rows.append(np.broadcast_to(np.sqrt(self.wrench_weight) * np.eye(m), (s_count, m, m)))
         C = np.concatenate(rows, axis=1)
-        return C, np.zeros(C.shape[:2])
+        d = np.zeros(C.shape[:2])
+        if self.net_wrench_weight is not None:
+            A, b = equilibrium_rows(problem, samples, contacts)
+            root = np.sqrt(self.net_wrench_weight)
+            C = np.concatenate([C, root * A], axis=1)
+            d = np.concatenate([d, root * b], axis=1)
+        return C, d
+
+    def _equalities(self, problem, samples, contacts):
+        if self.net_wrench_weight is None:
+            return equilibrium_rows(problem, samples, contacts)
+        m = 6 * contacts.size
+        return np.zeros((samples.size, 0, m)), np.zeros((samples.size, 0))
+
+    def _solve(self, problem):
+        out = super()._solve(problem)
+        if self.net_wrench_weight is not None:
+            residual = np.abs(equilibrium_residual(problem, Solution(
+                self.name, out.forces, out.cops, out.moments, out.status))).max(axis=1)
+            unmet = residual > 1e-6 * problem.force[:, 2]
+            out.status[unmet & (out.status == Status.OK)] = Status.INADMISSIBLE
+            out.extras["net_wrench_error"] = residual
+        return out
 
     def _inequalities(self, problem, samples, contacts):
         return contact_inequalities(problem, samples, contacts, cop_margin=self.cop_margin,
