@@ -4,12 +4,13 @@
     python experiments/validate_human.py --data DIR --out OUT --loso   # + leave-one-subject-out fit
 
 Writes, under OUT: the kinematic-support validation (validation.csv,
-validation_summary.csv, validation_summary.md, one figure per trial), the same with
-every kinematic stance widened by 20 ms at both ends under OUT/margin_20ms, the same
-with the plates' support mask under OUT/oracle (an oracle: it uses the plates to say
-when a foot is on the ground), events.csv (marker events vs plate events), and with
---loso the leave-one-subject-out fit of ``rocker_lever`` for each of the three
-(loso_*.csv, loso_params_*.csv, loso.md).
+validation_summary.csv, validation_summary.md, one figure per trial, events.csv:
+marker events vs plate events); the same with Zeni's unrefined heel strikes under
+OUT/zeni, with every kinematic stance widened by 20 ms at both ends under
+OUT/margin_20ms, and with the plates' support mask under OUT/oracle (an oracle: it
+uses the plates to say when a foot is on the ground); with --loso the
+leave-one-subject-out fit of ``rocker_lever`` for each of the four (loso_*.csv,
+loso_params_*.csv, loso.md).
 
 Data: Schreiber C. & Moissenet F. (2019), Scientific Data 6:111,
 doi:10.1038/s41597-019-0124-4.
@@ -25,6 +26,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import minimize
 
+from grfdist.human.settings import LabSettings
 from grfdist.human.validation import (CITATION, default_data_dir, evaluate, event_errors,
                                       markdown_table, prepare, write_validation)
 
@@ -119,31 +121,36 @@ def main(argv=None) -> int:
     pd.set_option("display.max_columns", 20)
 
     notes: list[str] = []
-    runs = [("kinematic", prepare(args.data, notes=notes), args.out),
-            (f"kinematic_margin_{int(1000 * MARGIN)}ms", prepare(args.data, margin=MARGIN),
+    zeni = LabSettings(heel_strike_speed=None)
+    runs = [("kinematic", "", prepare(args.data, notes=notes), args.out),
+            ("kinematic_zeni", " (heel strike: Zeni's forward-most heel, no refinement)",
+             prepare(args.data, settings=zeni), args.out / "zeni"),
+            (f"kinematic_margin_{int(1000 * MARGIN)}ms", "", prepare(args.data, margin=MARGIN),
              args.out / f"margin_{int(1000 * MARGIN)}ms"),
-             ("oracle", prepare(args.data, oracle=True), args.out / "oracle")]
-    for _, prepared, out in runs:
+            ("oracle", "", prepare(args.data, oracle=True), args.out / "oracle")]
+    for _, extra, prepared, out in runs:
         result = evaluate(prepared)
         write_validation(result, out, figures=not args.no_figures)
-        print(f"\n== support: {prepared[0].support_label}; {len(prepared)} trials; written to {out}")
+        print(f"\n== support: {prepared[0].support_label}{extra}; {len(prepared)} trials; "
+              f"written to {out}")
         print(result.summary[COLUMNS].to_string(index=False, float_format=lambda v: f"{v:.3g}"))
         for note in result.notes:
             print("  note:", note)
-    events = event_errors(runs[0][1])
-    events.to_csv(args.out / "events.csv", index=False)
-    print("\n== marker events minus plate events [ms]")
-    print(events.groupby("event")["error_ms"].describe().round(1).to_string())
+    for tag, _, prepared, out in runs[:2]:
+        events = event_errors(prepared)
+        events.to_csv(out / "events.csv", index=False)
+        print(f"\n== {tag}: marker events minus plate events [ms]")
+        print(events.groupby("event")["error_ms"].describe().round(1).to_string())
     for note in sorted(set(n.split(": ", 1)[1] for n in notes)):
         print("  note:", note)
 
     if args.loso:
         texts = []
-        for tag, prepared, _ in runs:
+        for tag, extra, prepared, _ in runs:
             scores, folds = loso(prepared)
             scores.to_csv(args.out / f"loso_{tag}.csv", index=False)
             folds.to_csv(args.out / f"loso_params_{tag}.csv", index=False)
-            texts.append(_loso_markdown(scores, folds, prepared[0].support_label))
+            texts.append(_loso_markdown(scores, folds, prepared[0].support_label + extra))
         text = "\n".join(texts)
         (args.out / "loso.md").write_text(text)
         print("\n" + text)

@@ -40,6 +40,19 @@ def test_heel_strike_and_toe_off_of_a_synthetic_swing():
     assert support[t > expected_hs + 0.01].all()
 
 
+def test_without_refinement_heel_strike_is_the_heel_forward_most_instant():
+    t = np.arange(0.0, 1.6001, 0.01)
+    zeros = np.zeros_like(t)
+    heel = np.column_stack([heel_x(t), zeros, zeros + 0.03])
+    pelvis = np.column_stack([V * t, zeros, zeros + 1.0])
+    events = detect_events(t, {"R": (heel, heel + [0.18, 0.0, 0.0])}, pelvis, heel_speed=None)
+    amplitude = D * np.pi / (2 * T_SW)
+    # (heel - pelvis) is largest where the heel slows back to the pelvis speed
+    expected = T_OFF + T_SW * (1 - np.arcsin(V / amplitude) / np.pi)
+    strikes = [e.time for e in events if e.kind == "heel_strike"]
+    assert strikes == [pytest.approx(expected, abs=0.003)]
+
+
 def test_a_pelvis_that_does_not_travel_is_an_error():
     t = np.arange(0.0, 1.0, 0.01)
     still = np.zeros((t.size, 3))

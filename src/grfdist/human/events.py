@@ -8,11 +8,15 @@ evaluated every ``step`` seconds):
    of the pelvis markers), heel-strike candidates are the local maxima of
    ``(heel - P) . d`` and toe-off instants the local minima of ``(forefoot - P) . d``
    (forefoot: the marker the sole model uses, second metatarsal head here).
-2. The heel's forward-most instant precedes contact (about 40 ms on these trials),
-   so heel strike is placed at the first instant after it at which the heel marker's
-   horizontal speed falls below ``heel_speed`` (0.3 m/s; the speed threshold of a
-   foot-velocity detector, cf. O'Connor et al. 2007 and Ghoussayni et al. 2004), if
+2. The heel's forward-most instant precedes contact (by 43 +- 11 ms on the trials
+   of Schreiber & Moissenet 2019), so heel strike is placed at the first instant
+   after it at which the heel marker's horizontal speed falls below ``heel_speed``
+   (a foot-velocity threshold, cf. O'Connor et al. 2007, Ghoussayni et al. 2004), if
    that happens within ``max_delay`` (0.15 s), else at the Zeni instant.
+   ``heel_speed=None`` keeps Zeni's instant (no refinement). The default 0.3 m/s was
+   chosen by comparing 0.3, 0.5 and 1.0 m/s with the plates' onsets of those 12
+   trials (error +1 +- 12.5 ms, range -20 .. +23 ms); it is a calibration on that
+   data set, not a literature value.
 
 Without pelvis markers the mean of the two heels stands in for ``P``.
 The support of a foot is the set of samples between one of its heel strikes and the
@@ -43,7 +47,7 @@ def _local_extrema(values: np.ndarray, maxima: bool) -> np.ndarray:
 
 
 def detect_events(time: np.ndarray, feet: dict, pelvis: np.ndarray | None, *,
-                  heel_speed: float = 0.3, max_delay: float = 0.15,
+                  heel_speed: float | None = 0.3, max_delay: float = 0.15,
                   step: float = 0.001) -> list[GaitEvent]:
     """Heel strikes and toe offs of every foot, sorted by time.
 
@@ -71,9 +75,11 @@ def detect_events(time: np.ndarray, feet: dict, pelvis: np.ndarray | None, *,
         fore_rel = (fores[name](fine)[:, :2] - centre[:, :2]) @ direction
         speed = np.linalg.norm(heels[name](fine, 1)[:, :2], axis=1)
         for i in _local_extrema(heel_rel, maxima=True):
-            window = np.flatnonzero((fine >= fine[i]) & (fine <= fine[i] + max_delay)
-                                    & (speed < heel_speed))
-            j = window[0] if window.size else i
+            j = i
+            if heel_speed is not None:
+                window = np.flatnonzero((fine >= fine[i]) & (fine <= fine[i] + max_delay)
+                                        & (speed < heel_speed))
+                j = window[0] if window.size else i
             events.append(GaitEvent(name, "heel_strike", float(fine[j])))
         for i in _local_extrema(fore_rel, maxima=False):
             events.append(GaitEvent(name, "toe_off", float(fine[i])))

@@ -91,6 +91,9 @@ class LabSettings:
     - ``pelvis_markers``: markers whose mean is the pelvis centre (gait events).
     - ``ground_height``: height [m, z-up frame] of the walkway surface, where the
       soles are placed (the plates of this dataset report their CoPs at -2 mm).
+    - ``heel_strike_speed``: heel speed [m/s] below which a heel strike is placed
+      after the heel's forward-most instant (:mod:`grfdist.human.events`); None keeps
+      Zeni et al.'s forward-most instant.
     - ``toe_extension``: toe length beyond the metatarsal heads as a fraction of the
       heel-to-metatarsal distance (used when no toe marker exists).
     """
@@ -105,6 +108,7 @@ class LabSettings:
     pelvis_markers: tuple[str, ...] = ("L_IAS", "R_IAS", "L_IPS", "R_IPS")
     ground_height: float = 0.0
     toe_extension: float = 0.35
+    heel_strike_speed: float | None = 0.3
 
     def __post_init__(self):
         if len(self.feet) != 2:

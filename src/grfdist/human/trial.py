@@ -323,7 +323,8 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
     pelvis = np.nanmean(pelvis_parts, axis=0) if pelvis_parts else None
     if pelvis is None:
         notes.append("no pelvis marker; events use the mean of the heels")
-    events = detect_events(markers.time, frame_markers, pelvis)
+    events = detect_events(markers.time, frame_markers, pelvis,
+                           heel_speed=settings.heel_strike_speed)
 
     return Trial(name=name, subject=subject, time=time, force=demand_force,
                  moment=demand_moment, measured=MeasuredFeet(foot_forces, foot_cops, free),
