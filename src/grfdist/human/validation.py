@@ -59,13 +59,15 @@ class ValidationResult:
 
 
 def default_data_dir() -> Path | None:
-    """The gait data folder: ``$GRFDIST_GAIT_DATA``, else ``../shared/gait`` next to the
-    repository, else ``/work/shared/gait``; None when none exists."""
+    """The gait data folder: ``$GRFDIST_GAIT_DATA`` when set (None if it does not
+    exist), else ``../shared/gait`` next to the repository, else
+    ``/work/shared/gait``; None when none exists."""
     import os
     env = os.environ.get("GRFDIST_GAIT_DATA")
-    candidates = [Path(env)] if env else []
-    candidates += [Path(__file__).resolve().parents[3].parent / "shared" / "gait",
-                   Path("/work/shared/gait")]
+    if env:
+        return Path(env) if Path(env).is_dir() else None
+    candidates = [Path(__file__).resolve().parents[3].parent / "shared" / "gait",
+                  Path("/work/shared/gait")]
     return next((c for c in candidates if c.is_dir()), None)
 
 
