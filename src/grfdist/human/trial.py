@@ -38,7 +38,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from ..problem import Problem, line_of_action_point
-from .events import GaitEvent, detect_events, support_from_events
+from .events import detect_events, support_from_events
 from .feet import FootGeometry, foot_geometry
 from .frames import to_z_up
 from .readers import MarkerData, read_external_loads, read_mot, read_trc
