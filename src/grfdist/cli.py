@@ -24,7 +24,8 @@ def _run(args) -> int:
     result = run_experiment(args.config, overrides=args.set or [], out_dir=args.out,
                             progress=not args.quiet and sys.stderr.isatty())
     if not args.quiet:
-        print((result.out_dir / "summary.md").read_text(), end="")
+        table = result.out_dir / ("validation_summary.md" if result.config.data else "summary.md")
+        print(table.read_text(), end="")
         print(f"results in {result.out_dir}/ ({result.timings.get('total', 0.0):.1f} s)")
     return 0
 
@@ -33,7 +34,8 @@ def _check(args) -> int:
     from .config import load_config
     cfg, _ = load_config(args.config, args.set or [])
     points = len(cfg.sweep.expand()) if cfg.sweep else 0
-    print(f"{args.config}: valid ({cfg.motion.source} motion"
+    kind = f"{cfg.motion.source} motion" if cfg.motion else "validation on recorded data"
+    print(f"{args.config}: valid ({kind}"
           + (f", sweep of {points} points" if points else "") + ")")
     return 0
 

@@ -1,7 +1,7 @@
 """Experiment configuration (validated YAML).
 
 Sections: ``name``, ``description``, ``motion`` (the motion source, selected by its
-``source`` key), ``robot`` (mass, CoM height), ``contacts`` (sole sizes, friction, ankle height), ``strategies``
+``source`` key) or ``data`` (recorded trials validated against their force plates), ``robot`` (mass, CoM height), ``contacts`` (sole sizes, friction, ankle height), ``strategies``
 (``all`` or a list of ``{name, label, params}``), ``metrics`` (admissibility
 tolerances), ``output`` (folder, figures, samples) and an optional ``sweep``.
 """
@@ -12,8 +12,8 @@ import itertools
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, NonNegativeFloat, PositiveInt, field_validator, \
-    model_validator
+from pydantic import BaseModel, ConfigDict, Field, NonNegativeFloat, PositiveFloat, PositiveInt, \
+    field_validator, model_validator
 
 from .config_loading import ConfigError, apply_overrides, read_yaml, validate
 from .contact import AdmissibilityTolerance
@@ -99,10 +99,44 @@ class SweepConfig(Strict):
         return grid + [dict(p) for p in self.points]
 
 
+class RecordedData(Strict):
+    """Recorded human trials scored against their force plates (instead of ``motion``):
+    a folder in the layout of Schreiber & Moissenet (2019) or one described by
+    ``settings`` (marker names, plate columns, frame: see
+    :class:`grfdist.human.settings.LabSettings`)."""
+
+    dir: Path | None = Field(None, description="trial folder; None: $GRFDIST_GAIT_DATA or ../shared/gait")
+    oracle: bool = Field(False, description="support mask from the plates (labelled as such)")
+    margin: NonNegativeFloat = Field(0.0, description="s, each kinematic stance widened at both ends")
+    threshold: PositiveFloat = Field(20.0, description="N, a plate carries its foot above this")
+    trials: list[str] | None = Field(None, description="trial .trc files relative to dir; None: all")
+    settings: dict[str, Any] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _settings_are_valid(self):
+        self.lab_settings()
+        return self
+
+    def lab_settings(self):
+        from .human.settings import LabSettings, SettingsError
+        try:
+            return LabSettings.from_dict(self.settings)
+        except SettingsError as exc:
+            raise ValueError(f"settings: {exc}") from None
+
+    def folder(self) -> Path:
+        from .human.validation import default_data_dir
+        folder = self.dir if self.dir is not None else default_data_dir()
+        if folder is None:
+            raise ValueError("no gait data folder: set data.dir or GRFDIST_GAIT_DATA")
+        return Path(folder)
+
+
 class ExperimentConfig(Strict):
     name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
     description: str = ""
-    motion: MotionConfig
+    motion: MotionConfig | None = None
+    data: RecordedData | None = None
     robot: RobotConfig = RobotConfig()
     contacts: ContactsConfig = ContactsConfig()
     strategies: Literal["all"] | list[StrategyEntry] = "all"
@@ -121,6 +155,15 @@ class ExperimentConfig(Strict):
             if not value:
                 raise ValueError("the strategy list is empty")
         return value
+
+    @model_validator(mode="after")
+    def _one_source(self):
+        if (self.motion is None) == (self.data is None):
+            raise ValueError("give exactly one of 'motion' (a generated or multibody gait) "
+                             "and 'data' (recorded trials to validate against)")
+        if self.data is not None and self.sweep is not None:
+            raise ValueError("a validation over recorded data ('data') cannot be swept")
+        return self
 
     def output_dir(self) -> Path:
         return self.output.dir if self.output.dir is not None else Path("results") / self.name

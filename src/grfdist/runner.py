@@ -53,13 +53,51 @@ def run_experiment(config=None, *, overrides=(), out_dir: str | Path | None = No
     if cfg.sweep is not None:
         from .sweep import run_sweep
         return run_sweep(cfg, raw, out_dir=out_dir, write=write, progress=progress)
+    if cfg.data is not None:
+        return run_validation(cfg, out_dir=out_dir, write=write)
     return run_single(cfg, out_dir=out_dir, write=write, progress=progress)
+
+
+def run_validation(cfg: ExperimentConfig, *, out_dir=None, write=True) -> Result:
+    """Score the configured strategies against recorded trials (``cfg.data``): writes
+    ``validation.csv``, ``validation_summary.csv`` / ``.md``, a figure per trial,
+    ``config.yaml`` and ``manifest.json``."""
+    from .human.validation import CITATION, validate, write_validation
+    from .output import atomic_folder, environment_versions, git_commit, write_json
+    start = time.perf_counter()
+    data = cfg.data
+    strategies = None if cfg.strategies == "all" else [(e.name, e.params) for e in cfg.strategies]
+    try:
+        folder = data.folder()
+        trials = None if data.trials is None else [folder / t for t in data.trials]
+        outcome = validate(folder, strategies, oracle=data.oracle, settings=data.lab_settings(),
+                           threshold=data.threshold, trials=trials, margin=data.margin)
+    except (ValueError, OSError) as exc:
+        raise RunError(f"data: {exc}") from None
+    for note in outcome.notes:
+        log.warning("%s", note)
+    result = Result(cfg, outcome.summary, samples=outcome.validation,
+                    timings={"validation": time.perf_counter() - start})
+    if write:
+        result.out_dir = Path(out_dir) if out_dir is not None else cfg.output_dir()
+        with atomic_folder(result.out_dir) as staging:
+            write_validation(outcome, staging, figures=cfg.output.figures)
+            (staging / "config.yaml").write_text(config_yaml(cfg))
+            result.timings["total"] = time.perf_counter() - start
+            write_json(staging / "manifest.json", {
+                "experiment": cfg.name, "config": cfg.model_dump(mode="json"),
+                "data": str(folder), "citation": CITATION, "notes": outcome.notes,
+                "versions": environment_versions(), "git_commit": git_commit(),
+                "timings_s": result.timings})
+    return result
 
 
 def run_single(cfg: ExperimentConfig, *, out_dir=None, write=True, progress=False) -> Result:
     """One run of a config without a sweep section."""
     start = time.perf_counter()
     timings: dict[str, float] = {}
+    if cfg.data is not None:
+        raise RunError("run_single needs a 'motion' section; recorded data go through run_validation")
     try:
         problem = cfg.motion.build(cfg.robot, cfg.contacts)
     except (ValueError, ImportError) as exc:
