@@ -58,3 +58,66 @@ def test_a_pelvis_that_does_not_travel_is_an_error():
     still = np.zeros((t.size, 3))
     with pytest.raises(ValueError, match="walking direction"):
         detect_events(t, {"R": (still, still + [0.2, 0, 0])}, still)
+
+
+# A smoother swing for the derivative-based methods: forward position
+# x = D (tau - sin(2 pi tau) / (2 pi)) and height z = H sin^4(pi tau), tau in [0, 1].
+H = 0.10  # m
+
+
+def smooth_swing(t):
+    tau = np.clip((t - T_OFF) / T_SW, 0.0, 1.0)
+    x = D * (tau - np.sin(2 * np.pi * tau) / (2 * np.pi))
+    z = 0.03 + H * np.sin(np.pi * tau) ** 4
+    return x, z
+
+
+def smooth_events(**kwargs):
+    t = np.arange(0.0, 1.6001, 0.01)
+    x, z = smooth_swing(t)
+    zeros = np.zeros_like(t)
+    heel = np.column_stack([x, zeros, z])
+    pelvis = np.column_stack([V * t, zeros, zeros + 1.0])
+    events = detect_events(t, {"R": (heel, heel + [0.18, 0.0, 0.0])}, pelvis, **kwargs)
+    assert [e.kind for e in events] == ["toe_off", "heel_strike"]
+    return events[0].time, events[1].time
+
+
+def test_zeni_instants_of_the_smooth_swing_are_the_defaults():
+    # heel speed (D / T_SW)(1 - cos 2 pi tau) equals the pelvis speed V at
+    # cos 2 pi tau = 1 - V T_SW / D = 0.5: tau = 1/6 (toe off), 5/6 (heel strike)
+    toe_off, strike = smooth_events()
+    assert toe_off == pytest.approx(T_OFF + T_SW / 6, abs=0.002)
+    assert strike == pytest.approx(T_OFF + 5 * T_SW / 6, abs=0.002)
+
+
+def test_foot_velocity_events_are_the_extrema_of_the_vertical_velocity():
+    # dz/dtau ~ sin^3 cos: maximum at tau = 1/3 (lift), minimum at tau = 2/3 (descent)
+    toe_off, strike = smooth_events(heel_strike="foot_velocity", toe_off="foot_velocity")
+    assert toe_off == pytest.approx(T_OFF + T_SW / 3, abs=0.005)
+    assert strike == pytest.approx(T_OFF + 2 * T_SW / 3, abs=0.005)
+
+
+def test_acceleration_events_are_the_acceleration_peaks():
+    # forward acceleration ~ sin(2 pi tau): peak at tau = 1/4 (toe off);
+    # vertical acceleration ~ s (3 - 4 s), s = sin^2(pi tau): peak at s = 3/8 on the descent
+    toe_off, strike = smooth_events(heel_strike="acceleration", toe_off="acceleration")
+    assert toe_off == pytest.approx(T_OFF + T_SW / 4, abs=0.005)
+    expected = T_OFF + T_SW * (1 - np.arcsin(np.sqrt(3 / 8)) / np.pi)
+    assert strike == pytest.approx(expected, abs=0.005)
+
+
+def test_methods_mix_per_event():
+    zeni_to, _ = smooth_events()
+    _, fva_hs = smooth_events(heel_strike="foot_velocity")
+    toe_off, strike = smooth_events(heel_strike="foot_velocity", toe_off="zeni")
+    assert (toe_off, strike) == (zeni_to, fva_hs)
+
+
+@pytest.mark.parametrize("kwargs,match", [({"heel_strike": "plates"}, "heel_strike method"),
+                                          ({"toe_off": "fast"}, "toe_off method"),
+                                          ({"heel_strike": "acceleration", "heel_speed": 0.3},
+                                           "heel_speed")])
+def test_unknown_methods_are_named(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        smooth_events(**kwargs)

@@ -122,3 +122,16 @@ def test_unknown_settings_keys_and_roles_are_named():
         LabSettings.from_dict({"feet": {"R": {"hell": "R.Heel"}, "L": {"heel": "L.Heel"}}})
     with pytest.raises(SettingsError, match="foot 'X'"):
         LabSettings.from_dict({"plates": [{"force": "a", "point": "b", "torque": "c", "foot": "X"}]})
+
+
+def test_event_methods_are_settings_and_bad_ones_are_named():
+    settings = LabSettings.from_dict({"heel_strike_method": "foot_velocity", "toe_off_method": "zeni"})
+    assert (settings.heel_strike_method, settings.toe_off_method) == ("foot_velocity", "zeni")
+    with pytest.raises(SettingsError, match="toe_off_method"):
+        LabSettings(toe_off_method="plates")
+    with pytest.raises(SettingsError, match="heel_strike_speed"):
+        LabSettings(heel_strike_method="acceleration", heel_strike_speed=0.3)
+    with pytest.raises(SettingsError, match="heel_strike_speed"):
+        LabSettings(heel_strike_speed=-0.3)
+    # the earlier default stays reachable
+    assert LabSettings(toe_off_method="zeni", heel_strike_speed=0.3).heel_strike_speed == 0.3

@@ -1,22 +1,39 @@
 """Gait events from marker motion only: heel strike and toe off of each foot.
 
-Method (documented, two steps, on a cubic-spline interpolant of the markers
-evaluated every ``step`` seconds):
+Every method works on a cubic-spline interpolant of the markers evaluated every
+``step`` seconds and starts from the events of Zeni et al. (2008, Gait & Posture
+27:710), which need no parameter and give one candidate per step:
 
-1. Zeni et al. (2008, Gait & Posture 27:710): with ``d`` the walking direction
-   (horizontal pelvis displacement over the trial) and the pelvis centre ``P`` (mean
-   of the pelvis markers), heel-strike candidates are the local maxima of
-   ``(heel - P) . d`` and toe-off instants the local minima of ``(forefoot - P) . d``
-   (forefoot: the marker the sole model uses, second metatarsal head here).
-2. The heel's forward-most instant precedes contact (by 43 +- 11 ms on the trials
-   of Schreiber & Moissenet 2019), so heel strike is placed at the first instant
-   after it at which the heel marker's horizontal speed falls below ``heel_speed``
-   (a foot-velocity threshold, cf. O'Connor et al. 2007, Ghoussayni et al. 2004), if
-   that happens within ``max_delay`` (0.15 s), else at the Zeni instant.
-   ``heel_speed=None`` keeps Zeni's instant (no refinement). The default 0.3 m/s was
-   chosen by comparing 0.3, 0.5 and 1.0 m/s with the plates' onsets of those 12
-   trials (error +1 +- 12.5 ms, range -20 .. +23 ms); it is a calibration on that
-   data set, not a literature value.
+- ``"zeni"`` (default): with ``d`` the walking direction (horizontal pelvis
+  displacement over the trial) and the pelvis centre ``P`` (mean of the pelvis
+  markers), heel strike is a local maximum of ``(heel - P) . d`` and toe off a local
+  minimum of ``(forefoot - P) . d`` (forefoot: second metatarsal head here).
+- ``"foot_velocity"`` (O'Connor et al. 2007, Gait & Posture 25:469): with the foot
+  centre ``c`` the midpoint of heel and forefoot, heel strike is the local minimum of
+  the vertical velocity ``dc_z/dt`` and toe off its local maximum.
+- ``"acceleration"`` (Hreljac & Marshall 2000, J. Biomech. 33:783): heel strike is
+  the local maximum of the heel's vertical acceleration, toe off the local maximum of
+  the forefoot's forward acceleration ``d^2(forefoot . d)/dt^2``.
+
+The derivative-based methods low-pass the markers first (zero-lag 2nd-order
+Butterworth, ``cutoff`` 7 Hz, the value of O'Connor et al.); for each Zeni candidate
+they take the extremum of their own signal nearest to it within ``max_delay``
+(0.15 s), else keep the Zeni instant.
+
+Optional refinement of the Zeni heel strike (``heel_speed``, m/s): the first
+instant within ``max_delay`` after the Zeni instant at which the heel marker's
+horizontal speed falls below ``heel_speed`` (a foot-velocity threshold, cf. O'Connor
+et al. 2007, Ghoussayni et al. 2004). 0.3 m/s was calibrated on the 12 trials of
+Schreiber & Moissenet (2019) against their plates (error +1 +- 12.5 ms); it is off by
+default.
+
+Why the plain Zeni instants are the default (numbers on those 12 trials, marker
+minus plate onset at 20 N, ``experiments/validate_human.py``): Zeni's heel strike
+comes 43 +- 11 ms *before* the plate onset (range -57 .. -25 ms) and its toe off
+6 +- 8 ms after the plate release. A stance mask that starts early costs a ZMP-based
+split little (while the ZMP is still behind the arriving foot it takes no load),
+one that starts late forces the whole load onto the other foot; the Zeni heel
+strike errs on the cheap side on every trial, with no parameter fitted to the data.
 
 Without pelvis markers the mean of the two heels stands in for ``P``.
 The support of a foot is the set of samples between one of its heel strikes and the
@@ -29,8 +46,12 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import CubicSpline
+from scipy.signal import butter, filtfilt
 
-__all__ = ["GaitEvent", "detect_events", "support_from_events"]
+__all__ = ["EVENT_METHODS", "GaitEvent", "detect_events", "support_from_events"]
+
+#: event detection methods of :func:`detect_events`
+EVENT_METHODS = ("zeni", "foot_velocity", "acceleration")
 
 
 @dataclass(frozen=True)
@@ -46,14 +67,47 @@ def _local_extrema(values: np.ndarray, maxima: bool) -> np.ndarray:
     return np.flatnonzero(inner) + 1
 
 
+def _lowpass(time: np.ndarray, xyz: np.ndarray, cutoff: float) -> np.ndarray:
+    """Zero-lag 2nd-order Butterworth low-pass of (T, 3) samples at ``cutoff`` Hz."""
+    rate = 1.0 / float(np.median(np.diff(time)))
+    if not 0 < cutoff < rate / 2:
+        raise ValueError(f"cutoff {cutoff} Hz must lie in (0, {rate / 2:g}) Hz for "
+                         f"markers at {rate:g} Hz")
+    if len(time) < 10:
+        raise ValueError(f"markers: {len(time)} frames are too few to filter (need 10)")
+    b, a = butter(2, cutoff / (rate / 2))
+    return filtfilt(b, a, xyz, axis=0)
+
+
+def _nearest_extremum(fine: np.ndarray, signal: np.ndarray, maxima: bool, anchor: int,
+                      max_delay: float) -> int:
+    """Index of the local extremum of ``signal`` nearest to ``fine[anchor]`` within
+    ``max_delay`` s, else ``anchor``."""
+    candidates = _local_extrema(signal, maxima)
+    if candidates.size == 0:
+        return anchor
+    best = candidates[np.argmin(np.abs(fine[candidates] - fine[anchor]))]
+    return int(best) if abs(fine[best] - fine[anchor]) <= max_delay else anchor
+
+
 def detect_events(time: np.ndarray, feet: dict, pelvis: np.ndarray | None, *,
-                  heel_speed: float | None = 0.3, max_delay: float = 0.15,
-                  step: float = 0.001) -> list[GaitEvent]:
+                  heel_strike: str = "zeni", toe_off: str = "zeni",
+                  heel_speed: float | None = None, max_delay: float = 0.15,
+                  cutoff: float = 7.0, step: float = 0.001) -> list[GaitEvent]:
     """Heel strikes and toe offs of every foot, sorted by time.
 
     ``time`` (T,) s of the marker frames; ``feet`` foot name -> (heel (T, 3),
-    forefoot (T, 3)) marker trajectories [m, z up]; ``pelvis`` (T, 3) or None.
+    forefoot (T, 3)) marker trajectories [m, z up]; ``pelvis`` (T, 3) or None;
+    ``heel_strike`` / ``toe_off`` the method of each event (:data:`EVENT_METHODS`);
+    ``heel_speed`` [m/s] the optional refinement of the Zeni heel strike;
+    ``cutoff`` [Hz] the low-pass of the derivative-based methods. See the module
+    docstring.
     """
+    for label, method in (("heel_strike", heel_strike), ("toe_off", toe_off)):
+        if method not in EVENT_METHODS:
+            raise ValueError(f"{label} method must be one of {EVENT_METHODS}, got {method!r}")
+    if heel_speed is not None and heel_strike != "zeni":
+        raise ValueError(f"heel_speed refines the 'zeni' heel strike only, not {heel_strike!r}")
     time = np.asarray(time, dtype=float)
     fine = np.arange(time[0], time[-1] + 0.5 * step, step)
     fine = fine[fine <= time[-1]]
@@ -69,21 +123,40 @@ def detect_events(time: np.ndarray, feet: dict, pelvis: np.ndarray | None, *,
     direction = travel / np.linalg.norm(travel)
 
     events: list[GaitEvent] = []
-    for name in feet:
-        heel = heels[name](fine)
-        heel_rel = (heel[:, :2] - centre[:, :2]) @ direction
+    for name, (heel_xyz, fore_xyz) in feet.items():
+        heel_rel = (heels[name](fine)[:, :2] - centre[:, :2]) @ direction
         fore_rel = (fores[name](fine)[:, :2] - centre[:, :2]) @ direction
-        speed = np.linalg.norm(heels[name](fine, 1)[:, :2], axis=1)
-        for i in _local_extrema(heel_rel, maxima=True):
-            j = i
-            if heel_speed is not None:
-                window = np.flatnonzero((fine >= fine[i]) & (fine <= fine[i] + max_delay)
-                                        & (speed < heel_speed))
-                j = window[0] if window.size else i
-            events.append(GaitEvent(name, "heel_strike", float(fine[j])))
-        for i in _local_extrema(fore_rel, maxima=False):
-            events.append(GaitEvent(name, "toe_off", float(fine[i])))
+        strikes = _local_extrema(heel_rel, maxima=True)
+        offs = _local_extrema(fore_rel, maxima=False)
+        if heel_speed is not None:
+            speed = np.linalg.norm(heels[name](fine, 1)[:, :2], axis=1)
+            strikes = [_first_below(fine, speed, i, heel_speed, max_delay) for i in strikes]
+        if heel_strike != "zeni" or toe_off != "zeni":
+            heel_f = CubicSpline(time, _lowpass(time, np.asarray(heel_xyz, float), cutoff))
+            fore_f = CubicSpline(time, _lowpass(time, np.asarray(fore_xyz, float), cutoff))
+            vz = 0.5 * (heel_f(fine, 1)[:, 2] + fore_f(fine, 1)[:, 2])  # foot centre
+            signals = {  # method -> (heel-strike signal, its maxima?, toe-off signal, maxima?)
+                "foot_velocity": (vz, False, vz, True),
+                "acceleration": (heel_f(fine, 2)[:, 2], True,
+                                 fore_f(fine, 2)[:, :2] @ direction, True)}
+            if heel_strike != "zeni":
+                sig, top = signals[heel_strike][:2]
+                strikes = [_nearest_extremum(fine, sig, top, i, max_delay) for i in strikes]
+            if toe_off != "zeni":
+                sig, top = signals[toe_off][2:]
+                offs = [_nearest_extremum(fine, sig, top, i, max_delay) for i in offs]
+        events += [GaitEvent(name, "heel_strike", float(fine[i])) for i in strikes]
+        events += [GaitEvent(name, "toe_off", float(fine[i])) for i in offs]
     return sorted(events, key=lambda e: e.time)
+
+
+def _first_below(fine: np.ndarray, speed: np.ndarray, anchor: int, threshold: float,
+                 max_delay: float) -> int:
+    """First index at or after ``anchor`` within ``max_delay`` s where ``speed`` is
+    below ``threshold``, else ``anchor``."""
+    window = np.flatnonzero((fine >= fine[anchor]) & (fine <= fine[anchor] + max_delay)
+                            & (speed < threshold))
+    return int(window[0]) if window.size else anchor
 
 
 def support_from_events(time: np.ndarray, events: list[GaitEvent], feet) -> np.ndarray:

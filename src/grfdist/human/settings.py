@@ -13,6 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields, replace
 from typing import Any, Mapping
 
+from .events import EVENT_METHODS
+
 __all__ = ["FootMarkers", "LabSettings", "PlateColumns", "SettingsError"]
 
 
@@ -91,9 +93,13 @@ class LabSettings:
     - ``pelvis_markers``: markers whose mean is the pelvis centre (gait events).
     - ``ground_height``: height [m, z-up frame] of the walkway surface, where the
       soles are placed (the plates of this dataset report their CoPs at -2 mm).
-    - ``heel_strike_speed``: heel speed [m/s] below which a heel strike is placed
-      after the heel's forward-most instant (:mod:`grfdist.human.events`); None keeps
-      Zeni et al.'s forward-most instant.
+    - ``heel_strike_method`` / ``toe_off_method``: gait-event detection from the
+      markers, each one of :data:`grfdist.human.events.EVENT_METHODS` (see
+      :mod:`grfdist.human.events` for the methods and why the defaults).
+    - ``heel_strike_speed``: heel speed [m/s] below which a Zeni heel strike is moved
+      to after the heel's forward-most instant (:mod:`grfdist.human.events`); None
+      (default) keeps Zeni et al.'s forward-most instant. 0.3 reproduces the earlier
+      default, which was calibrated on the plates of the Schreiber & Moissenet trials.
     - ``toe_extension``: toe length beyond the metatarsal heads as a fraction of the
       heel-to-metatarsal distance (used when no toe marker exists).
     """
@@ -108,7 +114,9 @@ class LabSettings:
     pelvis_markers: tuple[str, ...] = ("L_IAS", "R_IAS", "L_IPS", "R_IPS")
     ground_height: float = 0.0
     toe_extension: float = 0.35
-    heel_strike_speed: float | None = 0.3
+    heel_strike_method: str = "zeni"
+    toe_off_method: str = "acceleration"
+    heel_strike_speed: float | None = None
 
     def __post_init__(self):
         if len(self.feet) != 2:
@@ -123,6 +131,17 @@ class LabSettings:
                 if plate.foot not in self.feet:
                     raise SettingsError(f"plates: foot {plate.foot!r} of plate {plate.force!r} is "
                                         f"not one of feet {list(self.feet)}")
+        for key in ("heel_strike_method", "toe_off_method"):
+            if getattr(self, key) not in EVENT_METHODS:
+                raise SettingsError(f"{key} must be one of {EVENT_METHODS}, "
+                                    f"got {getattr(self, key)!r}")
+        if self.heel_strike_speed is not None:
+            if self.heel_strike_method != "zeni":
+                raise SettingsError("heel_strike_speed refines the 'zeni' heel strike only; "
+                                    f"heel_strike_method is {self.heel_strike_method!r}")
+            if not self.heel_strike_speed > 0:
+                raise SettingsError(f"heel_strike_speed must be a positive speed [m/s] or "
+                                    f"None, got {self.heel_strike_speed}")
         if not 0.0 <= self.toe_extension <= 1.0:
             raise SettingsError(f"toe_extension must be a fraction in [0, 1], got {self.toe_extension}")
 

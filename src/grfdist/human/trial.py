@@ -6,7 +6,8 @@ Demand: the sum of all plates' wrenches in grfdist's frame,
 plate's CoP and ``tau_i`` its free moment (at the CoP).
 
 Contacts: the two feet, geometry from markers only (:mod:`grfdist.human.feet`);
-support from kinematic gait events (:mod:`grfdist.human.events`), or, in the
+support from kinematic gait events (:mod:`grfdist.human.events`, methods
+``settings.heel_strike_method`` and ``settings.toe_off_method``), or, in the
 *oracle* mode ``support="plates"`` (reported separately), from the plates
 (foot in support while its plates carry more than ``threshold`` N).
 
@@ -324,6 +325,8 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
     if pelvis is None:
         notes.append("no pelvis marker; events use the mean of the heels")
     events = detect_events(markers.time, frame_markers, pelvis,
+                           heel_strike=settings.heel_strike_method,
+                           toe_off=settings.toe_off_method,
                            heel_speed=settings.heel_strike_speed)
 
     return Trial(name=name, subject=subject, time=time, force=demand_force,
