@@ -83,23 +83,27 @@ def sole_wrench_cone(mu, half_length, half_width) -> np.ndarray:
     return u
 
 
+def _rotated_rows(u: np.ndarray, yaw: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """Rows ``u`` (..., r, 6) of a sole turned by ``yaw`` (...) expressed in the world:
+    a row acts on ``w_sole = blockdiag(R^T, R^T) w_world``, so its world form is
+    ``blockdiag(R, R) u``: ``x' = c x - s y``, ``y' = s x + c y`` in the force and the
+    moment blocks. Written into ``out`` (..., r, 6) when given."""
+    c = np.cos(yaw)[..., None]
+    s = np.sin(yaw)[..., None]
+    if out is None:
+        out = np.empty(np.broadcast_shapes(u.shape[:-2], np.shape(yaw)) + u.shape[-2:])
+    for block in (0, 3):
+        ux, uy = u[..., block], u[..., block + 1]
+        out[..., block] = c * ux - s * uy
+        out[..., block + 1] = s * ux + c * uy
+        out[..., block + 2] = u[..., block + 2]
+    return out
+
+
 def world_wrench_cone(mu, half_length, half_width, yaw) -> np.ndarray:
     """(..., 16, 6) cone rows acting on the centre wrench expressed in the world frame,
     for a horizontal sole turned by ``yaw`` [rad] about z (arguments broadcast)."""
-    u = sole_wrench_cone(mu, half_length, half_width)
-    yaw = np.asarray(yaw, dtype=float)
-    c, s = np.cos(yaw), np.sin(yaw)
-    rot = np.zeros(yaw.shape + (3, 3))
-    rot[..., 0, 0], rot[..., 0, 1], rot[..., 1, 0], rot[..., 1, 1] = c, -s, s, c
-    rot[..., 2, 2] = 1.0
-    lead = np.broadcast_shapes(u.shape[:-2], yaw.shape)
-    rot_t = np.swapaxes(np.broadcast_to(rot, lead + (3, 3)), -1, -2)
-    u = np.broadcast_to(u, lead + (16, 6))
-    out = np.empty(u.shape)
-    # U_world = U_sole blockdiag(R^T, R^T): w_sole = R^T w_world
-    out[..., 0:3] = u[..., 0:3] @ rot_t
-    out[..., 3:6] = u[..., 3:6] @ rot_t
-    return out
+    return _rotated_rows(sole_wrench_cone(mu, half_length, half_width), np.asarray(yaw, dtype=float))
 
 
 def contact_inequalities(problem: Problem, samples: np.ndarray, contacts: np.ndarray, *,
@@ -120,16 +124,18 @@ def contact_inequalities(problem: Problem, samples: np.ndarray, contacts: np.nda
     if (half_length <= 0).any() or (half_width <= 0).any():
         raise ValueError(f"cop_margin {cop_margin} m leaves no sole: half sizes are "
                          f"{problem.half_length[contacts]} x {problem.half_width[contacts]} m")
-    cone = world_wrench_cone(pyramid_coefficient(problem.friction[contacts]), half_length,
-                             half_width, problem.contact_yaw[np.ix_(samples, contacts)])
     rows = np.concatenate([np.arange(16)[ROWS[b]] for b in blocks])
-    cone = cone[..., rows, :]  # (S, n, r_k, 6)
-    s, n, r_k = cone.shape[:3]
+    # select the rows in the sole frame (the rotation acts row by row), then rotate
+    # each contact's rows straight into its block of G
+    cones = sole_wrench_cone(pyramid_coefficient(problem.friction[contacts]), half_length,
+                             half_width)[:, rows, :]  # (n, r_k, 6)
+    yaw = problem.contact_yaw[np.ix_(samples, contacts)]  # (S, n)
+    n, r_k = cones.shape[:2]
     per = r_k + 1
-    g = np.zeros((s, n * per, 6 * n))
-    h = np.zeros((s, n * per))
+    g = np.zeros((samples.size, n * per, 6 * n))
+    h = np.zeros((samples.size, n * per))
     for j in range(n):
-        g[:, j * per:j * per + r_k, 6 * j:6 * j + 6] = cone[:, j]
+        _rotated_rows(cones[j], yaw[:, j], out=g[:, j * per:j * per + r_k, 6 * j:6 * j + 6])
         g[:, j * per + r_k, 6 * j + 2] = -1.0
         h[:, j * per + r_k] = -min_normal_force
     return g, h

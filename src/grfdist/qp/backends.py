@@ -20,6 +20,12 @@ Backends, named by the ``solver=`` parameter of every QP strategy:
 - ``"daqp"`` (default), ``"quadprog"``, ``"osqp"``, ``"proxqp"``, ``"clarabel"``,
   ``"piqp"``, ``"highs"``, ``"scs"``: the dense fast path through ``qpsolvers``, where
   installed;
+- ``"daqp-raw"``: DAQP called directly, without qpsolvers' conversions (same
+  tolerances as ``"daqp"``);
+- ``"batched"``: the trajectory fast path (:mod:`grfdist.qp.active_set`): samples that
+  share an active set solved together as one batched KKT system, each answer accepted
+  only where its KKT conditions hold, the others sent to DAQP one by one;
+  ``"batched:<k>"`` splits the trajectory into chunks solved by ``k`` processes;
 - ``"cvxpy:clarabel"``, ``"cvxpy:osqp"``, ``"cvxpy:scs"``: the readable reference path,
   one parametrised cvxpy problem per problem size (``cvxpy.Parameter`` for C, d, G, h),
   built once and re-solved for every sample.
@@ -113,24 +119,35 @@ def _cvxpy_installed() -> tuple[str, ...]:
 
 
 def installed_solvers() -> list[str]:
-    """Names accepted by ``solver=``: dense qpsolvers backends, then ``cvxpy:<name>``."""
-    return list(_qpsolvers_installed()) + [f"cvxpy:{s}" for s in _cvxpy_installed()]
+    """Names accepted by ``solver=``: dense qpsolvers backends, the batched fast path
+    (when DAQP is installed), then ``cvxpy:<name>``."""
+    batched = ["daqp-raw", "batched"] if "daqp" in _qpsolvers_installed() else []
+    return list(_qpsolvers_installed()) + batched + [f"cvxpy:{s}" for s in _cvxpy_installed()]
 
 
 @dataclass(frozen=True)
 class Backend:
-    """A resolved ``solver=`` name: ``kind`` is ``"qpsolvers"`` or ``"cvxpy"``."""
+    """A resolved ``solver=`` name: ``kind`` is ``"qpsolvers"``, ``"batched"`` (per-sample
+    fallback through the qpsolvers backend ``name``) or ``"cvxpy"``; ``workers`` is
+    the number of processes of the batched path."""
 
     kind: str
     name: str
+    workers: int = 1
 
     @property
     def label(self) -> str:
+        if self.kind == "batched":
+            return "batched" if self.workers == 1 else f"batched:{self.workers}"
+        if self.kind == "raw":
+            return "daqp-raw"
         return self.name if self.kind == "qpsolvers" else f"cvxpy:{self.name}"
 
     def session(self, n_vars: int, n_objective: int, n_ineq: int) -> "_Session":
         """A solver for reduced QPs of these sizes (reused across samples)."""
-        if self.kind == "qpsolvers":
+        if self.kind == "raw":
+            return _RawDaqpSession()
+        if self.kind in ("qpsolvers", "batched"):
             return _QpsolversSession(self.name)
         return _cvxpy_session(self.name, n_vars, n_objective, n_ineq)
 
@@ -142,6 +159,12 @@ def resolve_solver(spec: str) -> Backend:
         name = text.split(":", 1)[1]
         if name in _cvxpy_installed():
             return Backend("cvxpy", name)
+    elif text == "daqp-raw" and "daqp" in _qpsolvers_installed():
+        return Backend("raw", "daqp")
+    elif text.split(":", 1)[0] == "batched" and "daqp" in _qpsolvers_installed():
+        workers = text.split(":", 1)[1] if ":" in text else "1"
+        if workers.isdigit() and int(workers) >= 1:
+            return Backend("batched", "daqp", int(workers))
     elif text in _qpsolvers_installed():
         return Backend("qpsolvers", text)
     raise UnknownSolverError(f"unknown or uninstalled solver {spec!r}; installed solvers: "
@@ -196,6 +219,25 @@ class _QpsolversSession(_Session):
         if x is None:
             raise SolverFailure(f"{self.name} found no least-violation solution")
         return x[:n], x[n:]
+
+
+class _RawDaqpSession(_QpsolversSession):
+    """DAQP's own ``solve`` on the dense arrays (no qpsolvers layer)."""
+
+    def __init__(self):
+        import daqp
+
+        self._daqp = daqp
+        self.name = "daqp"
+        self.settings = QPSOLVERS_SETTINGS["daqp"]
+
+    def _call(self, P, q, G, h, initvals):
+        r = G.shape[0]
+        x, _, exitflag, _ = self._daqp.solve(np.ascontiguousarray(P), np.ascontiguousarray(q),
+                                             np.ascontiguousarray(G), np.ascontiguousarray(h),
+                                             np.full(r, -1e30), np.zeros(r, dtype=np.intc),
+                                             **self.settings)
+        return np.asarray(x, dtype=float) if exitflag == 1 else None
 
 
 @lru_cache(maxsize=32)

@@ -30,6 +30,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..solution import Status
+from .active_set import matvec, rmatvec
 from .backends import Backend
 
 __all__ = ["FEASIBILITY_TOL", "BatchResult", "eliminate", "solve_batch"]
@@ -42,6 +43,7 @@ class BatchResult(NamedTuple):
     x: np.ndarray  # (S, m); NaN rows where status is FALLBACK and no answer was found
     status: np.ndarray  # (S,) Status codes
     violation: np.ndarray  # (S,) max(G x - h, 0)
+    per_sample: np.ndarray | None = None  # (S,) bool: solved by the per-sample solver
 
 
 def _matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -63,53 +65,80 @@ def eliminate(A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return x0, q[:, :, e:]
 
 
-def solve_batch(C, d, A, b, G, h, backend: Backend) -> BatchResult:
+def solve_batch(C, d, A, b, G, h, backend: Backend, reduction=None) -> BatchResult:
     """Solve every sample of the batch (shapes (S, p, m), (S, p), (S, e, m), (S, e),
-    (S, r, m), (S, r)) with ``backend``: first every reduced QP (warm-started from the
-    previous sample where the solver uses it), then, in a second pass, the
-    least-violation problem of the samples without a feasible answer."""
+    (S, r, m), (S, r)) with ``backend``, warm-starting each sample from the previous one.
+    ``reduction``: a known ``(x0, Z)`` of ``A x = b`` (any basis of the null space)
+    instead of the QR elimination. The ``batched`` backend first solves the whole batch
+    by active sets (:mod:`grfdist.qp.active_set`); only the samples it leaves go one by one."""
     s_count = C.shape[0]
-    x0, Z = eliminate(A, b)
+    x0, Z = eliminate(A, b) if reduction is None else reduction
     n_free = Z.shape[2]
+    x = np.array(x0)
     status = np.full(s_count, Status.OK, dtype=np.int8)
+    per_sample = np.zeros(s_count, dtype=bool)
+    if n_free > 0:
+        Cz = C @ Z
+        dz = d - matvec(C, x0)
+        Gz = G @ Z
+        hz = h - matvec(G, x0)
+        P = np.swapaxes(Cz, 1, 2) @ Cz
+        q = -rmatvec(Cz, dz)
+        z_all = np.zeros((s_count, n_free))
+        todo = np.arange(s_count)
+        if backend.kind == "batched":
+            fast = _active_sets(P, q, Gz, hz, backend.workers)
+            z_all[fast.resolved] = fast.z[fast.resolved]
+            todo = np.flatnonzero(~fast.resolved)
+        per_sample[todo] = True
+        session = backend.session(n_free, C.shape[1], G.shape[1])
+        _solve_each(session, todo, P, q, Cz, dz, Gz, hz, z_all, status)
+        x = x0 + matvec(Z, z_all)
+    violation = np.maximum(matvec(G, x) - h, 0.0).max(axis=1, initial=0.0)
     if n_free == 0:
-        violation = _violation(G, h, x0)
         status[violation > FEASIBILITY_TOL] = Status.INFEASIBLE
-        return BatchResult(x0, status, violation)
+    return BatchResult(x, status, violation, per_sample)
 
-    Cz = C @ Z
-    dz = d - _matvec(C, x0)
-    Gz = G @ Z
-    hz = h - _matvec(G, x0)
-    Ct = np.swapaxes(Cz, 1, 2)
-    P = Ct @ Cz
-    q = -_matvec(Ct, dz)
-    session = backend.session(n_free, C.shape[1], G.shape[1])
-    z_all = np.full((s_count, n_free), np.nan)
+
+def _solve_each(session, samples, P, q, Cz, dz, Gz, hz, z_all, status) -> None:
+    """Per-sample solves of ``samples`` into ``z_all`` / ``status`` (see the module
+    docstring for the statuses), each warm-started from the previous answer."""
     warm = None
-    for i in range(s_count):
+    for i in samples:
+        z = None
         try:
             z = session.solve(P[i], q[i], Cz[i], dz[i], Gz[i], hz[i], initvals=warm)
         except Exception:  # noqa: BLE001 - one sample's solver error must not stop the rest
             status[i] = Status.FALLBACK
+        if z is not None and (Gz[i] @ z - hz[i]).max(initial=0.0) > FEASIBILITY_TOL:
             z = None
-        if z is not None:
-            z_all[i] = warm = z
-    unsolved = ~np.isfinite(z_all).all(axis=1) | (_violation(Gz, hz, z_all) > FEASIBILITY_TOL)
-    for i in np.flatnonzero(unsolved):
-        try:
-            z_all[i], _ = session.solve_least_violation(P[i], q[i], Cz[i], dz[i], Gz[i], hz[i])
-        except Exception:  # noqa: BLE001 - SolverFailure or a solver crash
-            status[i] = Status.FALLBACK
-            z_all[i] = np.nan
-            continue
-        if status[i] != Status.FALLBACK:
-            feasible = _violation(Gz[i:i + 1], hz[i:i + 1], z_all[i:i + 1])[0] <= FEASIBILITY_TOL
-            status[i] = Status.FALLBACK if feasible else Status.INFEASIBLE
-    x = x0 + _matvec(Z, z_all)
-    return BatchResult(x, status, _violation(G, h, x))
+        if z is None:
+            try:
+                z, _ = session.solve_least_violation(P[i], q[i], Cz[i], dz[i], Gz[i], hz[i])
+            except Exception:  # noqa: BLE001 - SolverFailure or a solver crash
+                status[i] = Status.FALLBACK
+                z_all[i] = np.nan
+                warm = None
+                continue
+            feasible = (Gz[i] @ z - hz[i]).max(initial=0.0) <= FEASIBILITY_TOL
+            if status[i] != Status.FALLBACK:
+                status[i] = Status.FALLBACK if feasible else Status.INFEASIBLE
+        z_all[i] = z
+        warm = z
 
 
-def _violation(G: np.ndarray, h: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """(S,) ``max(G x - h, 0)`` per sample (NaN where x is NaN)."""
-    return np.maximum(_matvec(G, x) - h, 0.0).max(axis=1, initial=0.0)
+def _active_sets(P, q, G, h, workers: int):
+    """:func:`solve_active_set` over the batch, in ``workers`` processes by contiguous
+    chunks (the first sample of each chunk starts from the dense solver)."""
+    from .active_set import ActiveSetResult, solve_active_set
+    if workers <= 1 or len(q) < 2 * workers:
+        return solve_active_set(P, q, G, h)
+    from concurrent.futures import ProcessPoolExecutor
+    bounds = np.linspace(0, len(q), workers + 1).astype(int)
+    chunks = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        parts = list(pool.map(solve_active_set, *zip(*[(P[c], q[c], G[c], h[c]) for c in chunks])))
+    return ActiveSetResult(
+        np.concatenate([r.z for r in parts]), np.concatenate([r.multipliers for r in parts]),
+        np.concatenate([r.resolved for r in parts]), np.concatenate([r.batched for r in parts]),
+        max(r.rounds for r in parts), sum(r.dense_solves for r in parts))

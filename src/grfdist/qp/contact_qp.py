@@ -33,7 +33,7 @@ from ..strategy import SolvedArrays, Strategy
 from .backends import resolve_solver
 from .batch import solve_batch
 
-__all__ = ["ContactQP", "equilibrium_rows", "skew", "support_groups"]
+__all__ = ["ContactQP", "equilibrium_null_space", "equilibrium_rows", "skew", "support_groups"]
 
 
 def skew(v: np.ndarray) -> np.ndarray:
@@ -71,6 +71,32 @@ def equilibrium_rows(problem: Problem, samples: np.ndarray, contacts: np.ndarray
     return A, b
 
 
+def equilibrium_null_space(A: np.ndarray, b: np.ndarray):
+    """Closed-form elimination of :func:`equilibrium_rows`: ``x = x0 + Z z`` with the
+    wrenches of contacts 2..n as ``z`` and contact 1's wrench taking the rest,
+
+        w_1 = (F - sum_k f_k,  M' - r_1 x (F - sum_k f_k) - sum_k (r_k x f_k + tau_k)),
+
+    i.e. ``Z = [[-I, 0], [[r_1 - r_k]x, -I]]`` for k = 2..n above the identity and
+    ``x0 = (b_f, b_m - r_1 x b_f, 0, ...)``, from the rows ``A`` (S, 6, 6 n), ``b``
+    (S, 6) of :func:`equilibrium_rows`. Returns ``x0`` (S, 6 n), ``Z`` (S, 6 n, 6 n - 6)."""
+    s, n = A.shape[0], A.shape[2] // 6
+    s1 = A[:, 3:6, 0:3]  # [r_1]x
+    r1_vec = np.stack([s1[:, 2, 1], s1[:, 0, 2], s1[:, 1, 0]], axis=1)
+    x0 = np.zeros((s, 6 * n))
+    x0[:, 0:3] = b[:, 0:3]
+    x0[:, 3:6] = b[:, 3:6] - np.cross(r1_vec, b[:, 0:3])
+    Z = np.zeros((s, 6 * n, 6 * (n - 1)))
+    eye = np.eye(3)
+    for j in range(1, n):
+        col = 6 * (j - 1)
+        Z[:, 0:3, col:col + 3] = -eye
+        Z[:, 3:6, col:col + 3] = A[:, 3:6, 0:3] - A[:, 3:6, 6 * j:6 * j + 3]  # [r_1 - r_k]x
+        Z[:, 3:6, col + 3:col + 6] = -eye
+        Z[:, 6 * j:6 * j + 6, col:col + 6] = np.eye(6)
+    return x0, Z
+
+
 class ContactQP(Strategy):
     """Subclasses set ``self.solver`` (validated with :meth:`_set_solver`) and implement
     :meth:`_objective` and :meth:`_inequalities`; :meth:`_equalities` defaults to
@@ -105,8 +131,12 @@ class ContactQP(Strategy):
             C, d = self._objective(problem, samples, contacts)
             A, b = self._equalities(problem, samples, contacts)
             G, h = self._inequalities(problem, samples, contacts)
+            reduction = None
+            if type(self)._equalities is ContactQP._equalities:  # plain equilibrium
+                x0, Z = equilibrium_null_space(A, b)
+                reduction = (x0 / scale[:, None], Z)
             result = solve_batch(C, d / scale[:, None], A, b / scale[:, None], G,
-                                 h / scale[:, None], self._backend)
+                                 h / scale[:, None], self._backend, reduction=reduction)
             x = result.x * scale[:, None]
             wrenches[np.ix_(samples, contacts)] = x.reshape(samples.size, contacts.size, 6)
             status[samples] = result.status

@@ -1,0 +1,221 @@
+"""Batched active-set solution of many small strictly convex QPs (a trajectory's samples).
+
+Each sample i is
+
+    minimise  1/2 z^T P_i z + q_i^T z   subject to  G_i z <= h_i        (P_i positive definite)
+
+For a guessed active set W (rows held at equality) the optimum is the solution of the
+KKT system
+
+    [ P_i    G_iW^T ] [ z ]   [ -q_i  ]
+    [ G_iW   0      ] [ l ] = [  h_iW ]
+
+which is one batched linear solve for all samples that share W. The guess is *the
+active set of the nearest preceding solved sample*: consecutive samples of a gait
+mostly share it. Every batched answer is accepted only where the KKT conditions hold
+for that sample:
+
+- primal feasibility   ``max(G z - h) <= primal_tol``,
+- dual feasibility     ``min(l) >= -dual_tol`` (inactive rows have l = 0),
+- stationarity         ``|P z + q + G_W^T l|_inf <= stationarity_tol``,
+- complementarity      by construction (active rows at equality, inactive l = 0).
+
+With P positive definite these conditions identify the unique optimum, so an accepted
+sample is the same answer an exact dense solver returns (to its accuracy). Samples
+that fail the check are, run by run, handed to the per-sample dense solver (DAQP);
+its active set then seeds the following samples, and the batched round is repeated.
+Samples the dense solver cannot solve (infeasible, degenerate) are returned
+unresolved for the caller's per-sample path.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = ["ActiveSetResult", "KKTTolerance", "matvec", "rmatvec", "solve_active_set"]
+
+
+def matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Batched ``M_i v_i``: (S, a, b) x (S, b) -> (S, a)."""
+    return (M @ v[..., None])[..., 0]
+
+
+def rmatvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Batched ``M_i^T v_i``: (S, a, b) x (S, a) -> (S, b)."""
+    return (v[..., None, :] @ M)[..., 0, :]
+
+
+class KKTTolerance(NamedTuple):
+    """Acceptance thresholds of the batched KKT check (in the QP's own units)."""
+
+    primal: float = 1e-9
+    dual: float = 1e-10
+    stationarity: float = 1e-9
+
+
+class ActiveSetResult(NamedTuple):
+    z: np.ndarray  # (S, n); NaN where unresolved
+    multipliers: np.ndarray  # (S, r) inequality multipliers l >= 0
+    resolved: np.ndarray  # (S,) bool
+    batched: np.ndarray  # (S,) bool: accepted from a batched KKT solve (else: dense solver)
+    rounds: int  # batched rounds performed
+    dense_solves: int  # per-sample dense solver calls
+
+
+def _dense_solve(P, q, G, h, tol: KKTTolerance):
+    """One sample by DAQP: ``(z, l)`` or None where it does not report an optimum."""
+    import daqp
+    r = G.shape[0]
+    z, _, exitflag, info = daqp.solve(np.ascontiguousarray(P), np.ascontiguousarray(q),
+                                      np.ascontiguousarray(G), np.ascontiguousarray(h),
+                                      np.full(r, -1e30), np.zeros(r, dtype=np.intc),
+                                      primal_tol=tol.primal * 0.1, dual_tol=tol.dual)
+    if exitflag != 1:
+        return None
+    return np.asarray(z, dtype=float), np.maximum(np.asarray(info["lam"], dtype=float), 0.0)
+
+
+def _kkt_group(P, q, G, h, rows: np.ndarray, tol: KKTTolerance, P_inv=None):
+    """Batched KKT solve of samples sharing the active ``rows``; returns ``(z, l, ok)``
+    with ``l`` (S, r) the multipliers (negative entries: the guess was wrong there).
+
+    By the Schur complement of P: ``(G_W P^-1 G_W^T) l_W = -(h_W + G_W P^-1 q)``,
+    ``z = -P^-1 (q + G_W^T l_W)`` (``P_inv`` given or computed)."""
+    if P_inv is None:
+        P_inv = np.linalg.inv(P)
+    Gw = G[:, rows, :]
+    Gw_Pinv = Gw @ P_inv
+    S = Gw_Pinv @ np.swapaxes(Gw, 1, 2)
+    rhs = -(h[:, rows] + matvec(Gw_Pinv, q))
+    try:
+        lam_w = np.linalg.solve(S, rhs[..., None])[..., 0]
+    except np.linalg.LinAlgError:  # a degenerate active set in one sample: one by one
+        lam_w = np.full(rhs.shape, np.nan)
+        for i in range(len(rhs)):
+            try:
+                lam_w[i] = np.linalg.solve(S[i], rhs[i])
+            except np.linalg.LinAlgError:
+                pass
+    l_full = np.zeros(G.shape[:2])
+    l_full[:, rows] = lam_w
+    z = -matvec(P_inv, q + rmatvec(G, l_full))
+    with np.errstate(invalid="ignore"):
+        primal = (matvec(G, z) - h).max(axis=1, initial=-np.inf)
+        stationarity = np.abs(matvec(P, z) + q + rmatvec(G, l_full)).max(axis=1)
+        dual = lam_w.min(axis=1, initial=np.inf)
+        ok = (primal <= tol.primal) & (dual >= -tol.dual) & (stationarity <= tol.stationarity)
+    ok &= np.isfinite(z).all(axis=1)
+    return z, l_full, ok
+
+
+def _improved_guess(G, h, z, lam, guess, tol: KKTTolerance) -> np.ndarray:
+    """One primal-dual active-set step per sample: drop the rows with negative
+    multipliers; if none, add the most violated row."""
+    new = guess & ~(lam < -tol.dual)
+    dropped = (new != guess).any(axis=1)
+    with np.errstate(invalid="ignore"):
+        violation = matvec(G, z) - h
+    violation = np.where(np.isfinite(violation) & ~guess, violation, -np.inf)
+    worst = np.argmax(violation, axis=1)
+    add = ~dropped & (violation[np.arange(len(z)), worst] > tol.primal)
+    new[np.flatnonzero(add), worst[add]] = True
+    return new
+
+
+def _groups(indices: np.ndarray, masks: np.ndarray):
+    """Yield ``(indices of one group, its mask)`` for the distinct rows of ``masks``
+    (bool (S, r)), keyed by the rows' packed bits."""
+    packed = np.packbits(masks, axis=1)
+    width = -(-packed.shape[1] // 8) * 8
+    keys = np.zeros((packed.shape[0], width), dtype=np.uint8)
+    keys[:, :packed.shape[1]] = packed
+    keys = keys.view(np.uint64)
+    if keys.shape[1] == 1:
+        _, first, inverse = np.unique(keys[:, 0], return_index=True, return_inverse=True)
+    else:
+        _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    inverse = np.asarray(inverse).reshape(-1)
+    order = np.argsort(inverse, kind="stable")
+    bounds = np.searchsorted(inverse[order], np.arange(first.size + 1))
+    for g in range(first.size):
+        yield indices[order[bounds[g]:bounds[g + 1]]], masks[first[g]]
+
+
+def _nearest_previous(resolved: np.ndarray) -> np.ndarray:
+    """Index of the nearest resolved sample at or before each sample (the first resolved
+    one for samples before it); -1 everywhere when nothing is resolved."""
+    idx = np.where(resolved, np.arange(resolved.size), -1)
+    idx = np.maximum.accumulate(idx)
+    first = np.flatnonzero(resolved)
+    return np.where(idx < 0, first[0] if first.size else -1, idx)
+
+
+def solve_active_set(P, q, G, h, *, tol: KKTTolerance = KKTTolerance(), max_rounds: int = 32,
+                     max_steps: int = 6) -> ActiveSetResult:
+    """Solve every sample (shapes (S, n, n), (S, n), (S, r, n), (S, r)); see the module
+    docstring. A sample whose guess fails takes up to ``max_steps`` batched primal-dual
+    steps (drop negative multipliers, add the most violated row) before the dense
+    solver is called at the start of its run of failures."""
+    s, n = q.shape
+    r = G.shape[1]
+    z = np.full((s, n), np.nan)
+    lam = np.zeros((s, r))
+    active = np.zeros((s, r), dtype=bool)
+    resolved = np.zeros(s, dtype=bool)
+    batched = np.zeros(s, dtype=bool)
+    given_up = np.zeros(s, dtype=bool)
+    guess = np.zeros((s, r), dtype=bool)
+    steps = np.zeros(s, dtype=int)
+    dense = 0
+
+    def dense_at(i):
+        nonlocal dense
+        dense += 1
+        out = _dense_solve(P[i], q[i], G[i], h[i], tol)
+        if out is None:
+            given_up[i] = True
+            return
+        # polish on DAQP's own active set, so both paths give the same digits
+        rows = np.flatnonzero(out[1] > 0)
+        zi, li, ok = _kkt_group(P[i:i + 1], q[i:i + 1], G[i:i + 1], h[i:i + 1], rows, tol)
+        z[i], lam[i] = (zi[0], np.maximum(li[0], 0)) if ok[0] else out
+        active[i] = lam[i] > 0
+        resolved[i] = True
+
+    try:
+        P_inv = np.linalg.inv(P)
+    except np.linalg.LinAlgError:
+        raise ValueError("the QP's P must be positive definite in every sample") from None
+    if s:
+        dense_at(0)
+        guess[:] = active[0]
+    rounds = 0
+    while rounds < max_rounds:
+        pending = np.flatnonzero(~resolved & ~given_up)
+        if pending.size == 0:
+            break
+        rounds += 1
+        for members, pattern in _groups(pending, guess[pending]):
+            pick = slice(None) if members.size == s else members  # a view when all samples
+            zg, lg, ok = _kkt_group(P[pick], q[pick], G[pick], h[pick], np.flatnonzero(pattern),
+                                    tol, P_inv[pick])
+            done, wrong = members[ok], members[~ok]
+            z[done], lam[done] = zg[ok], np.maximum(lg[ok], 0.0)
+            active[done] = pattern
+            resolved[done] = batched[done] = True
+            guess[wrong] = _improved_guess(G[wrong], h[wrong], zg[~ok], lg[~ok], guess[wrong], tol)
+            steps[wrong] += 1
+        stuck = np.flatnonzero(~resolved & ~given_up & (steps >= max_steps))
+        if stuck.size:
+            for i in stuck[np.r_[True, np.diff(stuck) > 1]]:
+                dense_at(i)
+            # the rest restart from the nearest solved sample's active set
+            again = stuck[~resolved[stuck] & ~given_up[stuck]]
+            source = _nearest_previous(resolved)[again]
+            guess[again] = active[source]
+            steps[again] = 0
+    for i in np.flatnonzero(~resolved & ~given_up):  # rounds exhausted
+        dense_at(i)
+    return ActiveSetResult(z, lam, resolved, batched, rounds, dense)
