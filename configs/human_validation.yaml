@@ -3,6 +3,8 @@
 #   grfdist run configs/human_validation.yaml --set data.dir=../shared/gait/schreiber2019
 # Foot geometry comes from the markers and support from kinematic gait events; the
 # plates give the total wrench (the demand) and the scores only.
+# Events (grfdist.human.events): Zeni heel strike, Hreljac & Marshall toe off by default;
+# data.settings {toe_off_method: zeni, heel_strike_speed: 0.3} gives the earlier default.
 name: human_validation
 description: >
   Twelve trials of six subjects (preferred and fast speed); per-foot vertical,

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from grfdist.human import detect_events, support_from_events
+from grfdist.human import detect_events, load_trial, support_from_events
 
 V = 1.0  # m/s pelvis speed
 D, T_OFF, T_SW = 0.8, 0.4, 0.4  # step [m], lift-off [s], swing duration [s]
@@ -121,3 +124,30 @@ def test_methods_mix_per_event():
 def test_unknown_methods_are_named(kwargs, match):
     with pytest.raises(ValueError, match=match):
         smooth_events(**kwargs)
+
+
+DATA = Path(os.environ.get("GRFDIST_GAIT_DATA", Path(__file__).resolve().parents[2] / "shared" / "gait"))
+
+
+@pytest.mark.skipif(not (DATA / "schreiber2019").is_dir(), reason=f"no gait data at {DATA}")
+@pytest.mark.parametrize("trial", ["2015026/2015026_C5_03", "2014001/2014001_C5_01"])
+def test_default_stances_cover_the_plate_contact(trial):
+    """The default events err on the side the force split tolerates: each marker heel
+    strike before its plate's onset, each toe off after its plate's release (20 N),
+    on the two trials where the earlier default came late."""
+    loaded = load_trial(DATA / "schreiber2019" / f"{trial}.trc", mass=70.0)
+    checked = 0
+    for k, foot in enumerate(loaded.feet):
+        on = np.flatnonzero(loaded.plate_loaded[:, k])
+        onset, release = loaded.time[on[0]], loaded.time[on[-1]]
+        strikes = [e.time for e in loaded.events if e.foot == foot and e.kind == "heel_strike"]
+        offs = [e.time for e in loaded.events if e.foot == foot and e.kind == "toe_off"]
+        if onset - loaded.time[0] > 0.1:  # the plate's onset is in the recording
+            nearest = min(strikes, key=lambda t: abs(t - onset))
+            assert -0.1 < nearest - onset < 0.0, (foot, nearest, onset)
+            checked += 1
+        if loaded.time[-1] - release > 0.02:
+            nearest = min(offs, key=lambda t: abs(t - release))
+            assert 0.0 < nearest - release < 0.1, (foot, nearest, release)
+            checked += 1
+    assert checked >= 3

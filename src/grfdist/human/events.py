@@ -27,13 +27,19 @@ et al. 2007, Ghoussayni et al. 2004). 0.3 m/s was calibrated on the 12 trials of
 Schreiber & Moissenet (2019) against their plates (error +1 +- 12.5 ms); it is off by
 default.
 
-Why the plain Zeni instants are the default (numbers on those 12 trials, marker
-minus plate onset at 20 N, ``experiments/validate_human.py``): Zeni's heel strike
-comes 43 +- 11 ms *before* the plate onset (range -57 .. -25 ms) and its toe off
-6 +- 8 ms after the plate release. A stance mask that starts early costs a ZMP-based
-split little (while the ZMP is still behind the arriving foot it takes no load),
-one that starts late forces the whole load onto the other foot; the Zeni heel
-strike errs on the cheap side on every trial, with no parameter fitted to the data.
+Defaults: Zeni's heel strike and Hreljac & Marshall's toe off (``"zeni"`` /
+``"acceleration"``), no parameter fitted to any data. The rule behind the choice is
+physical: a stance mask that starts too early or ends too late costs a ZMP-based
+split little (a foot the ZMP has not reached, or has left, takes next to no load),
+one that starts late or ends early forces a loaded foot's share onto the other foot.
+On the 12 trials of Schreiber & Moissenet (2019) (marker minus plate onset / release
+at 20 N, ``experiments/validate_human.py --events``), the heel strike of Zeni comes
+43 +- 11 ms before the onset (range -57 .. -25 ms), the only method always early
+(foot velocity +14 +- 12, acceleration +16 +- 46 ms); the toe off of Hreljac &
+Marshall 24 +- 8 ms after the release (range +5 .. +41 ms), the only one always late
+(Zeni +6 +- 8 with -10 ms at worst, foot velocity -18 +- 11). Choosing the pair inside
+each leave-one-subject-out fold by the training subjects' score picks this pair in
+every fold.
 
 Without pelvis markers the mean of the two heels stands in for ``P``.
 The support of a foot is the set of samples between one of its heel strikes and the
