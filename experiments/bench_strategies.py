@@ -18,6 +18,16 @@ Targets on the 2-core reference machine: QP strategies on their default backend
 
     python experiments/bench_strategies.py                  # full run (several minutes)
     python experiments/bench_strategies.py --samples 2000 --repeats 1   # quick look
+    python experiments/bench_strategies.py --fast-path      # batched path vs DAQP, T x N grid
+
+``--fast-path``: for T = 1e3, 1e4, 1e5 samples and N = 2 (this trajectory) and N = 4
+(a trotting quadruped's gait, repeated), ``min_norm`` through per-sample DAQP via
+qpsolvers (``daqp``), DAQP called directly (``daqp-raw``) and the batched active-set
+path (``batched``, and ``batched:2`` processes), all in one run: median us per sample,
+the ratio batched / raw DAQP, how many samples the batched path left to the per-sample
+solver, and the largest force deviation from ``daqp`` relative to the sample's largest
+force. Target: batched <= 10 us per sample at T = 1e4, N = 2, at least 3x faster than
+raw DAQP, cost linear in T.
 """
 
 from __future__ import annotations
@@ -34,7 +44,7 @@ from grfdist import Problem
 from grfdist.examples import double_support_transfer
 from grfdist.qp import DEFAULT_SOLVER, installed_solvers
 
-FAST_BACKENDS = ("daqp", "quadprog")
+FAST_BACKENDS = ("daqp", "daqp-raw", "batched", "quadprog")
 QP_TARGET_US = 60.0
 CLOSED_FORM_TARGET_US = 1.0
 
@@ -76,6 +86,46 @@ def measure(problem: Problem, name: str, params: dict, repeats: int):
             np.abs(res[:, 3:]).max() / weight, solution.status_counts())
 
 
+def quadruped_trajectory(n_samples: int) -> Problem:
+    """A trot (N = 4: diagonal pairs, four-foot transfers) repeated to ``n_samples``."""
+    from grfdist.motion import trot
+    gait = trot()
+    base = gait.to_problem(**gait.info["contact"])
+    idx = np.resize(np.arange(base.n_samples), n_samples)
+    return Problem.from_wrench(
+        force=base.force[idx], moment=base.moment[idx], contact_positions=base.contact_positions[idx],
+        contact_yaw=base.contact_yaw[idx], support=base.support[idx], half_length=base.half_length,
+        half_width=base.half_width, friction=base.friction, ankle_offset=base.ankle_offset,
+        names=base.names, mass=base.mass, time=0.01 * np.arange(n_samples))
+
+
+def fast_path(repeats: int, sizes=(1000, 10000, 100000)) -> None:
+    """The ``--fast-path`` table (see the module docstring)."""
+    backends = ("daqp", "daqp-raw", "batched", "batched:2")
+    print(f"min_norm, {repeats} repeat(s), median us per sample; deviation = max over samples of "
+          "|f - f_daqp| / max |f_daqp|")
+    header = (f"{'N':>2} {'T':>7} " + "".join(f"{b:>11}" for b in backends)
+              + f"{'batched/raw':>13}{'per-sample':>12}{'max dev':>10}")
+    print(header)
+    print("-" * len(header))
+    for n_contacts, build in ((2, walking_trajectory), (4, quadruped_trajectory)):
+        for size in sizes:
+            problem = build(size)
+            times, sols = {}, {}
+            for _ in range(repeats):  # interleaved, so load changes hit every backend alike
+                for b in backends:
+                    sol = grfdist.solve(problem, "min_norm", solver=b)
+                    times.setdefault(b, []).append(sol.us_per_sample)
+                    sols[b] = sol
+            med = {b: statistics.median(v) for b, v in times.items()}
+            ref = sols["daqp"].forces
+            scale = np.abs(ref).max(axis=(1, 2))
+            dev = (np.abs(sols["batched"].forces - ref).max(axis=(1, 2)) / scale).max()
+            left = int(sols["batched"].extras["per_sample"].sum())
+            print(f"{n_contacts:>2} {size:>7} " + "".join(f"{med[b]:>11.2f}" for b in backends)
+                  + f"{med['batched'] / med['daqp-raw']:>13.2f}{left:>12d}{dev:>10.1e}", flush=True)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--samples", type=int, default=10000, help="trajectory length T")
@@ -83,9 +133,14 @@ def main(argv=None) -> int:
     parser.add_argument("--slow-samples", type=int, default=2000,
                         help="samples for the dense backends other than daqp/quadprog")
     parser.add_argument("--cvxpy-samples", type=int, default=300, help="samples for cvxpy:*")
+    parser.add_argument("--fast-path", action="store_true",
+                        help="only the batched-path table over T = 1e3, 1e4, 1e5 and N = 2, 4")
     args = parser.parse_args(argv)
     if args.samples < 1 or args.repeats < 1:
         parser.error("--samples and --repeats must be positive")
+    if args.fast_path:
+        fast_path(args.repeats)
+        return 0
 
     problem = walking_trajectory(args.samples)
     subsets = {}

@@ -23,6 +23,7 @@ doi:10.1038/s41597-019-0124-4.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import itertools
 import sys
 from pathlib import Path
@@ -32,10 +33,10 @@ import pandas as pd
 from scipy.optimize import minimize
 
 from grfdist import get_strategy
-from grfdist.human.events import EVENT_METHODS
+from grfdist.human.events import EVENT_METHODS, GaitEvent
 from grfdist.human.settings import LabSettings
-from grfdist.human.validation import (CITATION, default_data_dir, evaluate, event_errors,
-                                      markdown_table, prepare, write_validation)
+from grfdist.human.validation import (CITATION, PreparedTrial, default_data_dir, evaluate,
+                                      event_errors, markdown_table, prepare, write_validation)
 
 #: rocker_lever parameters fitted to vertical force, with their bounds
 VERTICAL_PARAMS = {"trailing_cop": (0.4, 1.0), "leading_cop_start": (0.0, 0.5),
@@ -207,6 +208,31 @@ def whole_window(prepared, strategy: str = "rocker_lever") -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+#: event shifts [s] of the sensitivity table: heel strikes later, toe offs earlier
+SHIFTS = (0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06)
+
+
+def shift_sensitivity(prepared, strategies=("rocker_lever", "pseudo_inverse")) -> pd.DataFrame:
+    """Mean vertical RMSE [% BW] (default parameters) when every kinematic heel strike
+    comes ``shift`` s later, or every toe off ``shift`` s earlier, than detected: how
+    much the support mask may err on the costly side before the split suffers."""
+    rows = []
+    for kind in ("heel_strike", "toe_off"):
+        for shift in SHIFTS:
+            sign = 1.0 if kind == "heel_strike" else -1.0
+            moved = []
+            for item in prepared:
+                events = [GaitEvent(e.foot, e.kind, e.time + sign * shift if e.kind == kind else e.time)
+                          for e in item.trial.events]
+                trial = dataclasses.replace(item.trial, events=events)
+                problem, idx = trial.problem("kinematic", item.margin)
+                moved.append(PreparedTrial(trial, problem, idx, "kinematic", item.margin))
+            summary = evaluate(moved, list(strategies)).summary.set_index("strategy")
+            rows.append({"event": kind, "shift_ms": round(1000 * sign * shift),
+                         **{name: summary.loc[name, "vertical_rmse_bw_mean"] for name in strategies}})
+    return pd.DataFrame(rows)
+
+
 #: stance widening [s] of the second kinematic table: about the largest heel-strike
 #: error of the marker events on these trials (events.csv; SD 12.5 ms, max 23 ms)
 MARGIN = 0.02
@@ -255,6 +281,11 @@ def main(argv=None) -> int:
         print(f"  {tag:28s} vertical RMSE all samples {table.vertical_all.mean():.2f} % BW, "
               f"outside double support {table.vertical_outside.mean():.2f} % BW, largest load "
               f"on an unloaded plate's foot {table.phantom_max.max():.1f} % BW")
+    sensitivity = shift_sensitivity(runs[0][2])
+    sensitivity.to_csv(args.out / "event_shift.csv", index=False)
+    print("\n== default events moved to the costly side (heel strike later, toe off earlier): "
+          "mean vertical RMSE [% BW]")
+    print(sensitivity.to_string(index=False, float_format=lambda v: f"{v:.2f}"))
     for tag, _, prepared, out in runs[:3]:
         events = event_errors(prepared)
         events.to_csv(out / "events.csv", index=False)

@@ -110,3 +110,17 @@ def test_solver_names():
     assert resolve_solver("daqp-raw").label == "daqp-raw"
     with pytest.raises(grfdist.StrategyError, match="installed solvers: .*batched"):
         resolve_solver("batched:zero")
+
+
+def test_samples_the_batched_path_cannot_take_go_to_the_per_sample_solver(monkeypatch):
+    """With the dense seed solver out of action the batched rounds still solve what their
+    KKT check accepts, and the rest reach the per-sample path: same answers."""
+    import grfdist.qp.active_set as active_set
+    problem = _sweeping_problem(n=120, outside=[30])
+    dense = grfdist.solve(problem, "min_norm", solver="daqp")
+    monkeypatch.setattr(active_set, "_dense_solve", lambda *a, **k: None)
+    fast = grfdist.solve(problem, "min_norm", solver="batched")
+    np.testing.assert_array_equal(fast.status, dense.status)
+    assert _relative_force_gap(fast, dense) <= 1e-8
+    left = fast.extras["per_sample"]
+    assert left[30] and 0 < left.sum() < problem.n_samples

@@ -66,7 +66,7 @@ def shared_problem():
 def test_strategies_are_registered():
     assert set(QP_STRATEGIES) <= set(grfdist.available_strategies())
     for name in QP_STRATEGIES:
-        assert grfdist.strategy_class(name).parameters()["solver"] == "daqp"
+        assert grfdist.strategy_class(name).parameters()["solver"] == "batched"
 
 
 def test_unknown_solver_lists_installed_ones():
@@ -287,11 +287,11 @@ def test_solver_error_on_one_sample_falls_back(monkeypatch):
         return original(self, *args, **kwargs)
 
     monkeypatch.setattr(backends._QpsolversSession, "solve", flaky)
-    sol = grfdist.solve(problem, "min_norm")
+    sol = grfdist.solve(problem, "min_norm", solver="daqp")  # the per-sample path
     assert sol.status[7] == Status.FALLBACK
     assert (np.delete(sol.status, 7) == Status.OK).all()
     assert_equilibrium(problem, sol)
-    clean = grfdist.solve(problem, "min_norm")  # the crash fired once only
+    clean = grfdist.solve(problem, "min_norm", solver="daqp")  # the crash fired once only
     # the least-violation problem solved the sample: same split as a clean solve
     np.testing.assert_allclose(sol.forces, clean.forces, atol=1e-6 * WEIGHT)
 
@@ -304,7 +304,7 @@ def test_double_solver_failure_uses_pseudo_inverse(monkeypatch):
 
     monkeypatch.setattr(backends._QpsolversSession, "solve", broken)
     monkeypatch.setattr(backends._QpsolversSession, "solve_least_violation", broken)
-    sol = grfdist.solve(problem, "cop_in_foot")
+    sol = grfdist.solve(problem, "cop_in_foot", solver="daqp")
     assert (sol.status == Status.FALLBACK).all()
     pinv = grfdist.solve(problem, "pseudo_inverse")
     np.testing.assert_allclose(sol.forces, pinv.forces, atol=1e-9)

@@ -17,15 +17,15 @@ the sense of that penalty.
 
 Backends, named by the ``solver=`` parameter of every QP strategy:
 
-- ``"daqp"`` (default), ``"quadprog"``, ``"osqp"``, ``"proxqp"``, ``"clarabel"``,
+- ``"daqp"``, ``"quadprog"``, ``"osqp"``, ``"proxqp"``, ``"clarabel"``,
   ``"piqp"``, ``"highs"``, ``"scs"``: the dense fast path through ``qpsolvers``, where
   installed;
 - ``"daqp-raw"``: DAQP called directly, without qpsolvers' conversions (same
   tolerances as ``"daqp"``);
-- ``"batched"``: the trajectory fast path (:mod:`grfdist.qp.active_set`): samples that
+- ``"batched"`` (default): the trajectory fast path (:mod:`grfdist.qp.active_set`): samples that
   share an active set solved together as one batched KKT system, each answer accepted
   only where its KKT conditions hold, the others sent to DAQP one by one;
-  ``"batched:<k>"`` splits the trajectory into chunks solved by ``k`` processes;
+  ``"batched:<k>"`` shares the trajectory's chunks between ``k`` processes;
 - ``"cvxpy:clarabel"``, ``"cvxpy:osqp"``, ``"cvxpy:scs"``: the readable reference path,
   one parametrised cvxpy problem per problem size (``cvxpy.Parameter`` for C, d, G, h),
   built once and re-solved for every sample.
@@ -57,7 +57,7 @@ __all__ = [
     "resolve_solver",
 ]
 
-DEFAULT_SOLVER = "daqp"
+DEFAULT_SOLVER = "batched"
 
 #: slack weight rho of the least-violation problem (scaled units)
 SLACK_WEIGHT = 1e4

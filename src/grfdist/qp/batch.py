@@ -30,7 +30,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..solution import Status
-from .active_set import matvec, rmatvec
+from .active_set import matvec, rmatvec, solve_active_set
 from .backends import Backend
 
 __all__ = ["FEASIBILITY_TOL", "BatchResult", "eliminate", "solve_batch"]
@@ -87,7 +87,7 @@ def solve_batch(C, d, A, b, G, h, backend: Backend, reduction=None) -> BatchResu
         z_all = np.zeros((s_count, n_free))
         todo = np.arange(s_count)
         if backend.kind == "batched":
-            fast = _active_sets(P, q, Gz, hz, backend.workers)
+            fast = solve_active_set(P, q, Gz, hz)
             z_all[fast.resolved] = fast.z[fast.resolved]
             todo = np.flatnonzero(~fast.resolved)
         per_sample[todo] = True
@@ -125,20 +125,3 @@ def _solve_each(session, samples, P, q, Cz, dz, Gz, hz, z_all, status) -> None:
                 status[i] = Status.FALLBACK if feasible else Status.INFEASIBLE
         z_all[i] = z
         warm = z
-
-
-def _active_sets(P, q, G, h, workers: int):
-    """:func:`solve_active_set` over the batch, in ``workers`` processes by contiguous
-    chunks (the first sample of each chunk starts from the dense solver)."""
-    from .active_set import ActiveSetResult, solve_active_set
-    if workers <= 1 or len(q) < 2 * workers:
-        return solve_active_set(P, q, G, h)
-    from concurrent.futures import ProcessPoolExecutor
-    bounds = np.linspace(0, len(q), workers + 1).astype(int)
-    chunks = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:])]
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        parts = list(pool.map(solve_active_set, *zip(*[(P[c], q[c], G[c], h[c]) for c in chunks])))
-    return ActiveSetResult(
-        np.concatenate([r.z for r in parts]), np.concatenate([r.multipliers for r in parts]),
-        np.concatenate([r.resolved for r in parts]), np.concatenate([r.batched for r in parts]),
-        max(r.rounds for r in parts), sum(r.dense_solves for r in parts))

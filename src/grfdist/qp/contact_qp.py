@@ -18,7 +18,9 @@ CoP + free moment (:func:`grfdist.contact.cop_from_centre_wrench`).
 Statuses: ``ok``; ``infeasible`` with the least-violation solution (equilibrium kept)
 where the demand lies outside the constraints; ``fallback`` where the solver failed;
 if its least-violation problem failed as well, the sample gets the ``pseudo_inverse``
-split (default weights), which also meets equilibrium. ``extras["violation"]`` (T,)
+split (default weights), which also meets equilibrium. ``extras["per_sample"]`` (T,)
+marks the samples the per-sample solver handled (all of them, except on the
+``batched`` path where only the samples its KKT check rejected). ``extras["violation"]`` (T,)
 is the largest constraint violation of each sample in units of ``F_z``.
 """
 
@@ -47,10 +49,13 @@ def skew(v: np.ndarray) -> np.ndarray:
 
 def support_groups(problem: Problem):
     """Yield ``(samples, contacts)`` index arrays, one pair per support pattern."""
-    patterns, inverse = np.unique(problem.support, axis=0, return_inverse=True)
-    inverse = np.asarray(inverse).reshape(-1)
-    for g, pattern in enumerate(patterns):
-        yield np.flatnonzero(inverse == g), np.flatnonzero(pattern)
+    keys = np.packbits(problem.support, axis=1, bitorder="little")  # (T, ceil(N / 8))
+    keys = keys.view(np.dtype((np.void, keys.shape[1]))).ravel()
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    order = np.argsort(inverse, kind="stable")
+    bounds = np.searchsorted(inverse[order], np.arange(first.size + 1))
+    for g, row in enumerate(first):
+        yield order[bounds[g]:bounds[g + 1]], np.flatnonzero(problem.support[row])
 
 
 def equilibrium_rows(problem: Problem, samples: np.ndarray, contacts: np.ndarray):
@@ -69,6 +74,10 @@ def equilibrium_rows(problem: Problem, samples: np.ndarray, contacts: np.ndarray
     force = problem.force[samples]
     b = np.concatenate([force, problem.moment[samples] - np.cross(origin, force)], axis=1)
     return A, b
+
+
+#: inequality-matrix entries (samples x rows x variables) built at once: about 8 MB
+CHUNK_ENTRIES = 1 << 20
 
 
 def equilibrium_null_space(A: np.ndarray, b: np.ndarray):
@@ -121,36 +130,60 @@ class ContactQP(Strategy):
         return equilibrium_rows(problem, samples, contacts)
 
     def _solve_wrenches(self, problem: Problem):
-        """Centre wrenches (T, N, 6), statuses (T,) and violations (T,) of every sample."""
+        """Centre wrenches (T, N, 6), statuses (T,), violations (T,) and the mask of the
+        samples solved one by one (T,) of every sample.
+
+        Samples are taken by support pattern in chunks of at most :data:`CHUNK_ENTRIES`
+        inequality-matrix entries, so memory and cost grow linearly with T; with
+        ``batched:<k>`` the chunks are shared by ``k`` worker processes."""
         t, n = problem.support.shape
         wrenches = np.zeros((t, n, 6))
         status = np.full(t, Status.OK, dtype=np.int8)
         violation = np.zeros(t)
+        per_sample = np.zeros(t, dtype=bool)
+        chunks = []
         for samples, contacts in support_groups(problem):
-            scale = problem.force[samples, 2]
-            C, d = self._objective(problem, samples, contacts)
-            A, b = self._equalities(problem, samples, contacts)
-            G, h = self._inequalities(problem, samples, contacts)
-            reduction = None
-            if type(self)._equalities is ContactQP._equalities:  # plain equilibrium
-                x0, Z = equilibrium_null_space(A, b)
-                reduction = (x0 / scale[:, None], Z)
-            result = solve_batch(C, d / scale[:, None], A, b / scale[:, None], G,
-                                 h / scale[:, None], self._backend, reduction=reduction)
-            x = result.x * scale[:, None]
-            wrenches[np.ix_(samples, contacts)] = x.reshape(samples.size, contacts.size, 6)
+            size = max(64, CHUNK_ENTRIES // (102 * contacts.size ** 2))  # G: 17 n rows x 6 n
+            chunks += [(part, contacts) for part in np.array_split(samples, -(-samples.size // size))]
+        workers = getattr(self._backend, "workers", 1)
+        if workers > 1 and len(chunks) > 1:
+            from concurrent.futures import ProcessPoolExecutor
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                results = list(pool.map(self._solve_chunk, *zip(
+                    *[(problem.select(part), contacts) for part, contacts in chunks])))
+        else:
+            results = [self._solve_chunk(problem, contacts, part) for part, contacts in chunks]
+        for (samples, contacts), result in zip(chunks, results):
+            wrenches[np.ix_(samples, contacts)] = result.x.reshape(samples.size, contacts.size, 6)
             status[samples] = result.status
             violation[samples] = result.violation
+            per_sample[samples] = result.per_sample
         lost = ~np.isfinite(wrenches).all(axis=(1, 2))
         if lost.any():
             wrenches[lost] = _pseudo_inverse_wrenches(problem.select(np.flatnonzero(lost)))
             status[lost] = Status.FALLBACK
             violation[lost] = np.nan
-        return wrenches, status, violation
+        return wrenches, status, violation, per_sample
+
+    def _solve_chunk(self, problem: Problem, contacts: np.ndarray, samples=None):
+        """BatchResult of ``samples`` (None: all of ``problem``), wrenches in N and N m."""
+        samples = np.arange(problem.n_samples) if samples is None else samples
+        scale = problem.force[samples, 2]
+        C, d = self._objective(problem, samples, contacts)
+        A, b = self._equalities(problem, samples, contacts)
+        G, h = self._inequalities(problem, samples, contacts)
+        reduction = None
+        if type(self)._equalities is ContactQP._equalities:  # plain equilibrium
+            x0, Z = equilibrium_null_space(A, b)
+            reduction = (x0 / scale[:, None], Z)
+        result = solve_batch(C, d / scale[:, None], A, b / scale[:, None], G, h / scale[:, None],
+                             self._backend, reduction=reduction)
+        return result._replace(x=result.x * scale[:, None])
 
     def _solve(self, problem: Problem) -> SolvedArrays:
-        wrenches, status, violation = self._solve_wrenches(problem)
-        return wrench_solution(problem, wrenches, status, {"violation": violation})
+        wrenches, status, violation, per_sample = self._solve_wrenches(problem)
+        return wrench_solution(problem, wrenches, status,
+                               {"violation": violation, "per_sample": per_sample})
 
 
 def wrench_solution(problem: Problem, wrenches: np.ndarray, status: np.ndarray,

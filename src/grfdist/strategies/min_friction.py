@@ -128,7 +128,7 @@ class MinFriction(ContactQP):
                                     min_normal_force=self.min_normal_force)
 
     def _solve(self, problem) -> SolvedArrays:
-        wrenches, status, violation = self._solve_wrenches(problem)
+        wrenches, status, violation, per_sample = self._solve_wrenches(problem)
         retry = np.flatnonzero((status != Status.OK) & (problem.n_support >= 2))
         for t in retry:
             answer, cop_feasible = self._conic_step(problem, t)
@@ -142,7 +142,8 @@ class MinFriction(ContactQP):
         bound = np.hypot(force[:, 0], force[:, 1]) / force[:, 2]
         too_slippery = ~admissibility(problem, out.forces, out.cops).friction.all(axis=1)
         out.status[too_slippery & (out.status == Status.OK)] = Status.INADMISSIBLE
-        return out._replace(extras={"mu": mu, "mu_bound": bound, "violation": violation})
+        return out._replace(extras={"mu": mu, "mu_bound": bound, "violation": violation,
+                                    "per_sample": per_sample})
 
     # step 2: bisection with the exact friction cones
     def _conic_step(self, problem, t: int):
