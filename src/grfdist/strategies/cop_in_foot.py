@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..contact import segment_share
 from ..problem import line_of_action_point
 from ..qp import DEFAULT_SOLVER, ContactQP
 from ..equilibrium import equilibrium_residual
@@ -45,7 +46,6 @@ from ..registry import register
 from ..solution import Solution, Status
 from ..strategy import StrategyError
 from ..wrench_cone import contact_inequalities
-from .zielinska_trojnecki import _segment_share
 
 
 @register
@@ -95,7 +95,7 @@ class CopInFoot(ContactQP):
         if n == 2:
             zmp = line_of_action_point(problem.force[samples], problem.moment[samples],
                                        problem.contact_positions[samples][:, contacts, 2].mean(axis=1))
-            share = _segment_share(ankles[:, 0, :2], ankles[:, 1, :2], zmp[:, :2])
+            share = segment_share(ankles[:, 0, :2], ankles[:, 1, :2], zmp[:, :2])
             ratio = np.zeros((s_count, 1, m))
             ratio[:, 0, 2] = 1.0 - share
             ratio[:, 0, 8] = -share

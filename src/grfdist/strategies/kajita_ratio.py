@@ -27,7 +27,7 @@ ankle points, the ankles must supply the moment left over by the forces applied 
 and foot k gets ``tau_k = s_k tau_0``. Then ``sum_k (a_k x f_k + tau_k) = M_O`` and
 ``sum_k f_k = F`` hold identically, for any ZMP, height or ``Ldot_G``. Each ankle
 wrench ``(f_k, tau_k)`` is then written as a CoP on the sole's plane plus a vertical
-free moment (:func:`cops_from_ankle_wrenches`), which is exact whenever ``f_k,z > 0``.
+free moment (:func:`grfdist.contact.cops_from_ankle_wrenches`), which is exact whenever ``f_k,z > 0``.
 In closed form the CoP is the ZMP moved by the ankle's offset from the share-weighted
 ankle point: foot k's moment about the origin is ``s_k (M_O + (a_k - a_bar) x F)``,
 ``a_bar = sum_j s_j a_j``, i.e. the demand's line of action shifted by ``a_k - a_bar``.
@@ -53,15 +53,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import admissibility, cop_from_centre_wrench
+from ..contact import admissibility, ankle_moment_demand, cops_from_ankle_wrenches, segment_share
 from ..problem import Problem
 from ..registry import register
 from ..solution import Status
 from ..strategy import SolvedArrays, Strategy, StrategyError
-from .zielinska_trojnecki import _segment_share
 
-__all__ = ["KajitaRatio", "ankle_moment_demand", "closest_points", "cops_from_ankle_wrenches",
-           "sole_corners"]
+__all__ = ["KajitaRatio", "closest_points", "sole_corners"]
 
 
 @register
@@ -104,10 +102,10 @@ class KajitaRatio(Strategy):
         c0, c1, distance = closest_points(corners[:, 0], corners[:, 1])
         zmp = problem.zmp[idx, :2]
         touching = distance < self.min_separation
-        alpha = _segment_share(c1, c0, zmp)
+        alpha = segment_share(c1, c0, zmp)
         if touching.any():
             centres = problem.contact_positions[idx][touching][..., :2]
-            alpha[touching] = _segment_share(centres[:, 1], centres[:, 0], zmp[touching])
+            alpha[touching] = segment_share(centres[:, 1], centres[:, 0], zmp[touching])
         return alpha, distance, touching
 
 
@@ -168,33 +166,3 @@ def _overlapping(poly_a: np.ndarray, poly_b: np.ndarray) -> np.ndarray:
         gap = (pa.min(axis=2) > pb.max(axis=2)) | (pb.min(axis=2) > pa.max(axis=2))
         separated |= gap.any(axis=1)
     return ~separated
-
-
-def ankle_moment_demand(problem: Problem, forces: np.ndarray) -> np.ndarray:
-    """(T, 3) moment the ankles must supply [N m]: ``M_O - sum_k a_k x f_k`` with the
-    forces ``forces`` (T, N, 3) applied at the ankle points ``a_k``."""
-    return problem.moment - np.cross(problem.ankle_points, forces).sum(axis=1)
-
-
-def cops_from_ankle_wrenches(problem: Problem, forces: np.ndarray, ankle_moments: np.ndarray,
-                             min_normal_share: float = 1e-9):
-    """CoP on each sole's plane and vertical free moment of the wrench ``(f_k, tau_k)``
-    given at the ankle point ``a_k``.
-
-    The moment at the sole centre ``o_k`` is ``tau_k + (a_k - o_k) x f_k``; it is turned
-    into a CoP by :func:`grfdist.contact.cop_from_centre_wrench`, exact for
-    ``f_k,z > min_normal_share F_z``. Below that the wrench stays at the sole centre
-    with its whole moment as free moment (still exact). Swing contacts get zero.
-
-    Returns ``(cops, free_moments, substituted)``: (T, N, 3), (T, N, 3) and (T,) True
-    where a supporting contact keeps a non-zero horizontal free moment.
-    """
-    support = problem.support[..., None]
-    forces = np.where(support, forces, 0.0)
-    lever = problem.ankle_points - problem.contact_positions
-    centre_moments = np.where(support, ankle_moments + np.cross(lever, forces), 0.0)
-    threshold = min_normal_share * problem.force[:, 2:3]  # (T, 1) N
-    cops, free = cop_from_centre_wrench(np.array(problem.contact_positions), forces,
-                                        centre_moments, min_normal=threshold)
-    substituted = ((free[..., :2] != 0).any(axis=-1) & problem.support).any(axis=1)
-    return cops, free, substituted

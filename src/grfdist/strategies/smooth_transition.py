@@ -26,7 +26,7 @@ Moments: with the forces applied at the ankle points ``a_k``, the ankles must su
 sample, ``M_O - a_T x F`` there) and the leading one the rest, so both the force and the
 moment equations hold identically. Each ankle wrench becomes a CoP on its sole's plane
 plus a vertical free moment, exact while ``f_z > 0`` (see
-:func:`~grfdist.strategies.kajita_ratio.cops_from_ankle_wrenches`). Single support:
+:func:`~grfdist.contact.cops_from_ankle_wrenches`). Single support:
 the whole demand at the ZMP of the sole's plane plus the free yaw moment.
 
 Timing from the support schedule (:mod:`grfdist.schedule`; events at the first sample
@@ -67,13 +67,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..contact import admissibility
+from ..contact import admissibility, ankle_moment_demand, cops_from_ankle_wrenches
 from ..problem import Problem
 from ..registry import register
 from ..schedule import ScheduleError, SupportSchedule, support_schedule
 from ..solution import Status
 from ..strategy import SolvedArrays, Strategy, StrategyError
-from .kajita_ratio import ankle_moment_demand, cops_from_ankle_wrenches
 
 __all__ = ["K1", "K2", "PhaseClock", "SmoothTransition", "anterior_curve", "phase_clock", "vertical_curve"]
 

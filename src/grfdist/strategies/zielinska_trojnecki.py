@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import admissibility
+from ..contact import admissibility, demand_at_zmp, segment_share
 from ..problem import Problem, line_of_action_point
 from ..registry import register
 from ..solution import Status
@@ -67,9 +67,8 @@ class ZielinskaTrojnecki(Strategy):
         single = np.flatnonzero(problem.n_support == 1)
         if single.size:
             k = np.argmax(problem.support[single], axis=1)
-            z = problem.contact_positions[single, k, 2]
             forces[single, k] = problem.force[single]
-            cops[single, k] = line_of_action_point(problem.force[single], problem.moment[single], z)
+            cops[single, k], _ = demand_at_zmp(problem, single, k)
 
         double = np.flatnonzero(problem.n_support == 2)
         if double.size:
@@ -100,7 +99,7 @@ class ZielinskaTrojnecki(Strategy):
         in_line = np.abs(separation) < self.min_lateral_separation
         s1 = (y_zmp - y_ankle[:, 1]) / np.where(in_line, 1.0, separation)  # eq. (10)
         if in_line.any():
-            s1[in_line] = _segment_share(ankles[in_line, 0, :2], ankles[in_line, 1, :2],
+            s1[in_line] = segment_share(ankles[in_line, 0, :2], ankles[in_line, 1, :2],
                                          zmp[in_line, :2])
         shares = np.stack([s1, 1.0 - s1], axis=1)  # (D, 2)
         forces = shares[..., None] * f_tot[:, None, :]  # eqs. (9), (11)
@@ -115,7 +114,7 @@ class ZielinskaTrojnecki(Strategy):
         return forces, cops, in_line | vanishing.any(axis=1)
 
 
-def _segment_share(a1: np.ndarray, a2: np.ndarray, point: np.ndarray) -> np.ndarray:
+def segment_share(a1: np.ndarray, a2: np.ndarray, point: np.ndarray) -> np.ndarray:
     """Share of foot 1 from the projection of ``point`` on segment a2 -> a1, clamped
     to [0, 1]; 0.5 where the two points coincide."""
     u = a1 - a2
