@@ -12,7 +12,9 @@ and toe off under OUT/zeni, with the earlier default (Zeni heel strike moved to 
 speed < 0.3 m/s, a threshold calibrated on these trials) under OUT/heel_speed_0.3,
 with every kinematic stance widened by 20 ms at both ends under OUT/margin_20ms, and
 with the plates' support mask under OUT/oracle (an oracle: it uses the plates to say
-when a foot is on the ground); with --loso the leave-one-subject-out fit of
+when a foot is on the ground); whole_window.csv in each of them (rocker_lever over
+every sample of the Problem, where a mask that is too wide shows); event_shift.csv
+(the default events moved 10 .. 60 ms to the costly side); with --loso the leave-one-subject-out fit of
 ``rocker_lever`` for each of the five (loso_*.csv, loso_params_*.csv, loso.md); with
 --events the comparison of every pair of event methods (event_methods.csv / .md).
 
