@@ -1,9 +1,8 @@
 """Validate every registered strategy against measured human double support.
 
     python experiments/validate_human.py --data /work/shared/gait --out results/human
-    python experiments/validate_human.py --data DIR --out OUT --loso   # + leave-one-subject-out fit
-
-    python experiments/validate_human.py --data DIR --out OUT --events  # event methods
+    python experiments/validate_human.py --data DIR --out OUT --loso    # + leave-one-subject-out fit
+    python experiments/validate_human.py --data DIR --out OUT --events  # + event-method pairs
 
 Writes, under OUT: the kinematic-support validation with the default event methods
 (validation.csv, validation_summary.csv, validation_summary.md, one figure per
@@ -14,8 +13,8 @@ with every kinematic stance widened by 20 ms at both ends under OUT/margin_20ms,
 with the plates' support mask under OUT/oracle (an oracle: it uses the plates to say
 when a foot is on the ground); whole_window.csv in each of them (rocker_lever over
 every sample of the Problem, where a mask that is too wide shows); event_shift.csv
-(the default events moved 10 .. 60 ms to the costly side); with --loso the leave-one-subject-out fit of
-``rocker_lever`` for each of the five (loso_*.csv, loso_params_*.csv, loso.md); with
+(the default events moved 10 .. 60 ms to the costly side); with --loso the
+leave-one-subject-out fit of ``rocker_lever`` for each of the five (loso_*.csv, loso_params_*.csv, loso.md); with
 --events the comparison of every pair of event methods (event_methods.csv / .md).
 
 Data: Schreiber C. & Moissenet F. (2019), Scientific Data 6:111,
@@ -235,8 +234,8 @@ def shift_sensitivity(prepared, strategies=("rocker_lever", "pseudo_inverse")) -
     return pd.DataFrame(rows)
 
 
-#: stance widening [s] of the second kinematic table: about the largest heel-strike
-#: error of the marker events on these trials (events.csv; SD 12.5 ms, max 23 ms)
+#: stance widening [s] of the margin table: about the largest late heel strike of the
+#: earlier default events on these trials (heel speed refinement: +1 +- 12.5 ms, max 23 ms)
 MARGIN = 0.02
 
 
