@@ -17,7 +17,7 @@ from .metrics import SUMMARY_COLUMNS, summary_table
 from .problem import Problem
 from .registry import available_strategies, get_strategy, strategy_class
 from .solution import Solution
-from .tables import markdown_table, samples_table
+from .tables import samples_table
 
 __all__ = ["Result", "RunError", "run_experiment", "solve_all"]
 

@@ -24,6 +24,7 @@ import pandas as pd
 from ..equilibrium import equilibrium_residual
 from ..registry import available_strategies, get_strategy
 from ..solution import Status
+from ..tables import markdown_table
 from .scoring import COMPONENTS, score_split
 from .settings import LabSettings
 from .trial import Trial, load_trial, trial_condition
@@ -273,15 +274,6 @@ def validate(data_dir, strategies=None, oracle: bool = False, *,
     result = evaluate(prepared, strategies)
     result.notes = notes + result.notes
     return result
-
-
-def markdown_table(table: pd.DataFrame, digits: int = 3) -> str:
-    """A GitHub markdown table of ``table`` (floats with ``digits`` significant digits)."""
-    def cell(v) -> str:
-        return f"{v:.{digits}g}" if isinstance(v, (float, np.floating)) else str(v)
-    lines = ["| " + " | ".join(map(str, table.columns)) + " |", "|" + "---|" * len(table.columns)]
-    lines += ["| " + " | ".join(cell(v) for v in row) + " |" for row in table.itertuples(index=False)]
-    return "\n".join(lines)
 
 
 def _markdown(summary: pd.DataFrame, support: str) -> str:

@@ -57,7 +57,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import admissibility
+from ..contact import admissibility, demand_at_zmp
 from ..problem import Problem, line_of_action_point
 from ..registry import register
 from ..solution import Status
@@ -101,11 +101,8 @@ class RockerLever(Strategy):
         single = np.flatnonzero(problem.n_support == 1)
         if single.size:
             k = np.argmax(problem.support[single], axis=1)
-            z = problem.contact_positions[single, k, 2]
-            p = line_of_action_point(problem.force[single], problem.moment[single], z)
             forces[single, k] = problem.force[single]
-            cops[single, k] = p
-            moments[single, k, 2] = _yaw_about(problem.force[single], problem.moment[single], p)
+            cops[single, k], moments[single, k, 2] = demand_at_zmp(problem, single, k)
 
         double = np.flatnonzero(problem.n_support == 2)
         if double.size:
@@ -183,9 +180,3 @@ def _quadratic_share(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
         s = -2.0 * c / (b + root)
         vertex = -b / (2.0 * a)
     return np.where(disc >= 0, s, vertex)
-
-
-def _yaw_about(force: np.ndarray, moment: np.ndarray, point: np.ndarray) -> np.ndarray:
-    """(S,) vertical moment [N m] of the wrench (force, moment about the origin) about
-    ``point``: ``M_z - (p_x F_y - p_y F_x)``."""
-    return moment[:, 2] - (point[:, 0] * force[:, 1] - point[:, 1] * force[:, 0])
