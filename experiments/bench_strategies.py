@@ -18,6 +18,7 @@ Targets on the 2-core reference machine: QP strategies on their default backend
 
     python experiments/bench_strategies.py                  # full run (several minutes)
     python experiments/bench_strategies.py --samples 2000 --repeats 1   # quick look
+    python experiments/bench_strategies.py --samples 100000 --repeats 5 --strategy pseudo_inverse
     python experiments/bench_strategies.py --fast-path      # batched path vs DAQP, T x N grid
 
 ``--fast-path``: for T = 1e3, 1e4, 1e5 samples and N = 2 (this trajectory) and N = 4
@@ -133,6 +134,8 @@ def main(argv=None) -> int:
     parser.add_argument("--slow-samples", type=int, default=2000,
                         help="samples for the dense backends other than daqp/quadprog")
     parser.add_argument("--cvxpy-samples", type=int, default=300, help="samples for cvxpy:*")
+    parser.add_argument("--strategy", action="append", metavar="NAME",
+                        help="benchmark only this strategy (repeatable; default: all)")
     parser.add_argument("--fast-path", action="store_true",
                         help="only the batched-path table over T = 1e3, 1e4, 1e5 and N = 2, 4")
     args = parser.parse_args(argv)
@@ -160,7 +163,7 @@ def main(argv=None) -> int:
               f"{'max |res_f|/mg':>16}{'max |res_m|/mg m':>18}  {'target':<15}statuses")
     print(header)
     print("-" * len(header))
-    for name in grfdist.available_strategies():
+    for name in args.strategy or grfdist.available_strategies():
         cls = grfdist.strategy_class(name)
         if "solver" in cls.parameters():
             runs = [(b, subset(args.samples if b in FAST_BACKENDS else

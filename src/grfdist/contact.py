@@ -22,6 +22,7 @@ __all__ = [
     "demand_at_zmp",
     "friction_demand",
     "segment_share",
+    "sole_corners",
     "to_sole_frame",
 ]
 
@@ -32,6 +33,18 @@ def to_sole_frame(problem: Problem, points: np.ndarray) -> np.ndarray:
     d = points[..., :2] - problem.contact_positions[..., :2]
     c, s = np.cos(problem.contact_yaw), np.sin(problem.contact_yaw)
     return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
+
+
+def sole_corners(problem: Problem, samples=slice(None)) -> np.ndarray:
+    """(S, N, 4, 2) horizontal corners [m] of every sole rectangle at ``samples``,
+    counter-clockwise: ``o + Rz(yaw) (+-X, +-Y)``."""
+    signs = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
+    local = signs[None, :, :] * np.stack([problem.half_length, problem.half_width], axis=1)[:, None, :]
+    yaw = problem.contact_yaw[samples]
+    c, s = np.cos(yaw)[..., None], np.sin(yaw)[..., None]
+    u, v = local[None, ..., 0], local[None, ..., 1]  # (1, N, 4)
+    centre = problem.contact_positions[samples][..., None, :2]
+    return centre + np.stack([c * u - s * v, s * u + c * v], axis=-1)
 
 
 def cop_margin(problem: Problem, cops: np.ndarray) -> np.ndarray:

@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
-from .contact import friction_demand  # noqa: E402
+from .contact import friction_demand, sole_corners  # noqa: E402
 from .problem import Problem  # noqa: E402
 from .solution import Solution  # noqa: E402
 
@@ -65,18 +65,8 @@ def plot_friction_demand(problem: Problem, solutions: list[Solution], path: Path
 
 def _footprints(problem: Problem) -> list[np.ndarray]:
     """Corner polygons (4, 2) of every distinct supporting sole placement."""
-    prints = []
-    for k in range(problem.n_contacts):
-        pose = np.column_stack([problem.contact_positions[:, k, :2], problem.contact_yaw[:, k]])
-        pose = pose[problem.support[:, k]]
-        if pose.size == 0:
-            continue
-        for x, y, yaw in np.unique(np.round(pose, 4), axis=0):
-            u = np.array([1, 1, -1, -1]) * problem.half_length[k]
-            v = np.array([1, -1, -1, 1]) * problem.half_width[k]
-            c, s = np.cos(yaw), np.sin(yaw)
-            prints.append(np.column_stack([x + c * u - s * v, y + s * u + c * v]))
-    return prints
+    corners = sole_corners(problem)  # (T, N, 4, 2)
+    return list(np.unique(np.round(corners[problem.support], 4), axis=0))
 
 
 def plot_cop_traces(problem: Problem, solutions: list[Solution], path: Path) -> Path:

@@ -53,13 +53,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import admissibility, ankle_moment_demand, cops_from_ankle_wrenches, segment_share
+from ..contact import (admissibility, ankle_moment_demand, cops_from_ankle_wrenches, segment_share,
+                       sole_corners)
 from ..problem import Problem
 from ..registry import register
 from ..solution import Status
 from ..strategy import SolvedArrays, Strategy, StrategyError
 
-__all__ = ["KajitaRatio", "closest_points", "sole_corners"]
+__all__ = ["KajitaRatio", "closest_points"]
 
 
 @register
@@ -98,8 +99,14 @@ class KajitaRatio(Strategy):
 
     def _alpha(self, problem: Problem, idx: np.ndarray):
         """(D,) alpha, (D,) distance between the soles [m], (D,) touching flags."""
-        corners = sole_corners(problem)[idx]  # (D, 2, 4, 2)
-        c0, c1, distance = closest_points(corners[:, 0], corners[:, 1])
+        # the soles stay put through a stance: compute their closest points once per run
+        # of samples with identical sole poses, then spread them over the run
+        poses = np.concatenate([problem.contact_positions[idx].reshape(idx.size, -1),
+                                problem.contact_yaw[idx]], axis=1)
+        starts = np.r_[True, (poses[1:] != poses[:-1]).any(axis=1)]
+        run = np.cumsum(starts) - 1
+        corners = sole_corners(problem, idx[starts])  # (R, 2, 4, 2)
+        c0, c1, distance = (a[run] for a in closest_points(corners[:, 0], corners[:, 1]))
         zmp = problem.zmp[idx, :2]
         touching = distance < self.min_separation
         alpha = segment_share(c1, c0, zmp)
@@ -107,17 +114,6 @@ class KajitaRatio(Strategy):
             centres = problem.contact_positions[idx][touching][..., :2]
             alpha[touching] = segment_share(centres[:, 1], centres[:, 0], zmp[touching])
         return alpha, distance, touching
-
-
-def sole_corners(problem: Problem) -> np.ndarray:
-    """(T, N, 4, 2) horizontal corners [m] of every sole rectangle, counter-clockwise:
-    ``o + Rz(yaw) (+-X, +-Y)``."""
-    signs = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
-    local = signs[None, :, :] * np.stack([problem.half_length, problem.half_width], axis=1)[:, None, :]
-    c, s = np.cos(problem.contact_yaw)[..., None], np.sin(problem.contact_yaw)[..., None]
-    u, v = local[None, ..., 0], local[None, ..., 1]  # (1, N, 4)
-    centre = problem.contact_positions[..., None, :2]
-    return centre + np.stack([c * u - s * v, s * u + c * v], axis=-1)
 
 
 def closest_points(poly_a: np.ndarray, poly_b: np.ndarray):
