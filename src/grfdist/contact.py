@@ -22,6 +22,7 @@ __all__ = [
     "demand_at_zmp",
     "friction_demand",
     "segment_share",
+    "single_support_split",
     "sole_corners",
     "to_sole_frame",
 ]
@@ -135,6 +136,23 @@ def demand_at_zmp(problem: Problem, samples: np.ndarray, contacts: np.ndarray):
     cops = line_of_action_point(force, moment, problem.contact_positions[samples, contacts, 2])
     free_yaw = moment[:, 2] - (cops[:, 0] * force[:, 1] - cops[:, 1] * force[:, 0])
     return cops, free_yaw
+
+
+def single_support_split(problem: Problem):
+    """Arrays of a closed-form split with the single-support samples filled in: the
+    supporting contact takes the whole demand at the ZMP of its sole (eqs. 4, 5).
+    Returns ``forces`` (T, N, 3) [N], ``cops`` (T, N, 3) [m] (sole centres elsewhere) and
+    ``free_yaw`` (T, N) [N m], the vertical free moment that would close the yaw
+    equation there (zero elsewhere)."""
+    forces = np.zeros(problem.contact_positions.shape)
+    cops = np.array(problem.contact_positions)
+    free_yaw = np.zeros(problem.support.shape)
+    single = np.flatnonzero(problem.n_support == 1)
+    if single.size:
+        k = np.argmax(problem.support[single], axis=1)
+        forces[single, k] = problem.force[single]
+        cops[single, k], free_yaw[single, k] = demand_at_zmp(problem, single, k)
+    return forces, cops, free_yaw
 
 
 def segment_share(a1: np.ndarray, a2: np.ndarray, point: np.ndarray) -> np.ndarray:

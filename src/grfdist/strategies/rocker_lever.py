@@ -57,7 +57,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import admissibility, demand_at_zmp
+from ..contact import admissibility, single_support_split
 from ..problem import Problem, line_of_action_point
 from ..registry import register
 from ..solution import Status
@@ -92,17 +92,10 @@ class RockerLever(Strategy):
         self.min_separation = float(min_separation)  # m
 
     def _solve(self, problem: Problem) -> SolvedArrays:
-        t, n = problem.support.shape
-        forces = np.zeros((t, n, 3))
-        cops = np.array(problem.contact_positions)
-        moments = np.zeros((t, n, 3))
-        status = np.full(t, Status.OK, dtype=np.int8)
-
-        single = np.flatnonzero(problem.n_support == 1)
-        if single.size:
-            k = np.argmax(problem.support[single], axis=1)
-            forces[single, k] = problem.force[single]
-            cops[single, k], moments[single, k, 2] = demand_at_zmp(problem, single, k)
+        forces, cops, free_yaw = single_support_split(problem)
+        moments = np.zeros_like(forces)
+        moments[..., 2] = free_yaw
+        status = np.full(problem.n_samples, Status.OK, dtype=np.int8)
 
         double = np.flatnonzero(problem.n_support == 2)
         if double.size:

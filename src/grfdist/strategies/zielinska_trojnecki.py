@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import admissibility, demand_at_zmp, segment_share
+from ..contact import admissibility, segment_share, single_support_split
 from ..problem import Problem, line_of_action_point
 from ..registry import register
 from ..solution import Status
@@ -58,17 +58,9 @@ class ZielinskaTrojnecki(Strategy):
         self.min_share = float(min_share)  # fraction of F_z
 
     def _solve(self, problem: Problem) -> SolvedArrays:
-        t, n = problem.support.shape
-        forces = np.zeros((t, n, 3))
-        cops = np.array(problem.contact_positions)
-        moments = np.zeros((t, n, 3))
-        status = np.full(t, Status.OK, dtype=np.int8)
-
-        single = np.flatnonzero(problem.n_support == 1)
-        if single.size:
-            k = np.argmax(problem.support[single], axis=1)
-            forces[single, k] = problem.force[single]
-            cops[single, k], _ = demand_at_zmp(problem, single, k)
+        forces, cops, _ = single_support_split(problem)
+        moments = np.zeros_like(forces)
+        status = np.full(problem.n_samples, Status.OK, dtype=np.int8)
 
         double = np.flatnonzero(problem.n_support == 2)
         if double.size:
@@ -112,15 +104,6 @@ class ZielinskaTrojnecki(Strategy):
         offsets = (portion / np.where(vanishing, 1.0, shares))[..., None] * mismatch[:, None, :]
         cops = np.concatenate([ankles[..., :2] + offsets, soles_z[..., None]], axis=-1)  # (7), (14)
         return forces, cops, in_line | vanishing.any(axis=1)
-
-
-def segment_share(a1: np.ndarray, a2: np.ndarray, point: np.ndarray) -> np.ndarray:
-    """Share of foot 1 from the projection of ``point`` on segment a2 -> a1, clamped
-    to [0, 1]; 0.5 where the two points coincide."""
-    u = a1 - a2
-    length2 = (u * u).sum(axis=1)
-    share = ((point - a2) * u).sum(axis=1) / np.where(length2 > 0, length2, 1.0)
-    return np.where(length2 > 0, np.clip(share, 0.0, 1.0), 0.5)
 
 
 def _yaw_share(problem: Problem, forces: np.ndarray, cops: np.ndarray) -> np.ndarray:
