@@ -100,10 +100,11 @@ def _kkt_group(P, q, G, h, rows: np.ndarray, tol: KKTTolerance, P_inv=None):
                 pass
     l_full = np.zeros(G.shape[:2])
     l_full[:, rows] = lam_w
-    z = -matvec(P_inv, q + rmatvec(G, l_full))
+    gradient = q + rmatvec(Gw, lam_w)  # q + G_W^T l_W
+    z = -matvec(P_inv, gradient)
     with np.errstate(invalid="ignore"):
         primal = (matvec(G, z) - h).max(axis=1, initial=-np.inf)
-        stationarity = np.abs(matvec(P, z) + q + rmatvec(G, l_full)).max(axis=1)
+        stationarity = np.abs(matvec(P, z) + gradient).max(axis=1)
         dual = lam_w.min(axis=1, initial=np.inf)
         ok = (primal <= tol.primal) & (dual >= -tol.dual) & (stationarity <= tol.stationarity)
     ok &= np.isfinite(z).all(axis=1)
