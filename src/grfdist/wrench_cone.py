@@ -135,7 +135,10 @@ def contact_inequalities(problem: Problem, samples: np.ndarray, contacts: np.nda
     g = np.zeros((samples.size, n * per, 6 * n))
     h = np.zeros((samples.size, n * per))
     for j in range(n):
-        _rotated_rows(cones[j], yaw[:, j], out=g[:, j * per:j * per + r_k, 6 * j:6 * j + 6])
+        # a sole keeps its yaw through a stance: rotate once per run of equal yaw angles
+        starts = np.r_[True, yaw[1:, j] != yaw[:-1, j]]
+        rotated = _rotated_rows(cones[j], yaw[starts, j])
+        g[:, j * per:j * per + r_k, 6 * j:6 * j + 6] = rotated[np.cumsum(starts) - 1]
         g[:, j * per + r_k, 6 * j + 2] = -1.0
         h[:, j * per + r_k] = -min_normal_force
     return g, h
