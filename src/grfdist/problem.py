@@ -24,7 +24,7 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["Problem", "ProblemError", "line_of_action_point"]
+__all__ = ["Problem", "ProblemError", "line_of_action_point", "support_mask"]
 
 
 class ProblemError(ValueError):
@@ -189,12 +189,7 @@ class Problem:
         support_arr = np.asarray(support)
         if support_arr.shape != (t, n):
             raise ProblemError(f"support must have shape (T, N) = {(t, n)}, got {support_arr.shape}")
-        if support_arr.dtype != bool:
-            if not np.isin(support_arr, (0, 1)).all():
-                raise ProblemError("support must be boolean (or 0/1) per sample and contact")
-            support_arr = support_arr.astype(bool)
-        support_arr = support_arr.copy()
-        support_arr.setflags(write=False)
+        support_arr = support_mask(support_arr, ProblemError)
         no_support = ~support_arr.any(axis=1)
         if no_support.any():
             first = int(np.argmax(no_support))
@@ -334,3 +329,16 @@ def line_of_action_point(force: np.ndarray, moment: np.ndarray, height) -> np.nd
     x = (z * force[:, 0] - moment[:, 1]) / force[:, 2]
     y = (moment[:, 0] + z * force[:, 1]) / force[:, 2]
     return np.stack([x, y, z], axis=1)
+
+
+def support_mask(support, error=ProblemError) -> np.ndarray:
+    """A read-only boolean copy of the (T, N) support mask ``support`` (bools or 0/1);
+    anything else raises ``error`` naming the field."""
+    arr = np.asarray(support)
+    if arr.dtype != bool:
+        if not np.isin(arr, (0, 1)).all():
+            raise error("support must be boolean (or 0/1) per sample and contact")
+        arr = arr.astype(bool)
+    arr = arr.copy()
+    arr.setflags(write=False)
+    return arr

@@ -31,6 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .problem import support_mask
+
 __all__ = ["DoubleSupportPhase", "ScheduleError", "SupportSchedule", "support_schedule"]
 
 
@@ -160,13 +162,7 @@ def _check_support(support) -> np.ndarray:
     arr = np.asarray(support)
     if arr.ndim != 2 or arr.shape[0] == 0 or arr.shape[1] == 0:
         raise ScheduleError(f"support must have shape (T, N) with T, N >= 1, got {arr.shape}")
-    if arr.dtype != bool:
-        if not np.isin(arr, (0, 1)).all():
-            raise ScheduleError("support must be boolean (or 0/1) per sample and contact")
-        arr = arr.astype(bool)
-    arr = arr.copy()
-    arr.setflags(write=False)
-    return arr
+    return support_mask(arr, ScheduleError)
 
 
 def _check_time(time, t: int) -> np.ndarray:
