@@ -34,7 +34,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["ActiveSetResult", "KKTTolerance", "matvec", "rmatvec", "solve_active_set"]
+__all__ = ["ActiveSetResult", "KKTTolerance", "group_rows", "matvec", "rmatvec", "solve_active_set"]
 
 
 def matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -125,23 +125,18 @@ def _improved_guess(G, h, z, lam, guess, tol: KKTTolerance) -> np.ndarray:
     return new
 
 
-def _groups(indices: np.ndarray, masks: np.ndarray):
-    """Yield ``(indices of one group, its mask)`` for the distinct rows of ``masks``
-    (bool (S, r)), keyed by the rows' packed bits."""
-    packed = np.packbits(masks, axis=1)
-    width = -(-packed.shape[1] // 8) * 8
-    keys = np.zeros((packed.shape[0], width), dtype=np.uint8)
-    keys[:, :packed.shape[1]] = packed
-    keys = keys.view(np.uint64)
-    if keys.shape[1] == 1:
-        _, first, inverse = np.unique(keys[:, 0], return_index=True, return_inverse=True)
-    else:
-        _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+def group_rows(masks: np.ndarray):
+    """Yield ``(members, first)`` for each distinct row of the bool matrix ``masks``
+    (S, r): the indices of the rows equal to it (ascending) and the first of them;
+    rows are keyed by their packed bits."""
+    keys = np.ascontiguousarray(np.packbits(masks, axis=1))
+    keys = keys.view(np.dtype((np.void, keys.shape[1]))).ravel()
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
     inverse = np.asarray(inverse).reshape(-1)
     order = np.argsort(inverse, kind="stable")
     bounds = np.searchsorted(inverse[order], np.arange(first.size + 1))
-    for g in range(first.size):
-        yield indices[order[bounds[g]:bounds[g + 1]]], masks[first[g]]
+    for g, row in enumerate(first):
+        yield order[bounds[g]:bounds[g + 1]], row
 
 
 def _nearest_previous(resolved: np.ndarray) -> np.ndarray:
@@ -198,7 +193,9 @@ def solve_active_set(P, q, G, h, *, tol: KKTTolerance = KKTTolerance(), max_roun
         if pending.size == 0:
             break
         rounds += 1
-        for members, pattern in _groups(pending, guess[pending]):
+        pending_guess = guess[pending]
+        for group, row in group_rows(pending_guess):
+            members, pattern = pending[group], pending_guess[row]
             pick = slice(None) if members.size == s else members  # a view when all samples
             zg, lg, ok = _kkt_group(P[pick], q[pick], G[pick], h[pick], np.flatnonzero(pattern),
                                     tol, P_inv[pick])

@@ -33,6 +33,7 @@ from ..problem import Problem
 from ..solution import Status
 from ..strategy import SolvedArrays, Strategy
 from .backends import resolve_solver
+from .active_set import group_rows
 from .batch import solve_batch
 
 __all__ = ["ContactQP", "equilibrium_null_space", "equilibrium_rows", "skew", "support_groups"]
@@ -49,13 +50,8 @@ def skew(v: np.ndarray) -> np.ndarray:
 
 def support_groups(problem: Problem):
     """Yield ``(samples, contacts)`` index arrays, one pair per support pattern."""
-    keys = np.packbits(problem.support, axis=1, bitorder="little")  # (T, ceil(N / 8))
-    keys = keys.view(np.dtype((np.void, keys.shape[1]))).ravel()
-    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    order = np.argsort(inverse, kind="stable")
-    bounds = np.searchsorted(inverse[order], np.arange(first.size + 1))
-    for g, row in enumerate(first):
-        yield order[bounds[g]:bounds[g + 1]], np.flatnonzero(problem.support[row])
+    for samples, row in group_rows(problem.support):
+        yield samples, np.flatnonzero(problem.support[row])
 
 
 def equilibrium_rows(problem: Problem, samples: np.ndarray, contacts: np.ndarray):
