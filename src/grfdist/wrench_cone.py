@@ -36,6 +36,7 @@ __all__ = [
     "ROWS",
     "contact_inequalities",
     "pyramid_coefficient",
+    "sole_inequalities",
     "sole_wrench_cone",
     "world_wrench_cone",
 ]
@@ -106,6 +107,32 @@ def world_wrench_cone(mu, half_length, half_width, yaw) -> np.ndarray:
     return _rotated_rows(sole_wrench_cone(mu, half_length, half_width), np.asarray(yaw, dtype=float))
 
 
+def sole_inequalities(problem: Problem, contacts: np.ndarray, *,
+                      blocks=("friction", "cop", "yaw"), min_normal_force: float = 0.0,
+                      cop_margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """The rows of :func:`contact_inequalities` acting on *sole-frame* centre wrenches:
+    they do not depend on the sample. Returns ``G`` (r, 6 n) block-diagonal and ``h``
+    (r,), rows per contact as in :func:`contact_inequalities`."""
+    contacts = np.asarray(contacts)
+    half_length = problem.half_length[contacts] - cop_margin
+    half_width = problem.half_width[contacts] - cop_margin
+    if (half_length <= 0).any() or (half_width <= 0).any():
+        raise ValueError(f"cop_margin {cop_margin} m leaves no sole: half sizes are "
+                         f"{problem.half_length[contacts]} x {problem.half_width[contacts]} m")
+    rows = np.concatenate([np.arange(16)[ROWS[b]] for b in blocks])
+    cones = sole_wrench_cone(pyramid_coefficient(problem.friction[contacts]), half_length,
+                             half_width)[:, rows, :]  # (n, r_k, 6)
+    n, r_k = cones.shape[:2]
+    per = r_k + 1
+    g = np.zeros((n * per, 6 * n))
+    h = np.zeros(n * per)
+    for j in range(n):
+        g[j * per:j * per + r_k, 6 * j:6 * j + 6] = cones[j]
+        g[j * per + r_k, 6 * j + 2] = -1.0
+        h[j * per + r_k] = -min_normal_force
+    return g, h
+
+
 def contact_inequalities(problem: Problem, samples: np.ndarray, contacts: np.ndarray, *,
                          blocks=("friction", "cop", "yaw"), min_normal_force: float = 0.0,
                          cop_margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
@@ -119,26 +146,16 @@ def contact_inequalities(problem: Problem, samples: np.ndarray, contacts: np.nda
     """
     contacts = np.asarray(contacts)
     samples = np.asarray(samples)
-    half_length = problem.half_length[contacts] - cop_margin
-    half_width = problem.half_width[contacts] - cop_margin
-    if (half_length <= 0).any() or (half_width <= 0).any():
-        raise ValueError(f"cop_margin {cop_margin} m leaves no sole: half sizes are "
-                         f"{problem.half_length[contacts]} x {problem.half_width[contacts]} m")
-    rows = np.concatenate([np.arange(16)[ROWS[b]] for b in blocks])
-    # select the rows in the sole frame (the rotation acts row by row), then rotate
-    # each contact's rows straight into its block of G
-    cones = sole_wrench_cone(pyramid_coefficient(problem.friction[contacts]), half_length,
-                             half_width)[:, rows, :]  # (n, r_k, 6)
+    g_sole, h_sole = sole_inequalities(problem, contacts, blocks=blocks,
+                                       min_normal_force=min_normal_force, cop_margin=cop_margin)
     yaw = problem.contact_yaw[np.ix_(samples, contacts)]  # (S, n)
-    n, r_k = cones.shape[:2]
-    per = r_k + 1
-    g = np.zeros((samples.size, n * per, 6 * n))
-    h = np.zeros((samples.size, n * per))
+    n = contacts.size
+    per = g_sole.shape[0] // n
+    g = np.zeros((samples.size,) + g_sole.shape)
     for j in range(n):
+        block = (slice(j * per, (j + 1) * per), slice(6 * j, 6 * j + 6))
         # a sole keeps its yaw through a stance: rotate once per run of equal yaw angles
         starts = np.r_[True, yaw[1:, j] != yaw[:-1, j]]
-        rotated = _rotated_rows(cones[j], yaw[starts, j])
-        g[:, j * per:j * per + r_k, 6 * j:6 * j + 6] = rotated[np.cumsum(starts) - 1]
-        g[:, j * per + r_k, 6 * j + 2] = -1.0
-        h[:, j * per + r_k] = -min_normal_force
-    return g, h
+        rotated = _rotated_rows(g_sole[block], yaw[starts, j])
+        g[:, block[0], block[1]] = rotated[np.cumsum(starts) - 1]
+    return g, np.broadcast_to(h_sole, (samples.size, h_sole.size)).copy()

@@ -34,7 +34,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["ActiveSetResult", "KKTTolerance", "group_rows", "matvec", "rmatvec", "solve_active_set"]
+__all__ = ["ActiveSetResult", "KKTTolerance", "active_set_rounds", "group_rows", "matvec", "rmatvec",
+           "solve_active_set"]
 
 
 def matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -111,16 +112,14 @@ def _kkt_group(P, q, G, h, rows: np.ndarray, tol: KKTTolerance, P_inv=None):
     return z, l_full, ok
 
 
-def _improved_guess(G, h, z, lam, guess, tol: KKTTolerance) -> np.ndarray:
+def _improved_guess(violation, lam, guess, tol: KKTTolerance) -> np.ndarray:
     """One primal-dual active-set step per sample: drop the rows with negative
-    multipliers; if none, add the most violated row."""
+    multipliers; if none, add the most violated row (``violation`` = G z - h)."""
     new = guess & ~(lam < -tol.dual)
     dropped = (new != guess).any(axis=1)
-    with np.errstate(invalid="ignore"):
-        violation = matvec(G, z) - h
     violation = np.where(np.isfinite(violation) & ~guess, violation, -np.inf)
     worst = np.argmax(violation, axis=1)
-    add = ~dropped & (violation[np.arange(len(z)), worst] > tol.primal)
+    add = ~dropped & (violation[np.arange(len(violation)), worst] > tol.primal)
     new[np.flatnonzero(add), worst[add]] = True
     return new
 
@@ -148,14 +147,47 @@ def _nearest_previous(resolved: np.ndarray) -> np.ndarray:
     return np.where(idx < 0, first[0] if first.size else -1, idx)
 
 
+class _ReducedQP:
+    """Kernel of :func:`solve_active_set`: ``1/2 z'Pz + q'z`` s.t. ``G z <= h`` per sample."""
+
+    def __init__(self, P, q, G, h, tol: KKTTolerance):
+        self.P, self.q, self.G, self.h, self.tol = P, q, G, h, tol
+        try:
+            self.P_inv = np.linalg.inv(P)
+        except np.linalg.LinAlgError:
+            raise ValueError("the QP's P must be positive definite in every sample") from None
+
+    def kkt(self, members, rows):
+        pick = slice(None) if members.size == len(self.q) else members  # a view for all
+        return _kkt_group(self.P[pick], self.q[pick], self.G[pick], self.h[pick], rows, self.tol,
+                          self.P_inv[pick])
+
+    def violation(self, members, z):
+        with np.errstate(invalid="ignore"):
+            return matvec(self.G[members], z) - self.h[members]
+
+    def dense(self, i):
+        return _dense_solve(self.P[i], self.q[i], self.G[i], self.h[i], self.tol)
+
+
 def solve_active_set(P, q, G, h, *, tol: KKTTolerance = KKTTolerance(), max_rounds: int = 32,
                      max_steps: int = 6) -> ActiveSetResult:
     """Solve every sample (shapes (S, n, n), (S, n), (S, r, n), (S, r)); see the module
     docstring. A sample whose guess fails takes up to ``max_steps`` batched primal-dual
     steps (drop negative multipliers, add the most violated row) before the dense
     solver is called at the start of its run of failures."""
-    s, n = q.shape
-    r = G.shape[1]
+    return active_set_rounds(_ReducedQP(P, q, G, h, tol), q.shape[0], q.shape[1], G.shape[1],
+                             max_rounds=max_rounds, max_steps=max_steps)
+
+
+def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
+                      max_steps: int = 6) -> ActiveSetResult:
+    """The batched rounds of the module docstring over ``s`` samples with ``n`` unknowns
+    and ``r`` inequality rows. ``kernel`` provides ``kkt(members, rows) -> (z, l, ok)``
+    (batched KKT solve and check of the samples ``members`` with the active ``rows``),
+    ``violation(members, z) -> G z - h`` and ``dense(i) -> (z, l) | None`` (an exact
+    per-sample solve, None where it reports no optimum)."""
+    tol = kernel.tol
     z = np.full((s, n), np.nan)
     lam = np.zeros((s, r))
     active = np.zeros((s, r), dtype=bool)
@@ -169,21 +201,16 @@ def solve_active_set(P, q, G, h, *, tol: KKTTolerance = KKTTolerance(), max_roun
     def dense_at(i):
         nonlocal dense
         dense += 1
-        out = _dense_solve(P[i], q[i], G[i], h[i], tol)
+        out = kernel.dense(i)
         if out is None:
             given_up[i] = True
             return
-        # polish on DAQP's own active set, so both paths give the same digits
-        rows = np.flatnonzero(out[1] > 0)
-        zi, li, ok = _kkt_group(P[i:i + 1], q[i:i + 1], G[i:i + 1], h[i:i + 1], rows, tol)
+        # polish on the dense solver's own active set, so both paths give the same digits
+        zi, li, ok = kernel.kkt(np.array([i]), np.flatnonzero(out[1] > 0))
         z[i], lam[i] = (zi[0], np.maximum(li[0], 0)) if ok[0] else out
         active[i] = lam[i] > 0
         resolved[i] = True
 
-    try:
-        P_inv = np.linalg.inv(P)
-    except np.linalg.LinAlgError:
-        raise ValueError("the QP's P must be positive definite in every sample") from None
     if s:
         dense_at(0)
         guess[:] = active[0]
@@ -196,15 +223,15 @@ def solve_active_set(P, q, G, h, *, tol: KKTTolerance = KKTTolerance(), max_roun
         pending_guess = guess[pending]
         for group, row in group_rows(pending_guess):
             members, pattern = pending[group], pending_guess[row]
-            pick = slice(None) if members.size == s else members  # a view when all samples
-            zg, lg, ok = _kkt_group(P[pick], q[pick], G[pick], h[pick], np.flatnonzero(pattern),
-                                    tol, P_inv[pick])
+            zg, lg, ok = kernel.kkt(members, np.flatnonzero(pattern))
             done, wrong = members[ok], members[~ok]
             z[done], lam[done] = zg[ok], np.maximum(lg[ok], 0.0)
             active[done] = pattern
             resolved[done] = batched[done] = True
-            guess[wrong] = _improved_guess(G[wrong], h[wrong], zg[~ok], lg[~ok], guess[wrong], tol)
-            steps[wrong] += 1
+            if wrong.size:
+                guess[wrong] = _improved_guess(kernel.violation(wrong, zg[~ok]), lg[~ok],
+                                               guess[wrong], tol)
+                steps[wrong] += 1
         stuck = np.flatnonzero(~resolved & ~given_up & (steps >= max_steps))
         if stuck.size:
             for i in stuck[np.r_[True, np.diff(stuck) > 1]]:

@@ -12,6 +12,10 @@ Per sample, over the centre wrenches ``w_k = (f_k, tau_k)`` of the supporting co
 Weights: ``force_weight`` [1/N^2], ``moment_weight`` [1/(N m)^2] (the defaults match
 ``pseudo_inverse``, which is this QP without inequalities). ``solver`` picks the backend
 (:mod:`grfdist.qp.backends`). Statuses and fallbacks: :mod:`grfdist.qp.contact_qp`.
+The weights are the same for the three components of a force and of a moment, so with
+the ``batched`` backend the QP is solved over sole-frame wrenches, where the cone rows
+do not change from sample to sample (:mod:`grfdist.qp.sole_frame`); the samples it
+cannot accept take the generic batched path.
 """
 
 from __future__ import annotations
@@ -19,9 +23,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..qp import DEFAULT_SOLVER, ContactQP
+from ..qp.batch import BatchResult
+from ..qp.contact_qp import equilibrium_rows
+from ..qp.sole_frame import solve_weighted_min_norm, to_sole_columns, to_world_wrenches
 from ..registry import register
+from ..solution import Status
 from ..strategy import StrategyError
-from ..wrench_cone import contact_inequalities
+from ..wrench_cone import contact_inequalities, sole_inequalities
 
 
 def weighted_norm_rows(samples: np.ndarray, n_contacts: int, force_weight: float,
@@ -56,3 +64,25 @@ class MinNorm(ContactQP):
     def _inequalities(self, problem, samples, contacts):
         return contact_inequalities(problem, samples, contacts,
                                     min_normal_force=self.min_normal_force)
+
+    def _solve_chunk(self, problem, contacts, samples=None):
+        if self._backend.kind != "batched":
+            return super()._solve_chunk(problem, contacts, samples)
+        samples = np.arange(problem.n_samples) if samples is None else samples
+        scale = problem.force[samples, 2]
+        A, b = equilibrium_rows(problem, samples, contacts)
+        yaw = problem.contact_yaw[np.ix_(samples, contacts)]
+        G, h = sole_inequalities(problem, contacts, min_normal_force=self.min_normal_force)
+        weights = np.tile([self.force_weight] * 3 + [self.moment_weight] * 3, contacts.size)
+        fast = solve_weighted_min_norm(weights, to_sole_columns(A, yaw), b / scale[:, None], G,
+                                       h[None, :] / scale[:, None])
+        x = to_world_wrenches(np.nan_to_num(fast.z), yaw) * scale[:, None]
+        violation = np.maximum(fast.z @ G.T - h[None, :] / scale[:, None], 0.0).max(axis=1)
+        status = np.full(samples.size, Status.OK, dtype=np.int8)
+        per_sample = np.zeros(samples.size, dtype=bool)
+        left = np.flatnonzero(~fast.resolved)
+        if left.size:  # the generic batched path, then its per-sample solver
+            rest = super()._solve_chunk(problem, contacts, samples[left])
+            x[left], status[left], violation[left] = rest.x, rest.status, rest.violation
+            per_sample[left] = rest.per_sample
+        return BatchResult(x, status, np.where(np.isfinite(violation), violation, 0.0), per_sample)
