@@ -116,11 +116,35 @@ def test_samples_the_batched_path_cannot_take_go_to_the_per_sample_solver(monkey
     """With the dense seed solver out of action the batched rounds still solve what their
     KKT check accepts, and the rest reach the per-sample path: same answers."""
     import grfdist.qp.active_set as active_set
+    import grfdist.qp.sole_frame as sole_frame
     problem = _sweeping_problem(n=120, outside=[30])
     dense = grfdist.solve(problem, "min_norm", solver="daqp")
     monkeypatch.setattr(active_set, "_dense_solve", lambda *a, **k: None)
+    monkeypatch.setattr(sole_frame._EqualityQP, "dense", lambda *a, **k: None)
     fast = grfdist.solve(problem, "min_norm", solver="batched")
     np.testing.assert_array_equal(fast.status, dense.status)
     assert _relative_force_gap(fast, dense) <= 1e-8
     left = fast.extras["per_sample"]
     assert left[30] and 0 < left.sum() < problem.n_samples
+
+
+def test_sole_frame_path_matches_dense_solves_of_the_same_qp():
+    """The sole-frame kernel against DAQP on the very QP it solves (equalities as DAQP
+    equality rows), on random rotated soles."""
+    from grfdist.qp.contact_qp import equilibrium_rows
+    from grfdist.qp.sole_frame import _EqualityQP, solve_weighted_min_norm, to_sole_columns
+    from grfdist.wrench_cone import sole_inequalities
+    problem = _sweeping_problem(n=150)
+    samples, contacts = np.arange(150), np.array([0, 1])
+    A, b = equilibrium_rows(problem, samples, contacts)
+    A = to_sole_columns(A, problem.contact_yaw[:, :2])
+    G, h = sole_inequalities(problem, contacts)
+    scale = problem.force[:, 2:3]
+    w = np.tile([1.0] * 3 + [100.0] * 3, 2)
+    h_s = np.broadcast_to(h, (150, h.size)) / scale
+    result = solve_weighted_min_norm(w, A, b / scale, G, h_s)
+    assert result.resolved.all() and result.batched.mean() > 0.9
+    kernel = _EqualityQP(w, A, b / scale, G, h_s, KKTTolerance())
+    for i in range(0, 150, 7):
+        x, _ = kernel.dense(i)
+        np.testing.assert_allclose(result.z[i], x, rtol=1e-8, atol=1e-10)

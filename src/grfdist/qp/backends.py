@@ -24,7 +24,8 @@ Backends, named by the ``solver=`` parameter of every QP strategy:
   tolerances as ``"daqp"``);
 - ``"batched"`` (default): the trajectory fast path (:mod:`grfdist.qp.active_set`): samples that
   share an active set solved together as one batched KKT system, each answer accepted
-  only where its KKT conditions hold, the others sent to DAQP one by one;
+  only where its KKT conditions hold, the others sent to DAQP one by one (``min_norm``
+  solves in sole-frame variables, :mod:`grfdist.qp.sole_frame`);
   ``"batched:<k>"`` shares the trajectory's chunks between ``k`` processes;
 - ``"cvxpy:clarabel"``, ``"cvxpy:osqp"``, ``"cvxpy:scs"``: the readable reference path,
   one parametrised cvxpy problem per problem size (``cvxpy.Parameter`` for C, d, G, h),
