@@ -35,12 +35,27 @@ from typing import NamedTuple
 import numpy as np
 
 __all__ = ["ActiveSetResult", "KKTTolerance", "active_set_rounds", "group_rows", "matvec", "rmatvec",
-           "solve_active_set"]
+           "solve_active_set", "solve_each"]
 
 
 def matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Batched ``M_i v_i``: (S, a, b) x (S, b) -> (S, a)."""
     return (M @ v[..., None])[..., 0]
+
+
+def solve_each(M: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Batched ``M_i x_i = rhs_i`` (S, k, k), (S, k); rows whose matrix is singular (a
+    degenerate active set) come back NaN instead of failing the whole batch."""
+    try:
+        return np.linalg.solve(M, rhs[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        out = np.full(rhs.shape, np.nan)
+        for i in range(len(rhs)):
+            try:
+                out[i] = np.linalg.solve(M[i], rhs[i])
+            except np.linalg.LinAlgError:
+                pass
+        return out
 
 
 def rmatvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -90,15 +105,7 @@ def _kkt_group(P, q, G, h, rows: np.ndarray, tol: KKTTolerance, P_inv=None):
     Gw_Pinv = Gw @ P_inv
     S = Gw_Pinv @ np.swapaxes(Gw, 1, 2)
     rhs = -(h[:, rows] + matvec(Gw_Pinv, q))
-    try:
-        lam_w = np.linalg.solve(S, rhs[..., None])[..., 0]
-    except np.linalg.LinAlgError:  # a degenerate active set in one sample: one by one
-        lam_w = np.full(rhs.shape, np.nan)
-        for i in range(len(rhs)):
-            try:
-                lam_w[i] = np.linalg.solve(S[i], rhs[i])
-            except np.linalg.LinAlgError:
-                pass
+    lam_w = solve_each(S, rhs)
     l_full = np.zeros(G.shape[:2])
     l_full[:, rows] = lam_w
     gradient = q + rmatvec(Gw, lam_w)  # q + G_W^T l_W

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .active_set import ActiveSetResult, KKTTolerance, active_set_rounds, matvec, rmatvec
+from .active_set import ActiveSetResult, KKTTolerance, active_set_rounds, matvec, rmatvec, solve_each
 
 __all__ = ["solve_weighted_min_norm", "to_sole_columns", "to_world_wrenches"]
 
@@ -74,15 +74,7 @@ class _EqualityQP:
         M[:, e:, :e] = np.swapaxes(cross, 1, 2)
         M[:, e:, e:] = self.GWG[np.ix_(rows, rows)]
         rhs = -np.concatenate([b, h[:, rows]], axis=1)
-        try:
-            nu = np.linalg.solve(M, rhs[..., None])[..., 0]
-        except np.linalg.LinAlgError:  # a degenerate active set in one sample: one by one
-            nu = np.full(rhs.shape, np.nan)
-            for i in range(len(rhs)):
-                try:
-                    nu[i] = np.linalg.solve(M[i], rhs[i])
-                except np.linalg.LinAlgError:
-                    pass
+        nu = solve_each(M, rhs)
         x = -self.winv * (rmatvec(A, nu[:, :e]) + nu[:, e:] @ self.G[rows])
         lam = np.zeros(h.shape)
         lam[:, rows] = nu[:, e:]
