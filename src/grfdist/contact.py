@@ -11,6 +11,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .problem import Problem, line_of_action_point
+from .solution import Status
 
 __all__ = [
     "AdmissibilityTolerance",
@@ -21,6 +22,7 @@ __all__ = [
     "cops_from_ankle_wrenches",
     "demand_at_zmp",
     "friction_demand",
+    "mark_inadmissible",
     "segment_share",
     "single_support_split",
     "sole_corners",
@@ -192,3 +194,11 @@ def cops_from_ankle_wrenches(problem: Problem, forces: np.ndarray, ankle_moments
                                         centre_moments, min_normal=threshold)
     substituted = ((free[..., :2] != 0).any(axis=-1) & problem.support).any(axis=1)
     return cops, free, substituted
+
+
+def mark_inadmissible(problem: Problem, forces: np.ndarray, cops: np.ndarray,
+                      status: np.ndarray) -> np.ndarray:
+    """Set ``status`` (T,) to ``inadmissible`` where it is ``ok`` but a contact pulls,
+    leaves its sole or exceeds friction (:func:`admissibility`); returns ``status``."""
+    status[~admissibility(problem, forces, cops).all & (status == Status.OK)] = Status.INADMISSIBLE
+    return status

@@ -53,8 +53,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import (admissibility, ankle_moment_demand, cops_from_ankle_wrenches, segment_share,
-                       sole_corners)
+from ..contact import (ankle_moment_demand, cops_from_ankle_wrenches, mark_inadmissible,
+                       segment_share, sole_corners)
 from ..problem import Problem
 from ..registry import register
 from ..solution import Status
@@ -91,8 +91,7 @@ class KajitaRatio(Strategy):
         cops, moments, substituted = cops_from_ankle_wrenches(problem, forces, ankle_moments)
         status[substituted] = Status.SINGULAR
 
-        inadmissible = ~admissibility(problem, forces, cops).all & (status == Status.OK)
-        status[inadmissible] = Status.INADMISSIBLE
+        mark_inadmissible(problem, forces, cops, status)
         alpha_all = shares[:, 1] if n == 2 else np.full(t, np.nan)
         return SolvedArrays(forces, cops, moments, status,
                             extras={"alpha": alpha_all, "sole_distance": distance})

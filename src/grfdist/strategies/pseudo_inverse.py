@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import admissibility, cop_from_centre_wrench
+from ..contact import cop_from_centre_wrench, mark_inadmissible
 from ..problem import Problem
 from ..registry import register
 from ..solution import Status
@@ -60,5 +60,5 @@ class PseudoInverse(Strategy):
         centre_moments = np.where(support[..., None], centre_moments, 0.0)
         cops, moments = cop_from_centre_wrench(np.array(centres), forces, centre_moments)
 
-        status = np.where(admissibility(problem, forces, cops).all, Status.OK, Status.INADMISSIBLE)
-        return SolvedArrays(forces, cops, moments, status.astype(np.int8))
+        status = mark_inadmissible(problem, forces, cops, np.full(problem.n_samples, Status.OK, np.int8))
+        return SolvedArrays(forces, cops, moments, status)

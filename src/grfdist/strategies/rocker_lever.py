@@ -57,7 +57,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import admissibility, single_support_split
+from ..contact import mark_inadmissible, single_support_split
 from ..problem import Problem, line_of_action_point
 from ..registry import register
 from ..solution import Status
@@ -103,8 +103,7 @@ class RockerLever(Strategy):
             forces[double], cops[double], moments[double] = f, p, tau
             status[double[singular]] = Status.SINGULAR
 
-        bad = ~admissibility(problem, forces, cops).all & (status == Status.OK)
-        status[bad] = Status.INADMISSIBLE
+        mark_inadmissible(problem, forces, cops, status)
         return SolvedArrays(forces, cops, moments, status)
 
     def _double_support(self, problem: Problem, idx: np.ndarray):

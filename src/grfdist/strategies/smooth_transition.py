@@ -67,7 +67,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..contact import admissibility, ankle_moment_demand, cops_from_ankle_wrenches
+from ..contact import ankle_moment_demand, cops_from_ankle_wrenches, mark_inadmissible
 from ..problem import Problem
 from ..registry import register
 from ..schedule import ScheduleError, SupportSchedule, support_schedule
@@ -222,8 +222,7 @@ class SmoothTransition(Strategy):
         cops, moments, substituted = cops_from_ankle_wrenches(
             problem, forces, ankle_moments, min_normal_share=self.min_normal_share)
         status[substituted] = Status.SINGULAR
-        inadmissible = ~admissibility(problem, forces, cops).all & (status == Status.OK)
-        status[inadmissible] = Status.INADMISSIBLE
+        mark_inadmissible(problem, forces, cops, status)
         extras = {"x": clock.x, "phase_time": clock.t, "half_duration": clock.half_duration,
                   "trailing": clock.trailing, "duration_borrowed": clock.borrowed}
         return SolvedArrays(forces, cops, moments, status, extras=extras)

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import admissibility, segment_share, single_support_split
+from ..contact import mark_inadmissible, segment_share, single_support_split
 from ..problem import Problem, line_of_action_point
 from ..registry import register
 from ..solution import Status
@@ -72,8 +72,7 @@ class ZielinskaTrojnecki(Strategy):
         if self.yaw_moment:
             moments[..., 2] = _yaw_share(problem, forces, cops)
 
-        inadmissible = ~admissibility(problem, forces, cops).all & (status == Status.OK)
-        status[inadmissible] = Status.INADMISSIBLE
+        mark_inadmissible(problem, forces, cops, status)
         return SolvedArrays(forces, cops, moments, status)
 
     def _double_support(self, problem: Problem, idx: np.ndarray):
