@@ -275,7 +275,7 @@ def main(argv=None) -> int:
         print(result.summary[COLUMNS].to_string(index=False, float_format=lambda v: f"{v:.3g}"))
         for note in result.notes:
             print("  note:", note)
-    print(f"\n== rocker_lever over the whole Problem window (not only measured double support)")
+    print("\n== rocker_lever over the whole Problem window (not only measured double support)")
     for tag, _, prepared, out in runs:
         table = whole_window(prepared)
         table.to_csv(out / "whole_window.csv", index=False)
