@@ -36,8 +36,10 @@ from scipy.optimize import minimize
 from grfdist import get_strategy
 from grfdist.human.events import EVENT_METHODS, GaitEvent
 from grfdist.human.settings import LabSettings
+from grfdist.experiment.recorded import write_validation
+from grfdist.experiment.tables import markdown_table
 from grfdist.human.validation import (CITATION, PreparedTrial, default_data_dir, evaluate,
-                                      event_errors, markdown_table, prepare, write_validation)
+                                      event_errors, prepare)
 
 #: rocker_lever parameters fitted to vertical force, with their bounds
 VERTICAL_PARAMS = {"trailing_cop": (0.4, 1.0), "leading_cop_start": (0.0, 0.5),

@@ -14,7 +14,7 @@ motion:
   plan: {n_steps: 2, initial_standing: 0.2, final_standing: 0.2}
   dt: 0.01
 strategies:
-  - name: zielinska_trojnecki
+  - name: zielinska_trojnacki
   - name: pseudo_inverse
     label: pinv_light_moments
     params: {moment_weight: 10.0}
@@ -41,10 +41,10 @@ def test_run_writes_every_output(small_config, tmp_path):
     assert {"summary.csv", "summary.md", "samples.parquet", "figures", "report.md", "manifest.json",
             "config.yaml"} <= names
     summary = pd.read_csv(out / "summary.csv")
-    assert list(summary["strategy"]) == ["zielinska_trojnecki", "pinv_light_moments"]
+    assert list(summary["strategy"]) == ["zielinska_trojnacki", "pinv_light_moments"]
     assert (summary["max_force_residual"] < 1e-9 * 4 * 9.81).all()
     samples = pd.read_parquet(out / "samples.parquet")
-    assert set(samples["strategy"]) == {"zielinska_trojnecki", "pinv_light_moments"}
+    assert set(samples["strategy"]) == {"zielinska_trojnacki", "pinv_light_moments"}
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["config"]["strategies"][1]["params"] == {"moment_weight": 10.0}
     assert manifest["versions"]["numpy"] and "total" in manifest["timings_s"]
@@ -102,6 +102,6 @@ def test_check_strategies_and_version(small_config):
     done = grfdist("check", str(small_config))
     assert done.returncode == 0 and "valid" in done.stdout
     done = grfdist("strategies")
-    assert done.returncode == 0 and "zielinska_trojnecki" in done.stdout and "<= 2" in done.stdout
+    assert done.returncode == 0 and "zielinska_trojnacki" in done.stdout and "<= 2" in done.stdout
     done = grfdist("--version")
     assert done.returncode == 0 and done.stdout.startswith("grfdist ")

@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pytest
 
-from grfdist.config import load_config
-from grfdist.config_loading import ConfigError, apply_overrides
+from grfdist.experiment.config import load_config
+from grfdist.experiment.loading import ConfigError, apply_overrides
 
 CONFIGS = sorted((Path(__file__).resolve().parents[1] / "configs").glob("*.yaml"))
 BASE = {"name": "t", "motion": {"source": "generator", "plan": {"n_steps": 2}}}
@@ -33,7 +33,7 @@ def test_overrides_are_typed_and_dotted():
     (["motion.support_from=spring"], r"motion.support_from: Input should be 'timing' or 'springs'"),
     (["motion.plan.step_width=-0.1"], r"motion.plan: Value error, step_width must be positive"),
     (["motion.source=walker"], r"motion: Input tag 'walker'"),
-    (["strategies=[{name: min_nrm}]"], r"unknown strategy 'min_nrm' \(did you mean 'min_norm'\?\); known strategies: .*zielinska_trojnecki"),
+    (["strategies=[{name: min_nrm}]"], r"unknown strategy 'min_nrm' \(did you mean 'min_norm'\?\); known strategies: .*zielinska_trojnacki"),
     (["strategies=[{name: pseudo_inverse, params: {weight: 1}}]"], r"no parameter 'weight'"),
     (["strategies=[{name: pseudo_inverse}, {name: pseudo_inverse}]"], r"distinct labels"),
     (["sweep={grid: {robot.mass: []}}"], r"grid key 'robot.mass' has no values"),

@@ -5,7 +5,7 @@ import pytest
 
 import grfdist
 from grfdist import Solution
-from grfdist.contact import cop_from_centre_wrench
+from grfdist.sole import cop_from_centre_wrench
 from grfdist.metrics import SUMMARY_COLUMNS, contact_metrics, summary, summary_table
 
 
@@ -67,9 +67,9 @@ def test_admissible_fraction_counts_samples_with_any_violation(problem):
 def test_summary_table_has_one_row_per_strategy():
     from grfdist.examples import double_support_transfer
     problem = double_support_transfer(21)
-    sols = [grfdist.solve(problem, n) for n in ("pseudo_inverse", "zielinska_trojnecki")]
+    sols = [grfdist.solve(problem, n) for n in ("pseudo_inverse", "zielinska_trojnacki")]
     table = summary_table(problem, sols)
-    assert list(table["strategy"]) == ["pseudo_inverse", "zielinska_trojnecki"]
+    assert list(table["strategy"]) == ["pseudo_inverse", "zielinska_trojnacki"]
     assert list(table.columns) == list(SUMMARY_COLUMNS)
 
 

@@ -13,12 +13,12 @@ from grfdist import Status, StrategyError
 
 def test_built_in_strategies_are_listed():
     names = grfdist.available_strategies()
-    assert {"zielinska_trojnecki", "pseudo_inverse"} <= set(names)
+    assert {"zielinska_trojnacki", "pseudo_inverse"} <= set(names)
     assert names == sorted(names)
 
 
 def test_unknown_name_lists_the_known_ones():
-    with pytest.raises(StrategyError, match="did you mean 'pseudo_inverse'.*known strategies: .*zielinska_trojnecki"):
+    with pytest.raises(StrategyError, match="did you mean 'pseudo_inverse'.*known strategies: .*zielinska_trojnacki"):
         grfdist.get_strategy("pseudo_invers")
 
 
@@ -89,13 +89,13 @@ def test_third_party_strategy_through_a_real_entry_point(tmp_path):
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
                          env={"PYTHONPATH": str(tmp_path), "PATH": ""}, check=True)
     names_line, equal_line = out.stdout.strip().splitlines()
-    assert "'half_half'" in names_line and "'zielinska_trojnecki'" in names_line
+    assert "'half_half'" in names_line and "'zielinska_trojnacki'" in names_line
     assert equal_line == "True"
 
 
 def test_status_counts_name_every_status():
     from grfdist.examples import double_support_transfer
-    sol = grfdist.solve(double_support_transfer(), "zielinska_trojnecki")
+    sol = grfdist.solve(double_support_transfer(), "zielinska_trojnacki")
     counts = sol.status_counts()
     assert set(counts) == {s.name.lower() for s in Status}
     assert sum(counts.values()) == sol.n_samples

@@ -32,12 +32,12 @@ def test_residual_bound_without_angular_momentum(name, states):
     assert np.abs(residual[:, 3:]).max() <= _bound(problem)
 
 
-@pytest.mark.parametrize("name", [n for n in _biped_strategies() if n != "zielinska_trojnecki"])
+@pytest.mark.parametrize("name", [n for n in _biped_strategies() if n != "zielinska_trojnacki"])
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(states=st.lists(double_support_states(angular_momentum=True), min_size=1, max_size=6))
 def test_residual_bound_with_angular_momentum(name, states):
     """The paper's point-contact split is exempt: it documents a yaw residual when
-    Ldot_G != 0 (see test_zielinska_trojnecki.py)."""
+    Ldot_G != 0 (see test_zielinska_trojnacki.py)."""
     problem = problem_from_states(states)
     residual = grfdist.equilibrium_residual(problem, grfdist.solve(problem, name))
     assert np.abs(residual).max() <= _bound(problem)
@@ -47,13 +47,13 @@ def test_residual_bound_with_angular_momentum(name, states):
 @given(states=st.lists(double_support_states(angular_momentum=True), min_size=1, max_size=6))
 def test_paper_yaw_residual_is_the_documented_one(states):
     problem = problem_from_states(states)
-    residual = grfdist.equilibrium_residual(problem, grfdist.solve(problem, "zielinska_trojnecki"))
+    residual = grfdist.equilibrium_residual(problem, grfdist.solve(problem, "zielinska_trojnacki"))
     ldot = np.array([s["angmom_rate"] for s in states])
     acc = np.array([s["com_acc"] for s in states])
     expected_yaw = -(ldot * (acc - [0, 0, -G])).sum(axis=1) / (acc[:, 2] + G)
     assert np.abs(residual[:, :5]).max() <= _bound(problem)
     np.testing.assert_allclose(residual[:, 5], expected_yaw, rtol=1e-9, atol=_bound(problem))
-    closed = grfdist.solve(problem, "zielinska_trojnecki", yaw_moment=True)
+    closed = grfdist.solve(problem, "zielinska_trojnacki", yaw_moment=True)
     assert np.abs(grfdist.equilibrium_residual(problem, closed)).max() <= _bound(problem)
 
 

@@ -78,13 +78,14 @@ def test_every_strategy_splits_the_measured_total_in_double_support():
                                    err_msg=name)
         residual = grfdist.equilibrium_residual(ds, solution)
         assert np.abs(residual[:, :3]).max() <= 1e-9 * mg, name
-        if name != "zielinska_trojnecki":  # documented: it leaves the yaw residual
+        if name != "zielinska_trojnacki":  # documented: it leaves the yaw residual
             assert np.abs(residual[:, 3:]).max() <= 1e-9 * mg, name
 
 
 @needs_data
 def test_validate_tables_have_the_promised_columns(tmp_path):
-    from grfdist.human.validation import SUMMARY_COLUMNS, write_validation
+    from grfdist.experiment.recorded import write_validation
+    from grfdist.human.validation import SUMMARY_COLUMNS
     prepared = prepare(DATA, trials=[DATA / "schreiber2019/2014050/2014050_C5_05.trc"])
     result = evaluate(prepared, ["rocker_lever", "kajita_ratio"])
     assert list(result.summary.columns[:len(SUMMARY_COLUMNS)]) == SUMMARY_COLUMNS

@@ -19,11 +19,11 @@ def test_validation_run_writes_its_tables(tmp_path):
     done = subprocess.run(
         [sys.executable, "-m", "grfdist", "run", str(ROOT / "configs" / "human_validation.yaml"),
          "--set", f"data.dir={DATA}", "--set", "data.trials=[2014001/2014001_C4_05.trc, 2014050/2014050_C5_05.trc]",
-         "--set", "strategies=[{name: zielinska_trojnecki}, {name: pseudo_inverse}]",
+         "--set", "strategies=[{name: zielinska_trojnacki}, {name: pseudo_inverse}]",
          "--out", str(out), "--quiet"], capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     summary = pd.read_csv(out / "validation_summary.csv")
-    assert set(summary["strategy"]) == {"zielinska_trojnecki", "pseudo_inverse"}
+    assert set(summary["strategy"]) == {"zielinska_trojnacki", "pseudo_inverse"}
     assert (summary["trials"] == 2).all()
     columns = ["strategy", "trials", "vertical_rmse_bw_mean", "vertical_rmse_bw_max", "ap_rmse_bw_mean",
                "ml_rmse_bw_mean", "vertical_r_mean", "cop_error_mm_mean"]

@@ -168,7 +168,7 @@ def test_softer_support_threshold_lengthens_double_support(small):
 
 
 # ---------------------------------------------------------------- strategies on the gait
-@pytest.mark.parametrize("strategy", ["zielinska_trojnecki", "pseudo_inverse"])
+@pytest.mark.parametrize("strategy", ["zielinska_trojnacki", "pseudo_inverse"])
 def test_strategies_balance_the_generated_demand(small, strategy):
     problem = small.to_problem(**small.info["contact"])
     solution = solve(problem, strategy)

@@ -6,15 +6,15 @@ import pytest
 
 import grfdist
 from grfdist.examples import double_support_transfer
-from grfdist.figures import write_figures
-from grfdist.output import atomic_folder
-from grfdist.tables import markdown_table, samples_table
+from grfdist.experiment.figures import write_figures
+from grfdist.experiment.output import atomic_folder
+from grfdist.experiment.tables import markdown_table, samples_table
 
 
 @pytest.fixture(scope="module")
 def solved():
     problem = double_support_transfer(31)
-    return problem, [grfdist.solve(problem, n) for n in ("pseudo_inverse", "zielinska_trojnecki")]
+    return problem, [grfdist.solve(problem, n) for n in ("pseudo_inverse", "zielinska_trojnacki")]
 
 
 def test_samples_table_lets_anyone_recompute_the_residual(solved):

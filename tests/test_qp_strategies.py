@@ -5,7 +5,7 @@ import pytest
 
 import grfdist
 from grfdist import Problem, Status
-from grfdist.contact import cop_margin, friction_demand
+from grfdist.sole import cop_margin, friction_demand
 from grfdist.examples import double_support_transfer
 from grfdist.metrics import summary
 from grfdist.qp import UnknownSolverError, installed_solvers
@@ -122,7 +122,7 @@ def test_min_normal_force_is_respected():
 
 def test_min_friction_matches_the_seed_paper_on_coplanar_feet():
     problem = double_support_transfer(n_samples=61)
-    paper = grfdist.solve(problem, "zielinska_trojnecki")
+    paper = grfdist.solve(problem, "zielinska_trojnacki")
     ours = grfdist.solve(problem, "min_friction")
     assert_equilibrium(problem, ours)
     admissible = paper.status == Status.OK

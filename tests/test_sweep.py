@@ -3,13 +3,13 @@
 import pandas as pd
 import pytest
 
-import grfdist.runner as runner
+import grfdist.experiment.runner as runner
 
 SWEEP = {
     "name": "tiny_sweep",
     "motion": {"source": "generator", "plan": {"n_steps": 2, "initial_standing": 0.2,
                                                "final_standing": 0.2}, "dt": 0.01},
-    "strategies": [{"name": "zielinska_trojnecki"}, {"name": "pseudo_inverse"}],
+    "strategies": [{"name": "zielinska_trojnacki"}, {"name": "pseudo_inverse"}],
     "output": {"samples": False, "figures": False},
     "sweep": {"grid": {"motion.plan.step_length": [0.03, 0.06]}},
 }
@@ -24,7 +24,7 @@ def test_local_sweep_aggregates_and_resumes(tmp_path, monkeypatch):
     assert len(list((tmp_path / "s" / "points").iterdir())) == 2
 
     calls = []
-    monkeypatch.setattr("grfdist.sweep._run_point", lambda *a: calls.append(a))
+    monkeypatch.setattr("grfdist.experiment.sweep._run_point", lambda *a: calls.append(a))
     extended = dict(SWEEP, sweep={"grid": {"motion.plan.step_length": [0.03, 0.06]},
                                   "points": [{"motion.plan.step_length": 0.06, "robot.mass": 5.0}]})
     with pytest.raises(FileNotFoundError):  # the new point was "run" by the stub only

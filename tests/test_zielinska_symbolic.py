@@ -104,6 +104,6 @@ def test_implementation_matches_the_symbolic_closed_form(with_ldot):
             contact_positions=[[[vals["x1"], vals["y1"], 0.0], [vals["x2"], vals["y2"], 0.0]]],
             support=[[True, True]], half_length=0.11, half_width=0.05, friction=0.8,
             ankle_offset=[[0, 0, vals["h0"]]] * 2)
-        sol = grfdist.solve(problem, "zielinska_trojnecki")
+        sol = grfdist.solve(problem, "zielinska_trojnacki")
         np.testing.assert_allclose(sol.forces[0], [f1, f2], rtol=1e-10, atol=1e-9)
         np.testing.assert_allclose(sol.cops[0], [p1, p2], rtol=1e-10, atol=1e-10)

@@ -7,7 +7,7 @@ an independent equilibrium check and one set of metrics for all of them.
 
 from importlib.metadata import PackageNotFoundError, version
 
-from .contact import admissibility, cop_margin, friction_demand
+from .sole import admissibility, cop_margin, friction_demand
 from .equilibrium import equilibrium_residual
 from .problem import Problem, ProblemError
 from .registry import available_strategies, get_strategy, register, solve, strategy_class
@@ -30,6 +30,6 @@ __all__ = [
 def __getattr__(name):
     # the experiment runner pulls in pydantic, pinocchio and matplotlib: load it on first use
     if name in ("Result", "RunError", "run_experiment"):
-        from . import runner
-        return getattr(runner, name)
+        from . import experiment
+        return getattr(experiment, name)
     raise AttributeError(f"module 'grfdist' has no attribute {name!r}")

@@ -20,7 +20,7 @@ log = logging.getLogger("grfdist")
 
 
 def _run(args) -> int:
-    from .runner import run_experiment
+    from .experiment.runner import run_experiment
     result = run_experiment(args.config, overrides=args.set or [], out_dir=args.out,
                             progress=not args.quiet and sys.stderr.isatty())
     if not args.quiet:
@@ -31,7 +31,7 @@ def _run(args) -> int:
 
 
 def _check(args) -> int:
-    from .config import load_config
+    from .experiment.config import load_config
     cfg, _ = load_config(args.config, args.set or [])
     points = len(cfg.sweep.expand()) if cfg.sweep else 0
     kind = f"{cfg.motion.source} motion" if cfg.motion else "validation on recorded data"
@@ -59,7 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"grfdist {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logging")
     sub = parser.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="run an experiment (default: configs/default.yaml)")
+    run = sub.add_parser("run", help="run an experiment (default: the packaged default experiment, configs/default.yaml)")
     run.add_argument("config", nargs="?", default=None, help="YAML experiment configuration")
     run.add_argument("--out", default=None, help="result folder (default: results/<name>/)")
     run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a config key")
@@ -74,9 +74,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .config_loading import ConfigError
+    from .experiment.loading import ConfigError
     from .problem import ProblemError
-    from .runner import RunError
+    from .experiment.results import RunError
     from .strategy import StrategyError
 
     args = build_parser().parse_args(argv)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .contact import AdmissibilityTolerance, admissibility, cop_margin, friction_demand
+from .sole import AdmissibilityTolerance, admissibility, cop_margin, friction_demand
 from .equilibrium import equilibrium_residual
 from .problem import Problem
 from .solution import Solution, Status

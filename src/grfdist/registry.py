@@ -1,7 +1,12 @@
-"""The strategy registry: built-in strategies register from their own modules,
-third-party ones through the entry-point group ``grfdist.strategies`` (each entry
-point names a :class:`~grfdist.strategy.Strategy` subclass, or a module that
-registers its strategies on import)."""
+"""The strategy registry.
+
+Every strategy, built-in or third-party, is published under the entry-point group
+``grfdist.strategies`` (each entry point names a :class:`~grfdist.strategy.Strategy`
+subclass, or a module that registers its strategies on import); grfdist's own
+``pyproject.toml`` lists the built-ins there, so the registry never imports the
+strategies package. :func:`register` adds a class in-process (a class decorator).
+A class may list old names in ``aliases``: they still resolve, with a warning once.
+"""
 
 from __future__ import annotations
 
@@ -19,6 +24,8 @@ __all__ = ["available_strategies", "get_strategy", "register", "solve", "strateg
 ENTRY_POINT_GROUP = "grfdist.strategies"
 
 _REGISTRY: dict[str, type[Strategy]] = {}
+_ALIASES: dict[str, str] = {}  # old name -> registered name
+_warned_aliases: set[str] = set()
 _plugins_loaded = False
 
 
@@ -33,6 +40,8 @@ def register(cls: type[Strategy]) -> type[Strategy]:
         raise StrategyError(f"strategy name {cls.name!r} is already taken by "
                             f"{known.__module__}.{known.__qualname__}")
     _REGISTRY[cls.name] = cls
+    for alias in getattr(cls, "aliases", ()):
+        _ALIASES[alias] = cls.name
     return cls
 
 
@@ -41,11 +50,13 @@ def _load_plugins() -> None:
     if _plugins_loaded:
         return
     _plugins_loaded = True
-    from . import strategies  # noqa: F401  (built-ins register on import)
     for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
         try:
             obj = ep.load()
-        except Exception as exc:  # a broken plug-in must not break grfdist
+        except Exception as exc:
+            if ep.value.startswith("grfdist."):  # a built-in: a broken install, say so
+                raise
+            # a broken plug-in must not break grfdist
             warnings.warn(f"could not load strategy plug-in {ep.name!r} ({ep.value}): {exc}",
                           stacklevel=2)
             continue
@@ -62,6 +73,12 @@ def available_strategies() -> list[str]:
 def strategy_class(name: str) -> type[Strategy]:
     """The registered class of ``name``; an unknown name lists the known ones."""
     _load_plugins()
+    if name in _ALIASES and name not in _REGISTRY:
+        if name not in _warned_aliases:
+            _warned_aliases.add(name)
+            warnings.warn(f"strategy name {name!r} is deprecated, use {_ALIASES[name]!r}",
+                          FutureWarning, stacklevel=3)
+        name = _ALIASES[name]
     try:
         return _REGISTRY[name]
     except KeyError:

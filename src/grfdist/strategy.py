@@ -42,6 +42,8 @@ class Strategy(ABC):
     summary: ClassVar[str] = ""
     #: largest number of contacts the strategy handles (None: any N)
     max_contacts: ClassVar[int | None] = None
+    #: former registry names that still resolve to this class (with a warning)
+    aliases: ClassVar[tuple[str, ...]] = ()
 
     @classmethod
     def parameters(cls) -> dict[str, Any]:

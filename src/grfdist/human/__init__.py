@@ -12,13 +12,12 @@ from .readers import read_external_loads, read_mot, read_trc
 from .scoring import pearson_r, rmse, score_split
 from .settings import FootMarkers, LabSettings, PlateColumns
 from .trial import MeasuredFeet, Trial, build_trial, load_trial
-from .validation import (CITATION, ValidationResult, default_data_dir, evaluate, prepare, validate,
-                         write_validation)
+from .validation import CITATION, ValidationResult, default_data_dir, evaluate, prepare, validate
 
 __all__ = [
     "CITATION", "FootGeometry", "FootMarkers", "GaitEvent", "LabSettings", "MeasuredFeet",
     "PlateColumns", "Trial", "ValidationResult", "build_trial", "default_data_dir",
     "detect_events", "evaluate", "foot_geometry", "frame_matrix", "load_trial", "pearson_r",
     "prepare", "read_external_loads", "read_mot", "read_trc", "rmse", "score_split",
-    "support_from_events", "to_z_up", "validate", "write_validation",
+    "support_from_events", "to_z_up", "validate",
 ]

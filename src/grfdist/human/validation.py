@@ -8,8 +8,7 @@ Data 6:111, doi:10.1038/s41597-019-0124-4 (OpenSim conversion: one plate per foo
 support from kinematic events, or from the plates with ``oracle=True``), solves it
 with each strategy, checks equilibrium with :func:`grfdist.equilibrium_residual`
 and scores the split over the measured double support (:mod:`.scoring`).
-:func:`write_validation` writes ``validation.csv``, ``validation_summary.csv``,
-``validation_summary.md`` and one figure per trial.
+The files of a validation run are written by :mod:`grfdist.experiment.recorded`.
 """
 
 from __future__ import annotations
@@ -24,14 +23,12 @@ import pandas as pd
 from ..equilibrium import equilibrium_residual
 from ..registry import available_strategies, get_strategy
 from ..solution import Status
-from ..tables import markdown_table
 from .scoring import COMPONENTS, score_split
 from .settings import LabSettings
 from .trial import Trial, load_trial, trial_condition
 
 __all__ = ["CITATION", "SUMMARY_COLUMNS", "PreparedTrial", "ValidationResult", "default_data_dir",
-           "evaluate",
-           "find_trials", "markdown_table", "prepare", "read_masses", "summarise", "validate", "write_validation"]
+           "evaluate", "event_errors", "find_trials", "prepare", "read_masses", "summarise", "validate"]
 
 CITATION = ("Schreiber C. & Moissenet F. (2019). A multimodal dataset of human gait at "
             "different walking speeds established on injury-free adult participants. "
@@ -274,59 +271,6 @@ def validate(data_dir, strategies=None, oracle: bool = False, *,
     result = evaluate(prepared, strategies)
     result.notes = notes + result.notes
     return result
-
-
-def _markdown(summary: pd.DataFrame, support: str) -> str:
-    cols = SUMMARY_COLUMNS + ["vertical_rmse_bw_median", "free_moment_rmse_mean", "failed_trials"]
-    return "\n".join([
-        f"# Validation against measured double support ({support})", "", f"Data: {CITATION}", "",
-        "Errors over the measured double support (both plates > 20 N); RMSE in % body "
-        "weight, CoP error in mm, free moment RMSE in N m; mean over trials unless named.",
-        "", markdown_table(summary[cols])]) + "\n"
-
-
-def _figure(name: str, trace: dict, path: Path) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    feet = trace["feet"]
-    fig, axes = plt.subplots(1, len(feet), figsize=(5 * len(feet), 3.6), sharey=True)
-    t = trace["time"]
-    window = trace["window"]
-    bw = trace["weight"]
-    for k, (ax, foot) in enumerate(zip(np.atleast_1d(axes), feet)):
-        if window.any():
-            ax.axvspan(t[window][0], t[window][-1], color="0.9", label="measured double support")
-        ax.plot(t, trace["measured"][:, k] / bw, color="k", lw=2.0, label="measured")
-        for label, fz in trace["predicted"].items():
-            ax.plot(t, fz[:, k] / bw, lw=1.0, label=label)
-        if window.any():
-            ax.set_xlim(t[window][0] - 0.1, t[window][-1] + 0.1)
-        ax.set_title(f"{name}: foot {foot}")
-        ax.set_xlabel("time [s]")
-        if k == 0:
-            ax.set_ylabel("vertical force [body weight]")
-    np.atleast_1d(axes)[-1].legend(fontsize=6, loc="best")
-    fig.text(0.01, 0.01, "Data: Schreiber & Moissenet 2019, Sci. Data 6:111", fontsize=6)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
-def write_validation(result: ValidationResult, out_dir, figures: bool = True) -> Path:
-    """Write ``validation.csv``, ``validation_summary.csv``, ``validation_summary.md``
-    and (``figures``) ``<trial>_vertical.png`` into ``out_dir``; returns ``out_dir``."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    result.validation.to_csv(out / "validation.csv", index=False)
-    result.summary.to_csv(out / "validation_summary.csv", index=False)
-    support = result.summary["support"].iloc[0] if len(result.summary) else ""
-    (out / "validation_summary.md").write_text(_markdown(result.summary, support))
-    if figures:
-        for name, trace in result.traces.items():
-            _figure(name, trace, out / f"{name}_vertical.png")
-    return out
 
 
 def event_errors(prepared: list[PreparedTrial]) -> pd.DataFrame:

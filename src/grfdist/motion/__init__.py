@@ -12,8 +12,9 @@ The pinocchio-based names are imported on first use.
 
 from .footsteps import FootstepPlan, PlanError
 from .gait import Gait
-from .lipm import (HUMAN, HUMAN_PLAN, SMALL_BIPED, SMALL_BIPED_PLAN, TALOS, TALOS_PLAN, Biped,
-                   human_walk, lipm_walk, preview_gait)
+from .lipm import (HUMAN, HUMAN_PLAN, SMALL_BIPED, SMALL_BIPED_PLAN, TALOS, TALOS_PLAN, PointMassBiped,
+                   human_walk, lipm_walk)
+from .preview_gait import preview_gait
 from .quadruped import QUADRUPED, QUADRUPED_NAMES, TROT_PLAN, Quadruped, trot
 from .springs import FootSpring
 
@@ -26,8 +27,8 @@ _LAZY = {
     "DemandGap": "multibody", "finite_difference_motion": "multibody",
 }
 
-__all__ = ["Biped", "FootSpring", "FootstepPlan", "Gait", "HUMAN", "HUMAN_PLAN", "PlanError",
-           "QUADRUPED", "QUADRUPED_NAMES", "Quadruped", "SMALL_BIPED", "SMALL_BIPED_PLAN", "TALOS",
+__all__ = ["FootSpring", "FootstepPlan", "Gait", "HUMAN", "HUMAN_PLAN", "PlanError",
+           "PointMassBiped", "QUADRUPED", "QUADRUPED_NAMES", "Quadruped", "SMALL_BIPED", "SMALL_BIPED_PLAN", "TALOS",
            "TALOS_PLAN", "TROT_PLAN", "human_walk", "lipm_walk", "preview_gait", "trot", *_LAZY]
 
 

@@ -24,9 +24,11 @@ Pipeline (world frame, z up, flat ground z = 0, SI units):
 The walk starts and ends standing still in double support with the CoM above the
 centre of the feet.
 
-Public entry points: :func:`lipm_walk` (defaults: the seed paper's small biped),
-:func:`human_walk` (human-sized parameters) and :func:`preview_gait`, the shared
-machinery that :func:`grfdist.motion.quadruped.trot` also uses.
+Public entry points: :func:`lipm_walk` (defaults: the seed paper's small biped) and
+:func:`human_walk` (human-sized parameters), over the N-foot machinery of
+:func:`grfdist.motion.preview_gait.preview_gait` that :func:`grfdist.motion.quadruped.trot`
+also uses. The body is a :class:`PointMassBiped` (the multibody robots are in
+:mod:`grfdist.motion.biped_model` and :mod:`grfdist.motion.robot`).
 
 ``Gait.info`` keys (stable): ``"contact"`` the keyword arguments of
 :meth:`Gait.to_problem` for this body (``gait.to_problem(**gait.info["contact"])``);
@@ -43,23 +45,21 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass
 from numbers import Real
-from typing import Callable, Sequence
 
 import numpy as np
 
-from .footsteps import FootstepPlan, Phase, PlanError, footholds, phases, swing_group
+from .footsteps import FootstepPlan, PlanError
 from .gait import Gait
-from .preview import preview_gains, track_zmp
+from .preview_gait import preview_gait
 from .springs import FootSpring
-from .swing import foot_trajectories
 
-__all__ = ["Biped", "HUMAN", "HUMAN_PLAN", "SMALL_BIPED", "SMALL_BIPED_PLAN", "TALOS", "TALOS_PLAN",
-           "human_walk", "lipm_walk", "preview_gait"]
+__all__ = ["HUMAN", "HUMAN_PLAN", "PointMassBiped", "SMALL_BIPED", "SMALL_BIPED_PLAN", "TALOS", "TALOS_PLAN",
+           "human_walk", "lipm_walk"]
 
 
 @dataclass(frozen=True)
-class Biped:
-    """Body parameters of a biped for the LIPM generator.
+class PointMassBiped:
+    """Body parameters of a point-mass biped for the LIPM generator (not a multibody model).
 
     ``mass`` [kg]; ``com_height`` z_c [m] of the CoM above the ground (constant);
     ``sole_half_length``/``sole_half_width`` [m] rectangular soles; ``friction``
@@ -78,12 +78,12 @@ class Biped:
     def __post_init__(self):
         for name, value in asdict(self).items():
             if not (isinstance(value, Real) and not isinstance(value, bool) and np.isfinite(value)):
-                raise PlanError(f"Biped.{name} must be a finite number, got {value!r}")
+                raise PlanError(f"PointMassBiped.{name} must be a finite number, got {value!r}")
         for name in ("mass", "com_height", "sole_half_length", "sole_half_width", "friction"):
             if getattr(self, name) <= 0:
-                raise PlanError(f"Biped.{name} must be positive, got {getattr(self, name)}")
+                raise PlanError(f"PointMassBiped.{name} must be positive, got {getattr(self, name)}")
         if not 0 <= self.zmp_travel < 2 * self.sole_half_length:
-            raise PlanError(f"Biped.zmp_travel must be in [0, sole length = "
+            raise PlanError(f"PointMassBiped.zmp_travel must be in [0, sole length = "
                             f"{2 * self.sole_half_length}) m, got {self.zmp_travel}")
 
     def contact(self) -> dict:
@@ -95,7 +95,7 @@ class Biped:
 #: The seed paper's small biped (12 DoF, a few kg): 4 kg, CoM 0.25 m above the ground,
 #: soles 0.10 m x 0.06 m, ankle 0.04 m above the sole, friction 0.6; the ZMP runs 3 cm
 #: through each sole. Values chosen as representative, not taken from the paper.
-SMALL_BIPED = Biped(mass=4.0, com_height=0.25, sole_half_length=0.05, sole_half_width=0.03,
+SMALL_BIPED = PointMassBiped(mass=4.0, com_height=0.25, sole_half_length=0.05, sole_half_width=0.03,
                     friction=0.6, ankle_height=0.04, zmp_travel=0.03)
 #: its walk: 8 steps of 5 cm, feet 8 cm apart, 0.6 s single / 0.2 s double support,
 #: 2 cm step height (0.0625 m/s); sampled at 5 ms (see :func:`lipm_walk`).
@@ -103,7 +103,7 @@ SMALL_BIPED_PLAN = FootstepPlan()
 
 #: A human-sized body: 70 kg, LIPM height 0.8 m, soles 0.22 m x 0.10 m, ankle 0.08 m,
 #: friction 0.8; the ZMP runs 10 cm through each sole (heel to forefoot).
-HUMAN = Biped(mass=70.0, com_height=0.8, sole_half_length=0.11, sole_half_width=0.05,
+HUMAN = PointMassBiped(mass=70.0, com_height=0.8, sole_half_length=0.11, sole_half_width=0.05,
               friction=0.8, ankle_height=0.08, zmp_travel=0.10)
 #: its walk: 10 steps of 0.4 m, feet 0.18 m apart, 0.45 s single / 0.15 s double
 #: support, 8 cm step height (0.67 m/s); sampled at 10 ms (see :func:`human_walk`).
@@ -115,7 +115,7 @@ HUMAN_PLAN = FootstepPlan(n_steps=10, step_length=0.4, step_width=0.18, single_s
 #: above the ground, soles 0.20 m x 0.10 m, ankle 0.107 m above the sole, friction 0.8,
 #: ZMP travel 6 cm. ``mass`` is a placeholder: use ``dataclasses.replace(TALOS, mass=
 #: robot.mass)`` with the loaded model's mass.
-TALOS = Biped(mass=90.0, com_height=0.85, sole_half_length=0.10, sole_half_width=0.05,
+TALOS = PointMassBiped(mass=90.0, com_height=0.85, sole_half_length=0.10, sole_half_width=0.05,
               friction=0.8, ankle_height=0.107, zmp_travel=0.06)
 #: its walk: 7 steps of 0.2 m, feet 0.17 m apart, 0.8 s single / 0.2 s double support (9.8 s).
 TALOS_PLAN = FootstepPlan(n_steps=7, step_length=0.2, step_width=0.17, single_support=0.8,
@@ -131,7 +131,7 @@ def _rotate(yaw: float, vector) -> np.ndarray:
     return np.array([c * vector[0] - s * vector[1], s * vector[0] + c * vector[1]])
 
 
-def lipm_walk(plan: FootstepPlan = SMALL_BIPED_PLAN, body: Biped = SMALL_BIPED, *,
+def lipm_walk(plan: FootstepPlan = SMALL_BIPED_PLAN, body: PointMassBiped = SMALL_BIPED, *,
               dt: float = 0.005, gravity: float = 9.81, preview_time: float = 1.6,
               error_weight: float = 1.0, input_weight: float = 1e-6,
               support_from: str = "timing", spring: FootSpring | None = None) -> Gait:
@@ -162,95 +162,8 @@ def lipm_walk(plan: FootstepPlan = SMALL_BIPED_PLAN, body: Biped = SMALL_BIPED, 
                         input_weight=input_weight, support_from=support_from, spring=spring)
 
 
-def human_walk(plan: FootstepPlan = HUMAN_PLAN, body: Biped = HUMAN, *, dt: float = 0.01,
+def human_walk(plan: FootstepPlan = HUMAN_PLAN, body: PointMassBiped = HUMAN, *, dt: float = 0.01,
                **options) -> Gait:
     """:func:`lipm_walk` with the human-sized defaults (:data:`HUMAN`, :data:`HUMAN_PLAN`,
     10 ms sampling); ``options`` as for :func:`lipm_walk`."""
     return lipm_walk(plan, body, dt=dt, **options)
-
-
-def preview_gait(plan: FootstepPlan, *, offsets, groups: Sequence[Sequence[int]],
-                 names: Sequence[str],
-                 stance_zmp: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
-                 mass: float, com_height: float, contact: dict, body=None, dt: float,
-                 gravity: float = 9.81, preview_time: float = 1.6, error_weight: float = 1.0,
-                 input_weight: float = 1e-6, support_from: str = "timing",
-                 spring: FootSpring | None = None) -> Gait:
-    """A walk of any number of feet from a plan, with a preview-controlled CoM.
-
-    ``offsets`` (N, 2) [m] feet in the centre-line frame; ``groups`` the two
-    alternating groups of feet; ``stance_zmp(poses)`` maps the (M, 3) poses
-    ``(x, y, yaw)`` of the supporting feet during a swing to the reference ZMP's
-    ``(entry, exit)`` points (2,) [m] (it moves linearly from entry to exit during the
-    swing); standing still and at both ends the reference is the centre of all feet.
-    Other arguments as for :func:`lipm_walk`.
-    """
-    if support_from not in ("timing", "springs"):
-        raise PlanError(f"support_from must be 'timing' or 'springs', got {support_from!r}")
-    if spring is not None and support_from != "springs":
-        raise PlanError("spring is used only with support_from='springs'")
-    if not (np.isfinite(dt) and dt > 0):
-        raise PlanError(f"dt must be positive and finite, got {dt}")
-    schedule = phases(plan)
-    for phase in schedule:
-        if phase.end - phase.start < dt * (1 - 1e-9):
-            raise PlanError(f"the {phase.kind} phase at t = {phase.start:.6g} s lasts "
-                            f"{phase.end - phase.start:.6g} s, shorter than dt = {dt} s")
-    poses = footholds(plan, offsets, groups)
-    n_feet = poses.shape[1]
-    if n_feet != len(names):
-        raise PlanError(f"names must name the {n_feet} feet, got {names}")
-    n_samples = int(np.floor(plan.duration / dt + 1e-9)) + 1
-    time = dt * np.arange(n_samples)
-
-    zmp_ref = _reference_zmp(time, schedule, poses, groups, stance_zmp)
-    gains = preview_gains(dt, com_height, gravity, preview_time=preview_time,
-                          error_weight=error_weight, input_weight=input_weight)
-    cart = track_zmp(zmp_ref, gains, initial_position=poses[0, :, :2].mean(axis=0))
-
-    feet = foot_trajectories(time, schedule, poses, groups, plan.step_height)
-    positions = feet.positions.copy()
-    if support_from == "timing":
-        support = ~feet.swinging
-    else:
-        spring = FootSpring() if spring is None else spring
-        support = spring.support_from_lift(positions[..., 2])
-        positions[..., 2] = np.where(support, 0.0, positions[..., 2])  # lower foot on the ground
-
-    zeros = np.zeros((n_samples, 1))
-    com = np.hstack([cart.position, np.full((n_samples, 1), float(com_height))])
-    com_acc = np.hstack([cart.acceleration, zeros])
-    zmp_ref3 = np.hstack([zmp_ref, zeros])
-    info = {
-        "contact": contact, "plan": plan, "body": body, "phases": schedule, "footholds": poses,
-        "com_vel": np.hstack([cart.velocity, zeros]), "com_jerk": np.hstack([cart.jerk, zeros]),
-        "zmp_cart_table": np.hstack([cart.zmp, zeros]),
-        "zmp_tracking_error": float(np.abs(cart.zmp - zmp_ref).max()),
-        "swinging": feet.swinging, "support_from": support_from, "preview": gains,
-    }
-    return Gait(time=time, com=com, com_acc=com_acc, feet=positions, foot_yaw=feet.yaw,
-                support=support, mass=float(mass), names=tuple(names), zmp_ref=zmp_ref3,
-                gravity=float(gravity), info=info)
-
-
-def _reference_zmp(time, schedule: Sequence[Phase], poses, groups, stance_zmp) -> np.ndarray:
-    """(T, 2) piecewise-linear reference ZMP through the knots of every phase end."""
-    n_steps = poses.shape[0] - 1
-    entry_exit = {}
-    for i in range(1, n_steps + 1):
-        stance = [f for f in range(poses.shape[1]) if f not in swing_group(i, groups)]
-        entry_exit[i] = [np.asarray(p, dtype=float) for p in stance_zmp(poses[i - 1, stance])]
-    knot_t = [0.0]
-    knot_p = [poses[0, :, :2].mean(axis=0)]
-    for phase in schedule:
-        if phase.kind == "swing":
-            end = entry_exit[phase.step][1]
-        elif phase.kind == "transfer" and phase.step < n_steps:
-            end = entry_exit[phase.step + 1][0]
-        else:  # standing, or the last transfer: centre of the feet
-            end = poses[phase.step, :, :2].mean(axis=0)
-        knot_t.append(phase.end)
-        knot_p.append(end)
-    knot_t = np.array(knot_t)
-    knot_p = np.array(knot_p)
-    return np.column_stack([np.interp(time, knot_t, knot_p[:, d]) for d in range(2)])

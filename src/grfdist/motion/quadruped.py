@@ -26,7 +26,7 @@ import numpy as np
 
 from .footsteps import FootstepPlan, PlanError
 from .gait import Gait
-from .lipm import preview_gait
+from .preview_gait import preview_gait
 from .springs import FootSpring
 
 __all__ = ["QUADRUPED", "QUADRUPED_NAMES", "Quadruped", "TROT_PLAN", "trot"]

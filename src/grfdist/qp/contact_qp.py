@@ -13,7 +13,7 @@ with numpy, scaled by the demand's normal force ``F_z`` (wrenches in units of
 ``F_z``, so tolerances are relative to the load), the equalities are eliminated
 (:func:`grfdist.qp.batch.eliminate`) and the reduced QPs are solved one by one by the
 ``solver=`` backend (:mod:`grfdist.qp.backends`). The centre wrenches are returned as
-CoP + free moment (:func:`grfdist.contact.cop_from_centre_wrench`).
+CoP + free moment (:func:`grfdist.sole.cop_from_centre_wrench`).
 
 Statuses: ``ok``; ``infeasible`` with the least-violation solution (equilibrium kept)
 where the demand lies outside the constraints; ``fallback`` where the solver failed;
@@ -28,11 +28,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import cop_from_centre_wrench
+from ..sole import cop_from_centre_wrench
 from ..problem import Problem
 from ..solution import Status
 from ..strategy import SolvedArrays, Strategy
 from .backends import resolve_solver
+from .least_norm import least_norm_wrenches
 from .active_set import group_rows
 from .batch import solve_batch
 
@@ -193,9 +194,5 @@ def wrench_solution(problem: Problem, wrenches: np.ndarray, status: np.ndarray,
 
 def _pseudo_inverse_wrenches(problem: Problem) -> np.ndarray:
     """Centre wrenches (T, N, 6) of the pseudo_inverse split (the documented fallback)."""
-    from ..strategies.pseudo_inverse import PseudoInverse
-
-    sol = PseudoInverse().solve(problem)
-    lever = sol.cops - problem.contact_positions
-    centre_moments = np.cross(lever, sol.forces) + sol.moments
-    return np.concatenate([sol.forces, centre_moments], axis=-1)
+    forces, centre_moments = least_norm_wrenches(problem)
+    return np.concatenate([forces, centre_moments], axis=-1)

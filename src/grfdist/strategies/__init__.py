@@ -1,8 +1,9 @@
-"""Built-in strategies, one module each; importing this package imports (and so
-registers) every module in it."""
+"""Built-in strategies, one module each, and :mod:`.closed_form`, the building blocks
+of closed-form rules.
 
-import importlib
-import pkgutil
-
-for _module in pkgutil.iter_modules(__path__):
-    importlib.import_module(f"{__name__}.{_module.name}")
+Closed forms: :mod:`.zielinska_trojnacki` (the seed paper), :mod:`.pseudo_inverse`,
+:mod:`.kajita_ratio`, :mod:`.smooth_transition`, :mod:`.rocker_lever`. QPs on the
+contact wrench cone: :mod:`.min_norm`, :mod:`.cop_in_foot`, :mod:`.min_friction`.
+They reach the registry through grfdist's own ``grfdist.strategies`` entry points, the
+same way plug-ins do; importing this package imports none of them.
+"""

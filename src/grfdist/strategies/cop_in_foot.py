@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import segment_share
+from .closed_form import segment_share
 from ..problem import line_of_action_point
 from ..qp import DEFAULT_SOLVER, ContactQP
 from ..equilibrium import equilibrium_residual

@@ -27,7 +27,7 @@ ankle points, the ankles must supply the moment left over by the forces applied 
 and foot k gets ``tau_k = s_k tau_0``. Then ``sum_k (a_k x f_k + tau_k) = M_O`` and
 ``sum_k f_k = F`` hold identically, for any ZMP, height or ``Ldot_G``. Each ankle
 wrench ``(f_k, tau_k)`` is then written as a CoP on the sole's plane plus a vertical
-free moment (:func:`grfdist.contact.cops_from_ankle_wrenches`), which is exact whenever ``f_k,z > 0``.
+free moment (:func:`grfdist.strategies.closed_form.cops_from_ankle_wrenches`), which is exact whenever ``f_k,z > 0``.
 In closed form the CoP is the ZMP moved by the ankle's offset from the share-weighted
 ankle point: foot k's moment about the origin is ``s_k (M_O + (a_k - a_bar) x F)``,
 ``a_bar = sum_j s_j a_j``, i.e. the demand's line of action shifted by ``a_k - a_bar``.
@@ -53,8 +53,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import (ankle_moment_demand, cops_from_ankle_wrenches, mark_inadmissible,
-                       segment_share, sole_corners)
+from ..sole import sole_corners
+from .closed_form import ankle_moment_demand, cops_from_ankle_wrenches, mark_inadmissible, segment_share
 from ..problem import Problem
 from ..registry import register
 from ..solution import Status

@@ -16,7 +16,7 @@ Exact solution in two steps:
    equation along F and the three moment equations) with the CoP rows; when it is
    feasible its answer is optimal with ``max_k mu_k = mu_F``. On coplanar horizontal
    feet with the ZMP in the support area this is the seed paper's rule
-   (``zielinska_trojnecki``), hence the same max mu.
+   (``zielinska_trojnacki``), hence the same max mu.
 2. Otherwise (two or more feet): bisection on ``mu`` in ``[mu_F, mu_hi]`` with the
    second-order-cone feasibility problem ``||f_t,k|| <= mu f_z,k`` (exact circular
    cones) plus the CoP rows and equilibrium, to ``bisection_tol`` (absolute, on mu;
@@ -46,7 +46,7 @@ import warnings
 
 import numpy as np
 
-from ..contact import admissibility, friction_demand
+from ..sole import admissibility, friction_demand
 from ..qp import DEFAULT_SOLVER, ContactQP, wrench_solution
 from ..qp.contact_qp import equilibrium_rows
 from ..registry import register

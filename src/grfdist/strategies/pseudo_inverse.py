@@ -9,7 +9,7 @@ centre ``o_k``. With ``r_k = o_k - o`` relative to the mean supporting centre ``
 The KKT conditions give ``f_k = (lambda_f + lambda_m x r_k) / w_f`` and
 ``tau_k = lambda_m / w_tau``. Because ``sum_k r_k = 0`` the multipliers decouple:
 ``lambda_f = w_f F / n`` and ``K lambda_m = M_O - o x F`` with the 3x3 matrix
-``K = (n / w_tau) I + (1 / w_f) sum_k (|r_k|^2 I - r_k r_k^T)``, solved in batch.
+``K = (n / w_tau) I + (1 / w_f) sum_k (|r_k|^2 I - r_k r_k^T)``, solved in batch (:func:`grfdist.qp.least_norm.least_norm_wrenches`).
 Any number of contacts. Weights: ``force_weight`` [1/N^2], ``moment_weight``
 [1/(N m)^2]; the default ratio 100 makes 1 N cost as much as 0.1 N m (a sole-sized
 lever). The centre wrench is then expressed as a CoP plus a vertical free moment.
@@ -20,8 +20,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import cop_from_centre_wrench, mark_inadmissible
+from ..sole import cop_from_centre_wrench
+from .closed_form import mark_inadmissible
 from ..problem import Problem
+from ..qp.least_norm import least_norm_wrenches
 from ..registry import register
 from ..solution import Status
 from ..strategy import SolvedArrays, Strategy, StrategyError
@@ -40,24 +42,8 @@ class PseudoInverse(Strategy):
         self.moment_weight = float(moment_weight)
 
     def _solve(self, problem: Problem) -> SolvedArrays:
-        support = problem.support
-        n = problem.n_support.astype(float)  # (T,)
+        forces, centre_moments = least_norm_wrenches(problem, self.force_weight, self.moment_weight)
         centres = problem.contact_positions
-        origin = (centres * support[..., None]).sum(axis=1) / n[:, None]
-        r = np.where(support[..., None], centres - origin[:, None, :], 0.0)  # (T, N, 3)
-
-        wf, wm = self.force_weight, self.moment_weight
-        eye = np.eye(3)
-        rr = np.einsum("tki,tkj->tij", r, r)
-        r2 = np.einsum("tki,tki->t", r, r)
-        k_mat = (n / wm)[:, None, None] * eye + (r2[:, None, None] * eye - rr) / wf
-        rhs = problem.moment - np.cross(origin, problem.force)
-        lam_m = np.linalg.solve(k_mat, rhs[..., None])[..., 0]  # (T, 3)
-
-        forces = problem.force[:, None, :] / n[:, None, None] + np.cross(lam_m[:, None, :], r) / wf
-        centre_moments = np.broadcast_to((lam_m / wm)[:, None, :], forces.shape)
-        forces = np.where(support[..., None], forces, 0.0)
-        centre_moments = np.where(support[..., None], centre_moments, 0.0)
         cops, moments = cop_from_centre_wrench(np.array(centres), forces, centre_moments)
 
         status = mark_inadmissible(problem, forces, cops, np.full(problem.n_samples, Status.OK, np.int8))

@@ -57,7 +57,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import mark_inadmissible, single_support_split
+from .closed_form import mark_inadmissible, single_support_split
 from ..problem import Problem, line_of_action_point
 from ..registry import register
 from ..solution import Status

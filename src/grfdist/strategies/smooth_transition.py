@@ -26,7 +26,7 @@ Moments: with the forces applied at the ankle points ``a_k``, the ankles must su
 sample, ``M_O - a_T x F`` there) and the leading one the rest, so both the force and the
 moment equations hold identically. Each ankle wrench becomes a CoP on its sole's plane
 plus a vertical free moment, exact while ``f_z > 0`` (see
-:func:`~grfdist.contact.cops_from_ankle_wrenches`). Single support:
+:func:`~grfdist.strategies.closed_form.cops_from_ankle_wrenches`). Single support:
 the whole demand at the ZMP of the sole's plane plus the free yaw moment.
 
 Timing from the support schedule (:mod:`grfdist.schedule`; events at the first sample
@@ -67,7 +67,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..contact import ankle_moment_demand, cops_from_ankle_wrenches, mark_inadmissible
+from .closed_form import ankle_moment_demand, cops_from_ankle_wrenches, mark_inadmissible
 from ..problem import Problem
 from ..registry import register
 from ..schedule import ScheduleError, SupportSchedule, support_schedule

@@ -9,8 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..metrics import SUMMARY_COLUMNS
+from .config import config_yaml
 from .figures import write_figures
-from .metrics import SUMMARY_COLUMNS
 from .output import atomic_folder, environment_versions, git_commit, write_json
 from .tables import markdown_table
 
@@ -18,8 +19,7 @@ __all__ = ["write_run"]
 
 
 def write_run(result, start: float) -> Path:
-    """Write ``result`` (a :class:`grfdist.runner.Result`) to ``result.out_dir``."""
-    from .runner import config_yaml
+    """Write ``result`` (a :class:`grfdist.experiment.results.Result`) to ``result.out_dir``."""
     cfg, problem = result.config, result.problem
     with atomic_folder(result.out_dir) as folder:
         result.summary.to_csv(folder / "summary.csv", index=False)
@@ -53,7 +53,6 @@ def write_run(result, start: float) -> Path:
 
 
 def _report(result, summary_md: str, figures: list[Path], versions: dict) -> str:
-    from .runner import config_yaml
     cfg, problem = result.config, result.problem
     duration = float(problem.time[-1] - problem.time[0])
     double = int((problem.n_support >= 2).sum())

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import mark_inadmissible, segment_share, single_support_split
+from .closed_form import mark_inadmissible, segment_share, single_support_split
 from ..problem import Problem, line_of_action_point
 from ..registry import register
 from ..solution import Status
@@ -46,8 +46,9 @@ from ..strategy import SolvedArrays, Strategy
 
 
 @register
-class ZielinskaTrojnecki(Strategy):
-    name = "zielinska_trojnecki"
+class ZielinskaTrojnacki(Strategy):
+    name = "zielinska_trojnacki"
+    aliases = ("zielinska_trojnecki",)  # the spelling of releases up to 0.1
     summary = "Seed paper: ZMP lever rule on the lateral axis, forces parallel to the resultant"
     max_contacts = 2
 

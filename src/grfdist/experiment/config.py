@@ -12,17 +12,19 @@ import itertools
 from pathlib import Path
 from typing import Any, Literal
 
+import yaml
 from pydantic import BaseModel, ConfigDict, Field, NonNegativeFloat, PositiveFloat, PositiveInt, \
     field_validator, model_validator
 
-from .config_loading import ConfigError, apply_overrides, read_yaml, validate
-from .contact import AdmissibilityTolerance
+from .loading import ConfigError, apply_overrides, read_yaml, validate
+from ..sole import AdmissibilityTolerance
 from .sources import ContactsConfig, MotionConfig, RobotConfig
 
-__all__ = ["ExperimentConfig", "load_config", "DEFAULT_CONFIG"]
+__all__ = ["ExperimentConfig", "config_yaml", "load_config", "DEFAULT_CONFIG"]
 
-#: the configuration ``grfdist run`` uses without arguments
-DEFAULT_CONFIG = Path(__file__).resolve().parents[2] / "configs" / "default.yaml"
+#: the configuration ``grfdist run`` uses without arguments (package data, so it is there
+#: in a wheel install too; the repository's ``configs/default.yaml`` links to it)
+DEFAULT_CONFIG = Path(__file__).resolve().parent / "default.yaml"
 
 
 class Strict(BaseModel):
@@ -38,8 +40,8 @@ class StrategyEntry(Strict):
 
     @model_validator(mode="after")
     def _known_to_the_registry(self):
-        from .registry import get_strategy
-        from .strategy import StrategyError
+        from ..registry import get_strategy
+        from ..strategy import StrategyError
         try:
             get_strategy(self.name, **self.params)
         except StrategyError as exc:
@@ -118,14 +120,14 @@ class RecordedData(Strict):
         return self
 
     def lab_settings(self):
-        from .human.settings import LabSettings, SettingsError
+        from ..human.settings import LabSettings, SettingsError
         try:
             return LabSettings.from_dict(self.settings)
         except SettingsError as exc:
             raise ValueError(f"settings: {exc}") from None
 
     def folder(self) -> Path:
-        from .human.validation import default_data_dir
+        from ..human.validation import default_data_dir
         folder = self.dir if self.dir is not None else default_data_dir()
         if folder is None:
             raise ValueError("no gait data folder: set data.dir or GRFDIST_GAIT_DATA")
@@ -172,7 +174,7 @@ class ExperimentConfig(Strict):
 def load_config(source: str | Path | dict | ExperimentConfig | None = None,
                 overrides: list[str] | tuple[str, ...] = ()) -> tuple[ExperimentConfig, dict]:
     """Validated config and the raw mapping it came from (after ``overrides``).
-    ``source``: a YAML path (None: ``configs/default.yaml``), a mapping or a config."""
+    ``source``: a YAML path (None: :data:`DEFAULT_CONFIG`), a mapping or a config."""
     if isinstance(source, ExperimentConfig):
         raw = source.model_dump(mode="json", exclude_none=True)
         label = f"config {source.name!r}"
@@ -186,3 +188,8 @@ def load_config(source: str | Path | dict | ExperimentConfig | None = None,
 
 
 __all__ += ["ConfigError"]
+
+
+def config_yaml(cfg: ExperimentConfig) -> str:
+    """The resolved configuration as YAML."""
+    return yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False)

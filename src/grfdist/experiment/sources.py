@@ -9,11 +9,11 @@ from typing import Annotated, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, PositiveFloat
 
-from .motion.biped_model import BipedParameters
-from .motion.footsteps import FootstepPlan
-from .motion.quadruped import TROT_PLAN
-from .motion.springs import FootSpring
-from .problem import Problem
+from ..motion.biped_model import BipedParameters
+from ..motion.footsteps import FootstepPlan
+from ..motion.quadruped import TROT_PLAN
+from ..motion.springs import FootSpring
+from ..problem import Problem
 
 __all__ = ["ContactsConfig", "GeneratorMotion", "MotionConfig", "MultibodyMotion", "QuadrupedMotion",
            "RobotConfig"]
@@ -58,8 +58,8 @@ class GeneratorMotion(Strict):
 
     def walk(self, robot: RobotConfig, contacts: ContactsConfig, mass: float | None = None):
         """The generator's Gait (``mass`` overrides ``robot.mass``)."""
-        from .motion.lipm import Biped, lipm_walk
-        body = Biped(mass=robot.mass if mass is None else mass, com_height=robot.com_height,
+        from ..motion.lipm import PointMassBiped, lipm_walk
+        body = PointMassBiped(mass=robot.mass if mass is None else mass, com_height=robot.com_height,
                      sole_half_length=contacts.half_length, sole_half_width=contacts.half_width,
                      friction=contacts.friction, ankle_height=contacts.ankle_height,
                      zmp_travel=self.zmp_travel)
@@ -83,9 +83,9 @@ class MultibodyMotion(GeneratorMotion):
     biped: BipedParameters = BipedParameters()
 
     def build(self, robot: RobotConfig, contacts: ContactsConfig) -> Problem:
-        from .motion.biped_model import build_biped
-        from .motion.multibody import multibody_gait
-        from .motion.robot import load_talos
+        from ..motion.biped_model import build_biped
+        from ..motion.multibody import multibody_gait
+        from ..motion.robot import load_talos
         model = build_biped(self.biped) if self.model == "parametric_biped" else load_talos()
         gait = multibody_gait(self.walk(robot, contacts, mass=model.mass), model)
         return gait.to_problem(**contacts.problem_kwargs(gait.feet.shape[1]))
@@ -102,7 +102,7 @@ class QuadrupedMotion(Strict):
     preview_time: PositiveFloat = Field(1.6, description="s")
 
     def build(self, robot: RobotConfig, contacts: ContactsConfig) -> Problem:
-        from .motion.quadruped import Quadruped, trot
+        from ..motion.quadruped import Quadruped, trot
         body = Quadruped(mass=robot.mass, com_height=robot.com_height, stance_length=self.stance_length,
                          foot_half_size=contacts.half_length, friction=contacts.friction)
         gait = trot(self.plan, body, dt=self.dt, preview_time=self.preview_time)

@@ -12,9 +12,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
-from .contact import friction_demand, sole_corners  # noqa: E402
-from .problem import Problem  # noqa: E402
-from .solution import Solution  # noqa: E402
+from ..sole import friction_demand, sole_corners  # noqa: E402
+from ..problem import Problem  # noqa: E402
+from ..solution import Solution  # noqa: E402
 
 __all__ = ["plot_cop_traces", "plot_friction_demand", "plot_normal_forces", "write_figures"]
 

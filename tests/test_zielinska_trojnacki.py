@@ -25,7 +25,7 @@ def test_hand_computed_asymmetric_double_support():
     # (10): s_L = (0.05 + 0.1) / 0.2 = 0.75, s_R = 0.25.
     # x mismatch e = 0.2 - (0.75 * 0.3 + 0.25 * 0) = -0.025 m
     # (14a): dx_L = e / (2 * 0.75) = -1/60 m, dx_R = e / (2 * 0.25) = -0.05 m.
-    sol = grfdist.solve(_problem([[0.2, 0.05, 0.8]], [[0, 0, 0]], FEET), "zielinska_trojnecki")
+    sol = grfdist.solve(_problem([[0.2, 0.05, 0.8]], [[0, 0, 0]], FEET), "zielinska_trojnacki")
     np.testing.assert_allclose(sol.forces[0], [[0, 0, 375], [0, 0, 125]], atol=1e-12)
     np.testing.assert_allclose(sol.cops[0], [[0.3 - 1 / 60, 0.1, 0], [-0.05, -0.1, 0]], atol=1e-12)
     assert sol.status[0] == Status.OK
@@ -33,13 +33,13 @@ def test_hand_computed_asymmetric_double_support():
 
 def test_symmetric_stance_gives_equal_shares_at_the_ankles():
     sol = grfdist.solve(_problem([[0.0, 0.0, 0.8]], [[0, 0, 0]], [[0, 0.1, 0], [0, -0.1, 0]]),
-                        "zielinska_trojnecki")
+                        "zielinska_trojnacki")
     np.testing.assert_allclose(sol.forces[0], [[0, 0, 250], [0, 0, 250]], atol=1e-12)
     np.testing.assert_allclose(sol.cops[0], [[0, 0.1, 0], [0, -0.1, 0]], atol=1e-12)
 
 
 def test_tangential_forces_are_parallel_to_the_resultant():
-    sol = grfdist.solve(_problem([[0.15, 0.0, 0.8]], [[0.6, -0.3, 1.0]], FEET), "zielinska_trojnecki")
+    sol = grfdist.solve(_problem([[0.15, 0.0, 0.8]], [[0.6, -0.3, 1.0]], FEET), "zielinska_trojnacki")
     f = sol.forces[0]
     np.testing.assert_allclose(f[:, 0] / f[:, 2], 0.6 / 11.0, rtol=1e-12)  # c''_x / (c''_z + g)
     np.testing.assert_allclose(f[:, 1] / f[:, 2], -0.3 / 11.0, rtol=1e-12)
@@ -47,7 +47,7 @@ def test_tangential_forces_are_parallel_to_the_resultant():
 
 def test_single_support_returns_the_whole_demand_at_the_zmp():
     com, acc = [[0.1, 0.05, 0.8]], [[0.5, -0.2, 1.0]]
-    sol = grfdist.solve(_problem(com, acc, FEET, support=[[False, True]]), "zielinska_trojnecki")
+    sol = grfdist.solve(_problem(com, acc, FEET, support=[[False, True]]), "zielinska_trojnacki")
     np.testing.assert_allclose(sol.forces[0, 1], 50 * np.array([0.5, -0.2, 11.0]), rtol=1e-12)
     # DESIGN.md: x_zmp = c_x - c_z c''_x / (c''_z + g)
     np.testing.assert_allclose(sol.cops[0, 1], [0.1 - 0.8 * 0.5 / 11, 0.05 + 0.8 * 0.2 / 11, 0], atol=1e-12)
@@ -57,7 +57,7 @@ def test_single_support_returns_the_whole_demand_at_the_zmp():
 def test_pulling_foot_is_flagged_inadmissible_but_balanced():
     # ZMP laterally outside both ankles (y = 0.15 > 0.1): the right foot would pull
     problem = _problem([[0.2, 0.15, 0.8]], [[0, 0, 0]], FEET)
-    sol = grfdist.solve(problem, "zielinska_trojnecki")
+    sol = grfdist.solve(problem, "zielinska_trojnacki")
     assert sol.forces[0, 1, 2] < 0
     assert sol.status[0] == Status.INADMISSIBLE
     assert np.abs(grfdist.equilibrium_residual(problem, sol)).max() < 1e-9 * 500
@@ -66,7 +66,7 @@ def test_pulling_foot_is_flagged_inadmissible_but_balanced():
 def test_feet_in_line_is_singular_with_a_finite_balanced_substitute():
     feet = [[0.3, 0.0, 0.0], [0.0, 0.0, 0.0]]  # tandem stance: y_F1 = y_F2
     problem = _problem([[0.2, 0.0, 0.8], [0.1, 0.01, 0.8]], [[0, 0, 0]] * 2, feet)
-    sol = grfdist.solve(problem, "zielinska_trojnecki")
+    sol = grfdist.solve(problem, "zielinska_trojnacki")
     assert (sol.status == Status.SINGULAR).all()
     assert np.isfinite(sol.forces).all() and np.isfinite(sol.cops).all()
     # substitute: the ZMP's projection on the segment between the ankles
@@ -77,7 +77,7 @@ def test_feet_in_line_is_singular_with_a_finite_balanced_substitute():
 def test_vanishing_share_at_the_end_of_double_support_is_singular():
     # ZMP exactly on the right ankle's lateral line: s_L = 0, dx_L would be infinite
     problem = _problem([[0.05, -0.1, 0.8]], [[0, 0, 0]], FEET)
-    sol = grfdist.solve(problem, "zielinska_trojnecki")
+    sol = grfdist.solve(problem, "zielinska_trojnacki")
     assert sol.status[0] == Status.SINGULAR
     assert np.isfinite(sol.cops).all()
     np.testing.assert_allclose(sol.cops[0, 1], [0.05, -0.1, 0], atol=1e-12)
@@ -86,7 +86,7 @@ def test_vanishing_share_at_the_end_of_double_support_is_singular():
 
 def test_nearly_vanishing_share_moves_the_contact_point_off_the_sole():
     problem = _problem([[0.15, -0.0999, 0.8]], [[0, 0, 0]], FEET)
-    sol = grfdist.solve(problem, "zielinska_trojnecki")
+    sol = grfdist.solve(problem, "zielinska_trojnacki")
     assert sol.status[0] == Status.INADMISSIBLE
     assert grfdist.cop_margin(problem, sol.cops)[0, 0] < 0
 
@@ -98,7 +98,7 @@ def test_lever_rule_uses_the_heading_frame():
     feet = np.array(FEET) @ rot.T
     com = np.array([0.2, 0.05, 0.8]) @ rot.T
     problem = _problem([com], [[0, 0, 0]], feet, yaw=[[turn, turn]])
-    sol = grfdist.solve(problem, "zielinska_trojnecki")
+    sol = grfdist.solve(problem, "zielinska_trojnacki")
     np.testing.assert_allclose(sol.forces[0, :, 2], [375, 125], rtol=1e-12)
     np.testing.assert_allclose(sol.cops[0], np.array([[0.3 - 1 / 60, 0.1, 0], [-0.05, -0.1, 0]]) @ rot.T,
                                atol=1e-12)
@@ -107,7 +107,7 @@ def test_lever_rule_uses_the_heading_frame():
 def test_uneven_ground_keeps_equilibrium_with_a_lateral_offset():
     feet = [[0.3, 0.1, 0.15], [0.0, -0.1, 0.0]]  # left foot on a step
     problem = _problem([[0.2, 0.05, 0.9]], [[0.8, 0.4, 0.5]], feet)
-    sol = grfdist.solve(problem, "zielinska_trojnecki")
+    sol = grfdist.solve(problem, "zielinska_trojnacki")
     assert np.abs(grfdist.equilibrium_residual(problem, sol)).max() < 1e-9 * 500
     assert not np.allclose(sol.cops[0, :, 1], [0.1, -0.1])  # (14b) is no longer zero
     np.testing.assert_allclose(sol.cops[0, :, 2], [0.15, 0.0])
@@ -119,4 +119,4 @@ def test_more_than_two_contacts_is_refused_clearly():
         contact_positions=[[[0.1, 0.1, 0], [0.1, -0.1, 0], [-0.1, 0.1, 0]]],
         support=[[True, True, True]], half_length=0.02, half_width=0.02, friction=0.6)
     with pytest.raises(grfdist.StrategyError, match="at most 2 contacts"):
-        grfdist.solve(problem, "zielinska_trojnecki")
+        grfdist.solve(problem, "zielinska_trojnacki")

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pandas as pd
 
-from .metrics import contact_metrics
-from .problem import Problem
-from .solution import Solution
+from ..metrics import contact_metrics
+from ..problem import Problem
+from ..solution import Solution
 
 __all__ = ["markdown_table", "samples_table"]
 

@@ -19,10 +19,12 @@ from pathlib import Path
 
 import pandas as pd
 
+from ..metrics import SUMMARY_COLUMNS
 from .config import ExperimentConfig
-from .config_loading import ConfigError, set_dotted, validate
-from .metrics import SUMMARY_COLUMNS
+from .loading import ConfigError, set_dotted, validate
 from .output import environment_versions, git_commit, json_text, write_atomic
+from .results import Result, progress_bar
+from .single import run_single
 from .tables import markdown_table
 
 __all__ = ["config_hash", "run_sweep", "sweep_points"]
@@ -51,7 +53,6 @@ def sweep_points(cfg: ExperimentConfig, raw: dict) -> list[tuple[dict, Experimen
 
 def _run_point(config_json: str, folder: str) -> str:
     """Worker: run one point's config into ``folder`` (importable by pool workers)."""
-    from .runner import run_single
     cfg = ExperimentConfig.model_validate_json(config_json)
     run_single(cfg, out_dir=Path(folder), write=True, progress=False)
     return folder
@@ -60,7 +61,6 @@ def _run_point(config_json: str, folder: str) -> str:
 def run_sweep(cfg: ExperimentConfig, raw: dict, *, out_dir=None, write: bool = True,
               progress: bool = False):
     """Run every point of ``cfg.sweep`` and aggregate the summaries."""
-    from .runner import Result, progress_bar
     start = time.perf_counter()
     out = Path(out_dir) if out_dir is not None else cfg.output_dir()
     points = sweep_points(cfg, raw)
@@ -103,7 +103,6 @@ def run_sweep(cfg: ExperimentConfig, raw: dict, *, out_dir=None, write: bool = T
 
 
 def _run_on_dask(address: str, jobs: list[tuple[str, str]], progress: bool) -> None:
-    from .runner import progress_bar
     try:
         from dask.distributed import Client, as_completed
     except ImportError:
