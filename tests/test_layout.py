@@ -1,0 +1,142 @@
+"""The package's layout: no import cycle anywhere in src/ (module-level and
+function-level imports alike), the experiment layer above the core, the renamed seed
+strategy with its old name as an alias, and the default experiment as package data."""
+
+import ast
+import warnings
+from pathlib import Path
+
+import pytest
+
+import grfdist
+
+SRC = Path(grfdist.__file__).resolve().parent
+PACKAGE = "grfdist"
+
+
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(SRC.parent).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def _modules() -> dict[str, Path]:
+    return {_module_name(p): p for p in SRC.rglob("*.py")}
+
+
+def _imports(name: str, path: Path, known: set[str]) -> set[str]:
+    """grfdist modules that ``name`` imports anywhere in its body (in functions too);
+    ``from X import y`` counts as importing ``X.y`` when that is a module, else ``X``."""
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            targets = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[:len(base) - node.level + 1]
+                module = ".".join(base + ([node.module] if node.module else []))
+            else:
+                module = node.module or ""
+            targets = [f"{module}.{a.name}" if f"{module}.{a.name}" in known else module
+                       for a in node.names]
+        else:
+            continue
+        found |= {t for t in targets if t in known and t != name}
+    return found
+
+
+def _graph() -> dict[str, set[str]]:
+    modules = _modules()
+    known = set(modules)
+    return {name: _imports(name, path, known) for name, path in modules.items()}
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Strongly connected components with more than one module (Tarjan)."""
+    index, low, stack, on_stack, out = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                out.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_the_graph_walker_sees_cycles():
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}
+    assert _cycles(graph) == [["a", "b", "c"]]
+
+
+def test_the_graph_walker_reads_relative_and_lazy_imports():
+    graph = _graph()
+    # relative, module-level: ``from ..problem import Problem`` in a strategy
+    assert "grfdist.problem" in graph["grfdist.strategies.pseudo_inverse"]
+    # function-level import of a submodule through its package: ``from . import experiment``
+    assert "grfdist.experiment" in graph["grfdist"]
+
+
+def test_no_import_cycle_in_src():
+    assert _cycles(_graph()) == []
+
+
+def test_the_core_does_not_import_the_experiment_layer():
+    graph = _graph()
+    below = [m for m in graph if m != PACKAGE and not m.startswith("grfdist.experiment")
+             and m != "grfdist.cli" and m != "grfdist.__main__"]
+    offenders = {m: sorted(d for d in graph[m] if d.startswith("grfdist.experiment")) for m in below}
+    assert {m: d for m, d in offenders.items() if d} == {}
+
+
+def test_the_renamed_seed_strategy_is_listed_and_the_old_name_warns_once():
+    from grfdist import registry
+    names = grfdist.available_strategies()
+    assert "zielinska_trojnacki" in names and "zielinska_trojnecki" not in names
+    registry._warned_aliases.discard("zielinska_trojnecki")
+    with pytest.warns(FutureWarning, match="'zielinska_trojnecki' is deprecated, use 'zielinska_trojnacki'"):
+        cls = grfdist.strategy_class("zielinska_trojnecki")
+    assert cls is grfdist.strategy_class("zielinska_trojnacki")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert grfdist.get_strategy("zielinska_trojnecki").name == "zielinska_trojnacki"
+
+
+def test_an_old_config_with_the_old_name_still_runs():
+    from grfdist.examples import double_support_transfer
+    problem = double_support_transfer(11)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)
+        old = grfdist.solve(problem, "zielinska_trojnecki")
+    new = grfdist.solve(problem, "zielinska_trojnacki")
+    assert (old.forces == new.forces).all()
+
+
+def test_the_default_experiment_ships_inside_the_package():
+    from grfdist.experiment import DEFAULT_CONFIG
+    assert DEFAULT_CONFIG.is_file()
+    assert SRC in DEFAULT_CONFIG.resolve().parents
+    repo_copy = SRC.parents[1] / "configs" / "default.yaml"
+    if repo_copy.exists():  # a source checkout: the repository's file is the same one
+        assert repo_copy.resolve() == DEFAULT_CONFIG.resolve()
