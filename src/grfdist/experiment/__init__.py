@@ -12,6 +12,7 @@ from .config import DEFAULT_CONFIG, ExperimentConfig, config_yaml, load_config
 from .loading import ConfigError
 from .results import Result, RunError
 from .runner import run_experiment
+from .sources import MotionSource, register_motion_source
 
-__all__ = ["ConfigError", "DEFAULT_CONFIG", "ExperimentConfig", "Result", "RunError", "config_yaml",
-           "load_config", "run_experiment"]
+__all__ = ["ConfigError", "DEFAULT_CONFIG", "ExperimentConfig", "MotionSource", "Result", "RunError",
+           "config_yaml", "load_config", "register_motion_source", "run_experiment"]

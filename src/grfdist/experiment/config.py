@@ -1,7 +1,7 @@
 """Experiment configuration (validated YAML).
 
 Sections: ``name``, ``description``, ``motion`` (the motion source, selected by its
-``source`` key) or ``data`` (recorded trials validated against their force plates), ``robot`` (mass, CoM height), ``contacts`` (sole sizes, friction, ankle height), ``strategies``
+``source`` key among the registered ones, :mod:`.sources`) or ``data`` (recorded trials validated against their force plates), ``robot`` (mass, CoM height), ``contacts`` (sole sizes, friction, ankle height), ``strategies``
 (``all`` or a list of ``{name, label, params}``), ``metrics`` (admissibility
 tolerances), ``output`` (folder, figures, samples) and an optional ``sweep``.
 """
@@ -15,10 +15,12 @@ from typing import Any, Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, NonNegativeFloat, PositiveFloat, PositiveInt, \
     field_validator, model_validator
+from pydantic.fields import FieldInfo
 
 from .loading import ConfigError, apply_overrides, read_yaml, validate
 from ..sole import AdmissibilityTolerance
-from .sources import ContactsConfig, MotionConfig, RobotConfig
+from .sources import ContactsConfig, RobotConfig, load_motion_source_plugins, motion_config_type, \
+    on_new_source
 
 __all__ = ["ExperimentConfig", "config_yaml", "load_config", "DEFAULT_CONFIG"]
 
@@ -134,10 +136,13 @@ class RecordedData(Strict):
         return Path(folder)
 
 
+load_motion_source_plugins()  # the published sources are members of the model from the start
+
+
 class ExperimentConfig(Strict):
     name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
     description: str = ""
-    motion: MotionConfig | None = None
+    motion: motion_config_type() | None = None
     data: RecordedData | None = None
     robot: RobotConfig = RobotConfig()
     contacts: ContactsConfig = ContactsConfig()
@@ -169,6 +174,16 @@ class ExperimentConfig(Strict):
 
     def output_dir(self) -> Path:
         return self.output.dir if self.output.dir is not None else Path("results") / self.name
+
+
+def _add_new_motion_sources() -> None:
+    """Re-type ``motion`` with every registered source (called after a registration)."""
+    ExperimentConfig.model_fields["motion"] = FieldInfo.from_annotated_attribute(
+        motion_config_type() | None, None)
+    ExperimentConfig.model_rebuild(force=True)
+
+
+on_new_source(_add_new_motion_sources)
 
 
 def load_config(source: str | Path | dict | ExperimentConfig | None = None,

@@ -1,11 +1,24 @@
 """Motion sources of experiments: each is a validated config section (selected by its
 ``source`` key) with a ``build(robot, contacts) -> Problem`` method. The motion
 parameters themselves are the generators' own dataclasses (FootstepPlan, FootSpring,
-...), so configs and code cannot drift apart."""
+...), so configs and code cannot drift apart.
+
+The set of sources is open: a pydantic model with a field ``source: Literal["<name>"]``
+and a ``build`` method (e.g. a :class:`MotionSource` subclass) is added with
+:func:`register_motion_source`, or published by another package under the entry-point
+group ``grfdist.motion_sources`` (each entry point names such a class, or a module that
+registers its sources on import; :func:`load_motion_source_plugins` loads them). The
+config's ``motion`` section is the union of the registered sources told apart by
+``source`` (:func:`motion_config_type`); callbacks given to :func:`on_new_source` are
+told of every registration, so the config model can be rebuilt with the new member.
+"""
 
 from __future__ import annotations
 
-from typing import Annotated, Literal, Union
+import typing
+import warnings
+from importlib import metadata
+from typing import Annotated, Callable, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, PositiveFloat
 
@@ -15,12 +28,86 @@ from ..motion.quadruped import TROT_PLAN
 from ..motion.springs import FootSpring
 from ..problem import Problem
 
-__all__ = ["ContactsConfig", "GeneratorMotion", "MotionConfig", "MultibodyMotion", "QuadrupedMotion",
-           "RobotConfig"]
+__all__ = ["ContactsConfig", "ENTRY_POINT_GROUP", "GeneratorMotion", "MotionSource", "MultibodyMotion",
+           "QuadrupedMotion", "RobotConfig", "load_motion_source_plugins", "motion_config_type",
+           "motion_sources", "on_new_source", "register_motion_source", "source_name"]
+
+ENTRY_POINT_GROUP = "grfdist.motion_sources"
+
+_SOURCES: dict[str, type[BaseModel]] = {}
+_listeners: list[Callable[[], None]] = []
+
+
+def source_name(cls) -> str:
+    """The ``source`` tag of a motion-source class (its ``Literal`` of one string)."""
+    if not (isinstance(cls, type) and issubclass(cls, BaseModel)):
+        raise TypeError(f"a motion source must be a pydantic model class, got {cls!r}")
+    field = cls.model_fields.get("source")
+    args = typing.get_args(field.annotation) if field is not None else ()
+    if field is None or typing.get_origin(field.annotation) is not Literal or len(args) != 1 \
+            or not isinstance(args[0], str):
+        raise TypeError(f"motion source {cls.__name__} needs a field source: Literal['<name>']")
+    return args[0]
+
+
+def register_motion_source(cls):
+    """Class decorator: make ``cls`` a ``motion`` section of experiment configs under its
+    ``source`` tag (a tag taken by another class is an error)."""
+    name = source_name(cls)
+    if not callable(getattr(cls, "build", None)):
+        raise TypeError(f"motion source {cls.__name__} has no build(robot, contacts) method")
+    known = _SOURCES.get(name)
+    if known is cls:
+        return cls
+    if known is not None:
+        raise ValueError(f"motion source {name!r} is already taken by "
+                         f"{known.__module__}.{known.__qualname__}")
+    _SOURCES[name] = cls
+    for callback in _listeners:
+        callback()
+    return cls
+
+
+def motion_sources() -> dict[str, type[BaseModel]]:
+    """The registered sources by tag, in registration order (built-ins first)."""
+    return dict(_SOURCES)
+
+
+def motion_config_type():
+    """The annotation of a config's ``motion`` section: the registered sources,
+    told apart by their ``source`` key."""
+    return Annotated[Union[tuple(_SOURCES.values())], Field(discriminator="source")]
+
+
+def on_new_source(callback: Callable[[], None]) -> None:
+    """Call ``callback()`` after every later registration."""
+    _listeners.append(callback)
+
+
+def load_motion_source_plugins() -> None:
+    """Register the sources published under :data:`ENTRY_POINT_GROUP`; a plug-in that
+    fails to load or is not a valid source is skipped with a warning."""
+    for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
+        try:
+            obj = ep.load()
+            if isinstance(obj, type):  # else a module that registered its sources on import
+                register_motion_source(obj)
+        except Exception as exc:  # noqa: BLE001 - a broken plug-in must not break grfdist
+            warnings.warn(f"could not load motion source plug-in {ep.name!r} ({ep.value}): {exc}",
+                          stacklevel=2)
 
 
 class Strict(BaseModel):
     model_config = ConfigDict(extra="forbid")
+
+
+class MotionSource(Strict):
+    """Base of motion-source sections (unknown keys are errors): subclasses declare
+    ``source: Literal["<name>"]``, their parameters as fields, and :meth:`build`."""
+
+    def build(self, robot: "RobotConfig", contacts: "ContactsConfig") -> Problem:
+        """The Problem of this motion for the config's ``robot`` and ``contacts``."""
+        raise NotImplementedError
 
 
 class RobotConfig(Strict):
@@ -44,7 +131,8 @@ class ContactsConfig(Strict):
                     ankle_offset=[[0.0, 0.0, self.ankle_height]] * n_feet)
 
 
-class GeneratorMotion(Strict):
+@register_motion_source
+class GeneratorMotion(MotionSource):
     """LIPM walking generator (ZMP preview control) of a point-mass biped from a footstep
     plan; ``robot`` gives the mass and CoM height, ``contacts`` the soles."""
 
@@ -71,6 +159,7 @@ class GeneratorMotion(Strict):
         return gait.to_problem(**contacts.problem_kwargs(gait.feet.shape[1]))
 
 
+@register_motion_source
 class MultibodyMotion(GeneratorMotion):
     """The generator's walk tracked by a multibody robot (inverse kinematics), the demand
     from pinocchio's centroidal dynamics (c, c'', Ldot_G). The mass is the model's
@@ -91,7 +180,8 @@ class MultibodyMotion(GeneratorMotion):
         return gait.to_problem(**contacts.problem_kwargs(gait.feet.shape[1]))
 
 
-class QuadrupedMotion(Strict):
+@register_motion_source
+class QuadrupedMotion(MotionSource):
     """A trotting quadruped (diagonal pairs in support, preview-controlled CoM); feet are
     square pads of ``contacts.half_length``; ``robot`` gives mass and CoM height."""
 
@@ -108,6 +198,3 @@ class QuadrupedMotion(Strict):
         gait = trot(self.plan, body, dt=self.dt, preview_time=self.preview_time)
         return gait.to_problem(**contacts.problem_kwargs(gait.feet.shape[1]))
 
-
-MotionConfig = Annotated[Union[GeneratorMotion, MultibodyMotion, QuadrupedMotion],
-                         Field(discriminator="source")]
