@@ -1,8 +1,11 @@
 """Motion sources are open: a class registered here (or published as an entry point)
 becomes a ``motion`` section of experiment configs, with the usual config errors."""
 
+import os
+import subprocess
 import sys
 from importlib import metadata
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
@@ -16,6 +19,7 @@ from grfdist.experiment.loading import ConfigError
 from grfdist.experiment.sources import MotionSource, register_motion_source
 
 G = 9.81
+SRC = Path(grfdist.__file__).resolve().parents[1]
 
 
 @register_motion_source
@@ -85,21 +89,47 @@ def test_registration_checks_the_class():
     assert sources.motion_sources()["stand_still"] is StandStill
 
 
-def test_entry_point_sources_are_registered(tmp_path, monkeypatch):
-    (tmp_path / "extra_motion.py").write_text(
-        "from typing import Literal\n"
-        "from grfdist.experiment.sources import MotionSource\n"
-        "class Hop(MotionSource):\n"
-        "    source: Literal['hop_in_place']\n"
-        "    height: float = 0.1\n"
-        "    def build(self, robot, contacts):\n"
-        "        raise ValueError('not built here')\n")
-    monkeypatch.syspath_prepend(str(tmp_path))
-    points = [metadata.EntryPoint("hop", "extra_motion:Hop", sources.ENTRY_POINT_GROUP),
-              metadata.EntryPoint("broken", "no_such_module_here:Thing", sources.ENTRY_POINT_GROUP)]
-    monkeypatch.setattr(sources.metadata, "entry_points",
-                        lambda group: [p for p in points if p.group == group])
+PLUGIN = """
+from typing import Literal
+import grfdist
+from grfdist.experiment import MotionSource
+
+class Hop(MotionSource):
+    source: Literal["hop_in_place"]
+    height: float = 0.1
+
+    def build(self, robot, contacts):
+        return grfdist.Problem.from_arrays(
+            mass=robot.mass, com=[[0, 0, robot.com_height]] * 2, com_acc=[[0, 0, 0]] * 2,
+            contact_positions=[[[0, 0.1, 0], [0, -0.1, 0]]] * 2, support=[[True, True]] * 2,
+            half_length=contacts.half_length, half_width=contacts.half_width,
+            friction=contacts.friction)
+"""
+
+
+def test_published_sources_join_the_config(tmp_path):
+    """A distribution on the path publishing a source under the entry-point group: a
+    fresh interpreter knows it from the first config on."""
+    (tmp_path / "hop_motion.py").write_text(PLUGIN)
+    info = tmp_path / "hop_motion-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: hop-motion\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text(f"[{sources.ENTRY_POINT_GROUP}]\nhop = hop_motion:Hop\n")
+    script = ("import grfdist\n"
+              "r = grfdist.run_experiment({'name': 'h', 'motion': {'source': 'hop_in_place'},"
+              " 'strategies': [{'name': 'pseudo_inverse'}]}, write=False)\n"
+              "print(type(r.config.motion).__module__, r.problem.n_samples)\n")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), str(SRC)]))
+    done = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.split() == ["hop_motion", "2"]
+
+
+def test_a_broken_plug_in_is_skipped_with_a_warning(monkeypatch):
+    point = metadata.EntryPoint("broken", "no_such_module_here:Thing", sources.ENTRY_POINT_GROUP)
+    monkeypatch.setattr(sources.metadata, "entry_points", lambda group: [point])
+    before = sources.motion_sources()
     with pytest.warns(UserWarning, match=r"could not load motion source plug-in 'broken'"):
         sources.load_motion_source_plugins()
-    cfg, _ = load_config({"name": "t", "motion": {"source": "hop_in_place", "height": 0.2}})
-    assert type(cfg.motion) is sys.modules["extra_motion"].Hop and cfg.motion.height == 0.2
+    assert sources.motion_sources() == before

@@ -78,6 +78,25 @@ def test_unknown_solver_lists_installed_ones():
         grfdist.get_strategy("cop_in_foot", solver="cvxpy:nosuch")
 
 
+def test_backend_table_rows(monkeypatch):
+    monkeypatch.setattr(backends, "BACKENDS", dict(backends.BACKENDS))
+    before = installed_solvers()
+    absent = backends.SolverBackend("absent", "raw", installed=backends.importable("no_such_module_here"),
+                                    session=backends.DenseSession)
+    backends.register_backend(absent)
+    assert installed_solvers() == before  # not installed: neither listed nor accepted
+    with pytest.raises(UnknownSolverError, match=r"'absent'; installed solvers: ") as info:
+        grfdist.get_strategy("min_norm", solver="absent")
+    assert "absent" not in str(info.value).split("installed solvers:")[1]
+    with pytest.raises(grfdist.StrategyError, match=r"'daqp' is already taken"):
+        backends.register_backend(backends.SolverBackend("daqp", "raw", lambda: True, backends.DenseSession))
+    with pytest.raises(ValueError, match=r"kind must be one of"):
+        backends.SolverBackend("odd", "sparse", lambda: True, backends.DenseSession)
+    with pytest.raises(UnknownSolverError):  # only parallel rows take ":<k>" processes
+        grfdist.get_strategy("min_norm", solver="daqp:2")
+    assert grfdist.get_strategy("min_norm", solver="cvxpy:osqp")._backend.name == "osqp"
+
+
 @pytest.mark.parametrize("name", QP_STRATEGIES)
 def test_qpsolvers_and_cvxpy_paths_agree(shared_problem, name):
     problem = shared_problem

@@ -12,7 +12,11 @@ from .config import DEFAULT_CONFIG, ExperimentConfig, config_yaml, load_config
 from .loading import ConfigError
 from .results import Result, RunError
 from .runner import run_experiment
-from .sources import MotionSource, register_motion_source
+from .sources import MotionSource, load_motion_source_plugins, register_motion_source
 
 __all__ = ["ConfigError", "DEFAULT_CONFIG", "ExperimentConfig", "MotionSource", "Result", "RunError",
            "config_yaml", "load_config", "register_motion_source", "run_experiment"]
+
+# published motion sources join the config model here, once the whole experiment layer is
+# importable (a plug-in may import it)
+load_motion_source_plugins()

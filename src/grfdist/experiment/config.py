@@ -19,8 +19,7 @@ from pydantic.fields import FieldInfo
 
 from .loading import ConfigError, apply_overrides, read_yaml, validate
 from ..sole import AdmissibilityTolerance
-from .sources import ContactsConfig, RobotConfig, load_motion_source_plugins, motion_config_type, \
-    on_new_source
+from .sources import ContactsConfig, RobotConfig, motion_config_type, on_new_source
 
 __all__ = ["ExperimentConfig", "config_yaml", "load_config", "DEFAULT_CONFIG"]
 
@@ -134,9 +133,6 @@ class RecordedData(Strict):
         if folder is None:
             raise ValueError("no gait data folder: set data.dir or GRFDIST_GAIT_DATA")
         return Path(folder)
-
-
-load_motion_source_plugins()  # the published sources are members of the model from the start
 
 
 class ExperimentConfig(Strict):

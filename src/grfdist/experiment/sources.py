@@ -7,7 +7,8 @@ The set of sources is open: a pydantic model with a field ``source: Literal["<na
 and a ``build`` method (e.g. a :class:`MotionSource` subclass) is added with
 :func:`register_motion_source`, or published by another package under the entry-point
 group ``grfdist.motion_sources`` (each entry point names such a class, or a module that
-registers its sources on import; :func:`load_motion_source_plugins` loads them). The
+registers its sources on import; :func:`load_motion_source_plugins` loads them when
+:mod:`grfdist.experiment` is imported). The
 config's ``motion`` section is the union of the registered sources told apart by
 ``source`` (:func:`motion_config_type`); callbacks given to :func:`on_new_source` are
 told of every registration, so the config model can be rebuilt with the new member.
