@@ -6,7 +6,8 @@ import pytest
 import grfdist
 from grfdist import Solution
 from grfdist.sole import cop_from_centre_wrench
-from grfdist.metrics import SUMMARY_COLUMNS, contact_metrics, summary, summary_table
+from grfdist.metrics import SUMMARY_COLUMNS, contact_metrics, crossing_wrenches, loaded_contacts, summary, \
+    summary_table
 
 
 @pytest.fixture
@@ -81,3 +82,73 @@ def test_cop_form_reproduces_the_centre_moment():
     cops, free = cop_from_centre_wrench(centres, f, tau)
     np.testing.assert_allclose(np.cross(cops - centres, f) + free, tau, atol=1e-12)
     assert np.allclose(free[f[:, 2] > 0, :2], 0.0)
+
+
+def _two_soles(support):
+    """Axis-aligned soles L, R (half 0.1 x 0.05 m) at y = +-0.1 m, demand 100 N."""
+    t = len(support)
+    return grfdist.Problem.from_arrays(
+        mass=10.0, gravity=10.0, com=[[0.0, 0.0, 0.8]] * t, com_acc=[[0, 0, 0]] * t,
+        contact_positions=[[[0.0, 0.1, 0.0], [0.0, -0.1, 0.0]]] * t,
+        contact_yaw=[[0.0, 0.0]] * t, support=support,
+        half_length=0.1, half_width=0.05, friction=0.5, ankle_offset=[[0, 0, 0.06]] * 2)
+
+
+@pytest.fixture
+def double_support():
+    return _two_soles([[True, True], [True, True]])
+
+
+def test_loaded_contacts_need_the_share_and_more_than_rounding_noise(double_support):
+    # shares 0.04 / 0.96, then 0.05 / 0.95 (exactly at the default 5 %)
+    forces = np.zeros((2, 2, 3))
+    forces[:, :, 2] = [[4.0, 96.0], [5.0, 95.0]]
+    np.testing.assert_array_equal(loaded_contacts(double_support, forces),
+                                  [[False, True], [True, True]])
+    # without a share, a force of rounding-noise size is still not loaded (100 N demand)
+    forces[0, 0, 2] = 1e-13
+    assert not loaded_contacts(double_support, forces, load_share=0.0)[0, 0]
+    assert loaded_contacts(double_support, forces, load_share=0.0)[1, 0]
+    with pytest.raises(ValueError, match="load_share"):
+        loaded_contacts(double_support, forces, load_share=1.0)
+
+
+def test_summary_judges_friction_and_cops_over_loaded_contacts():
+    # sample 0: L light (1 N of 100 N) with mu 3 and its CoP 0.3 m ahead of the centre
+    # (0.2 m beyond the toe); R loaded, mu 0.1, CoP 0.02 m ahead (margin min(0.08, 0.05)).
+    # sample 1: L in swing (so no threshold crossing); R 100 N, mu 0.
+    # sample 2: L 40 N, mu 0.25, CoP at its centre; R 60 N, mu 0.
+    problem = _two_soles([[True, True], [False, True], [True, True]])
+    forces = [[[3, 0, 1], [9.9, 0, 99]], [[0, 0, 0], [0, 0, 100]], [[10, 0, 40], [0, 0, 60]]]
+    cops = [[[0.3, 0.1, 0], [0.02, -0.1, 0]], [[0, 0.1, 0], [0, -0.1, 0]],
+            [[0, 0.1, 0], [0, -0.1, 0]]]
+    row = summary(problem, _solution(forces, cops))
+    assert row["light_contact_samples"] == 1
+    assert row["peak_mu"] == pytest.approx(0.25)
+    assert row["mu_p99"] == pytest.approx(np.percentile([0.1, 0.0, 0.25, 0.0], 99))
+    # the double-support samples' largest loaded mu: 0.1, then 0.25
+    assert row["mean_mu_double_support"] == pytest.approx((0.1 + 0.25) / 2)
+    assert row["min_cop_margin"] == pytest.approx(0.05)
+    # admissibility still judges the light contact: its CoP is off the sole, mu 3 > 0.5
+    assert row["admissible_fraction"] == pytest.approx(2 / 3)
+    table = contact_metrics(problem, _solution(forces, cops))
+    assert list(table["loaded"]) == [False, True, False, True, True, True]
+
+
+def test_threshold_crossing_interpolates_the_wrench(double_support):
+    # L unloads linearly 10 N -> 0 N of 100 N with a constant moment about its centre
+    # (M_y = -0.75 N m, f_x = 2 N): its CoP offset 0.75 / f_z grows without bound. The
+    # share crosses 5 % half way, at f_z = 5 N: CoP 0.15 m ahead (0.05 m beyond the toe),
+    # mu = 2 / 5.
+    forces = [[[2, 0, 10], [0, 0, 90]], [[2, 0, 0], [0, 0, 100]]]
+    cops = [[[0.075, 0.1, 0], [0, -0.1, 0]], [[0, 0.1, 0], [0, -0.1, 0]]]
+    moments = [[[0, 0, 0], [0, 0, 0]], [[0, -0.75, 0], [0, 0, 0]]]
+    solution = _solution(forces, cops, moments)
+    crossing_forces, crossing_cops = crossing_wrenches(double_support, solution)
+    np.testing.assert_allclose(crossing_forces[0, 0], [2, 0, 5])
+    np.testing.assert_allclose(crossing_cops[0, 0], [0.15, 0.1, 0])
+    assert np.isnan(crossing_forces[0, 1]).all() and np.isnan(crossing_forces[1]).all()
+    row = summary(double_support, solution)
+    assert row["min_cop_margin"] == pytest.approx(-0.05)
+    assert row["peak_mu"] == pytest.approx(0.4)
+    assert row["light_contact_samples"] == 1

@@ -4,6 +4,22 @@ Per (sample, contact): force, CoP, free moment, friction demand (eq. 16), normal
 share ``f_z,k / sum_j f_z,j``, CoP margin to the sole edge (negative outside), ankle
 torque ``tau_a = (p - a) x f + tau`` about the ankle point ``a``, admissibility flags,
 and the sample's equilibrium residual norms. Per strategy: the summary row.
+
+Loaded contacts: a supporting contact k is *loaded* at a sample when
+``f_z,k >= load_share * sum_j f_z,j`` (sum over the sample's supporting contacts) and
+``f_z,k > NEAR_ZERO * max_t |F_z(t)|`` (the run's peak demand normal force), so forces of
+rounding-noise size are never loaded. Supporting contacts that are not loaded are *light*.
+Friction demand and CoP margins in the summary are judged over loaded contacts only:
+as a foot's share goes to zero, ``mu = |f_t| / f_z`` and the CoP ``-tau / f_z`` of most
+splits are ratios of two vanishing numbers, and their extremes grow without bound as the
+sampling interval shrinks. The light contact-samples are counted instead. Admissibility
+still judges every supporting contact.
+
+Threshold crossings: where a contact turns from loaded to light (or back) between two
+samples at which it supports, its wrench is interpolated linearly to the instant where
+``f_z,k = load_share * sum_j f_z,j`` and judged there as well. The peak friction demand and
+the least CoP margin then approach their continuous-time values at second order in the
+sampling interval, instead of depending on where the samples fall relative to the crossing.
 """
 
 from __future__ import annotations
@@ -11,12 +27,19 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from .sole import AdmissibilityTolerance, admissibility, cop_margin, friction_demand
+from .sole import AdmissibilityTolerance, admissibility, cop_from_centre_wrench, cop_margin, \
+    friction_demand
 from .equilibrium import equilibrium_residual
 from .problem import Problem
 from .solution import Solution, Status
 
-__all__ = ["SUMMARY_COLUMNS", "contact_metrics", "summary", "summary_table"]
+__all__ = ["DEFAULT_LOAD_SHARE", "NEAR_ZERO", "SUMMARY_COLUMNS", "contact_metrics", "crossing_wrenches",
+           "loaded_contacts", "summary", "summary_table"]
+
+#: default share of the sample's total normal force from which a contact counts as loaded
+DEFAULT_LOAD_SHARE = 0.05
+#: normal forces up to this fraction of the run's peak demand normal force are never loaded
+NEAR_ZERO = 1e-9
 
 #: status code -> lower-case name
 STATUS_NAMES = np.array([s.name.lower() for s in Status], dtype=object)
@@ -26,18 +49,64 @@ SUMMARY_COLUMNS = {
     "strategy": "",
     "samples": "count",
     "double_support_samples": "count (>= 2 supporting contacts)",
-    "admissible_fraction": "fraction of samples with every contact admissible",
+    "admissible_fraction": "fraction of samples with every supporting contact admissible, light ones included",
     "infeasible_samples": "count (status infeasible)",
     "singular_samples": "count (status singular)",
-    "peak_mu": "max friction demand, eq. (16)",
-    "mean_mu_double_support": "mean over double support of the sample's max mu",
+    "peak_mu": "max friction demand, eq. (16), over loaded contacts and load threshold crossings",
+    "mu_p99": "99th percentile of mu over loaded contact-samples",
+    "mean_mu_double_support": "mean over double support of the sample's max mu over loaded contacts",
     "peak_normal_force": "N",
     "max_force_residual": "N",
     "max_moment_residual": "N m",
-    "min_cop_margin": "m (negative: CoP outside its sole)",
+    "min_cop_margin": "m, least over loaded contacts and load threshold crossings (negative: CoP outside its sole)",
+    "light_contact_samples": "count of (sample, contact) supporting but not loaded (loaded: f_z >= metrics.load_share x the sample's sum of f_z)",
     "peak_ankle_torque": "N m (norm)",
     "us_per_sample": "microseconds",
 }
+
+
+def loaded_contacts(problem: Problem, forces: np.ndarray,
+                    load_share: float = DEFAULT_LOAD_SHARE) -> np.ndarray:
+    """(T, N) True where a supporting contact is loaded: ``f_z,k >= load_share * sum_j f_z,j``
+    over the sample's supporting contacts and ``f_z,k > NEAR_ZERO * max_t |F_z(t)|`` [N]."""
+    if not 0.0 <= load_share < 1.0:
+        raise ValueError(f"load_share must be in [0, 1), got {load_share}")
+    fz = np.where(problem.support, forces[..., 2], 0.0)
+    total = fz.sum(axis=1, keepdims=True)
+    floor = NEAR_ZERO * float(np.max(np.abs(problem.force[:, 2]), initial=0.0))
+    return problem.support & (fz > floor) & (fz >= load_share * total)
+
+
+def crossing_wrenches(problem: Problem, solution: Solution,
+                      load_share: float = DEFAULT_LOAD_SHARE) -> tuple[np.ndarray, np.ndarray]:
+    """Contact wrenches at the load threshold crossings between consecutive samples.
+
+    For samples t, t+1 at which contact k supports and is loaded at exactly one of them,
+    the excess ``g = f_z,k - load_share * sum_j f_z,j`` changes sign; at ``a = g_t / (g_t -
+    g_t+1)`` the force and the moment about the sole centre are interpolated linearly,
+    ``w(a) = w_t + a (w_t+1 - w_t)``, and the CoP is recomputed from them
+    (:func:`grfdist.sole.cop_from_centre_wrench`), placed on sample t's sole frame.
+    Returns ``(forces, cops)``, each (T, N, 3), row t for the crossing between t and t+1,
+    NaN where there is none (always in the last row)."""
+    f = solution.forces
+    support = problem.support
+    fz = np.where(support, f[..., 2], 0.0)
+    excess = fz - load_share * fz.sum(axis=1, keepdims=True)
+    loaded = loaded_contacts(problem, f, load_share)
+    g0, g1 = excess[:-1], excess[1:]
+    cross = (support[:-1] & support[1:] & (loaded[:-1] != loaded[1:]) & np.isfinite(g0)
+             & np.isfinite(g1) & (np.sign(g0) != np.sign(g1)))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = np.where(cross, g0 / (g0 - g1), np.nan)[..., None]
+    centre = problem.contact_positions
+    moment = np.cross(solution.cops - centre, f) + solution.moments
+    forces = np.full_like(f, np.nan)
+    moments = np.full_like(f, np.nan)
+    forces[:-1] = f[:-1] + a * (f[1:] - f[:-1])
+    moments[:-1] = moment[:-1] + a * (moment[1:] - moment[:-1])
+    cops, _ = cop_from_centre_wrench(centre, forces, moments)
+    cops[~np.isfinite(forces[..., 2])] = np.nan
+    return forces, cops
 
 
 def _ankle_torque(problem: Problem, solution: Solution) -> np.ndarray:
@@ -47,8 +116,10 @@ def _ankle_torque(problem: Problem, solution: Solution) -> np.ndarray:
 
 
 def contact_metrics(problem: Problem, solution: Solution,
-                    tol: AdmissibilityTolerance = AdmissibilityTolerance()) -> pd.DataFrame:
-    """Long table, one row per (sample, contact)."""
+                    tol: AdmissibilityTolerance = AdmissibilityTolerance(),
+                    load_share: float = DEFAULT_LOAD_SHARE) -> pd.DataFrame:
+    """Long table, one row per (sample, contact); ``loaded`` marks the contacts the
+    summary's friction and CoP figures are taken over (:func:`loaded_contacts`)."""
     t, n = problem.support.shape
     f, p, tau = solution.forces, solution.cops, solution.moments
     residual = equilibrium_residual(problem, solution)
@@ -68,6 +139,7 @@ def contact_metrics(problem: Problem, solution: Solution,
         "tau_x": tau[..., 0].ravel(), "tau_y": tau[..., 1].ravel(), "tau_z": tau[..., 2].ravel(),
         "mu": friction_demand(f).ravel(),
         "normal_share": share.ravel(),
+        "loaded": loaded_contacts(problem, f, load_share).ravel(),
         "cop_margin": margin.ravel(),
         "ankle_tau_x": ankle[..., 0].ravel(), "ankle_tau_y": ankle[..., 1].ravel(),
         "ankle_tau_z": ankle[..., 2].ravel(),
@@ -83,35 +155,57 @@ def contact_metrics(problem: Problem, solution: Solution,
 
 
 def summary(problem: Problem, solution: Solution,
-            tol: AdmissibilityTolerance = AdmissibilityTolerance()) -> dict:
-    """The summary row of one strategy on one problem (columns: :data:`SUMMARY_COLUMNS`)."""
+            tol: AdmissibilityTolerance = AdmissibilityTolerance(),
+            load_share: float = DEFAULT_LOAD_SHARE) -> dict:
+    """The summary row of one strategy on one problem (columns: :data:`SUMMARY_COLUMNS`).
+
+    ``peak_mu``, ``mu_p99``, ``mean_mu_double_support`` and ``min_cop_margin`` are taken
+    over loaded contacts (:func:`loaded_contacts`); ``light_contact_samples`` counts the
+    supporting contact-samples left out. ``admissible_fraction`` judges every supporting
+    contact. The peak and the least margin include the threshold crossings
+    (:func:`crossing_wrenches`). Statistics over an empty set are NaN."""
     support = problem.support
     f = solution.forces
     residual = equilibrium_residual(problem, solution)
-    mu = np.where(support, friction_demand(f), 0.0)
-    double = problem.n_support >= 2
-    margin = np.where(support, cop_margin(problem, solution.cops), np.inf)
+    loaded = loaded_contacts(problem, f, load_share)
+    mu = friction_demand(f)
+    loaded_mu = mu[loaded]
+    sample_mu = np.where(loaded, mu, -np.inf).max(axis=1)  # -inf: no loaded contact
+    double = (problem.n_support >= 2) & np.isfinite(sample_mu)
+    crossing_forces, crossing_cops = crossing_wrenches(problem, solution, load_share)
+    peak_mu = np.concatenate([loaded_mu, friction_demand(crossing_forces).ravel()])
+    margin = np.concatenate([cop_margin(problem, solution.cops)[loaded],
+                             cop_margin(problem, crossing_cops).ravel()])
     ankle = np.where(support, np.linalg.norm(_ankle_torque(problem, solution), axis=-1), 0.0)
-    sample_mu = mu.max(axis=1)
     return {
         "strategy": solution.strategy,
         "samples": problem.n_samples,
-        "double_support_samples": int(double.sum()),
+        "double_support_samples": int((problem.n_support >= 2).sum()),
         "admissible_fraction": float(admissibility(problem, f, solution.cops, tol).all.mean()),
         "infeasible_samples": int((solution.status == Status.INFEASIBLE).sum()),
         "singular_samples": int((solution.status == Status.SINGULAR).sum()),
-        "peak_mu": float(np.nanmax(sample_mu)),
-        "mean_mu_double_support": float(sample_mu[double].mean()) if double.any() else float("nan"),
+        "peak_mu": _statistic(np.nanmax, peak_mu),
+        "mu_p99": _statistic(lambda x: np.nanpercentile(x, 99.0), loaded_mu),
+        "mean_mu_double_support": _statistic(np.nanmean, sample_mu[double]),
         "peak_normal_force": float(np.nanmax(np.where(support, f[..., 2], -np.inf))),
         "max_force_residual": float(np.nanmax(np.abs(residual[:, :3]))),
         "max_moment_residual": float(np.nanmax(np.abs(residual[:, 3:]))),
-        "min_cop_margin": float(np.nanmin(margin)),
+        "min_cop_margin": _statistic(np.nanmin, margin),
+        "light_contact_samples": int((support & ~loaded).sum()),
         "peak_ankle_torque": float(np.nanmax(ankle)),
         "us_per_sample": solution.us_per_sample,
     }
 
 
+def _statistic(reduce, values: np.ndarray) -> float:
+    """``reduce(values)`` as a float; NaN for no (or only NaN) values."""
+    values = values[~np.isnan(values)]
+    return float(reduce(values)) if values.size else float("nan")
+
+
 def summary_table(problem: Problem, solutions: list[Solution],
-                  tol: AdmissibilityTolerance = AdmissibilityTolerance()) -> pd.DataFrame:
+                  tol: AdmissibilityTolerance = AdmissibilityTolerance(),
+                  load_share: float = DEFAULT_LOAD_SHARE) -> pd.DataFrame:
     """One summary row per solution."""
-    return pd.DataFrame([summary(problem, s, tol) for s in solutions], columns=list(SUMMARY_COLUMNS))
+    return pd.DataFrame([summary(problem, s, tol, load_share) for s in solutions],
+                        columns=list(SUMMARY_COLUMNS))

@@ -3,7 +3,7 @@
 Sections: ``name``, ``description``, ``motion`` (the motion source, selected by its
 ``source`` key) or ``data`` (recorded trials validated against their force plates), ``robot`` (mass, CoM height), ``contacts`` (sole sizes, friction, ankle height), ``strategies``
 (``all`` or a list of ``{name, label, params}``), ``metrics`` (admissibility
-tolerances), ``output`` (folder, figures, samples) and an optional ``sweep``.
+tolerances, the load share of a loaded contact), ``output`` (folder, figures, samples) and an optional ``sweep``.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ from pydantic import BaseModel, ConfigDict, Field, NonNegativeFloat, PositiveFlo
     field_validator, model_validator
 
 from .loading import ConfigError, apply_overrides, read_yaml, validate
+from ..metrics import DEFAULT_LOAD_SHARE
 from ..sole import AdmissibilityTolerance
 from .sources import ContactsConfig, MotionConfig, RobotConfig
 
@@ -54,11 +55,15 @@ class StrategyEntry(Strict):
 
 
 class MetricsConfig(Strict):
-    """Slack before a contact counts as violating a limit."""
+    """Slack before a contact counts as violating a limit, and the share of the sample's
+    total normal force from which a supporting contact is loaded (the summary's friction
+    demand and CoP margins are taken over loaded contacts, see :mod:`grfdist.metrics`)."""
 
     normal_force_tol: NonNegativeFloat = 1e-6  # N
     cop_tol: NonNegativeFloat = 1e-6  # m
     friction_tol: NonNegativeFloat = 1e-6  # relative
+    load_share: float = Field(DEFAULT_LOAD_SHARE, ge=0.0, lt=1.0,
+                              description="loaded: f_z >= load_share x the sample's sum of f_z")
 
     def tolerance(self) -> AdmissibilityTolerance:
         return AdmissibilityTolerance(self.normal_force_tol, self.cop_tol, self.friction_tol)

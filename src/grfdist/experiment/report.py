@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..metrics import SUMMARY_COLUMNS
+from ..metrics import NEAR_ZERO, SUMMARY_COLUMNS
 from .config import config_yaml
 from .figures import write_figures
 from .output import atomic_folder, environment_versions, git_commit, write_json
@@ -67,6 +67,7 @@ def _report(result, summary_md: str, figures: list[Path], versions: dict) -> str
         "Residuals are the largest absolute component of sum f - F [N] and sum (p x f + tau) - M_O "
         "[N m], computed independently of the strategies. `admissible_fraction` counts samples whose "
         "every supporting contact pushes, keeps its CoP on the sole and stays within friction.", "",
+        _loaded_text(cfg.metrics.load_share), "",
     ]
     if result.skipped:
         lines += ["Skipped strategies:", ""]
@@ -83,3 +84,20 @@ def _report(result, summary_md: str, figures: list[Path], versions: dict) -> str
     lines += [f"- {k}: {v}" for k, v in versions.items()]
     lines += ["", f"Wall time: {np.round(result.timings.get('total', 0.0), 2)} s."]
     return "\n".join(lines) + "\n"
+
+
+def _loaded_text(load_share: float) -> str:
+    """The report's definition of loaded contacts and of the statistics taken over them."""
+    return (
+        f"A supporting contact is *loaded* when its normal force is at least {load_share:.3g} "
+        f"(`metrics.load_share`) of the sample's total normal force, and more than "
+        f"{NEAR_ZERO:g} of the run's peak demand normal force (rounding noise is never loaded). "
+        "`peak_mu`, `mu_p99`, `mean_mu_double_support` (the mean over double support of each "
+        "sample's largest mu) and `min_cop_margin` are taken over loaded contacts: as a foot's "
+        "share goes to zero, its friction demand and CoP are ratios of vanishing numbers whose "
+        "extremes grow without bound as the sampling interval shrinks. Where a contact's share "
+        "crosses the threshold between two samples, its wrench is interpolated linearly to the "
+        "crossing and judged there too (for `peak_mu` and `min_cop_margin`). "
+        "`light_contact_samples` counts the supporting contact-samples below the threshold; "
+        "`admissible_fraction` still judges them. The per-contact `loaded` flag is in "
+        "`samples.parquet`.")

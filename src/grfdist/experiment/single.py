@@ -36,9 +36,9 @@ def run_single(cfg: ExperimentConfig, *, out_dir=None, write=True, progress=Fals
 
     solutions, skipped = solve_all(cfg, problem, progress=progress)
     timings["strategies"] = time.perf_counter() - start - timings["motion"]
-    tol = cfg.metrics.tolerance()
-    summary = summary_table(problem, solutions, tol)
-    samples = samples_table(problem, solutions) if cfg.output.samples else None
+    tol, load_share = cfg.metrics.tolerance(), cfg.metrics.load_share
+    summary = summary_table(problem, solutions, tol, load_share)
+    samples = samples_table(problem, solutions, tol, load_share) if cfg.output.samples else None
     result = Result(cfg, summary, samples, problem, solutions, skipped, timings=timings)
     if write:
         result.out_dir = Path(out_dir) if out_dir is not None else cfg.output_dir()

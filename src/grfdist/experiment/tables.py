@@ -7,8 +7,9 @@ import math
 import numpy as np
 import pandas as pd
 
-from ..metrics import contact_metrics
+from ..metrics import DEFAULT_LOAD_SHARE, contact_metrics
 from ..problem import Problem
+from ..sole import AdmissibilityTolerance
 from ..solution import Solution
 
 __all__ = ["markdown_table", "samples_table"]
@@ -20,7 +21,9 @@ DEMAND_COLUMNS = {
 }
 
 
-def samples_table(problem: Problem, solutions: list[Solution]) -> pd.DataFrame:
+def samples_table(problem: Problem, solutions: list[Solution],
+                  tol: AdmissibilityTolerance = AdmissibilityTolerance(),
+                  load_share: float = DEFAULT_LOAD_SHARE) -> pd.DataFrame:
     """Long table: one row per (time sample, strategy, contact) with the contact
     wrench (``fx..fz`` N, CoP ``px..pz`` m, free moment ``tau_x..tau_z`` N m), the
     metrics of :func:`grfdist.metrics.contact_metrics`, the status, and the sample's
@@ -30,7 +33,7 @@ def samples_table(problem: Problem, solutions: list[Solution]) -> pd.DataFrame:
     demand = np.repeat(np.hstack([problem.force, problem.moment]), n, axis=0)
     frames = []
     for solution in solutions:
-        frame = contact_metrics(problem, solution)
+        frame = contact_metrics(problem, solution, tol, load_share)
         frame.insert(2, "strategy", solution.strategy)
         for j, name in enumerate(DEMAND_COLUMNS):
             frame[name] = demand[:, j]
