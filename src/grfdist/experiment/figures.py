@@ -1,5 +1,6 @@
 """Figures of a run (PNG, matplotlib's Agg backend): normal forces, friction demand,
-CoP traces on the footprints."""
+CoP traces on the footprints. Each is drawn in a physical range (:mod:`.axes`): samples
+beyond it sit on the edge and are counted in the legend."""
 
 from __future__ import annotations
 
@@ -15,8 +16,10 @@ from matplotlib.patches import Polygon  # noqa: E402
 from ..sole import friction_demand, sole_corners  # noqa: E402
 from ..problem import Problem  # noqa: E402
 from ..solution import Solution  # noqa: E402
+from .axes import body_weight_range, plot_in_range, scatter_in_box  # noqa: E402
 
-__all__ = ["plot_cop_traces", "plot_friction_demand", "plot_normal_forces", "write_figures"]
+__all__ = ["cop_traces_figure", "friction_demand_figure", "normal_forces_figure", "plot_cop_traces",
+           "plot_friction_demand", "plot_normal_forces", "write_figures"]
 
 
 def _shade_support(ax, time: np.ndarray, mask: np.ndarray, color: str, label: str) -> None:
@@ -26,41 +29,61 @@ def _shade_support(ax, time: np.ndarray, mask: np.ndarray, color: str, label: st
                    label=label if i == 0 else None)
 
 
-def plot_normal_forces(problem: Problem, solutions: list[Solution], path: Path) -> Path:
+def normal_forces_figure(problem: Problem, solutions: list[Solution]):
     """Normal force of each contact [N] over time, one panel per contact, one line per
-    strategy; the contact's support phases and double support shaded."""
+    strategy; the contact's support phases and double support shaded. Range: -0.2 to
+    1.6 body weights (widened to 1.1 x the demand's peak normal force when higher)."""
     n = problem.n_contacts
-    fig, axes = plt.subplots(n, 1, figsize=(9, 2.2 * n + 0.8), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(n, 1, figsize=(10.5, 2.2 * n + 0.8), sharex=True, squeeze=False)
     double = problem.n_support >= 2
+    limits = body_weight_range(_body_weight(problem), float(problem.force[:, 2].max()))
     for k, ax in enumerate(axes[:, 0]):
         _shade_support(ax, problem.time, problem.support[:, k], "tab:green", "support")
         _shade_support(ax, problem.time, double & problem.support[:, k], "tab:blue", "multiple support")
         for sol in solutions:
-            ax.plot(problem.time, sol.forces[:, k, 2], lw=1.2, label=sol.strategy)
+            plot_in_range(ax, problem.time, sol.forces[:, k, 2], limits, sol.strategy, lw=1.2)
         ax.set_ylabel(f"{problem.names[k]}: f_z [N]")
         ax.grid(alpha=0.3)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=6)
     axes[-1, 0].set_xlabel("time [s]")
-    axes[0, 0].legend(loc="upper right", fontsize=7, ncol=2)
     fig.suptitle("Normal force per contact")
-    return _save(fig, path)
+    return fig
 
 
-def plot_friction_demand(problem: Problem, solutions: list[Solution], path: Path) -> Path:
-    """Friction demand (eq. 16) over time: the largest mu_k of each sample per strategy,
-    against the lowest friction coefficient of the supporting contacts."""
-    fig, ax = plt.subplots(figsize=(9, 3.2))
+def plot_normal_forces(problem: Problem, solutions: list[Solution], path: Path) -> Path:
+    """:func:`normal_forces_figure` saved to ``path``."""
+    return _save(normal_forces_figure(problem, solutions), path)
+
+
+def friction_demand_figure(problem: Problem, solutions: list[Solution]):
+    """Friction demand (eq. 16) over time: the largest mu_k of each sample's supporting
+    contacts per strategy, against the lowest friction coefficient of the supporting
+    contacts. Range: 0 to 1.2 x the largest friction coefficient (at least 0.1)."""
+    fig, ax = plt.subplots(figsize=(10.5, 3.2))
     available = np.where(problem.support, problem.friction, np.inf).min(axis=1)
     ax.plot(problem.time, available, "k--", lw=1.2, label="friction coefficient")
+    limits = (0.0, max(1.2 * float(problem.friction.max()), 0.1))
     for sol in solutions:
         mu = np.where(problem.support, friction_demand(sol.forces), 0.0).max(axis=1)
-        ax.plot(problem.time, mu, lw=1.2, label=sol.strategy)
-    ax.set_ylim(0, max(1.2 * float(problem.friction.max()), 0.1))
+        plot_in_range(ax, problem.time, mu, limits, sol.strategy, lw=1.2)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("max_k mu_k")
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper right", fontsize=7, ncol=2)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=6)
     ax.set_title("Friction demand")
-    return _save(fig, path)
+    return fig
+
+
+def plot_friction_demand(problem: Problem, solutions: list[Solution], path: Path) -> Path:
+    """:func:`friction_demand_figure` saved to ``path``."""
+    return _save(friction_demand_figure(problem, solutions), path)
+
+
+def _body_weight(problem: Problem) -> float:
+    """m g [N]; without a known mass, the demand's mean normal force."""
+    if problem.mass is not None:
+        return float(problem.mass * problem.gravity)
+    return float(np.mean(problem.force[:, 2]))
 
 
 def _footprints(problem: Problem) -> list[np.ndarray]:
@@ -69,9 +92,10 @@ def _footprints(problem: Problem) -> list[np.ndarray]:
     return list(np.unique(np.round(corners[problem.support], 4), axis=0))
 
 
-def plot_cop_traces(problem: Problem, solutions: list[Solution], path: Path) -> Path:
+def cop_traces_figure(problem: Problem, solutions: list[Solution]):
     """CoP of every supporting contact in the ground plane, on the footprints, per
-    strategy (one panel each), with the ZMP of the demand."""
+    strategy (one panel each), with the ZMP of the demand. Range: the footprints and the
+    ZMP plus a margin; CoPs beyond it are drawn on the edge as crosses."""
     n = len(solutions)
     cols = min(n, 3)
     rows = int(np.ceil(n / cols))
@@ -87,22 +111,22 @@ def plot_cop_traces(problem: Problem, solutions: list[Solution], path: Path) -> 
         ax.plot(problem.zmp[:, 0], problem.zmp[:, 1], "k-", lw=0.8, alpha=0.6, label="ZMP")
         for k in range(problem.n_contacts):
             on = problem.support[:, k]
-            ax.plot(sol.cops[on, k, 0], sol.cops[on, k, 1], ".", ms=1.5, label=f"CoP {problem.names[k]}")
-        cops = sol.cops[problem.support][:, :2]
-        outside = int((((cops < low) | (cops > high)).any(axis=1)).sum())
-        title = sol.strategy + (f" ({outside} CoPs beyond the view)" if outside else "")
-        ax.set_title(title, fontsize=9)
-        ax.set_xlim(low[0], high[0])
-        ax.set_ylim(low[1], high[1])
+            scatter_in_box(ax, sol.cops[on, k, :2], low, high, f"CoP {problem.names[k]}")
+        ax.set_title(sol.strategy, fontsize=9)
         ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.grid(alpha=0.3)
+        ax.legend(loc="best", fontsize=6, markerscale=4)
     for ax in axes.ravel()[n:]:
         ax.set_visible(False)
-    axes[0, 0].legend(loc="best", fontsize=7, markerscale=4)
     fig.suptitle("Centres of pressure on the footprints")
-    return _save(fig, path)
+    return fig
+
+
+def plot_cop_traces(problem: Problem, solutions: list[Solution], path: Path) -> Path:
+    """:func:`cop_traces_figure` saved to ``path``."""
+    return _save(cop_traces_figure(problem, solutions), path)
 
 
 def write_figures(problem: Problem, solutions: list[Solution], folder: Path) -> list[Path]:

@@ -18,7 +18,7 @@ from .output import atomic_folder, environment_versions, git_commit, write_json
 from .results import Result, RunError
 from .tables import markdown_table
 
-__all__ = ["run_validation", "write_validation"]
+__all__ = ["run_validation", "trial_figure", "write_validation"]
 
 log = logging.getLogger("grfdist")
 
@@ -64,31 +64,45 @@ def _markdown(summary: pd.DataFrame, support: str) -> str:
         "", markdown_table(summary[cols])]) + "\n"
 
 
-def _figure(name: str, trace: dict, path: Path) -> None:
+def trial_figure(name: str, trace: dict):
+    """Vertical force per foot [body weight] over one trial: measured, and each strategy's
+    prediction, the measured double support shaded. Range: -0.2 to 1.6 body weights
+    (widened to 1.1 x the measured peak when higher); predictions beyond it sit on the edge
+    and are counted in the legend (samples in the shown time window)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .axes import body_weight_range, plot_in_range
+
     feet = trace["feet"]
-    fig, axes = plt.subplots(1, len(feet), figsize=(5 * len(feet), 3.6), sharey=True)
+    fig, axes = plt.subplots(1, len(feet), figsize=(5 * len(feet), 4.6), sharey=True)
     t = trace["time"]
     window = trace["window"]
     bw = trace["weight"]
+    limits = body_weight_range(1.0, float(np.nanmax(trace["measured"], initial=0.0)) / bw)
+    view = (t[window][0] - 0.1, t[window][-1] + 0.1) if window.any() else (t[0], t[-1])
     for k, (ax, foot) in enumerate(zip(np.atleast_1d(axes), feet)):
         if window.any():
             ax.axvspan(t[window][0], t[window][-1], color="0.9", label="measured double support")
-        ax.plot(t, trace["measured"][:, k] / bw, color="k", lw=2.0, label="measured")
+        plot_in_range(ax, t, trace["measured"][:, k] / bw, limits, "measured", view, color="k", lw=2.0)
         for label, fz in trace["predicted"].items():
-            ax.plot(t, fz[:, k] / bw, lw=1.0, label=label)
-        if window.any():
-            ax.set_xlim(t[window][0] - 0.1, t[window][-1] + 0.1)
+            plot_in_range(ax, t, fz[:, k] / bw, limits, label, view, lw=1.0)
+        ax.set_xlim(*view)
         ax.set_title(f"{name}: foot {foot}")
         ax.set_xlabel("time [s]")
+        ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3)
         if k == 0:
             ax.set_ylabel("vertical force [body weight]")
-    np.atleast_1d(axes)[-1].legend(fontsize=6, loc="best")
     fig.text(0.01, 0.01, "Data: Schreiber & Moissenet 2019, Sci. Data 6:111", fontsize=6)
     fig.tight_layout()
+    return fig
+
+
+def _figure(name: str, trace: dict, path: Path) -> None:
+    import matplotlib.pyplot as plt
+
+    fig = trial_figure(name, trace)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
