@@ -39,6 +39,7 @@ def test_overrides_are_typed_and_dotted():
     (["sweep={grid: {robot.mass: []}}"], r"grid key 'robot.mass' has no values"),
     (["sweep={grid: {robot.mass: [1, 2]}, executor: dask}"], r"needs the scheduler 'address'"),
     (["robot.mass"], r"expected KEY=VALUE"),
+    (["metrics.load_share=1.5"], r"metrics.load_share: Input should be less than 1 \(got 1.5\)"),
 ])
 def test_bad_values_name_the_key(overrides, message):
     with pytest.raises(ConfigError, match=message):

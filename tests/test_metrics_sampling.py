@@ -45,3 +45,17 @@ def test_light_contacts_are_counted_not_hidden(summaries):
     assert coarse.loc["zielinska_trojnacki", "light_contact_samples"] > 0
     assert coarse.loc["smooth_transition", "light_contact_samples"] > 0
     assert (coarse["mu_p99"] <= coarse["peak_mu"]).all()
+
+
+def test_load_share_is_configurable_and_reported(tmp_path):
+    result = grfdist.run_experiment(
+        None, overrides=["metrics.load_share=0.1", "output.figures=false", "output.samples=false"],
+        out_dir=tmp_path / "run")
+    coarse = _summary(0.005)
+    light = result.summary.set_index("strategy")["light_contact_samples"]
+    assert (light >= coarse["light_contact_samples"]).all()
+    assert light["zielinska_trojnacki"] > coarse.loc["zielinska_trojnacki", "light_contact_samples"]
+    report = (tmp_path / "run" / "report.md").read_text()
+    assert "at least 0.1 (`metrics.load_share`) of the sample's total normal force" in report
+    units = (tmp_path / "run" / "summary.md").read_text().splitlines()[2]
+    assert "over loaded contacts" in units and "supporting but not loaded" in units
