@@ -17,9 +17,9 @@ still judges every supporting contact.
 
 Threshold crossings: where a contact turns from loaded to light (or back) between two
 samples at which it supports, its wrench is interpolated linearly to the instant where
-``f_z,k = load_share * sum_j f_z,j`` and judged there as well. The peak friction demand and
-the least CoP margin then approach their continuous-time values at second order in the
-sampling interval, instead of depending on where the samples fall relative to the crossing.
+``f_z,k = load_share * sum_j f_z,j`` and judged there as well (peak friction demand, least
+CoP margin). For a smooth wrench the value at the crossing is then accurate to second order
+in the sampling interval, instead of depending on where the samples fall around it.
 """
 
 from __future__ import annotations
