@@ -19,7 +19,10 @@ orientation errors log3(R_target R^T) as world rotation vectors) and steps
 where V is an orthonormal basis of the null space of J (from its SVD) and y the
 least-squares step that brings the actuated joints towards q_reference: the posture
 task, strictly below the tracking tasks, which matters only for redundant robots such
-as Talos (the 12-DoF biped has as many task rows as velocity coordinates, V is empty). The damping fades with the error
+as Talos (the 12-DoF biped has as many task rows as velocity coordinates, V is empty).
+V y is computed without forming V, from the KKT system of the same least-squares problem
+(:meth:`_Tracker.step`); the SVD form remains the fallback for a rank-deficient J.
+The damping fades with the error
 (Sugihara's rule), so the converged solution is not biased. A sample has converged
 when every task error and every step component is below ``tolerance`` (m or rad).
 Sample t starts from q_{t-1} extrapolated by the last step, q_{t-1} (+) (q_{t-1} (-) q_{t-2}).
@@ -31,6 +34,7 @@ from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg.lapack import dgesv as _dgesv
 
 from .robot import RobotModel
 
@@ -62,6 +66,9 @@ class IKResult(NamedTuple):
     def max_orientation_error(self) -> float:
         """Largest foot or trunk orientation error over the trajectory [rad]."""
         return float(max(self.foot_orientation_error.max(), self.trunk_orientation_error.max()))
+
+
+_WORLD_ALIGNED = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 def _rot_z(yaw: float) -> np.ndarray:
@@ -99,48 +106,77 @@ class _Tracker:
         self.posture_mask = np.ones(robot.model.nv)
         self.posture_mask[:6] = 0.0  # the free-flyer is not part of the posture
         n_rows = 3 + 6 * len(self.feet) + 3
-        self.jacobian = np.zeros((n_rows, robot.model.nv))
+        nv = robot.model.nv
+        self.jacobian = np.zeros((n_rows, nv))
         self.error = np.zeros(n_rows)
+        self.kkt = np.zeros((nv + n_rows, nv + n_rows))  # [[W, J^T], [J, 0]] of the posture step
+        self.kkt.flat[:nv * (nv + n_rows + 1):nv + n_rows + 1] = self.posture_mask
+        self.kkt_rhs = np.zeros(nv + n_rows)
 
-    def evaluate(self, q, com, feet, rotations, trunk_rotation):
-        """Fill the stacked Jacobian and error at ``q``; return the per-task errors."""
-        model, data = self.model, self.data
+    def evaluate(self, q, com, feet, rotations, trunk_rotation) -> float:
+        """Fill the stacked Jacobian and error at ``q``; return the largest error component."""
+        model, data, jacobian, error = self.model, self.data, self.jacobian, self.error
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
-        self.jacobian[0:3] = pin.jacobianCenterOfMass(model, data, True)
-        self.error[0:3] = com - data.com[0]
-        foot_pos = np.empty(len(self.feet))
-        foot_rot = np.empty(len(self.feet))
+        jacobian[0:3] = pin.jacobianCenterOfMass(model, data, True)
+        error[0:3] = com - data.com[0]
         row = 3
         for k, frame in enumerate(self.feet):
             placement = data.oMf[frame]
-            self.jacobian[row:row + 6] = pin.getFrameJacobian(
-                model, data, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-            self.error[row:row + 3] = feet[k] - placement.translation
-            self.error[row + 3:row + 6] = pin.log3(rotations[k] @ placement.rotation.T)
-            foot_pos[k] = np.linalg.norm(self.error[row:row + 3])
-            foot_rot[k] = np.linalg.norm(self.error[row + 3:row + 6])
+            jacobian[row:row + 6] = pin.getFrameJacobian(model, data, frame, _WORLD_ALIGNED)
+            error[row:row + 3] = feet[k] - placement.translation
+            error[row + 3:row + 6] = pin.log3(rotations[k] @ placement.rotation.T)
             row += 6
-        self.jacobian[row:row + 3] = pin.getFrameJacobian(
-            model, data, self.trunk, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[3:6]
-        self.error[row:row + 3] = pin.log3(trunk_rotation @ data.oMf[self.trunk].rotation.T)
-        return (np.linalg.norm(self.error[0:3]), foot_pos, foot_rot,
-                np.linalg.norm(self.error[row:row + 3]))
+        jacobian[row:row + 3] = pin.getFrameJacobian(model, data, self.trunk, _WORLD_ALIGNED)[3:6]
+        error[row:row + 3] = pin.log3(trunk_rotation @ data.oMf[self.trunk].rotation.T)
+        return float(np.abs(error).max())
+
+    def task_errors(self):
+        """``(com, foot positions (N,), foot orientations (N,), trunk)`` norms of the last
+        :meth:`evaluate` [m, rad]."""
+        norms = np.sqrt(np.square(self.error.reshape(-1, 3)).sum(axis=1))
+        return norms[0], norms[1:-1:2], norms[2:-1:2], norms[-1]
 
     def step(self, q, damping: float) -> np.ndarray:
-        """Damped least-squares task step plus the posture step in the task null space."""
+        """Damped least-squares task step plus the posture step in the task null space.
+
+        Task step ``J^T (J J^T + lambda^2 I)^-1 e``; posture step ``d`` from the KKT system
+        ``[[W, J^T], [J, 0]] [d; mu] = [W p; 0]`` with W the posture mask (0 on the
+        free-flyer) and ``p = (q_reference (-) q) - task step``: the step towards the
+        reference that leaves every task row unchanged (the least-squares step in an
+        orthonormal null-space basis, without forming the basis). A singular system
+        (a rank-deficient Jacobian) falls back to the SVD form."""
+        j, e = self.jacobian, self.error
+        rows, nv = j.shape
+        lam2 = float(e @ e) + damping**2
+        gram = j @ j.T
+        gram.flat[::rows + 1] += lam2
+        _, _, solution, info = _dgesv(gram, e)
+        task_step = j.T @ solution if info == 0 else self._svd_step(q, lam2)[0]
+        if nv <= rows:
+            return task_step
+        posture = (pin.difference(self.model, q, self.q_reference) - task_step) * self.posture_mask
+        self.kkt[nv:, :nv] = j
+        self.kkt[:nv, nv:] = j.T
+        self.kkt_rhs[:nv] = posture
+        _, _, solution, info = _dgesv(self.kkt, self.kkt_rhs)
+        if info != 0 or not np.isfinite(solution).all():
+            return self._svd_step(q, lam2)[1]
+        return task_step + solution[:nv]
+
+    def _svd_step(self, q, lam2: float):
+        """``(task step, task step + posture step)`` through the SVD of J (any rank)."""
         j, e = self.jacobian, self.error
         u, sigma, vt = np.linalg.svd(j, full_matrices=True)
-        lam2 = e @ e + damping**2
         task_step = vt[:sigma.size].T @ (sigma / (sigma**2 + lam2) * (u.T @ e))
         rank = int((sigma > 1e-10 * sigma[0]).sum())
         null_basis = vt[rank:].T  # (nv, nv - rank), orthonormal
         if null_basis.shape[1] == 0:
-            return task_step
+            return task_step, task_step
         posture = pin.difference(self.model, q, self.q_reference) - task_step
         weights = self.posture_mask[:, None]
         y = np.linalg.lstsq(weights * null_basis, self.posture_mask * posture, rcond=None)[0]
-        return task_step + null_basis @ y
+        return task_step, task_step + null_basis @ y
 
 
 def track(robot: RobotModel, com, feet, foot_yaw, *, tolerance: float = 1e-10,
@@ -186,7 +222,11 @@ def track(robot: RobotModel, com, feet, foot_yaw, *, tolerance: float = 1e-10,
     iterations = np.zeros(n_samples, dtype=int)
     converged = np.zeros(n_samples, dtype=bool)
     for t in range(n_samples):
-        if t >= 2:
+        if t >= 3:  # second-order extrapolation: q_{t-1} (+) (2 d_{t-1} - d_{t-2})
+            d1 = pin.difference(model, out_q[t - 2], out_q[t - 1])
+            d2 = pin.difference(model, out_q[t - 3], out_q[t - 2])
+            q = pin.integrate(model, out_q[t - 1], 2.0 * d1 - d2)
+        elif t == 2:
             q = pin.integrate(model, out_q[t - 1], pin.difference(model, out_q[t - 2], out_q[t - 1]))
         elif t == 1:
             q = np.array(out_q[0])
@@ -194,17 +234,17 @@ def track(robot: RobotModel, com, feet, foot_yaw, *, tolerance: float = 1e-10,
         trunk_rotation = _rot_z(heading[t])
         budget = first_iterations if t == 0 else max_iterations
         for it in range(budget + 1):
-            errors = tracker.evaluate(q, com[t], feet[t], rotations, trunk_rotation)
+            largest = tracker.evaluate(q, com[t], feet[t], rotations, trunk_rotation)
             if it == budget:
                 break
             dq = tracker.step(q, damping)
             q = pin.integrate(model, q, dq)
             iterations[t] = it + 1
-            if np.abs(tracker.error).max() <= tolerance and np.abs(dq).max() <= tolerance:
-                errors = tracker.evaluate(q, com[t], feet[t], rotations, trunk_rotation)
+            if largest <= tolerance and np.abs(dq).max() <= tolerance:
+                largest = tracker.evaluate(q, com[t], feet[t], rotations, trunk_rotation)
                 break
-        com_err[t], foot_pos_err[t], foot_rot_err[t], trunk_err[t] = errors
-        converged[t] = np.abs(tracker.error).max() <= tolerance
+        com_err[t], foot_pos_err[t], foot_rot_err[t], trunk_err[t] = tracker.task_errors()
+        converged[t] = largest <= tolerance
         out_q[t] = q
         if not converged[t] and on_failure == "raise":
             raise IKError(f"inverse kinematics of {robot.label} did not converge at sample {t} "
