@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 import grfdist
 from grfdist import Status
-from grfdist.strategies.smooth_transition import K1, K2, anterior_curve, vertical_curve
+from grfdist.strategies.smooth_transition import K1, K2, REASONS, anterior_curve, vertical_curve
 from states import double_support_states, problem_from_states
 
 FEET = [[0.3, 0.1, 0.0], [0.0, -0.1, 0.0]]  # contact 0 = L ahead, 1 = R behind
@@ -136,56 +136,81 @@ def test_exponential_anterior_option():
     np.testing.assert_allclose(sol.forces[10, 1], np.array(FORCE) * math.exp(-1), rtol=1e-11)
 
 
-# ---------------------------------------------------------------- cut phases
-def test_phase_cut_at_the_end_borrows_the_complete_duration():
-    sol = grfdist.solve(_gait(WALK), "smooth_transition")
-    assert sol.extras["duration_borrowed"][25:30].all()
-    np.testing.assert_allclose(sol.extras["half_duration"][25:30], 0.05)
-    np.testing.assert_allclose(sol.extras["x"][25:30], np.arange(5) / 5.0, atol=1e-12)
-    assert (sol.extras["trailing"][25:30] == 0).all()
-    assert (sol.status[25:30] != Status.SINGULAR).all()
+# ---------------------------------------------------------------- outside transitions
+def _lever_share_of_contact_0(problem, samples):
+    """Share of contact 0 from the ZMP on the segment between the sole centres,
+    written out here: ((z - o_1) . (o_0 - o_1)) / |o_0 - o_1|^2, clamped."""
+    o = problem.contact_positions[samples][..., :2]
+    z = problem.zmp[samples, :2]
+    u = o[:, 0] - o[:, 1]
+    return np.clip(((z - o[:, 1]) * u).sum(axis=1) / (u * u).sum(axis=1), 0, 1)
 
 
-def test_phase_cut_at_the_end_longer_than_the_reference_reaches_2T():
-    # complete phase of 5 samples (2T = 0.05 s); the cut phase lasts 0.07 s already,
-    # so 2T = 0.07 s and its last sample is at x = 2: AP share 0, vertical e^-8
-    problem = _gait("R" * 3 + "D" * 5 + "L" * 3 + "D" * 8)
+def test_phase_cut_at_the_end_is_not_a_transition():
+    problem = _gait(WALK)
     sol = grfdist.solve(problem, "smooth_transition")
-    assert sol.extras["half_duration"][-1] == pytest.approx(0.035)
-    assert sol.extras["x"][-1] == pytest.approx(2.0, abs=1e-12)
-    trailing = sol.forces[-1, 0]
-    assert trailing[0] == pytest.approx(0.0, abs=1e-12)
-    assert trailing[2] == pytest.approx(600 * math.exp(-8), rel=1e-9)
+    assert (sol.status[25:30] == Status.FALLBACK).all()
+    assert (sol.extras["outside_transition"][25:30] == REASONS.index("no_toe_off")).all()
+    assert np.isnan(sol.extras["x"][25:30]).all() and (sol.extras["trailing"][25:30] == -1).all()
+    share = _lever_share_of_contact_0(problem, np.arange(25, 30))
+    np.testing.assert_allclose(sol.forces[25:30, 0], share[:, None] * np.array(FORCE), rtol=1e-12)
+    np.testing.assert_allclose(sol.forces[25:30, 1], (1 - share)[:, None] * np.array(FORCE), rtol=1e-12)
+    # the complete phase and single support stay what they were
+    assert (sol.extras["outside_transition"][5:15] == 0).all()
+    assert (sol.extras["outside_transition"][15:25] == -1).all()
+    assert (sol.status[5:25] != Status.FALLBACK).all()
     _assert_balanced(problem, sol)
 
 
-def test_phase_cut_at_the_start_is_placed_before_its_toe_off():
-    # double support 0-4, R lifts at 5 (toe off 0.05 s); complete phase 10-19 (2T = 0.1 s)
-    # -> heel strike placed at 0.05 - 0.1 = -0.05 s, x(sample 0) = 0.05 / 0.05 = 1
+def test_phase_cut_at_the_start_is_not_a_transition():
     problem = _gait("D" * 5 + "L" * 5 + "D" * 10 + "R" * 5)
     sol = grfdist.solve(problem, "smooth_transition")
-    np.testing.assert_allclose(sol.extras["x"][0:5], 1.0 + np.arange(5) / 5.0, atol=1e-12)
-    np.testing.assert_allclose(sol.extras["phase_time"][0:5], 0.05 + 0.01 * np.arange(5), atol=1e-12)
-    assert (sol.extras["trailing"][0:5] == 1).all()  # R lifts off
-    assert (sol.extras["trailing"][10:20] == 0).all()  # then L
-    assert (sol.status[0:5] != Status.SINGULAR).all()
+    assert (sol.status[0:5] == Status.FALLBACK).all()
+    assert (sol.extras["outside_transition"][0:5] == REASONS.index("no_heel_strike")).all()
+    np.testing.assert_allclose(sol.extras["x"][10:20], np.arange(10) / 5.0, atol=1e-12)
+    assert (sol.extras["trailing"][10:20] == 0).all()
     _assert_balanced(problem, sol)
 
 
-def test_no_complete_phase_is_singular():
-    problem = _gait("R" * 5 + "D" * 5)
-    sol = grfdist.solve(problem, "smooth_transition")
-    assert (sol.status[5:] == Status.SINGULAR).all()
-    assert (sol.status[:5] != Status.SINGULAR).all()
-    np.testing.assert_allclose(sol.extras["half_duration"][5:], 0.02)  # observed span / 2
-    _assert_balanced(problem, sol)
-
-
-def test_all_double_support_is_singular_and_forward_foot_leads():
+def test_all_double_support_has_no_events():
     problem = _gait("D" * 6)
     sol = grfdist.solve(problem, "smooth_transition")
-    assert (sol.status == Status.SINGULAR).all()
-    assert (sol.extras["trailing"] == 1).all()  # L (contact 0) is ahead, so R trails
+    assert (sol.status == Status.FALLBACK).all()
+    assert (sol.extras["outside_transition"] == REASONS.index("no_events")).all()
+    _assert_balanced(problem, sol)
+
+
+def test_landing_foot_that_lifts_again_is_not_a_transition():
+    # L lands at 3 and lifts at 6 while R stays: no toe off of the trailing foot
+    problem = _gait("R" * 3 + "D" * 3 + "R" * 3)
+    sol = grfdist.solve(problem, "smooth_transition")
+    assert (sol.status[3:6] == Status.FALLBACK).all()
+    assert (sol.extras["outside_transition"][3:6] == REASONS.index("landing_foot_lifts")).all()
+    _assert_balanced(problem, sol)
+
+
+def test_standing_phases_of_the_default_gait_are_split_at_the_zmp():
+    from grfdist.experiment.config import load_config
+    cfg, _ = load_config(None)
+    problem = cfg.motion.build(cfg.robot, cfg.contacts)
+    sol = grfdist.solve(problem, "smooth_transition")
+    first, last = problem.time[0], problem.time[-1]
+    standing_start = (problem.n_support == 2) & (problem.time < 1.2)  # before the first toe off
+    standing_end = (problem.n_support == 2) & (problem.time > last - 1.2)
+    assert standing_start.sum() == 240 and standing_end.sum() == 241
+    reason = sol.extras["outside_transition"]
+    assert (reason[standing_start] == REASONS.index("no_heel_strike")).all()
+    assert (reason[standing_end] == REASONS.index("no_toe_off")).all()
+    assert (sol.status[standing_start | standing_end] == Status.FALLBACK).all()
+    # every other double-support sample is a transition (heel strike to toe off)
+    walking = (problem.n_support == 2) & ~standing_start & ~standing_end
+    assert walking.sum() == 761 - 481 and (reason[walking] == 0).all()
+    # t = 0.3 s: ZMP (about) midway between the feet -> about 50/50 of the weight
+    i = int(np.argmin(np.abs(problem.time - (first + 0.3))))
+    o = problem.contact_positions[i, :, :2]
+    assert np.linalg.norm(problem.zmp[i, :2] - o.mean(axis=0)) < 1e-3
+    shares = sol.forces[i, :, 2] / problem.force[i, 2]
+    np.testing.assert_allclose(shares, [0.5, 0.5], atol=0.01)
     _assert_balanced(problem, sol)
 
 
@@ -248,7 +273,11 @@ def test_residual_bound_on_random_schedules(data, reference):
     sol = grfdist.solve(problem, "smooth_transition", reference=reference)
     _assert_balanced(problem, sol)
     assert (sol.forces[~support] == 0).all() and (sol.moments[~support] == 0).all()
-    x = sol.extras["x"][support.all(axis=1)]
+    reason = sol.extras["outside_transition"]
+    assert ((reason >= 0) == support.all(axis=1)).all()
+    x = sol.extras["x"][reason == 0]
     assert ((x >= 0) & (x <= 2 + 1e-12)).all()
+    assert np.isnan(sol.extras["x"][reason != 0]).all()
+    assert np.isin(sol.status[reason > 0], [Status.FALLBACK, Status.SINGULAR]).all()
     regular = sol.status != Status.SINGULAR
     assert (sol.moments[regular][..., :2] == 0).all()

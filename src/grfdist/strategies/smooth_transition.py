@@ -16,8 +16,7 @@ Trailing force ``f_T = c_ap (W . e_ap) e_ap + c_v (W . e_ml) e_ml + c_v W_z e_z`
 (``psi = Problem.heading_yaw``) and ``W`` the reference force; leading ``f_L = F - f_T``.
 ``reference="instantaneous"`` (default): ``W = F(t)``, the current total.
 ``reference="heel_strike"``: ``W = F(t_HS)``, the total at the leading foot's heel strike
-(Ren et al.'s and OpenSimRT's form); a phase whose heel strike is not observed uses its
-first sample. ``anterior="exponential"`` replaces ``c_ap`` by ``c_v`` (what OpenSimRT's
+(Ren et al.'s and OpenSimRT's form). ``anterior="exponential"`` replaces ``c_ap`` by ``c_v`` (what OpenSimRT's
 current code does).
 
 Moments: with the forces applied at the ankle points ``a_k``, the ankles must supply
@@ -29,36 +28,42 @@ plus a vertical free moment, exact while ``f_z > 0`` (see
 :func:`~grfdist.strategies.closed_form.cops_from_ankle_wrenches`). Single support:
 the whole demand at the ZMP of the sole's plane plus the free yaw moment.
 
-Timing from the support schedule (:mod:`grfdist.schedule`; events at the first sample
-of the new state). A complete phase has ``t = time - heel_strike`` and
-``2T = toe_off - heel_strike``. A phase cut by the trajectory borrows the duration
-``D_ref`` of the nearest complete phase (nearest start time, the earlier on a tie):
+Scope: the rule describes a transition, so the curves apply only from an observed heel
+strike to the matching toe off (:mod:`grfdist.schedule`; events at the first sample of
+the new state): ``t = time - heel_strike`` and ``2T = toe_off - heel_strike``, the
+trailing foot being the one that lifts off at the toe off. Every other double-support
+sample is outside the rule and gets the ZMP lever split instead,
 
-- heel strike seen, toe off not (cut at the end): ``t`` from the heel strike,
-  ``2T = max(D_ref, time[last] - heel_strike)``;
-- toe off seen, heel strike not (cut at the start): ``2T = max(D_ref, toe_off -
-  time[first])`` and the heel strike is placed at ``toe_off - 2T``;
-- neither seen: ``t`` from the first sample, ``2T = max(D_ref, time[last] -
-  time[first])``.
+    ``s_a = clip((z - o_b) . (o_a - o_b) / |o_a - o_b|^2, 0, 1)``,  ``s_b = 1 - s_a``,
 
-The ``max`` keeps ``x`` in [0, 2]. Real time stamps are required (``Problem.time``
-strictly increasing, in seconds); a Problem built without them numbers the samples
-0, 1, 2 s, which this rule would take literally.
+with ``z`` the ZMP (``Problem.zmp``, plane at the mean sole height) and ``o_a``, ``o_b``
+the sole centres (horizontal); ``f_k = s_k F`` and ankle moments ``s_k tau_0`` (below),
+so equilibrium holds and a ZMP midway between the feet gives 50/50. These samples have
+status ``fallback`` and ``extras["outside_transition"]`` says why (:data:`REASONS`):
 
-Per-sample statuses: ``singular`` where the documented substitutes are used: no
-complete phase to borrow a duration from (the observed span is used), roles unknown
-(both events unobserved; the foot whose ankle is further forward along ``e_ap`` is taken
-as leading), the landing foot lifts off again (``consistent = False``; it stays the
-leading foot), or a foot with a vanishing normal force (below ``min_normal_share F_z``)
-would need a horizontal moment (kept as a free moment at the sole centre);
-``inadmissible`` where a foot pulls, a CoP leaves its sole or the friction demand (16)
-exceeds the coefficient. The curves ignore the ZMP, so with exact moment equilibrium
-the CoPs often leave the soles: near ``x = 0`` the leading foot carries ``~x^3 F_z``
-of normal force but ``~1.2 x F_ap`` of antero-posterior force (friction, and a lever
-``h_0 f_ap / f_z`` at the ankle), near ``x = 2`` the trailing foot likewise.
+- ``1`` no heel strike observed: the phase starts with the trajectory (standing before
+  the first step, a recording cut at its start) or both feet landed together;
+- ``2`` no toe off observed: the phase ends with the trajectory (standing after the last
+  step, a recording cut at its end) or both feet lift off together;
+- ``3`` neither event observed;
+- ``4`` the landing foot lifts off again (``consistent = False``): no matching toe off.
 
-``extras`` (T,) arrays, NaN or -1 outside double support: ``x``, ``phase_time`` t [s],
-``half_duration`` T [s], ``trailing`` contact index, ``duration_borrowed``.
+``0`` marks a transition sample and ``-1`` a sample outside double support. Real time
+stamps are required (``Problem.time`` strictly increasing, in seconds); a Problem built
+without them numbers the samples 0, 1, 2 s, which this rule would take literally.
+
+Per-sample statuses: ``singular`` where a foot with a vanishing normal force (below
+``min_normal_share F_z``) would need a horizontal moment (kept as a free moment at the
+sole centre; this takes precedence over ``fallback``); ``inadmissible`` where, in a
+transition, a foot pulls, a CoP leaves its sole or the friction demand (16) exceeds the
+coefficient. The curves ignore the ZMP, so with exact moment equilibrium the CoPs often
+leave the soles: near ``x = 0`` the leading foot carries ``~x^3 F_z`` of normal force
+but ``~1.2 x F_ap`` of antero-posterior force (friction, and a lever ``h_0 f_ap / f_z``
+at the ankle), near ``x = 2`` the trailing foot likewise.
+
+``extras`` (T,) arrays: ``x``, ``phase_time`` t [s], ``half_duration`` T [s] (NaN outside
+transitions), ``trailing`` contact index (-1 outside transitions), ``outside_transition``
+(int8 codes above).
 """
 
 from __future__ import annotations
@@ -67,17 +72,21 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .closed_form import ankle_moment_demand, cops_from_ankle_wrenches, mark_inadmissible
+from .closed_form import ankle_moment_demand, cops_from_ankle_wrenches, mark_inadmissible, segment_share
 from ..problem import Problem
 from ..registry import register
 from ..schedule import ScheduleError, SupportSchedule, support_schedule
 from ..solution import Status
 from ..strategy import SolvedArrays, Strategy, StrategyError
 
-__all__ = ["K1", "K2", "PhaseClock", "SmoothTransition", "anterior_curve", "phase_clock", "vertical_curve"]
+__all__ = ["K1", "K2", "REASONS", "PhaseClock", "SmoothTransition", "anterior_curve", "phase_clock",
+           "vertical_curve"]
 
 K1 = float(np.exp(4.0 / 9.0))
 K2 = float(K1 / 2.0 * np.exp(-16.0 / 9.0))
+
+#: codes of ``extras["outside_transition"]`` (-1: not double support)
+REASONS = ("transition", "no_heel_strike", "no_toe_off", "no_events", "landing_foot_lifts")
 
 
 def vertical_curve(x):
@@ -95,70 +104,59 @@ def anterior_curve(x):
 
 
 class PhaseClock(NamedTuple):
-    """Per-sample timing of the double-support phases, arrays of length T (NaN or -1
-    outside double support)."""
+    """Per-sample timing of the transitions, arrays of length T (NaN or -1 outside
+    transitions), and why a double-support sample is not one (:data:`REASONS`)."""
 
     x: np.ndarray  # t / T
-    t: np.ndarray  # s, time since the (possibly placed) heel strike
+    t: np.ndarray  # s, time since the heel strike
     half_duration: np.ndarray  # s, T
     leading: np.ndarray  # contact index
     trailing: np.ndarray  # contact index
-    reference: np.ndarray  # sample index of the phase's first sample (its heel strike if seen)
-    borrowed: np.ndarray  # bool, duration taken from the nearest complete phase
-    substituted: np.ndarray  # bool, a singular substitute was used
+    reference: np.ndarray  # sample index of the heel strike
+    reason: np.ndarray  # int8, index into REASONS; -1 outside double support
 
 
 def phase_clock(problem: Problem, schedule: SupportSchedule) -> PhaseClock:
-    """Time since heel strike and half duration of every double-support sample, by the
-    rules of the module docstring. Loops over phases, not samples."""
+    """Time since heel strike and half duration of every transition sample (an observed
+    heel strike to the matching toe off), and the reason code of every other
+    double-support sample. Loops over phases, not samples."""
     n_t = problem.n_samples
     time = problem.time
     clock = PhaseClock(
         x=np.full(n_t, np.nan), t=np.full(n_t, np.nan), half_duration=np.full(n_t, np.nan),
         leading=np.full(n_t, -1), trailing=np.full(n_t, -1), reference=np.full(n_t, -1),
-        borrowed=np.zeros(n_t, bool), substituted=np.zeros(n_t, bool))
-    complete = [(float(time[p.start]), p.duration) for p in schedule.phases if p.complete]
-    starts = np.array([c[0] for c in complete])
-    durations = np.array([c[1] for c in complete])
-    psi = problem.heading_yaw
+        reason=np.full(n_t, -1, dtype=np.int8))
     for phase in schedule.phases:
         rows = slice(phase.start, phase.stop)
-        first, last = float(time[phase.start]), float(time[phase.stop - 1])
-        substituted = not phase.consistent
-        borrowed = False
-        if phase.complete:
-            origin, duration = phase.heel_strike, phase.duration
-        else:
-            if durations.size:
-                d_ref = float(durations[np.argmin(np.abs(starts - first))])
-                borrowed = True
-            else:
-                d_ref, substituted = 0.0, True
-            if phase.heel_strike is not None:
-                origin = phase.heel_strike
-                duration = max(d_ref, last - origin)
-            elif phase.toe_off is not None:
-                duration = max(d_ref, phase.toe_off - first)
-                origin = phase.toe_off - duration
-            else:
-                origin, duration, substituted = first, max(d_ref, last - first), True
-        leading, trailing = phase.leading, phase.trailing
-        if leading < 0:  # roles unknown: the foot further forward along the heading leads
-            a = problem.ankle_points[phase.start, list(phase.pair), :2]
-            forward = a @ np.array([np.cos(psi[phase.start]), np.sin(psi[phase.start])])
-            leading = phase.pair[int(np.argmax(forward))]
-            trailing = phase.pair[1] if leading == phase.pair[0] else phase.pair[0]
-            substituted = True
-        t = time[rows] - origin
+        if not phase.consistent:
+            clock.reason[rows] = REASONS.index("landing_foot_lifts")
+            continue
+        if not phase.complete:
+            missing = ("no_events" if phase.heel_strike is None and phase.toe_off is None
+                       else "no_heel_strike" if phase.heel_strike is None else "no_toe_off")
+            clock.reason[rows] = REASONS.index(missing)
+            continue
+        t = time[rows] - phase.heel_strike
         clock.t[rows] = t
-        clock.half_duration[rows] = duration / 2.0
-        clock.x[rows] = 2.0 * t / duration if duration > 0 else 0.0
-        clock.leading[rows] = leading
-        clock.trailing[rows] = trailing
+        clock.half_duration[rows] = phase.duration / 2.0
+        clock.x[rows] = 2.0 * t / phase.duration
+        clock.leading[rows] = phase.leading
+        clock.trailing[rows] = phase.trailing
         clock.reference[rows] = phase.start
-        clock.borrowed[rows] = borrowed
-        clock.substituted[rows] = substituted
+        clock.reason[rows] = REASONS.index("transition")
     return clock
+
+
+def zmp_lever_shares(problem: Problem, samples: np.ndarray) -> np.ndarray:
+    """(S, N) shares of the two supporting contacts of ``samples`` by the ZMP lever rule
+    of the module docstring (horizontal sole centres, clamped to [0, 1]); 0 elsewhere."""
+    shares = np.zeros((samples.size, problem.n_contacts))
+    pair = np.argsort(~problem.support[samples], axis=1, kind="stable")[:, :2]  # (S, 2)
+    rows = samples[:, None]
+    centres = problem.contact_positions[rows, pair, :2]  # (S, 2, 2)
+    share_a = segment_share(centres[:, 0], centres[:, 1], problem.zmp[samples, :2])
+    np.put_along_axis(shares, pair, np.stack([share_a, 1.0 - share_a], axis=1), axis=1)
+    return shares
 
 
 @register
@@ -190,11 +188,15 @@ class SmoothTransition(Strategy):
             raise StrategyError(f"smooth_transition: {exc}") from None
         n_t, n = problem.support.shape
         status = np.full(n_t, Status.OK, dtype=np.int8)
-        forces = problem.support[..., None] * problem.force[:, None, :]  # single support
-        moment_share = problem.support.astype(float)
+        shares = problem.support.astype(float)  # single support: the whole demand
 
         clock = phase_clock(problem, schedule)
-        ds = np.flatnonzero(clock.trailing >= 0)
+        outside = np.flatnonzero(clock.reason > 0)
+        if outside.size:
+            shares[outside] = zmp_lever_shares(problem, outside)
+        forces = shares[..., None] * problem.force[:, None, :]
+
+        ds = np.flatnonzero(clock.reason == 0)
         if ds.size:
             x = clock.x[ds]
             c_v = vertical_curve(x)
@@ -205,10 +207,9 @@ class SmoothTransition(Strategy):
                                       problem.heading_yaw[ds], c_ap, c_v)
             forces[ds, trail] = f_trail
             forces[ds, lead] = problem.force[ds] - f_trail
-            status[ds[clock.substituted[ds]]] = Status.SINGULAR
 
         tau_0 = ankle_moment_demand(problem, forces)
-        ankle_moments = moment_share[..., None] * tau_0[:, None, :]
+        ankle_moments = shares[..., None] * tau_0[:, None, :]
         if ds.size:
             if self.reference == "instantaneous":
                 tau_trail = c_v[:, None] * tau_0[ds]
@@ -221,10 +222,11 @@ class SmoothTransition(Strategy):
 
         cops, moments, substituted = cops_from_ankle_wrenches(
             problem, forces, ankle_moments, min_normal_share=self.min_normal_share)
+        status[outside] = Status.FALLBACK
         status[substituted] = Status.SINGULAR
         mark_inadmissible(problem, forces, cops, status)
         extras = {"x": clock.x, "phase_time": clock.t, "half_duration": clock.half_duration,
-                  "trailing": clock.trailing, "duration_borrowed": clock.borrowed}
+                  "trailing": clock.trailing, "outside_transition": clock.reason}
         return SolvedArrays(forces, cops, moments, status, extras=extras)
 
 
