@@ -348,11 +348,53 @@ def test_cop_in_foot_soft_net_wrench_as_in_mc_rtc():
     problem = zmp_outside_problem()
     hard = grfdist.solve(problem, "cop_in_foot")
     soft = grfdist.solve(problem, "cop_in_foot", net_wrench_weight=1e4)
-    residual = np.abs(grfdist.equilibrium_residual(problem, soft)).max(axis=1)
-    np.testing.assert_allclose(soft.extras["net_wrench_error"], residual)
+    full = grfdist.equilibrium_residual(problem, soft)
+    residual = np.abs(full).max(axis=1)
+    # no CoM in this problem: the moment error is taken about the mean sole centre
+    centre = problem.contact_positions.mean(axis=1)
+    moment_error = np.linalg.norm(full[:, 3:] - np.cross(centre, full[:, :3]), axis=1)
+    np.testing.assert_allclose(soft.extras["net_force_error"], np.linalg.norm(full[:, :3], axis=1))
+    np.testing.assert_allclose(soft.extras["net_moment_error"], moment_error)
     assert (soft.status == Status.INADMISSIBLE).all()  # equilibrium is not met exactly
     assert (cop_margin(problem, soft.cops) >= -1e-7).all()
     bad = np.arange(21) >= 17
     assert (residual[bad] > 10.0).all() and (residual[~bad] < 1e-3 * WEIGHT).all()
     stiff = grfdist.solve(problem, "cop_in_foot", net_wrench_weight=1e7)
     np.testing.assert_allclose(stiff.forces[~bad], hard.forces[~bad], atol=1e-5 * WEIGHT)
+
+
+def _shifted(problem, shift):
+    """The same motion with every position (sole centres, CoM) moved by ``shift`` [m];
+    from_arrays recomputes M_O = c x F + Ldot_G about the unmoved origin."""
+    return Problem.from_arrays(
+        mass=problem.mass, com=problem.com + shift, com_acc=problem.com_acc,
+        angmom_rate=problem.angmom_rate, contact_positions=problem.contact_positions + shift,
+        support=problem.support, half_length=problem.half_length, half_width=problem.half_width,
+        friction=problem.friction, contact_yaw=problem.contact_yaw,
+        ankle_offset=problem.ankle_offset, gravity=problem.gravity, time=problem.time)
+
+
+def test_cop_in_foot_soft_mode_is_translation_invariant():
+    from grfdist.experiment.config import load_config
+    cfg, _ = load_config(None)
+    problem = cfg.motion.build(cfg.robot, cfg.contacts).select(np.arange(0, 1721, 4))
+    shift = np.array([100.0, 100.0, 100.0])
+    moved = _shifted(problem, shift)
+    a = grfdist.solve(problem, "cop_in_foot", net_wrench_weight=1e4)
+    b = grfdist.solve(moved, "cop_in_foot", net_wrench_weight=1e4)
+    counts = a.status_counts()
+    assert counts["ok"] > 20 and counts["inadmissible"] > 20, counts  # both outcomes occur
+    np.testing.assert_array_equal(a.status, b.status)
+    load = problem.force[:, 2].max()
+    np.testing.assert_allclose(b.forces, a.forces, atol=1e-6 * load)
+    np.testing.assert_allclose(b.moments, a.moments, atol=1e-6 * load)
+    supported = problem.support
+    np.testing.assert_allclose(b.cops[supported], a.cops[supported] + shift, atol=1e-7)
+    for key in ("net_force_error", "net_moment_error"):
+        np.testing.assert_allclose(b.extras[key], a.extras[key], atol=1e-9 * load)
+    # tolerances in their own units: loose enough, every sample is ok
+    loose = grfdist.solve(problem, "cop_in_foot", net_wrench_weight=1e4,
+                          net_force_tolerance=1.0, net_moment_tolerance=1.0)
+    assert (loose.status == Status.OK).all()
+    with pytest.raises(grfdist.StrategyError, match="net_moment_tolerance"):
+        grfdist.get_strategy("cop_in_foot", net_moment_tolerance=-1.0)

@@ -23,9 +23,16 @@ every solution meets equilibrium to rounding and a demand outside the cones is
 reported ``infeasible``. With a number, the equality becomes that soft term as in
 mc_rtc: the QP is then always feasible, and the equilibrium residual is *not* zero
 (it is the price the weights put on the other terms, and the whole unmet demand where
-the demand lies outside the cones; such samples get status ``inadmissible`` when the
-residual exceeds 1e-6 of the demand's normal force; weights beyond about 1e8 make the
-QP ill-conditioned, use the hard equality instead). ``wrench_weight`` is a small
+the demand lies outside the cones; weights beyond about 1e8 make the QP ill-conditioned,
+use the hard equality instead). The residual is judged independently of the QP
+(:func:`grfdist.equilibrium.equilibrium_residual`), moved to a point that moves with
+the body, the CoM ``c`` (the mean supporting sole centre when the problem has no CoM):
+``dM_c = dM_O - c x dF``, so the decision does not depend on where the world origin
+is. A sample is ``inadmissible`` when ``|dF| > net_force_tolerance`` [N] or
+``|dM_c| > net_moment_tolerance`` [N m]; by default (None) these are ``1e-6 F_z`` N and
+``F_z x 1e-6 m`` N m (the moment error of a one-micrometre CoP shift).
+``extras["net_force_error"]`` [N] and ``extras["net_moment_error"]`` [N m] hold the two
+norms. ``wrench_weight`` is a small
 tie-break that makes the QP strictly convex (the solution unique). mc_rtc also asks
 f_z >= 15 N per foot; grfdist's default ``min_normal_force`` is 0 N.
 
@@ -57,6 +64,7 @@ class CopInFoot(ContactQP):
     def __init__(self, *, ankle_torque_weight: float = 100.0, pressure_ratio_weight: float = 1.0,
                  wrench_weight: float = 1e-3, cop_margin: float = 0.0,
                  min_normal_force: float = 0.0, net_wrench_weight: float | None = None,
+                 net_force_tolerance: float | None = None, net_moment_tolerance: float | None = None,
                  solver: str = DEFAULT_SOLVER):
         weights = {"ankle_torque_weight": ankle_torque_weight,
                    "pressure_ratio_weight": pressure_ratio_weight, "wrench_weight": wrench_weight}
@@ -68,6 +76,11 @@ class CopInFoot(ContactQP):
         if net_wrench_weight is not None and not net_wrench_weight > 0:
             raise StrategyError(f"net_wrench_weight must be > 0 or None (hard equality), "
                                 f"got {net_wrench_weight}")
+        for key, value in (("net_force_tolerance", net_force_tolerance),
+                           ("net_moment_tolerance", net_moment_tolerance)):
+            if value is not None and not value > 0:
+                raise StrategyError(f"cop_in_foot {key} must be > 0 or None (relative to F_z), "
+                                    f"got {value}")
         if not cop_margin >= 0:
             raise StrategyError(f"cop_margin must be >= 0 m, got {cop_margin}")
         if not min_normal_force >= 0:
@@ -78,6 +91,8 @@ class CopInFoot(ContactQP):
         self.cop_margin = float(cop_margin)
         self.min_normal_force = float(min_normal_force)
         self.net_wrench_weight = None if net_wrench_weight is None else float(net_wrench_weight)
+        self.net_force_tolerance = None if net_force_tolerance is None else float(net_force_tolerance)
+        self.net_moment_tolerance = None if net_moment_tolerance is None else float(net_moment_tolerance)
         self._set_solver(solver)
 
     def _objective(self, problem, samples, contacts):
@@ -119,12 +134,28 @@ class CopInFoot(ContactQP):
     def _solve(self, problem):
         out = super()._solve(problem)
         if self.net_wrench_weight is not None:
-            residual = np.abs(equilibrium_residual(problem, Solution(
-                self.name, out.forces, out.cops, out.moments, out.status))).max(axis=1)
-            unmet = residual > 1e-6 * problem.force[:, 2]
+            force_error, moment_error = self._net_wrench_errors(problem, out)
+            load = np.abs(problem.force[:, 2])
+            force_tol = 1e-6 * load if self.net_force_tolerance is None else self.net_force_tolerance
+            moment_tol = 1e-6 * load if self.net_moment_tolerance is None else self.net_moment_tolerance
+            unmet = (force_error > force_tol) | (moment_error > moment_tol)
             out.status[unmet & (out.status == Status.OK)] = Status.INADMISSIBLE
-            out.extras["net_wrench_error"] = residual
+            out.extras["net_force_error"] = force_error
+            out.extras["net_moment_error"] = moment_error
         return out
+
+    def _net_wrench_errors(self, problem, out):
+        """(T,) norms of the equilibrium residual's force [N] and of its moment about the
+        CoM (or the mean supporting sole centre) [N m], from the independent residual."""
+        residual = equilibrium_residual(problem, Solution(
+            self.name, out.forces, out.cops, out.moments, out.status))
+        if problem.com is not None:
+            point = problem.com
+        else:
+            count = np.maximum(problem.n_support, 1)[:, None]
+            point = (problem.contact_positions * problem.support[..., None]).sum(axis=1) / count
+        moment = residual[:, 3:] - np.cross(point, residual[:, :3])
+        return np.linalg.norm(residual[:, :3], axis=1), np.linalg.norm(moment, axis=1)
 
     def _inequalities(self, problem, samples, contacts):
         return contact_inequalities(problem, samples, contacts, cop_margin=self.cop_margin,
