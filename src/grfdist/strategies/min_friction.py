@@ -20,7 +20,9 @@ Exact solution in two steps:
 2. Otherwise (two or more feet): bisection on ``mu`` in ``[mu_F, mu_hi]`` with the
    second-order-cone feasibility problem ``||f_t,k|| <= mu f_z,k`` (exact circular
    cones) plus the CoP rows and equilibrium, to ``bisection_tol`` (absolute, on mu;
-   the answer is the least-norm split at the feasible end); ``mu_hi`` is the
+   the answer is the least-norm split at the feasible end, or, should that last solve
+   fail, the split the bisection found feasible there, so the answer always meets the
+   constraints and its max mu is never below the optimum); ``mu_hi`` is the
    friction demand of the CoP-only problem's answer (at most :data:`MU_CAP`; a sample
    needing more gets status ``fallback``). If even that problem is
    infeasible (ZMP outside the support area) the sample is ``infeasible`` and keeps
@@ -28,10 +30,25 @@ Exact solution in two steps:
 
 Many splits reach the optimum; the answer is the one of least weighted norm
 ``force_weight ||f||^2 + moment_weight ||tau||^2`` (a tie-break that makes it unique).
-The achieved ``max_k mu_k`` is ``extras["mu"]`` (T,); ``extras["mu_bound"]`` is
-``mu_F``. A single supporting foot takes the demand itself (no solver). Status
-``inadmissible`` where the optimum exceeds a foot's friction coefficient (the
-strategy minimises friction, it does not bound it).
+
+Unloaded contacts: an optimum often leaves a foot without load, which a solver returns
+as ``f_z`` of rounding size (~1e-9 N) with a tangential force of rounding size, whose
+ratio (16) is noise or inf. Before (16) and admissibility are evaluated, every
+supporting contact with ``f_z <= unloaded_share F_z`` (default 1e-9; with two or more
+feet down) hands its centre wrench to the sample's most loaded contact j,
+``f_j += f_k``, ``tau_j += tau_k + (o_k - o_j) x f_k``, and carries exactly zero. The
+sums of forces and moments are unchanged, so equilibrium still holds; the receiving
+foot changes by ~1e-9 of the load. This is done on the split itself, not only in the
+mu computation, so that eq. (16) of the returned forces (as any metric computes it)
+equals the reported mu. ``extras["unloaded"]`` (T, N) marks those contacts.
+
+The achieved ``max_k mu_k`` is ``extras["mu"]`` (T,): eq. (16) of the returned split
+where it meets the constraints; ``inf`` on ``infeasible`` samples (no split keeps the
+CoPs in the soles, whatever mu) and NaN on ``fallback`` samples (the split kept does
+not meet the constraints, so its ratio would understate the optimum).
+``extras["mu_bound"]`` is ``mu_F``. A single supporting foot takes the demand itself
+(no solver). Status ``inadmissible`` where the optimum exceeds a foot's friction
+coefficient (the strategy minimises friction, it does not bound it).
 
 ``solver`` picks the QP backend of step 1 (:mod:`grfdist.qp.backends`). The conic
 step always runs through a parametrised cvxpy problem (built once per contact
@@ -94,6 +111,30 @@ def parallel_split_rows(problem, samples, contacts):
     return A, b
 
 
+def unload_light_contacts(problem, wrenches: np.ndarray, share: float) -> np.ndarray:
+    """Move the centre wrench of every supporting contact with ``f_z <= share F_z`` onto
+    the sample's most loaded contact ``j`` (in place): ``f_j += f_k``,
+    ``tau_j += tau_k + (o_k - o_j) x f_k``, then ``w_k = 0``. The sums of forces and of
+    moments about any point are unchanged. Returns the (T, N) mask of unloaded contacts."""
+    fz = wrenches[..., 2]
+    light = problem.support & (fz <= share * problem.force[:, 2:3])
+    light &= problem.n_support[:, None] >= 2
+    heavy = np.argmax(np.where(problem.support, fz, -np.inf), axis=1)  # (T,)
+    light[np.arange(fz.shape[0]), heavy] = False
+    rows = np.arange(fz.shape[0])
+    for k in range(wrenches.shape[1]):
+        t = rows[light[:, k]]
+        if t.size == 0:
+            continue
+        j = heavy[t]
+        moved = wrenches[t, k]
+        lever = problem.contact_positions[t, k] - problem.contact_positions[t, j]
+        wrenches[t, j, :3] += moved[:, :3]
+        wrenches[t, j, 3:] += moved[:, 3:] + np.cross(lever, moved[:, :3])
+        wrenches[t, k] = 0.0
+    return light
+
+
 @register
 class MinFriction(ContactQP):
     name = "min_friction"
@@ -101,7 +142,7 @@ class MinFriction(ContactQP):
 
     def __init__(self, *, force_weight: float = 1.0, moment_weight: float = 100.0,
                  min_normal_force: float = 0.0, bisection_tol: float = 1e-7,
-                 solver: str = DEFAULT_SOLVER):
+                 unloaded_share: float = 1e-9, solver: str = DEFAULT_SOLVER):
         if not (force_weight > 0 and moment_weight > 0):
             raise StrategyError(f"min_friction weights must be positive, got force_weight="
                                 f"{force_weight}, moment_weight={moment_weight}")
@@ -109,10 +150,13 @@ class MinFriction(ContactQP):
             raise StrategyError(f"min_normal_force must be >= 0 N, got {min_normal_force}")
         if not bisection_tol > 0:
             raise StrategyError(f"bisection_tol must be positive, got {bisection_tol}")
+        if not 0 <= unloaded_share < 1:
+            raise StrategyError(f"min_friction unloaded_share must be in [0, 1), got {unloaded_share}")
         self.force_weight = float(force_weight)
         self.moment_weight = float(moment_weight)
         self.min_normal_force = float(min_normal_force)
         self.bisection_tol = float(bisection_tol)
+        self.unloaded_share = float(unloaded_share)
         self._set_solver(solver)
         self._conic: dict[int, _ConicFriction] = {}
 
@@ -136,20 +180,24 @@ class MinFriction(ContactQP):
                 wrenches[t], status[t], violation[t] = answer, Status.OK, 0.0
             elif cop_feasible or status[t] != Status.INFEASIBLE:
                 status[t] = Status.FALLBACK  # conic solver failure: step 1's answer kept
+        unloaded = unload_light_contacts(problem, wrenches, self.unloaded_share)
         out = wrench_solution(problem, wrenches, status, {"violation": violation})
         mu = np.where(problem.support, friction_demand(out.forces), 0.0).max(axis=1)
+        mu[status == Status.INFEASIBLE] = np.inf  # no split keeps the CoPs in the soles
+        mu[status == Status.FALLBACK] = np.nan  # the split kept does not meet the constraints
         force = problem.force
         bound = np.hypot(force[:, 0], force[:, 1]) / force[:, 2]
         too_slippery = ~admissibility(problem, out.forces, out.cops).friction.all(axis=1)
         out.status[too_slippery & (out.status == Status.OK)] = Status.INADMISSIBLE
         return out._replace(extras={"mu": mu, "mu_bound": bound, "violation": violation,
-                                    "per_sample": per_sample})
+                                    "per_sample": per_sample, "unloaded": unloaded})
 
     # step 2: bisection with the exact friction cones
     def _conic_step(self, problem, t: int):
         """``(wrenches, cop_feasible)``: centre wrenches (N, 6) of sample ``t`` at the least
-        max mu, or None when the CoP constraints alone are infeasible (``cop_feasible``
-        False) or the conic solver fails."""
+        max mu (the least-norm split at the bisection's feasible end ``hi``; if that last
+        solve fails, the feasible split the bisection found at ``hi``), or None when the CoP
+        constraints alone are infeasible (``cop_feasible`` False) or the conic solver fails."""
         samples = np.array([t])
         contacts = np.flatnonzero(problem.support[t])
         scale = problem.force[t, 2]
@@ -169,17 +217,20 @@ class MinFriction(ContactQP):
         hi = float(friction_demand(x.reshape(-1, 6)[:, :3]).max())
         if not hi <= MU_CAP:  # a nearly unloaded foot with a tangential force (or inf)
             hi = MU_CAP
-            if not conic.feasible(hi):
+            x = conic.feasible(hi)
+            if x is None:
                 return None, True
+        feasible_x = x  # a split meeting every constraint with max mu <= hi
         while hi - lo > self.bisection_tol:
             mid = 0.5 * (lo + hi)
-            if conic.feasible(mid):
-                hi = mid
+            x = conic.feasible(mid)
+            if x is not None:
+                hi, feasible_x = mid, x
             else:
                 lo = mid
         x = conic.least_norm(mu=hi)
-        if x is None:
-            return None, True
+        if x is None:  # keep the bisection's feasible split rather than step 1's answer
+            x = feasible_x
         out = np.zeros((problem.n_contacts, 6))
         out[contacts] = conic.project(x).reshape(-1, 6) * scale
         return out, True
@@ -229,9 +280,10 @@ class _ConicFriction:
         self.infeasible = problem.status == self.cp.INFEASIBLE
         return problem.status == self.cp.OPTIMAL
 
-    def feasible(self, mu: float) -> bool:
+    def feasible(self, mu: float):
+        """A split (scaled) meeting every constraint with the cones of ``mu``, or None."""
         self.mu.value = mu
-        return self._run(self._feasibility)
+        return self.x.value.copy() if self._run(self._feasibility) else None
 
     def least_norm(self, mu: float | None):
         if mu is None:
