@@ -37,7 +37,7 @@ sample is outside the rule and gets the ZMP lever split instead,
     ``s_a = clip((z - o_b) . (o_a - o_b) / |o_a - o_b|^2, 0, 1)``,  ``s_b = 1 - s_a``,
 
 with ``z`` the ZMP (``Problem.zmp``, plane at the mean sole height) and ``o_a``, ``o_b``
-the sole centres (horizontal); ``f_k = s_k F`` and ankle moments ``s_k tau_0`` (below),
+the sole centres (horizontal); ``f_k = s_k F`` and ankle moments ``s_k tau_0`` (above),
 so equilibrium holds and a ZMP midway between the feet gives 50/50. These samples have
 status ``fallback`` and ``extras["outside_transition"]`` says why (:data:`REASONS`):
 
@@ -54,10 +54,10 @@ without them numbers the samples 0, 1, 2 s, which this rule would take literally
 
 Per-sample statuses: ``singular`` where a foot with a vanishing normal force (below
 ``min_normal_share F_z``) would need a horizontal moment (kept as a free moment at the
-sole centre; this takes precedence over ``fallback``); ``inadmissible`` where, in a
-transition, a foot pulls, a CoP leaves its sole or the friction demand (16) exceeds the
-coefficient. The curves ignore the ZMP, so with exact moment equilibrium the CoPs often
-leave the soles: near ``x = 0`` the leading foot carries ``~x^3 F_z`` of normal force
+sole centre; this takes precedence over ``fallback``); ``inadmissible`` where a sample
+is otherwise ``ok`` (a transition or single support) and a foot pulls, a CoP leaves its
+sole or the friction demand (16) exceeds the coefficient. The curves ignore the ZMP,
+so with exact moment equilibrium the CoPs often leave the soles: near ``x = 0`` the leading foot carries ``~x^3 F_z`` of normal force
 but ``~1.2 x F_ap`` of antero-posterior force (friction, and a lever ``h_0 f_ap / f_z``
 at the ankle), near ``x = 2`` the trailing foot likewise.
 
