@@ -16,9 +16,10 @@ forward walking. Defaults (fractions of sole length from the rear edge):
 :mod:`grfdist.human.feet` they sit at 1/1.35 = 0.74 of its length),
 ``leading_cop_start = 0.15`` (under the heel) and ``leading_cop_gain = 0.11`` (the
 heel-rocker advance while the foot takes the load), ``pivot_height = 1.4`` m. They
-are the rounded fit to the 12 trials of Schreiber & Moissenet (2019, Sci. Data
-6:111) with the plates' support mask; ``experiments/validate_human.py --loso``
-repeats the fit leaving one subject out and reports held-out and in-sample scores.
+are the rounded fit (:func:`grfdist.human.fitting.fit_rocker`) to the 12 trials of
+Schreiber & Moissenet (2019, Sci. Data 6:111) with the plates' support mask;
+``experiments/validate_human.py --loso`` repeats the fit leaving one subject out
+(:func:`grfdist.human.fitting.loso`) and reports held-out and in-sample scores.
 
 Share: the ZMP ``z`` (plane at the mean sole height) must be ``(1 - s) p_T + s p_L(s)``
 along the heading ``h``:

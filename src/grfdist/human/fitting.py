@@ -1,0 +1,110 @@
+"""Fitting ``rocker_lever``'s four parameters to measured double support, and the
+leave-one-subject-out (LOSO) check of that fit.
+
+What is fitted (fractions of sole length from the rear edge, see
+:mod:`grfdist.strategies.rocker_lever`): the CoP priors ``trailing_cop``,
+``leading_cop_start`` and ``leading_cop_gain`` to the vertical force, then
+``pivot_height`` [m] to the antero-posterior force.
+
+Objective: the mean over trials of the per-trial RMSE [% body weight] of the
+component (vertical, then antero-posterior; mean of the two feet over the measured
+double support, :mod:`grfdist.human.scoring`) of ``rocker_lever`` against the plates.
+The three priors are searched by Nelder-Mead from ``(0.70, 0.10, 0.15)`` inside
+:data:`VERTICAL_PARAMS` (a point outside is clipped; ``leading_cop_start +
+leading_cop_gain > 1`` or a failed trial scores :data:`PENALTY`) and rounded to
+0.001; the pivot height is the best of :data:`PIVOT_GRID` (0.4 .. 2.5 m in 0.1 m
+steps) with the priors held, rounded to 0.01 m.
+
+The shipped defaults of ``rocker_lever`` are the rounded fit to the 12 trials of
+Schreiber & Moissenet (2019) with the plates' support mask.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import minimize
+
+from .validation import PreparedTrial, evaluate
+
+__all__ = ["IN_SAMPLE", "LosoResult", "PENALTY", "PIVOT_GRID", "START", "VERTICAL_PARAMS",
+           "fit_rocker", "loso", "mean_score"]
+
+STRATEGY = "rocker_lever"
+#: rocker_lever parameters fitted to the vertical force, with their bounds
+VERTICAL_PARAMS = {"trailing_cop": (0.4, 1.0), "leading_cop_start": (0.0, 0.5),
+                   "leading_cop_gain": (0.0, 0.5)}
+#: start of the Nelder-Mead search, in the order of :data:`VERTICAL_PARAMS`
+START = (0.70, 0.10, 0.15)
+#: pivot heights [m] tried against the antero-posterior force
+PIVOT_GRID = np.linspace(0.4, 2.5, 22)
+#: objective value [% BW] of parameters that are not allowed or make a trial fail
+PENALTY = 1e3
+#: ``held_out`` label of the fold fitted and scored on every trial
+IN_SAMPLE = "(all: in-sample)"
+
+
+def mean_score(prepared: list[PreparedTrial], params: dict, component: str = "vertical") -> float:
+    """Mean over ``prepared`` of rocker_lever's (with ``params``) per-trial RMSE of
+    ``component`` ('vertical', 'ap', 'ml' [% BW], 'cop' [mm] or 'free_moment' [N m]);
+    :data:`PENALTY` when a trial fails or scores NaN."""
+    result = evaluate(prepared, [(STRATEGY, params)])
+    values = result.validation[result.validation.component == component]["value"]
+    return float(values.mean()) if values.notna().all() else PENALTY
+
+
+def fit_rocker(prepared: list[PreparedTrial]) -> dict[str, float]:
+    """rocker_lever's parameters fitted to ``prepared`` (see the module docstring):
+    ``{trailing_cop, leading_cop_start, leading_cop_gain, pivot_height}``, ready for
+    ``get_strategy("rocker_lever", **params)``."""
+    if not prepared:
+        raise ValueError("fit_rocker: no trials to fit on")
+    names = list(VERTICAL_PARAMS)
+    lo = np.array([VERTICAL_PARAMS[n][0] for n in names])
+    hi = np.array([VERTICAL_PARAMS[n][1] for n in names])
+
+    def vertical(x):
+        x = np.clip(x, lo, hi)
+        if x[1] + x[2] > 1.0:
+            return PENALTY
+        return mean_score(prepared, dict(zip(names, map(float, x))), "vertical")
+
+    best = minimize(vertical, x0=list(START), method="Nelder-Mead",
+                    options={"xatol": 2e-3, "fatol": 1e-3, "maxiter": 200})
+    params = dict(zip(names, map(float, np.round(np.clip(best.x, lo, hi), 3))))
+    ap = [mean_score(prepared, dict(params, pivot_height=float(h)), "ap") for h in PIVOT_GRID]
+    params["pivot_height"] = float(np.round(PIVOT_GRID[int(np.argmin(ap))], 2))
+    return params
+
+
+class LosoResult(NamedTuple):
+    """``scores``: one row per (fold, scored trial), columns ``trial``, the components
+    (``vertical``, ``ap``, ``ml`` [% BW], ``cop`` [mm], ``free_moment`` [N m]) and
+    ``held_out``; ``folds``: one row per fold, ``held_out``, the fitted parameters and
+    ``train_vertical`` (the fit's mean vertical RMSE [% BW] over its training trials)."""
+
+    scores: pd.DataFrame
+    folds: pd.DataFrame
+
+
+def loso(prepared: list[PreparedTrial]) -> LosoResult:
+    """Leave-one-subject-out: for each subject (sorted), fit on the other subjects'
+    trials and score that subject's trials; then the fold :data:`IN_SAMPLE`, fitted
+    and scored on every trial."""
+    subjects = sorted({p.trial.subject for p in prepared})
+    if len(subjects) < 2:
+        raise ValueError(f"loso needs trials of at least two subjects, got {subjects}")
+    folds, scores = [], []
+    for subject in subjects + [IN_SAMPLE]:
+        train = [p for p in prepared if p.trial.subject != subject]
+        test = [p for p in prepared if p.trial.subject == subject] or prepared
+        params = fit_rocker(train)
+        folds.append(dict(held_out=subject, **params,
+                          train_vertical=mean_score(train, params, "vertical")))
+        result = evaluate(test, [(STRATEGY, params)])
+        table = result.validation.pivot_table(index="trial", columns="component", values="value")
+        table["held_out"] = subject
+        scores.append(table.reset_index())
+    return LosoResult(pd.concat(scores, ignore_index=True), pd.DataFrame(folds))
