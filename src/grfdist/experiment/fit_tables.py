@@ -45,7 +45,7 @@ def event_methods_markdown(comparison: EventMethodComparison) -> str:
     return "\n".join([
         "# Gait-event methods: marker events and strategy scores", "", f"Data: {CITATION}", "",
         "Event errors: marker event minus plate onset / release (20 N) [ms]. Scores: mean "
-        "vertical RMSE [% BW] over the 12 trials; `*_defaults` every strategy with its "
+        "vertical RMSE [% BW] over the scored trials; `*_defaults` every strategy with its "
         "default parameters (rocker_lever's were fitted to these trials with the plates' "
         "support: in-sample); `rocker_lever_loso_held_out` its leave-one-subject-out fit.",
         "", markdown_table(short), "",
