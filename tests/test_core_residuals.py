@@ -53,8 +53,14 @@ def test_paper_yaw_residual_is_the_documented_one(states):
     expected_yaw = -(ldot * (acc - [0, 0, -G])).sum(axis=1) / (acc[:, 2] + G)
     assert np.abs(residual[:, :5]).max() <= _bound(problem)
     np.testing.assert_allclose(residual[:, 5], expected_yaw, rtol=1e-9, atol=_bound(problem))
+    # the contract shows it: beyond 1e-6 m g L (L >= 1 m) the sample is unbalanced
+    solution = grfdist.solve(problem, "zielinska_trojnacki")
+    moment_tol = 1e-6 * problem.mass * problem.gravity * grfdist.equilibrium.trajectory_size(problem)
+    beyond = np.abs(expected_yaw) > moment_tol
+    np.testing.assert_array_equal(solution.status == grfdist.Status.UNBALANCED, beyond)
     closed = grfdist.solve(problem, "zielinska_trojnacki", yaw_moment=True)
     assert np.abs(grfdist.equilibrium_residual(problem, closed)).max() <= _bound(problem)
+    assert not (closed.status == grfdist.Status.UNBALANCED).any()
 
 
 @pytest.mark.parametrize("name", _biped_strategies())

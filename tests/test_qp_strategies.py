@@ -350,7 +350,9 @@ def test_cop_in_foot_soft_net_wrench_as_in_mc_rtc():
     soft = grfdist.solve(problem, "cop_in_foot", net_wrench_weight=1e4)
     residual = np.abs(grfdist.equilibrium_residual(problem, soft)).max(axis=1)
     np.testing.assert_allclose(soft.extras["net_wrench_error"], residual)
-    assert (soft.status == Status.INADMISSIBLE).all()  # equilibrium is not met exactly
+    # every residual here exceeds the contract's 1e-6 m g: Strategy.solve marks them unbalanced
+    assert (residual > 1e-6 * WEIGHT).all()
+    assert (soft.status == Status.UNBALANCED).all()
     assert (cop_margin(problem, soft.cops) >= -1e-7).all()
     bad = np.arange(21) >= 17
     assert (residual[bad] > 10.0).all() and (residual[~bad] < 1e-3 * WEIGHT).all()

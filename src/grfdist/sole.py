@@ -19,6 +19,7 @@ __all__ = [
     "admissibility",
     "cop_from_centre_wrench",
     "cop_margin",
+    "equivalent_cop",
     "friction_demand",
     "sole_corners",
     "to_sole_frame",
@@ -90,6 +91,33 @@ def cop_from_centre_wrench(centres: np.ndarray, forces: np.ndarray, centre_momen
                             centre_moments[..., 2] - (rx * forces[..., 1] - ry * forces[..., 0]),
                             centre_moments[..., 2])
     return cops, free
+
+
+def equivalent_cop(forces: np.ndarray, cops: np.ndarray, moments: np.ndarray,
+                   pressing: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Equivalent CoP and free moment of each pressing contact's wrench (DESIGN section 7).
+
+    A flat sole with normal n (world z here) transmits only a normal free moment. The
+    wrench ``f`` [N] at ``p`` [m] with moment ``tau`` [N m] is the same wrench as ``f`` at
+
+        p' = p + (n x tau) / (n . f) = p + (-tau_y, tau_x, 0) / f_z
+
+    with the normal moment ``tau' = tau - (p' - p) x f = (0, 0, tau_z - (dx f_y - dy f_x))``,
+    ``(dx, dy) = p' - p``. Contacts where ``pressing`` (..., N) is False are returned
+    unchanged. Returns new ``(cops, moments)``, both (..., N, 3).
+    """
+    fz = np.where(pressing, forces[..., 2], 1.0)
+    dx = np.where(pressing, -moments[..., 1] / fz, 0.0)
+    dy = np.where(pressing, moments[..., 0] / fz, 0.0)
+    out_cops = np.array(cops, dtype=float)
+    out_cops[..., 0] += dx
+    out_cops[..., 1] += dy
+    out_moments = np.array(moments, dtype=float)
+    out_moments[..., 0] = np.where(pressing, 0.0, moments[..., 0])
+    out_moments[..., 1] = np.where(pressing, 0.0, moments[..., 1])
+    out_moments[..., 2] = np.where(
+        pressing, moments[..., 2] - (dx * forces[..., 1] - dy * forces[..., 0]), moments[..., 2])
+    return out_cops, out_moments
 
 
 class AdmissibilityTolerance(NamedTuple):

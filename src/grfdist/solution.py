@@ -13,15 +13,20 @@ __all__ = ["Solution", "Status"]
 class Status(IntEnum):
     """Per-sample outcome of a strategy (stored as small integers in ``Solution.status``).
 
-    - ``OK``: solved; the strategy's own constraints hold.
+    - ``OK``: solved; the strategy's own constraints hold and equilibrium is met.
     - ``INADMISSIBLE``: the equations are solved but the split violates a physical
-      limit the strategy does not enforce (pulling foot, CoP off the sole, friction).
+      limit the strategy does not enforce (pulling foot, CoP off the sole, friction, a
+      horizontal moment on a sole that does not press).
     - ``SINGULAR``: the strategy's formula is singular here (feet in line, a vanishing
       normal force); a documented substitute split was used.
     - ``INFEASIBLE``: no split satisfies the constraints; a least-violation solution
       that keeps equilibrium is returned.
     - ``FALLBACK``: the solver failed on this sample; a fallback solution is returned.
     - ``FAILED``: no solution at all; the sample's arrays are NaN.
+    - ``UNBALANCED``: the returned wrenches do not meet the equilibrium equations
+      (residual about the CoM beyond :func:`grfdist.equilibrium.equilibrium_tolerance`);
+      set by :meth:`grfdist.Strategy.solve` whatever the strategy reported, the arrays are
+      kept so the residual can be studied.
     """
 
     OK = 0
@@ -30,6 +35,7 @@ class Status(IntEnum):
     INFEASIBLE = 3
     FALLBACK = 4
     FAILED = 5
+    UNBALANCED = 6
 
 
 @dataclass(eq=False)

@@ -2,12 +2,29 @@
 
 A strategy is a class with a registry ``name``, a one-line ``summary``, keyword-only
 parameters in its ``__init__`` (stored as attributes of the same names) and a
-``_solve(problem) -> SolvedArrays``. :meth:`Strategy.solve` adds what every strategy
-shares: the contact-count capability check, timing, and the swing-contact contract.
+``_solve(problem) -> SolvedArrays``. The base class holds every strategy, built-in or
+plug-in, to one contract:
+
+- when it is built, each parameter given is checked against the rule of its annotation
+  or default (:mod:`grfdist.parameters`: type, finiteness);
+- :meth:`Strategy.solve` checks the contact-count capability, the shapes, the statuses
+  (codes of :class:`~grfdist.solution.Status` only), swing contacts (exactly zero),
+  non-finite values (only on ``failed`` samples), then
+- moves the horizontal moment of every pressing contact into its CoP (the equivalent
+  CoP, :func:`grfdist.sole.equivalent_cop`); a supporting contact that does not press
+  (``f_z`` at most the force tolerance) but carries a horizontal moment beyond the
+  moment tolerance cannot be written so: an ``ok`` sample becomes ``inadmissible``;
+- recomputes the equilibrium residual about the CoM independently
+  (:func:`grfdist.equilibrium.centroidal_residual`); a sample whose force residual norm
+  exceeds 1e-6 m g [N] or whose moment residual norm exceeds 1e-6 m g L [N m] (L the
+  trajectory size, :func:`grfdist.equilibrium.trajectory_size`, at least 1 m) becomes
+  ``unbalanced`` whatever the strategy reported (``failed`` samples stay failed); the
+  arrays are kept as returned so the residual can be studied.
 """
 
 from __future__ import annotations
 
+import functools
 import inspect
 import time
 from abc import ABC, abstractmethod
@@ -15,10 +32,16 @@ from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
+from .equilibrium import equilibrium_tolerance, reference_points, residual_about
+from .parameters import ParameterError, check_arguments
 from .problem import Problem
+from .sole import equivalent_cop
 from .solution import Solution, Status
 
 __all__ = ["SolvedArrays", "Strategy", "StrategyError"]
+
+#: the status codes a strategy may return
+STATUS_CODES = np.array([s.value for s in Status])
 
 
 class StrategyError(ValueError):
@@ -45,6 +68,26 @@ class Strategy(ABC):
     #: former registry names that still resolve to this class (with a warning)
     aliases: ClassVar[tuple[str, ...]] = ()
 
+    def __init_subclass__(cls, **kwargs):
+        """Wrap the subclass's own ``__init__`` so that its arguments are checked
+        (:func:`grfdist.parameters.check_arguments`) before it runs."""
+        super().__init_subclass__(**kwargs)
+        init = cls.__dict__.get("__init__")
+        if init is None or getattr(init, "_checks_parameters", False):
+            return
+
+        @functools.wraps(init)
+        def checked_init(self, *args, **kw):
+            try:
+                args, kw = check_arguments(init, args, kw)
+            except ParameterError as exc:
+                raise StrategyError(f"strategy {type(self).name or type(self).__name__!r}: "
+                                    f"{exc}") from None
+            init(self, *args, **kw)
+
+        checked_init._checks_parameters = True
+        cls.__init__ = checked_init
+
     @classmethod
     def parameters(cls) -> dict[str, Any]:
         """Parameter names and their defaults, read from ``__init__``."""
@@ -63,23 +106,22 @@ class Strategy(ABC):
         return cls.max_contacts is None or n_contacts <= cls.max_contacts
 
     def solve(self, problem: Problem) -> Solution:
-        """Solve every sample of ``problem`` and return a :class:`Solution`."""
+        """Solve every sample of ``problem`` and return a :class:`Solution` held to the
+        contract of the module docstring. ``solve_seconds`` covers the strategy and the
+        contract checks."""
         if not self.supports(problem.n_contacts):
             raise StrategyError(
                 f"strategy {self.name!r} handles at most {self.max_contacts} contacts, "
                 f"the problem has {problem.n_contacts}")
         start = time.perf_counter()
         out = self._solve(problem)
-        elapsed = time.perf_counter() - start
         forces, cops, moments = (np.asarray(a, dtype=float) for a in out[:3])
         shape = problem.contact_positions.shape
         for label, arr in (("forces", forces), ("cops", cops), ("moments", moments)):
             if arr.shape != shape:
                 raise StrategyError(f"strategy {self.name!r} returned {label} of shape "
                                     f"{arr.shape}, expected {shape}")
-        status = np.asarray(out.status, dtype=np.int8)
-        if status.shape != (problem.n_samples,):
-            raise StrategyError(f"strategy {self.name!r} returned status of shape {status.shape}")
+        status = self._checked_status(out.status, problem.n_samples)
         swing = ~problem.support
         loaded = (np.abs(forces[swing]).max(axis=-1, initial=0.0) != 0) | (
             np.abs(moments[swing]).max(axis=-1, initial=0.0) != 0)
@@ -93,9 +135,29 @@ class Strategy(ABC):
             t = int(np.argmax(~finite & ~failed))
             raise StrategyError(f"strategy {self.name!r} returned non-finite values at sample {t} "
                                 "without marking it failed")
+        cops, moments = _hold_to_contract(problem, forces, cops, moments, status)
+        elapsed = time.perf_counter() - start
         return Solution(strategy=self.name, forces=forces, cops=cops, moments=moments,
                         status=status, params=self.params, solve_seconds=elapsed,
                         extras=dict(out.extras))
+
+    def _checked_status(self, status, n_samples: int) -> np.ndarray:
+        """(T,) int8 copy of the returned statuses; a shape other than (T,) or a code
+        outside :class:`Status` is a StrategyError naming the strategy and the sample."""
+        raw = np.asarray(status)
+        if raw.shape != (n_samples,):
+            raise StrategyError(f"strategy {self.name!r} returned status of shape {raw.shape}, "
+                                f"expected {(n_samples,)}")
+        if raw.dtype.kind not in "iuf":
+            raise StrategyError(f"strategy {self.name!r} returned statuses of dtype {raw.dtype}; "
+                                "they must be grfdist.Status codes (integers)")
+        unknown = ~np.isin(raw, STATUS_CODES)
+        if unknown.any():
+            t = int(np.argmax(unknown))
+            known = ", ".join(f"{s.name.lower()}={s.value}" for s in Status)
+            raise StrategyError(f"strategy {self.name!r} returned status {raw[t]!r} at sample {t}, "
+                                f"not a grfdist.Status code ({known})")
+        return raw.astype(np.int8)
 
     @abstractmethod
     def _solve(self, problem: Problem) -> SolvedArrays:
@@ -104,3 +166,22 @@ class Strategy(ABC):
     def __repr__(self) -> str:
         args = ", ".join(f"{k}={v!r}" for k, v in self.params.items())
         return f"{type(self).__name__}({args})"
+
+
+def _hold_to_contract(problem: Problem, forces: np.ndarray, cops: np.ndarray,
+                      moments: np.ndarray, status: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Equivalent CoPs and the equilibrium verdict of the module docstring. Returns the
+    new ``(cops, moments)``; ``status`` (T,) is updated in place."""
+    tol = equilibrium_tolerance(problem)
+    fz = forces[..., 2]
+    pressing = problem.support & (fz > tol.force)
+    cops, moments = equivalent_cop(forces, cops, moments, pressing)
+    horizontal = np.sqrt(moments[..., 0] ** 2 + moments[..., 1] ** 2)
+    stuck = (problem.support & ~pressing & (horizontal > tol.moment)).any(axis=1)
+    status[stuck & (status == Status.OK)] = Status.INADMISSIBLE
+    residual = residual_about(problem, forces, cops, moments, reference_points(problem))
+    force_norm = np.sqrt((residual[:, :3] ** 2).sum(axis=1))
+    moment_norm = np.sqrt((residual[:, 3:] ** 2).sum(axis=1))
+    unbalanced = ((force_norm > tol.force) | (moment_norm > tol.moment)) & (status != Status.FAILED)
+    status[unbalanced] = Status.UNBALANCED
+    return cops, moments
