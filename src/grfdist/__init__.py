@@ -7,12 +7,13 @@ an independent equilibrium check and one set of metrics for all of them.
 
 from importlib.metadata import PackageNotFoundError, version
 
-from .sole import admissibility, cop_margin, friction_demand
-from .equilibrium import equilibrium_residual
+from .sole import admissibility, cop_margin, equivalent_cop, friction_demand
+from .equilibrium import centroidal_residual, equilibrium_residual
 from .problem import Problem, ProblemError
 from .registry import available_strategies, get_strategy, register, solve, strategy_class
 from .solution import Solution, Status
 from .strategy import SolvedArrays, Strategy, StrategyError
+from . import testing  # the contract suite, for the tests of strategy authors
 
 try:
     __version__ = version("grfdist")
@@ -21,7 +22,8 @@ except PackageNotFoundError:  # running from a source tree without installation
 
 __all__ = [
     "Problem", "ProblemError", "Result", "RunError", "Solution", "SolvedArrays", "Status", "Strategy", "StrategyError",
-    "admissibility", "available_strategies", "cop_margin", "equilibrium_residual",
+    "admissibility", "available_strategies", "centroidal_residual", "cop_margin",
+    "equilibrium_residual", "equivalent_cop",
     "friction_demand", "get_strategy", "register", "run_experiment", "solve", "strategy_class",
     "__version__",
 ]

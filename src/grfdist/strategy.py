@@ -155,7 +155,7 @@ class Strategy(ABC):
         if unknown.any():
             t = int(np.argmax(unknown))
             known = ", ".join(f"{s.name.lower()}={s.value}" for s in Status)
-            raise StrategyError(f"strategy {self.name!r} returned status {raw[t]!r} at sample {t}, "
+            raise StrategyError(f"strategy {self.name!r} returned status {raw[t].item()!r} at sample {t}, "
                                 f"not a grfdist.Status code ({known})")
         return raw.astype(np.int8)
 
