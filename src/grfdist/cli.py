@@ -27,6 +27,14 @@ def _run(args) -> int:
         table = result.out_dir / ("validation_summary.md" if result.config.data else "summary.md")
         print(table.read_text(), end="")
         print(f"results in {result.out_dir}/ ({result.timings.get('total', 0.0):.1f} s)")
+    if result.failed:
+        which = ", ".join(repr(k) for k in result.failed)
+        reasons = "; ".join(result.failed.values()) if len(result.failed) == 1 else \
+            "; ".join(f"{k}: {v}" for k, v in result.failed.items())
+        noun = "strategy" if len(result.failed) == 1 else "strategies"
+        print(f"grfdist: error: {noun} {which} failed: {reasons} (the other strategies' results "
+              f"are in {result.out_dir}/)", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -9,11 +9,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..equilibrium import equilibrium_tolerance, trajectory_size
 from ..metrics import SUMMARY_COLUMNS
 from .config import config_yaml
 from .figures import write_figures
 from .output import atomic_folder, environment_versions, git_commit, write_json
-from .tables import markdown_table
+from .tables import RUN_COLUMNS, markdown_table
 
 __all__ = ["write_run"]
 
@@ -23,7 +24,7 @@ def write_run(result, start: float) -> Path:
     cfg, problem = result.config, result.problem
     with atomic_folder(result.out_dir) as folder:
         result.summary.to_csv(folder / "summary.csv", index=False)
-        summary_md = markdown_table(result.summary, SUMMARY_COLUMNS)
+        summary_md = markdown_table(result.summary, {**SUMMARY_COLUMNS, **RUN_COLUMNS})
         (folder / "summary.md").write_text(summary_md)
         if result.samples is not None:
             result.samples.to_parquet(folder / "samples.parquet", index=False)
@@ -45,6 +46,7 @@ def write_run(result, start: float) -> Path:
             "samples": problem.n_samples,
             "contacts": list(problem.names),
             "skipped_strategies": result.skipped,
+            "failed_strategies": result.failed,
             "status_counts": {s.strategy: s.status_counts() for s in result.solutions},
             "files": sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
             + ["manifest.json"],
@@ -56,6 +58,7 @@ def _report(result, summary_md: str, figures: list[Path], versions: dict) -> str
     cfg, problem = result.config, result.problem
     duration = float(problem.time[-1] - problem.time[0])
     double = int((problem.n_support >= 2).sum())
+    tol = equilibrium_tolerance(problem)
     lines = [f"# {cfg.name}", ""]
     if cfg.description:
         lines += [cfg.description.strip(), ""]
@@ -66,8 +69,15 @@ def _report(result, summary_md: str, figures: list[Path], versions: dict) -> str
         "", "## Summary", "", summary_md,
         "Residuals are the largest absolute component of sum f - F [N] and sum (p x f + tau) - M_O "
         "[N m], computed independently of the strategies. `admissible_fraction` counts samples whose "
-        "every supporting contact pushes, keeps its CoP on the sole and stays within friction.", "",
+        "every supporting contact pushes, keeps its CoP on the sole and stays within friction.",
+        f"Every strategy is held to one contract: a sample whose residual about the CoM exceeds "
+        f"{tol.force:.3g} N or {tol.moment:.3g} N m (1e-6 m g and 1e-6 m g L, trajectory size "
+        f"L = {trajectory_size(problem):.3g} m) is `unbalanced` whatever its strategy reported; "
+        "horizontal moments of pressing soles are moved into their CoPs.", "",
     ]
+    if result.failed:
+        lines += ["Failed strategies (no results; the others are complete):", ""]
+        lines += [f"- `{name}`: {reason}" for name, reason in result.failed.items()] + [""]
     if result.skipped:
         lines += ["Skipped strategies:", ""]
         lines += [f"- `{name}`: {reason}" for name, reason in result.skipped.items()] + [""]

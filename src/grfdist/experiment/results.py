@@ -23,7 +23,9 @@ class RunError(RuntimeError):
 class Result:
     """What a run produced: the summary (one row per strategy, or per strategy and sweep
     point), the long per-sample table (None for sweeps or when not kept), the solved
-    problem and solutions (single runs), where it was written, and timings [s]."""
+    problem and solutions (single runs), the strategies skipped (cannot handle the
+    problem) and failed (raised; label -> "ExceptionType: message"), where it was
+    written, and timings [s]."""
 
     config: Any  # grfdist.experiment.config.ExperimentConfig
     summary: pd.DataFrame
@@ -31,6 +33,7 @@ class Result:
     problem: Problem | None = None
     solutions: list[Solution] = field(default_factory=list)
     skipped: dict[str, str] = field(default_factory=dict)
+    failed: dict[str, str] = field(default_factory=dict)
     out_dir: Path | None = None
     timings: dict[str, float] = field(default_factory=dict)
 

@@ -1,11 +1,16 @@
 """One run of a generated motion: a validated config -> a Problem -> every configured
-strategy -> the summary and per-sample tables (and, when writing, the result folder)."""
+strategy -> the summary and per-sample tables (and, when writing, the result folder).
+
+Strategies are isolated: one that raises is recorded as failed (its summary row has
+``status`` ``failed`` and the exception in ``error``; the others' rows say ``solved``)
+and the others are still solved and reported."""
 
 from __future__ import annotations
 
 import logging
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 from ..metrics import summary_table
 from ..problem import Problem
@@ -13,9 +18,9 @@ from ..registry import available_strategies, get_strategy, strategy_class
 from .config import ExperimentConfig
 from .report import write_run
 from .results import Result, RunError, progress_bar
-from .tables import samples_table
+from .tables import samples_table, summary_with_failures
 
-__all__ = ["run_single", "solve_all"]
+__all__ = ["Solved", "run_single", "solve_all"]
 
 log = logging.getLogger("grfdist")
 
@@ -34,12 +39,14 @@ def run_single(cfg: ExperimentConfig, *, out_dir=None, write=True, progress=Fals
     log.info("%s: %d samples, %d contacts from the %s source", cfg.name, problem.n_samples,
              problem.n_contacts, cfg.motion.source)
 
-    solutions, skipped = solve_all(cfg, problem, progress=progress)
+    solved = solve_all(cfg, problem, progress=progress)
+    solutions = solved.solutions
     timings["strategies"] = time.perf_counter() - start - timings["motion"]
     tol = cfg.metrics.tolerance()
-    summary = summary_table(problem, solutions, tol)
-    samples = samples_table(problem, solutions) if cfg.output.samples else None
-    result = Result(cfg, summary, samples, problem, solutions, skipped, timings=timings)
+    summary = summary_with_failures(summary_table(problem, solutions, tol), solved.failed)
+    samples = samples_table(problem, solutions) if cfg.output.samples and solutions else None
+    result = Result(cfg, summary, samples, problem, solutions, solved.skipped, solved.failed,
+                    timings=timings)
     if write:
         result.out_dir = Path(out_dir) if out_dir is not None else cfg.output_dir()
         write_run(result, start)
@@ -47,15 +54,25 @@ def run_single(cfg: ExperimentConfig, *, out_dir=None, write=True, progress=Fals
     return result
 
 
-def solve_all(cfg: ExperimentConfig, problem: Problem, progress: bool = False):
-    """Solve ``problem`` with each configured strategy; strategies that cannot handle
-    the problem's number of contacts are skipped with a message. Returns
-    ``(solutions, skipped)`` with ``skipped`` mapping labels to the reason."""
+class Solved(NamedTuple):
+    """What :func:`solve_all` returns: the solutions (labelled), the strategies skipped
+    (label -> reason) and those that raised (label -> "ExceptionType: message")."""
+
+    solutions: list
+    skipped: dict
+    failed: dict
+
+
+def solve_all(cfg: ExperimentConfig, problem: Problem, progress: bool = False) -> Solved:
+    """Solve ``problem`` with each configured strategy. Strategies that cannot handle
+    the problem's number of contacts are skipped with a message; one that raises is
+    recorded as failed and the others still run. A RunError only when no strategy
+    handles the problem at all, or every one that does failed."""
     if cfg.strategies == "all":
         entries = [(name, name, {}) for name in available_strategies()]
     else:
         entries = [(e.display_name, e.name, e.params) for e in cfg.strategies]
-    solutions, skipped = [], {}
+    solutions, skipped, failed = [], {}, {}
     bar = progress_bar(entries, progress, "strategies")
     for label, name, params in bar:
         cls = strategy_class(name)
@@ -68,12 +85,17 @@ def solve_all(cfg: ExperimentConfig, problem: Problem, progress: bool = False):
             bar.set_postfix_str(label)
         try:
             solution = get_strategy(name, **params).solve(problem)
-        except Exception as exc:
-            raise RunError(f"strategy {label!r} failed: {type(exc).__name__}: {exc}") from exc
+        except Exception as exc:  # one failing strategy must not lose the others' results
+            failed[label] = " ".join(f"{type(exc).__name__}: {exc}".split())  # one line
+            # reported by the caller (summary, report, manifest; the CLI's error line)
+            log.info("strategy %s failed: %s", label, failed[label])
+            continue
         solution.strategy = label
         solutions.append(solution)
         log.info("%s: %.2f us per sample, %s", label, solution.us_per_sample,
                  {k: v for k, v in solution.status_counts().items() if v})
     if not solutions:
+        if failed:
+            raise RunError("every strategy failed: " + "; ".join(f"{k!r}: {v}" for k, v in failed.items()))
         raise RunError(f"no configured strategy handles {problem.n_contacts} contacts")
-    return solutions, skipped
+    return Solved(solutions, skipped, failed)

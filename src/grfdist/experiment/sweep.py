@@ -25,7 +25,7 @@ from .loading import ConfigError, set_dotted, validate
 from .output import environment_versions, git_commit, json_text, write_atomic
 from .results import Result, progress_bar
 from .single import run_single
-from .tables import markdown_table
+from .tables import RUN_COLUMNS, markdown_table
 
 __all__ = ["config_hash", "run_sweep", "sweep_points"]
 
@@ -88,14 +88,19 @@ def run_sweep(cfg: ExperimentConfig, raw: dict, *, out_dir=None, write: bool = T
         frame.insert(len(point), "point", folder.name)
         frames.append(frame)
     summary = pd.concat(frames, ignore_index=True)
-    result = Result(cfg, summary, out_dir=out if write else None,
+    failed = {}
+    if "status" in summary:
+        for _, row in summary[summary["status"] == "failed"].iterrows():
+            failed[f"{row['strategy']} (point {row['point']})"] = row["error"]
+    result = Result(cfg, summary, out_dir=out if write else None, failed=failed,
                     timings={"total": time.perf_counter() - start})
     if write:
         write_atomic(out / "summary.csv", summary.to_csv(index=False))
-        write_atomic(out / "summary.md", markdown_table(summary, SUMMARY_COLUMNS))
+        write_atomic(out / "summary.md", markdown_table(summary, {**SUMMARY_COLUMNS, **RUN_COLUMNS}))
         manifest = {
             "experiment": cfg.name, "config": cfg.model_dump(mode="json"),
             "points": [{"values": p, "folder": f"points/{f.name}"} for (p, _), f in zip(points, folders)],
+            "failed_strategies": failed,
             "versions": environment_versions(), "git_commit": git_commit(),
             "timings_s": {"total": time.perf_counter() - start}}
         write_atomic(out / "manifest.json", json_text(manifest))

@@ -11,7 +11,10 @@ from ..metrics import contact_metrics
 from ..problem import Problem
 from ..solution import Solution
 
-__all__ = ["markdown_table", "samples_table"]
+__all__ = ["RUN_COLUMNS", "markdown_table", "samples_table", "summary_with_failures"]
+
+#: columns a run adds to the metrics' summary (:func:`summary_with_failures`), with their meaning
+RUN_COLUMNS = {"status": "solved / failed", "error": "why the strategy failed"}
 
 #: columns of samples.parquet beyond the per-contact metrics, with units
 DEMAND_COLUMNS = {
@@ -40,6 +43,19 @@ def samples_table(problem: Problem, solutions: list[Solution]) -> pd.DataFrame:
     table["contact"] = table["contact"].astype("category")
     table["status"] = table["status"].astype("category")
     return table
+
+
+def summary_with_failures(summary: pd.DataFrame, failed: dict[str, str]) -> pd.DataFrame:
+    """``summary`` (one row per solved strategy) with the :data:`RUN_COLUMNS`: ``status``
+    ``solved`` and an empty ``error`` on its rows, and one row per failed strategy with
+    ``status`` ``failed``, its ``error`` and no metrics."""
+    out = summary.copy()
+    out.insert(1, "status", "solved")
+    out["error"] = ""
+    if failed:
+        rows = pd.DataFrame({"strategy": list(failed), "status": "failed", "error": list(failed.values())})
+        out = pd.concat([out, rows], ignore_index=True)[out.columns]
+    return out
 
 
 def _cell(value) -> str:
