@@ -38,28 +38,48 @@ class EquilibriumTolerance(NamedTuple):
     moment: float
 
 
+#: samples per block of :func:`residual_about` (its temporaries stay in the CPU cache)
+BLOCK = 4096
+
+
 def residual_about(problem: Problem, forces: np.ndarray, cops: np.ndarray,
                    moments: np.ndarray, points: np.ndarray) -> np.ndarray:
     """(T, 6) residual of the contact wrenches (``forces`` N applied at ``cops`` m plus
     the free ``moments`` N m, each (T, N, 3)): columns 0-2 force [N], columns 3-5 moment
-    about ``points`` (T, 3) [m] [N m]."""
-    f, tau = forces, moments
-    if f.shape != problem.contact_positions.shape:
-        raise ValueError(f"solution forces have shape {f.shape}, problem expects "
+    about ``points`` (T, 3) [m] [N m].
+
+    Written per contact and component on contiguous columns, in blocks of
+    :data:`BLOCK` samples, so the cost is linear in T whatever the arrays' memory layout."""
+    if forces.shape != problem.contact_positions.shape:
+        raise ValueError(f"solution forces have shape {forces.shape}, problem expects "
                          f"{problem.contact_positions.shape}")
-    q = np.asarray(points, dtype=float)
-    lever = cops - q[:, None, :]
-    mx = lever[..., 1] * f[..., 2] - lever[..., 2] * f[..., 1] + tau[..., 0]
-    my = lever[..., 2] * f[..., 0] - lever[..., 0] * f[..., 2] + tau[..., 1]
-    mz = lever[..., 0] * f[..., 1] - lever[..., 1] * f[..., 0] + tau[..., 2]
-    F, M = problem.force, problem.moment
-    residual = np.empty((problem.n_samples, 6))
-    residual[:, 0:3] = f.sum(axis=1) - F
+    points = np.asarray(points, dtype=float)
+    residual = np.empty((6, problem.n_samples))  # returned transposed: contiguous columns
+    for start in range(0, problem.n_samples, BLOCK):
+        rows = slice(start, start + BLOCK)
+        residual[:, rows] = _block_residual(forces[rows], cops[rows], moments[rows], points[rows],
+                                            problem.force[rows], problem.moment[rows])
+    return residual.T
+
+
+def _block_residual(forces, cops, moments, points, F, M) -> np.ndarray:
+    # (3, N, B): f[i, k] is component i of contact k over the block's samples
+    f, p, tau = (np.ascontiguousarray(np.transpose(a, (2, 1, 0))) for a in (forces, cops, moments))
+    qx, qy, qz = np.ascontiguousarray(points.T)
+    F, M = np.ascontiguousarray(F.T), np.ascontiguousarray(M.T)
+    sx = sy = sz = mx = my = mz = 0.0
+    for k in range(f.shape[1]):
+        fx, fy, fz = f[0, k], f[1, k], f[2, k]
+        lx, ly, lz = p[0, k] - qx, p[1, k] - qy, p[2, k] - qz
+        sx, sy, sz = sx + fx, sy + fy, sz + fz
+        mx = mx + (ly * fz - lz * fy + tau[0, k])
+        my = my + (lz * fx - lx * fz + tau[1, k])
+        mz = mz + (lx * fy - ly * fx + tau[2, k])
     # demand moment about q: M_O - q x F
-    residual[:, 3] = mx.sum(axis=1) - (M[:, 0] - (q[:, 1] * F[:, 2] - q[:, 2] * F[:, 1]))
-    residual[:, 4] = my.sum(axis=1) - (M[:, 1] - (q[:, 2] * F[:, 0] - q[:, 0] * F[:, 2]))
-    residual[:, 5] = mz.sum(axis=1) - (M[:, 2] - (q[:, 0] * F[:, 1] - q[:, 1] * F[:, 0]))
-    return residual
+    return np.stack([sx - F[0], sy - F[1], sz - F[2],
+                     mx - (M[0] - (qy * F[2] - qz * F[1])),
+                     my - (M[1] - (qz * F[0] - qx * F[2])),
+                     mz - (M[2] - (qx * F[1] - qy * F[0]))])
 
 
 def equilibrium_residual(problem: Problem, solution: Solution) -> np.ndarray:
@@ -87,11 +107,14 @@ def centroidal_residual(problem: Problem, solution: Solution) -> np.ndarray:
 def trajectory_size(problem: Problem) -> float:
     """Length scale L [m] of the trajectory: the diagonal of the box holding every
     contact position (all samples, all contacts) and every CoM position, at least 1 m."""
-    points = problem.contact_positions.reshape(-1, 3)
-    if problem.com is not None:
-        points = np.concatenate([points, problem.com])
-    extent = points.max(axis=0) - points.min(axis=0)
-    return max(1.0, float(np.sqrt((extent ** 2).sum())))
+    extent = []
+    for i in range(3):  # per component: cheap whatever the memory layout
+        column = problem.contact_positions[..., i]
+        low, high = column.min(), column.max()
+        if problem.com is not None:
+            low, high = min(low, problem.com[:, i].min()), max(high, problem.com[:, i].max())
+        extent.append(float(high - low))
+    return max(1.0, float(np.sqrt(sum(e * e for e in extent))))
 
 
 def equilibrium_tolerance(problem: Problem, relative: float = RELATIVE_TOLERANCE) -> EquilibriumTolerance:

@@ -103,20 +103,24 @@ def equivalent_cop(forces: np.ndarray, cops: np.ndarray, moments: np.ndarray,
         p' = p + (n x tau) / (n . f) = p + (-tau_y, tau_x, 0) / f_z
 
     with the normal moment ``tau' = tau - (p' - p) x f = (0, 0, tau_z - (dx f_y - dy f_x))``,
-    ``(dx, dy) = p' - p``. Contacts where ``pressing`` (..., N) is False are returned
-    unchanged. Returns new ``(cops, moments)``, both (..., N, 3).
+    ``(dx, dy) = p' - p``. Contacts where ``pressing`` (..., N) is False, and those
+    without a horizontal moment, are returned unchanged (the inputs themselves when no
+    contact changes, else copies). Returns ``(cops, moments)``, both (..., N, 3).
     """
-    fz = np.where(pressing, forces[..., 2], 1.0)
-    dx = np.where(pressing, -moments[..., 1] / fz, 0.0)
-    dy = np.where(pressing, moments[..., 0] / fz, 0.0)
+    move = pressing & ((moments[..., 0] != 0) | (moments[..., 1] != 0))
+    if not move.any():
+        return cops, moments
+    idx = np.nonzero(move)
+    f, tau = forces[idx], moments[idx]  # (M, 3)
+    dx = -tau[:, 1] / f[:, 2]
+    dy = tau[:, 0] / f[:, 2]
     out_cops = np.array(cops, dtype=float)
-    out_cops[..., 0] += dx
-    out_cops[..., 1] += dy
     out_moments = np.array(moments, dtype=float)
-    out_moments[..., 0] = np.where(pressing, 0.0, moments[..., 0])
-    out_moments[..., 1] = np.where(pressing, 0.0, moments[..., 1])
-    out_moments[..., 2] = np.where(
-        pressing, moments[..., 2] - (dx * forces[..., 1] - dy * forces[..., 0]), moments[..., 2])
+    out_cops[idx + (0,)] += dx
+    out_cops[idx + (1,)] += dy
+    out_moments[idx + (0,)] = 0.0
+    out_moments[idx + (1,)] = 0.0
+    out_moments[idx + (2,)] = tau[:, 2] - (dx * f[:, 1] - dy * f[:, 0])
     return out_cops, out_moments
 
 

@@ -173,15 +173,14 @@ def _hold_to_contract(problem: Problem, forces: np.ndarray, cops: np.ndarray,
     """Equivalent CoPs and the equilibrium verdict of the module docstring. Returns the
     new ``(cops, moments)``; ``status`` (T,) is updated in place."""
     tol = equilibrium_tolerance(problem)
-    fz = forces[..., 2]
-    pressing = problem.support & (fz > tol.force)
+    pressing = problem.support & (forces[..., 2] > tol.force)
     cops, moments = equivalent_cop(forces, cops, moments, pressing)
-    horizontal = np.sqrt(moments[..., 0] ** 2 + moments[..., 1] ** 2)
-    stuck = (problem.support & ~pressing & (horizontal > tol.moment)).any(axis=1)
-    status[stuck & (status == Status.OK)] = Status.INADMISSIBLE
-    residual = residual_about(problem, forces, cops, moments, reference_points(problem))
-    force_norm = np.sqrt((residual[:, :3] ** 2).sum(axis=1))
-    moment_norm = np.sqrt((residual[:, 3:] ** 2).sum(axis=1))
+    t, k = np.nonzero(problem.support & ~pressing)  # supporting contacts that do not press
+    stuck = t[np.hypot(moments[t, k, 0], moments[t, k, 1]) > tol.moment]
+    status[stuck[status[stuck] == Status.OK]] = Status.INADMISSIBLE
+    r = residual_about(problem, forces, cops, moments, reference_points(problem))
+    force_norm = np.sqrt(r[:, 0] ** 2 + r[:, 1] ** 2 + r[:, 2] ** 2)
+    moment_norm = np.sqrt(r[:, 3] ** 2 + r[:, 4] ** 2 + r[:, 5] ** 2)
     unbalanced = ((force_norm > tol.force) | (moment_norm > tol.moment)) & (status != Status.FAILED)
     status[unbalanced] = Status.UNBALANCED
     return cops, moments
