@@ -120,3 +120,18 @@ def test_more_than_two_contacts_is_refused_clearly():
         support=[[True, True, True]], half_length=0.02, half_width=0.02, friction=0.6)
     with pytest.raises(grfdist.StrategyError, match="at most 2 contacts"):
         grfdist.solve(problem, "zielinska_trojnacki")
+
+
+def test_the_yaw_residual_under_angular_momentum_makes_the_sample_unbalanced():
+    """DESIGN section 3: with Ldot_G != 0 the yaw equation keeps
+    -(Ldot_G . (c'' - g)) / (c''_z + g); here Ldot_G = (0, 0, 2) N m and c'' = 0, so -2 N m,
+    far beyond the contract's 1e-6 m g L = 5e-4 N m; 1e-7 N m stays within it."""
+    com, acc = [[0.2, 0.05, 0.8]] * 2, [[0, 0, 0]] * 2
+    problem = _problem(com, acc, FEET, ldot=[[0, 0, 2.0], [0, 0, 1e-7]])
+    sol = grfdist.solve(problem, "zielinska_trojnacki")
+    residual = grfdist.equilibrium_residual(problem, sol)
+    np.testing.assert_allclose(residual[:, 5], [-2.0, -1e-7], rtol=1e-6)
+    np.testing.assert_array_equal(sol.status, [Status.UNBALANCED, Status.OK])
+    np.testing.assert_allclose(sol.forces[0], [[0, 0, 375], [0, 0, 125]], atol=1e-12)  # kept
+    closed = grfdist.solve(problem, "zielinska_trojnacki", yaw_moment=True)
+    np.testing.assert_array_equal(closed.status, [Status.OK, Status.OK])
