@@ -31,7 +31,8 @@ from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
-__all__ = ["ParameterError", "ParameterRule", "check_arguments", "check_defaults", "parameter_rules"]
+__all__ = ["ParameterError", "ParameterRule", "check_arguments", "check_defaults", "check_value",
+           "parameter_rules"]
 
 
 class ParameterError(ValueError):
