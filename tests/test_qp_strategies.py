@@ -374,7 +374,9 @@ def test_cop_in_foot_soft_net_wrench_as_in_mc_rtc():
     moment_error = np.linalg.norm(full[:, 3:] - np.cross(centre, full[:, :3]), axis=1)
     np.testing.assert_allclose(soft.extras["net_force_error"], np.linalg.norm(full[:, :3], axis=1))
     np.testing.assert_allclose(soft.extras["net_moment_error"], moment_error)
-    assert (soft.status == Status.INADMISSIBLE).all()  # equilibrium is not met exactly
+    # every residual here exceeds the contract's 1e-6 m g: Strategy.solve marks them unbalanced
+    assert (residual > 1e-6 * WEIGHT).all()
+    assert (soft.status == Status.UNBALANCED).all()
     assert (cop_margin(problem, soft.cops) >= -1e-7).all()
     bad = np.arange(21) >= 17
     assert (residual[bad] > 10.0).all() and (residual[~bad] < 1e-3 * WEIGHT).all()
@@ -402,7 +404,7 @@ def test_cop_in_foot_soft_mode_is_translation_invariant():
     a = grfdist.solve(problem, "cop_in_foot", net_wrench_weight=1e4)
     b = grfdist.solve(moved, "cop_in_foot", net_wrench_weight=1e4)
     counts = a.status_counts()
-    assert counts["ok"] > 20 and counts["inadmissible"] > 20, counts  # both outcomes occur
+    assert counts["ok"] > 20 and counts["unbalanced"] > 20, counts  # both outcomes occur
     np.testing.assert_array_equal(a.status, b.status)
     load = problem.force[:, 2].max()
     np.testing.assert_allclose(b.forces, a.forces, atol=1e-6 * load)
@@ -411,9 +413,13 @@ def test_cop_in_foot_soft_mode_is_translation_invariant():
     np.testing.assert_allclose(b.cops[supported], a.cops[supported] + shift, atol=1e-7)
     for key in ("net_force_error", "net_moment_error"):
         np.testing.assert_allclose(b.extras[key], a.extras[key], atol=1e-9 * load)
-    # tolerances in their own units: loose enough, every sample is ok
+    # the strategy's own tolerances can only tighten the contract's (1e-6 m g, 1e-6 m g L):
+    # loosened, the samples beyond the contract stay unbalanced
     loose = grfdist.solve(problem, "cop_in_foot", net_wrench_weight=1e4,
                           net_force_tolerance=1.0, net_moment_tolerance=1.0)
-    assert (loose.status == Status.OK).all()
+    np.testing.assert_array_equal(loose.status, a.status)
+    tight = grfdist.solve(problem, "cop_in_foot", net_wrench_weight=1e4,
+                          net_force_tolerance=1e-12, net_moment_tolerance=1e-12)
+    assert tight.status_counts()["ok"] < counts["ok"]
     with pytest.raises(grfdist.StrategyError, match="net_moment_tolerance"):
         grfdist.get_strategy("cop_in_foot", net_moment_tolerance=-1.0)

@@ -30,7 +30,9 @@ the body, the CoM ``c`` (the mean supporting sole centre when the problem has no
 ``dM_c = dM_O - c x dF``, so the decision does not depend on where the world origin
 is. A sample is ``inadmissible`` when ``|dF| > net_force_tolerance`` [N] or
 ``|dM_c| > net_moment_tolerance`` [N m]; by default (None) these are ``1e-6 F_z`` N and
-``F_z x 1e-6 m`` N m (the moment error of a one-micrometre CoP shift).
+``F_z x 1e-6 m`` N m (the moment error of a one-micrometre CoP shift). These can
+only tighten the contract every strategy is held to (:meth:`grfdist.Strategy.solve`:
+beyond 1e-6 m g N or 1e-6 m g L N m a sample is ``unbalanced`` whatever they say).
 ``extras["net_force_error"]`` [N] and ``extras["net_moment_error"]`` [N m] hold the two
 norms. ``wrench_weight`` is a small
 tie-break that makes the QP strictly convex (the solution unique). mc_rtc also asks
