@@ -15,7 +15,8 @@ from typing import Any, Mapping
 
 from .events import EVENT_METHODS
 
-__all__ = ["FootMarkers", "LabSettings", "PlateColumns", "SettingsError"]
+__all__ = ["BODY_SIDE_ROLES", "BODY_TRUNK_ROLES", "FootMarkers", "LabSettings", "PlateColumns",
+           "SettingsError"]
 
 
 class SettingsError(ValueError):
@@ -74,6 +75,41 @@ def _schreiber_foot(side: str) -> FootMarkers:
                                    medial_malleolus="TAM")
 
 
+#: landmark roles of the body-segment model (:mod:`grfdist.human.segments`): the trunk's
+#: ``c7`` (7th cervical spinous process) and ``jugular_notch`` (suprasternal notch) ...
+BODY_TRUNK_ROLES = ("c7", "jugular_notch")
+#: ... and, per side (``left`` / ``right``): anterior / posterior superior iliac spines,
+#: acromion, humeral epicondyles, radial / ulnar styloids, 2nd / 5th metacarpal heads,
+#: femoral epicondyles, malleoli, calcaneus, 1st / 5th metatarsal heads
+BODY_SIDE_ROLES = ("asis", "psis", "acromion", "elbow_lateral", "elbow_medial", "wrist_radial",
+                   "wrist_ulnar", "mc2", "mc5", "knee_lateral", "knee_medial", "ankle_lateral",
+                   "ankle_medial", "heel", "mt1", "mt5")
+
+
+def _schreiber_body() -> dict:
+    def side(p: str) -> dict:
+        return {"asis": p + "IAS", "psis": p + "IPS", "acromion": p + "SAE",
+                "elbow_lateral": p + "HLE", "elbow_medial": p + "HME", "wrist_radial": p + "RSP",
+                "wrist_ulnar": p + "UHE", "mc2": p + "HM2", "mc5": p + "HM5",
+                "knee_lateral": p + "FLE", "knee_medial": p + "FME", "ankle_lateral": p + "FAL",
+                "ankle_medial": p + "TAM", "heel": p + "FCC", "mt1": p + "FM1", "mt5": p + "FM5"}
+    return {"trunk": {"c7": "CV7", "jugular_notch": "SJN"}, "left": side("L_"), "right": side("R_")}
+
+
+def _check_body_markers(body: Mapping) -> None:
+    expected = {"trunk": BODY_TRUNK_ROLES, "left": BODY_SIDE_ROLES, "right": BODY_SIDE_ROLES}
+    unknown = sorted(set(body) - set(expected))
+    if unknown:
+        raise SettingsError(f"body_markers: unknown part(s) {unknown}; parts: {sorted(expected)}")
+    for part, roles in expected.items():
+        names = body.get(part, {})
+        if not isinstance(names, Mapping):
+            raise SettingsError(f"body_markers[{part!r}] must map roles to marker names")
+        bad = sorted(set(names) - set(roles))
+        if bad:
+            raise SettingsError(f"body_markers[{part!r}]: unknown role(s) {bad}; roles: {roles}")
+
+
 @dataclass(frozen=True)
 class LabSettings:
     """How to read one laboratory's trials.
@@ -102,6 +138,13 @@ class LabSettings:
       default, which was calibrated on the plates of the Schreiber & Moissenet trials.
     - ``toe_extension``: toe length beyond the metatarsal heads as a fraction of the
       heel-to-metatarsal distance (used when no toe marker exists).
+    - ``body_markers``: the body-segment model's landmarks (``data.demand: markers``,
+      :mod:`grfdist.human.segments`): ``{"trunk": {role: marker}, "left": {...},
+      "right": {...}}`` with the roles :data:`BODY_TRUNK_ROLES` and
+      :data:`BODY_SIDE_ROLES`. In :meth:`from_dict` the roles given replace this
+      dataset's defaults one by one; a role set to None is not recorded.
+    - ``marker_cutoff``: cut-off [Hz] of the zero-lag Butterworth low-pass applied to
+      the markers before the segment model differentiates them (default 6 Hz).
     """
 
     feet: Mapping[str, FootMarkers] = field(default_factory=lambda: {
@@ -117,6 +160,8 @@ class LabSettings:
     heel_strike_method: str = "zeni"
     toe_off_method: str = "acceleration"
     heel_strike_speed: float | None = None
+    body_markers: Mapping[str, Mapping[str, str | None]] = field(default_factory=_schreiber_body)
+    marker_cutoff: float = 6.0
 
     def __post_init__(self):
         if len(self.feet) != 2:
@@ -142,6 +187,9 @@ class LabSettings:
             if not self.heel_strike_speed > 0:
                 raise SettingsError(f"heel_strike_speed must be a positive speed [m/s] or "
                                     f"None, got {self.heel_strike_speed}")
+        _check_body_markers(self.body_markers)
+        if not self.marker_cutoff > 0:
+            raise SettingsError(f"marker_cutoff must be a positive frequency [Hz], got {self.marker_cutoff}")
         if not 0.0 <= self.toe_extension <= 1.0:
             raise SettingsError(f"toe_extension must be a fraction in [0, 1], got {self.toe_extension}")
 
@@ -166,6 +214,12 @@ class LabSettings:
                     value = tuple(PlateColumns(**dict(p)) for p in value)
                 except TypeError as exc:
                     raise SettingsError(f"plates: {exc}") from None
+            elif key == "body_markers":
+                if not isinstance(value, Mapping):
+                    raise SettingsError("body_markers must map 'trunk', 'left', 'right' to roles")
+                default = _schreiber_body()
+                _check_body_markers(value)
+                value = {part: {**default[part], **dict(value.get(part) or {})} for part in default}
             elif key in ("frame", "c3d_frame", "pelvis_markers"):
                 value = tuple(value)
             kwargs[key] = value
