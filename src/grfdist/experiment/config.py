@@ -68,6 +68,11 @@ class OutputConfig(Strict):
     dir: Path | None = Field(None, description="default: results/<name>/")
     figures: bool = True
     samples: bool = True
+    opensim: bool = Field(False, description="write each split as an OpenSim .mot and "
+                          "ExternalLoads .xml (grfdist.experiment.opensim)")
+    opensim_bodies: dict[str, str] = Field(
+        default_factory=lambda: {"L": "calcn_l", "R": "calcn_r"},
+        description="contact name -> OpenSim body the ExternalLoads apply its force to")
 
 
 class SweepConfig(Strict):
@@ -113,6 +118,9 @@ class RecordedData(Strict):
     threshold: PositiveFloat = Field(20.0, description="N, a plate carries its foot above this")
     trials: list[str] | None = Field(None, description="trial .trc files relative to dir; None: all")
     settings: dict[str, Any] = Field(default_factory=dict)
+    demand: Literal["plates", "markers"] = Field(
+        "plates", description="total wrench from the plates, or from the markers' body-segment "
+        "model (grfdist.human.segments; the plates then give only the scores)")
 
     @model_validator(mode="after")
     def _settings_are_valid(self):

@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..human.validation import CITATION, SUMMARY_COLUMNS, ValidationResult, validate
+from ..human.validation import (CITATION, SUMMARY_COLUMNS, TOTAL_SUMMARY_COLUMNS,
+                                ValidationResult, validate)
 from .config import ExperimentConfig, config_yaml
 from .output import atomic_folder, environment_versions, git_commit, write_json
 from .results import Result, RunError
@@ -33,8 +34,10 @@ def run_validation(cfg: ExperimentConfig, *, out_dir=None, write=True) -> Result
     try:
         folder = data.folder()
         trials = None if data.trials is None else [folder / t for t in data.trials]
-        outcome = validate(folder, strategies, oracle=data.oracle, settings=data.lab_settings(),
-                           threshold=data.threshold, trials=trials, margin=data.margin)
+        settings = data.lab_settings()
+        outcome = validate(folder, strategies, oracle=data.oracle, settings=settings,
+                           threshold=data.threshold, trials=trials, margin=data.margin,
+                           demand=data.demand, keep_solutions=cfg.output.opensim)
     except (ValueError, OSError) as exc:
         raise RunError(f"data: {exc}") from None
     for note in outcome.notes:
@@ -45,6 +48,9 @@ def run_validation(cfg: ExperimentConfig, *, out_dir=None, write=True) -> Result
         result.out_dir = Path(out_dir) if out_dir is not None else cfg.output_dir()
         with atomic_folder(result.out_dir) as staging:
             write_validation(outcome, staging, figures=cfg.output.figures)
+            if cfg.output.opensim:
+                _write_opensim(outcome, staging / "opensim", cfg.output.opensim_bodies,
+                               settings.frame)
             (staging / "config.yaml").write_text(config_yaml(cfg))
             result.timings["total"] = time.perf_counter() - start
             write_json(staging / "manifest.json", {
@@ -55,13 +61,28 @@ def run_validation(cfg: ExperimentConfig, *, out_dir=None, write=True) -> Result
     return result
 
 
+def _write_opensim(outcome: ValidationResult, folder: Path, bodies: dict, frame) -> None:
+    """Each (trial, strategy) split as ``<trial>_<strategy>.mot`` / ``.xml`` in the
+    trial's laboratory frame (:mod:`.opensim`)."""
+    from .opensim import file_stem, write_split
+    for (trial, label), (problem, solution) in outcome.solutions.items():
+        write_split(folder, file_stem(trial, label), problem, solution, bodies, frame)
+
+
 def _markdown(summary: pd.DataFrame, support: str) -> str:
     cols = SUMMARY_COLUMNS + ["vertical_rmse_bw_median", "free_moment_rmse_mean", "failed_trials"]
+    demand = summary["demand"].iloc[0] if len(summary) and "demand" in summary else "plates"
+    totals = ["strategy"] + TOTAL_SUMMARY_COLUMNS
     return "\n".join([
         f"# Validation against measured double support ({support})", "", f"Data: {CITATION}", "",
-        "Errors over the measured double support (both plates > 20 N); RMSE in % body "
+        f"Demand (total wrench) from the {demand}"
+        + (" (body-segment model; the plates give only the scores)." if demand == "markers" else "."),
+        "", "Errors over the measured double support (both plates > 20 N); RMSE in % body "
         "weight, CoP error in mm, free moment RMSE in N m; mean over trials unless named.",
-        "", markdown_table(summary[cols])]) + "\n"
+        "", markdown_table(summary[cols]), "",
+        "Predicted total (sum over the feet) against the plates' sum over the Problem's "
+        "window; ZMP error: mean distance [mm] to the plates' combined CoP.", "",
+        markdown_table(summary[totals])]) + "\n"
 
 
 def _figure(name: str, trace: dict, path: Path) -> None:
@@ -78,6 +99,12 @@ def _figure(name: str, trace: dict, path: Path) -> None:
         if window.any():
             ax.axvspan(t[window][0], t[window][-1], color="0.9", label="measured double support")
         ax.plot(t, trace["measured"][:, k] / bw, color="k", lw=2.0, label="measured")
+        if "total_plates" in trace:
+            ax.plot(t, trace["total_plates"] / bw, color="0.4", lw=1.0, ls="--",
+                    label="total, plates")
+            if trace.get("demand") == "markers":
+                ax.plot(t, trace["total_demand"] / bw, color="0.4", lw=1.0, ls=":",
+                        label="total, markers (demand)")
         for label, fz in trace["predicted"].items():
             ax.plot(t, fz[:, k] / bw, lw=1.0, label=label)
         if window.any():

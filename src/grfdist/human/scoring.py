@@ -12,6 +12,12 @@ the walking heading ``psi``: ``ap = f_x cos psi + f_y sin psi``,
 - free moment: ``sqrt(mean_t (tau_z,pred - tau_z,meas)^2)`` [N m].
 
 The pooled scores of a trial are the means over its two feet.
+
+The total (:func:`score_total`, over the Problem's whole window, where the plates see
+the whole ground reaction): RMSE of the predicted total force against the plates'
+sum per component [% BW], and the mean horizontal distance [mm] between the
+predicted wrench's ZMP and the plates' combined CoP on the same plane (both the point
+of that plane about which the wrench has no horizontal moment).
 """
 
 from __future__ import annotations
@@ -20,7 +26,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["COMPONENTS", "FootScores", "pearson_r", "rmse", "score_split"]
+from ..problem import line_of_action_point
+
+__all__ = ["COMPONENTS", "FootScores", "pearson_r", "rmse", "score_split", "score_total"]
 
 COMPONENTS = ("vertical", "ap", "ml")
 
@@ -81,4 +89,23 @@ def score_split(pred_forces, pred_cops, pred_free, meas_forces, meas_cops, meas_
             cop_error_mm=float(1000.0 * np.mean(cop_err)) if cop_err.size else float("nan"),
             free_moment_rmse=rmse(np.asarray(pred_free)[:, k], np.asarray(meas_free)[:, k]),
             samples=int(pred_forces.shape[0])))
+    return out
+
+
+def score_total(pred_force, pred_moment, meas_force, meas_moment, heading, weight: float,
+                height) -> dict:
+    """Scores of a predicted total wrench against the measured one, both (S, 3) force
+    [N] and moment about the origin [N m]: ``total_<component>_rmse_bw`` [% BW] for
+    :data:`COMPONENTS` and ``zmp_error_mm``, the ZMPs on the plane z = ``height`` [m]."""
+    if not weight > 0:
+        raise ValueError(f"weight must be a positive body weight in N, got {weight}")
+    pred_force, meas_force = np.asarray(pred_force, float), np.asarray(meas_force, float)
+    p, m = _components(pred_force, heading), _components(meas_force, heading)
+    out = {f"total_{c}_rmse_bw": 100.0 * rmse(p[c], m[c]) / weight for c in COMPONENTS}
+    if pred_force.shape[0] == 0:
+        return {**out, "zmp_error_mm": float("nan")}
+    zmp_pred = line_of_action_point(pred_force, np.asarray(pred_moment, float), height)
+    zmp_meas = line_of_action_point(meas_force, np.asarray(meas_moment, float), height)
+    out["zmp_error_mm"] = float(1000.0 * np.mean(np.linalg.norm(zmp_pred[:, :2] - zmp_meas[:, :2],
+                                                                axis=1)))
     return out

@@ -148,22 +148,34 @@ class Trial:
         idx = _longest_run(span & total_ok)
         return idx, kin[idx]
 
-    def problem(self, support: str = "kinematic", margin: float = 0.0) -> tuple[Problem, np.ndarray]:
+    def problem(self, support: str = "kinematic", margin: float = 0.0,
+                body=None) -> tuple[Problem, np.ndarray]:
         """(Problem, index of its samples in the trial) for ``support`` = 'kinematic'
         (gait events from markers; ``margin`` [s] widens each stance at both ends) or
-        'plates' (oracle support mask)."""
+        'plates' (oracle support mask). ``body``: None takes the demand from the plates;
+        a :class:`grfdist.human.segments.BodyDemand` sampled at :attr:`time` takes it
+        from the body's motion, ``F = m (c'' - g)``, ``M_O = c x F + Ldot_G``."""
         idx, mask = self.window(support, margin)
         if idx.size == 0:
             raise TrialError(f"trial {self.name}: empty {support} window")
         g = [self.geometry[f] for f in self.feet]
-        positions = np.stack([geo.centre[idx] for geo in g], axis=1)
-        yaw = np.stack([geo.yaw[idx] for geo in g], axis=1)
-        problem = Problem.from_wrench(
-            force=self.force[idx], moment=self.moment[idx], contact_positions=positions,
+        contacts = dict(
+            contact_positions=np.stack([geo.centre[idx] for geo in g], axis=1),
             support=mask, half_length=[geo.half_length for geo in g],
             half_width=[geo.half_width for geo in g], friction=FRICTION,
-            contact_yaw=yaw, ankle_offset=[geo.ankle_offset for geo in g],
-            gravity=self.gravity, names=self.feet, time=self.time[idx], mass=self.mass)
+            contact_yaw=np.stack([geo.yaw[idx] for geo in g], axis=1),
+            ankle_offset=[geo.ankle_offset for geo in g], gravity=self.gravity,
+            names=self.feet, time=self.time[idx])
+        if body is None:
+            problem = Problem.from_wrench(force=self.force[idx], moment=self.moment[idx],
+                                          mass=self.mass, **contacts)
+        else:
+            if len(body.com) != len(self.time):
+                raise TrialError(f"trial {self.name}: the body demand has {len(body.com)} "
+                                 f"samples, the trial {len(self.time)}")
+            problem = Problem.from_arrays(mass=body.mass, com=body.com[idx],
+                                          com_acc=body.com_acc[idx],
+                                          angmom_rate=body.angmom_rate[idx], **contacts)
         return problem, idx
 
 

@@ -23,11 +23,14 @@ import pandas as pd
 from ..equilibrium import equilibrium_residual
 from ..registry import available_strategies, get_strategy
 from ..solution import Status
-from .scoring import COMPONENTS, score_split
+from .anthropometrics import read_sexes
+from .readers import read_trc
+from .scoring import COMPONENTS, score_split, score_total
+from .segments import SegmentError, body_demand, body_model
 from .settings import LabSettings
 from .trial import Trial, load_trial, trial_condition
 
-__all__ = ["CITATION", "SUMMARY_COLUMNS", "PreparedTrial", "ValidationResult", "default_data_dir",
+__all__ = ["CITATION", "SUMMARY_COLUMNS", "TOTAL_SUMMARY_COLUMNS", "PreparedTrial", "ValidationResult", "default_data_dir",
            "evaluate", "event_errors", "find_trials", "prepare", "read_masses", "summarise", "validate"]
 
 CITATION = ("Schreiber C. & Moissenet F. (2019). A multimodal dataset of human gait at "
@@ -41,6 +44,11 @@ EXTRA_SUMMARY_COLUMNS = ["support", "vertical_rmse_bw_median", "ap_rmse_bw_media
                          "ml_r_mean", "cop_error_mm_median", "cop_error_mm_max",
                          "free_moment_rmse_mean", "failed_trials", "max_force_residual",
                          "max_moment_residual", "non_ok_samples"]
+#: scores of the predicted total over the Problem's window and where the demand came from
+TOTAL_SUMMARY_COLUMNS = ["demand", "total_vertical_rmse_bw_mean", "total_ap_rmse_bw_mean",
+                         "total_ml_rmse_bw_mean", "zmp_error_mm_mean"]
+TOTAL_SCORES = ["total_vertical_rmse_bw", "total_ap_rmse_bw", "total_ml_rmse_bw", "zmp_error_mm"]
+DEMANDS = ("plates", "markers")
 
 SUPPORT_LABELS = {"kinematic": "kinematic events", "plates": "plates (oracle)"}
 
@@ -48,12 +56,14 @@ SUPPORT_LABELS = {"kinematic": "kinematic events", "plates": "plates (oracle)"}
 @dataclass
 class ValidationResult:
     """``validation`` (one row per strategy x trial x component), ``summary`` (one row
-    per strategy), ``traces`` per trial for the figures, ``notes`` (warnings)."""
+    per strategy), ``traces`` per trial for the figures, ``notes`` (warnings),
+    ``solutions`` (trial, label) -> (problem, solution) when kept."""
 
     validation: pd.DataFrame
     summary: pd.DataFrame
     traces: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
+    solutions: dict = field(default_factory=dict)
 
 
 def default_data_dir() -> Path | None:
@@ -109,8 +119,19 @@ def _label(name: str, params: dict) -> str:
     return name + "(" + ", ".join(f"{k}={v}" for k, v in sorted(params.items())) + ")"
 
 
-def _score_rows(trial: Trial, label: str, support: str, solution, problem, idx) -> list[dict]:
-    """The component rows of one strategy on one trial."""
+def _total_scores(trial: Trial, solution, problem, idx) -> dict:
+    """The predicted total wrench (sum over the feet) against the plates' sum over the
+    Problem's whole window (:func:`.scoring.score_total`)."""
+    force = solution.forces.sum(axis=1)
+    moment = (np.cross(solution.cops, solution.forces) + solution.moments).sum(axis=1)
+    return score_total(force, moment, trial.force[idx], trial.moment[idx], problem.heading_yaw,
+                       trial.mass * trial.gravity, problem.ground_height)
+
+
+def _score_rows(trial: Trial, label: str, support: str, solution, problem, idx,
+                demand: str = "plates") -> list[dict]:
+    """The component rows of one strategy on one trial (each row also carries the
+    scores of the predicted total, :data:`TOTAL_SCORES`)."""
     window = trial.measured_double_support[idx]
     residual = equilibrium_residual(problem, solution)
     heading = problem.heading_yaw[window]
@@ -119,9 +140,9 @@ def _score_rows(trial: Trial, label: str, support: str, solution, problem, idx) 
                          solution.moments[window, :, 2], meas.forces[idx][window],
                          meas.cops[idx][window], meas.free_moments[idx][window], heading,
                          trial.mass * trial.gravity)
-    base = {"strategy": label, "support": support, "trial": trial.name,
+    base = {"strategy": label, "support": support, "demand": demand, "trial": trial.name,
             "subject": trial.subject, "condition": trial_condition(trial.name),
-            "samples": int(window.sum()),
+            "samples": int(window.sum()), **_total_scores(trial, solution, problem, idx),
             "max_force_residual": float(np.abs(residual[:, :3]).max()),
             "max_moment_residual": float(np.abs(residual[:, 3:]).max()),
             "non_ok_samples": int((solution.status[window] != Status.OK).sum()), "error": ""}
@@ -143,8 +164,9 @@ def _score_rows(trial: Trial, label: str, support: str, solution, problem, idx) 
     return rows
 
 
-def _failed_rows(trial: Trial, label: str, support: str, error: str) -> list[dict]:
-    return [{"strategy": label, "support": support, "trial": trial.name,
+def _failed_rows(trial: Trial, label: str, support: str, error: str,
+                 demand: str = "plates") -> list[dict]:
+    return [{"strategy": label, "support": support, "demand": demand, "trial": trial.name,
              "subject": trial.subject, "condition": trial_condition(trial.name),
              "component": comp, "value": np.nan, "r": np.nan, "error": error}
             for comp in COMPONENTS + ("cop", "free_moment")]
@@ -172,24 +194,30 @@ def summarise(validation: pd.DataFrame) -> pd.DataFrame:
                    max_force_residual=by["vertical"].get("max_force_residual", pd.Series()).max(),
                    max_moment_residual=by["vertical"].get("max_moment_residual", pd.Series()).max(),
                    non_ok_samples=by["vertical"].get("non_ok_samples", pd.Series()).sum())
+        row["demand"] = group["demand"].iloc[0] if "demand" in group else "plates"
+        for key in TOTAL_SCORES:
+            row[key + "_mean"] = by["vertical"].get(key, pd.Series(dtype=float)).mean()
         rows.append(row)
     table = pd.DataFrame(rows)
+    columns = SUMMARY_COLUMNS + EXTRA_SUMMARY_COLUMNS + TOTAL_SUMMARY_COLUMNS
     if table.empty:
-        return pd.DataFrame(columns=SUMMARY_COLUMNS + EXTRA_SUMMARY_COLUMNS)
-    return table[SUMMARY_COLUMNS + EXTRA_SUMMARY_COLUMNS].sort_values(
+        return pd.DataFrame(columns=columns)
+    return table[columns].sort_values(
         "vertical_rmse_bw_mean", na_position="last").reset_index(drop=True)
 
 
 @dataclass
 class PreparedTrial:
     """A loaded trial with its Problem (``index``: the Problem's samples in the trial;
-    ``support`` 'kinematic' or 'plates'; ``margin`` [s] the stance widening)."""
+    ``support`` 'kinematic' or 'plates'; ``margin`` [s] the stance widening; ``demand``
+    'plates' or 'markers', where the Problem's total wrench came from)."""
 
     trial: Trial
     problem: object
     index: np.ndarray
     support: str
     margin: float = 0.0
+    demand: str = "plates"
 
     @property
     def support_label(self) -> str:
@@ -201,12 +229,21 @@ class PreparedTrial:
 
 def prepare(data_dir, oracle: bool = False, *, settings: LabSettings | None = None,
             masses: dict | None = None, threshold: float = 20.0, trials=None,
-            notes: list | None = None, margin: float = 0.0) -> list[PreparedTrial]:
+            notes: list | None = None, margin: float = 0.0, demand: str = "plates",
+            sexes: dict | None = None) -> list[PreparedTrial]:
     """Load the trials of ``data_dir`` (or the ``trials`` paths) and build their
     Problems (support from kinematic events, each stance widened by ``margin`` s at
-    both ends, or from the plates with ``oracle``). Warnings (missing markers,
-    fallbacks) are appended to ``notes``."""
+    both ends, or from the plates with ``oracle``). ``demand`` 'plates': the total
+    wrench is the plates' sum; 'markers': it comes from the body-segment model of the
+    markers (:mod:`.segments`, tables chosen by ``sexes`` subject -> 'male' / 'female',
+    default from ``anthropometrics.csv``; cut-off ``settings.marker_cutoff``).
+    Warnings (missing markers, fallbacks, estimated segments) go to ``notes``."""
+    if demand not in DEMANDS:
+        raise ValueError(f"demand must be one of {DEMANDS}, got {demand!r}")
     support = "plates" if oracle else "kinematic"
+    settings = settings or LabSettings()
+    if demand == "markers" and sexes is None:
+        sexes = read_sexes(data_dir) if data_dir is not None else {}
     paths = [Path(p) for p in trials] if trials is not None else find_trials(data_dir)
     if not paths:
         raise FileNotFoundError(f"no trials (.trc with a _grf.mot) under {data_dir}")
@@ -223,40 +260,60 @@ def prepare(data_dir, oracle: bool = False, *, settings: LabSettings | None = No
                                threshold=threshold)
         if notes is not None:
             notes += [f"{path.stem}: {w.message}" for w in caught]
-        problem, idx = trial.problem(support, margin)
-        out.append(PreparedTrial(trial, problem, idx, support, margin))
+        body = None
+        if demand == "markers":
+            markers = read_trc(path, default_units=settings.marker_units)
+            try:
+                model = body_model(markers, settings.body_markers, settings.frame,
+                                   masses[subject], sexes.get(subject), settings.marker_cutoff)
+            except SegmentError as exc:
+                raise SegmentError(f"{path.name}: {exc}") from None
+            body = body_demand(model, trial.time)
+            if notes is not None:
+                notes += [f"{path.stem}: {note}" for note in model.notes]
+        problem, idx = trial.problem(support, margin, body=body)
+        out.append(PreparedTrial(trial, problem, idx, support, margin, demand))
     return out
 
 
-def evaluate(prepared: list[PreparedTrial], strategies=None) -> ValidationResult:
+def evaluate(prepared: list[PreparedTrial], strategies=None,
+             keep_solutions: bool = False) -> ValidationResult:
     """Solve and score every prepared trial with ``strategies`` (None: every
-    registered one; else names or (name, params) pairs)."""
+    registered one; else names or (name, params) pairs). ``keep_solutions`` keeps
+    ``(problem, solution)`` per (trial, strategy label) in ``result.solutions``."""
     rows: list[dict] = []
     traces: dict = {}
     notes: list[str] = []
+    solutions: dict = {}
     for item in prepared:
         trial, problem, idx, support = item.trial, item.problem, item.index, item.support_label
         trace = {"time": problem.time, "measured": trial.measured.forces[idx, :, 2],
                  "window": trial.measured_double_support[idx], "feet": trial.feet,
-                 "weight": trial.mass * trial.gravity, "predicted": {}}
+                 "weight": trial.mass * trial.gravity, "predicted": {},
+                 "total_plates": trial.force[idx, 2], "total_demand": problem.force[:, 2],
+                 "demand": item.demand}
         for name, params in _strategy_list(strategies):
             label = _label(name, params)
             try:
                 solution = get_strategy(name, **params).solve(problem)
             except Exception as exc:  # one failing strategy must not stop the others
-                rows += _failed_rows(trial, label, support, f"{type(exc).__name__}: {exc}")
+                rows += _failed_rows(trial, label, support, f"{type(exc).__name__}: {exc}",
+                                     item.demand)
                 notes.append(f"{trial.name}: {label} failed: {exc}")
                 continue
-            rows += _score_rows(trial, label, support, solution, problem, idx)
+            rows += _score_rows(trial, label, support, solution, problem, idx, item.demand)
             trace["predicted"][label] = solution.forces[..., 2]
+            if keep_solutions:
+                solutions[(trial.name, label)] = (problem, solution)
         traces[trial.name] = trace
     validation = pd.DataFrame(rows)
-    return ValidationResult(validation, summarise(validation), traces, notes)
+    return ValidationResult(validation, summarise(validation), traces, notes, solutions)
 
 
 def validate(data_dir, strategies=None, oracle: bool = False, *,
              settings: LabSettings | None = None, masses: dict | None = None,
-             threshold: float = 20.0, trials=None, margin: float = 0.0) -> ValidationResult:
+             threshold: float = 20.0, trials=None, margin: float = 0.0,
+             demand: str = "plates", keep_solutions: bool = False) -> ValidationResult:
     """Run ``strategies`` (None: every registered one; else names or (name, params)
     pairs) over the trials of ``data_dir`` (or the ``trials`` paths given).
 
@@ -264,11 +321,13 @@ def validate(data_dir, strategies=None, oracle: bool = False, *,
     from the plates (labelled ``plates (oracle)``). ``margin`` [s] widens each
     kinematic stance at both ends (labelled in the ``support`` column). ``masses``
     subject -> kg defaults to the ``anthropometrics.csv`` found under ``data_dir``.
+    ``demand``: 'plates' (the plates' sum) or 'markers' (the body-segment model).
     """
     notes: list[str] = []
     prepared = prepare(data_dir, oracle, settings=settings, masses=masses,
-                       threshold=threshold, trials=trials, notes=notes, margin=margin)
-    result = evaluate(prepared, strategies)
+                       threshold=threshold, trials=trials, notes=notes, margin=margin,
+                       demand=demand)
+    result = evaluate(prepared, strategies, keep_solutions)
     result.notes = notes + result.notes
     return result
 

@@ -1,0 +1,128 @@
+"""The chain from kinematics: ``data.demand: markers`` (the Problem's demand from the
+body-segment model, the plates only scoring), the scores of the predicted total, and
+the OpenSim export of a split read back with the project's readers."""
+
+import numpy as np
+import pytest
+
+import grfdist
+from grfdist.examples import double_support_transfer
+from grfdist.experiment.config import load_config
+from grfdist.experiment.loading import ConfigError
+from grfdist.experiment.opensim import OPENSIM_FRAME, write_split
+from grfdist.human.frames import to_z_up
+from grfdist.human.readers import read_external_loads, read_mot
+from grfdist.human.scoring import score_total
+from grfdist.human.validation import TOTAL_SUMMARY_COLUMNS, default_data_dir, evaluate, prepare
+
+DATA = default_data_dir()
+needs_data = pytest.mark.skipif(DATA is None, reason="gait data folder not found (set GRFDIST_GAIT_DATA)")
+TRIAL = "schreiber2019/2014050/2014050_C5_05.trc"
+
+
+def _validation_config(**data):
+    return {"name": "v", "data": {"dir": "/nowhere", **data}, "strategies": "all"}
+
+
+def test_demand_is_a_config_field_plates_by_default():
+    cfg, _ = load_config(_validation_config())
+    assert cfg.data.demand == "plates"
+    cfg, _ = load_config(_validation_config(), ["data.demand=markers"])
+    assert cfg.data.demand == "markers"
+    with pytest.raises(ConfigError, match="demand"):
+        load_config(_validation_config(demand="imu"))
+    cfg, _ = load_config(_validation_config(settings={"marker_cutoff": 8.0}))
+    assert cfg.data.lab_settings().marker_cutoff == 8.0
+
+
+def test_total_scores_see_a_force_offset_and_a_shifted_zmp():
+    n, weight = 50, 700.0
+    force = np.tile([10.0, 0.0, 700.0], (n, 1))
+    zmp = np.column_stack([np.linspace(0, 0.3, n), np.full(n, 0.05), np.zeros(n)])
+    moment = np.cross(zmp, force)
+    heading = np.zeros(n)
+    exact = score_total(force, moment, force, moment, heading, weight, 0.0)
+    assert all(abs(v) < 1e-9 for v in exact.values())
+    heavier = force + [0.0, 0.0, 35.0]  # + 5 % BW vertically, same ZMP
+    scores = score_total(heavier, np.cross(zmp, heavier), force, moment, heading, weight, 0.0)
+    assert scores["total_vertical_rmse_bw"] == pytest.approx(5.0)
+    assert scores["zmp_error_mm"] == pytest.approx(0.0, abs=1e-9)
+    shifted = np.cross(zmp + [0.0, 0.010, 0.0], force)  # ZMP 10 mm to the left
+    scores = score_total(force, shifted, force, moment, heading, weight, 0.0)
+    assert scores["zmp_error_mm"] == pytest.approx(10.0)
+    assert scores["total_ap_rmse_bw"] == pytest.approx(0.0, abs=1e-12)
+
+
+@needs_data
+def test_markers_demand_feeds_every_strategy_and_the_plates_only_score():
+    plates = prepare(DATA, trials=[DATA / TRIAL])[0]
+    markers = prepare(DATA, trials=[DATA / TRIAL], demand="markers")[0]
+    assert np.array_equal(plates.index, markers.index)
+    assert markers.problem.com is not None and plates.problem.com is None
+    bw = plates.trial.mass * 9.81
+    gap = markers.problem.force[:, 2] - plates.problem.force[:, 2]
+    assert 0.1 < 100 * np.sqrt(np.mean(gap ** 2)) / bw < 15.0  # differs, but close
+    result = evaluate([plates, markers], ["rocker_lever", "pseudo_inverse"])
+    rows = result.validation[result.validation.component == "vertical"]
+    assert set(rows["demand"]) == {"plates", "markers"}
+    by = rows.set_index(["demand", "strategy"])
+    for strategy in ("rocker_lever", "pseudo_inverse"):
+        assert by.loc[("plates", strategy), "total_vertical_rmse_bw"] < 1e-9
+        assert by.loc[("plates", strategy), "zmp_error_mm"] < 1e-6
+        assert by.loc[("markers", strategy), "total_vertical_rmse_bw"] == pytest.approx(
+            100 * np.sqrt(np.mean(gap ** 2)) / bw, rel=1e-6)
+        assert by.loc[("markers", strategy), "zmp_error_mm"] > 1.0
+    assert set(TOTAL_SUMMARY_COLUMNS) <= set(result.summary.columns)
+
+
+def _read_back(mot, xml):
+    """Per body: force, point, torque (T, 3) in grfdist's frame, through the readers."""
+    table = read_mot(mot)
+    out = {}
+    for ef in read_external_loads(xml):
+        block = lambda p: to_z_up(table[[p + a for a in "xyz"]].to_numpy(), OPENSIM_FRAME)  # noqa: E731
+        out[ef.body] = tuple(block(p) for p in (ef.force_identifier, ef.point_identifier,
+                                                ef.torque_identifier))
+    return table["time"].to_numpy(), out
+
+
+def test_opensim_export_reads_back_to_a_micronewton(tmp_path):
+    problem = double_support_transfer(41)
+    solution = grfdist.solve(problem, "min_friction")
+    bodies = {"L": "calcn_l", "R": "calcn_r"}
+    mot, xml = write_split(tmp_path, "walk_min_friction", problem, solution, bodies)
+    header = mot.read_text().splitlines()
+    assert header[5] == "endheader" and header[6].split("\t")[:2] == ["time", "l_ground_force_vx"]
+    time, loads = _read_back(mot, xml)
+    np.testing.assert_allclose(time, problem.time, atol=1e-9)
+    assert set(loads) == {"calcn_l", "calcn_r"}
+    for k, name in enumerate(problem.names):
+        force, point, torque = loads[bodies[name]]
+        np.testing.assert_allclose(force, solution.forces[:, k], atol=1e-6, rtol=0)
+        np.testing.assert_allclose(point, solution.cops[:, k], atol=1e-9, rtol=0)
+        np.testing.assert_allclose(torque, solution.moments[:, k], atol=1e-6, rtol=0)
+    # OpenSim's ground frame: Y up carries the vertical force
+    table = read_mot(mot)
+    np.testing.assert_allclose(table["r_ground_force_vy"], solution.forces[:, 1, 2], atol=1e-6)
+
+
+def test_opensim_export_names_a_contact_without_a_body(tmp_path):
+    problem = double_support_transfer(5)
+    solution = grfdist.solve(problem, "pseudo_inverse")
+    with pytest.raises(ValueError, match="opensim_bodies"):
+        write_split(tmp_path, "x", problem, solution, {"L": "calcn_l"})
+
+
+def test_a_generated_gait_run_writes_opensim_files(tmp_path):
+    from grfdist.experiment.runner import run_experiment
+    from grfdist.experiment.config import DEFAULT_CONFIG
+    result = run_experiment(DEFAULT_CONFIG, overrides=[
+        "output.opensim=true", "output.figures=false",
+        "strategies=[{name: pseudo_inverse}, {name: kajita_ratio}]"], out_dir=tmp_path / "run")
+    files = sorted(p.name for p in (result.out_dir / "opensim").iterdir())
+    assert files == ["kajita_ratio.mot", "kajita_ratio.xml", "pseudo_inverse.mot", "pseudo_inverse.xml"]
+    time, loads = _read_back(result.out_dir / "opensim" / "kajita_ratio.mot",
+                             result.out_dir / "opensim" / "kajita_ratio.xml")
+    solution = next(s for s in result.solutions if s.strategy == "kajita_ratio")
+    total = sum(f for f, _, _ in loads.values())
+    np.testing.assert_allclose(total, solution.forces.sum(axis=1), atol=1e-6)
