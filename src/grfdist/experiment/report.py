@@ -32,6 +32,8 @@ def write_run(result, start: float) -> Path:
             t0 = time.perf_counter()
             figures = write_figures(problem, result.solutions, folder / "figures")
             result.timings["figures"] = time.perf_counter() - t0
+        if cfg.output.opensim:
+            _write_opensim(result, folder / "opensim")
         (folder / "config.yaml").write_text(config_yaml(cfg))
         versions = environment_versions()
         result.timings["total"] = time.perf_counter() - start
@@ -50,6 +52,14 @@ def write_run(result, start: float) -> Path:
             + ["manifest.json"],
         })
     return result.out_dir
+
+
+def _write_opensim(result, folder: Path) -> None:
+    """Each strategy's split as ``<strategy>.mot`` / ``.xml`` in OpenSim's ground frame."""
+    from .opensim import file_stem, write_split
+    for solution in result.solutions:
+        write_split(folder, file_stem(solution.strategy), result.problem, solution,
+                    result.config.output.opensim_bodies)
 
 
 def _report(result, summary_md: str, figures: list[Path], versions: dict) -> str:
