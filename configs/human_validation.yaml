@@ -15,4 +15,5 @@ data:
   oracle: false
   margin: 0.0
   threshold: 20.0
+  demand: plates     # or markers: total wrench from the body-segment model (plates only score)
 strategies: all

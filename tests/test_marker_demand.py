@@ -75,6 +75,17 @@ def test_markers_demand_feeds_every_strategy_and_the_plates_only_score():
     assert set(TOTAL_SUMMARY_COLUMNS) <= set(result.summary.columns)
 
 
+@needs_data
+def test_marker_lead_takes_the_body_demand_earlier_on_the_markers_clock():
+    from grfdist.human.settings import LabSettings
+    base = prepare(DATA, trials=[DATA / TRIAL], demand="markers")[0]
+    lead = prepare(DATA, trials=[DATA / TRIAL], demand="markers",
+                   settings=LabSettings(marker_lead=0.02))[0]
+    assert np.array_equal(base.index, lead.index)
+    # plates at 1 kHz: 20 ms are 20 samples
+    np.testing.assert_allclose(lead.problem.force[20:], base.problem.force[:-20], atol=1e-6)
+
+
 def _read_back(mot, xml):
     """Per body: force, point, torque (T, 3) in grfdist's frame, through the readers."""
     table = read_mot(mot)

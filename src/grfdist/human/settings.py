@@ -10,6 +10,7 @@ mapping), so a recording from another laboratory loads without code changes.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, fields, replace
 from typing import Any, Mapping
 
@@ -145,6 +146,9 @@ class LabSettings:
       dataset's defaults one by one; a role set to None is not recorded.
     - ``marker_cutoff``: cut-off [Hz] of the zero-lag Butterworth low-pass applied to
       the markers before the segment model differentiates them (default 6 Hz).
+    - ``marker_lead``: time [s] by which the marker recording leads the plates'
+      clock; the body demand at plate time t is the markers' at t - marker_lead
+      (default 0: the files' own time stamps).
     """
 
     feet: Mapping[str, FootMarkers] = field(default_factory=lambda: {
@@ -162,6 +166,7 @@ class LabSettings:
     heel_strike_speed: float | None = None
     body_markers: Mapping[str, Mapping[str, str | None]] = field(default_factory=_schreiber_body)
     marker_cutoff: float = 6.0
+    marker_lead: float = 0.0
 
     def __post_init__(self):
         if len(self.feet) != 2:
@@ -188,6 +193,8 @@ class LabSettings:
                 raise SettingsError(f"heel_strike_speed must be a positive speed [m/s] or "
                                     f"None, got {self.heel_strike_speed}")
         _check_body_markers(self.body_markers)
+        if not math.isfinite(self.marker_lead):
+            raise SettingsError(f"marker_lead must be a finite time [s], got {self.marker_lead}")
         if not self.marker_cutoff > 0:
             raise SettingsError(f"marker_cutoff must be a positive frequency [Hz], got {self.marker_cutoff}")
         if not 0.0 <= self.toe_extension <= 1.0:

@@ -236,7 +236,8 @@ def prepare(data_dir, oracle: bool = False, *, settings: LabSettings | None = No
     both ends, or from the plates with ``oracle``). ``demand`` 'plates': the total
     wrench is the plates' sum; 'markers': it comes from the body-segment model of the
     markers (:mod:`.segments`, tables chosen by ``sexes`` subject -> 'male' / 'female',
-    default from ``anthropometrics.csv``; cut-off ``settings.marker_cutoff``).
+    default from ``anthropometrics.csv``; cut-off ``settings.marker_cutoff``, clock
+    offset ``settings.marker_lead``).
     Warnings (missing markers, fallbacks, estimated segments) go to ``notes``."""
     if demand not in DEMANDS:
         raise ValueError(f"demand must be one of {DEMANDS}, got {demand!r}")
@@ -268,7 +269,8 @@ def prepare(data_dir, oracle: bool = False, *, settings: LabSettings | None = No
                                    masses[subject], sexes.get(subject), settings.marker_cutoff)
             except SegmentError as exc:
                 raise SegmentError(f"{path.name}: {exc}") from None
-            body = body_demand(model, trial.time)
+            times = np.clip(trial.time - settings.marker_lead, model.time[0], model.time[-1])
+            body = body_demand(model, times)
             if notes is not None:
                 notes += [f"{path.stem}: {note}" for note in model.notes]
         problem, idx = trial.problem(support, margin, body=body)
