@@ -14,9 +14,26 @@ inertial parameters for the rigid body biomechanical models used in motion analy
 (thorax and abdomen together) of Dumas et al. (2007), table 2. Per segment and sex:
 mass [% body mass], CoM position [% segment length] in the segment coordinate system
 (SCS: x anterior, y proximal/superior, z to the right; origin at the proximal joint
-centre), radii of gyration about the SCS axes through the CoM [% length]; see
-:data:`TABLES`. Products of inertia are neglected (they are small in these tables and
-the spin term of ``Ldot_G`` is itself small in walking). For left segments the z
+centre), radii of gyration r about the SCS axes through the CoM [% length]
+(:data:`TABLES`; torso: Dumas et al. 2007 table 2, the others Dumas & Wojtusch 2018):
+
+    ==========  ======  =====================  ===============  ======  =====================  ===============
+    segment     male %  male CoM x, y, z       male r x, y, z   fem. %  female CoM x, y, z     female r x, y, z
+    ==========  ======  =====================  ===============  ======  =====================  ===============
+    head        6.7     2, 53.4, 0.1           28, 21, 30       6.7     0.8, 55.9, -0.1        30, 24, 31
+    torso       33.3    -3.6, -42, -0.2        27, 25, 28       30.4    -1.6, -43.6, -0.6      29, 27, 29
+    pelvis      14.2    -0.2, -28.2, -0.6      102, 106, 96     14.7    -7.2, -22.8, 0.2       95, 105, 82
+    arm         2.4     1.8, -48.2, -3.1       29, 13, 30       2.3     -5.5, -50, -3.3        30, 15, 30
+    forearm     1.7     -1.3, -41.7, 1.1       28, 11, 28       1.4     2.1, -41.1, 1.9        27, 14, 25
+    hand        0.6     8.2, -83.9, 7.5        61, 38, 56       0.5     7.7, -76.8, 4.8        64, 43, 59
+    thigh       12.3    -4.1, -42.9, 3.3       29, 15, 30       14.6    -7.7, -37.7, 0.8       31, 19, 32
+    shank       4.8     -4.8, -41, 0.7         28, 10, 28       4.5     -4.9, -40.4, 3.1       28, 10, 28
+    foot        1.2     50.2, -19.9, 3.4       22, 49, 48       1       38.2, -30.9, 5.5       24, 50, 50
+    ==========  ======  =====================  ===============  ======  =====================  ===============
+
+Products of inertia are neglected: the segments' own spin (the ``R_i I_i R_i^T w_i``
+term) is a small part of ``Ldot_G`` in walking next to their motion about the
+whole-body CoM. For left segments the z
 components are mirrored. The masses are renormalised to add up to the body mass.
 Unknown sex: the mean of the male and female tables.
 
