@@ -137,3 +137,19 @@ def test_a_generated_gait_run_writes_opensim_files(tmp_path):
     solution = next(s for s in result.solutions if s.strategy == "kajita_ratio")
     total = sum(f for f, _, _ in loads.values())
     np.testing.assert_allclose(total, solution.forces.sum(axis=1), atol=1e-6)
+
+
+def test_the_lead_of_a_held_out_subject_is_chosen_on_the_others():
+    import pandas as pd
+    from grfdist.human.demand_study import leave_one_subject_out_lead
+    rows = []
+    # subjects B and C fit best at 10 ms, A at 0 ms
+    for subject, best in (("A", 0.0), ("B", 0.01), ("C", 0.01)):
+        for lead in (0.0, 0.01):
+            score = 1.0 if lead == best else 3.0
+            rows.append({"subject": subject, "trial": subject + "1", "strategy": "s", "lead": lead,
+                         "value": 10 * score, "total_vertical_rmse_bw": score,
+                         "total_ap_rmse_bw": 0.0, "total_ml_rmse_bw": 0.0, "zmp_error_mm": score})
+    loso = leave_one_subject_out_lead(pd.DataFrame(rows)).set_index("subject")
+    assert loso.loc["A", "lead_ms"] == 10.0 and loso.loc["A", "vertical_rmse_bw"] == 30.0
+    assert loso.loc["A", "zmp_error_mm"] == 3.0

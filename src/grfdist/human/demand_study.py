@@ -1,0 +1,93 @@
+"""Studies of the demand from markers (``data.demand: markers``) against the plates.
+
+- :func:`compare_demands`: per strategy, the scores with the plates' and the markers'
+  demand side by side (suffixes ``_plates`` / ``_markers``);
+- :func:`cutoff_effect`: the markers' scores for several low-pass cut-offs;
+- :func:`lead_scores` and :func:`leave_one_subject_out_lead`: the markers' clock taken
+  to lead the plates' by a time (``LabSettings.marker_lead``), and the lead chosen on
+  the other subjects' trials for each subject in turn (a calibration of the clocks on
+  some trials, scored on held-out ones).
+
+Scores: per foot over the measured double support (``vertical_rmse_bw_mean`` ...) and
+of the predicted total over the Problem's window (:data:`TOTAL`), means over trials.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pandas as pd
+
+from .settings import LabSettings
+from .validation import evaluate, prepare
+
+__all__ = ["PER_FOOT", "TOTAL", "compare_demands", "cutoff_effect", "lead_scores",
+           "leave_one_subject_out_lead"]
+
+PER_FOOT = ["vertical_rmse_bw_mean", "ap_rmse_bw_mean", "ml_rmse_bw_mean", "cop_error_mm_mean"]
+TOTAL = ["total_vertical_rmse_bw_mean", "total_ap_rmse_bw_mean", "total_ml_rmse_bw_mean",
+         "zmp_error_mm_mean"]
+
+
+def _summary(data, strategies, settings: LabSettings, demand: str):
+    return evaluate(prepare(data, settings=settings, demand=demand), strategies)
+
+
+def compare_demands(data, strategies=None, settings: LabSettings | None = None) -> pd.DataFrame:
+    """One row per strategy, sorted by the markers' per-foot vertical RMSE."""
+    settings = settings or LabSettings()
+    tables = {d: _summary(data, strategies, settings, d).summary.set_index("strategy")
+              for d in ("plates", "markers")}
+    cols = PER_FOOT + TOTAL
+    both = tables["plates"][cols].add_suffix("_plates").join(
+        tables["markers"][cols].add_suffix("_markers"))
+    return both.sort_values("vertical_rmse_bw_mean_markers").reset_index()
+
+
+def _best_row(summary: pd.DataFrame) -> dict:
+    best = summary.sort_values("vertical_rmse_bw_mean").iloc[0]
+    return {**{c: best[c] for c in TOTAL}, "best_strategy": best["strategy"],
+            "best_vertical_rmse_bw_mean": best["vertical_rmse_bw_mean"]}
+
+
+def cutoff_effect(data, cutoffs, strategies=None, settings: LabSettings | None = None
+                  ) -> pd.DataFrame:
+    """Per cut-off [Hz]: the total's scores and the best strategy's per-foot scores."""
+    settings = settings or LabSettings()
+    return pd.DataFrame([
+        {"cutoff_hz": c, **_best_row(_summary(data, strategies, dataclasses.replace(
+            settings, marker_cutoff=c), "markers").summary)} for c in cutoffs])
+
+
+def lead_scores(data, leads, strategies=None, settings: LabSettings | None = None
+                ) -> pd.DataFrame:
+    """The per-trial ``vertical`` rows of the markers' validation for every lead [s]
+    (column ``lead``): the table :func:`leave_one_subject_out_lead` chooses from."""
+    settings = settings or LabSettings()
+    tables = []
+    for lead in leads:
+        rows = _summary(data, strategies, dataclasses.replace(settings, marker_lead=lead),
+                        "markers").validation
+        tables.append(rows[rows.component == "vertical"].assign(lead=lead))
+    return pd.concat(tables, ignore_index=True)
+
+
+def leave_one_subject_out_lead(rows: pd.DataFrame, criterion: str = "total_vertical_rmse_bw"
+                               ) -> pd.DataFrame:
+    """For each subject: the lead minimising the mean ``criterion`` over the *other*
+    subjects' trials, and the held-out subject's scores with it (per strategy).
+    Returns one row per subject and strategy: lead_ms, value (per-foot vertical RMSE)
+    and the total's scores."""
+    out = []
+    per_lead = rows.drop_duplicates(["lead", "trial"])
+    for subject in sorted(rows["subject"].unique()):
+        others = per_lead[per_lead["subject"] != subject]
+        lead = others.groupby("lead")[criterion].mean().idxmin()
+        held = rows[(rows["subject"] == subject) & (rows["lead"] == lead)]
+        for strategy, group in held.groupby("strategy"):
+            out.append({"subject": subject, "strategy": strategy, "lead_ms": 1000 * lead,
+                        "vertical_rmse_bw": group["value"].mean(),
+                        **{c: group[c].mean() for c in ("total_vertical_rmse_bw",
+                                                        "total_ap_rmse_bw", "total_ml_rmse_bw",
+                                                        "zmp_error_mm")}})
+    return pd.DataFrame(out)
