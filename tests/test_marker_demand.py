@@ -153,3 +153,22 @@ def test_the_lead_of_a_held_out_subject_is_chosen_on_the_others():
     loso = leave_one_subject_out_lead(pd.DataFrame(rows)).set_index("subject")
     assert loso.loc["A", "lead_ms"] == 10.0 and loso.loc["A", "vertical_rmse_bw"] == 30.0
     assert loso.loc["A", "zmp_error_mm"] == 3.0
+
+
+@needs_data
+def test_a_recorded_split_exported_in_the_lab_frame_loads_back_as_plates(tmp_path):
+    from grfdist.human.trial import load_trial
+    item = prepare(DATA, trials=[DATA / TRIAL], demand="markers")[0]
+    solution = grfdist.solve(item.problem, "rocker_lever")
+    from grfdist.human.settings import LabSettings
+    frame = LabSettings().frame  # the trial's laboratory frame (OpenSim's here)
+    mot, _ = write_split(tmp_path, "split", item.problem, solution,
+                         {"L": "calcn_l", "R": "calcn_r"}, frame)
+    # the exported loads read as a trial's plates: each foot's "plate" is its prediction
+    back = load_trial(DATA / TRIAL, mot, mass=item.trial.mass)
+    assert back.feet == item.problem.names
+    np.testing.assert_allclose(back.time, item.problem.time, atol=1e-9)
+    np.testing.assert_allclose(back.measured.forces, solution.forces, atol=1e-6, rtol=0)
+    loaded = solution.forces[..., 2] > 1.0
+    np.testing.assert_allclose(back.measured.cops[loaded][:, :2], solution.cops[loaded][:, :2],
+                               atol=1e-6)
