@@ -1,0 +1,94 @@
+"""The whole chain from kinematics: the demand from the markers' body-segment model
+(grfdist.human.segments) against the demand from the plates, per strategy, and the
+effect of the markers' low-pass cut-off.
+
+    python experiments/marker_demand.py --data /work/shared/gait [--out results/marker_demand]
+    python experiments/marker_demand.py --cutoffs 4 6 8 10 12 --strategies rocker_lever kajita_ratio
+
+Prints (and with --out writes as CSV): per strategy the per-foot scores in double
+support with each demand and the scores of the predicted total over the Problem's
+window (vertical, AP, ML force RMSE in % BW, ZMP error against the plates' combined CoP
+in mm); for each cut-off, the total's scores and the best per-foot vertical RMSE; then
+the two clocks: the markers taken to lead the plates by 0 .. 25 ms
+(``LabSettings.marker_lead``; a diagnostic that looks at the plates) and that lead
+chosen on five subjects and scored on the sixth, for each subject in turn.
+Support from kinematic events throughout; the plates only score.
+
+Data: Schreiber C. & Moissenet F. (2019), Scientific Data 6:111,
+doi:10.1038/s41597-019-0124-4.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+from pathlib import Path
+
+import pandas as pd
+
+from grfdist.experiment.tables import markdown_table
+from grfdist.human.demand_study import (compare_demands, cutoff_effect, lead_scores,
+                                        leave_one_subject_out_lead)
+from grfdist.human.settings import LabSettings
+from grfdist.human.validation import CITATION, default_data_dir
+
+
+def _show(title: str, table: pd.DataFrame) -> None:
+    print(f"\n{title}\n")
+    print(markdown_table(table.round(2)))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--data", type=Path, default=None, help="gait data folder")
+    parser.add_argument("--out", type=Path, default=None, help="folder for the CSV tables")
+    parser.add_argument("--cutoff", type=float, default=LabSettings().marker_cutoff,
+                        help="cut-off [Hz] of the side-by-side comparison")
+    parser.add_argument("--cutoffs", type=float, nargs="+", default=[4, 6, 8, 10, 12])
+    parser.add_argument("--strategies", nargs="+", default=None, help="default: all")
+    parser.add_argument("--leads", type=float, nargs="*",
+                        default=[0.0, 0.005, 0.01, 0.015, 0.02, 0.025],
+                        help="marker clock leads [s] (none: skip the clock study)")
+    args = parser.parse_args(argv)
+    data = args.data or default_data_dir()
+    if data is None:
+        print("no gait data folder: give --data or set GRFDIST_GAIT_DATA", file=sys.stderr)
+        return 2
+    warnings.simplefilter("ignore", UserWarning)  # fallbacks are in the validation notes
+    settings = LabSettings(marker_cutoff=args.cutoff)
+    tables = {"demand_comparison": compare_demands(data, args.strategies, settings),
+              "cutoff_effect": cutoff_effect(data, args.cutoffs, args.strategies, settings)}
+    print(f"Data: {CITATION}")
+    _show(f"Plates demand against markers demand (cut-off {args.cutoff:g} Hz); per-foot "
+          "scores over the measured double support, totals over the Problem's window:",
+          tables["demand_comparison"])
+    _show("Cut-off of the markers' low-pass (totals; best strategy per foot):",
+          tables["cutoff_effect"])
+    if args.leads:
+        rows = lead_scores(data, args.leads, args.strategies, settings)
+        by_lead = rows.groupby(["lead", "strategy"])[["value", "total_vertical_rmse_bw",
+                                                      "zmp_error_mm"]].mean().reset_index()
+        best = by_lead.loc[by_lead.groupby("lead")["value"].idxmin()]
+        tables["lead_diagnostic"] = best.rename(columns={"value": "best_vertical_rmse_bw"}).assign(
+            lead=lambda t: 1000 * t["lead"]).rename(columns={"lead": "lead_ms"})
+        _show("Diagnostic, chosen against the plates: markers taken to lead the plates' "
+              "clock by `lead_ms` (best strategy per foot):", tables["lead_diagnostic"])
+        loso = leave_one_subject_out_lead(rows)
+        tables["lead_loso"] = loso
+        overall = loso.groupby("strategy")[["vertical_rmse_bw", "total_vertical_rmse_bw",
+                                            "zmp_error_mm"]].mean().sort_values("vertical_rmse_bw")
+        _show("Lead chosen on the other five subjects (total vertical RMSE), scored on the "
+              "held-out one; leads per subject: " + ", ".join(
+                  f"{s} {v:g} ms" for s, v in loso.groupby("subject")["lead_ms"].first().items()),
+              overall.reset_index())
+        tables["lead_loso_summary"] = overall.reset_index()
+    if args.out is not None:
+        args.out.mkdir(parents=True, exist_ok=True)
+        for name, table in tables.items():
+            table.to_csv(args.out / f"{name}.csv", index=False)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
