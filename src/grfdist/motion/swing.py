@@ -65,19 +65,20 @@ def foot_trajectories(time, schedule: Sequence[Phase], poses: np.ndarray,
     time = np.asarray(time, dtype=float)
     n_feet = poses.shape[1]
     index = phase_index(time, schedule)
+    # feet at rest: at the foothold of the last completed step of their phase
+    completed = np.array([p.step - 1 if p.kind == "swing" else p.step for p in schedule])
     positions = np.zeros((time.size, n_feet, 3))
-    yaw = np.empty((time.size, n_feet))
+    positions[..., :2] = poses[completed[index], :, :2]
+    yaw = poses[completed[index], :, 2]
     swinging = np.zeros((time.size, n_feet), dtype=bool)
-    # feet at rest: at the foothold of the last completed step
+    # the samples of each phase, found once (O(T log T)) rather than by a mask per phase
+    order = np.argsort(index, kind="stable")
+    bounds = np.searchsorted(index[order], np.arange(len(schedule) + 1))
     for k, phase in enumerate(schedule):
-        rows = index == k
-        completed = phase.step - 1 if phase.kind == "swing" else phase.step
-        positions[rows, :, :2] = poses[completed, :, :2]
-        yaw[rows] = poses[completed, :, 2]
-        if phase.kind != "swing":
+        if phase.kind != "swing" or bounds[k] == bounds[k + 1]:
             continue
         feet = list(swing_group(phase.step, groups))
-        rows = np.flatnonzero(rows)
+        rows = order[bounds[k]:bounds[k + 1]]
         tau = np.clip((time[rows] - phase.start) / (phase.end - phase.start), 0.0, 1.0)
         b = blend(tau)[:, None]
         start, end = poses[phase.step - 1, feet], poses[phase.step, feet]
