@@ -34,7 +34,7 @@ from .problem import Problem
 from .solution import Solution, Status
 
 __all__ = ["DEFAULT_LOAD_SHARE", "NEAR_ZERO", "SUMMARY_COLUMNS", "contact_metrics", "crossing_wrenches",
-           "loaded_contacts", "summary", "summary_table"]
+           "loaded_contacts", "peak_demand_normal_force", "summary", "summary_table"]
 
 #: default share of the sample's total normal force from which a contact counts as loaded
 DEFAULT_LOAD_SHARE = 0.05
@@ -66,15 +66,22 @@ SUMMARY_COLUMNS = {
 }
 
 
+def peak_demand_normal_force(problem: Problem) -> float:
+    """``max_t |F_z(t)|`` [N], the run's peak demand normal force."""
+    return float(np.max(np.abs(problem.force[:, 2]), initial=0.0))
+
+
 def loaded_contacts(problem: Problem, forces: np.ndarray,
-                    load_share: float = DEFAULT_LOAD_SHARE) -> np.ndarray:
+                    load_share: float = DEFAULT_LOAD_SHARE, peak_fz: float | None = None) -> np.ndarray:
     """(T, N) True where a supporting contact is loaded: ``f_z,k >= load_share * sum_j f_z,j``
-    over the sample's supporting contacts and ``f_z,k > NEAR_ZERO * max_t |F_z(t)|`` [N]."""
+    over the sample's supporting contacts and ``f_z,k > NEAR_ZERO * max_t |F_z(t)|`` [N].
+    ``peak_fz``: ``max_t |F_z(t)|`` of the whole run when ``problem`` holds only some of
+    its samples (default: :func:`peak_demand_normal_force` of ``problem``)."""
     if not 0.0 <= load_share < 1.0:
         raise ValueError(f"load_share must be in [0, 1), got {load_share}")
     fz = np.where(problem.support, forces[..., 2], 0.0)
     total = fz.sum(axis=1, keepdims=True)
-    floor = NEAR_ZERO * float(np.max(np.abs(problem.force[:, 2]), initial=0.0))
+    floor = NEAR_ZERO * (peak_demand_normal_force(problem) if peak_fz is None else float(peak_fz))
     return problem.support & (fz > floor) & (fz >= load_share * total)
 
 
@@ -118,9 +125,10 @@ def _ankle_torque(problem: Problem, solution: Solution) -> np.ndarray:
 
 def contact_metrics(problem: Problem, solution: Solution,
                     tol: AdmissibilityTolerance = AdmissibilityTolerance(),
-                    load_share: float = DEFAULT_LOAD_SHARE) -> pd.DataFrame:
+                    load_share: float = DEFAULT_LOAD_SHARE, peak_fz: float | None = None) -> pd.DataFrame:
     """Long table, one row per (sample, contact); ``loaded`` marks the contacts the
-    summary's friction and CoP figures are taken over (:func:`loaded_contacts`)."""
+    summary's friction and CoP figures are taken over (:func:`loaded_contacts`; ``peak_fz``
+    as there, for a problem made of some samples of a run)."""
     t, n = problem.support.shape
     f, p, tau = solution.forces, solution.cops, solution.moments
     residual = equilibrium_residual(problem, solution)
@@ -140,7 +148,7 @@ def contact_metrics(problem: Problem, solution: Solution,
         "tau_x": tau[..., 0].ravel(), "tau_y": tau[..., 1].ravel(), "tau_z": tau[..., 2].ravel(),
         "mu": friction_demand(f).ravel(),
         "normal_share": share.ravel(),
-        "loaded": loaded_contacts(problem, f, load_share).ravel(),
+        "loaded": loaded_contacts(problem, f, load_share, peak_fz).ravel(),
         "cop_margin": margin.ravel(),
         "ankle_tau_x": ankle[..., 0].ravel(), "ankle_tau_y": ankle[..., 1].ravel(),
         "ankle_tau_z": ankle[..., 2].ravel(),

@@ -14,7 +14,7 @@ from ..metrics import NEAR_ZERO, SUMMARY_COLUMNS
 from .config import config_yaml
 from .figures import write_figures
 from .output import atomic_folder, environment_versions, git_commit, write_json
-from .tables import RUN_COLUMNS, markdown_table
+from .tables import RUN_COLUMNS, markdown_table, write_samples
 
 __all__ = ["write_run"]
 
@@ -28,6 +28,11 @@ def write_run(result, start: float) -> Path:
         (folder / "summary.md").write_text(summary_md)
         if result.samples is not None:
             result.samples.to_parquet(folder / "samples.parquet", index=False)
+        elif cfg.output.samples and result.solutions:
+            t0 = time.perf_counter()
+            write_samples(folder / "samples.parquet", problem, result.solutions,
+                          cfg.metrics.tolerance(), cfg.metrics.load_share)
+            result.timings["samples"] = time.perf_counter() - t0
         figures = []
         if cfg.output.figures:
             t0 = time.perf_counter()

@@ -19,23 +19,45 @@ class RunError(RuntimeError):
     """An experiment could not run (one line that says which part failed and why)."""
 
 
-@dataclass
+@dataclass(eq=False)
 class Result:
     """What a run produced: the summary (one row per strategy, or per strategy and sweep
     point), the long per-sample table (None for sweeps or when not kept), the solved
     problem and solutions (single runs), the strategies skipped (cannot handle the
     problem) and failed (raised; label -> "ExceptionType: message"), where it was
-    written, and timings [s]."""
+    written, and timings [s].
+
+    ``samples`` of a run kept in memory (``write=False``) is the DataFrame itself. A
+    written run streams the table to ``samples_file`` (its ``samples.parquet``) without
+    holding it, and ``samples`` reads that file on each access (nothing is cached, so
+    a long run's table is in memory only while the caller keeps it)."""
 
     config: Any  # grfdist.experiment.config.ExperimentConfig
     summary: pd.DataFrame
-    samples: pd.DataFrame | None = None
+    samples: pd.DataFrame | None = field(default=None, repr=False)
     problem: Problem | None = None
     solutions: list[Solution] = field(default_factory=list)
     skipped: dict[str, str] = field(default_factory=dict)
     failed: dict[str, str] = field(default_factory=dict)
     out_dir: Path | None = None
     timings: dict[str, float] = field(default_factory=dict)
+    samples_file: Path | None = None
+
+
+def _read_samples(result: Result) -> pd.DataFrame | None:
+    """The in-memory table, else the one in ``samples_file``, else None."""
+    if result._samples is None and result.samples_file is not None:
+        return pd.read_parquet(result.samples_file)
+    return result._samples
+
+
+def _keep_samples(result: Result, value) -> None:
+    result._samples = value
+
+
+# ``samples`` is a dataclass field (the constructor takes it) whose reads go through
+# _read_samples, so a written run's table comes from its file
+Result.samples = property(_read_samples, _keep_samples, doc="The long per-sample table (see Result).")
 
 
 def progress_bar(items, enabled: bool, unit: str):

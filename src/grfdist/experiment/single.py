@@ -44,13 +44,17 @@ def run_single(cfg: ExperimentConfig, *, out_dir=None, write=True, progress=Fals
     timings["strategies"] = time.perf_counter() - start - timings["motion"]
     tol, load_share = cfg.metrics.tolerance(), cfg.metrics.load_share
     summary = summary_with_failures(summary_table(problem, solutions, tol, load_share), solved.failed)
+    # the long table: streamed into the result folder when writing (Result.samples then
+    # reads it back on demand), else built in memory
     samples = (samples_table(problem, solutions, tol, load_share)
-               if cfg.output.samples and solutions else None)
+               if cfg.output.samples and solutions and not write else None)
     result = Result(cfg, summary, samples, problem, solutions, solved.skipped, solved.failed,
                     timings=timings)
     if write:
         result.out_dir = Path(out_dir) if out_dir is not None else cfg.output_dir()
         write_run(result, start)
+        if cfg.output.samples and solutions:
+            result.samples_file = result.out_dir / "samples.parquet"
     timings["total"] = time.perf_counter() - start
     return result
 

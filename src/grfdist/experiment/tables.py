@@ -1,18 +1,22 @@
-"""Tables of a run: the long per-sample table and Markdown rendering of summaries."""
+"""Tables of a run: the long per-sample table (built, or written to Parquet, in blocks of
+samples) and Markdown rendering of summaries."""
 
 from __future__ import annotations
 
 import math
+from pathlib import Path
+from typing import Iterator
 
 import numpy as np
 import pandas as pd
 
-from ..metrics import DEFAULT_LOAD_SHARE, contact_metrics
+from ..metrics import DEFAULT_LOAD_SHARE, STATUS_NAMES, contact_metrics, peak_demand_normal_force
 from ..problem import Problem
 from ..sole import AdmissibilityTolerance
 from ..solution import Solution
 
-__all__ = ["RUN_COLUMNS", "markdown_table", "samples_table", "summary_with_failures"]
+__all__ = ["RUN_COLUMNS", "SAMPLE_BLOCK", "markdown_table", "sample_blocks", "samples_table",
+           "summary_with_failures", "write_samples"]
 
 #: columns a run adds to the metrics' summary (:func:`summary_with_failures`), with their meaning
 RUN_COLUMNS = {"status": "solved / failed", "error": "why the strategy failed"}
@@ -24,6 +28,43 @@ DEMAND_COLUMNS = {
 }
 
 
+#: samples per block of the long table (a row group of samples.parquet holds one block
+#: of one strategy: ``SAMPLE_BLOCK * n_contacts`` rows)
+SAMPLE_BLOCK = 32768
+
+
+def sample_blocks(problem: Problem, solutions: list[Solution],
+                  tol: AdmissibilityTolerance = AdmissibilityTolerance(),
+                  load_share: float = DEFAULT_LOAD_SHARE,
+                  block: int = SAMPLE_BLOCK) -> Iterator[pd.DataFrame]:
+    """The rows of :func:`samples_table` in order (strategy by strategy, then by sample),
+    ``block`` samples at a time, so a long run never holds the whole table. The columns
+    ``strategy``, ``contact`` and ``status`` are categorical with the same categories in
+    every block (the sorted strategy labels, the sorted contact names, every status)."""
+    if block < 1:
+        raise ValueError(f"block must be at least one sample, got {block}")
+    n, t = problem.n_contacts, problem.n_samples
+    peak_fz = peak_demand_normal_force(problem)  # the loaded threshold's floor is per run
+    strategies = pd.CategoricalDtype(sorted({s.strategy for s in solutions}))
+    contacts = pd.CategoricalDtype(sorted(problem.names))
+    statuses = pd.CategoricalDtype(sorted(STATUS_NAMES))
+    for solution in solutions:
+        for first in range(0, t, block):
+            rows = slice(first, min(first + block, t))
+            part = Solution(solution.strategy, solution.forces[rows], solution.cops[rows],
+                            solution.moments[rows], solution.status[rows])
+            frame = contact_metrics(problem.select(rows), part, tol, load_share, peak_fz)
+            frame["sample"] += first
+            code = strategies.categories.get_loc(solution.strategy)
+            frame.insert(2, "strategy", pd.Categorical.from_codes(np.full(len(frame), code), dtype=strategies))
+            frame["contact"] = frame["contact"].astype(contacts)
+            frame["status"] = frame["status"].astype(statuses)
+            demand = np.repeat(np.hstack([problem.force[rows], problem.moment[rows]]), n, axis=0)
+            for j, name in enumerate(DEMAND_COLUMNS):
+                frame[name] = demand[:, j]
+            yield frame
+
+
 def samples_table(problem: Problem, solutions: list[Solution],
                   tol: AdmissibilityTolerance = AdmissibilityTolerance(),
                   load_share: float = DEFAULT_LOAD_SHARE) -> pd.DataFrame:
@@ -31,21 +72,35 @@ def samples_table(problem: Problem, solutions: list[Solution],
     wrench (``fx..fz`` N, CoP ``px..pz`` m, free moment ``tau_x..tau_z`` N m), the
     metrics of :func:`grfdist.metrics.contact_metrics`, the status, and the sample's
     demand (``demand_fx..demand_mz``, moment about the world origin), so residuals can
-    be recomputed from the file alone."""
-    n = problem.n_contacts
-    demand = np.repeat(np.hstack([problem.force, problem.moment]), n, axis=0)
-    frames = []
-    for solution in solutions:
-        frame = contact_metrics(problem, solution, tol, load_share)
-        frame.insert(2, "strategy", solution.strategy)
-        for j, name in enumerate(DEMAND_COLUMNS):
-            frame[name] = demand[:, j]
-        frames.append(frame)
-    table = pd.concat(frames, ignore_index=True)
-    table["strategy"] = table["strategy"].astype("category")
-    table["contact"] = table["contact"].astype("category")
-    table["status"] = table["status"].astype("category")
+    be recomputed from the file alone. Held in memory whole (about 0.5 KB per sample,
+    strategy and contact): for long runs :func:`write_samples` streams it to a file."""
+    table = pd.concat(list(sample_blocks(problem, solutions, tol, load_share)), ignore_index=True)
+    for name in ("strategy", "contact", "status"):  # categories: the values present
+        table[name] = table[name].cat.remove_unused_categories()
     return table
+
+
+def write_samples(path: Path, problem: Problem, solutions: list[Solution],
+                  tol: AdmissibilityTolerance = AdmissibilityTolerance(),
+                  load_share: float = DEFAULT_LOAD_SHARE, block: int = SAMPLE_BLOCK) -> int:
+    """:func:`samples_table` written to the Parquet file ``path`` one block at a time
+    (one row group per block of :func:`sample_blocks`), never held whole. Returns the
+    number of rows."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    writer, rows = None, 0
+    try:
+        for frame in sample_blocks(problem, solutions, tol, load_share, block):
+            table = pa.Table.from_pandas(frame, preserve_index=False)
+            if writer is None:
+                writer = pq.ParquetWriter(path, table.schema)
+            writer.write_table(table)
+            rows += len(frame)
+    finally:
+        if writer is not None:
+            writer.close()
+    return rows
 
 
 def summary_with_failures(summary: pd.DataFrame, failed: dict[str, str]) -> pd.DataFrame:
