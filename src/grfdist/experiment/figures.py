@@ -1,6 +1,7 @@
 """Figures of a run (PNG, matplotlib's Agg backend): normal forces, friction demand,
 CoP traces on the footprints. Each is drawn in a physical range (:mod:`.axes`): samples
-beyond it sit on the edge and are counted in the legend."""
+beyond it sit on the edge and are counted in the legend. Long runs are drawn decimated
+(curves through their envelope, scatters thinned); counts are of every sample."""
 
 from __future__ import annotations
 
@@ -16,7 +17,8 @@ from matplotlib.patches import Polygon  # noqa: E402
 from ..sole import friction_demand, sole_corners  # noqa: E402
 from ..problem import Problem  # noqa: E402
 from ..solution import Solution  # noqa: E402
-from .axes import body_weight_range, plot_in_range, scatter_in_box  # noqa: E402
+from .axes import (MAX_LINE_POINTS, body_weight_range, envelope_indices, plot_in_range,  # noqa: E402
+                   scatter_in_box, thin_indices)
 
 __all__ = ["cop_traces_figure", "friction_demand_figure", "normal_forces_figure", "plot_cop_traces",
            "plot_friction_demand", "plot_normal_forces", "write_figures"]
@@ -61,7 +63,8 @@ def friction_demand_figure(problem: Problem, solutions: list[Solution]):
     contacts. Range: 0 to 1.2 x the largest friction coefficient (at least 0.1)."""
     fig, ax = plt.subplots(figsize=(10.5, 3.2))
     available = np.where(problem.support, problem.friction, np.inf).min(axis=1)
-    ax.plot(problem.time, available, "k--", lw=1.2, label="friction coefficient")
+    shown = envelope_indices(available)
+    ax.plot(problem.time[shown], available[shown], "k--", lw=1.2, label="friction coefficient")
     limits = (0.0, max(1.2 * float(problem.friction.max()), 0.1))
     for sol in solutions:
         mu = np.where(problem.support, friction_demand(sol.forces), 0.0).max(axis=1)
@@ -105,10 +108,11 @@ def cop_traces_figure(problem: Problem, solutions: list[Solution]):
     low, high = corners.min(axis=0), corners.max(axis=0)
     pad = 0.15 * (high - low).max() + 0.02
     low, high = low - pad, high + pad
+    zmp = problem.zmp[thin_indices(problem.n_samples, MAX_LINE_POINTS), :2]
     for ax, sol in zip(axes.ravel(), solutions):
         for corners in prints[:400]:
             ax.add_patch(Polygon(corners, closed=True, fill=False, lw=0.6, color="0.4"))
-        ax.plot(problem.zmp[:, 0], problem.zmp[:, 1], "k-", lw=0.8, alpha=0.6, label="ZMP")
+        ax.plot(zmp[:, 0], zmp[:, 1], "k-", lw=0.8, alpha=0.6, label="ZMP")
         for k in range(problem.n_contacts):
             on = problem.support[:, k]
             scatter_in_box(ax, sol.cops[on, k, :2], low, high, f"CoP {problem.names[k]}")
