@@ -81,3 +81,20 @@ def test_trial_figure_marks_a_diverging_prediction():
         assert ax.get_ylim() == pytest.approx((-0.2, 1.6))
         assert "wild (1 off scale)" in _legend(ax) and "good" in _legend(ax)
     plt.close(fig)
+
+
+def test_long_curves_are_drawn_through_their_envelope_and_counted_whole():
+    from grfdist.experiment.axes import MAX_LINE_POINTS, envelope_indices, plot_in_range
+    t = np.linspace(0.0, 100.0, 50 * MAX_LINE_POINTS)
+    y = np.sin(t)
+    y[12345], y[54321], y[77777] = 9.0, -9.0, np.nan  # one spike each way, one gap
+    shown = envelope_indices(y)
+    assert shown.size <= MAX_LINE_POINTS + 1 and (np.diff(shown) > 0).all()
+    assert 12345 in shown and 54321 in shown
+    assert np.nanmax(y[shown]) == 9.0 and np.nanmin(y[shown]) == -9.0
+    np.testing.assert_array_equal(envelope_indices(y[:100]), np.arange(100))
+    fig, ax = plt.subplots()
+    y[1000:1500] = 5.0  # 500 samples above the range
+    count = plot_in_range(ax, t, y, (-2.0, 2.0), "curve")
+    assert count == 502 and len(ax.lines[0].get_xdata()) <= MAX_LINE_POINTS + 1
+    plt.close(fig)

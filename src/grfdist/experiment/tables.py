@@ -72,7 +72,7 @@ def samples_table(problem: Problem, solutions: list[Solution],
     wrench (``fx..fz`` N, CoP ``px..pz`` m, free moment ``tau_x..tau_z`` N m), the
     metrics of :func:`grfdist.metrics.contact_metrics`, the status, and the sample's
     demand (``demand_fx..demand_mz``, moment about the world origin), so residuals can
-    be recomputed from the file alone. Held in memory whole (about 0.5 KB per sample,
+    be recomputed from the file alone. Held in memory whole (about 0.2 KB per row: per sample,
     strategy and contact): for long runs :func:`write_samples` streams it to a file."""
     table = pd.concat(list(sample_blocks(problem, solutions, tol, load_share)), ignore_index=True)
     for name in ("strategy", "contact", "status"):  # categories: the values present
