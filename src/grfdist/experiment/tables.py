@@ -28,6 +28,10 @@ DEMAND_COLUMNS = {
 }
 
 
+#: columns of samples.parquet stored dictionary-encoded (labels); the numbers are stored
+#: plain (a block's distinct floats would otherwise fill a dictionary that saves nothing)
+DICTIONARY_COLUMNS = ("strategy", "contact", "status")
+
 #: samples per block of the long table (a row group of samples.parquet holds one block
 #: of one strategy: ``SAMPLE_BLOCK * n_contacts`` rows)
 SAMPLE_BLOCK = 32768
@@ -94,7 +98,7 @@ def write_samples(path: Path, problem: Problem, solutions: list[Solution],
         for frame in sample_blocks(problem, solutions, tol, load_share, block):
             table = pa.Table.from_pandas(frame, preserve_index=False)
             if writer is None:
-                writer = pq.ParquetWriter(path, table.schema)
+                writer = pq.ParquetWriter(path, table.schema, use_dictionary=list(DICTIONARY_COLUMNS))
             writer.write_table(table)
             rows += len(frame)
     finally:
