@@ -3,15 +3,16 @@
 time, and the multibody sources' time for about 10 s of walking.
 
     PYTHONPATH=src .venv/bin/python experiments/bench_scale.py \
-        [--samples 1e4 1e5 2e5 4e5 5e5] [--motion 1e5 2e5 4e5] [--no-multibody] [--sweep]
+        [--samples 1e4 1e5 2e5 4e5 5e5] [--motion 1e5 2e5 4e5] [--motion-repeats 3]
+        [--no-multibody] [--sweep]
 
 Runs use configs/default.yaml (the small biped, every strategy, samples.parquet and the
 figures written) with ``motion.plan.n_steps`` chosen to give about T samples. The
 memory column ``beyond arrays`` is the peak RSS minus the RSS of a one-step run minus
 the bytes of the problem's and the solutions' own arrays, per sample: what the run holds
 on top of the data it is about (``marginal``: the same from the previous row's run, the
-cost of one more sample without the fixed costs). The machine is shared: compare ratios within one
-invocation rather than absolute numbers.
+cost of one more sample without the fixed costs). The machine is shared: compare ratios
+within one invocation rather than absolute numbers.
 
 ``--sweep`` measures sweep throughput (points per second) through
 :func:`grfdist.run_experiment` against the in-process cost of the same points run one
@@ -111,23 +112,26 @@ def _ratios(rows, what: str) -> None:
         print(f"\n{what}, 1e5 -> 4e5 samples: {text}")
 
 
-def motion_table(samples: list[float]) -> None:
+def motion_table(samples: list[float], repeats: int) -> None:
     from grfdist.motion import SMALL_BIPED_PLAN, lipm_walk
-    print("\n## Motion generation (lipm_walk of the small biped, in process)\n")
+    print(f"\n## Motion generation (lipm_walk of the small biped, in process, median of {repeats})\n")
     print("| samples | n_steps | lipm_walk [s] | to_problem [s] | us per sample |")
     print("|---:|---:|---:|---:|---:|")
     rows = []
     for target in samples:
         plan = dataclasses.replace(SMALL_BIPED_PLAN, n_steps=steps_for(target))
-        start = time.perf_counter()
-        gait = lipm_walk(plan)
-        walk = time.perf_counter() - start
-        gait.to_problem(**gait.info["contact"])
-        convert = time.perf_counter() - start - walk
-        t = gait.time.size
+        walks, converts = [], []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            gait = lipm_walk(plan)
+            walks.append(time.perf_counter() - start)
+            gait.to_problem(**gait.info["contact"])
+            converts.append(time.perf_counter() - start - walks[-1])
+            t = gait.time.size
+            del gait
+        walk, convert = float(np.median(walks)), float(np.median(converts))
         rows.append((t, walk))
         print(f"| {t} | {plan.n_steps} | {walk:.2f} | {convert:.3f} | {1e6 * walk / t:.1f} |", flush=True)
-        del gait
     _ratios(rows, "lipm_walk")
 
 
@@ -204,6 +208,7 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=float, nargs="*", default=[1e4, 5e4, 1e5, 2e5, 4e5, 5e5])
     parser.add_argument("--motion", type=float, nargs="*", default=[1e5, 2e5, 4e5])
+    parser.add_argument("--motion-repeats", type=int, default=3, help="repeats of each motion size")
     parser.add_argument("--repeats", type=int, default=2, help="repeats of each multibody source")
     parser.add_argument("--no-multibody", action="store_true")
     parser.add_argument("--sweep", action="store_true", help="also measure sweep throughput (placeholder)")
@@ -211,7 +216,7 @@ def main():
     if args.samples:
         memory_table(args.samples)
     if args.motion:
-        motion_table(args.motion)
+        motion_table(args.motion, args.motion_repeats)
     if not args.no_multibody:
         multibody_table(args.repeats)
     if args.sweep:
