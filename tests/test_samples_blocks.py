@@ -87,3 +87,16 @@ def test_a_written_run_reads_its_samples_back(tmp_path):
     assert isinstance(kept.samples, pd.DataFrame) and kept.samples_file is None
     assert written.samples_file == tmp_path / "run" / "samples.parquet"
     pd.testing.assert_frame_equal(written.samples, kept.samples, check_categorical=False)
+
+
+def test_a_written_run_never_builds_the_whole_table(tmp_path, monkeypatch):
+    from grfdist.experiment import single
+
+    def whole_table(*args, **kwargs):
+        raise AssertionError("a written run built the whole samples table in memory")
+
+    monkeypatch.setattr(single, "samples_table", whole_table)
+    config = {"name": "small", "motion": {"source": "generator", "dt": 0.01, "plan": {"n_steps": 2}},
+              "strategies": [{"name": "pseudo_inverse"}], "output": {"figures": False}}
+    result = grfdist.run_experiment(config, out_dir=tmp_path / "run")
+    assert pq.ParquetFile(result.samples_file).metadata.num_rows == result.problem.n_samples * 2
