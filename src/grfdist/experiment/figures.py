@@ -12,7 +12,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.patches import Polygon  # noqa: E402
+from matplotlib.collections import PolyCollection  # noqa: E402
 
 from ..sole import friction_demand, sole_corners  # noqa: E402
 from ..problem import Problem  # noqa: E402
@@ -25,10 +25,13 @@ __all__ = ["cop_traces_figure", "friction_demand_figure", "normal_forces_figure"
 
 
 def _shade_support(ax, time: np.ndarray, mask: np.ndarray, color: str, label: str) -> None:
+    """Full-height bands over the runs of ``mask`` (first to last sample of each), drawn
+    as one collection however many runs there are."""
     edges = np.flatnonzero(np.diff(np.r_[0, mask.astype(int), 0]))
-    for i, (start, stop) in enumerate(zip(edges[::2], edges[1::2])):
-        ax.axvspan(time[start], time[stop - 1], color=color, alpha=0.12, lw=0,
-                   label=label if i == 0 else None)
+    starts, stops = time[edges[::2]], time[edges[1::2] - 1]
+    if starts.size:
+        ax.broken_barh(np.column_stack([starts, stops - starts]), (0.0, 1.0),
+                       transform=ax.get_xaxis_transform(), color=color, alpha=0.12, lw=0, label=label)
 
 
 def normal_forces_figure(problem: Problem, solutions: list[Solution]):
@@ -110,8 +113,8 @@ def cop_traces_figure(problem: Problem, solutions: list[Solution]):
     low, high = low - pad, high + pad
     zmp = problem.zmp[thin_indices(problem.n_samples, MAX_LINE_POINTS), :2]
     for ax, sol in zip(axes.ravel(), solutions):
-        for corners in prints[:400]:
-            ax.add_patch(Polygon(corners, closed=True, fill=False, lw=0.6, color="0.4"))
+        ax.add_collection(PolyCollection(prints[:400], closed=True, facecolors="none", linewidths=0.6,
+                                         edgecolors="0.4"), autolim=False)
         ax.plot(zmp[:, 0], zmp[:, 1], "k-", lw=0.8, alpha=0.6, label="ZMP")
         for k in range(problem.n_contacts):
             on = problem.support[:, k]
