@@ -37,7 +37,8 @@ def test_overrides_are_typed_and_dotted():
     (["strategies=[{name: pseudo_inverse, params: {weight: 1}}]"], r"no parameter 'weight'"),
     (["strategies=[{name: pseudo_inverse}, {name: pseudo_inverse}]"], r"distinct labels"),
     (["sweep={grid: {robot.mass: []}}"], r"grid key 'robot.mass' has no values"),
-    (["sweep={grid: {robot.mass: [1, 2]}, executor: dask}"], r"needs the scheduler 'address'"),
+    (["sweep={grid: {robot.mass: [1, 2]}, executor: dask, address: 'tcp://10.1.2.3:8786'}"],
+     r"sweep.address: Value error, 'tcp://10.1.2.3:8786' is not a loopback address"),
     (["robot.mass"], r"expected KEY=VALUE"),
 ])
 def test_bad_values_name_the_key(overrides, message):

@@ -7,7 +7,7 @@ import pytest
 import grfdist
 from grfdist.examples import double_support_transfer
 from grfdist.experiment.figures import write_figures
-from grfdist.experiment.output import atomic_folder
+from grfdist.experiment.output import OutputError, atomic_folder, write_manifest
 from grfdist.experiment.tables import markdown_table, samples_table
 
 
@@ -49,10 +49,11 @@ def test_figures_are_written(solved, tmp_path):
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 5000
 
 
-def test_atomic_folder_replaces_on_success_and_leaves_nothing_on_failure(tmp_path):
+def test_atomic_folder_replaces_its_own_result_and_leaves_nothing_on_failure(tmp_path):
     target = tmp_path / "run"
     with atomic_folder(target) as staging:
         (staging / "summary.csv").write_text("first\n")
+        write_manifest(staging, "run", {"experiment": "t"})
     assert (target / "summary.csv").read_text() == "first\n"
     with pytest.raises(RuntimeError):
         with atomic_folder(target) as staging:
@@ -62,4 +63,16 @@ def test_atomic_folder_replaces_on_success_and_leaves_nothing_on_failure(tmp_pat
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
     with atomic_folder(target) as staging:
         (staging / "other.csv").write_text("second\n")
-    assert sorted(p.name for p in target.iterdir()) == ["other.csv"]
+        write_manifest(staging, "run", {"experiment": "t"})
+    assert sorted(p.name for p in target.iterdir()) == ["manifest.json", "other.csv"]
+
+
+def test_atomic_folder_refuses_folders_it_did_not_write(tmp_path):
+    foreign = tmp_path / "thesis"
+    foreign.mkdir()
+    (foreign / "t.txt").write_text("thesis")
+    with pytest.raises(OutputError, match="not a grfdist result"):
+        with atomic_folder(foreign):
+            pass
+    assert (foreign / "t.txt").read_text() == "thesis"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["thesis"]

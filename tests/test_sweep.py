@@ -4,6 +4,7 @@ import pandas as pd
 import pytest
 
 import grfdist.experiment.runner as runner
+from grfdist.experiment.results import RunError
 
 SWEEP = {
     "name": "tiny_sweep",
@@ -27,7 +28,7 @@ def test_local_sweep_aggregates_and_resumes(tmp_path, monkeypatch):
     monkeypatch.setattr("grfdist.experiment.sweep._run_point", lambda *a: calls.append(a))
     extended = dict(SWEEP, sweep={"grid": {"motion.plan.step_length": [0.03, 0.06]},
                                   "points": [{"motion.plan.step_length": 0.06, "robot.mass": 5.0}]})
-    with pytest.raises(FileNotFoundError):  # the new point was "run" by the stub only
+    with pytest.raises(RunError, match="unreadable point summary"):  # the stub wrote nothing
         runner.run_experiment(extended, out_dir=tmp_path / "s")
     assert len(calls) == 1 and "5.0" in calls[0][0]  # only the new point was submitted
 

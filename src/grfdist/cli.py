@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import signal
 import sys
 
 import pandas as pd
@@ -22,7 +23,8 @@ log = logging.getLogger("grfdist")
 def _run(args) -> int:
     from .experiment.runner import run_experiment
     result = run_experiment(args.config, overrides=args.set or [], out_dir=args.out,
-                            progress=not args.quiet and sys.stderr.isatty())
+                            progress=not args.quiet and sys.stderr.isatty(),
+                            dask_address=args.dask_address)
     if not args.quiet:
         table = result.out_dir / ("validation_summary.md" if result.config.data else "summary.md")
         print(table.read_text(), end="")
@@ -32,8 +34,9 @@ def _run(args) -> int:
 
 def _check(args) -> int:
     from .experiment.config import load_config
-    cfg, _ = load_config(args.config, args.set or [])
-    points = len(cfg.sweep.expand()) if cfg.sweep else 0
+    from .experiment.sweep import sweep_points
+    cfg, raw = load_config(args.config, args.set or [])
+    points = len(sweep_points(cfg, raw)) if cfg.sweep else 0  # each point validated as run would
     kind = f"{cfg.motion.source} motion" if cfg.motion else "validation on recorded data"
     print(f"{args.config}: valid ({kind}"
           + (f", sweep of {points} points" if points else "") + ")")
@@ -64,6 +67,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", default=None, help="result folder (default: results/<name>/)")
     run.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a config key")
     run.add_argument("--quiet", action="store_true", help="no progress bar, no table")
+    run.add_argument("--dask-address", default=None, metavar="ADDRESS",
+                     help="dask scheduler of a sweep (a config file may only name one on this machine)")
     run.set_defaults(func=_run)
     check = sub.add_parser("check", help="validate a configuration without running it")
     check.add_argument("config")
@@ -83,13 +88,43 @@ def main(argv: list[str] | None = None) -> int:
     quiet = getattr(args, "quiet", False)
     logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING if quiet else logging.INFO,
                         format="%(levelname)s %(name)s: %(message)s")
+    previous = _exit_on_sigterm()
     try:
         return args.func(args)
     except (ConfigError, RunError, ProblemError, StrategyError) as exc:
         if args.debug:
             raise
-        print(f"grfdist: error: {exc}", file=sys.stderr)
+        print(f"grfdist: error: {_one_line(exc)}", file=sys.stderr)
         return 2 if isinstance(exc, ConfigError) else 1
+    except KeyboardInterrupt:
+        if args.debug:
+            raise
+        print("grfdist: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # a bug: still one line, the traceback with --debug
+        if args.debug:
+            raise
+        print(f"grfdist: internal error: {type(exc).__name__}: {_one_line(exc)} "
+              "(run with --debug for the traceback)", file=sys.stderr)
+        return 3
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _one_line(exc: BaseException) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def _exit_on_sigterm():
+    """Turn SIGTERM into SystemExit(143) so staging folders and sweep workers are
+    cleaned up; returns the previous handler (None off the main thread)."""
+    def terminated(signum, frame):
+        raise SystemExit(128 + signum)
+    try:
+        return signal.signal(signal.SIGTERM, terminated)
+    except ValueError:
+        return None
 
 
 if __name__ == "__main__":

@@ -31,11 +31,22 @@ class ProblemError(ValueError):
     """Invalid problem data; the message names the field and, where it applies, the sample."""
 
 
-def _as_float_array(name: str, value, shape: tuple[int, ...], shape_text: str) -> np.ndarray:
+def _float_array(name: str, value, shape_text: str) -> np.ndarray:
+    """``value`` as a float array; non-numeric or ragged input names the field."""
+    if value is None:
+        raise ProblemError(f"{name} is missing: expected numbers with shape {shape_text}")
+    if isinstance(value, (str, bytes, dict, set)):
+        raise ProblemError(f"{name} must be numbers with shape {shape_text}, got {type(value).__name__}")
     try:
-        array = np.array(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ProblemError(f"{name} must be numeric with shape {shape_text}: {exc}") from None
+        return np.array(value, dtype=float)
+    except (TypeError, ValueError, OverflowError) as exc:
+        reason = "ragged (rows of different lengths)" if "inhomogeneous" in str(exc) or \
+            "sequence" in str(exc) else "not numeric"
+        raise ProblemError(f"{name} must be numbers with shape {shape_text}: the input is {reason}") from None
+
+
+def _as_float_array(name: str, value, shape: tuple[int, ...], shape_text: str) -> np.ndarray:
+    array = _float_array(name, value, shape_text)
     if array.shape != shape:
         raise ProblemError(f"{name} must have shape {shape_text} = {shape}, got {array.shape}")
     bad = ~np.isfinite(array)
@@ -49,7 +60,7 @@ def _as_float_array(name: str, value, shape: tuple[int, ...], shape_text: str) -
 
 def _per_contact(name: str, value, n: int) -> np.ndarray:
     """A scalar or an (N,) array, broadcast to (N,)."""
-    array = np.array(value, dtype=float)
+    array = _float_array(name, value, "(N,) or a scalar")
     if array.ndim == 0:
         array = np.full(n, float(array))
     return _as_float_array(name, array, (n,), "(N,)")
@@ -116,7 +127,7 @@ class Problem:
         if not np.isfinite(mass) or mass <= 0:
             raise ProblemError(f"mass must be positive and finite, got {mass} kg")
         gravity = _check_gravity(gravity)
-        com_arr = np.asarray(com, dtype=float)
+        com_arr = _float_array("com", com, "(T, 3)")
         if com_arr.ndim != 2:
             raise ProblemError(f"com must have shape (T, 3), got {com_arr.shape}")
         t = com_arr.shape[0]
@@ -158,7 +169,10 @@ class Problem:
         ``mass`` [kg] is optional and used only to express results in body weight.
         """
         if mass is not None:
-            mass = float(mass)
+            try:
+                mass = float(mass)
+            except (TypeError, ValueError):
+                raise ProblemError(f"mass must be a number in kg or None, got {mass!r}") from None
             if not np.isfinite(mass) or mass <= 0:
                 raise ProblemError(f"mass must be positive and finite, got {mass} kg")
         return cls._build(
@@ -171,13 +185,13 @@ class Problem:
     def _build(cls, *, force, moment, contact_positions, support, half_length, half_width,
                friction, contact_yaw, ankle_offset, gravity, names, time, mass,
                com=None, com_acc=None, angmom_rate=None) -> "Problem":
-        force_arr = np.asarray(force, dtype=float)
+        force_arr = _float_array("force", force, "(T, 3)")
         if force_arr.ndim != 2 or force_arr.shape[0] == 0:
             raise ProblemError(f"force must have shape (T, 3) with T >= 1, got {force_arr.shape}")
         t = force_arr.shape[0]
         force = _as_float_array("force", force_arr, (t, 3), "(T, 3)")
         moment = _as_float_array("moment", moment, (t, 3), "(T, 3)")
-        positions = np.asarray(contact_positions, dtype=float)
+        positions = _float_array("contact_positions", contact_positions, "(T, N, 3)")
         if positions.ndim != 3 or positions.shape[0] != t or positions.shape[2] != 3:
             raise ProblemError(
                 f"contact_positions must have shape (T, N, 3) with T = {t}, got {positions.shape}")
@@ -186,7 +200,11 @@ class Problem:
             raise ProblemError("contact_positions must describe at least one contact (N >= 1)")
         positions = _as_float_array("contact_positions", positions, (t, n, 3), "(T, N, 3)")
 
-        support_arr = np.asarray(support)
+        try:
+            support_arr = np.asarray(support)
+        except (TypeError, ValueError):
+            raise ProblemError(f"support must be booleans with shape (T, N) = {(t, n)}: "
+                               "the input is ragged") from None
         if support_arr.shape != (t, n):
             raise ProblemError(f"support must have shape (T, N) = {(t, n)}, got {support_arr.shape}")
         support_arr = support_mask(support_arr, ProblemError)
@@ -213,6 +231,8 @@ class Problem:
 
         if names is None:
             names = ("L", "R") if n == 2 else tuple(f"c{k}" for k in range(n))
+        if isinstance(names, (str, bytes)) or not hasattr(names, "__iter__"):
+            raise ProblemError(f"names must be a sequence of {n} distinct strings, got {names!r}")
         names = tuple(str(x) for x in names)
         if len(names) != n or len(set(names)) != n:
             raise ProblemError(f"names must be {n} distinct strings, got {names}")
@@ -315,7 +335,10 @@ class Problem:
 
 
 def _check_gravity(gravity) -> float:
-    gravity = float(gravity)
+    try:
+        gravity = float(gravity)
+    except (TypeError, ValueError):
+        raise ProblemError(f"gravity must be a number in m/s^2, got {gravity!r}") from None
     if not np.isfinite(gravity) or gravity <= 0:
         raise ProblemError(f"gravity must be a positive magnitude in m/s^2, got {gravity}")
     return gravity
@@ -336,7 +359,7 @@ def support_mask(support, error=ProblemError) -> np.ndarray:
     anything else raises ``error`` naming the field."""
     arr = np.asarray(support)
     if arr.dtype != bool:
-        if not np.isin(arr, (0, 1)).all():
+        if arr.dtype.kind not in "iuf" or not np.isin(arr, (0, 1)).all():
             raise error("support must be boolean (or 0/1) per sample and contact")
         arr = arr.astype(bool)
     arr = arr.copy()

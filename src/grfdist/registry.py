@@ -15,7 +15,7 @@ import inspect
 import warnings
 from importlib import metadata
 
-from .problem import Problem
+from .problem import Problem, ProblemError
 from .solution import Solution
 from .strategy import Strategy, StrategyError
 
@@ -73,6 +73,9 @@ def available_strategies() -> list[str]:
 def strategy_class(name: str) -> type[Strategy]:
     """The registered class of ``name``; an unknown name lists the known ones."""
     _load_plugins()
+    if not isinstance(name, str):
+        raise StrategyError(f"a strategy name must be a string, got {type(name).__name__} {name!r}; "
+                            f"known strategies: {', '.join(sorted(_REGISTRY))}")
     if name in _ALIASES and name not in _REGISTRY:
         if name not in _warned_aliases:
             _warned_aliases.add(name)
@@ -98,11 +101,19 @@ def get_strategy(name: str, **params) -> Strategy:
         listing = ", ".join(f"{k}={v!r}" for k, v in allowed.items()) or "none"
         raise StrategyError(f"strategy {name!r} has no parameter {', '.join(map(repr, unknown))}; "
                             f"its parameters (with defaults): {listing}")
-    return cls(**params)
+    try:
+        return cls(**params)
+    except StrategyError:
+        raise
+    except (TypeError, ValueError) as exc:  # a constructor that checks its own arguments
+        raise StrategyError(f"strategy {name!r}: parameters {params!r} rejected: {exc}") from None
 
 
 def solve(problem: Problem, strategy: str | Strategy, **params) -> Solution:
     """Solve ``problem`` with ``strategy`` (a registered name, or an instance)."""
+    if not isinstance(problem, Problem):
+        raise ProblemError(f"solve() needs a grfdist Problem (Problem.from_arrays or "
+                           f"Problem.from_wrench), got {type(problem).__name__}")
     if isinstance(strategy, Strategy):
         if params:
             raise StrategyError("pass parameters either to the strategy instance or to solve(), not both")

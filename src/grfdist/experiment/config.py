@@ -9,6 +9,7 @@ tolerances), ``output`` (folder, figures, samples) and an optional ``sweep``.
 from __future__ import annotations
 
 import itertools
+from os import PathLike
 from pathlib import Path
 from typing import Any, Literal
 
@@ -16,7 +17,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, NonNegativeFloat, PositiveFloat, PositiveInt, \
     field_validator, model_validator
 
-from .loading import ConfigError, apply_overrides, read_yaml, validate
+from .loading import ConfigError, RawConfig, apply_overrides, read_yaml_lines, validate
 from ..sole import AdmissibilityTolerance
 from .sources import ContactsConfig, MotionConfig, RobotConfig
 
@@ -46,6 +47,9 @@ class StrategyEntry(Strict):
             get_strategy(self.name, **self.params)
         except StrategyError as exc:
             raise ValueError(str(exc)) from None
+        except Exception as exc:  # a parameter the strategy's constructor cannot use
+            raise ValueError(f"strategy {self.name!r}: parameters {self.params!r} rejected: "
+                             f"{type(exc).__name__}: {exc}") from None
         return self
 
     @property
@@ -65,9 +69,20 @@ class MetricsConfig(Strict):
 
 
 class OutputConfig(Strict):
+    """Where and what a run writes. ``dir``: ``~`` is expanded; grfdist writes only a new
+    or empty folder or one holding its own earlier result of the same kind (see
+    :mod:`grfdist.experiment.output`)."""
+
     dir: Path | None = Field(None, description="default: results/<name>/")
     figures: bool = True
     samples: bool = True
+
+
+class LimitsConfig(Strict):
+    """Resources a run may use (see :mod:`grfdist.experiment.guards`)."""
+
+    memory_gb: PositiveFloat | None = Field(
+        None, description="GB a run may need; None: $GRFDIST_MEMORY_LIMIT_GB, else the available memory")
 
 
 class SweepConfig(Strict):
@@ -77,7 +92,10 @@ class SweepConfig(Strict):
     points: list[dict[str, Any]] = Field(default_factory=list)
     executor: Literal["local", "dask"] = "local"
     jobs: PositiveInt = 1
-    address: str | None = Field(None, description="dask scheduler address, e.g. tcp://127.0.0.1:8786")
+    address: str | None = Field(None, description="dask scheduler address on this machine (loopback), "
+                                "e.g. tcp://127.0.0.1:8786; a remote one only from --dask-address or "
+                                "$GRFDIST_DASK_ADDRESS")
+    connect_timeout: PositiveFloat = Field(10.0, description="s, to reach the dask scheduler")
 
     @model_validator(mode="after")
     def _has_points(self):
@@ -89,9 +107,15 @@ class SweepConfig(Strict):
         for key, values in self.grid.items():
             if not values:
                 raise ValueError(f"grid key {key!r} has no values")
-        if self.executor == "dask" and not self.address:
-            raise ValueError("executor 'dask' needs the scheduler 'address'")
         return self
+
+    @field_validator("address")
+    @classmethod
+    def _on_this_machine(cls, value):
+        if value is not None:
+            from .scheduler import check_config_address
+            check_config_address(value)
+        return value
 
     def expand(self) -> list[dict[str, Any]]:
         """Every sweep point as a {dotted key: value} mapping: the grid's product, then
@@ -135,7 +159,7 @@ class RecordedData(Strict):
 
 
 class ExperimentConfig(Strict):
-    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    name: str = Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$", max_length=100)
     description: str = ""
     motion: MotionConfig | None = None
     data: RecordedData | None = None
@@ -144,6 +168,7 @@ class ExperimentConfig(Strict):
     strategies: Literal["all"] | list[StrategyEntry] = "all"
     metrics: MetricsConfig = MetricsConfig()
     output: OutputConfig = OutputConfig()
+    limits: LimitsConfig = LimitsConfig()
     sweep: SweepConfig | None = None
 
     @field_validator("strategies")
@@ -175,16 +200,34 @@ def load_config(source: str | Path | dict | ExperimentConfig | None = None,
                 overrides: list[str] | tuple[str, ...] = ()) -> tuple[ExperimentConfig, dict]:
     """Validated config and the raw mapping it came from (after ``overrides``).
     ``source``: a YAML path (None: :data:`DEFAULT_CONFIG`), a mapping or a config."""
+    lines: dict[str, int] = {}
     if isinstance(source, ExperimentConfig):
         raw = source.model_dump(mode="json", exclude_none=True)
         label = f"config {source.name!r}"
     elif isinstance(source, dict):
         raw, label = source, "config"
-    else:
+    elif source is None or isinstance(source, (str, PathLike)):
         path = Path(source) if source is not None else DEFAULT_CONFIG
-        raw, label = read_yaml(path), str(path)
-    raw = apply_overrides(raw, list(overrides))
-    return validate(ExperimentConfig, raw, label), raw
+        raw, lines = read_yaml_lines(path)
+        label = str(path)
+    else:
+        raise ConfigError(f"config must be a YAML path, a mapping or an ExperimentConfig, "
+                          f"got {type(source).__name__}")
+    raw = apply_overrides(raw, overrides)
+    keys = apply_overrides({}, overrides) if overrides else {}
+    lines = {k: v for k, v in lines.items() if not _overridden(k, keys)}
+    raw = RawConfig(raw, source=label, lines=lines)
+    return validate(ExperimentConfig, raw, label, lines), raw
+
+
+def _overridden(dotted: str, overrides: dict) -> bool:
+    """Whether ``dotted`` lies under a key that the overrides (as a nested mapping) set."""
+    node = overrides
+    for part in dotted.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return not isinstance(node, dict)
+        node = node[part]
+    return True
 
 
 __all__ += ["ConfigError"]

@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import copy
+import reprlib
 import dataclasses
 import difflib
 import typing
@@ -14,41 +15,171 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ValidationError
 
-__all__ = ["ConfigError", "apply_overrides", "read_yaml", "set_dotted", "validate"]
+__all__ = ["ConfigError", "RawConfig", "apply_overrides", "read_yaml", "read_yaml_lines", "set_dotted",
+           "validate"]
 
 
 class ConfigError(ValueError):
     """A configuration problem, in one line that names the file, key or value."""
 
 
+#: deepest nesting of mappings and lists a configuration may have
+MAX_DEPTH = 64
+#: most values a configuration may expand to (YAML aliases included)
+MAX_NODES = 100_000
+#: largest configuration file [bytes]
+MAX_BYTES = 4_000_000
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """Safe YAML loader that refuses duplicate keys and nesting deeper than MAX_DEPTH."""
+
+    _depth = 0
+
+    def compose_node(self, parent, index):
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                raise yaml.composer.ComposerError(None, None, f"nesting deeper than {MAX_DEPTH} levels",
+                                                  self.peek_event().start_mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: dict = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.get(key)
+                except TypeError:
+                    continue  # an unhashable key: the base class says so
+                if first is not None:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"duplicate key {key!r} (first at line {first + 1})",
+                        key_node.start_mark)
+                seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep)
+
+
+class RawConfig(dict):
+    """A configuration mapping as read, with where it came from: ``source`` (the file,
+    or "config") and ``lines`` (dotted key -> line number in the file)."""
+
+    def __init__(self, data=(), source: str = "config", lines: dict | None = None):
+        super().__init__(data)
+        self.source = source
+        self.lines = dict(lines or {})
+
+
 def read_yaml(path: Path) -> dict:
     """The mapping in YAML file ``path``; syntax errors name the file, line and column."""
+    return read_yaml_lines(path)[0]
+
+
+def read_yaml_lines(path: Path) -> tuple[dict, dict[str, int]]:
+    """The mapping in YAML file ``path`` and the line of every dotted key in it.
+    Refused with one line: a missing file, a folder, a binary or non-UTF-8 file, YAML
+    syntax errors (file:line:column), duplicate keys, nesting deeper than
+    :data:`MAX_DEPTH`, more than :data:`MAX_NODES` values (alias bombs)."""
     path = Path(path)
+    if path.is_dir():
+        raise ConfigError(f"{path}: is a folder, not a configuration file")
     if not path.is_file():
         raise ConfigError(f"{path}: no such configuration file")
     try:
-        data = yaml.safe_load(path.read_text())
+        size = path.stat().st_size
+        if size > MAX_BYTES:
+            raise ConfigError(f"{path}: {size} bytes, too large for a configuration (at most {MAX_BYTES})")
+        data = path.read_bytes()
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    if b"\x00" in data:
+        raise ConfigError(f"{path}: is a binary file, not a YAML configuration")
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data[: exc.start].count(b"\n") + 1
+        raise ConfigError(f"{path}:{line}: not UTF-8 text (byte 0x{data[exc.start]:02x}); "
+                          "save the configuration as UTF-8") from None
+    loader = _StrictLoader(text)
+    try:
+        node = loader.get_single_node()
+        _count_values(node, path)
+        raw = loader.construct_document(node) if node is not None else None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"{path}:{mark.line + 1}:{mark.column + 1}" if mark else str(path)
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise ConfigError(f"{where}: YAML syntax error: {problem}") from None
-    if data is None:
-        data = {}
-    if not isinstance(data, dict):
-        raise ConfigError(f"{path}: the configuration must be a mapping of sections, got {type(data).__name__}")
-    return data
+    except RecursionError:
+        raise ConfigError(f"{path}: nesting too deep to read") from None
+    finally:
+        loader.dispose()
+    if raw is None:
+        raw = {}
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{path}: the configuration must be a mapping of sections, got {type(raw).__name__}")
+    return raw, _key_lines(node)
+
+
+def _count_values(node, path: Path) -> None:
+    """Refuse a document that expands (through aliases) to more than MAX_NODES values."""
+    sizes: dict[int, int] = {}
+
+    def size(n) -> int:
+        if id(n) in sizes:
+            return sizes[id(n)]
+        sizes[id(n)] = 1  # a recursive alias counts once
+        total = 1
+        if isinstance(n, yaml.MappingNode):
+            total += sum(size(k) + size(v) for k, v in n.value)
+        elif isinstance(n, yaml.SequenceNode):
+            total += sum(size(v) for v in n.value)
+        if total > MAX_NODES:
+            raise ConfigError(f"{path}: expands to more than {MAX_NODES} values (YAML aliases?); "
+                              "not a configuration")
+        sizes[id(n)] = total
+        return total
+
+    if node is not None:
+        size(node)
+
+
+def _key_lines(node, prefix: str = "", out: dict | None = None, depth: int = 0) -> dict[str, int]:
+    """Dotted key (list items by index) -> 1-based line of every key under ``node``."""
+    out = {} if out is None else out
+    if depth > MAX_DEPTH or len(out) > MAX_NODES:
+        return out
+    if isinstance(node, yaml.MappingNode):
+        items = [(k.value if isinstance(k, yaml.ScalarNode) else None, k, v) for k, v in node.value]
+    elif isinstance(node, yaml.SequenceNode):
+        items = [(str(i), v, v) for i, v in enumerate(node.value)]
+    else:
+        return out
+    for key, key_node, value in items:
+        if key is None:
+            continue
+        dotted = f"{prefix}.{key}" if prefix else str(key)
+        out.setdefault(dotted, key_node.start_mark.line + 1)
+        _key_lines(value, dotted, out, depth + 1)
+    return out
 
 
 def apply_overrides(data: dict, overrides: list[str]) -> dict:
     """Set ``KEY=VALUE`` pairs into a copy of ``data``; KEY is a dotted path (list items
     by index, ``strategies.0.params.solver``), VALUE is read as YAML (typed)."""
+    if isinstance(overrides, (str, bytes)) or not all(isinstance(item, str) for item in overrides):
+        raise ConfigError(f"overrides must be a list of 'KEY=VALUE' strings, got {overrides!r}")
     for item in overrides:
         key, sep, raw = item.partition("=")
         if not sep or not key.strip():
             raise ConfigError(f"--set {item!r}: expected KEY=VALUE with a dotted KEY")
         try:
-            value = yaml.safe_load(raw) if raw.strip() else ""
+            value = yaml.load(raw, Loader=_StrictLoader) if raw.strip() else ""
         except yaml.YAMLError:
             value = raw
         data = set_dotted(data, key.strip(), value)
@@ -66,8 +197,11 @@ def set_dotted(data: dict, key: str, value) -> dict:
     last = parts[-1]
     if isinstance(node, list):
         node[_index(node, last, key)] = value
-    else:
+    elif isinstance(node, dict):
         node[last] = value
+    else:
+        section = key.rsplit(".", 1)[0]
+        raise ConfigError(f"--set {key}: {section} is not a section (it holds {reprlib.repr(node)})")
     return data
 
 
@@ -84,28 +218,45 @@ def _child(node, part: str, path: str):
     if isinstance(node, list):
         return node[_index(node, part, path)]
     if not isinstance(node, dict):
-        raise ConfigError(f"--set {path}: {path.rsplit('.', 1)[0]} is not a section")
+        raise ConfigError(f"--set {path}: {path.rsplit('.', 1)[0]} is not a section (it holds {reprlib.repr(node)})")
     if node.get(part) is None:
         node[part] = {}
     return node[part]
 
 
-def validate(model: type[BaseModel], data: dict, source: str) -> BaseModel:
-    """``model.model_validate(data)``, errors rewritten as one :class:`ConfigError` line."""
+def validate(model: type[BaseModel], data: dict, source: str, lines: dict[str, int] | None = None,
+             context: str = "") -> BaseModel:
+    """``model.model_validate(data)``, errors rewritten as one :class:`ConfigError` line:
+    ``source[:LINE]: [context: ]message`` (LINE when ``lines`` maps the offending dotted
+    key to its line)."""
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        raise ConfigError(_describe(model, exc, source)) from None
+        raise ConfigError(_describe(model, exc, source, lines or {}, context)) from None
+    except RecursionError:
+        raise ConfigError(f"{source}: nesting too deep to validate") from None
 
 
-def _describe(model: type[BaseModel], exc: ValidationError, source: str) -> str:
+def line_of(dotted: str, lines: dict[str, int]) -> int | None:
+    """Line of ``dotted`` or of its closest enclosing key in ``lines``."""
+    parts = dotted.split(".")
+    for end in range(len(parts), 0, -1):
+        line = lines.get(".".join(parts[:end]))
+        if line is not None:
+            return line
+    return None
+
+
+def _describe(model: type[BaseModel], exc: ValidationError, source: str, lines: dict[str, int],
+              context: str = "") -> str:
     # errors of a union's "literal" branch (e.g. strategies: all) are the least telling
     errors = sorted(exc.errors(), key=lambda e: (any(str(p).startswith("literal[") for p in e["loc"]),
                                                  e["type"] == "missing"))
-    messages = []
+    messages, places = [], []
     for err in errors:
         valid, shown_loc = _walk(model, err["loc"][:-1]) if err["loc"] else ([], [])
         dotted = ".".join(shown_loc + ([str(err["loc"][-1])] if err["loc"] else [])) or "(top level)"
+        places.append(line_of(".".join(shown_loc) if err["type"] == "missing" else dotted, lines))
         if err["type"] in ("extra_forbidden", "unexpected_keyword_argument"):
             close = difflib.get_close_matches(str(err["loc"][-1]), valid, n=1, cutoff=0.5)
             hint = f"; did you mean {close[0]!r}?" if close else ""
@@ -117,7 +268,8 @@ def _describe(model: type[BaseModel], exc: ValidationError, source: str) -> str:
             shown = "" if isinstance(got, (dict, list)) else f" (got {got!r})"
             messages.append(f"{dotted}: {err['msg']}{shown}")
     more = f" (+{len(messages) - 1} more)" if len(messages) > 1 else ""
-    return f"{source}: {messages[0]}{more}"
+    where = f"{source}:{places[0]}" if places[0] else source
+    return f"{where}: {context + ': ' if context else ''}{messages[0]}{more}"
 
 
 def _field_types(node) -> dict[str, Any]:

@@ -14,7 +14,7 @@ import pandas as pd
 
 from ..human.validation import CITATION, SUMMARY_COLUMNS, ValidationResult, validate
 from .config import ExperimentConfig, config_yaml
-from .output import atomic_folder, environment_versions, git_commit, write_json
+from .output import atomic_folder, check_target, environment_versions, git_commit, write_manifest
 from .results import Result, RunError
 from .tables import markdown_table
 
@@ -28,6 +28,8 @@ def run_validation(cfg: ExperimentConfig, *, out_dir=None, write=True) -> Result
     ``validation.csv``, ``validation_summary.csv`` / ``.md``, a figure per trial,
     ``config.yaml`` and ``manifest.json``."""
     start = time.perf_counter()
+    if write:  # refuse a target it may not write before scoring
+        out_dir = check_target(out_dir if out_dir is not None else cfg.output_dir(), "validation")
     data = cfg.data
     strategies = None if cfg.strategies == "all" else [(e.name, e.params) for e in cfg.strategies]
     try:
@@ -43,11 +45,11 @@ def run_validation(cfg: ExperimentConfig, *, out_dir=None, write=True) -> Result
                     timings={"validation": time.perf_counter() - start})
     if write:
         result.out_dir = Path(out_dir) if out_dir is not None else cfg.output_dir()
-        with atomic_folder(result.out_dir) as staging:
+        with atomic_folder(result.out_dir, "validation") as staging:
             write_validation(outcome, staging, figures=cfg.output.figures)
             (staging / "config.yaml").write_text(config_yaml(cfg))
             result.timings["total"] = time.perf_counter() - start
-            write_json(staging / "manifest.json", {
+            write_manifest(staging, "validation", {
                 "experiment": cfg.name, "config": cfg.model_dump(mode="json"),
                 "data": str(folder), "citation": CITATION, "notes": outcome.notes,
                 "versions": environment_versions(), "git_commit": git_commit(),

@@ -12,7 +12,7 @@ import numpy as np
 from ..metrics import SUMMARY_COLUMNS
 from .config import config_yaml
 from .figures import write_figures
-from .output import atomic_folder, environment_versions, git_commit, write_json
+from .output import atomic_folder, environment_versions, git_commit, write_manifest
 from .tables import markdown_table
 
 __all__ = ["write_run"]
@@ -21,7 +21,7 @@ __all__ = ["write_run"]
 def write_run(result, start: float) -> Path:
     """Write ``result`` (a :class:`grfdist.experiment.results.Result`) to ``result.out_dir``."""
     cfg, problem = result.config, result.problem
-    with atomic_folder(result.out_dir) as folder:
+    with atomic_folder(result.out_dir, "run") as folder:
         result.summary.to_csv(folder / "summary.csv", index=False)
         summary_md = markdown_table(result.summary, SUMMARY_COLUMNS)
         (folder / "summary.md").write_text(summary_md)
@@ -36,7 +36,7 @@ def write_run(result, start: float) -> Path:
         versions = environment_versions()
         result.timings["total"] = time.perf_counter() - start
         (folder / "report.md").write_text(_report(result, summary_md, figures, versions))
-        write_json(folder / "manifest.json", {
+        write_manifest(folder, "run", {
             "experiment": cfg.name,
             "config": cfg.model_dump(mode="json"),
             "versions": versions,
@@ -46,8 +46,7 @@ def write_run(result, start: float) -> Path:
             "contacts": list(problem.names),
             "skipped_strategies": result.skipped,
             "status_counts": {s.strategy: s.status_counts() for s in result.solutions},
-            "files": sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
-            + ["manifest.json"],
+            "warnings": list(result.warnings),
         })
     return result.out_dir
 
@@ -68,6 +67,8 @@ def _report(result, summary_md: str, figures: list[Path], versions: dict) -> str
         "[N m], computed independently of the strategies. `admissible_fraction` counts samples whose "
         "every supporting contact pushes, keeps its CoP on the sole and stays within friction.", "",
     ]
+    if result.warnings:
+        lines += ["## Warnings", ""] + [f"- {note}" for note in result.warnings] + [""]
     if result.skipped:
         lines += ["Skipped strategies:", ""]
         lines += [f"- `{name}`: {reason}" for name, reason in result.skipped.items()] + [""]

@@ -23,7 +23,8 @@ class RunError(RuntimeError):
 class Result:
     """What a run produced: the summary (one row per strategy, or per strategy and sweep
     point), the long per-sample table (None for sweeps or when not kept), the solved
-    problem and solutions (single runs), where it was written, and timings [s]."""
+    problem and solutions (single runs), where it was written, timings [s] and
+    warnings about the run (e.g. a physically implausible demand)."""
 
     config: Any  # grfdist.experiment.config.ExperimentConfig
     summary: pd.DataFrame
@@ -33,6 +34,7 @@ class Result:
     skipped: dict[str, str] = field(default_factory=dict)
     out_dir: Path | None = None
     timings: dict[str, float] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)  # e.g. a physically implausible demand
 
 
 def progress_bar(items, enabled: bool, unit: str):

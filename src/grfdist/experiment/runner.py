@@ -7,6 +7,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from .config import load_config
+from .loading import ConfigError
+from .output import resolve_target
 from .recorded import run_validation
 from .results import Result
 from .single import run_single
@@ -16,15 +18,23 @@ __all__ = ["run_experiment"]
 
 
 def run_experiment(config=None, *, overrides=(), out_dir: str | Path | None = None,
-                   write: bool = True, progress: bool = False) -> Result:
+                   write: bool = True, progress: bool = False, dask_address: str | None = None) -> Result:
     """Run an experiment. ``config``: a YAML path (None: the packaged default
     experiment, :data:`grfdist.experiment.config.DEFAULT_CONFIG`), a mapping or an
     :class:`~grfdist.experiment.config.ExperimentConfig`; ``overrides``: ``KEY=VALUE``
-    strings; ``out_dir`` replaces ``output.dir``; ``write=False`` keeps everything in
-    memory."""
+    strings; ``out_dir`` replaces ``output.dir`` (a result folder: see
+    :mod:`grfdist.experiment.output` for what may be written); ``write=False`` keeps
+    everything in memory; ``dask_address``: the scheduler of a dask sweep, the only way
+    besides ``$GRFDIST_DASK_ADDRESS`` to name a remote one (see
+    :mod:`grfdist.experiment.scheduler`)."""
     cfg, raw = load_config(config, overrides)
+    if out_dir is not None:
+        out_dir = resolve_target(out_dir)
+    if dask_address is not None and not isinstance(dask_address, str):
+        raise ConfigError(f"dask_address must be a string, got {type(dask_address).__name__}")
     if cfg.sweep is not None:
-        return run_sweep(cfg, raw, out_dir=out_dir, write=write, progress=progress)
+        return run_sweep(cfg, raw, out_dir=out_dir, write=write, progress=progress,
+                         dask_address=dask_address)
     if cfg.data is not None:
         return run_validation(cfg, out_dir=out_dir, write=write)
     return run_single(cfg, out_dir=out_dir, write=write, progress=progress)

@@ -11,6 +11,8 @@ from ..metrics import summary_table
 from ..problem import Problem
 from ..registry import available_strategies, get_strategy, strategy_class
 from .config import ExperimentConfig
+from .guards import check_memory, demand_warnings
+from .output import check_target
 from .report import write_run
 from .results import Result, RunError, progress_bar
 from .tables import samples_table
@@ -26,6 +28,9 @@ def run_single(cfg: ExperimentConfig, *, out_dir=None, write=True, progress=Fals
     timings: dict[str, float] = {}
     if cfg.data is not None:
         raise RunError("run_single needs a 'motion' section; recorded data go through run_validation")
+    if write:  # refuse a target it may not write, and a motion too large, before any work
+        out_dir = check_target(out_dir if out_dir is not None else cfg.output_dir(), "run")
+    check_memory(cfg)
     try:
         problem = cfg.motion.build(cfg.robot, cfg.contacts)
     except (ValueError, ImportError) as exc:
@@ -33,15 +38,18 @@ def run_single(cfg: ExperimentConfig, *, out_dir=None, write=True, progress=Fals
     timings["motion"] = time.perf_counter() - start
     log.info("%s: %d samples, %d contacts from the %s source", cfg.name, problem.n_samples,
              problem.n_contacts, cfg.motion.source)
+    notes = demand_warnings(problem, cfg.motion.plan.step_length, cfg.robot.com_height)
+    for note in notes:
+        log.warning("%s: %s", cfg.name, note)
 
     solutions, skipped = solve_all(cfg, problem, progress=progress)
     timings["strategies"] = time.perf_counter() - start - timings["motion"]
     tol = cfg.metrics.tolerance()
     summary = summary_table(problem, solutions, tol)
     samples = samples_table(problem, solutions) if cfg.output.samples else None
-    result = Result(cfg, summary, samples, problem, solutions, skipped, timings=timings)
+    result = Result(cfg, summary, samples, problem, solutions, skipped, timings=timings, warnings=notes)
     if write:
-        result.out_dir = Path(out_dir) if out_dir is not None else cfg.output_dir()
+        result.out_dir = out_dir
         write_run(result, start)
     timings["total"] = time.perf_counter() - start
     return result

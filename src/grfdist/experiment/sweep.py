@@ -3,17 +3,32 @@ process pool or a dask.distributed cluster, resumable.
 
 Each point is the base config (without its ``sweep`` section) with the point's keys
 set; its resolved config is hashed (SHA-256 of its canonical JSON) and the point's
-result folder ``<out>/points/<hash12>/`` is written atomically, so a re-run skips
-every point whose folder already holds a ``summary.csv`` of the same config. The
-aggregate ``summary.csv`` / ``summary.md`` (swept keys as the first columns) and
+result folder ``<out>/points/<hash12>/`` is written atomically (a staging folder renamed
+into place), its ``manifest.json`` written last as the completion marker: a re-run
+skips every point whose folder holds a complete grfdist result of the same config, and
+never reads a half-written one. The sweep folder's ``manifest.json`` marks it as a
+sweep from the start (``complete: false`` until the end), so a single run cannot write
+into it nor a sweep into a single run's folder (:mod:`.output`). The aggregate
+``summary.csv`` / ``summary.md`` (swept keys as the first columns) and the final
 ``manifest.json`` are written last, each file atomically (temporary file + rename).
+
+Process-pool workers die with the sweep: on Linux each asks the kernel for SIGTERM when
+its parent dies (``prctl(PR_SET_PDEATHSIG)``), and everywhere a watchdog thread exits
+the worker once its parent is gone; an interrupted sweep (KeyboardInterrupt, SIGTERM
+through the command line) terminates its workers before it stops. Dask schedulers: see
+:mod:`.scheduler`.
 """
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 import json
 import logging
+import os
+import signal
+import sys
+import threading
 import time
 from pathlib import Path
 
@@ -21,9 +36,11 @@ import pandas as pd
 
 from ..metrics import SUMMARY_COLUMNS
 from .config import ExperimentConfig
-from .loading import ConfigError, set_dotted, validate
-from .output import environment_versions, git_commit, json_text, write_atomic
-from .results import Result, progress_bar
+from .loading import ConfigError, line_of, set_dotted, validate
+from .output import (check_target, environment_versions, git_commit, read_manifest, remove_active_staging,
+                     result_kind, write_atomic, write_manifest)
+from .results import Result, RunError, progress_bar
+from .scheduler import connect, scheduler_address
 from .single import run_single
 from .tables import markdown_table
 
@@ -32,23 +49,57 @@ __all__ = ["config_hash", "run_sweep", "sweep_points"]
 log = logging.getLogger("grfdist")
 
 
-def config_hash(cfg: ExperimentConfig) -> str:
-    """SHA-256 of the resolved config's canonical JSON (output section excluded)."""
-    data = cfg.model_dump(mode="json", exclude={"output"})
+def config_hash(cfg: ExperimentConfig | dict) -> str:
+    """SHA-256 of the resolved config's canonical JSON (sections that do not change the
+    numbers, ``output`` and ``limits``, excluded); ``cfg`` a config or its JSON dump."""
+    data = cfg.model_dump(mode="json") if isinstance(cfg, ExperimentConfig) else dict(cfg)
+    data = {k: v for k, v in data.items() if k not in ("output", "limits")}
     return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
 
 
 def sweep_points(cfg: ExperimentConfig, raw: dict) -> list[tuple[dict, ExperimentConfig]]:
-    """``(point, config)`` of every sweep point, each config validated."""
+    """``(point, config)`` of every sweep point, each config validated as a run would
+    (strategy parameters included); errors name the file and the line of the swept key."""
+    source = getattr(raw, "source", "config")
+    lines = getattr(raw, "lines", {})
     base = {k: v for k, v in raw.items() if k != "sweep"}
     points = []
-    for point in cfg.sweep.expand():
+    for i, point in enumerate(cfg.sweep.expand()):
         data = base
+        point_lines = {k: v for k, v in lines.items() if not k.startswith("sweep.")}
         for key, value in point.items():
-            data = set_dotted(data, key, value)
+            where = line_of(f"sweep.grid.{key}", lines) if key in cfg.sweep.grid else \
+                line_of(f"sweep.points.{i - _grid_size(cfg)}.{key}", lines)
+            try:
+                data = set_dotted(data, key, value)
+            except ConfigError as exc:
+                place = f"{source}:{where}" if where else source
+                raise ConfigError(f"{place}: sweep key {key!r}: {str(exc).split(': ', 1)[-1]}") from None
+            point_lines = {k: v for k, v in point_lines.items() if not (k == key or k.startswith(key + "."))}
+            if where:
+                point_lines[key] = where
         label = "sweep point " + ", ".join(f"{k}={v!r}" for k, v in point.items())
-        points.append((point, validate(ExperimentConfig, data, label)))
+        points.append((point, validate(ExperimentConfig, data, source, point_lines, label)))
     return points
+
+
+def _grid_size(cfg: ExperimentConfig) -> int:
+    size = 1
+    for values in cfg.sweep.grid.values():
+        size *= len(values)
+    return size if cfg.sweep.grid else 0
+
+
+def point_done(folder: Path, cfg: ExperimentConfig) -> bool:
+    """Whether ``folder`` holds the complete result of the point ``cfg`` (its manifest,
+    written last, marks a single run of the same config hash)."""
+    manifest = read_manifest(folder)
+    if result_kind(folder, manifest) != "run" or not isinstance(manifest.get("config"), dict):
+        return False
+    marker = manifest.get("grfdist_result")
+    if isinstance(marker, dict) and marker.get("complete") is False:
+        return False
+    return config_hash(manifest["config"]) == config_hash(cfg) and (folder / "summary.csv").is_file()
 
 
 def _run_point(config_json: str, folder: str) -> str:
@@ -59,30 +110,36 @@ def _run_point(config_json: str, folder: str) -> str:
 
 
 def run_sweep(cfg: ExperimentConfig, raw: dict, *, out_dir=None, write: bool = True,
-              progress: bool = False):
-    """Run every point of ``cfg.sweep`` and aggregate the summaries."""
+              progress: bool = False, dask_address: str | None = None):
+    """Run every point of ``cfg.sweep`` and aggregate the summaries. ``dask_address``
+    (a dask sweep): the scheduler, before ``$GRFDIST_DASK_ADDRESS`` and ``sweep.address``."""
     start = time.perf_counter()
-    out = Path(out_dir) if out_dir is not None else cfg.output_dir()
+    out = check_target(out_dir if out_dir is not None else cfg.output_dir(), "sweep")
     points = sweep_points(cfg, raw)
+    address = scheduler_address(cfg.sweep.address, dask_address) if cfg.sweep.executor == "dask" else None
     folders = [out / "points" / config_hash(c)[:12] for _, c in points]
-    todo = [(c, f) for (_, c), f in zip(points, folders) if not (f / "summary.csv").is_file()]
+    todo = [(c, f) for (_, c), f in zip(points, folders) if not point_done(f, c)]
+    for _, folder in todo:
+        check_target(folder, "run")  # an incomplete point folder of foreign files is refused
     log.info("%s: %d sweep points, %d to run, %d already done", cfg.name, len(points), len(todo),
              len(points) - len(todo))
+    base_manifest = {"experiment": cfg.name, "config": cfg.model_dump(mode="json"),
+                     "points": [{"values": p, "folder": f"points/{f.name}"}
+                                for (p, _), f in zip(points, folders)]}
+    if result_kind(out) is None:  # new or empty: mark it as a sweep before any point runs
+        write_manifest(out, "sweep", base_manifest, complete=False)
     jobs = [(c.model_dump_json(), str(f)) for c, f in todo]
-    if cfg.sweep.executor == "dask":
-        _run_on_dask(cfg.sweep.address, jobs, progress)
+    if address is not None:
+        _run_on_dask(address, cfg.sweep.connect_timeout, jobs, progress)
     elif cfg.sweep.jobs > 1 and len(jobs) > 1:
-        from concurrent.futures import ProcessPoolExecutor
-        with ProcessPoolExecutor(max_workers=cfg.sweep.jobs) as pool:
-            for _ in progress_bar(pool.map(_run_point, *zip(*jobs)), progress, "points"):
-                pass
+        _run_on_pool(cfg.sweep.jobs, jobs, progress)
     else:
         for job in progress_bar(jobs, progress, "points"):
             _run_point(*job)
 
     frames = []
     for (point, _), folder in zip(points, folders):
-        frame = pd.read_csv(folder / "summary.csv")
+        frame = _point_summary(folder)
         for i, (key, value) in enumerate(point.items()):
             frame.insert(i, key, value if not isinstance(value, (list, dict)) else json.dumps(value))
         frame.insert(len(point), "point", folder.name)
@@ -93,21 +150,80 @@ def run_sweep(cfg: ExperimentConfig, raw: dict, *, out_dir=None, write: bool = T
     if write:
         write_atomic(out / "summary.csv", summary.to_csv(index=False))
         write_atomic(out / "summary.md", markdown_table(summary, SUMMARY_COLUMNS))
-        manifest = {
-            "experiment": cfg.name, "config": cfg.model_dump(mode="json"),
-            "points": [{"values": p, "folder": f"points/{f.name}"} for (p, _), f in zip(points, folders)],
-            "versions": environment_versions(), "git_commit": git_commit(),
-            "timings_s": {"total": time.perf_counter() - start}}
-        write_atomic(out / "manifest.json", json_text(manifest))
+        write_manifest(out, "sweep", {**base_manifest, "versions": environment_versions(),
+                                      "git_commit": git_commit(),
+                                      "timings_s": {"total": time.perf_counter() - start}})
     return result
 
 
-def _run_on_dask(address: str, jobs: list[tuple[str, str]], progress: bool) -> None:
+def _point_summary(folder: Path) -> pd.DataFrame:
+    """The summary table of a finished point; an unreadable one is one line naming it."""
+    path = folder / "summary.csv"
     try:
-        from dask.distributed import Client, as_completed
-    except ImportError:
-        raise ConfigError("sweep.executor 'dask' needs dask.distributed: pip install 'grfdist[dask]'") from None
-    with Client(address, timeout="20s") as client:
+        frame = pd.read_csv(path)
+    except (OSError, ValueError, pd.errors.ParserError) as exc:
+        raise RunError(f"{path}: unreadable point summary ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__}); "
+                       "remove its point folder to run the point again") from None
+    if frame.empty or "strategy" not in frame.columns:
+        raise RunError(f"{path}: the point summary has no strategy rows; remove its point "
+                       "folder to run the point again")
+    return frame
+
+
+# ---------------------------------------------------------------------------- process pool
+_PR_SET_PDEATHSIG = 1
+
+
+def _worker_init(parent_pid: int) -> None:
+    """Pool worker initializer: die with the parent (PR_SET_PDEATHSIG on Linux, and a
+    watchdog thread polling the parent PID), leave Ctrl-C to the parent, and remove
+    unfinished staging folders on SIGTERM."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _worker_terminated)
+    if sys.platform.startswith("linux"):
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM, 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:  # the parent died before the request took effect
+        _worker_terminated()
+    threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True,
+                     name="grfdist-parent-watch").start()
+
+
+def _watch_parent(parent_pid: int, period: float = 0.5) -> None:
+    while os.getppid() == parent_pid:
+        time.sleep(period)
+    _worker_terminated()
+
+
+def _worker_terminated(*_args) -> None:
+    remove_active_staging()
+    os._exit(128 + signal.SIGTERM)
+
+
+def _run_on_pool(n_workers: int, jobs: list[tuple[str, str]], progress: bool) -> None:
+    """Run ``jobs`` on a process pool; on any error or interruption the workers are
+    terminated before the exception propagates."""
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+    pool = ProcessPoolExecutor(max_workers=n_workers, initializer=_worker_init,
+                               initargs=(os.getpid(),))
+    try:
+        futures = [pool.submit(_run_point, *job) for job in jobs]
+        for future in progress_bar(as_completed(futures), progress, "points"):
+            future.result()
+    except BaseException:
+        for process in list(getattr(pool, "_processes", {}).values()):
+            process.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _run_on_dask(address: str, timeout: float, jobs: list[tuple[str, str]], progress: bool) -> None:
+    from dask.distributed import as_completed
+    with connect(address, timeout) as client:
         futures = [client.submit(_run_point, *job, pure=False) for job in jobs]
         for future in progress_bar(as_completed(futures), progress, "points"):
             future.result()

@@ -1,0 +1,121 @@
+"""Checks around building a generated motion: the memory a run would need, refused
+before anything is generated when it exceeds the limit, and warnings when the demand
+it produced is physically implausible for walking.
+
+Memory estimate: ``samples x bytes per sample`` with ``samples = floor(duration / dt) + 1``
+(the generators' own count, ``duration`` from the footstep plan) and
+
+    bytes per sample = B_motion + S N (B_solution + B_table)
+
+for ``S`` strategies and ``N`` contacts: ``B_motion`` = 4 kB (8 kB for the multibody
+source: joint trajectories), ``B_solution`` = 0.6 kB (a solution's forces, CoPs, moments
+and metrics), ``B_table`` = 0.6 kB (the long samples table, when ``output.samples``).
+Measured on the default experiment (all 9 strategies, 2 contacts, samples kept):
+9.2 kB per sample against the 14.8 kB estimated, so the estimate errs on the large side.
+The limit is ``limits.memory_gb`` of the config, else ``$GRFDIST_MEMORY_LIMIT_GB``, else
+the memory available now (``MemAvailable`` of /proc/meminfo, or the free physical pages).
+
+Plausibility (warnings, not errors: the numbers are still correct for the demand given):
+
+- horizontal demand ``max |F_xy| > m g``: walking needs well under one body weight
+  sideways or forwards (about 0.2 to 0.3 m g in human gait);
+- ``|step_length| > 2 z_c``: a step longer than about the leg length, taken as twice the
+  CoM height ``z_c``, is not a walk the point-mass model describes;
+- peak normal demand ``F_z > 3 m g``: beyond the vertical loads of running.
+"""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ..problem import Problem
+from ..registry import available_strategies
+from .loading import ConfigError
+from .results import RunError
+
+__all__ = ["MEMORY_ENV", "available_memory", "check_memory", "demand_warnings", "estimate_memory"]
+
+MEMORY_ENV = "GRFDIST_MEMORY_LIMIT_GB"
+_MOTION_BYTES = {"multibody": 8192}
+_DEFAULT_MOTION_BYTES = 4096
+_SOLUTION_BYTES = 600
+_TABLE_BYTES = 600
+_CONTACTS = {"quadruped": 4}
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available now (Linux ``MemAvailable``; else free physical pages),
+    None when the system does not say."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):
+        return None
+
+
+def estimate_memory(cfg) -> tuple[int, int, int]:
+    """``(samples, bytes per sample, bytes)`` a generated-motion run of ``cfg`` needs."""
+    motion = cfg.motion
+    samples = int(np.floor(motion.plan.duration / motion.dt + 1e-9)) + 1
+    n_strategies = len(available_strategies()) if cfg.strategies == "all" else len(cfg.strategies)
+    contacts = _CONTACTS.get(motion.source, 2)
+    per_contact = _SOLUTION_BYTES + (_TABLE_BYTES if cfg.output.samples else 0)
+    per_sample = _MOTION_BYTES.get(motion.source, _DEFAULT_MOTION_BYTES) + n_strategies * contacts * per_contact
+    return samples, per_sample, samples * per_sample
+
+
+def _limit(cfg) -> tuple[float | None, str]:
+    if cfg.limits.memory_gb is not None:
+        return cfg.limits.memory_gb * 1e9, "limits.memory_gb"
+    env = os.environ.get(MEMORY_ENV)
+    if env:
+        try:
+            value = float(env)
+        except ValueError:
+            raise ConfigError(f"${MEMORY_ENV}: expected a number of GB, got {env!r}") from None
+        if not np.isfinite(value) or value <= 0:
+            raise ConfigError(f"${MEMORY_ENV}: expected a positive number of GB, got {env!r}")
+        return value * 1e9, f"${MEMORY_ENV}"
+    available = available_memory()
+    return (None, "") if available is None else (float(available), "the memory available now")
+
+
+def check_memory(cfg) -> None:
+    """Refuse (:class:`RunError`) a run whose estimated memory exceeds the limit."""
+    samples, per_sample, need = estimate_memory(cfg)
+    limit, source = _limit(cfg)
+    if limit is not None and need > limit:
+        raise RunError(
+            f"motion ({cfg.motion.source}): {samples:.4g} samples (duration "
+            f"{cfg.motion.plan.duration:.4g} s / dt {cfg.motion.dt:g} s) x {per_sample / 1e3:.3g} kB "
+            f"= {need / 1e9:.3g} GB estimated, above the limit of {limit / 1e9:.3g} GB ({source}); "
+            f"shorten the plan, raise dt, or set limits.memory_gb / ${MEMORY_ENV}")
+
+
+def demand_warnings(problem: Problem, step_length: float | None = None,
+                    com_height: float | None = None) -> list[str]:
+    """Warnings about a physically implausible demand (module docstring), one line each."""
+    notes = []
+    weight = problem.weight
+    if weight:
+        horizontal = np.hypot(problem.force[:, 0], problem.force[:, 1])
+        k = int(np.argmax(horizontal))
+        if horizontal[k] > weight:
+            notes.append(f"implausible motion: the horizontal demand reaches {horizontal[k] / weight:.3g} "
+                         f"body weights at t = {problem.time[k]:.4g} s (walking needs well under 1)")
+        k = int(np.argmax(problem.force[:, 2]))
+        if problem.force[k, 2] > 3 * weight:
+            notes.append(f"implausible motion: the normal demand reaches {problem.force[k, 2] / weight:.3g} "
+                         f"body weights at t = {problem.time[k]:.4g} s (above 3)")
+    if step_length is not None and com_height is not None and abs(step_length) > 2 * com_height:
+        notes.append(f"implausible motion: step_length {step_length:g} m is longer than the leg "
+                     f"(taken as 2 x CoM height = {2 * com_height:g} m)")
+    return notes
