@@ -38,7 +38,13 @@ def _float_array(name: str, value, shape_text: str) -> np.ndarray:
     if isinstance(value, (str, bytes, dict, set)):
         raise ProblemError(f"{name} must be numbers with shape {shape_text}, got {type(value).__name__}")
     try:
-        return np.array(value, dtype=float)
+        raw = np.asarray(value)
+        if raw.dtype.kind in "USVc":
+            kind = "complex" if raw.dtype.kind == "c" else "text"
+            raise ProblemError(f"{name} must be real numbers with shape {shape_text}, got {kind}")
+        return np.array(raw, dtype=float)
+    except ProblemError:
+        raise
     except (TypeError, ValueError, OverflowError) as exc:
         reason = "ragged (rows of different lengths)" if "inhomogeneous" in str(exc) or \
             "sequence" in str(exc) else "not numeric"
@@ -52,7 +58,8 @@ def _as_float_array(name: str, value, shape: tuple[int, ...], shape_text: str) -
     bad = ~np.isfinite(array)
     if bad.any():
         first = np.argwhere(bad)[0]
-        where = f"sample {first[0]}" if array.ndim >= 1 and shape_text.startswith("(T") else f"index {tuple(first)}"
+        where = f"sample {first[0]}" if array.ndim >= 1 and shape_text.startswith("(T") else \
+            f"index {tuple(int(i) for i in first)}"
         raise ProblemError(f"{name} has a non-finite value at {where}")
     array.setflags(write=False)
     return array

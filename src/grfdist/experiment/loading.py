@@ -180,7 +180,9 @@ def apply_overrides(data: dict, overrides: list[str]) -> dict:
             raise ConfigError(f"--set {item!r}: expected KEY=VALUE with a dotted KEY")
         try:
             value = yaml.load(raw, Loader=_StrictLoader) if raw.strip() else ""
-        except yaml.YAMLError:
+        except (yaml.constructor.ConstructorError, yaml.composer.ComposerError) as exc:
+            raise ConfigError(f"--set {key.strip()}: {exc.problem}") from None
+        except yaml.YAMLError:  # not YAML: the text itself
             value = raw
         data = set_dotted(data, key.strip(), value)
     return data
@@ -255,7 +257,8 @@ def _describe(model: type[BaseModel], exc: ValidationError, source: str, lines: 
     messages, places = [], []
     for err in errors:
         valid, shown_loc = _walk(model, err["loc"][:-1]) if err["loc"] else ([], [])
-        dotted = ".".join(shown_loc + ([str(err["loc"][-1])] if err["loc"] else [])) or "(top level)"
+        last = [str(err["loc"][-1])] if err["loc"] and not _is_branch_label(err["loc"][-1]) else []
+        dotted = ".".join(shown_loc + last) or "(top level)"
         places.append(line_of(".".join(shown_loc) if err["type"] == "missing" else dotted, lines))
         if err["type"] in ("extra_forbidden", "unexpected_keyword_argument"):
             close = difflib.get_close_matches(str(err["loc"][-1]), valid, n=1, cutoff=0.5)
@@ -270,6 +273,11 @@ def _describe(model: type[BaseModel], exc: ValidationError, source: str, lines: 
     more = f" (+{len(messages) - 1} more)" if len(messages) > 1 else ""
     where = f"{source}:{places[0]}" if places[0] else source
     return f"{where}: {context + ': ' if context else ''}{messages[0]}{more}"
+
+
+def _is_branch_label(part) -> bool:
+    """pydantic's names of union branches and validators in an error location."""
+    return isinstance(part, str) and part.startswith(("literal[", "list[", "dict[", "function-"))
 
 
 def _field_types(node) -> dict[str, Any]:
@@ -308,7 +316,7 @@ def _walk(model: type[BaseModel], loc: tuple) -> tuple[list[str], list[str]]:
             continue
         deeper = [sub for m in candidates for name, ann in _field_types(m).items() if name == part
                   for sub in _nodes_in(ann)]
-        if part.startswith(("literal[", "list[", "dict[", "function-")):
+        if _is_branch_label(part):
             continue
         shown.append(part)
         candidates = deeper or [None]

@@ -89,7 +89,7 @@ def resolve_target(target) -> Path:
 def check_target(target, kind: str) -> Path:
     """The result folder ``target`` (see :func:`resolve_target`) after checking that a
     ``kind`` result may be written there (module docstring); raises :class:`OutputError`
-    naming the path and the reason otherwise. Creates the missing parent folders."""
+    naming the path and the reason otherwise. Writes nothing."""
     path = resolve_target(target)
     if path.is_symlink():
         raise OutputError(f"output folder {path}: is a symbolic link; give the folder itself")
@@ -135,21 +135,21 @@ def _check_replaceable(path: Path, kind: str) -> None:
 
 
 def _check_parent(path: Path) -> None:
-    parent = path.parent
-    existing = parent
+    """The closest existing ancestor of ``path`` must be a folder one can write in
+    (probed by creating and removing a staging-named folder; nothing is left)."""
+    existing = path.parent
     while not existing.exists():
         if existing.is_symlink():  # a dangling link
             raise OutputError(f"output folder {path}: {existing} is a broken symbolic link")
         existing = existing.parent
     if not existing.is_dir():
         raise OutputError(f"output folder {path}: {existing} is a file, not a folder")
+    probe = existing / f".{path.name}.grfdist-{_host()}-{os.getpid()}-probe.partial"
     try:
-        parent.mkdir(parents=True, exist_ok=True)
-        probe = parent / f".{path.name}.grfdist-{_host()}-{os.getpid()}-probe.partial"
         probe.mkdir()
         probe.rmdir()
     except OSError as exc:
-        raise OutputError(f"output folder {path}: cannot write in {parent} "
+        raise OutputError(f"output folder {path}: cannot write in {existing} "
                           f"({exc.strerror or exc})") from None
 
 
@@ -243,6 +243,11 @@ def atomic_folder(target: Path, kind: str = "run") -> Iterator[Path]:
     for a ``kind`` result); on success it replaces ``target`` by renames, on any error
     (KeyboardInterrupt included) it is deleted and ``target`` is untouched."""
     target = check_target(target, kind)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"output folder {target}: cannot create {target.parent} "
+                          f"({exc.strerror or exc})") from None
     clean_stale_staging(target)
     staging = target.with_name(f".{target.name}.grfdist-{_host()}-{os.getpid()}-"
                                f"{secrets.token_hex(4)}.partial")

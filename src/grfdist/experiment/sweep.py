@@ -126,16 +126,21 @@ def run_sweep(cfg: ExperimentConfig, raw: dict, *, out_dir=None, write: bool = T
     base_manifest = {"experiment": cfg.name, "config": cfg.model_dump(mode="json"),
                      "points": [{"values": p, "folder": f"points/{f.name}"}
                                 for (p, _), f in zip(points, folders)]}
-    if result_kind(out) is None:  # new or empty: mark it as a sweep before any point runs
-        write_manifest(out, "sweep", base_manifest, complete=False)
-    jobs = [(c.model_dump_json(), str(f)) for c, f in todo]
-    if address is not None:
-        _run_on_dask(address, cfg.sweep.connect_timeout, jobs, progress)
-    elif cfg.sweep.jobs > 1 and len(jobs) > 1:
-        _run_on_pool(cfg.sweep.jobs, jobs, progress)
-    else:
-        for job in progress_bar(jobs, progress, "points"):
-            _run_point(*job)
+    client = connect(address, cfg.sweep.connect_timeout) if address is not None else None
+    try:
+        if result_kind(out) is None:  # new or empty: mark it as a sweep before any point runs
+            write_manifest(out, "sweep", base_manifest, complete=False)
+        jobs = [(c.model_dump_json(), str(f)) for c, f in todo]
+        if client is not None:
+            _run_on_dask(client, jobs, progress)
+        elif cfg.sweep.jobs > 1 and len(jobs) > 1:
+            _run_on_pool(cfg.sweep.jobs, jobs, progress)
+        else:
+            for job in progress_bar(jobs, progress, "points"):
+                _run_point(*job)
+    finally:
+        if client is not None:
+            client.close()
 
     frames = []
     for (point, _), folder in zip(points, folders):
@@ -207,23 +212,26 @@ def _run_on_pool(n_workers: int, jobs: list[tuple[str, str]], progress: bool) ->
     """Run ``jobs`` on a process pool; on any error or interruption the workers are
     terminated before the exception propagates."""
     from concurrent.futures import ProcessPoolExecutor, as_completed
+    from concurrent.futures.process import BrokenProcessPool
     pool = ProcessPoolExecutor(max_workers=n_workers, initializer=_worker_init,
                                initargs=(os.getpid(),))
     try:
         futures = [pool.submit(_run_point, *job) for job in jobs]
         for future in progress_bar(as_completed(futures), progress, "points"):
             future.result()
-    except BaseException:
-        for process in list(getattr(pool, "_processes", {}).values()):
+    except BaseException as exc:
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
             process.terminate()
         pool.shutdown(wait=False, cancel_futures=True)
+        if isinstance(exc, BrokenProcessPool):
+            raise RunError("sweep: a worker process died (killed, or out of memory?); the points "
+                           "finished so far are kept, run the sweep again to resume") from None
         raise
     pool.shutdown(wait=True)
 
 
-def _run_on_dask(address: str, timeout: float, jobs: list[tuple[str, str]], progress: bool) -> None:
+def _run_on_dask(client, jobs: list[tuple[str, str]], progress: bool) -> None:
     from dask.distributed import as_completed
-    with connect(address, timeout) as client:
-        futures = [client.submit(_run_point, *job, pure=False) for job in jobs]
-        for future in progress_bar(as_completed(futures), progress, "points"):
-            future.result()
+    futures = [client.submit(_run_point, *job, pure=False) for job in jobs]
+    for future in progress_bar(as_completed(futures), progress, "points"):
+        future.result()
