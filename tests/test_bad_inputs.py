@@ -196,6 +196,15 @@ CLI_CASES = [
     ("memory-limit-config", ["run", "small.yaml", "--out", "o", "--set", "limits.memory_gb=1e-6"], "(limits.memory_gb)", {}),
     ("memory-limit-env", ["run", "small.yaml", "--out", "o"], "($GRFDIST_MEMORY_LIMIT_GB)", {"GRFDIST_MEMORY_LIMIT_GB": "1e-6"}),
     ("memory-limit-env-text", ["run", "small.yaml", "--out", "o"], "$GRFDIST_MEMORY_LIMIT_GB: expected a number of GB, got 'lots'", {"GRFDIST_MEMORY_LIMIT_GB": "lots"}),
+    ("preview-huge", ["run", "small.yaml", "--out", "o", "--set", "motion.preview_time=1e9"], "and a preview of 1e+09 s", {}),
+    ("mass-infinite", ["run", "small.yaml", "--out", "o", "--set", "robot.mass=.inf"], "mass must be a finite number", {}),
+    ("sweep-too-many-points", ["check", "small.yaml", "--set", "sweep.grid={robot.mass: " + str(list(range(1, 102)))
+                              + ", motion.dt: " + str(list(range(1, 101))) + "}"], "a sweep of 10100 points is more than 10000", {}),
+    ("out-name-too-long", ["run", "small.yaml", "--out", "x" * 300], "File name too long", {}),
+    ("config-name-too-long", ["check", "x" * 300 + ".yaml"], "File name too long", {}),
+    ("set-bool-as-int", ["check", "small.yaml", "--set", "motion.plan.n_steps=true"], "motion.plan.n_steps: expected a number, got a YAML boolean", {}),
+    ("set-bool-as-float", ["check", "small.yaml", "--set", "robot.mass=yes"], "robot.mass: expected a number, got a YAML boolean", {}),
+    ("grid-bool-value", ["check", "small.yaml", "--set", "sweep.grid={contacts.friction: [0.5, false]}"], "sweep point contacts.friction=False: contacts.friction: expected a number", {}),
     ("motion-unbuildable", ["run", "small.yaml", "--out", "o", "--set", "motion.zmp_travel=0.5"], "motion (generator):", {}),
 ]
 

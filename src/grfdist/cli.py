@@ -96,6 +96,12 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"grfdist: error: {_one_line(exc)}", file=sys.stderr)
         return 2 if isinstance(exc, ConfigError) else 1
+    except MemoryError as exc:
+        if args.debug:
+            raise
+        print(f"grfdist: error: out of memory ({_one_line(exc)}); shorten the motion or raise dt",
+              file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         if args.debug:
             raise

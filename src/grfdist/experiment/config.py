@@ -9,6 +9,7 @@ tolerances), ``output`` (folder, figures, samples) and an optional ``sweep``.
 from __future__ import annotations
 
 import itertools
+import math
 from os import PathLike
 from pathlib import Path
 from typing import Any, Literal
@@ -85,6 +86,10 @@ class LimitsConfig(Strict):
         None, description="GB a run may need; None: $GRFDIST_MEMORY_LIMIT_GB, else the available memory")
 
 
+#: most points a sweep may have (each is validated up front, about 3 ms apiece)
+MAX_SWEEP_POINTS = 10_000
+
+
 class SweepConfig(Strict):
     """Runs over a grid (every combination) and/or explicit points of dotted keys."""
 
@@ -107,6 +112,10 @@ class SweepConfig(Strict):
         for key, values in self.grid.items():
             if not values:
                 raise ValueError(f"grid key {key!r} has no values")
+        size = math.prod(len(v) for v in self.grid.values()) if self.grid else 0
+        if size + len(self.points) > MAX_SWEEP_POINTS:
+            raise ValueError(f"a sweep of {size + len(self.points)} points is more than "
+                             f"{MAX_SWEEP_POINTS}; split it into several sweeps")
         return self
 
     @field_validator("address")

@@ -9,7 +9,8 @@ Memory estimate: ``samples x bytes per sample`` with ``samples = floor(duration 
 
 for ``S`` strategies and ``N`` contacts: ``B_motion`` = 4 kB (8 kB for the multibody
 source: joint trajectories), ``B_solution`` = 0.6 kB (a solution's forces, CoPs, moments
-and metrics), ``B_table`` = 0.6 kB (the long samples table, when ``output.samples``).
+and metrics), ``B_table`` = 0.6 kB (the long samples table, when ``output.samples``),
+plus 64 B per sample of the preview window (``preview_time / dt``, the preview gains).
 Measured on the default experiment (all 9 strategies, 2 contacts, samples kept):
 9.2 kB per sample against the 14.8 kB estimated, so the estimate errs on the large side.
 The limit is ``limits.memory_gb`` of the config, else ``$GRFDIST_MEMORY_LIMIT_GB``, else
@@ -42,6 +43,7 @@ _MOTION_BYTES = {"multibody": 8192}
 _DEFAULT_MOTION_BYTES = 4096
 _SOLUTION_BYTES = 600
 _TABLE_BYTES = 600
+_PREVIEW_BYTES = 64
 _CONTACTS = {"quadruped": 4}
 
 
@@ -69,7 +71,8 @@ def estimate_memory(cfg) -> tuple[int, int, int]:
     contacts = _CONTACTS.get(motion.source, 2)
     per_contact = _SOLUTION_BYTES + (_TABLE_BYTES if cfg.output.samples else 0)
     per_sample = _MOTION_BYTES.get(motion.source, _DEFAULT_MOTION_BYTES) + n_strategies * contacts * per_contact
-    return samples, per_sample, samples * per_sample
+    preview = int(np.ceil(motion.preview_time / motion.dt)) * _PREVIEW_BYTES
+    return samples, per_sample, samples * per_sample + preview
 
 
 def _limit(cfg) -> tuple[float | None, str]:
@@ -96,7 +99,7 @@ def check_memory(cfg) -> None:
         raise RunError(
             f"motion ({cfg.motion.source}): {samples:.4g} samples (duration "
             f"{cfg.motion.plan.duration:.4g} s / dt {cfg.motion.dt:g} s) x {per_sample / 1e3:.3g} kB "
-            f"= {need / 1e9:.3g} GB estimated, above the limit of {limit / 1e9:.3g} GB ({source}); "
+            f"and a preview of {cfg.motion.preview_time:g} s: {need / 1e9:.3g} GB estimated, above the limit of {limit / 1e9:.3g} GB ({source}); "
             f"shorten the plan, raise dt, or set limits.memory_gb / ${MEMORY_ENV}")
 
 

@@ -86,10 +86,14 @@ def read_yaml_lines(path: Path) -> tuple[dict, dict[str, int]]:
     syntax errors (file:line:column), duplicate keys, nesting deeper than
     :data:`MAX_DEPTH`, more than :data:`MAX_NODES` values (alias bombs)."""
     path = Path(path)
-    if path.is_dir():
-        raise ConfigError(f"{path}: is a folder, not a configuration file")
-    if not path.is_file():
-        raise ConfigError(f"{path}: no such configuration file")
+    try:
+        if path.is_dir():
+            raise ConfigError(f"{path}: is a folder, not a configuration file")
+        if not path.is_file():
+            raise ConfigError(f"{path}: no such configuration file")
+    except OSError as exc:  # e.g. a name too long for the file system
+        text = str(path) if len(str(path)) <= 120 else f"{str(path)[:60]}...{str(path)[-40:]}"
+        raise ConfigError(f"{text}: {exc.strerror or exc}") from None
     try:
         size = path.stat().st_size
         if size > MAX_BYTES:
@@ -231,6 +235,12 @@ def validate(model: type[BaseModel], data: dict, source: str, lines: dict[str, i
     """``model.model_validate(data)``, errors rewritten as one :class:`ConfigError` line:
     ``source[:LINE]: [context: ]message`` (LINE when ``lines`` maps the offending dotted
     key to its line)."""
+    where = _bool_as_number(model, data)
+    if where is not None:
+        line = line_of(where, lines or {})
+        place = f"{source}:{line}" if line else source
+        raise ConfigError(f"{place}: {context + ': ' if context else ''}{where}: expected a number, "
+                          "got a YAML boolean (true/false/yes/no)")
     try:
         return model.model_validate(data)
     except ValidationError as exc:
@@ -299,6 +309,45 @@ def _nodes_in(annotation) -> list:
     if typing.get_origin(annotation) is typing.Annotated:
         args = args[:1]
     return [node for arg in args for node in _nodes_in(arg)]
+
+
+def _is_number_type(annotation) -> bool:
+    """Whether ``annotation`` is int or float (through Annotated / Optional)."""
+    if annotation in (int, float):
+        return True
+    args = typing.get_args(annotation)
+    if typing.get_origin(annotation) is typing.Annotated:
+        return _is_number_type(args[0])
+    if typing.get_origin(annotation) in (typing.Union, getattr(__import__("types"), "UnionType", None)):
+        kinds = [a for a in args if a is not type(None)]
+        return bool(kinds) and all(_is_number_type(a) for a in kinds)
+    return False
+
+
+def _bool_as_number(node, data, prefix: str = "", depth: int = 0) -> str | None:
+    """Dotted key of the first boolean given where ``node`` (a model or dataclass) wants
+    a number (pydantic would read ``true`` as 1), or None."""
+    if not isinstance(data, dict) or depth > MAX_DEPTH:
+        return None
+    fields = _field_types(node)
+    for key, value in data.items():
+        annotation = fields.get(key)
+        if annotation is None:
+            continue
+        dotted = f"{prefix}.{key}" if prefix else str(key)
+        if isinstance(value, bool) and _is_number_type(annotation):
+            return dotted
+        subs = _nodes_in(annotation)
+        if isinstance(value, dict) and "source" in value:  # a tagged union: its branch
+            subs = [m for m in subs if _tag_of(m) == value["source"]]
+        if len(subs) != 1:
+            continue
+        items = list(enumerate(value)) if isinstance(value, list) else [(None, value)]
+        for index, item in items:
+            found = _bool_as_number(subs[0], item, dotted if index is None else f"{dotted}.{index}", depth + 1)
+            if found:
+                return found
+    return None
 
 
 def _walk(model: type[BaseModel], loc: tuple) -> tuple[list[str], list[str]]:

@@ -80,7 +80,7 @@ def resolve_target(target) -> Path:
         resolved = path.resolve()
         cwd = Path.cwd().resolve()
     except (OSError, RuntimeError) as exc:
-        raise OutputError(f"output folder {text}: {exc}") from None
+        raise OutputError(f"output folder {shorten(text)}: {getattr(exc, 'strerror', None) or exc}") from None
     if resolved == cwd or resolved in cwd.parents:
         raise OutputError(f"output folder {text}: is the current folder or one of its parents")
     return path
@@ -91,6 +91,19 @@ def check_target(target, kind: str) -> Path:
     ``kind`` result may be written there (module docstring); raises :class:`OutputError`
     naming the path and the reason otherwise. Writes nothing."""
     path = resolve_target(target)
+    try:
+        return _check_target(path, kind)
+    except OSError as exc:  # e.g. a name too long for the file system
+        raise OutputError(f"output folder {shorten(path)}: {exc.strerror or exc}") from None
+
+
+def shorten(path, limit: int = 120) -> str:
+    """``path`` as text, its middle elided beyond ``limit`` characters."""
+    text = str(path)
+    return text if len(text) <= limit else f"{text[: limit // 2]}...{text[-limit // 3:]}"
+
+
+def _check_target(path: Path, kind: str) -> Path:
     if path.is_symlink():
         raise OutputError(f"output folder {path}: is a symbolic link; give the folder itself")
     if path.exists():

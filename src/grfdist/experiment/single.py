@@ -33,7 +33,7 @@ def run_single(cfg: ExperimentConfig, *, out_dir=None, write=True, progress=Fals
     check_memory(cfg)
     try:
         problem = cfg.motion.build(cfg.robot, cfg.contacts)
-    except (ValueError, ImportError) as exc:
+    except (ValueError, ImportError, RuntimeError) as exc:  # RuntimeError: e.g. IK that diverges
         raise RunError(f"motion ({cfg.motion.source}): {exc}") from None
     timings["motion"] = time.perf_counter() - start
     log.info("%s: %d samples, %d contacts from the %s source", cfg.name, problem.n_samples,
