@@ -12,7 +12,6 @@ import hashlib
 import importlib.util
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -140,9 +139,9 @@ CLI_CASES = [
     ("out-symlink", ["run", "small.yaml", "--out", "link"], "is a symbolic link", {}),
     ("out-unwritable", ["run", "small.yaml", "--out", "/proc/grfdist-out"], "cannot write in /proc", {}),
     ("out-unknown-user", ["run", "small.yaml", "--set", "output.dir=~no_such_user_zz/x"], "cannot expand '~no_such_user_zz'", {}),
-    ("name-dotdot", ["run", "small.yaml", "--set", "name=.."], "small.yaml: name: String should match pattern", {}),
-    ("name-dot", ["run", "small.yaml", "--set", "name=."], "name: String should match pattern", {}),
-    ("name-slash", ["run", "small.yaml", "--set", "name=a/b"], "name: String should match pattern", {}),
+    ("name-dotdot", ["run", "small.yaml", "--set", "name=.."], "small.yaml: name: Value error, '..' cannot name a result folder", {}),
+    ("name-dot", ["run", "small.yaml", "--set", "name=."], "'.' cannot name a result folder", {}),
+    ("name-slash", ["run", "small.yaml", "--set", "name=a/b"], "'a/b' cannot name a result folder", {}),
     ("sweep-out-user-folder", ["run", "sweep.yaml", "--out", "thesis"], "not a grfdist result", {}),
     ("sweep-out-file", ["run", "sweep.yaml", "--out", "afile"], "is an existing file", {}),
     # configuration files

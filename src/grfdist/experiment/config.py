@@ -3,13 +3,15 @@
 Sections: ``name``, ``description``, ``motion`` (the motion source, selected by its
 ``source`` key) or ``data`` (recorded trials validated against their force plates), ``robot`` (mass, CoM height), ``contacts`` (sole sizes, friction, ankle height), ``strategies``
 (``all`` or a list of ``{name, label, params}``), ``metrics`` (admissibility
-tolerances), ``output`` (folder, figures, samples) and an optional ``sweep``.
+tolerances), ``output`` (folder, figures, samples), ``limits`` (the memory a run may
+need) and an optional ``sweep``.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
+import re
 from os import PathLike
 from pathlib import Path
 from typing import Any, Literal
@@ -168,7 +170,7 @@ class RecordedData(Strict):
 
 
 class ExperimentConfig(Strict):
-    name: str = Field(pattern=r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$", max_length=100)
+    name: str = Field(max_length=100, description="names the default result folder results/<name>/")
     description: str = ""
     motion: MotionConfig | None = None
     data: RecordedData | None = None
@@ -179,6 +181,14 @@ class ExperimentConfig(Strict):
     output: OutputConfig = OutputConfig()
     limits: LimitsConfig = LimitsConfig()
     sweep: SweepConfig | None = None
+
+    @field_validator("name")
+    @classmethod
+    def _a_folder_name(cls, value):
+        if not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]*", value):
+            raise ValueError(f"{value!r} cannot name a result folder: use letters, digits, '_', '.' "
+                             "and '-', not starting with '.' or '-'")
+        return value
 
     @field_validator("strategies")
     @classmethod
