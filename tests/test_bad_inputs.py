@@ -204,6 +204,9 @@ CLI_CASES = [
     ("set-bool-as-int", ["check", "small.yaml", "--set", "motion.plan.n_steps=true"], "motion.plan.n_steps: expected a number, got a YAML boolean", {}),
     ("set-bool-as-float", ["check", "small.yaml", "--set", "robot.mass=yes"], "robot.mass: expected a number, got a YAML boolean", {}),
     ("grid-bool-value", ["check", "small.yaml", "--set", "sweep.grid={contacts.friction: [0.5, false]}"], "sweep point contacts.friction=False: contacts.friction: expected a number", {}),
+    ("dask-address-for-single-run", ["run", "small.yaml", "--out", "o", "--dask-address", "tcp://10.0.0.1:8786"], "this run would not use it", {}),
+    ("dask-address-for-local-sweep", ["run", "sweep.yaml", "--out", "o", "--dask-address", "tcp://10.0.0.1:8786"], "sweeps with sweep.executor 'dask'", {}),
+    ("sweep-parallel-memory", ["run", "sweep.yaml", "--out", "o", "--set", "sweep.jobs=2", "--set", "limits.memory_gb=0.001"], "sweep: 2 points at once need about", {}),
     ("motion-unbuildable", ["run", "small.yaml", "--out", "o", "--set", "motion.zmp_travel=0.5"], "motion (generator):", {}),
 ]
 

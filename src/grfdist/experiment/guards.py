@@ -91,11 +91,17 @@ def _limit(cfg) -> tuple[float | None, str]:
     return (None, "") if available is None else (float(available), "the memory available now")
 
 
-def check_memory(cfg) -> None:
-    """Refuse (:class:`RunError`) a run whose estimated memory exceeds the limit."""
+def check_memory(cfg, parallel: int = 1) -> None:
+    """Refuse (:class:`RunError`) a run whose estimated memory exceeds the limit;
+    ``parallel`` runs of it at once (the workers of a sweep) count ``parallel`` times."""
     samples, per_sample, need = estimate_memory(cfg)
+    need *= parallel
     limit, source = _limit(cfg)
     if limit is not None and need > limit:
+        if parallel > 1:
+            raise RunError(
+                f"sweep: {parallel} points at once need about {need / 1e9:.3g} GB, above the limit of "
+                f"{limit / 1e9:.3g} GB ({source}); lower sweep.jobs or set limits.memory_gb / ${MEMORY_ENV}")
         raise RunError(
             f"motion ({cfg.motion.source}): {samples:.4g} samples (duration "
             f"{cfg.motion.plan.duration:.4g} s / dt {cfg.motion.dt:g} s) x {per_sample / 1e3:.3g} kB "

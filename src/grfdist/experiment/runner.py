@@ -30,8 +30,12 @@ def run_experiment(config=None, *, overrides=(), out_dir: str | Path | None = No
     cfg, raw = load_config(config, overrides)
     if out_dir is not None:
         out_dir = resolve_target(out_dir)
-    if dask_address is not None and not isinstance(dask_address, str):
-        raise ConfigError(f"dask_address must be a string, got {type(dask_address).__name__}")
+    if dask_address is not None:
+        if not isinstance(dask_address, str):
+            raise ConfigError(f"dask_address must be a string, got {type(dask_address).__name__}")
+        if cfg.sweep is None or cfg.sweep.executor != "dask":
+            raise ConfigError(f"a dask scheduler address ({dask_address}) is for sweeps with "
+                              "sweep.executor 'dask'; this run would not use it")
     if cfg.sweep is not None:
         return run_sweep(cfg, raw, out_dir=out_dir, write=write, progress=progress,
                          dask_address=dask_address)

@@ -36,6 +36,7 @@ import pandas as pd
 
 from ..metrics import SUMMARY_COLUMNS
 from .config import ExperimentConfig
+from .guards import check_memory, estimate_memory
 from .loading import ConfigError, line_of, set_dotted, validate
 from .output import (check_target, environment_versions, git_commit, read_manifest, remove_active_staging,
                      result_kind, write_atomic, write_manifest)
@@ -121,6 +122,9 @@ def run_sweep(cfg: ExperimentConfig, raw: dict, *, out_dir=None, write: bool = T
     todo = [(c, f) for (_, c), f in zip(points, folders) if not point_done(f, c)]
     for _, folder in todo:
         check_target(folder, "run")  # an incomplete point folder of foreign files is refused
+    if cfg.sweep.executor == "local" and cfg.sweep.jobs > 1 and len(todo) > 1:
+        largest = max((c for c, _ in todo if c.motion is not None), key=lambda c: estimate_memory(c)[2])
+        check_memory(largest, parallel=min(cfg.sweep.jobs, len(todo)))
     log.info("%s: %d sweep points, %d to run, %d already done", cfg.name, len(points), len(todo),
              len(points) - len(todo))
     base_manifest = {"experiment": cfg.name, "config": cfg.model_dump(mode="json"),
