@@ -180,7 +180,7 @@ CLI_CASES = [
     # sweeps
     ("grid-misspelt-key", ["check", "grid_typo.yaml"], "grid_typo.yaml:11: sweep point motion.plan.step_lenght=0.03: unknown key", {}),
     ("grid-bad-value", ["check", "grid_value.yaml"], "grid_value.yaml:11: sweep point motion.plan.step_length='abc'", {}),
-    ("grid-bad-param", ["check", "grid_param.yaml"], "sweep point strategies.0.params.force_weight='abc'", {}),
+    ("grid-bad-param", ["check", "grid_param.yaml"], "grid_param.yaml:11: sweep point strategies.0.params.force_weight='abc'", {}),
     ("grid-bad-value-run", ["run", "grid_value.yaml", "--out", "o"], "sweep point motion.plan.step_length='abc'", {}),
     ("grid-output-key", ["check", "grid_output.yaml"], "cannot sweep over 'output.dir'", {}),
     ("grid-not-a-list", ["check", "grid_scalar.yaml"], "sweep.grid.robot.mass: Input should be a valid list", {}),

@@ -107,6 +107,10 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print("grfdist: interrupted", file=sys.stderr)
         return 130
+    except SystemExit as exc:
+        if exc.code == 128 + signal.SIGTERM:  # from _exit_on_sigterm
+            print("grfdist: terminated", file=sys.stderr)
+        raise
     except Exception as exc:  # a bug: still one line, the traceback with --debug
         if args.debug:
             raise

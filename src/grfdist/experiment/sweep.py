@@ -77,8 +77,10 @@ def sweep_points(cfg: ExperimentConfig, raw: dict) -> list[tuple[dict, Experimen
                 place = f"{source}:{where}" if where else source
                 raise ConfigError(f"{place}: sweep key {key!r}: {str(exc).split(': ', 1)[-1]}") from None
             point_lines = {k: v for k, v in point_lines.items() if not (k == key or k.startswith(key + "."))}
-            if where:
-                point_lines[key] = where
+            if where:  # errors at the swept key or a section holding it: the sweep's line
+                parts = key.split(".")
+                for end in range(1, len(parts) + 1):
+                    point_lines[".".join(parts[:end])] = where
         label = "sweep point " + ", ".join(f"{k}={v!r}" for k, v in point.items())
         points.append((point, validate(ExperimentConfig, data, source, point_lines, label)))
     return points
