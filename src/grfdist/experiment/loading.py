@@ -1,6 +1,11 @@
 """Reading experiment configurations: YAML with line-numbered syntax errors, dotted
 ``KEY=VALUE`` overrides, and pydantic validation errors turned into one clear line
-(the dotted path of the key, the closest valid key, the allowed values)."""
+(``file:line``, the dotted path of the key, the closest valid key, the allowed values).
+
+The YAML reader is strict: a binary or non-UTF-8 file, a duplicate key, nesting deeper
+than :data:`MAX_DEPTH` levels, more than :data:`MAX_NODES` values once aliases are
+expanded, or a file above :data:`MAX_BYTES` is refused, and a YAML boolean where a
+number is expected (pydantic would read ``true`` as 1) is an error."""
 
 from __future__ import annotations
 
