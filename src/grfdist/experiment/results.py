@@ -25,7 +25,7 @@ class Result:
     point), the long per-sample table (None for sweeps or when not kept), the solved
     problem and solutions (single runs), the strategies skipped (cannot handle the
     problem) and failed (raised; label -> "ExceptionType: message"), where it was
-    written, and timings [s]."""
+    written, timings [s] and warnings about the run (e.g. a physically implausible demand)."""
 
     config: Any  # grfdist.experiment.config.ExperimentConfig
     summary: pd.DataFrame
@@ -36,6 +36,7 @@ class Result:
     failed: dict[str, str] = field(default_factory=dict)
     out_dir: Path | None = None
     timings: dict[str, float] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)  # e.g. a physically implausible demand
 
 
 def progress_bar(items, enabled: bool, unit: str):
