@@ -1,19 +1,13 @@
-"""Minimum-norm split of the equilibrium equations, no inequality constraints.
+"""Minimum-norm split of the equilibrium equations, no inequality constraints: the
+weighted minimum-norm wrenches at the sole centres,
 
-Unknowns per supporting contact k: the wrench ``w_k = (f_k, tau_k)`` at its sole
-centre ``o_k``. With ``r_k = o_k - o`` relative to the mean supporting centre ``o``:
+    minimise sum_k w_f ||f_k||^2 + w_tau ||tau_k||^2  subject to equilibrium,
 
-    minimise   sum_k  w_f ||f_k||^2 + w_tau ||tau_k||^2
-    subject to sum_k f_k = F,   sum_k (r_k x f_k + tau_k) = M_O - o x F.
-
-The KKT conditions give ``f_k = (lambda_f + lambda_m x r_k) / w_f`` and
-``tau_k = lambda_m / w_tau``. Because ``sum_k r_k = 0`` the multipliers decouple:
-``lambda_f = w_f F / n`` and ``K lambda_m = M_O - o x F`` with the 3x3 matrix
-``K = (n / w_tau) I + (1 / w_f) sum_k (|r_k|^2 I - r_k r_k^T)``, solved in batch (:func:`grfdist.qp.least_norm.least_norm_wrenches`).
-Any number of contacts. Weights: ``force_weight`` [1/N^2], ``moment_weight``
-[1/(N m)^2]; the default ratio 100 makes 1 N cost as much as 0.1 N m (a sole-sized
-lever). The centre wrench is then expressed as a CoP plus a vertical free moment.
-Status ``inadmissible`` where the split pulls, leaves a sole, or exceeds friction.
+in closed form (the KKT derivation is in :mod:`grfdist.qp.least_norm`). Any number of
+contacts. Weights: ``force_weight`` [1/N^2], ``moment_weight`` [1/(N m)^2]; the default
+ratio 100 makes 1 N cost as much as 0.1 N m (a sole-sized lever). The centre wrench is
+then expressed as a CoP plus a vertical free moment. Status ``inadmissible`` where the
+split pulls, leaves a sole, or exceeds friction.
 """
 
 from __future__ import annotations
