@@ -15,4 +15,9 @@ data:
   oracle: false
   margin: 0.0
   threshold: 20.0
+  windows: all       # every complete double support on the plates (these trials hold one each)
+  citation: >-
+    Schreiber C. & Moissenet F. (2019). A multimodal dataset of human gait at different
+    walking speeds established on injury-free adult participants. Scientific Data 6:111,
+    doi:10.1038/s41597-019-0124-4.
 strategies: all

@@ -97,11 +97,15 @@ def test_validate_tables_have_the_promised_columns(tmp_path):
     summary = summarise(result.validation).set_index("strategy")
     for _, row in vertical.iterrows():
         assert summary.loc[row.strategy, "vertical_rmse_bw_mean"] == pytest.approx(row.value)
+    # no citation unless the data gives one
+    assert "Schreiber" not in write_validation(result, tmp_path / "plain", figures=False).joinpath(
+        "validation_summary.md").read_text()
+    result.citation = "Schreiber C. & Moissenet F. (2019)."
     out = write_validation(result, tmp_path)
     for name in ("validation.csv", "validation_summary.csv", "validation_summary.md",
                  "2014050_C5_05_vertical.png"):
         assert (out / name).stat().st_size > 0
-    assert "Schreiber" in (out / "validation_summary.md").read_text()
+    assert "Data: Schreiber C. & Moissenet F. (2019)." in (out / "validation_summary.md").read_text()
 
 
 @needs_data

@@ -101,22 +101,64 @@ class SweepConfig(Strict):
         return grid + [dict(p) for p in self.points]
 
 
+class TrialFiles(Strict):
+    """One trial of ``data.trials`` given as a mapping (paths relative to ``data.dir``
+    or absolute)."""
+
+    markers: Path
+    forces: Path | None = Field(None, description="default: data.forces applied to the marker file")
+    subject: str | None = Field(None, description="default: the marker file's folder name")
+    mass: PositiveFloat | None = Field(None, description="kg; default: data.masses / data.mass / anthropometrics")
+    condition: str | None = Field(None, description="default: from the name (_C4_)")
+
+
+class Anthropometrics(Strict):
+    """A table of body masses (CSV, comma or semicolon separated)."""
+
+    file: Path = Field(description="relative to data.dir or absolute")
+    subject_column: str = "subjectID"
+    mass_column: str = Field("mass", description="kg")
+
+
 class RecordedData(Strict):
     """Recorded human trials scored against their force plates (instead of ``motion``):
     a folder in the layout of Schreiber & Moissenet (2019) or one described by
-    ``settings`` (marker names, plate columns, frame: see
-    :class:`grfdist.human.settings.LabSettings`)."""
+    ``settings`` (marker names, plate columns, frame, treadmill: see
+    :class:`grfdist.human.settings.LabSettings`).
+
+    Trials: ``trials`` lists marker files or ``{markers, forces, subject, mass,
+    condition}`` mappings; None scans ``dir`` for ``.trc`` files whose force file
+    (``forces``, a pattern of ``{stem}`` and ``{subject}``) exists, listing the others
+    as exclusions. Body mass [kg], first found: the trial's ``mass``,
+    ``masses[subject]``, ``mass``, the ``anthropometrics`` table (default: any
+    ``anthropometrics.csv`` under ``dir`` with columns subjectID, mass)."""
 
     dir: Path | None = Field(None, description="trial folder; None: $GRFDIST_GAIT_DATA or ../shared/gait")
     oracle: bool = Field(False, description="support mask from the plates (labelled as such)")
     margin: NonNegativeFloat = Field(0.0, description="s, each kinematic stance widened at both ends")
     threshold: PositiveFloat = Field(20.0, description="N, a plate carries its foot above this")
-    trials: list[str] | None = Field(None, description="trial .trc files relative to dir; None: all")
+    trials: list[str | TrialFiles] | None = Field(
+        None, description="marker files or {markers, forces, subject, mass, condition}; None: all under dir")
+    forces: str = Field("{stem}_grf.mot", description="force file of a marker file: {stem}, {subject}")
+    windows: Literal["all", "best"] = Field(
+        "all", description="all: every complete double support; best: the one of highest load")
+    mass: PositiveFloat | None = Field(None, description="kg, of every trial without another mass")
+    masses: dict[str, PositiveFloat] = Field(default_factory=dict, description="subject -> kg")
+    anthropometrics: Anthropometrics | None = None
+    citation: str | None = Field(None, description="the data's citation, written into the outputs")
     settings: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("masses", mode="before")
+    @classmethod
+    def _subjects_as_text(cls, value):
+        return {str(k): v for k, v in value.items()} if isinstance(value, dict) else value
 
     @model_validator(mode="after")
     def _settings_are_valid(self):
         self.lab_settings()
+        if "{stem}" not in self.forces and "{subject}" not in self.forces:
+            raise ValueError(f"forces {self.forces!r} must contain {{stem}} (the marker file's "
+                             "name without suffix), e.g. '{stem}_grf.mot'")
         return self
 
     def lab_settings(self):
@@ -132,6 +174,32 @@ class RecordedData(Strict):
         if folder is None:
             raise ValueError("no gait data folder: set data.dir or GRFDIST_GAIT_DATA")
         return Path(folder)
+
+    def trial_specs(self, folder: Path):
+        """The ``trials`` as :class:`grfdist.human.validation.TrialSpec` (None: scan)."""
+        from ..human.validation import TrialSpec
+        if self.trials is None:
+            return None
+        def place(path):
+            return None if path is None else (path if path.is_absolute() else folder / path)
+        specs = []
+        for item in self.trials:
+            if isinstance(item, str):
+                specs.append(TrialSpec(place(Path(item))))
+            else:
+                specs.append(TrialSpec(place(item.markers), place(item.forces), item.subject,
+                                       item.mass, item.condition))
+        return specs
+
+    def subject_masses(self, folder: Path) -> dict[str, float]:
+        """subject -> kg: the anthropometrics table, overridden by ``masses``."""
+        from ..human.validation import read_masses
+        if self.anthropometrics is None:
+            table = read_masses(folder)
+        else:
+            a = self.anthropometrics
+            table = read_masses(folder, a.file, a.subject_column, a.mass_column)
+        return {**table, **self.masses}
 
 
 class ExperimentConfig(Strict):

@@ -5,6 +5,7 @@ force plates (:func:`grfdist.human.validation.validate`) and write ``validation.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 from pathlib import Path
@@ -12,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..human.validation import CITATION, SUMMARY_COLUMNS, ValidationResult, validate
+from ..human.validation import SUMMARY_COLUMNS, ValidationResult, validate
 from .config import ExperimentConfig, config_yaml
 from .output import atomic_folder, environment_versions, git_commit, write_json
 from .results import Result, RunError
@@ -25,40 +26,60 @@ log = logging.getLogger("grfdist")
 
 def run_validation(cfg: ExperimentConfig, *, out_dir=None, write=True) -> Result:
     """Score the configured strategies against recorded trials (``cfg.data``): writes
-    ``validation.csv``, ``validation_summary.csv`` / ``.md``, a figure per trial,
-    ``config.yaml`` and ``manifest.json``."""
+    ``validation.csv`` (excluded trials as rows with their reason in ``error``),
+    ``validation_summary.csv`` / ``.md``, a figure per scored window,
+    ``validation_excluded.csv``, ``config.yaml`` and ``manifest.json`` (with the
+    data's ``citation``, the notes and the exclusions)."""
     start = time.perf_counter()
     data = cfg.data
     strategies = None if cfg.strategies == "all" else [(e.name, e.params) for e in cfg.strategies]
     try:
         folder = data.folder()
-        trials = None if data.trials is None else [folder / t for t in data.trials]
         outcome = validate(folder, strategies, oracle=data.oracle, settings=data.lab_settings(),
-                           threshold=data.threshold, trials=trials, margin=data.margin)
+                           masses=data.subject_masses(folder), threshold=data.threshold,
+                           trials=data.trial_specs(folder), margin=data.margin,
+                           windows=data.windows, forces=data.forces, mass=data.mass,
+                           citation=data.citation)
     except (ValueError, OSError) as exc:
         raise RunError(f"data: {exc}") from None
     for note in outcome.notes:
         log.warning("%s", note)
+    for text in outcome.skipped:
+        log.debug("%s", text)
+    scored = outcome.summary["windows"].max() if len(outcome.summary) else 0
+    log.info("scored %d windows of %d trials; %d trials excluded; %d double supports skipped "
+             "(cut by the recording's ends or not on the plates: manifest.json)",
+             scored, outcome.summary["trials"].max() if len(outcome.summary) else 0,
+             len({(e.trial, e.file) for e in outcome.excluded if e.window < 0}),
+             len(outcome.skipped))
+    for trace in outcome.traces.values():
+        trace["citation"] = data.citation
     result = Result(cfg, outcome.summary, samples=outcome.validation,
                     timings={"validation": time.perf_counter() - start})
     if write:
         result.out_dir = Path(out_dir) if out_dir is not None else cfg.output_dir()
+        excluded = pd.DataFrame([dataclasses.asdict(e) for e in outcome.excluded],
+                                columns=["trial", "subject", "file", "reason", "window"])
         with atomic_folder(result.out_dir) as staging:
             write_validation(outcome, staging, figures=cfg.output.figures)
+            excluded.to_csv(staging / "validation_excluded.csv", index=False)
             (staging / "config.yaml").write_text(config_yaml(cfg))
             result.timings["total"] = time.perf_counter() - start
             write_json(staging / "manifest.json", {
                 "experiment": cfg.name, "config": cfg.model_dump(mode="json"),
-                "data": str(folder), "citation": CITATION, "notes": outcome.notes,
+                "data": str(folder), "citation": data.citation, "notes": outcome.notes,
+                "excluded": [e.message() for e in outcome.excluded],
+                "skipped_windows": outcome.skipped,
                 "versions": environment_versions(), "git_commit": git_commit(),
                 "timings_s": result.timings})
     return result
 
 
-def _markdown(summary: pd.DataFrame, support: str) -> str:
+def _markdown(summary: pd.DataFrame, support: str, citation: str | None = None) -> str:
     cols = SUMMARY_COLUMNS + ["vertical_rmse_bw_median", "free_moment_rmse_mean", "failed_trials"]
     return "\n".join([
-        f"# Validation against measured double support ({support})", "", f"Data: {CITATION}", "",
+        f"# Validation against measured double support ({support})", "",
+        *([f"Data: {citation}", ""] if citation else []),
         "Errors over the measured double support (both plates > 20 N); RMSE in % body "
         "weight, CoP error in mm, free moment RMSE in N m; mean over trials unless named.",
         "", markdown_table(summary[cols])]) + "\n"
@@ -101,7 +122,7 @@ def write_validation(result: ValidationResult, out_dir, figures: bool = True) ->
     result.validation.to_csv(out / "validation.csv", index=False)
     result.summary.to_csv(out / "validation_summary.csv", index=False)
     support = result.summary["support"].iloc[0] if len(result.summary) else ""
-    (out / "validation_summary.md").write_text(_markdown(result.summary, support))
+    (out / "validation_summary.md").write_text(_markdown(result.summary, support, result.citation))
     if figures:
         for name, trace in result.traces.items():
             _figure(name, trace, out / f"{name}_vertical.png")

@@ -99,15 +99,17 @@ def _nearest_extremum(fine: np.ndarray, signal: np.ndarray, maxima: bool, anchor
 def detect_events(time: np.ndarray, feet: dict, pelvis: np.ndarray | None, *,
                   heel_strike: str = "zeni", toe_off: str = "zeni",
                   heel_speed: float | None = None, max_delay: float = 0.15,
-                  cutoff: float = 7.0, step: float = 0.001) -> list[GaitEvent]:
+                  cutoff: float = 7.0, step: float = 0.001,
+                  direction: np.ndarray | None = None) -> list[GaitEvent]:
     """Heel strikes and toe offs of every foot, sorted by time.
 
     ``time`` (T,) s of the marker frames; ``feet`` foot name -> (heel (T, 3),
     forefoot (T, 3)) marker trajectories [m, z up]; ``pelvis`` (T, 3) or None;
     ``heel_strike`` / ``toe_off`` the method of each event (:data:`EVENT_METHODS`);
     ``heel_speed`` [m/s] the optional refinement of the Zeni heel strike;
-    ``cutoff`` [Hz] the low-pass of the derivative-based methods. See the module
-    docstring.
+    ``cutoff`` [Hz] the low-pass of the derivative-based methods; ``direction`` (2,)
+    the walking direction (None: the pelvis's travel; :mod:`grfdist.human.treadmill`
+    resolves it from the settings). See the module docstring.
     """
     for label, method in (("heel_strike", heel_strike), ("toe_off", toe_off)):
         if method not in EVENT_METHODS:
@@ -123,10 +125,12 @@ def detect_events(time: np.ndarray, feet: dict, pelvis: np.ndarray | None, *,
         centre = np.mean([heels[k](fine) for k in feet], axis=0)
     else:
         centre = CubicSpline(time, np.asarray(pelvis, dtype=float))(fine)
-    travel = centre[-1, :2] - centre[0, :2]
-    if np.linalg.norm(travel) < 1e-6:
-        raise ValueError("markers: the pelvis does not travel; cannot tell the walking direction")
-    direction = travel / np.linalg.norm(travel)
+    if direction is None:
+        travel = centre[-1, :2] - centre[0, :2]
+        if np.linalg.norm(travel) < 1e-6:
+            raise ValueError("markers: the pelvis does not travel; cannot tell the walking direction")
+        direction = travel / np.linalg.norm(travel)
+    direction = np.asarray(direction, dtype=float)
 
     events: list[GaitEvent] = []
     for name, (heel_xyz, fore_xyz) in feet.items():

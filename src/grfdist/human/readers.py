@@ -7,7 +7,6 @@ The readers return the files' numbers as they are (laboratory frame and units);
 
 from __future__ import annotations
 
-import io
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -26,47 +25,98 @@ class ReaderError(ValueError):
     """A file that cannot be read; the message names the file and what is wrong."""
 
 
+def _data_lines(lines: list[str], first: int) -> list[tuple[int, str]]:
+    """(1-based line number, text) of the non-blank lines from index ``first`` on."""
+    return [(i + 1, line) for i, line in enumerate(lines[first:], start=first) if line.strip()]
+
+
+def _row_cells(path, number: int, line: str, expected: int, what: str,
+               allow_empty: bool) -> list[str]:
+    """The ``expected`` cells of one data row. Tab-separated cells are kept in place
+    (an empty cell is a gap when ``allow_empty``, else an error); a row that is not
+    tab-separated, or whose tabs are doubled as padding, is split on whitespace when
+    that gives exactly ``expected`` cells. Any other count is an error: a short row
+    would shift every column after its missing cell."""
+    text = line.rstrip("\r\n")
+    cells = text.split("\t") if "\t" in text else text.split()
+    if len(cells) > expected and not any(c.strip() for c in cells[expected:]):
+        cells = cells[:expected]
+    if len(cells) == expected and (allow_empty or all(c.strip() for c in cells)):
+        return cells
+    words = text.split()
+    if len(words) == expected:
+        return words
+    if len(cells) == expected:
+        col = next(i for i, c in enumerate(cells) if not c.strip())
+        raise ReaderError(f"{path}: line {number}: empty cell in column {col + 1} ({what})")
+    raise ReaderError(f"{path}: line {number}: {len(words)} values where the header gives "
+                      f"{expected} ({what}); a row must match its header")
+
+
 def read_mot(path) -> pd.DataFrame:
     """An OpenSim storage file (``.mot``/``.sto``) as a DataFrame, one column per label.
 
-    Format: header lines up to a line ``endheader``, then one line of tab-separated
-    column labels (the first is ``time``), then rows of numbers.
+    Format: header lines up to a line ``endheader``, then one line of column labels
+    (tabs or spaces; the first is ``time``), then rows of numbers, each with exactly
+    one value per label (checked row by row: errors name the file and the line).
     """
     path = Path(path)
-    lines = path.read_text().splitlines()
+    try:
+        lines = path.read_text().splitlines()
+    except UnicodeDecodeError:
+        raise ReaderError(f"{path}: not a text file") from None
     try:
         end = next(i for i, line in enumerate(lines) if line.strip().lower() == "endheader")
     except StopIteration:
         raise ReaderError(f"{path}: no 'endheader' line; not an OpenSim storage file") from None
     if end + 1 >= len(lines):
-        raise ReaderError(f"{path}: no column labels after 'endheader'")
+        raise ReaderError(f"{path}: no column labels after 'endheader' (line {end + 1})")
     labels = lines[end + 1].split()
-    body = "\n".join(lines[end + 2:])
-    try:
-        table = pd.read_csv(io.StringIO(body), sep=r"\s+", header=None, names=labels,
-                            dtype=float, engine="c")
-    except (ValueError, pd.errors.ParserError) as exc:
-        raise ReaderError(f"{path}: rows after line {end + 2} are not numeric with "
-                          f"{len(labels)} columns: {exc}") from None
-    if table.empty:
-        raise ReaderError(f"{path}: no data rows")
+    if not labels:
+        raise ReaderError(f"{path}: line {end + 2}: no column labels")
     if labels[0].lower() != "time":
-        raise ReaderError(f"{path}: first column is {labels[0]!r}, expected 'time'")
-    if table.isna().any().any():
-        row, col = np.argwhere(table.isna().to_numpy())[0]
-        raise ReaderError(f"{path}: missing value in column {labels[col]!r} at data row {row}")
-    return table
+        raise ReaderError(f"{path}: line {end + 2}: first column is {labels[0]!r}, expected 'time'")
+    repeated = sorted({x for x in labels if labels.count(x) > 1})
+    if repeated:
+        raise ReaderError(f"{path}: line {end + 2}: repeated column label(s) {repeated}")
+    rows = _data_lines(lines, end + 2)
+    if not rows:
+        raise ReaderError(f"{path}: no data rows after line {end + 2}")
+    what = f"{len(labels)} columns labelled on line {end + 2}"
+    values = np.empty((len(rows), len(labels)))
+    for r, (number, line) in enumerate(rows):
+        cells = _row_cells(path, number, line, len(labels), what, allow_empty=False)
+        try:
+            values[r] = [float(c) for c in cells]
+        except ValueError:
+            bad = next(i for i, c in enumerate(cells) if not _is_number(c))
+            raise ReaderError(f"{path}: line {number}: {cells[bad].strip()!r} in column "
+                              f"{labels[bad]!r} is not a number") from None
+    if not np.isfinite(values).all():
+        r, c = np.argwhere(~np.isfinite(values))[0]
+        raise ReaderError(f"{path}: line {rows[r][0]}: non-finite value in column {labels[c]!r}")
+    return pd.DataFrame(values, columns=labels)
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 @dataclass(frozen=True)
 class MarkerData:
     """Marker trajectories: ``time`` (T,) s, ``positions[name]`` (T, 3) in the file's
-    frame and ``units`` (a gap in the file is NaN), ``rate`` the frame rate [Hz]."""
+    frame and ``units`` (a gap in the file is NaN), ``rate`` the frame rate [Hz],
+    ``source`` the file they came from (named in errors)."""
 
     time: np.ndarray
     positions: dict
     units: str
     rate: float
+    source: str = ""
 
     @property
     def names(self) -> list[str]:
@@ -76,51 +126,97 @@ class MarkerData:
         try:
             return UNIT_TO_METRES[self.units.lower()]
         except KeyError:
-            raise ReaderError(f"marker units {self.units!r} are not one of "
-                              f"{sorted(UNIT_TO_METRES)}") from None
+            where = f"{self.source}: " if self.source else ""
+            raise ReaderError(f"{where}marker units {self.units!r} are not one of "
+                              f"{sorted(UNIT_TO_METRES)}; set data.settings.marker_units "
+                              "to override the file") from None
 
 
-def read_trc(path, default_units: str = "mm") -> MarkerData:
+def _trc_header(path, keys_line: str, values_line: str) -> dict[str, str]:
+    """Header keys (line 2) paired with their values (line 3). Empty cells (doubled
+    tabs) are dropped from both lines first; if the two lines then differ in length
+    the cells are paired in place, and if that is impossible too it is an error."""
+    keys = [k.strip() for k in keys_line.split("\t")]
+    values = [v.strip() for v in values_line.split("\t")]
+    packed_keys, packed_values = [k for k in keys if k], [v for v in values if v]
+    if len(packed_keys) == len(packed_values):
+        return dict(zip(packed_keys, packed_values))
+    if len(keys) == len(values):
+        return {k: v for k, v in zip(keys, values) if k}
+    raise ReaderError(f"{path}: lines 2-3: {len(packed_keys)} header keys "
+                      f"{packed_keys} but {len(packed_values)} values {packed_values}")
+
+
+def read_trc(path, default_units: str = "mm", units: str | None = None) -> MarkerData:
     """A ``.trc`` marker file.
 
     Layout: line 1 ``PathFileType``; line 2 header keys (``DataRate``, ``Units``, ...);
     line 3 their values; line 4 ``Frame#``, ``Time`` and one name per marker (each
-    spanning three columns X, Y, Z); line 5 the ``X1 Y1 Z1 ...`` labels; then data rows.
-    Empty cells (a marker not seen in that frame) become NaN.
+    spanning three columns X, Y, Z); line 5 the ``X1 Y1 Z1 ...`` labels; then data rows
+    of ``2 + 3 n`` cells. Empty cells or doubled tabs in the header lines are
+    tolerated; a data cell left empty (a marker not seen in that frame) becomes NaN;
+    a row with fewer cells than the header needs is an error naming its line.
+    ``units`` (e.g. from the settings) overrides the file's ``Units``;
+    ``default_units`` applies when the file gives none.
     """
     path = Path(path)
-    lines = path.read_text().splitlines()
+    try:
+        lines = path.read_text().splitlines()
+    except UnicodeDecodeError:
+        raise ReaderError(f"{path}: not a text file") from None
     if len(lines) < 6:
         raise ReaderError(f"{path}: too short for a .trc file ({len(lines)} lines)")
-    keys = lines[1].split("\t")
-    values = lines[2].split("\t")
-    header = {k.strip(): v.strip() for k, v in zip(keys, values)}
-    units = header.get("Units", default_units) or default_units
+    header = _trc_header(path, lines[1], lines[2])
+    file_units = header.get("Units", "")
+    units = units or file_units or default_units
+    if units.lower() not in UNIT_TO_METRES:
+        raise ReaderError(f"{path}: line 3: marker units {units!r} are not one of "
+                          f"{sorted(UNIT_TO_METRES)}; set data.settings.marker_units to "
+                          "override the file")
     try:
         rate = float(header.get("DataRate", "nan"))
     except ValueError:
-        raise ReaderError(f"{path}: DataRate {header.get('DataRate')!r} is not a number") from None
-    names = [n.strip() for n in lines[3].split("\t")[2:] if n.strip()]
+        raise ReaderError(f"{path}: line 3: DataRate {header.get('DataRate')!r} is not a number") from None
+    cells = [c.strip() for c in lines[3].split("\t")]
+    lowered = [c.lower() for c in cells]
+    if "time" not in lowered:
+        raise ReaderError(f"{path}: line 4: no 'Time' column label (Frame#, Time, marker names)")
+    names = [c for c in cells[lowered.index("time") + 1:] if c]
     if not names:
-        raise ReaderError(f"{path}: no marker names on line 4")
+        raise ReaderError(f"{path}: line 4: no marker names")
+    repeated = sorted({x for x in names if names.count(x) > 1})
+    if repeated:
+        raise ReaderError(f"{path}: line 4: repeated marker name(s) {repeated}")
+    declared = header.get("NumMarkers")
+    if declared and declared.isdigit() and int(declared) != len(names):
+        raise ReaderError(f"{path}: line 4 names {len(names)} markers but NumMarkers "
+                          f"(line 3) is {declared}")
+    expected = 2 + 3 * len(names)
+    what = f"Frame#, Time and X Y Z of the {len(names)} markers named on line 4"
     rows = []
-    for number, line in enumerate(lines[5:], start=6):
-        if not line.strip():
-            continue
-        cells = line.rstrip("\n").split("\t")
-        cells += [""] * (2 + 3 * len(names) - len(cells))
+    for number, line in _data_lines(lines, 5):
+        row = _row_cells(path, number, line, expected, what, allow_empty=True)
         try:
-            rows.append([float(c) if c.strip() else math.nan for c in cells[1:2 + 3 * len(names)]])
-        except ValueError as exc:
-            raise ReaderError(f"{path}: line {number} is not numeric: {exc}") from None
+            rows.append([float(c) if c.strip() else math.nan for c in row[1:]])
+        except ValueError:
+            bad = next(i for i, c in enumerate(row[1:]) if c.strip() and not _is_number(c))
+            label = "Time" if bad == 0 else names[(bad - 1) // 3]
+            raise ReaderError(f"{path}: line {number}: {row[1 + bad].strip()!r} "
+                              f"({label}) is not a number") from None
+    if not rows:
+        raise ReaderError(f"{path}: no data rows after line 5")
     data = np.array(rows)
     time = data[:, 0]
-    if not np.isfinite(time).all() or (np.diff(time) <= 0).any():
-        raise ReaderError(f"{path}: the Time column must be finite and increase strictly")
+    bad = ~np.isfinite(time)
+    bad[1:] |= ~(np.diff(time) > 0)
+    if bad.any():
+        number = _data_lines(lines, 5)[int(np.argmax(bad))][0]
+        raise ReaderError(f"{path}: line {number}: the Time column must be finite and "
+                          "increase strictly")
     if not math.isfinite(rate) and len(time) > 1:
         rate = 1.0 / float(np.median(np.diff(time)))
     positions = {name: data[:, 1 + 3 * i:4 + 3 * i] for i, name in enumerate(names)}
-    return MarkerData(time=time, positions=positions, units=units, rate=rate)
+    return MarkerData(time=time, positions=positions, units=units, rate=rate, source=str(path))
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,10 @@ from typing import Any, Mapping
 
 from .events import EVENT_METHODS
 
-__all__ = ["FootMarkers", "LabSettings", "PlateColumns", "SettingsError"]
+__all__ = ["FootMarkers", "LabSettings", "PlateColumns", "SettingsError", "WALKING_DIRECTIONS"]
+
+#: values of :attr:`LabSettings.walking_direction` (axes of grfdist's z-up frame)
+WALKING_DIRECTIONS = ("auto", "+x", "-x", "+y", "-y")
 
 
 class SettingsError(ValueError):
@@ -89,7 +92,27 @@ class LabSettings:
     - ``c3d_frame``: the same for the C3D files (this dataset's C3D lab frame is
       turned 180 degrees about the vertical from its OpenSim files: X backward,
       Y to the right, Z up, so ``("-x", "-y", "z")``).
-    - ``marker_units``: length unit of marker files when the file does not say it.
+    - ``marker_units``: length unit of the marker files (``mm``, ``cm``, ``m``); None
+      (default) takes the file's ``Units`` (mm when the file gives none), a value
+      overrides the file.
+    - ``walking_direction``: ``auto`` (default: the pelvis's horizontal travel, or on
+      a treadmill the opposite of the stance feet's motion), or ``+x``, ``-x``,
+      ``+y``, ``-y`` in grfdist's z-up frame (after ``frame``). ``auto`` warns when
+      the pelvis travels less than 0.3 m overground.
+    - ``treadmill``: None (overground) or ``{belt_speed: auto}`` /
+      ``{belt_speed: 1.2}`` [m/s]: gait events are detected on markers moved by the
+      belt's travel ``v t`` along the walking direction (as if walking overground);
+      foot geometry and the Problem use the recorded markers. ``auto`` is the stance
+      feet's backward speed (:mod:`grfdist.human.treadmill`).
+    - ``max_marker_gap`` [s]: the longest marker gap (frames where a foot or pelvis
+      marker is not seen, filled by the cubic spline) allowed inside a scored
+      window; a longer gap excludes the window with the reason. 0.1 s (10 frames at
+      100 Hz) is the usual limit of spline gap filling in gait labs.
+    - ``foot_length_range`` [m]: plausible foot lengths (heel to toe tip); a foot
+      outside it excludes the trial (wrong units or marker names).
+    - ``mass_tolerance``: the body weight ``m g`` must match the plates' mean total
+      vertical force over the single-support samples of the scored windows within
+      this fraction, else the trial is excluded (wrong mass or force units).
     - ``pelvis_markers``: markers whose mean is the pelvis centre (gait events).
     - ``ground_height``: height [m, z-up frame] of the walkway surface, where the
       soles are placed (the plates of this dataset report their CoPs at -2 mm).
@@ -110,7 +133,12 @@ class LabSettings:
     body_to_foot: Mapping[str, str] = field(default_factory=lambda: {"calcn_l": "L", "calcn_r": "R"})
     frame: tuple[str, str, str] = ("x", "-z", "y")
     c3d_frame: tuple[str, str, str] = ("-x", "-y", "z")
-    marker_units: str = "mm"
+    marker_units: str | None = None
+    walking_direction: str = "auto"
+    treadmill: Mapping[str, Any] | None = None
+    max_marker_gap: float = 0.1
+    foot_length_range: tuple[float, float] = (0.1, 0.4)
+    mass_tolerance: float = 0.25
     pelvis_markers: tuple[str, ...] = ("L_IAS", "R_IAS", "L_IPS", "R_IPS")
     ground_height: float = 0.0
     toe_extension: float = 0.35
@@ -142,6 +170,28 @@ class LabSettings:
             if not self.heel_strike_speed > 0:
                 raise SettingsError(f"heel_strike_speed must be a positive speed [m/s] or "
                                     f"None, got {self.heel_strike_speed}")
+        if self.marker_units is not None and str(self.marker_units).lower() not in ("mm", "cm", "m"):
+            raise SettingsError(f"marker_units must be mm, cm, m or None (the file's), "
+                                f"got {self.marker_units!r}")
+        if self.walking_direction not in WALKING_DIRECTIONS:
+            raise SettingsError(f"walking_direction must be one of {WALKING_DIRECTIONS}, "
+                                f"got {self.walking_direction!r}")
+        if self.treadmill is not None:
+            if not isinstance(self.treadmill, Mapping) or set(self.treadmill) != {"belt_speed"}:
+                raise SettingsError("treadmill must be null or {belt_speed: auto} / "
+                                    f"{{belt_speed: <m/s>}}, got {self.treadmill!r}")
+            speed = self.treadmill["belt_speed"]
+            if speed != "auto" and not (isinstance(speed, (int, float)) and speed > 0):
+                raise SettingsError(f"treadmill.belt_speed must be 'auto' or a positive speed "
+                                    f"[m/s], got {speed!r}")
+        if not self.max_marker_gap >= 0:
+            raise SettingsError(f"max_marker_gap must be >= 0 s, got {self.max_marker_gap}")
+        low, high = self.foot_length_range
+        if not 0 < low < high:
+            raise SettingsError(f"foot_length_range must be [low, high] m with 0 < low < high, "
+                                f"got {self.foot_length_range}")
+        if not 0 < self.mass_tolerance:
+            raise SettingsError(f"mass_tolerance must be a positive fraction, got {self.mass_tolerance}")
         if not 0.0 <= self.toe_extension <= 1.0:
             raise SettingsError(f"toe_extension must be a fraction in [0, 1], got {self.toe_extension}")
 
@@ -166,7 +216,7 @@ class LabSettings:
                     value = tuple(PlateColumns(**dict(p)) for p in value)
                 except TypeError as exc:
                     raise SettingsError(f"plates: {exc}") from None
-            elif key in ("frame", "c3d_frame", "pelvis_markers"):
+            elif key in ("frame", "c3d_frame", "pelvis_markers", "foot_length_range"):
                 value = tuple(value)
             kwargs[key] = value
         return cls(**kwargs)

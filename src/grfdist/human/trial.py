@@ -44,8 +44,10 @@ from .feet import FootGeometry, foot_geometry
 from .frames import to_z_up
 from .readers import MarkerData, read_external_loads, read_mot, read_trc
 from .settings import LabSettings, PlateColumns
+from .treadmill import DirectionError, belt_shift, resolve_walking
 
-__all__ = ["MeasuredFeet", "Trial", "TrialError", "build_trial", "load_trial", "plate_columns"]
+__all__ = ["FORCES_PATTERN", "MarkerGap", "MeasuredFeet", "Trial", "TrialError", "WINDOW_CHOICES",
+           "Window", "build_trial", "forces_path", "load_trial", "marker_gaps", "plate_columns"]
 
 #: friction coefficient given to both feet (shoe on a force plate); strategies that
 #: use friction only flag or bound with it
@@ -85,6 +87,10 @@ class Trial:
     threshold: float = 20.0
     gravity: float = 9.81
     notes: list = field(default_factory=list)
+    gaps: list = field(default_factory=list)
+    direction: np.ndarray | None = None
+    belt_speed: float = 0.0
+    condition: str | None = None
 
     @property
     def plate_loaded(self) -> np.ndarray:
@@ -112,23 +118,76 @@ class Trial:
         return widened
 
     def window(self, support: str = "kinematic", margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """(index (S,), support (S, N)) of the Problem's samples; see the module docstring.
-        ``margin`` [s] widens the kinematic stances (:meth:`kinematic_support`)."""
-        total_ok = self.force[:, 2] > self.threshold
+        """(index (S,), support (S, N)) of the Problem's samples around the kinematic
+        double support with the highest mean total vertical force (``windows='best'``),
+        or the oracle window; see the module docstring. ``margin`` [s] widens the
+        kinematic stances (:meth:`kinematic_support`)."""
         if support == "plates":
-            mask = self.plate_loaded.copy()
-            none = ~mask.any(axis=1)
-            mask[none, np.argmax(self.measured.forces[none, :, 2], axis=1)] = True
-            idx = _longest_run(total_ok)
-            return idx, mask[idx]
+            return self._oracle_window()
+        kin, runs = self._double_supports(support, margin)
+        if not runs:
+            raise TrialError(f"trial {self.name}: the kinematic events give no double support"
+                             f"{self._event_hint()}")
+        best = max(runs, key=lambda r: self.force[r[0]:r[1], 2].mean())
+        return self._span(kin, *best)
+
+    def windows(self, support: str = "kinematic", margin: float = 0.0,
+                which: str = "all") -> tuple[list[Window], list[str]]:
+        """(windows, skipped): every complete kinematic double support (``which='all'``)
+        with its single supports, or only the best one (``'best'``, :meth:`window`).
+        Skipped, with the reason: double supports cut by the recording's start or end,
+        and those during which the plates never carry both feet (a foot off the
+        plates: the demand would not be the whole ground reaction)."""
+        if which not in WINDOW_CHOICES:
+            raise TrialError(f"windows must be one of {WINDOW_CHOICES}, got {which!r}")
+        if support == "plates" or which == "best":
+            idx, mask = self.window(support, margin)
+            return [Window(0, idx, mask)], []
+        kin, runs = self._double_supports(support, margin)
+        if not runs:
+            raise TrialError(f"trial {self.name}: the kinematic events give no double support"
+                             f"{self._event_hint()}")
+        out, skipped = [], []
+        both_loaded = self.measured_double_support
+        for start, stop in runs:
+            span = f"double support {self.time[start]:.3f}-{self.time[stop - 1]:.3f} s"
+            if start == 0 or stop == len(self.time):
+                end = "start" if start == 0 else "end"
+                skipped.append(f"{span} skipped: cut by the recording's {end}")
+                continue
+            idx, mask = self._span(kin, start, stop)
+            if not both_loaded[idx].any():
+                skipped.append(f"{span} skipped: the plates never carry both feet in it")
+                continue
+            out.append(Window(len(out), idx, mask))
+        return out, skipped
+
+    def _oracle_window(self) -> tuple[np.ndarray, np.ndarray]:
+        total_ok = self.force[:, 2] > self.threshold
+        mask = self.plate_loaded.copy()
+        none = ~mask.any(axis=1)
+        mask[none, np.argmax(self.measured.forces[none, :, 2], axis=1)] = True
+        idx = _longest_run(total_ok)
+        return idx, mask[idx]
+
+    def _double_supports(self, support: str, margin: float):
         if support != "kinematic":
             raise TrialError(f"support must be 'kinematic' or 'plates', got {support!r}")
         kin = self.kinematic_support(margin)
-        both = kin.all(axis=1)
-        runs = _runs(both)
-        if not runs:
-            raise TrialError(f"trial {self.name}: the kinematic events give no double support")
-        start, stop = max(runs, key=lambda r: self.force[r[0]:r[1], 2].mean())
+        return kin, _runs(kin.all(axis=1))
+
+    def _event_hint(self) -> str:
+        kinds = sorted({e.kind for e in self.events})
+        if not self.events:
+            return ": no heel strike or toe off found (check the foot markers)"
+        return (f" ({len(self.events)} events: {', '.join(kinds)}); check "
+                "data.settings.walking_direction, and data.settings.treadmill for a "
+                "treadmill trial")
+
+    def _span(self, kin: np.ndarray, start: int, stop: int) -> tuple[np.ndarray, np.ndarray]:
+        """The samples of the double support [start, stop) with the single supports
+        next to it (see the module docstring), cut to a loaded total."""
+        total_ok = self.force[:, 2] > self.threshold
         # the foot in support before the double support leaves at its end
         before = max(start - 1, 0)
         leaving = int(np.argmax(kin[before])) if kin[before].sum() == 1 else None
@@ -148,11 +207,24 @@ class Trial:
         idx = _longest_run(span & total_ok)
         return idx, kin[idx]
 
+    def gaps_in(self, idx: np.ndarray, limit: float) -> list[str]:
+        """The marker gaps longer than ``limit`` s that overlap the samples ``idx``."""
+        if idx.size == 0:
+            return []
+        t0, t1 = self.time[idx[0]], self.time[idx[-1]]
+        return [f"marker {g.marker} is missing for {g.duration:.3f} s "
+                f"({g.start:.3f}-{g.stop:.3f} s) > max_marker_gap {limit:g} s"
+                for g in self.gaps if g.duration > limit and g.start <= t1 and g.stop >= t0]
+
     def problem(self, support: str = "kinematic", margin: float = 0.0) -> tuple[Problem, np.ndarray]:
         """(Problem, index of its samples in the trial) for ``support`` = 'kinematic'
         (gait events from markers; ``margin`` [s] widens each stance at both ends) or
         'plates' (oracle support mask)."""
         idx, mask = self.window(support, margin)
+        return self.problem_at(idx, mask, support), idx
+
+    def problem_at(self, idx: np.ndarray, mask: np.ndarray, support: str = "kinematic") -> Problem:
+        """The Problem of the samples ``idx`` with the support mask ``mask`` (S, N)."""
         if idx.size == 0:
             raise TrialError(f"trial {self.name}: empty {support} window")
         g = [self.geometry[f] for f in self.feet]
@@ -164,7 +236,48 @@ class Trial:
             half_width=[geo.half_width for geo in g], friction=FRICTION,
             contact_yaw=yaw, ankle_offset=[geo.ankle_offset for geo in g],
             gravity=self.gravity, names=self.feet, time=self.time[idx], mass=self.mass)
-        return problem, idx
+        return problem
+
+
+#: values of ``windows``: every complete double support, or the one of highest load
+WINDOW_CHOICES = ("all", "best")
+
+
+@dataclass(frozen=True)
+class Window:
+    """One scored window of a trial: ``number`` (0, 1, ... in time order), ``index``
+    (S,) its samples in the trial, ``support`` (S, N) the support mask."""
+
+    number: int
+    index: np.ndarray
+    support: np.ndarray
+
+
+@dataclass(frozen=True)
+class MarkerGap:
+    """Frames where ``marker`` is not seen: from its last frame seen before
+    (``start``, s; the recording's start if none) to its first frame seen after
+    (``stop``; the recording's end if none)."""
+
+    marker: str
+    start: float
+    stop: float
+
+    @property
+    def duration(self) -> float:
+        return self.stop - self.start
+
+
+def marker_gaps(markers: MarkerData, names) -> list[MarkerGap]:
+    """Every gap of the markers ``names`` present in ``markers``."""
+    gaps = []
+    t = markers.time
+    for name in dict.fromkeys(n for n in names if n and n in markers.positions):
+        seen = np.isfinite(markers.positions[name]).all(axis=1)
+        for start, stop in _runs(~seen):
+            gaps.append(MarkerGap(name, float(t[start - 1] if start > 0 else t[0]),
+                                  float(t[stop] if stop < len(t) else t[-1])))
+    return gaps
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -201,17 +314,19 @@ def plate_columns(mot_path, settings: LabSettings) -> tuple[PlateColumns, ...]:
     return tuple(plates)
 
 
-def _plate_wrenches(table, plates, frame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _plate_wrenches(table, plates, frame, source="") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(P, T, 3) forces, CoPs and free moments of the plates, grfdist frame."""
-    def block(prefix: str) -> np.ndarray:
+    def block(prefix: str, i: int, key: str) -> np.ndarray:
         cols = [prefix + a for a in "xyz"]
         missing = [c for c in cols if c not in table.columns]
         if missing:
-            raise TrialError(f".mot: no column(s) {missing}; columns are {list(table.columns)}")
+            raise TrialError(f"{source or '.mot'}: no column(s) {missing} (plate {i} {key} "
+                             f"{prefix!r}, data.settings.plates); its columns are "
+                             f"{list(table.columns)}")
         return to_z_up(table[cols].to_numpy(), frame)
-    forces = np.stack([block(p.force) for p in plates])
-    cops = np.stack([block(p.point) for p in plates])
-    torques = np.stack([block(p.torque) for p in plates])
+    forces = np.stack([block(p.force, i, "force") for i, p in enumerate(plates)])
+    cops = np.stack([block(p.point, i, "point") for i, p in enumerate(plates)])
+    torques = np.stack([block(p.torque, i, "torque") for i, p in enumerate(plates)])
     return forces, cops, torques
 
 
@@ -235,22 +350,68 @@ def _marker(markers: MarkerData, name: str | None, frame, scale: float, times: n
     return CubicSpline(markers.time[seen], xyz[seen])(times)
 
 
+#: default name of a trial's force file, from its marker file's stem
+FORCES_PATTERN = "{stem}_grf.mot"
+
+
+def forces_path(trc_path, pattern: str = FORCES_PATTERN) -> Path:
+    """The force file of the marker file ``trc_path``: ``pattern`` with ``{stem}`` (the
+    marker file's name without suffix) and ``{subject}`` (its folder's name), relative
+    to the marker file's folder."""
+    trc_path = Path(trc_path)
+    try:
+        name = pattern.format(stem=trc_path.stem, subject=trc_path.parent.name)
+    except (KeyError, IndexError, ValueError) as exc:
+        raise TrialError(f"data.forces {pattern!r}: only {{stem}} and {{subject}} can be "
+                         f"filled in ({exc})") from None
+    return trc_path.parent / name
+
+
 def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
                mass: float | None = None, subject: str | None = None,
-               threshold: float = 20.0, gravity: float = 9.81) -> Trial:
-    """Read a trial: markers ``trc_path``, plates ``mot_path`` (default: the ``.trc``
-    name with ``_grf.mot``). ``mass`` [kg] expresses the scores in body weight."""
+               threshold: float = 20.0, gravity: float = 9.81,
+               forces_pattern: str = FORCES_PATTERN) -> Trial:
+    """Read a trial: markers ``trc_path``, plates ``mot_path`` (default: the force file
+    of ``forces_pattern``, e.g. ``{stem}_grf.mot``). ``mass`` [kg] expresses the scores
+    in body weight. Each foot must stand on exactly one plate (force channel)."""
     settings = settings or LabSettings()
     trc_path = Path(trc_path)
-    mot_path = Path(mot_path) if mot_path else trc_path.with_name(trc_path.stem + "_grf.mot")
-    markers = read_trc(trc_path, default_units=settings.marker_units)
+    mot_path = Path(mot_path) if mot_path else forces_path(trc_path, forces_pattern)
+    for label, path in (("marker file", trc_path), ("force file", mot_path)):
+        if not path.is_file():
+            raise TrialError(f"{label} {path} does not exist (markers {trc_path}, forces "
+                             f"{mot_path}; data.forces is {forces_pattern!r})")
+    markers = read_trc(trc_path, units=settings.marker_units)
     table = read_mot(mot_path)
     plates = plate_columns(mot_path, settings)
-    forces, cops, torques = _plate_wrenches(table, plates, settings.frame)
+    feet = list(settings.feet)
+    counts = {foot: sum(p.foot == foot for p in plates) for foot in feet}
+    if any(n != 1 for n in counts.values()):
+        raise TrialError(f"{mot_path}: each foot needs exactly one plate (force channel); the "
+                         f"plates give {counts} (data.settings.plates or the _grf.xml)")
+    forces, cops, torques = _plate_wrenches(table, plates, settings.frame, mot_path)
     return build_trial(trc_path.stem, subject or trc_path.parent.name, markers, settings.frame,
                        table["time"].to_numpy(), forces, cops, torques,
                        [p.foot for p in plates], settings=settings, mass=mass,
                        threshold=threshold, gravity=gravity)
+
+
+def _check_markers(name: str, markers: MarkerData, settings: LabSettings) -> None:
+    """Each foot's heel (or lateral malleolus) and one forefoot marker must be in the
+    file; the error names the setting and lists the file's markers."""
+    have = set(markers.positions)
+    source = markers.source or name
+    for foot, roles in settings.feet.items():
+        named = roles.as_dict()
+        needs = [("heel", "lateral_malleolus"), ("second_met", "first_met", "fifth_met", "toe")]
+        for group in needs:
+            if not any(named[r] and named[r] in have for r in group):
+                given = {r: named[r] for r in group if named[r]}
+                raise TrialError(
+                    f"{source}: foot {foot}: none of the markers "
+                    + (", ".join(f"data.settings.feet.{foot}.{r} = {m!r}" for r, m in given.items())
+                       or f"for {'/'.join(group)} (none set in data.settings.feet.{foot})")
+                    + f" is in the file; its markers are {sorted(have)}")
 
 
 def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plate_time,
@@ -300,9 +461,11 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
                                                - p[:, 1] * foot_forces[on, k, 0])
 
     notes: list[str] = []
+    _check_markers(name, markers, settings)
     scale = markers.scale_to_metres()
     geometry: dict[str, FootGeometry] = {}
     frame_markers = {}
+    low, high = settings.foot_length_range
     for foot_name, roles in settings.feet.items():
         sampled = {role: _marker(markers, marker, frame, scale, time, notes)
                    for role, marker in roles.as_dict().items()}
@@ -314,6 +477,13 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
         for w in caught:
             notes.append(str(w.message))
             warnings.warn(f"{name}: {w.message}", UserWarning, stacklevel=2)
+        length = 2.0 * geometry[foot_name].half_length
+        if not low <= length <= high:
+            raise TrialError(
+                f"{markers.source or name}: foot {foot_name} is {length:.3g} m long (heel to toe), "
+                f"outside data.settings.foot_length_range [{low:g}, {high:g}] m; check the "
+                f"marker units (read as {markers.units!r}; data.settings.marker_units "
+                "overrides the file) and data.settings.feet")
         # events work at the marker frames (their own spline), not at the plate rate
         heel_frames = _marker(markers, roles.heel, frame, scale, markers.time, [])
         fore_frames = _marker(markers, roles.as_dict()[_forefoot_role(roles.as_dict(), markers)],
@@ -324,15 +494,32 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
     pelvis = np.nanmean(pelvis_parts, axis=0) if pelvis_parts else None
     if pelvis is None:
         notes.append("no pelvis marker; events use the mean of the heels")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            direction, belt = resolve_walking(markers.time, frame_markers, pelvis, settings)
+        except DirectionError as exc:
+            raise TrialError(f"{markers.source or name}: {exc}") from None
+    for w in caught:
+        notes.append(str(w.message))
+        warnings.warn(f"{name}: {w.message}", UserWarning, stacklevel=2)
+    if belt > 0:
+        shift = belt_shift(markers.time, direction, belt)
+        frame_markers = {k: (h + shift, f + shift) for k, (h, f) in frame_markers.items()}
+        pelvis = None if pelvis is None else pelvis + shift
+        notes.append(f"treadmill: events on markers moved by the belt's travel, "
+                     f"{belt:.3f} m/s along {np.round(direction, 3).tolist()}")
     events = detect_events(markers.time, frame_markers, pelvis,
                            heel_strike=settings.heel_strike_method,
                            toe_off=settings.toe_off_method,
-                           heel_speed=settings.heel_strike_speed)
+                           heel_speed=settings.heel_strike_speed, direction=direction)
+    used = [m for roles in settings.feet.values() for m in roles.as_dict().values()]
+    gaps = marker_gaps(markers, used + list(settings.pelvis_markers))
 
     return Trial(name=name, subject=subject, time=time, force=demand_force,
                  moment=demand_moment, measured=MeasuredFeet(foot_forces, foot_cops, free),
                  geometry=geometry, events=events, mass=mass, feet=feet, threshold=threshold,
-                 gravity=gravity, notes=notes)
+                 gravity=gravity, notes=notes, gaps=gaps, direction=direction, belt_speed=belt)
 
 
 def _forefoot_role(roles: dict, markers: MarkerData) -> str:

@@ -24,19 +24,27 @@ from ..equilibrium import equilibrium_residual
 from ..registry import available_strategies, get_strategy
 from ..solution import Status
 from .scoring import COMPONENTS, score_split
+from .feet import FootGeometryError
+from .readers import ReaderError
 from .settings import LabSettings
-from .trial import Trial, load_trial, trial_condition
+from .trial import FORCES_PATTERN, Trial, TrialError, forces_path, load_trial, trial_condition
 
-__all__ = ["CITATION", "SUMMARY_COLUMNS", "PreparedTrial", "ValidationResult", "default_data_dir",
-           "evaluate", "event_errors", "find_trials", "prepare", "read_masses", "summarise", "validate"]
+__all__ = ["CITATION", "SUMMARY_COLUMNS", "Exclusion", "PreparedTrial", "TrialSpec", "ValidationError",
+           "ValidationResult", "default_data_dir", "evaluate", "event_errors", "find_trials",
+           "prepare", "read_masses", "summarise", "validate"]
 
+#: errors of one trial's files or contents: the trial is excluded (listed), the run goes on
+TRIAL_ERRORS = (TrialError, ReaderError, FootGeometryError)
+
+#: the citation of the shared dataset (``configs/human_validation.yaml`` sets it as
+#: ``data.citation``; results of other data carry their own or none)
 CITATION = ("Schreiber C. & Moissenet F. (2019). A multimodal dataset of human gait at "
             "different walking speeds established on injury-free adult participants. "
             "Scientific Data 6:111, doi:10.1038/s41597-019-0124-4.")
 
 SUMMARY_COLUMNS = ["strategy", "trials", "vertical_rmse_bw_mean", "vertical_rmse_bw_max",
                    "ap_rmse_bw_mean", "ml_rmse_bw_mean", "vertical_r_mean", "cop_error_mm_mean"]
-EXTRA_SUMMARY_COLUMNS = ["support", "vertical_rmse_bw_median", "ap_rmse_bw_median",
+EXTRA_SUMMARY_COLUMNS = ["support", "windows", "vertical_rmse_bw_median", "ap_rmse_bw_median",
                          "ap_rmse_bw_max", "ml_rmse_bw_median", "ml_rmse_bw_max", "ap_r_mean",
                          "ml_r_mean", "cop_error_mm_median", "cop_error_mm_max",
                          "free_moment_rmse_mean", "failed_trials", "max_force_residual",
@@ -45,15 +53,57 @@ EXTRA_SUMMARY_COLUMNS = ["support", "vertical_rmse_bw_median", "ap_rmse_bw_media
 SUPPORT_LABELS = {"kinematic": "kinematic events", "plates": "plates (oracle)"}
 
 
+class ValidationError(ValueError):
+    """A validation that cannot run (no trial scored, a missing mass, a missing force
+    file of a listed trial); the message names the file, trial and subject."""
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """One trial to score: its ``markers`` file, ``forces`` file (None: from the
+    force-file pattern), ``subject`` (None: the marker file's folder name), body
+    ``mass`` [kg] (None: from the masses), ``condition`` (None: from the name)."""
+
+    markers: Path
+    forces: Path | None = None
+    subject: str | None = None
+    mass: float | None = None
+    condition: str | None = None
+
+    @property
+    def subject_name(self) -> str:
+        return self.subject if self.subject is not None else self.markers.parent.name
+
+
+@dataclass(frozen=True)
+class Exclusion:
+    """A trial (or one window of it, ``window`` >= 0) left out of the scores, and why."""
+
+    trial: str
+    subject: str
+    file: str
+    reason: str
+    window: int = -1
+
+    def message(self) -> str:
+        part = f" window {self.window}" if self.window >= 0 else ""
+        return f"excluded trial {self.trial}{part} (subject {self.subject}, {self.file}): {self.reason}"
+
+
 @dataclass
 class ValidationResult:
-    """``validation`` (one row per strategy x trial x component), ``summary`` (one row
-    per strategy), ``traces`` per trial for the figures, ``notes`` (warnings)."""
+    """``validation`` (one row per strategy x window x component; excluded trials as
+    rows with an ``error``), ``summary`` (one row per strategy), ``traces`` per scored
+    window for the figures, ``notes`` (warnings, skipped windows), ``excluded``
+    (:class:`Exclusion`), ``citation`` of the data (None: none given)."""
 
     validation: pd.DataFrame
     summary: pd.DataFrame
     traces: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
+    excluded: list = field(default_factory=list)
+    citation: str | None = None
+    skipped: list = field(default_factory=list)
 
 
 def default_data_dir() -> Path | None:
@@ -69,24 +119,50 @@ def default_data_dir() -> Path | None:
     return next((c for c in candidates if c.is_dir()), None)
 
 
-def find_trials(data_dir) -> list[Path]:
-    """Every ``.trc`` under ``data_dir`` that has a ``<name>_grf.mot`` next to it, sorted."""
+def find_trials(data_dir, forces: str = FORCES_PATTERN,
+                excluded: list | None = None) -> list[Path]:
+    """Every ``.trc`` under ``data_dir`` whose force file (``forces`` pattern, e.g.
+    ``{stem}_grf.mot``) exists, sorted; a marker file without one is appended to
+    ``excluded`` (an :class:`Exclusion`) when given."""
     data_dir = Path(data_dir)
     if not data_dir.is_dir():
         raise FileNotFoundError(f"data folder {data_dir} does not exist")
-    return sorted(p for p in data_dir.rglob("*.trc") if p.with_name(p.stem + "_grf.mot").exists())
+    found = []
+    for path in sorted(data_dir.rglob("*.trc")):
+        mot = forces_path(path, forces)
+        if mot.is_file():
+            found.append(path)
+        elif excluded is not None:
+            excluded.append(Exclusion(path.stem, path.parent.name, str(path),
+                                      f"no force file {mot} (data.forces is {forces!r})"))
+    return found
 
 
-def read_masses(data_dir) -> dict[str, float]:
-    """subject -> mass [kg] from every ``anthropometrics.csv`` under ``data_dir``
-    (columns ``subjectID`` and ``mass``)."""
+def read_masses(data_dir, file=None, subject_column: str = "subjectID",
+                mass_column: str = "mass") -> dict[str, float]:
+    """subject -> mass [kg] from the anthropometrics table ``file`` (relative to
+    ``data_dir`` unless absolute; it must exist) or, with ``file`` None, from every
+    ``anthropometrics.csv`` under ``data_dir`` (none: no masses)."""
+    if file is not None:
+        path = Path(file) if Path(file).is_absolute() else Path(data_dir) / file
+        if not path.is_file():
+            raise ValidationError(f"data.anthropometrics.file {path} does not exist")
+        paths = [path]
+    else:
+        paths = sorted(Path(data_dir).rglob("anthropometrics.csv")) if Path(data_dir).is_dir() else []
     masses: dict[str, float] = {}
-    for path in Path(data_dir).rglob("anthropometrics.csv"):
-        table = pd.read_csv(path)
-        for col in ("subjectID", "mass"):
+    for path in paths:
+        table = pd.read_csv(path, sep=None, engine="python")
+        for col, key in ((subject_column, "subject_column"), (mass_column, "mass_column")):
             if col not in table.columns:
-                raise ValueError(f"{path}: no column {col!r}")
-        masses.update({str(s): float(m) for s, m in zip(table["subjectID"], table["mass"])})
+                raise ValidationError(f"{path}: no column {col!r} (data.anthropometrics.{key}); "
+                                      f"its columns are {list(table.columns)}")
+        for subject, mass in zip(table[subject_column], table[mass_column]):
+            try:
+                masses[str(subject)] = float(mass)
+            except (TypeError, ValueError):
+                raise ValidationError(f"{path}: mass {mass!r} of subject {subject} is not a "
+                                      "number") from None
     return masses
 
 
@@ -109,7 +185,12 @@ def _label(name: str, params: dict) -> str:
     return name + "(" + ", ".join(f"{k}={v}" for k, v in sorted(params.items())) + ")"
 
 
-def _score_rows(trial: Trial, label: str, support: str, solution, problem, idx) -> list[dict]:
+def _condition(trial: Trial) -> str:
+    return trial.condition if trial.condition is not None else trial_condition(trial.name)
+
+
+def _score_rows(trial: Trial, label: str, support: str, solution, problem, idx,
+                number: int = 0) -> list[dict]:
     """The component rows of one strategy on one trial."""
     window = trial.measured_double_support[idx]
     residual = equilibrium_residual(problem, solution)
@@ -120,7 +201,7 @@ def _score_rows(trial: Trial, label: str, support: str, solution, problem, idx) 
                          meas.cops[idx][window], meas.free_moments[idx][window], heading,
                          trial.mass * trial.gravity)
     base = {"strategy": label, "support": support, "trial": trial.name,
-            "subject": trial.subject, "condition": trial_condition(trial.name),
+            "subject": trial.subject, "condition": _condition(trial), "window": number,
             "samples": int(window.sum()),
             "max_force_residual": float(np.abs(residual[:, :3]).max()),
             "max_moment_residual": float(np.abs(residual[:, 3:]).max()),
@@ -143,10 +224,11 @@ def _score_rows(trial: Trial, label: str, support: str, solution, problem, idx) 
     return rows
 
 
-def _failed_rows(trial: Trial, label: str, support: str, error: str) -> list[dict]:
-    return [{"strategy": label, "support": support, "trial": trial.name,
-             "subject": trial.subject, "condition": trial_condition(trial.name),
-             "component": comp, "value": np.nan, "r": np.nan, "error": error}
+def _failed_rows(trial: str, subject: str, condition: str, label: str, support: str,
+                 error: str, number: int = 0) -> list[dict]:
+    return [{"strategy": label, "support": support, "trial": trial, "subject": subject,
+             "condition": condition, "window": number, "component": comp, "value": np.nan,
+             "r": np.nan, "error": error}
             for comp in COMPONENTS + ("cop", "free_moment")]
 
 
@@ -156,9 +238,12 @@ def summarise(validation: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for label, group in validation.groupby("strategy", sort=False):
         by = {c: g.set_index("trial") for c, g in group.groupby("component")}
-        ok = by["vertical"]["value"].notna()
-        row = {"strategy": label, "support": group["support"].iloc[0], "trials": int(ok.sum()),
-               "failed_trials": int((~ok).sum())}
+        vertical = by["vertical"]
+        ok = vertical["value"].notna()
+        scored = set(vertical.index[ok])
+        row = {"strategy": label, "support": group["support"].iloc[0], "trials": len(scored),
+               "windows": int(ok.sum()),
+               "failed_trials": len(set(vertical.index[~ok]) - scored)}
         for comp in COMPONENTS:
             v = by[comp]["value"]
             row[f"{comp}_rmse_bw_mean"] = v.mean()
@@ -182,14 +267,16 @@ def summarise(validation: pd.DataFrame) -> pd.DataFrame:
 
 @dataclass
 class PreparedTrial:
-    """A loaded trial with its Problem (``index``: the Problem's samples in the trial;
-    ``support`` 'kinematic' or 'plates'; ``margin`` [s] the stance widening)."""
+    """A loaded trial with the Problem of one window (``index``: the Problem's samples
+    in the trial; ``support`` 'kinematic' or 'plates'; ``margin`` [s] the stance
+    widening; ``window`` its number among the trial's scored windows)."""
 
     trial: Trial
     problem: object
     index: np.ndarray
     support: str
     margin: float = 0.0
+    window: int = 0
 
     @property
     def support_label(self) -> str:
@@ -199,41 +286,146 @@ class PreparedTrial:
         return label
 
 
-def prepare(data_dir, oracle: bool = False, *, settings: LabSettings | None = None,
-            masses: dict | None = None, threshold: float = 20.0, trials=None,
-            notes: list | None = None, margin: float = 0.0) -> list[PreparedTrial]:
-    """Load the trials of ``data_dir`` (or the ``trials`` paths) and build their
-    Problems (support from kinematic events, each stance widened by ``margin`` s at
-    both ends, or from the plates with ``oracle``). Warnings (missing markers,
-    fallbacks) are appended to ``notes``."""
-    support = "plates" if oracle else "kinematic"
-    paths = [Path(p) for p in trials] if trials is not None else find_trials(data_dir)
-    if not paths:
-        raise FileNotFoundError(f"no trials (.trc with a _grf.mot) under {data_dir}")
-    masses = read_masses(data_dir) if masses is None else masses
+def _specs(data_dir, trials, forces: str, excluded: list) -> list[TrialSpec]:
+    if trials is None:
+        return [TrialSpec(p) for p in find_trials(data_dir, forces, excluded)]
+    specs = []
+    for item in trials:
+        spec = item if isinstance(item, TrialSpec) else TrialSpec(Path(item))
+        mot = spec.forces if spec.forces is not None else forces_path(spec.markers, forces)
+        for label, path in (("marker file", spec.markers), ("force file", mot)):
+            if not Path(path).is_file():
+                raise ValidationError(f"trial {spec.markers.stem} (subject {spec.subject_name}): "
+                                      f"{label} {path} does not exist (markers {spec.markers}, "
+                                      f"forces {mot}; data.forces is {forces!r})")
+        specs.append(spec)
+    return specs
+
+
+def _mass(spec: TrialSpec, masses: dict, mass: float | None) -> float:
+    for value in (spec.mass, masses.get(spec.subject_name), mass):
+        if value is not None:
+            if not float(value) > 0:
+                raise ValidationError(f"trial {spec.markers.stem} (subject {spec.subject_name}): "
+                                      f"body mass {value} kg is not positive")
+            return float(value)
+    raise ValidationError(f"no body mass for subject {spec.subject_name!r} (trial "
+                          f"{spec.markers.stem}, {spec.markers}): set data.mass, "
+                          f"data.masses.{spec.subject_name}, the trial's mass, or "
+                          "data.anthropometrics")
+
+
+def _single_support_load(trial: Trial, windows) -> tuple[float, float]:
+    """(mean total vertical force [N], duration [s]) over the single-support samples of
+    the windows (all their samples if none is single support)."""
+    parts = [w.index[w.support.sum(axis=1) == 1] for w in windows]
+    idx = np.concatenate(parts) if parts else np.zeros(0, int)
+    if idx.size == 0:
+        idx = np.concatenate([w.index for w in windows])
+    dt = float(np.median(np.diff(trial.time))) if trial.time.size > 1 else 0.0
+    return float(trial.force[idx, 2].mean()), idx.size * dt
+
+
+def _prepare_one(spec: TrialSpec, mass: float, support: str, *, settings, threshold,
+                 margin, windows: str, forces: str, notes: list, excluded: list,
+                 skipped_windows: list | None = None):
+    """The PreparedTrials of one trial's scored windows; problems are appended to
+    ``excluded`` and the skipped windows to ``notes``."""
+    settings = settings or LabSettings()
+    name, subject, file = spec.markers.stem, spec.subject_name, str(spec.markers)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            trial = load_trial(spec.markers, spec.forces, settings=settings, mass=mass,
+                               subject=subject, threshold=threshold, forces_pattern=forces)
+            found, skipped = trial.windows(support, margin, windows)
+        except TRIAL_ERRORS as exc:
+            excluded.append(Exclusion(name, subject, file, str(exc)))
+            return []
+    notes += [f"{name} (subject {subject}): {w.message}" for w in caught]
+    trial.condition = spec.condition
+    if skipped_windows is not None:
+        skipped_windows += [f"{name} (subject {subject}): {text}" for text in skipped]
+    kept = []
+    for window in found:
+        gaps = trial.gaps_in(window.index, settings.max_marker_gap)
+        if gaps:
+            excluded.append(Exclusion(name, subject, file, "; ".join(gaps), window.number))
+        else:
+            kept.append(window)
+    if not kept:
+        if found:
+            return []
+        why = "; ".join(skipped) or "no window"
+        excluded.append(Exclusion(name, subject, file, f"no complete double support on the "
+                                  f"plates to score ({why})"))
+        return []
+    load, duration = _single_support_load(trial, kept)
+    weight = mass * trial.gravity
+    if abs(load / weight - 1.0) > settings.mass_tolerance:
+        excluded.append(Exclusion(name, subject, file, (
+            f"the plates carry {load:.0f} N on average over {duration:.2f} s of single support, "
+            f"{load / weight:.2f} x the body weight of {mass:g} kg ({weight:.0f} N), outside "
+            f"data.settings.mass_tolerance {settings.mass_tolerance:g}; check the mass and the "
+            "force units")))
+        return []
     out = []
-    for path in paths:
-        subject = path.parent.name
-        if subject not in masses:
-            raise ValueError(f"no mass for subject {subject!r} (trial {path.name}); "
-                             "give masses= or an anthropometrics.csv")
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            trial = load_trial(path, settings=settings, mass=masses[subject], subject=subject,
-                               threshold=threshold)
-        if notes is not None:
-            notes += [f"{path.stem}: {w.message}" for w in caught]
-        problem, idx = trial.problem(support, margin)
-        out.append(PreparedTrial(trial, problem, idx, support, margin))
+    for window in kept:
+        try:
+            problem = trial.problem_at(window.index, window.support, support)
+        except (TrialError, ValueError) as exc:
+            excluded.append(Exclusion(name, subject, file, str(exc), window.number))
+            continue
+        out.append(PreparedTrial(trial, problem, window.index, support, margin, window.number))
     return out
 
 
-def evaluate(prepared: list[PreparedTrial], strategies=None) -> ValidationResult:
-    """Solve and score every prepared trial with ``strategies`` (None: every
-    registered one; else names or (name, params) pairs)."""
+def prepare(data_dir, oracle: bool = False, *, settings: LabSettings | None = None,
+            masses: dict | None = None, threshold: float = 20.0, trials=None,
+            notes: list | None = None, margin: float = 0.0, windows: str = "all",
+            forces: str = FORCES_PATTERN, mass: float | None = None,
+            excluded: list | None = None, skipped: list | None = None) -> list[PreparedTrial]:
+    """Load the trials of ``data_dir`` (or ``trials``: marker-file paths or
+    :class:`TrialSpec`) and build the Problem of each scored window (``windows``:
+    ``all`` complete double supports or the ``best`` one; support from kinematic
+    events, each stance widened by ``margin`` s at both ends, or from the plates with
+    ``oracle``). Force files follow ``forces`` (``{stem}_grf.mot``). Body mass: the
+    trial's own, else ``masses[subject]`` (default: the ``anthropometrics.csv`` under
+    ``data_dir``), else ``mass``. A trial whose files or contents fail a check is
+    appended to ``excluded`` (:class:`Exclusion`; raised when ``excluded`` is None);
+    warnings go to ``notes``, the skipped windows (cut by the recording's ends, not
+    on the plates) to ``skipped``."""
+    support = "plates" if oracle else "kinematic"
+    strict = excluded is None
+    excluded = [] if excluded is None else excluded
+    notes = [] if notes is None else notes
+    specs = _specs(data_dir, trials, forces, excluded)
+    if not specs:
+        listed = "".join(f"; {e.message()}" for e in excluded)
+        raise FileNotFoundError(f"no trials (.trc with a force file {forces!r}) under "
+                                f"{data_dir}{listed}")
+    masses = read_masses(data_dir) if masses is None else masses
+    out = []
+    for spec in specs:
+        before = len(excluded)
+        out += _prepare_one(spec, _mass(spec, masses, mass), support, settings=settings,
+                            threshold=threshold, margin=margin, windows=windows,
+                            forces=forces, notes=notes, excluded=excluded,
+                            skipped_windows=skipped)
+        if strict and len(excluded) > before:
+            raise ValidationError(excluded[before].message())
+    return out
+
+
+def evaluate(prepared: list[PreparedTrial], strategies=None,
+             excluded: list | None = None) -> ValidationResult:
+    """Solve and score every prepared window with ``strategies`` (None: every
+    registered one; else names or (name, params) pairs); ``excluded`` trials become
+    rows with their reason in ``error``."""
     rows: list[dict] = []
     traces: dict = {}
     notes: list[str] = []
+    several = {p.trial.name for p in prepared if p.window > 0}
     for item in prepared:
         trial, problem, idx, support = item.trial, item.problem, item.index, item.support_label
         trace = {"time": problem.time, "measured": trial.measured.forces[idx, :, 2],
@@ -244,32 +436,52 @@ def evaluate(prepared: list[PreparedTrial], strategies=None) -> ValidationResult
             try:
                 solution = get_strategy(name, **params).solve(problem)
             except Exception as exc:  # one failing strategy must not stop the others
-                rows += _failed_rows(trial, label, support, f"{type(exc).__name__}: {exc}")
+                rows += _failed_rows(trial.name, trial.subject, _condition(trial), label, support,
+                                     f"{type(exc).__name__}: {exc}", item.window)
                 notes.append(f"{trial.name}: {label} failed: {exc}")
                 continue
-            rows += _score_rows(trial, label, support, solution, problem, idx)
+            rows += _score_rows(trial, label, support, solution, problem, idx, item.window)
             trace["predicted"][label] = solution.forces[..., 2]
-        traces[trial.name] = trace
+        key = f"{trial.name}_ds{item.window}" if trial.name in several else trial.name
+        traces[key] = trace
+    support = prepared[0].support_label if prepared else ""
+    for exc in excluded or []:
+        for name, params in _strategy_list(strategies):
+            rows += _failed_rows(exc.trial, exc.subject, "", _label(name, params), support,
+                                 f"excluded: {exc.reason}", exc.window)
     validation = pd.DataFrame(rows)
-    return ValidationResult(validation, summarise(validation), traces, notes)
+    return ValidationResult(validation, summarise(validation), traces, notes,
+                            list(excluded or []))
 
 
 def validate(data_dir, strategies=None, oracle: bool = False, *,
              settings: LabSettings | None = None, masses: dict | None = None,
-             threshold: float = 20.0, trials=None, margin: float = 0.0) -> ValidationResult:
+             threshold: float = 20.0, trials=None, margin: float = 0.0,
+             windows: str = "all", forces: str = FORCES_PATTERN, mass: float | None = None,
+             citation: str | None = None) -> ValidationResult:
     """Run ``strategies`` (None: every registered one; else names or (name, params)
-    pairs) over the trials of ``data_dir`` (or the ``trials`` paths given).
+    pairs) over the trials of ``data_dir`` (or the ``trials`` given: paths or
+    :class:`TrialSpec`); see :func:`prepare` for the other arguments.
 
     ``oracle=False``: support from kinematic events; ``oracle=True``: support mask
     from the plates (labelled ``plates (oracle)``). ``margin`` [s] widens each
-    kinematic stance at both ends (labelled in the ``support`` column). ``masses``
-    subject -> kg defaults to the ``anthropometrics.csv`` found under ``data_dir``.
+    kinematic stance at both ends (labelled in the ``support`` column). Trials that
+    fail a check are excluded and listed (``excluded``, rows with an ``error``); a
+    run that scores no window raises :class:`ValidationError` listing why.
     """
     notes: list[str] = []
+    excluded: list[Exclusion] = []
+    skipped: list[str] = []
     prepared = prepare(data_dir, oracle, settings=settings, masses=masses,
-                       threshold=threshold, trials=trials, notes=notes, margin=margin)
-    result = evaluate(prepared, strategies)
-    result.notes = notes + result.notes
+                       threshold=threshold, trials=trials, notes=notes, margin=margin,
+                       windows=windows, forces=forces, mass=mass, excluded=excluded,
+                       skipped=skipped)
+    if not prepared:
+        raise ValidationError("no trial scored: " + "; ".join(e.message() for e in excluded))
+    result = evaluate(prepared, strategies, excluded)
+    result.notes = notes + [e.message() for e in excluded] + result.notes
+    result.citation = citation
+    result.skipped = skipped
     return result
 
 
