@@ -1,0 +1,251 @@
+"""Recorded data through configuration alone: readers that tolerate header formatting
+and check every row, the ``data`` section (trial mappings, force-file pattern, masses,
+citation, windows), treadmill and walking-direction settings, and the checks that
+exclude a trial with its reason. Files are written in tmp_path (copies of shared
+trials of Schreiber & Moissenet 2019 where real walking is needed)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from grfdist.experiment.config import load_config
+from grfdist.experiment.recorded import run_validation
+from grfdist.experiment.results import RunError
+from grfdist.human import read_mot, read_trc
+from grfdist.human.readers import ReaderError
+from grfdist.human.settings import LabSettings, SettingsError
+
+from recorded_files import SHARED, copy_trial, write_trc
+
+needs_data = pytest.mark.skipif(SHARED is None, reason="gait data folder not found")
+TRIAL = "2014001_C4_05"
+MASS = 67.0  # kg, anthropometrics.csv of subject 2014001
+STRATEGIES = [{"name": "rocker_lever"}, {"name": "pseudo_inverse"}]
+
+
+def _markers(n=5):
+    t = np.arange(n) * 0.01
+    return t, {"A": np.column_stack([t * 1000, np.ones(n), np.zeros(n)]),
+               "B": np.column_stack([np.ones(n), t * 500, np.full(n, 3.0)])}
+
+
+# -------------------------------------------------------------------- readers
+def test_trc_header_with_empty_cells_pairs_keys_with_values(tmp_path):
+    t, markers = _markers()
+    path = write_trc(tmp_path / "padded.trc", t, markers, units="mm", doubled_tabs=True)
+    data = read_trc(path)
+    assert data.units == "mm" and data.rate == 100.0 and data.names == ["A", "B"]
+    np.testing.assert_allclose(data.positions["B"][:, 1], t * 500)
+
+
+def test_trc_units_from_settings_override_the_file(tmp_path):
+    t, markers = _markers()
+    path = write_trc(tmp_path / "m.trc", t, markers, units="238")
+    with pytest.raises(ReaderError, match=r"m\.trc: line 3: marker units '238'.*marker_units"):
+        read_trc(path)
+    assert read_trc(path, units="mm").scale_to_metres() == 1e-3
+
+
+def test_a_short_trc_row_is_an_error_naming_file_and_line(tmp_path):
+    t, markers = _markers()
+    path = write_trc(tmp_path / "short.trc", t, markers)
+    lines = path.read_text().splitlines()
+    lines[8] = "\t".join(lines[8].split("\t")[:-2])  # third data row loses two cells
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ReaderError, match=r"short\.trc: line 9: .*header gives 8"):
+        read_trc(path)
+
+
+def test_trc_gap_cells_are_nan_and_bad_numbers_name_the_marker(tmp_path):
+    t, markers = _markers()
+    markers["B"][2] = np.nan
+    path = write_trc(tmp_path / "gap.trc", t, markers)
+    assert np.isnan(read_trc(path).positions["B"][2]).all()
+    lines = path.read_text().splitlines()
+    lines[7] = lines[7].replace("\t5.000000\t", "\t5OO\t")  # row 2, marker B's Y
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ReaderError, match=r"gap\.trc: line 8: '5OO' \(B\)"):
+        read_trc(path)
+
+
+def test_mot_rows_are_checked_against_the_labels(tmp_path):
+    body = "name\nendheader\ntime\tfx\tfy\n0.0\t1.0\t2.0\n0.001\t\t1.0\t2.0\n"
+    path = tmp_path / "pad.mot"
+    path.write_text(body)  # a doubled tab is padding: three values, three labels
+    np.testing.assert_allclose(read_mot(path).to_numpy(), [[0, 1, 2], [0.001, 1, 2]])
+    path.write_text("name\nendheader\ntime\tfx\tfy\n0.0\t1.0\t2.0\n0.001\t1.0\n")
+    with pytest.raises(ReaderError, match=r"pad\.mot: line 5: 2 values where the header gives 3"):
+        read_mot(path)
+    path.write_text("name\nendheader\ntime\tfx\tfy\n0.0\t1.0\tx\n")
+    with pytest.raises(ReaderError, match=r"line 4: 'x' in column 'fy'"):
+        read_mot(path)
+
+
+def test_new_settings_are_validated():
+    with pytest.raises(SettingsError, match="walking_direction"):
+        LabSettings(walking_direction="forward")
+    with pytest.raises(SettingsError, match="belt_speed"):
+        LabSettings(treadmill={"belt_speed": -1})
+    with pytest.raises(SettingsError, match="marker_units"):
+        LabSettings(marker_units="inch")
+    assert LabSettings.from_dict({"treadmill": {"belt_speed": "auto"}}).treadmill == {"belt_speed": "auto"}
+
+
+# -------------------------------------------------------------------- data section
+def _run(data: dict, tmp_path, write=False, strategies=STRATEGIES):
+    cfg, _ = load_config({"name": "recorded", "data": data, "strategies": strategies,
+                          "output": {"figures": False}})
+    return run_validation(cfg, out_dir=tmp_path / "out", write=write)
+
+
+def _vertical(result, strategy="rocker_lever") -> pd.Series:
+    rows = result.samples
+    rows = rows[(rows.component == "vertical") & (rows.strategy == strategy)]
+    return rows.set_index("trial")["value"]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """Scores of the unchanged shared trial."""
+    folder = tmp_path_factory.mktemp("ref")
+    copy_trial(TRIAL, folder / "s1")
+    return _run({"dir": str(folder), "mass": MASS}, folder)
+
+
+@needs_data
+def test_trial_mappings_with_other_names_score_like_the_original(tmp_path, reference):
+    copy_trial(TRIAL, tmp_path / "lab", stem="walk01", forces="forces/{stem}.mot")
+    data = {"dir": str(tmp_path / "lab"), "trials": [
+        {"markers": "walk01.trc", "forces": "forces/walk01.mot", "subject": "P1", "mass": MASS,
+         "condition": "slow"}]}
+    result = _run(data, tmp_path, write=True)
+    rows = result.samples
+    assert set(rows.subject) == {"P1"} and set(rows.condition) == {"slow"}
+    assert _vertical(result)["walk01"] == pytest.approx(_vertical(reference)[TRIAL], rel=1e-9)
+    manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    assert manifest["citation"] is None  # no citation unless data.citation gives one
+    assert "Data:" not in (tmp_path / "out" / "validation_summary.md").read_text()
+    # the same through a force-file pattern and a per-subject mass
+    pattern = _run({"dir": str(tmp_path / "lab"), "forces": "forces/{stem}.mot",
+                    "masses": {"lab": MASS}, "citation": "Lab 2026"}, tmp_path)
+    assert _vertical(pattern)["walk01"] == pytest.approx(_vertical(reference)[TRIAL], rel=1e-9)
+
+
+@needs_data
+def test_a_missing_force_file_is_named_or_listed(tmp_path):
+    copy_trial(TRIAL, tmp_path / "s1")
+    copy_trial(TRIAL, tmp_path / "s1", stem="other", forces="elsewhere/{stem}_grf.mot")
+    with pytest.raises(RunError, match=r"force file .*other_grf\.mot does not exist.*markers .*other\.trc"):
+        _run({"dir": str(tmp_path), "mass": MASS, "trials": ["s1/other.trc"]}, tmp_path)
+    # scanning the folder: the one without a force file is an exclusion, listed
+    result = _run({"dir": str(tmp_path), "mass": MASS}, tmp_path, write=True)
+    assert _vertical(result).notna().to_dict() == {TRIAL: True, "other": False}
+    errors = result.samples.set_index("trial")["error"]
+    assert "no force file" in errors["other"].iloc[0]
+    listed = pd.read_csv(tmp_path / "out" / "validation_excluded.csv")
+    assert list(listed.trial) == ["other"] and "data.forces" in listed.reason[0]
+
+
+@needs_data
+def test_masses_come_from_the_data_section(tmp_path):
+    copy_trial(TRIAL, tmp_path / "s1")
+    with pytest.raises(RunError, match=r"no body mass for subject 's1'.*data\.mass.*data\.masses\.s1"):
+        _run({"dir": str(tmp_path)}, tmp_path)
+    (tmp_path / "body.csv").write_text("id;kg\ns1;67\n")
+    table = _run({"dir": str(tmp_path), "anthropometrics": {
+        "file": "body.csv", "subject_column": "id", "mass_column": "kg"}}, tmp_path)
+    given = _run({"dir": str(tmp_path), "masses": {"s1": 67.0}, "mass": 10.0}, tmp_path)
+    assert _vertical(table)[TRIAL] == pytest.approx(_vertical(given)[TRIAL], rel=1e-12)
+
+
+@needs_data
+def test_best_and_all_windows_agree_on_a_trial_with_one_double_support_on_the_plates(tmp_path, reference):
+    copy_trial(TRIAL, tmp_path / "s1")
+    best = _run({"dir": str(tmp_path), "mass": MASS, "windows": "best"}, tmp_path)
+    assert _vertical(best)[TRIAL] == pytest.approx(_vertical(reference)[TRIAL], rel=1e-12)
+    assert (reference.summary["windows"] == 1).all()
+
+
+# -------------------------------------------------------------------- treadmill, direction
+@needs_data
+@pytest.mark.parametrize("speed", [1.2, "auto"])
+def test_a_treadmill_copy_scores_like_the_overground_trial(tmp_path, reference, speed):
+    copy_trial(TRIAL, tmp_path / "s1", belt=1.2)
+    result = _run({"dir": str(tmp_path), "mass": MASS,
+                   "settings": {"treadmill": {"belt_speed": speed}}}, tmp_path)
+    tolerance = 1e-6 if speed == 1.2 else 0.05  # % BW; auto: the speed is estimated
+    for strategy in ("rocker_lever", "pseudo_inverse"):
+        assert _vertical(result, strategy)[TRIAL] == pytest.approx(
+            _vertical(reference, strategy)[TRIAL], abs=tolerance)
+
+
+@needs_data
+def test_a_treadmill_trial_read_as_overground_warns(tmp_path):
+    copy_trial(TRIAL, tmp_path / "s1", belt=1.35)  # the subject walks at 1.43 m/s
+    with pytest.warns(UserWarning, match="pelvis travels only 0.1"):
+        from grfdist.human import load_trial
+        load_trial(tmp_path / "s1" / f"{TRIAL}.trc", mass=MASS)
+
+
+@needs_data
+def test_a_reversed_walking_direction_is_named_in_the_error(tmp_path):
+    copy_trial(TRIAL, tmp_path / "s1")
+    with pytest.raises(RunError, match="walking_direction"):
+        _run({"dir": str(tmp_path), "mass": MASS, "settings": {"walking_direction": "-x"}}, tmp_path)
+    given = _run({"dir": str(tmp_path), "mass": MASS, "settings": {"walking_direction": "+x"}},
+                 tmp_path)
+    assert _vertical(given)[TRIAL] < 3.0
+
+
+# -------------------------------------------------------------------- checks and exclusions
+@needs_data
+def test_a_long_marker_gap_in_the_window_excludes_it_and_the_others_are_scored(tmp_path, reference):
+    copy_trial(TRIAL, tmp_path / "s1")
+    # the double support on the plates of this trial is near 0.55-0.70 s
+    copy_trial(TRIAL, tmp_path / "s1", stem="gappy", gap=("L_FCC", 0.5, 0.75))
+    result = _run({"dir": str(tmp_path), "mass": MASS}, tmp_path)
+    scores = _vertical(result)
+    assert scores[TRIAL] == pytest.approx(_vertical(reference)[TRIAL], rel=1e-12)
+    assert np.isnan(scores["gappy"])
+    error = result.samples.set_index("trial")["error"]["gappy"].iloc[0]
+    assert "L_FCC" in error and "max_marker_gap" in error
+    # a short gap (spline-filled, within the limit) is scored
+    copy_trial(TRIAL, tmp_path / "s2", stem="short_gap", gap=("L_FCC", 0.6, 0.65))
+    short = _run({"dir": str(tmp_path / "s2"), "mass": MASS}, tmp_path)
+    assert np.isfinite(_vertical(short)["short_gap"])
+
+
+@needs_data
+def test_units_that_lie_are_caught_by_the_foot_length(tmp_path):
+    copy_trial(TRIAL, tmp_path / "s1", units="m")  # millimetres declared as metres
+    with pytest.raises(RunError, match=r"no trial scored.*s1.*foot L is 2\d\d m long.*marker_units"):
+        _run({"dir": str(tmp_path), "mass": MASS}, tmp_path)
+    fixed = _run({"dir": str(tmp_path), "mass": MASS, "settings": {"marker_units": "mm"}}, tmp_path)
+    assert np.isfinite(_vertical(fixed)[TRIAL])
+
+
+@needs_data
+def test_a_wrong_body_mass_excludes_the_trial(tmp_path):
+    copy_trial(TRIAL, tmp_path / "s1")
+    with pytest.raises(RunError, match=r"subject s1.*x the body weight of 40 kg.*mass_tolerance"):
+        _run({"dir": str(tmp_path), "mass": 40.0}, tmp_path)
+
+
+@needs_data
+def test_each_foot_needs_exactly_one_plate(tmp_path):
+    copy_trial(TRIAL, tmp_path / "s1")
+    plates = [{"force": f"ground_force_{i}_v", "point": f"ground_force_{i}_p",
+               "torque": f"ground_force_{i}_m", "foot": "L"} for i in (1, 2)]
+    with pytest.raises(RunError, match=r"exactly one plate.*'L': 2, 'R': 0"):
+        _run({"dir": str(tmp_path), "mass": MASS, "settings": {"plates": plates}}, tmp_path)
+
+
+@needs_data
+def test_a_missing_marker_names_the_setting_and_lists_the_file(tmp_path):
+    copy_trial(TRIAL, tmp_path / "s1", rename={"L_FCC": "LHEE"}, drop=("L_FAL",))
+    with pytest.raises(RunError, match=r"data\.settings\.feet\.L\.heel = 'L_FCC'.*LHEE"):
+        _run({"dir": str(tmp_path), "mass": MASS}, tmp_path)
