@@ -55,14 +55,16 @@ def shared_trial(name: str) -> tuple[Path, Path, Path]:
 
 def copy_trial(name: str, folder: Path, *, stem: str | None = None, forces: str = "{stem}_grf.mot",
                rename=None, belt: float = 0.0, drop=(), gap=None, units: str | None = None,
-               scale: float = 1.0, doubled_tabs: bool = False) -> Path:
+               scale: float = 1.0, doubled_tabs: bool = False, xml: bool = True,
+               columns=None) -> Path:
     """A copy of shared trial ``name`` in ``folder``, written anew: markers renamed by
     ``rename`` (old -> new, others kept), ``belt`` [m/s] of treadmill travel taken off
     every marker and plate CoP along the walking direction (OpenSim X), markers in
     ``drop`` removed, ``gap`` = (marker, t0, t1) blanked, coordinates times ``scale``
     with ``units`` declared. Returns the marker file; the force file follows
-    ``forces`` and the plate mapping (_grf.xml) is copied beside it."""
-    trc, mot, xml = shared_trial(name)
+    ``forces`` (its columns renamed by ``columns``, old -> new) and the plate mapping
+    (_grf.xml) is copied beside it when ``xml``."""
+    trc, mot, shared_xml = shared_trial(name)
     markers = read_trc(trc)
     stem = stem or name
     folder.mkdir(parents=True, exist_ok=True)
@@ -85,6 +87,7 @@ def copy_trial(name: str, folder: Path, *, stem: str | None = None, forces: str 
             table[column] = table[column] - shift
     mot_out = folder / forces.format(stem=stem, subject=folder.name)
     mot_out.parent.mkdir(parents=True, exist_ok=True)
-    write_mot(mot_out, table)
-    mot_out.with_suffix(".xml").write_text(xml.read_text())
+    write_mot(mot_out, table.rename(columns=columns or {}))
+    if xml:
+        mot_out.with_suffix(".xml").write_text(shared_xml.read_text())
     return path

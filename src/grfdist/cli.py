@@ -3,6 +3,7 @@
     grfdist run [CONFIG] [--out DIR] [--set KEY=VALUE ...] [--quiet] [--debug]
     grfdist check CONFIG [--set KEY=VALUE ...]
     grfdist strategies
+    grfdist inspect PATH...
     grfdist --version
 """
 
@@ -53,6 +54,20 @@ def _strategies(_args) -> int:
     return 0
 
 
+def _inspect(args) -> int:
+    from .human.inspect import inspect_paths, suggested_yaml
+    from .human.readers import ReaderError
+    try:
+        report, config = inspect_paths(args.paths)
+    except (OSError, ReaderError) as exc:
+        print(f"grfdist: error: {exc}", file=sys.stderr)
+        return 1
+    print(report)
+    print("\n# a configuration for `grfdist run` (fill in the mass, check the feet):")
+    print(suggested_yaml(config), end="")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="grfdist", description="Ground-reaction-force distribution "
                                      "strategies compared on the same equilibrium equations.")
@@ -70,6 +85,9 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument("--set", action="append", metavar="KEY=VALUE")
     check.set_defaults(func=_check)
     sub.add_parser("strategies", help="list the registered strategies").set_defaults(func=_strategies)
+    inspect = sub.add_parser("inspect", help="describe marker and force files and suggest a data: section")
+    inspect.add_argument("paths", nargs="+", metavar="PATH", help="a .trc, .mot or .sto file, or a folder")
+    inspect.set_defaults(func=_inspect)
     return parser
 
 

@@ -1,0 +1,303 @@
+"""What a folder of recordings holds, and the ``data:`` section that reads it
+(``grfdist inspect PATH...``).
+
+For each marker file (``.trc``): rate, duration, units, markers, the foot landmarks
+recognised in its names (:data:`LANDMARK_NAMES`; sides from an ``L``/``R``/``Left``/
+``Right`` prefix or suffix), the pelvis markers, the foot length those give (a check
+of the units) and the pelvis travel (under 0.3 m: a treadmill). For each force file
+(``.mot``/``.sto``): rate, duration, the column groups ``<prefix>x|y|z`` sorted into
+plates (force, point, torque; :func:`plate_groups`) with their vertical loads and the
+guessed foot of each plate: from the OpenSim ``_grf.xml`` beside it, else from a side
+token in its name, else the foot whose markers are nearest its centre of pressure
+while it is loaded. The report ends with a YAML configuration (``name`` and ``data``)
+that ``grfdist run`` accepts once the body mass is filled in.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from .readers import UNIT_TO_METRES, ReaderError, read_external_loads, read_mot, read_trc
+from .settings import FOOT_ROLES, LabSettings
+from .treadmill import MIN_PELVIS_TRAVEL
+
+__all__ = ["LANDMARK_NAMES", "inspect_paths", "plate_groups", "recognise_markers", "suggested_yaml"]
+
+#: marker names (upper case, without side and punctuation) of each landmark role, in
+#: the styles of Plug-in Gait (LHEE, LTOE, LANK, LMT5), the OpenSim examples (R.Heel,
+#: R.Toe.Tip, R.MT5, R.Ankle), ISB / CAST (FCC, FM1, FM2, FM5, FAL, TAM) and others.
+#: A bare ``TOE`` is Plug-in Gait's toe marker, which sits on the second metatarsal
+#: head, not on the toe tip (``Toe.Tip``, ``HLX``).
+LANDMARK_NAMES = {
+    "heel": ("HEE", "HEEL", "FCC", "CAL", "CALC", "CALCANEUS"),
+    "first_met": ("MT1", "FM1", "MH1", "MET1", "MTH1", "FMH", "MT1HEAD"),
+    "second_met": ("MT2", "FM2", "MH2", "MET2", "MTH2", "SMH", "TOE"),
+    "fifth_met": ("MT5", "FM5", "MH5", "MET5", "MTH5", "VMH", "MT5HEAD"),
+    "toe": ("TOETIP", "HLX", "HALLUX", "TT", "TIP", "D1P"),
+    "lateral_malleolus": ("ANK", "ANKLE", "FAL", "LMAL", "MAL", "LATMAL", "ANKLELAT", "LATANKLE"),
+    "medial_malleolus": ("TAM", "MMAL", "MEDMAL", "ANKLEMED", "MEDANKLE", "MED"),
+}
+PELVIS_NAMES = ("ASI", "ASIS", "PSI", "PSIS", "IAS", "IPS", "SACR", "SACRUM", "SACRAL")
+_SIDES = {"L": "L", "LEFT": "L", "R": "R", "RIGHT": "R"}
+_KIND = {"force": ("v", "f", "force", "grf"), "point": ("p", "cop", "point"),
+         "torque": ("m", "t", "torque", "moment")}
+
+
+def _norm(text: str) -> str:
+    return re.sub(r"[^A-Z0-9]", "", text.upper())
+
+
+def _role(base: str) -> str | None:
+    key = _norm(base)
+    return next((role for role, names in LANDMARK_NAMES.items() if key in names), None)
+
+
+def _split_side(name: str) -> tuple[str | None, str]:
+    """(side 'L'/'R' or None, the rest) of a marker name."""
+    for pattern in (r"^(LEFT|RIGHT)[._\s-]*(.+)$", r"^(L|R)[._\s-]?(.+)$",
+                    r"^(.+?)[._\s-](LEFT|RIGHT|L|R)$"):
+        match = re.match(pattern, name, flags=re.IGNORECASE if "LEFT" in pattern else 0)
+        if match:
+            a, b = match.groups()
+            side, rest = (a, b) if pattern.startswith("^(L") else (b, a)
+            if _role(rest) or _norm(rest) in PELVIS_NAMES:
+                return _SIDES[side.upper()], rest
+    return None, name
+
+
+def recognise_markers(names) -> tuple[dict[str, dict[str, str]], list[str]]:
+    """(foot -> role -> marker name, pelvis markers) found in ``names``."""
+    feet: dict[str, dict[str, str]] = {"L": {}, "R": {}}
+    pelvis = []
+    for name in names:
+        side, rest = _split_side(name)
+        if _norm(rest) in PELVIS_NAMES or _norm(name) in PELVIS_NAMES \
+                or any(_norm(name).endswith(p) for p in ("SACRAL", "SACR")):
+            pelvis.append(name)
+            continue
+        role = _role(rest) if side else None
+        if side and role and role not in feet[side]:
+            feet[side][role] = name
+    return feet, pelvis
+
+
+@dataclass
+class Plate:
+    """Column prefixes of one plate (``force``, ``point``, ``torque``: each
+    ``<prefix>x|y|z``) and what inspecting it found."""
+
+    key: str
+    force: str | None = None
+    point: str | None = None
+    torque: str | None = None
+    foot: str | None = None
+    why: str = ""
+    loads: dict = field(default_factory=dict)
+
+
+def plate_groups(columns) -> list[Plate]:
+    """The plates of a force file's columns: groups ``<prefix>x|y|z``, each a force,
+    point or torque by its last name token (``v``/``force``, ``p``/``cop``,
+    ``m``/``torque``/``moment``), paired by the rest of the prefix."""
+    columns = list(columns)
+    prefixes = sorted({c[:-1] for c in columns if c[-1:].lower() in "xyz" and
+                       all(c[:-1] + a in columns for a in "xyz")},
+                      key=lambda prefix: columns.index(prefix + "x"))
+    plates: dict[str, Plate] = {}
+    for prefix in prefixes:
+        tokens = [t for t in re.split(r"[_.\s]+", prefix.lower()) if t]
+        kind = next((k for k, words in _KIND.items() if tokens and tokens[-1] in words), None)
+        if kind is None and any(t in ("torque", "moment") for t in tokens):
+            kind = "torque"
+        if kind is None:
+            continue
+        rest = [t for t in tokens if t not in ("v", "p", "m", "f", "t", "cop", "point", "torque",
+                                               "moment", "force", "grf")]
+        key = "_".join(rest) or "plate"
+        plate = plates.setdefault(key, Plate(key))
+        if getattr(plate, kind) is None:
+            setattr(plate, kind, prefix)
+    return [p for p in plates.values() if p.force and p.point and p.torque]
+
+
+def _side_token(text: str) -> str | None:
+    tokens = [t for t in re.split(r"[^a-z]+", text.lower()) if t]
+    sides = {("L" if t in ("l", "left") else "R") for t in tokens if t in ("l", "r", "left", "right")}
+    return sides.pop() if len(sides) == 1 else None
+
+
+def _pair(trc: Path, mots: list[Path]) -> Path | None:
+    stem = trc.stem
+    own = [m for m in mots if m.parent == trc.parent and m.stem.startswith(stem)]
+    return min(own, key=lambda m: len(m.name)) if own else None
+
+
+def _describe_markers(path: Path, out: list[str]) -> dict:
+    markers = read_trc(path)
+    feet, pelvis = recognise_markers(markers.names)
+    duration = markers.time[-1] - markers.time[0]
+    out.append(f"{path}: markers, {markers.rate:g} Hz, {len(markers.time)} frames, "
+               f"{duration:.2f} s, units {markers.units!r}")
+    out.append(f"  {len(markers.names)} markers: {', '.join(markers.names)}")
+    info = {"path": path, "markers": markers, "feet": feet, "pelvis": pelvis, "units": None}
+    scale = UNIT_TO_METRES.get(markers.units.lower(), 1e-3)
+    for side in ("L", "R"):
+        roles = feet[side]
+        found = ", ".join(f"{r}={roles[r]}" for r in FOOT_ROLES if r in roles) or "none"
+        missing = [r for r in FOOT_ROLES if r not in roles]
+        out.append(f"  foot {side} landmarks: {found}" + (f" (not found: {', '.join(missing)})"
+                                                          if missing else ""))
+        fore = next((roles[r] for r in ("toe", "second_met", "first_met", "fifth_met") if r in roles), None)
+        if "heel" in roles and fore:
+            d = np.nanmedian(np.linalg.norm(markers.positions[roles["heel"]]
+                                            - markers.positions[fore], axis=1))
+            out.append(f"    heel to {fore}: {d:.4g} {markers.units} = {d * scale:.3f} m")
+            if not 0.05 <= d * scale <= 0.4:
+                guess = next((u for u, s in UNIT_TO_METRES.items() if 0.05 <= d * s <= 0.4), None)
+                out.append(f"    implausible foot size: the units are probably {guess!r}, "
+                           "not what the file says")
+                info["units"] = guess
+    out.append(f"  pelvis markers: {', '.join(pelvis) or 'none'}")
+    if pelvis:
+        centre = np.nanmean([markers.positions[m] for m in pelvis], axis=0)
+        seen = np.isfinite(centre).all(axis=1)
+        travel = centre[seen][-1] - centre[seen][0] if seen.sum() > 1 else np.zeros(3)
+        horizontal = np.sort(np.abs(travel))[::-1][:2]
+        distance = float(np.linalg.norm(horizontal)) * (UNIT_TO_METRES.get(info["units"] or "", 0)
+                                                        or scale)
+        info["travel"] = distance
+        out.append(f"  pelvis travel: {distance:.2f} m"
+                   + (" (less than 0.3 m: a treadmill?)" if distance < MIN_PELVIS_TRAVEL else ""))
+    return info
+
+
+def _describe_forces(path: Path, out: list[str], markers: dict | None) -> dict:
+    table = read_mot(path)
+    time = table["time"].to_numpy()
+    rate = 1.0 / float(np.median(np.diff(time))) if time.size > 1 else float("nan")
+    out.append(f"{path}: forces, {rate:g} Hz, {time.size} samples, {time[-1] - time[0]:.2f} s")
+    plates = plate_groups(table.columns)
+    grouped = {p.force for p in plates} | {p.point for p in plates} | {p.torque for p in plates}
+    other = [c for c in table.columns[1:] if c[:-1] not in grouped]
+    xml = path.with_suffix(".xml")
+    bodies = {}
+    if xml.is_file():
+        try:
+            bodies = {ef.force_identifier: ef.body for ef in read_external_loads(xml)}
+        except ReaderError as exc:
+            out.append(f"  {exc}")
+    vertical_axes = set()
+    for plate in plates:
+        f = table[[plate.force + a for a in "xyz"]].to_numpy()
+        axis = int(np.argmax(np.abs(f).mean(axis=0)))
+        vertical_axes.add("xyz"[axis])
+        fz = np.abs(f[:, axis])
+        loaded = fz > 20.0
+        plate.loads = {"max": float(fz.max()), "mean_loaded": float(fz[loaded].mean()) if loaded.any() else 0.0,
+                       "loaded_s": float(loaded.sum() / rate)}
+        if plate.force in bodies:
+            body = bodies[plate.force]
+            plate.foot = LabSettings().body_to_foot.get(body)
+            plate.why = f"{xml.name}: applied_to_body {body}"
+        elif _side_token(plate.key):
+            plate.foot, plate.why = _side_token(plate.key), "side in the column names"
+        elif markers is not None and loaded.any():
+            plate.foot, plate.why = _nearest_foot(table, plate, loaded, markers)
+        out.append(f"  plate {plate.key!r}: force {plate.force}x|y|z, point {plate.point}x|y|z, "
+                   f"torque {plate.torque}x|y|z; vertical ({'xyz'[axis]}) load up to "
+                   f"{plate.loads['max']:.0f} N, loaded {plate.loads['loaded_s']:.2f} s; foot "
+                   f"{plate.foot or '?'}" + (f" ({plate.why})" if plate.why else ""))
+    if other:
+        out.append(f"  other columns: {', '.join(other)}")
+    return {"path": path, "plates": plates, "xml": bool(bodies), "vertical": vertical_axes}
+
+
+def _nearest_foot(table, plate: Plate, loaded, info) -> tuple[str | None, str]:
+    markers = info["markers"]
+    scale = UNIT_TO_METRES.get((info["units"] or markers.units).lower(), 1e-3)
+    cop = table[[plate.point + a for a in "xyz"]].to_numpy()[loaded]
+    t = table["time"].to_numpy()[loaded]
+    distances = {}
+    for side, roles in info["feet"].items():
+        names = [roles[r] for r in ("heel", "second_met", "toe", "fifth_met", "first_met") if r in roles]
+        if not names:
+            continue
+        centre = np.nanmean([markers.positions[n] for n in names], axis=0) * scale
+        at = np.column_stack([np.interp(t, markers.time, centre[:, k]) for k in range(3)])
+        distances[side] = float(np.nanmedian(np.linalg.norm(at - cop, axis=1)))
+    if not distances:
+        return None, ""
+    side = min(distances, key=distances.get)
+    return side, f"its CoP is {distances[side]:.2f} m from the {side} foot's markers"
+
+
+def inspect_paths(paths) -> tuple[str, dict]:
+    """(report text, suggested configuration) for marker and force files or folders."""
+    files: list[Path] = []
+    for item in map(Path, paths):
+        if item.is_dir():
+            files += sorted(p for p in item.rglob("*") if p.suffix.lower() in (".trc", ".mot", ".sto"))
+        elif item.is_file():
+            files.append(item)
+        else:
+            raise FileNotFoundError(f"{item} does not exist")
+    trcs = [f for f in files if f.suffix.lower() == ".trc"]
+    mots = [f for f in files if f.suffix.lower() in (".mot", ".sto")]
+    if not trcs and not mots:
+        raise FileNotFoundError(f"no .trc, .mot or .sto file in {', '.join(map(str, paths))}")
+    out: list[str] = []
+    marker_info = [_describe_markers(p, out) for p in trcs]
+    paired = {id(m): _pair(m["path"], mots) for m in marker_info}
+    by_mot = {paired[id(m)]: m for m in marker_info if paired[id(m)] is not None}
+    force_info = [_describe_forces(p, out, by_mot.get(p)) for p in mots]
+    config = _suggest(marker_info, force_info, paired)
+    return "\n".join(out), config
+
+
+def _suggest(marker_info, force_info, paired) -> dict:
+    trials = [(m["path"], paired[id(m)]) for m in marker_info if paired[id(m)] is not None]
+    paths = [p for pair in trials for p in pair] or [m["path"] for m in marker_info]
+    root = Path(_common(paths)) if paths else Path(".")
+    data: dict = {"dir": str(root.resolve())}
+    data["trials"] = [{"markers": str(t.relative_to(root)), "forces": str(f.relative_to(root)),
+                       "subject": t.parent.name} for t, f in trials]
+    data["mass"] = None
+    settings: dict = {}
+    if marker_info:
+        first = marker_info[0]
+        feet = {side: {r: roles[r] for r in FOOT_ROLES if r in roles}
+                for side, roles in first["feet"].items() if roles}
+        if feet:
+            settings["feet"] = feet
+        if first["pelvis"]:
+            settings["pelvis_markers"] = first["pelvis"]
+        if first["units"]:
+            settings["marker_units"] = first["units"]
+        if first.get("travel", 1.0) < MIN_PELVIS_TRAVEL:
+            settings["treadmill"] = {"belt_speed": "auto"}
+    if force_info:
+        first = force_info[0]
+        if "z" in first["vertical"]:
+            settings["frame"] = ["x", "y", "z"]
+        if not first["xml"] and first["plates"]:
+            settings["plates"] = [{"force": p.force, "point": p.point, "torque": p.torque,
+                                   "foot": p.foot or "?"} for p in first["plates"]]
+    data["settings"] = settings
+    return {"name": re.sub(r"[^A-Za-z0-9_.-]", "_", root.name or "recorded"), "data": data}
+
+
+def _common(paths) -> str:
+    import os
+    parents = [str(Path(p).resolve().parent) for p in paths]
+    return os.path.commonpath(parents)
+
+
+def suggested_yaml(config: dict) -> str:
+    """The configuration as YAML, with the mass marked as the field to fill in."""
+    text = yaml.safe_dump(config, sort_keys=False)
+    return text.replace("  mass: null\n", "  mass: null  # body mass [kg]: fill in (or data.masses)\n")
