@@ -9,42 +9,27 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from grfdist.human import read_mot, read_trc
+from grfdist.human import frame_matrix, read_mot, read_trc, writers
+from grfdist.human.feet import toe_tip_estimate
+from grfdist.human.settings import LabSettings
 from grfdist.human.validation import default_data_dir
 
 DATA = default_data_dir()
 SHARED = None if DATA is None else DATA / "schreiber2019"
 
 
-def write_trc(path: Path, time, markers: dict, units: str = "mm", doubled_tabs: bool = False,
-              rate: float = 100.0) -> Path:
+def write_trc(path: Path, time, markers: dict, units: str = "mm", doubled_tabs: bool = False) -> Path:
     """A .trc of ``markers`` (name -> (T, 3), NaN for a gap: an empty cell);
-    ``doubled_tabs`` pads the header lines with empty cells."""
-    names = list(markers)
-    sep = "\t\t" if doubled_tabs else "\t"
-    keys = ["DataRate", "CameraRate", "NumFrames", "NumMarkers", "Units", "OrigDataRate",
-            "OrigDataStartFrame", "OrigNumFrames"]
-    values = [f"{rate:g}", f"{rate:g}", str(len(time)), str(len(names)), units, f"{rate:g}", "1",
-              str(len(time))]
-    lines = [f"PathFileType\t4\t(X/Y/Z)\t{path.name}", sep.join(keys), sep.join(values),
-             "Frame#\tTime\t" + "\t\t\t".join(names) + "\t\t",
-             "\t\t" + "\t".join(f"X{i + 1}\tY{i + 1}\tZ{i + 1}" for i in range(len(names))), ""]
-    for i, t in enumerate(time):
-        cells = [str(i + 1), f"{t:.5f}"]
-        for name in names:
-            cells += ["" if not np.isfinite(v) else f"{v:.6f}" for v in markers[name][i]]
-        lines.append("\t".join(cells))
-    path.write_text("\n".join(lines) + "\n")
+    ``doubled_tabs`` pads the header lines 2-3 with empty cells."""
+    writers.write_trc(path, time, markers, units=units)
+    if doubled_tabs:
+        lines = path.read_text().splitlines()
+        lines[1], lines[2] = lines[1].replace("\t", "\t\t"), lines[2].replace("\t", "\t\t")
+        path.write_text("\n".join(lines) + "\n")
     return path
 
 
-def write_mot(path: Path, table: pd.DataFrame) -> Path:
-    """An OpenSim storage file of ``table`` (first column ``time``)."""
-    header = [path.stem, "version=1", f"nRows={len(table)}", f"nColumns={table.shape[1]}",
-              "inDegrees=no", "endheader", "\t".join(table.columns)]
-    body = ["\t".join(f"{v:.8f}" for v in row) for row in table.to_numpy()]
-    path.write_text("\n".join(header + body) + "\n")
-    return path
+write_mot = writers.write_mot
 
 
 def shared_trial(name: str) -> tuple[Path, Path, Path]:
@@ -56,14 +41,15 @@ def shared_trial(name: str) -> tuple[Path, Path, Path]:
 def copy_trial(name: str, folder: Path, *, stem: str | None = None, forces: str = "{stem}_grf.mot",
                rename=None, belt: float = 0.0, drop=(), gap=None, units: str | None = None,
                scale: float = 1.0, doubled_tabs: bool = False, xml: bool = True,
-               columns=None) -> Path:
+               columns=None, toe: str | None = None) -> Path:
     """A copy of shared trial ``name`` in ``folder``, written anew: markers renamed by
     ``rename`` (old -> new, others kept), ``belt`` [m/s] of treadmill travel taken off
     every marker and plate CoP along the walking direction (OpenSim X), markers in
     ``drop`` removed, ``gap`` = (marker, t0, t1) blanked, coordinates times ``scale``
     with ``units`` declared. Returns the marker file; the force file follows
     ``forces`` (its columns renamed by ``columns``, old -> new) and the plate mapping
-    (_grf.xml) is copied beside it when ``xml``."""
+    (_grf.xml) is copied beside it when ``xml``. ``toe``: add toe-tip markers
+    ``<side>_<toe>`` (:func:`grfdist.human.feet.toe_tip_estimate`)."""
     trc, mot, shared_xml = shared_trial(name)
     markers = read_trc(trc)
     stem = stem or name
@@ -78,6 +64,11 @@ def copy_trial(name: str, folder: Path, *, stem: str | None = None, forces: str 
         if gap is not None and marker == gap[0]:
             xyz[(markers.time >= gap[1]) & (markers.time <= gap[2])] = np.nan
         out[(rename or {}).get(marker, marker)] = xyz * scale
+    if toe:
+        r = frame_matrix(LabSettings().frame)
+        for side in "LR":
+            heel, second = markers.positions[f"{side}_FCC"], markers.positions[f"{side}_FM2"]
+            out[f"{side}_{toe}"] = toe_tip_estimate(heel @ r.T, second @ r.T) @ r * scale
     path = write_trc(folder / f"{stem}.trc", markers.time, out, units=units or markers.units,
                      doubled_tabs=doubled_tabs)
     table = read_mot(mot)

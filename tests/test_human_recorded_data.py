@@ -249,3 +249,46 @@ def test_a_missing_marker_names_the_setting_and_lists_the_file(tmp_path):
     copy_trial(TRIAL, tmp_path / "s1", rename={"L_FCC": "LHEE"}, drop=("L_FAL",))
     with pytest.raises(RunError, match=r"data\.settings\.feet\.L\.heel = 'L_FCC'.*LHEE"):
         _run({"dir": str(tmp_path), "mass": MASS}, tmp_path)
+
+
+# -------------------------------------------------------------------- anatomical foot geometry
+def _roles(**names):
+    return {side: {role: f"{side}_{m}" for role, m in names.items()} for side in "LR"}
+
+
+@needs_data
+@pytest.mark.parametrize("trial", ["2014001_C4_05", "2014029_C4_05"])
+def test_reduced_marker_sets_give_the_same_sole_and_scores(tmp_path, trial):
+    """The sole runs heel to toe tip whatever the markers: without the first metatarsal
+    and the medial malleolus, or with only heel, fifth metatarsal and a toe tip, each
+    trial's scores stay within 0.5 % BW of the full set's."""
+    copy_trial(trial, tmp_path / "s1", toe="TOE")
+    mass = {"2014001_C4_05": 67.0, "2014029_C4_05": 89.9}[trial]  # anthropometrics.csv
+    full = _run({"dir": str(tmp_path), "mass": mass}, tmp_path)
+    reduced = {"no FM1, TAM": _roles(heel="FCC", second_met="FM2", fifth_met="FM5",
+                                     lateral_malleolus="FAL"),
+               "heel, FM5, toe": _roles(heel="FCC", fifth_met="FM5", toe="TOE",
+                                        lateral_malleolus="FAL")}
+    for label, feet in reduced.items():
+        result = _run({"dir": str(tmp_path), "mass": mass, "settings": {"feet": feet}}, tmp_path)
+        for strategy in ("rocker_lever", "pseudo_inverse"):
+            assert _vertical(result, strategy)[trial] == pytest.approx(
+                _vertical(full, strategy)[trial], abs=0.5), (label, strategy)
+
+
+def test_a_fifth_metatarsal_alone_gives_the_foot_axis_and_length():
+    """A flat right foot along +x, length 0.26 m: heel at the origin, fifth head at
+    0.635 L from the heel and half the foot width to the side (lateral: -y), the left
+    foot (medial reference) at +y."""
+    from grfdist.human.feet import FIFTH_MET_FRACTION, WIDTH_TO_LENGTH, foot_geometry
+    length, t = 0.26, 50
+    side = WIDTH_TO_LENGTH / 2 * length
+    along = np.sqrt((FIFTH_MET_FRACTION * length) ** 2 - side ** 2)
+    heel = np.zeros((t, 3))
+    fifth = np.tile([along, -side, 0.0], (t, 1))
+    with pytest.warns(UserWarning, match="turned 17.4 deg"):
+        geo = foot_geometry("R", {"heel": heel, "fifth_met": fifth},
+                            medial=np.tile([0.3, 0.2, 0.0], (t, 1)))
+    np.testing.assert_allclose(geo.yaw, 0.0, atol=1e-9)
+    assert 2 * geo.half_length == pytest.approx(length, rel=1e-9)
+    np.testing.assert_allclose(geo.centre[:, :2], np.tile([length / 2, 0.0], (t, 1)), atol=1e-9)

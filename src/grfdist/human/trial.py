@@ -466,14 +466,18 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
     geometry: dict[str, FootGeometry] = {}
     frame_markers = {}
     low, high = settings.foot_length_range
+    sampled_feet = {foot_name: {role: _marker(markers, marker, frame, scale, time, notes)
+                                for role, marker in roles.as_dict().items()}
+                    for foot_name, roles in settings.feet.items()}
     for foot_name, roles in settings.feet.items():
-        sampled = {role: _marker(markers, marker, frame, scale, time, notes)
-                   for role, marker in roles.as_dict().items()}
+        sampled = sampled_feet[foot_name]
+        other = next(v for k, v in sampled_feet.items() if k != foot_name)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             geometry[foot_name] = foot_geometry(foot_name, sampled,
                                                 toe_extension=settings.toe_extension,
-                                                ground_height=settings.ground_height)
+                                                ground_height=settings.ground_height,
+                                                medial=other.get("heel"))
         for w in caught:
             notes.append(str(w.message))
             warnings.warn(f"{name}: {w.message}", UserWarning, stacklevel=2)
@@ -486,8 +490,7 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
                 "overrides the file) and data.settings.feet")
         # events work at the marker frames (their own spline), not at the plate rate
         heel_frames = _marker(markers, roles.heel, frame, scale, markers.time, [])
-        fore_frames = _marker(markers, roles.as_dict()[_forefoot_role(roles.as_dict(), markers)],
-                              frame, scale, markers.time, [])
+        fore_frames = _event_forefoot(roles.as_dict(), markers, frame, scale)
         frame_markers[foot_name] = (heel_frames, fore_frames)
     pelvis_parts = [to_z_up(markers.positions[m], frame, scale) for m in settings.pelvis_markers
                     if m in markers.positions]
@@ -522,13 +525,22 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
                  gravity=gravity, notes=notes, gaps=gaps, direction=direction, belt_speed=belt)
 
 
-def _forefoot_role(roles: dict, markers: MarkerData) -> str:
-    """The forefoot marker role the events use: the first present of second_met, toe,
-    first_met, fifth_met."""
-    for role in ("second_met", "toe", "first_met", "fifth_met"):
-        if roles.get(role) and roles[role] in markers.positions:
-            return role
-    raise TrialError("no forefoot marker (second_met, toe, first_met, fifth_met) in the file")
+def _event_forefoot(roles: dict, markers: MarkerData, frame, scale: float) -> np.ndarray:
+    """(T, 3) the forefoot point the events use, at the marker frames: the first
+    present of the second metatarsal head, the toe tip, the mean of the first and
+    fifth heads, the first head, the fifth head (the lateral forefoot leaves the
+    ground first at push-off, so the fifth alone gives early toe offs)."""
+    def get(role):
+        name = roles.get(role)
+        if not name or name not in markers.positions:
+            return None
+        return _marker(markers, name, frame, scale, markers.time, [])
+    for pick in (("second_met",), ("toe",), ("first_met", "fifth_met"), ("first_met",), ("fifth_met",)):
+        points = [get(role) for role in pick]
+        if all(p is not None for p in points):
+            return np.mean(points, axis=0)
+    raise TrialError(f"{markers.source}: no forefoot marker (second_met, toe, first_met, "
+                     "fifth_met) in the file")
 
 
 def trial_condition(name: str) -> str:
