@@ -271,6 +271,7 @@ def main(argv=None) -> int:
             ("oracle", "", prepare(args.data, oracle=True), args.out / "oracle")]
     for _, extra, prepared, out in runs:
         result = evaluate(prepared)
+        result.citation = CITATION
         write_validation(result, out, figures=not args.no_figures)
         print(f"\n== support: {prepared[0].support_label}{extra}; {len(prepared)} trials; "
               f"written to {out}")

@@ -69,3 +69,17 @@ def test_inspect_suggests_a_configuration_that_runs(tmp_path, capsys):
 def test_inspect_of_nothing_is_an_error(tmp_path, capsys):
     assert main(["inspect", str(tmp_path)]) == 1
     assert "no .trc" in capsys.readouterr().err
+
+
+def test_the_readme_mappings_are_valid_configurations():
+    import re
+    from pathlib import Path
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = text.split("## Your own lab's recordings")[1].split("\n## ")[0]
+    blocks = re.findall(r"```yaml\n(.*?)```", section, re.S)
+    assert len(blocks) == 2
+    for block in blocks:
+        cfg, _ = load_config(yaml.safe_load(block))
+        settings = cfg.data.lab_settings()
+        assert settings.feet["L"].heel in ("LHEE", "L.Heel")
+    assert cfg.data.lab_settings().treadmill == {"belt_speed": "auto"}

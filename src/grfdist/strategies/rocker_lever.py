@@ -11,7 +11,9 @@ long axis and ``L_k = 2 X_k`` its length, the prior CoPs are
 
 with ``s`` the leading foot's share of the normal force. The leading foot is the one
 further forward along the heading (``Problem.heading_yaw``), so the rule is for
-forward walking. Defaults (fractions of sole length from the rear edge):
+forward walking. Defaults (fractions of sole length from the rear edge; on recorded
+feet the sole runs from the heel to the toe tip whatever the marker set, with the
+metatarsal heads at 0.635 (fifth) to 0.74 (second), :mod:`grfdist.human.feet`):
 ``trailing_cop = 0.68`` (the metatarsal heads: with the sole of
 :mod:`grfdist.human.feet` they sit at 1/1.35 = 0.74 of its length),
 ``leading_cop_start = 0.15`` (under the heel) and ``leading_cop_gain = 0.11`` (the
