@@ -34,7 +34,8 @@ __all__ = ["CITATION", "SUMMARY_COLUMNS", "Exclusion", "PreparedTrial", "TrialSp
            "prepare", "read_masses", "summarise", "validate"]
 
 #: errors of one trial's files or contents: the trial is excluded (listed), the run goes on
-TRIAL_ERRORS = (TrialError, ReaderError, FootGeometryError)
+#: (ValueError: any other check of the trial's numbers, e.g. too few frames to filter)
+TRIAL_ERRORS = (TrialError, ReaderError, FootGeometryError, ValueError)
 
 #: the citation of the shared dataset (``configs/human_validation.yaml`` sets it as
 #: ``data.citation``; results of other data carry their own or none)
@@ -342,10 +343,10 @@ def _prepare_one(spec: TrialSpec, mass: float, support: str, *, settings, thresh
         except TRIAL_ERRORS as exc:
             excluded.append(Exclusion(name, subject, file, str(exc)))
             return []
-    notes += [f"{name} (subject {subject}): {w.message}" for w in caught]
+    notes += [f"{name} (subject {subject}, {file}): {w.message}" for w in caught]
     trial.condition = spec.condition
     if skipped_windows is not None:
-        skipped_windows += [f"{name} (subject {subject}): {text}" for text in skipped]
+        skipped_windows += [f"{name} (subject {subject}, {file}): {text}" for text in skipped]
     kept = []
     for window in found:
         gaps = trial.gaps_in(window.index, settings.max_marker_gap)
@@ -438,7 +439,7 @@ def evaluate(prepared: list[PreparedTrial], strategies=None,
             except Exception as exc:  # one failing strategy must not stop the others
                 rows += _failed_rows(trial.name, trial.subject, _condition(trial), label, support,
                                      f"{type(exc).__name__}: {exc}", item.window)
-                notes.append(f"{trial.name}: {label} failed: {exc}")
+                notes.append(f"{trial.name} (subject {trial.subject}): {label} failed: {exc}")
                 continue
             rows += _score_rows(trial, label, support, solution, problem, idx, item.window)
             trace["predicted"][label] = solution.forces[..., 2]
