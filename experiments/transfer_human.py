@@ -12,7 +12,8 @@ other speeds, other subjects, a treadmill.
 - leave-one-subject-out (``validate_human.loso``);
 - treadmill: every trial with a belt travel of 1.2 m/s taken off every marker and
   plate CoP (a treadmill recording of the same steps), scored with
-  ``treadmill: {belt_speed: 1.2}`` and ``{belt_speed: auto}`` against overground.
+  ``treadmill: {belt_speed: 1.2}`` and ``{belt_speed: auto}`` against overground, and
+  with 1.6 m/s (the pelvis drifts backwards), ``auto``.
 
 Data: Schreiber C. & Moissenet F. (2019), Scientific Data 6:111,
 doi:10.1038/s41597-019-0124-4.
@@ -129,10 +130,14 @@ def cross_speed(prepared) -> pd.DataFrame:
 
 
 def treadmill(data: Path, tmp: Path, masses: dict) -> pd.DataFrame:
+    """Belts of 1.2 m/s (scored with the speed given and ``auto``) and 1.6 m/s (faster
+    than every subject: the pelvis drifts backwards; ``auto``)."""
     overground = vertical(evaluate(prepare(data, masses=masses), STRATEGIES))
-    belt = copy_trials(data, tmp / "treadmill", belt=1.2)
     rows = []
-    for speed in (1.2, "auto"):
+    for travel, speed in ((1.2, 1.2), (1.2, "auto"), (1.6, "auto")):
+        belt = tmp / f"treadmill_{travel}"
+        if not belt.is_dir():
+            copy_trials(data, belt, belt=travel)
         settings = LabSettings(treadmill={"belt_speed": speed})
         notes: list[str] = []
         prepared = prepare(belt, settings=settings, masses=masses, notes=notes)
@@ -140,7 +145,7 @@ def treadmill(data: Path, tmp: Path, masses: dict) -> pd.DataFrame:
         speeds = [p.trial.belt_speed for p in prepared]
         for strategy in STRATEGIES:
             diff = (table[strategy] - overground[strategy]).abs()
-            rows.append({"belt_speed": speed, "strategy": strategy,
+            rows.append({"belt": travel, "belt_speed": speed, "strategy": strategy,
                          "vertical_mean": table[strategy].mean(),
                          "overground_mean": overground[strategy].mean(),
                          "max_abs_diff": diff.max(),

@@ -192,6 +192,19 @@ def test_a_treadmill_trial_read_as_overground_warns(tmp_path):
 
 
 @needs_data
+def test_a_pelvis_drifting_backwards_on_a_treadmill(tmp_path, reference):
+    """A belt faster than the walking speed: the pelvis drifts backwards, the walking
+    direction from it is reversed and no double support is found (the error says which
+    settings to look at); with the treadmill setting the scores are the overground ones."""
+    copy_trial(TRIAL, tmp_path / "s1", belt=1.6)
+    with pytest.raises(RunError, match="no double support.*walking_direction.*treadmill"):
+        _run({"dir": str(tmp_path), "mass": MASS}, tmp_path)
+    result = _run({"dir": str(tmp_path), "mass": MASS,
+                   "settings": {"treadmill": {"belt_speed": "auto"}}}, tmp_path)
+    assert _vertical(result)[TRIAL] == pytest.approx(_vertical(reference)[TRIAL], abs=0.05)
+
+
+@needs_data
 def test_a_reversed_walking_direction_is_named_in_the_error(tmp_path):
     copy_trial(TRIAL, tmp_path / "s1")
     with pytest.raises(RunError, match="walking_direction"):
