@@ -305,3 +305,18 @@ def test_a_fifth_metatarsal_alone_gives_the_foot_axis_and_length():
     np.testing.assert_allclose(geo.yaw, 0.0, atol=1e-9)
     assert 2 * geo.half_length == pytest.approx(length, rel=1e-9)
     np.testing.assert_allclose(geo.centre[:, :2], np.tile([length / 2, 0.0], (t, 1)), atol=1e-9)
+
+
+@needs_data
+def test_one_corrupt_trial_among_others_is_excluded_and_listed(tmp_path, reference):
+    copy_trial(TRIAL, tmp_path / "s1")
+    broken = copy_trial(TRIAL, tmp_path / "s1", stem="broken")
+    lines = broken.read_text().splitlines()
+    lines[40] = "\t".join(lines[40].split("\t")[:20])  # a row cut short
+    broken.write_text("\n".join(lines) + "\n")
+    result = _run({"dir": str(tmp_path), "mass": MASS}, tmp_path, write=True)
+    assert _vertical(result)[TRIAL] == pytest.approx(_vertical(reference)[TRIAL], rel=1e-12)
+    listed = pd.read_csv(tmp_path / "out" / "validation_excluded.csv")
+    assert list(listed.trial) == ["broken"]
+    assert "broken.trc: line 41: 20 values where the header gives 158" in listed.reason[0]
+    assert result.summary.set_index("strategy").loc["rocker_lever", "failed_trials"] == 1

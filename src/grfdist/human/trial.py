@@ -134,13 +134,14 @@ class Trial:
     def windows(self, support: str = "kinematic", margin: float = 0.0,
                 which: str = "all") -> tuple[list[Window], list[str]]:
         """(windows, skipped): every complete kinematic double support (``which='all'``)
-        with its single supports, or only the best one (``'best'``, :meth:`window`).
-        Skipped, with the reason: double supports cut by the recording's start or end,
-        and those during which the plates never carry both feet (a foot off the
-        plates: the demand would not be the whole ground reaction)."""
+        with its single supports, or only the one of them with the highest mean total
+        vertical force (``'best'``). Skipped, with the reason: double supports cut by
+        the recording's start or end, and those during which the plates never carry
+        both feet (a foot off the plates: the demand would not be the whole ground
+        reaction). The oracle support (``'plates'``) has one window."""
         if which not in WINDOW_CHOICES:
             raise TrialError(f"windows must be one of {WINDOW_CHOICES}, got {which!r}")
-        if support == "plates" or which == "best":
+        if support == "plates":
             idx, mask = self.window(support, margin)
             return [Window(0, idx, mask)], []
         kin, runs = self._double_supports(support, margin)
@@ -160,6 +161,11 @@ class Trial:
                 skipped.append(f"{span} skipped: the plates never carry both feet in it")
                 continue
             out.append(Window(len(out), idx, mask))
+        if which == "best" and out:
+            best = max(out, key=lambda w: self.force[w.index[w.support.all(axis=1)], 2].mean())
+            skipped += [f"double support {self.time[w.index[0]]:.3f}-{self.time[w.index[-1]]:.3f} s "
+                        "skipped: windows is 'best'" for w in out if w is not best]
+            out = [Window(0, best.index, best.support)]
         return out, skipped
 
     def _oracle_window(self) -> tuple[np.ndarray, np.ndarray]:
