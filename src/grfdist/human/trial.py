@@ -13,12 +13,24 @@ support from kinematic gait events (:mod:`grfdist.human.events`, methods
 
 Resampling: markers (100 Hz here) are interpolated with a cubic spline to the plate
 samples (1000 Hz); plate samples outside the marker time span are dropped. The
-plates are not filtered or decimated.
+plates are not filtered or decimated. Marker gaps (frames not seen) are filled by
+the same spline and recorded (:class:`MarkerGap`) so that a window with a gap longer
+than ``settings.max_marker_gap`` can be left out.
 
-Window of the Problem: a Problem needs the demand to be the *whole* ground reaction.
-In the kinematic mode the window runs over one double support on the plates
-(the kinematic double support with the highest mean total vertical force, the
-demand itself) together with the single supports next to it: from the later of the
+Checks of :func:`load_trial` / :func:`build_trial` (a :class:`TrialError` naming the
+file and the setting): each foot on exactly one plate, the feet's heel and forefoot
+markers in the file, each foot's length within ``settings.foot_length_range``. On a
+treadmill (``settings.treadmill``) the events come from markers moved by the belt's
+travel (:mod:`grfdist.human.treadmill`).
+
+Windows of the Problems: a Problem needs the demand to be the *whole* ground
+reaction. In the kinematic mode a window runs over one kinematic double support
+together with the single supports next to it; :meth:`Trial.windows` gives one per
+complete double support during which the plates carry both feet (``all``), or the
+one of them with the highest mean total vertical force (``best``), and lists the
+double supports cut by the recording's ends or off the plates as skipped
+(:meth:`Trial.window`: the most loaded double support, cut or not). A window runs
+from the later of the
 leaving foot's heel strike and the arriving foot's previous toe off, to the earlier
 of the arriving foot's toe off and the leaving foot's next heel strike, cut to the
 samples where the total vertical force exceeds ``threshold``. In the oracle mode the

@@ -4,10 +4,15 @@ Data: Schreiber C. & Moissenet F. (2019), *A multimodal dataset of human gait at
 different walking speeds established on injury-free adult participants*, Scientific
 Data 6:111, doi:10.1038/s41597-019-0124-4 (OpenSim conversion: one plate per foot).
 
-:func:`validate` turns each trial of a folder into a Problem (feet from markers,
-support from kinematic events, or from the plates with ``oracle=True``), solves it
-with each strategy, checks equilibrium with :func:`grfdist.equilibrium_residual`
-and scores the split over the measured double support (:mod:`.scoring`).
+:func:`validate` turns each scored window of each trial of a folder (or of a list of
+:class:`TrialSpec`) into a Problem (feet from markers, support from kinematic events,
+or from the plates with ``oracle=True``), solves it with each strategy, checks
+equilibrium with :func:`grfdist.equilibrium_residual` and scores the split over the
+measured double support (:mod:`.scoring`); the summary's means are over windows.
+A trial whose files or numbers fail a check (:data:`TRIAL_ERRORS`, the marker-gap
+limit inside a window, the body weight against the plates' load in single support
+within ``settings.mass_tolerance``) is excluded with the reason (:class:`Exclusion`)
+and the others are scored; a run that scores nothing fails.
 The files of a validation run are written by :mod:`grfdist.experiment.recorded`.
 """
 
