@@ -320,3 +320,17 @@ def test_one_corrupt_trial_among_others_is_excluded_and_listed(tmp_path, referen
     assert list(listed.trial) == ["broken"]
     assert "broken.trc: line 41: 20 values where the header gives 158" in listed.reason[0]
     assert result.summary.set_index("strategy").loc["rocker_lever", "failed_trials"] == 1
+
+
+@needs_data
+def test_a_plate_double_support_is_scored_once(tmp_path):
+    """With the earlier event settings, the windows of three kinematic double supports
+    of this trial reach into its one plate double support; it belongs to one of them,
+    so 'all' scores one window, the same as 'best'."""
+    copy_trial("2014001_C5_01", tmp_path / "s1")
+    settings = {"toe_off_method": "zeni", "heel_strike_speed": 0.3}
+    every = _run({"dir": str(tmp_path), "mass": MASS, "settings": settings}, tmp_path)
+    best = _run({"dir": str(tmp_path), "mass": MASS, "settings": settings, "windows": "best"},
+                tmp_path)
+    assert (every.summary["windows"] == 1).all()
+    assert _vertical(every)["2014001_C5_01"] == pytest.approx(_vertical(best)["2014001_C5_01"], rel=1e-12)

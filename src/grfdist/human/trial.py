@@ -145,40 +145,59 @@ class Trial:
 
     def windows(self, support: str = "kinematic", margin: float = 0.0,
                 which: str = "all") -> tuple[list[Window], list[str]]:
-        """(windows, skipped): every complete kinematic double support (``which='all'``)
-        with its single supports, or only the one of them with the highest mean total
-        vertical force (``'best'``). Skipped, with the reason: double supports cut by
-        the recording's start or end, and those during which the plates never carry
-        both feet (a foot off the plates: the demand would not be the whole ground
-        reaction). The oracle support (``'plates'``) has one window."""
+        """(windows, skipped): the kinematic double supports with their single
+        supports that own a plate double support (``which='all'``), or only the one of
+        them with the highest mean total vertical force (``'best'``).
+
+        Each run of samples where both feet's plates are loaded belongs to the
+        kinematic double support that overlaps it most (then: whose window holds most
+        of it), so that no sample is scored twice; a window scores the samples of the
+        runs it owns (:attr:`Window.scored`). Skipped, with the reason: double supports
+        cut by the recording's start or end (their plate samples are not scored), and
+        those that own no plate double support (a foot off the plates, or the plate
+        double support belongs to another one). The oracle support (``'plates'``) has
+        one window."""
         if which not in WINDOW_CHOICES:
             raise TrialError(f"windows must be one of {WINDOW_CHOICES}, got {which!r}")
         if support == "plates":
             idx, mask = self.window(support, margin)
-            return [Window(0, idx, mask)], []
+            return [Window(0, idx, mask, self.measured_double_support[idx])], []
         kin, runs = self._double_supports(support, margin)
         if not runs:
             raise TrialError(f"trial {self.name}: the kinematic events give no double support"
                              f"{self._event_hint()}")
+        spans = [self._span(kin, start, stop) for start, stop in runs]
+        owned = [np.zeros(len(self.time), dtype=bool) for _ in runs]
+        both = kin.all(axis=1)
+        for start, stop in _runs(self.measured_double_support):
+            plate = np.zeros(len(self.time), dtype=bool)
+            plate[start:stop] = True
+            def overlap(k):
+                (r0, r1), (idx, _) = runs[k], spans[k]
+                return (int((plate & both)[r0:r1].sum()), int(plate[idx].sum()))
+            owner = max(range(len(runs)), key=overlap)
+            if overlap(owner) > (0, 0):
+                owned[owner] |= plate
         out, skipped = [], []
-        both_loaded = self.measured_double_support
-        for start, stop in runs:
+        for k, (start, stop) in enumerate(runs):
             span = f"double support {self.time[start]:.3f}-{self.time[stop - 1]:.3f} s"
+            idx, mask = spans[k]
+            scored = owned[k][idx]
             if start == 0 or stop == len(self.time):
                 end = "start" if start == 0 else "end"
                 skipped.append(f"{span} skipped: cut by the recording's {end}")
-                continue
-            idx, mask = self._span(kin, start, stop)
-            if not both_loaded[idx].any():
-                skipped.append(f"{span} skipped: the plates never carry both feet in it")
-                continue
-            out.append(Window(len(out), idx, mask))
+            elif not scored.any():
+                skipped.append(f"{span} skipped: no plate double support of its own (a foot "
+                               "off the plates)")
+            else:
+                out.append((start, stop, Window(len(out), idx, mask, scored)))
         if which == "best" and out:
-            best = max(out, key=lambda w: self.force[w.index[w.support.all(axis=1)], 2].mean())
-            skipped += [f"double support {self.time[w.index[0]]:.3f}-{self.time[w.index[-1]]:.3f} s "
-                        "skipped: windows is 'best'" for w in out if w is not best]
-            out = [Window(0, best.index, best.support)]
-        return out, skipped
+            best = max(out, key=lambda w: self.force[w[0]:w[1], 2].mean())
+            skipped += [f"double support {self.time[a]:.3f}-{self.time[b - 1]:.3f} s skipped: "
+                        "windows is 'best'" for a, b, w in out if w is not best[2]]
+            window = best[2]
+            out = [(best[0], best[1], Window(0, window.index, window.support, window.scored))]
+        return [w for _, _, w in out], skipped
 
     def _oracle_window(self) -> tuple[np.ndarray, np.ndarray]:
         total_ok = self.force[:, 2] > self.threshold
@@ -264,11 +283,13 @@ WINDOW_CHOICES = ("all", "best")
 @dataclass(frozen=True)
 class Window:
     """One scored window of a trial: ``number`` (0, 1, ... in time order), ``index``
-    (S,) its samples in the trial, ``support`` (S, N) the support mask."""
+    (S,) its samples in the trial, ``support`` (S, N) the support mask, ``scored``
+    (S,) the samples it scores (the plate double support it owns)."""
 
     number: int
     index: np.ndarray
     support: np.ndarray
+    scored: np.ndarray
 
 
 @dataclass(frozen=True)

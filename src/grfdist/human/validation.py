@@ -196,9 +196,10 @@ def _condition(trial: Trial) -> str:
 
 
 def _score_rows(trial: Trial, label: str, support: str, solution, problem, idx,
-                number: int = 0) -> list[dict]:
-    """The component rows of one strategy on one trial."""
-    window = trial.measured_double_support[idx]
+                number: int = 0, scored: np.ndarray | None = None) -> list[dict]:
+    """The component rows of one strategy on one window of a trial (``scored``: its
+    samples to score; None: every measured double-support sample of ``idx``)."""
+    window = trial.measured_double_support[idx] if scored is None else scored
     residual = equilibrium_residual(problem, solution)
     heading = problem.heading_yaw[window]
     meas = trial.measured
@@ -283,6 +284,14 @@ class PreparedTrial:
     support: str
     margin: float = 0.0
     window: int = 0
+    scored: np.ndarray | None = None
+
+    @property
+    def scored_mask(self) -> np.ndarray:
+        """(S,) the samples this window scores (default: its measured double support)."""
+        if self.scored is None:
+            return self.trial.measured_double_support[self.index]
+        return self.scored
 
     @property
     def support_label(self) -> str:
@@ -382,7 +391,8 @@ def _prepare_one(spec: TrialSpec, mass: float, support: str, *, settings, thresh
         except (TrialError, ValueError) as exc:
             excluded.append(Exclusion(name, subject, file, str(exc), window.number))
             continue
-        out.append(PreparedTrial(trial, problem, window.index, support, margin, window.number))
+        out.append(PreparedTrial(trial, problem, window.index, support, margin, window.number,
+                                 window.scored))
     return out
 
 
@@ -435,7 +445,7 @@ def evaluate(prepared: list[PreparedTrial], strategies=None,
     for item in prepared:
         trial, problem, idx, support = item.trial, item.problem, item.index, item.support_label
         trace = {"time": problem.time, "measured": trial.measured.forces[idx, :, 2],
-                 "window": trial.measured_double_support[idx], "feet": trial.feet,
+                 "window": item.scored_mask, "feet": trial.feet,
                  "weight": trial.mass * trial.gravity, "predicted": {}}
         for name, params in _strategy_list(strategies):
             label = _label(name, params)
@@ -446,7 +456,8 @@ def evaluate(prepared: list[PreparedTrial], strategies=None,
                                      f"{type(exc).__name__}: {exc}", item.window)
                 notes.append(f"{trial.name} (subject {trial.subject}): {label} failed: {exc}")
                 continue
-            rows += _score_rows(trial, label, support, solution, problem, idx, item.window)
+            rows += _score_rows(trial, label, support, solution, problem, idx, item.window,
+                                item.scored_mask)
             trace["predicted"][label] = solution.forces[..., 2]
         key = f"{trial.name}_ds{item.window}" if trial.name in several else trial.name
         traces[key] = trace
