@@ -240,7 +240,9 @@ def _failed_rows(trial: str, subject: str, condition: str, label: str, support: 
 
 
 def summarise(validation: pd.DataFrame) -> pd.DataFrame:
-    """One row per strategy: mean / median / max over trials (columns
+    """One row per strategy: mean / median / max over the scored windows (one per
+    trial on the shared data); ``trials`` counts the trials, ``windows`` the windows,
+    ``failed_trials`` the trials with no score (failed or excluded) (columns
     :data:`SUMMARY_COLUMNS` then :data:`EXTRA_SUMMARY_COLUMNS`)."""
     rows = []
     for label, group in validation.groupby("strategy", sort=False):
@@ -345,7 +347,7 @@ def _prepare_one(spec: TrialSpec, mass: float, support: str, *, settings, thresh
                  margin, windows: str, forces: str, notes: list, excluded: list,
                  skipped_windows: list | None = None):
     """The PreparedTrials of one trial's scored windows; problems are appended to
-    ``excluded`` and the skipped windows to ``notes``."""
+    ``excluded``, warnings to ``notes`` and the skipped windows to ``skipped_windows``."""
     settings = settings or LabSettings()
     name, subject, file = spec.markers.stem, spec.subject_name, str(spec.markers)
     with warnings.catch_warnings(record=True) as caught:
