@@ -8,8 +8,8 @@ other speeds, other subjects, a treadmill.
   distance ahead of the second head, flat, ``grfdist.human.feet.toe_tip_estimate``),
   per-trial difference to the full set;
 - cross-speed folds: rocker_lever fitted on the C4 (preferred speed) trials and scored
-  on C5 (fast), and back (fit: ``validate_human.fit_rocker``);
-- leave-one-subject-out (``validate_human.loso``);
+  on C5 (fast), and back (fit: ``grfdist.human.fitting.fit_rocker``);
+- leave-one-subject-out (``grfdist.human.fitting.loso``);
 - treadmill: every trial with a belt travel of 1.2 m/s taken off every marker and
   plate CoP (a treadmill recording of the same steps), scored with
   ``treadmill: {belt_speed: 1.2}`` and ``{belt_speed: auto}`` against overground, and
@@ -29,14 +29,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from validate_human import fit_rocker, loso  # noqa: E402
-
-from grfdist.human import frame_matrix, read_mot, read_trc  # noqa: E402
-from grfdist.human.feet import toe_tip_estimate  # noqa: E402
-from grfdist.human.settings import FootMarkers, LabSettings  # noqa: E402
-from grfdist.human.validation import CITATION, evaluate, prepare, read_masses  # noqa: E402
-from grfdist.human.writers import write_mot, write_trc  # noqa: E402
+from grfdist.human import frame_matrix, read_mot, read_trc
+from grfdist.human.feet import toe_tip_estimate
+from grfdist.human.fitting import IN_SAMPLE, fit_rocker, loso
+from grfdist.human.settings import FootMarkers, LabSettings
+from grfdist.human.validation import CITATION, evaluate, prepare, read_masses
+from grfdist.human.writers import write_mot, write_trc
 
 STRATEGIES = ["rocker_lever", "pseudo_inverse", "min_norm"]
 TOE = "TOE_EST"
@@ -181,7 +179,7 @@ def main(argv=None) -> int:
         print("\n== cross-speed folds: rocker_lever fitted on one speed, scored on the other")
         print(speeds.to_string(index=False, float_format=fmt))
         scores, folds = loso(prepared)
-        held = scores[scores.held_out != "(all: in-sample)"]
+        held = scores[scores.held_out != IN_SAMPLE]
         print(f"\n== leave-one-subject-out: held-out vertical RMSE mean {held.vertical.mean():.3f}, "
               f"max {held.vertical.max():.3f} % BW over {len(held)} trials")
         folds.to_csv(args.out / "loso_params.csv", index=False)

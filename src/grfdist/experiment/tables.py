@@ -7,11 +7,15 @@ import math
 import numpy as np
 import pandas as pd
 
-from ..metrics import contact_metrics
+from ..metrics import DEFAULT_LOAD_SHARE, contact_metrics
 from ..problem import Problem
+from ..sole import AdmissibilityTolerance
 from ..solution import Solution
 
-__all__ = ["markdown_table", "samples_table"]
+__all__ = ["RUN_COLUMNS", "markdown_table", "samples_table", "summary_with_failures"]
+
+#: columns a run adds to the metrics' summary (:func:`summary_with_failures`), with their meaning
+RUN_COLUMNS = {"status": "solved / failed", "error": "why the strategy failed"}
 
 #: columns of samples.parquet beyond the per-contact metrics, with units
 DEMAND_COLUMNS = {
@@ -20,7 +24,9 @@ DEMAND_COLUMNS = {
 }
 
 
-def samples_table(problem: Problem, solutions: list[Solution]) -> pd.DataFrame:
+def samples_table(problem: Problem, solutions: list[Solution],
+                  tol: AdmissibilityTolerance = AdmissibilityTolerance(),
+                  load_share: float = DEFAULT_LOAD_SHARE) -> pd.DataFrame:
     """Long table: one row per (time sample, strategy, contact) with the contact
     wrench (``fx..fz`` N, CoP ``px..pz`` m, free moment ``tau_x..tau_z`` N m), the
     metrics of :func:`grfdist.metrics.contact_metrics`, the status, and the sample's
@@ -30,7 +36,7 @@ def samples_table(problem: Problem, solutions: list[Solution]) -> pd.DataFrame:
     demand = np.repeat(np.hstack([problem.force, problem.moment]), n, axis=0)
     frames = []
     for solution in solutions:
-        frame = contact_metrics(problem, solution)
+        frame = contact_metrics(problem, solution, tol, load_share)
         frame.insert(2, "strategy", solution.strategy)
         for j, name in enumerate(DEMAND_COLUMNS):
             frame[name] = demand[:, j]
@@ -40,6 +46,19 @@ def samples_table(problem: Problem, solutions: list[Solution]) -> pd.DataFrame:
     table["contact"] = table["contact"].astype("category")
     table["status"] = table["status"].astype("category")
     return table
+
+
+def summary_with_failures(summary: pd.DataFrame, failed: dict[str, str]) -> pd.DataFrame:
+    """``summary`` (one row per solved strategy) with the :data:`RUN_COLUMNS`: ``status``
+    ``solved`` and an empty ``error`` on its rows, and one row per failed strategy with
+    ``status`` ``failed``, its ``error`` and no metrics."""
+    out = summary.copy()
+    out.insert(1, "status", "solved")
+    out["error"] = ""
+    if failed:
+        rows = pd.DataFrame({"strategy": list(failed), "status": "failed", "error": list(failed.values())})
+        out = pd.concat([out, rows], ignore_index=True)[out.columns]
+    return out
 
 
 def _cell(value) -> str:

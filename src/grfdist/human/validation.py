@@ -12,7 +12,10 @@ measured double support (:mod:`.scoring`); the summary's means are over windows.
 A trial whose files or numbers fail a check (:data:`TRIAL_ERRORS`, the marker-gap
 limit inside a window, the body weight against the plates' load in single support
 within ``settings.mass_tolerance``) is excluded with the reason (:class:`Exclusion`)
-and the others are scored; a run that scores nothing fails.
+and the others are scored; a run that scores nothing fails. The Problem's demand (total
+wrench) is the plates' sum or, with ``demand="markers"``, the body-segment model of the
+markers (:mod:`.segments`), computed once per trial and cut per window; every row also
+scores the predicted total against the plates' sum (:func:`.scoring.score_total`).
 The files of a validation run are written by :mod:`grfdist.experiment.recorded`.
 """
 
@@ -28,14 +31,16 @@ import pandas as pd
 from ..equilibrium import equilibrium_residual
 from ..registry import available_strategies, get_strategy
 from ..solution import Status
-from .scoring import COMPONENTS, score_split
+from .anthropometrics import read_sexes
 from .feet import FootGeometryError
-from .readers import ReaderError
+from .readers import ReaderError, read_trc
+from .scoring import COMPONENTS, score_split, score_total
+from .segments import body_demand, body_model
 from .settings import LabSettings
 from .trial import FORCES_PATTERN, Trial, TrialError, forces_path, load_trial, trial_condition
 
-__all__ = ["CITATION", "SUMMARY_COLUMNS", "Exclusion", "PreparedTrial", "TrialSpec", "ValidationError",
-           "ValidationResult", "default_data_dir", "evaluate", "event_errors", "find_trials",
+__all__ = ["CITATION", "SUMMARY_COLUMNS", "TOTAL_SUMMARY_COLUMNS", "Exclusion", "PreparedTrial",
+           "TrialSpec", "ValidationError", "ValidationResult", "default_data_dir", "evaluate", "event_errors", "find_trials",
            "prepare", "read_masses", "summarise", "validate"]
 
 #: errors of one trial's files or contents: the trial is excluded (listed), the run goes on
@@ -55,6 +60,11 @@ EXTRA_SUMMARY_COLUMNS = ["support", "windows", "vertical_rmse_bw_median", "ap_rm
                          "ml_r_mean", "cop_error_mm_median", "cop_error_mm_max",
                          "free_moment_rmse_mean", "failed_trials", "max_force_residual",
                          "max_moment_residual", "non_ok_samples"]
+#: scores of the predicted total over the Problem's window and where the demand came from
+TOTAL_SUMMARY_COLUMNS = ["demand", "total_vertical_rmse_bw_mean", "total_ap_rmse_bw_mean",
+                         "total_ml_rmse_bw_mean", "zmp_error_mm_mean"]
+TOTAL_SCORES = ["total_vertical_rmse_bw", "total_ap_rmse_bw", "total_ml_rmse_bw", "zmp_error_mm"]
+DEMANDS = ("plates", "markers")
 
 SUPPORT_LABELS = {"kinematic": "kinematic events", "plates": "plates (oracle)"}
 
@@ -101,7 +111,9 @@ class ValidationResult:
     """``validation`` (one row per strategy x window x component; excluded trials as
     rows with an ``error``), ``summary`` (one row per strategy), ``traces`` per scored
     window for the figures, ``notes`` (warnings, skipped windows), ``excluded``
-    (:class:`Exclusion`), ``citation`` of the data (None: none given)."""
+    (:class:`Exclusion`), ``citation`` of the data (None: none given), ``solutions``
+    (window key, label) -> (problem, solution) when kept (the key as in ``traces``:
+    the trial's name, ``<trial>_ds<k>`` when it has several windows)."""
 
     validation: pd.DataFrame
     summary: pd.DataFrame
@@ -110,6 +122,7 @@ class ValidationResult:
     excluded: list = field(default_factory=list)
     citation: str | None = None
     skipped: list = field(default_factory=list)
+    solutions: dict = field(default_factory=dict)
 
 
 def default_data_dir() -> Path | None:
@@ -195,10 +208,21 @@ def _condition(trial: Trial) -> str:
     return trial.condition if trial.condition is not None else trial_condition(trial.name)
 
 
+def _total_scores(trial: Trial, solution, problem, idx) -> dict:
+    """The predicted total wrench (sum over the feet) against the plates' sum over the
+    Problem's whole window (:func:`.scoring.score_total`)."""
+    force = solution.forces.sum(axis=1)
+    moment = (np.cross(solution.cops, solution.forces) + solution.moments).sum(axis=1)
+    return score_total(force, moment, trial.force[idx], trial.moment[idx], problem.heading_yaw,
+                       trial.mass * trial.gravity, problem.ground_height)
+
+
 def _score_rows(trial: Trial, label: str, support: str, solution, problem, idx,
-                number: int = 0, scored: np.ndarray | None = None) -> list[dict]:
+                number: int = 0, scored: np.ndarray | None = None,
+                demand: str = "plates") -> list[dict]:
     """The component rows of one strategy on one window of a trial (``scored``: its
-    samples to score; None: every measured double-support sample of ``idx``)."""
+    samples to score; None: every measured double-support sample of ``idx``); each row
+    also carries the scores of the predicted total, :data:`TOTAL_SCORES`."""
     window = trial.measured_double_support[idx] if scored is None else scored
     residual = equilibrium_residual(problem, solution)
     heading = problem.heading_yaw[window]
@@ -207,9 +231,9 @@ def _score_rows(trial: Trial, label: str, support: str, solution, problem, idx,
                          solution.moments[window, :, 2], meas.forces[idx][window],
                          meas.cops[idx][window], meas.free_moments[idx][window], heading,
                          trial.mass * trial.gravity)
-    base = {"strategy": label, "support": support, "trial": trial.name,
+    base = {"strategy": label, "support": support, "demand": demand, "trial": trial.name,
             "subject": trial.subject, "condition": _condition(trial), "window": number,
-            "samples": int(window.sum()),
+            "samples": int(window.sum()), **_total_scores(trial, solution, problem, idx),
             "max_force_residual": float(np.abs(residual[:, :3]).max()),
             "max_moment_residual": float(np.abs(residual[:, 3:]).max()),
             "non_ok_samples": int((solution.status[window] != Status.OK).sum()), "error": ""}
@@ -232,8 +256,9 @@ def _score_rows(trial: Trial, label: str, support: str, solution, problem, idx,
 
 
 def _failed_rows(trial: str, subject: str, condition: str, label: str, support: str,
-                 error: str, number: int = 0) -> list[dict]:
-    return [{"strategy": label, "support": support, "trial": trial, "subject": subject,
+                 error: str, number: int = 0, demand: str = "plates") -> list[dict]:
+    return [{"strategy": label, "support": support, "demand": demand, "trial": trial,
+             "subject": subject,
              "condition": condition, "window": number, "component": comp, "value": np.nan,
              "r": np.nan, "error": error}
             for comp in COMPONENTS + ("cop", "free_moment")]
@@ -243,7 +268,7 @@ def summarise(validation: pd.DataFrame) -> pd.DataFrame:
     """One row per strategy: mean / median / max over the scored windows (one per
     trial on the shared data); ``trials`` counts the trials, ``windows`` the windows,
     ``failed_trials`` the trials with no score (failed or excluded) (columns
-    :data:`SUMMARY_COLUMNS` then :data:`EXTRA_SUMMARY_COLUMNS`)."""
+    :data:`SUMMARY_COLUMNS`, :data:`EXTRA_SUMMARY_COLUMNS`, :data:`TOTAL_SUMMARY_COLUMNS`)."""
     rows = []
     for label, group in validation.groupby("strategy", sort=False):
         by = {c: g.set_index("trial") for c, g in group.groupby("component")}
@@ -266,11 +291,15 @@ def summarise(validation: pd.DataFrame) -> pd.DataFrame:
                    max_force_residual=by["vertical"].get("max_force_residual", pd.Series()).max(),
                    max_moment_residual=by["vertical"].get("max_moment_residual", pd.Series()).max(),
                    non_ok_samples=by["vertical"].get("non_ok_samples", pd.Series()).sum())
+        row["demand"] = group["demand"].iloc[0] if "demand" in group else "plates"
+        for key in TOTAL_SCORES:
+            row[key + "_mean"] = by["vertical"].get(key, pd.Series(dtype=float)).mean()
         rows.append(row)
     table = pd.DataFrame(rows)
+    columns = SUMMARY_COLUMNS + EXTRA_SUMMARY_COLUMNS + TOTAL_SUMMARY_COLUMNS
     if table.empty:
-        return pd.DataFrame(columns=SUMMARY_COLUMNS + EXTRA_SUMMARY_COLUMNS)
-    return table[SUMMARY_COLUMNS + EXTRA_SUMMARY_COLUMNS].sort_values(
+        return pd.DataFrame(columns=columns)
+    return table[columns].sort_values(
         "vertical_rmse_bw_mean", na_position="last").reset_index(drop=True)
 
 
@@ -278,7 +307,9 @@ def summarise(validation: pd.DataFrame) -> pd.DataFrame:
 class PreparedTrial:
     """A loaded trial with the Problem of one window (``index``: the Problem's samples
     in the trial; ``support`` 'kinematic' or 'plates'; ``margin`` [s] the stance
-    widening; ``window`` its number among the trial's scored windows)."""
+    widening; ``window`` its number among the trial's scored windows; ``scored`` its
+    samples to score; ``demand`` 'plates' or 'markers', where the Problem's total
+    wrench came from)."""
 
     trial: Trial
     problem: object
@@ -287,6 +318,7 @@ class PreparedTrial:
     margin: float = 0.0
     window: int = 0
     scored: np.ndarray | None = None
+    demand: str = "plates"
 
     @property
     def scored_mask(self) -> np.ndarray:
@@ -343,10 +375,24 @@ def _single_support_load(trial: Trial, windows) -> tuple[float, float]:
     return float(trial.force[idx, 2].mean()), idx.size * dt
 
 
+def _body(spec: TrialSpec, trial: Trial, mass: float, settings: LabSettings, sex, notes: list):
+    """The body-segment demand of one trial sampled at the trial's (plate) times, the
+    markers' clock shifted by ``settings.marker_lead`` (:mod:`.segments`)."""
+    markers = read_trc(spec.markers, units=settings.marker_units)
+    model = body_model(markers, settings.body_markers, settings.frame, mass, sex,
+                       settings.marker_cutoff)
+    times = np.clip(trial.time - settings.marker_lead, model.time[0], model.time[-1])
+    notes += [f"{spec.markers.stem} (subject {spec.subject_name}, {spec.markers}): {note}"
+              for note in model.notes]
+    return body_demand(model, times)
+
+
 def _prepare_one(spec: TrialSpec, mass: float, support: str, *, settings, threshold,
                  margin, windows: str, forces: str, notes: list, excluded: list,
-                 skipped_windows: list | None = None):
-    """The PreparedTrials of one trial's scored windows; problems are appended to
+                 skipped_windows: list | None = None, demand: str = "plates",
+                 sex: str | None = None):
+    """The PreparedTrials of one trial's scored windows (``demand`` 'markers': the body
+    demand computed once for the trial, cut per window); problems are appended to
     ``excluded``, warnings to ``notes`` and the skipped windows to ``skipped_windows``."""
     settings = settings or LabSettings()
     name, subject, file = spec.markers.stem, spec.subject_name, str(spec.markers)
@@ -386,15 +432,22 @@ def _prepare_one(spec: TrialSpec, mass: float, support: str, *, settings, thresh
             f"data.settings.mass_tolerance {settings.mass_tolerance:g}; check the mass and the "
             "force units")))
         return []
+    body = None
+    if demand == "markers":
+        try:
+            body = _body(spec, trial, mass, settings, sex, notes)
+        except TRIAL_ERRORS as exc:
+            excluded.append(Exclusion(name, subject, file, f"body-segment demand: {exc}"))
+            return []
     out = []
     for window in kept:
         try:
-            problem = trial.problem_at(window.index, window.support, support)
+            problem = trial.problem_at(window.index, window.support, support, body)
         except (TrialError, ValueError) as exc:
             excluded.append(Exclusion(name, subject, file, str(exc), window.number))
             continue
         out.append(PreparedTrial(trial, problem, window.index, support, margin, window.number,
-                                 window.scored))
+                                 window.scored, demand))
     return out
 
 
@@ -402,7 +455,8 @@ def prepare(data_dir, oracle: bool = False, *, settings: LabSettings | None = No
             masses: dict | None = None, threshold: float = 20.0, trials=None,
             notes: list | None = None, margin: float = 0.0, windows: str = "all",
             forces: str = FORCES_PATTERN, mass: float | None = None,
-            excluded: list | None = None, skipped: list | None = None) -> list[PreparedTrial]:
+            excluded: list | None = None, skipped: list | None = None, demand: str = "plates",
+            sexes: dict | None = None) -> list[PreparedTrial]:
     """Load the trials of ``data_dir`` (or ``trials``: marker-file paths or
     :class:`TrialSpec`) and build the Problem of each scored window (``windows``:
     ``all`` complete double supports or the ``best`` one; support from kinematic
@@ -412,8 +466,16 @@ def prepare(data_dir, oracle: bool = False, *, settings: LabSettings | None = No
     ``data_dir``), else ``mass``. A trial whose files or contents fail a check is
     appended to ``excluded`` (:class:`Exclusion`; raised when ``excluded`` is None);
     warnings go to ``notes``, the skipped windows (cut by the recording's ends, not
-    on the plates) to ``skipped``."""
+    on the plates) to ``skipped``. ``demand`` 'plates': the total wrench is the
+    plates' sum; 'markers': it comes from the body-segment model of the markers
+    (:mod:`.segments`, tables chosen by ``sexes`` subject -> 'male' / 'female', default
+    from the ``anthropometrics.csv`` under ``data_dir``; cut-off
+    ``settings.marker_cutoff``, clock offset ``settings.marker_lead``)."""
+    if demand not in DEMANDS:
+        raise ValueError(f"demand must be one of {DEMANDS}, got {demand!r}")
     support = "plates" if oracle else "kinematic"
+    if demand == "markers" and sexes is None:
+        sexes = read_sexes(data_dir) if data_dir is not None else {}
     strict = excluded is None
     excluded = [] if excluded is None else excluded
     notes = [] if notes is None else notes
@@ -429,55 +491,64 @@ def prepare(data_dir, oracle: bool = False, *, settings: LabSettings | None = No
         out += _prepare_one(spec, _mass(spec, masses, mass), support, settings=settings,
                             threshold=threshold, margin=margin, windows=windows,
                             forces=forces, notes=notes, excluded=excluded,
-                            skipped_windows=skipped)
+                            skipped_windows=skipped, demand=demand,
+                            sex=(sexes or {}).get(spec.subject_name))
         if strict and len(excluded) > before:
             raise ValidationError(excluded[before].message())
     return out
 
 
 def evaluate(prepared: list[PreparedTrial], strategies=None,
-             excluded: list | None = None) -> ValidationResult:
+             excluded: list | None = None, keep_solutions: bool = False) -> ValidationResult:
     """Solve and score every prepared window with ``strategies`` (None: every
     registered one; else names or (name, params) pairs); ``excluded`` trials become
-    rows with their reason in ``error``."""
+    rows with their reason in ``error``. ``keep_solutions`` keeps ``(problem,
+    solution)`` per (window key, strategy label) in ``result.solutions``."""
     rows: list[dict] = []
     traces: dict = {}
     notes: list[str] = []
+    solutions: dict = {}
     several = {p.trial.name for p in prepared if p.window > 0}
     for item in prepared:
         trial, problem, idx, support = item.trial, item.problem, item.index, item.support_label
         trace = {"time": problem.time, "measured": trial.measured.forces[idx, :, 2],
                  "window": item.scored_mask, "feet": trial.feet,
-                 "weight": trial.mass * trial.gravity, "predicted": {}}
+                 "weight": trial.mass * trial.gravity, "predicted": {},
+                 "total_plates": trial.force[idx, 2], "total_demand": problem.force[:, 2],
+                 "demand": item.demand}
+        key = f"{trial.name}_ds{item.window}" if trial.name in several else trial.name
         for name, params in _strategy_list(strategies):
             label = _label(name, params)
             try:
                 solution = get_strategy(name, **params).solve(problem)
             except Exception as exc:  # one failing strategy must not stop the others
                 rows += _failed_rows(trial.name, trial.subject, _condition(trial), label, support,
-                                     f"{type(exc).__name__}: {exc}", item.window)
+                                     f"{type(exc).__name__}: {exc}", item.window, item.demand)
                 notes.append(f"{trial.name} (subject {trial.subject}): {label} failed: {exc}")
                 continue
             rows += _score_rows(trial, label, support, solution, problem, idx, item.window,
-                                item.scored_mask)
+                                item.scored_mask, item.demand)
             trace["predicted"][label] = solution.forces[..., 2]
-        key = f"{trial.name}_ds{item.window}" if trial.name in several else trial.name
+            if keep_solutions:
+                solutions[(key, label)] = (problem, solution)
         traces[key] = trace
     support = prepared[0].support_label if prepared else ""
+    demand = prepared[0].demand if prepared else "plates"
     for exc in excluded or []:
         for name, params in _strategy_list(strategies):
             rows += _failed_rows(exc.trial, exc.subject, "", _label(name, params), support,
-                                 f"excluded: {exc.reason}", exc.window)
+                                 f"excluded: {exc.reason}", exc.window, demand)
     validation = pd.DataFrame(rows)
     return ValidationResult(validation, summarise(validation), traces, notes,
-                            list(excluded or []))
+                            list(excluded or []), solutions=solutions)
 
 
 def validate(data_dir, strategies=None, oracle: bool = False, *,
              settings: LabSettings | None = None, masses: dict | None = None,
              threshold: float = 20.0, trials=None, margin: float = 0.0,
              windows: str = "all", forces: str = FORCES_PATTERN, mass: float | None = None,
-             citation: str | None = None) -> ValidationResult:
+             citation: str | None = None, demand: str = "plates",
+             keep_solutions: bool = False, sexes: dict | None = None) -> ValidationResult:
     """Run ``strategies`` (None: every registered one; else names or (name, params)
     pairs) over the trials of ``data_dir`` (or the ``trials`` given: paths or
     :class:`TrialSpec`); see :func:`prepare` for the other arguments.
@@ -487,6 +558,9 @@ def validate(data_dir, strategies=None, oracle: bool = False, *,
     kinematic stance at both ends (labelled in the ``support`` column). Trials that
     fail a check are excluded and listed (``excluded``, rows with an ``error``); a
     run that scores no window raises :class:`ValidationError` listing why.
+    ``demand``: 'plates' (the plates' sum) or 'markers' (the body-segment model);
+    ``keep_solutions`` keeps each split for export (``result.solutions``); ``sexes``
+    as in :func:`prepare`.
     """
     notes: list[str] = []
     excluded: list[Exclusion] = []
@@ -494,10 +568,10 @@ def validate(data_dir, strategies=None, oracle: bool = False, *,
     prepared = prepare(data_dir, oracle, settings=settings, masses=masses,
                        threshold=threshold, trials=trials, notes=notes, margin=margin,
                        windows=windows, forces=forces, mass=mass, excluded=excluded,
-                       skipped=skipped)
+                       skipped=skipped, demand=demand, sexes=sexes)
     if not prepared:
         raise ValidationError("no trial scored: " + "; ".join(e.message() for e in excluded))
-    result = evaluate(prepared, strategies, excluded)
+    result = evaluate(prepared, strategies, excluded, keep_solutions)
     result.notes = notes + [e.message() for e in excluded] + result.notes
     result.citation = citation
     result.skipped = skipped
