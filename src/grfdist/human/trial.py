@@ -13,12 +13,24 @@ support from kinematic gait events (:mod:`grfdist.human.events`, methods
 
 Resampling: markers (100 Hz here) are interpolated with a cubic spline to the plate
 samples (1000 Hz); plate samples outside the marker time span are dropped. The
-plates are not filtered or decimated.
+plates are not filtered or decimated. Marker gaps (frames not seen) are filled by
+the same spline and recorded (:class:`MarkerGap`) so that a window with a gap longer
+than ``settings.max_marker_gap`` can be left out.
 
-Window of the Problem: a Problem needs the demand to be the *whole* ground reaction.
-In the kinematic mode the window runs over one double support on the plates
-(the kinematic double support with the highest mean total vertical force, the
-demand itself) together with the single supports next to it: from the later of the
+Checks of :func:`load_trial` / :func:`build_trial` (a :class:`TrialError` naming the
+file and the setting): each foot on exactly one plate, the feet's heel and forefoot
+markers in the file, each foot's length within ``settings.foot_length_range``. On a
+treadmill (``settings.treadmill``) the events come from markers moved by the belt's
+travel (:mod:`grfdist.human.treadmill`).
+
+Windows of the Problems: a Problem needs the demand to be the *whole* ground
+reaction. In the kinematic mode a window runs over one kinematic double support
+together with the single supports next to it; :meth:`Trial.windows` gives one per
+complete double support during which the plates carry both feet (``all``), or the
+one of them with the highest mean total vertical force (``best``), and lists the
+double supports cut by the recording's ends or off the plates as skipped
+(:meth:`Trial.window`: the most loaded double support, cut or not). A window runs
+from the later of the
 leaving foot's heel strike and the arriving foot's previous toe off, to the earlier
 of the arriving foot's toe off and the leaving foot's next heel strike, cut to the
 samples where the total vertical force exceeds ``threshold``. In the oracle mode the
@@ -44,8 +56,10 @@ from .feet import FootGeometry, foot_geometry
 from .frames import to_z_up
 from .readers import MarkerData, read_external_loads, read_mot, read_trc
 from .settings import LabSettings, PlateColumns
+from .treadmill import DirectionError, belt_shift, resolve_walking
 
-__all__ = ["MeasuredFeet", "Trial", "TrialError", "build_trial", "load_trial", "plate_columns"]
+__all__ = ["FORCES_PATTERN", "MarkerGap", "MeasuredFeet", "Trial", "TrialError", "WINDOW_CHOICES",
+           "Window", "build_trial", "forces_path", "load_trial", "marker_gaps", "plate_columns"]
 
 #: friction coefficient given to both feet (shoe on a force plate); strategies that
 #: use friction only flag or bound with it
@@ -85,6 +99,10 @@ class Trial:
     threshold: float = 20.0
     gravity: float = 9.81
     notes: list = field(default_factory=list)
+    gaps: list = field(default_factory=list)
+    direction: np.ndarray | None = None
+    belt_speed: float = 0.0
+    condition: str | None = None
 
     @property
     def plate_loaded(self) -> np.ndarray:
@@ -112,23 +130,101 @@ class Trial:
         return widened
 
     def window(self, support: str = "kinematic", margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """(index (S,), support (S, N)) of the Problem's samples; see the module docstring.
-        ``margin`` [s] widens the kinematic stances (:meth:`kinematic_support`)."""
-        total_ok = self.force[:, 2] > self.threshold
+        """(index (S,), support (S, N)) of the Problem's samples around the kinematic
+        double support with the highest mean total vertical force (``windows='best'``),
+        or the oracle window; see the module docstring. ``margin`` [s] widens the
+        kinematic stances (:meth:`kinematic_support`)."""
         if support == "plates":
-            mask = self.plate_loaded.copy()
-            none = ~mask.any(axis=1)
-            mask[none, np.argmax(self.measured.forces[none, :, 2], axis=1)] = True
-            idx = _longest_run(total_ok)
-            return idx, mask[idx]
+            return self._oracle_window()
+        kin, runs = self._double_supports(support, margin)
+        if not runs:
+            raise TrialError(f"trial {self.name}: the kinematic events give no double support"
+                             f"{self._event_hint()}")
+        best = max(runs, key=lambda r: self.force[r[0]:r[1], 2].mean())
+        return self._span(kin, *best)
+
+    def windows(self, support: str = "kinematic", margin: float = 0.0,
+                which: str = "all") -> tuple[list[Window], list[str]]:
+        """(windows, skipped): the kinematic double supports with their single
+        supports that own a plate double support (``which='all'``), or only the one of
+        them with the highest mean total vertical force (``'best'``).
+
+        Each run of samples where both feet's plates are loaded belongs to the
+        kinematic double support that overlaps it most (then: whose window holds most
+        of it), so that no sample is scored twice; a window scores the samples of the
+        runs it owns (:attr:`Window.scored`). Skipped, with the reason: double supports
+        cut by the recording's start or end (their plate samples are not scored), and
+        those that own no plate double support (a foot off the plates, or the plate
+        double support belongs to another one). The oracle support (``'plates'``) has
+        one window."""
+        if which not in WINDOW_CHOICES:
+            raise TrialError(f"windows must be one of {WINDOW_CHOICES}, got {which!r}")
+        if support == "plates":
+            idx, mask = self.window(support, margin)
+            return [Window(0, idx, mask, self.measured_double_support[idx])], []
+        kin, runs = self._double_supports(support, margin)
+        if not runs:
+            raise TrialError(f"trial {self.name}: the kinematic events give no double support"
+                             f"{self._event_hint()}")
+        spans = [self._span(kin, start, stop) for start, stop in runs]
+        owned = [np.zeros(len(self.time), dtype=bool) for _ in runs]
+        both = kin.all(axis=1)
+        for start, stop in _runs(self.measured_double_support):
+            plate = np.zeros(len(self.time), dtype=bool)
+            plate[start:stop] = True
+            def overlap(k):
+                (r0, r1), (idx, _) = runs[k], spans[k]
+                return (int((plate & both)[r0:r1].sum()), int(plate[idx].sum()))
+            owner = max(range(len(runs)), key=overlap)
+            if overlap(owner) > (0, 0):
+                owned[owner] |= plate
+        out, skipped = [], []
+        for k, (start, stop) in enumerate(runs):
+            span = f"double support {self.time[start]:.3f}-{self.time[stop - 1]:.3f} s"
+            idx, mask = spans[k]
+            scored = owned[k][idx]
+            if start == 0 or stop == len(self.time):
+                end = "start" if start == 0 else "end"
+                skipped.append(f"{span} skipped: cut by the recording's {end}")
+            elif not scored.any():
+                skipped.append(f"{span} skipped: no plate double support of its own (a foot "
+                               "off the plates)")
+            else:
+                out.append((start, stop, Window(len(out), idx, mask, scored)))
+        if which == "best" and out:
+            best = max(out, key=lambda w: self.force[w[0]:w[1], 2].mean())
+            skipped += [f"double support {self.time[a]:.3f}-{self.time[b - 1]:.3f} s skipped: "
+                        "windows is 'best'" for a, b, w in out if w is not best[2]]
+            window = best[2]
+            out = [(best[0], best[1], Window(0, window.index, window.support, window.scored))]
+        return [w for _, _, w in out], skipped
+
+    def _oracle_window(self) -> tuple[np.ndarray, np.ndarray]:
+        total_ok = self.force[:, 2] > self.threshold
+        mask = self.plate_loaded.copy()
+        none = ~mask.any(axis=1)
+        mask[none, np.argmax(self.measured.forces[none, :, 2], axis=1)] = True
+        idx = _longest_run(total_ok)
+        return idx, mask[idx]
+
+    def _double_supports(self, support: str, margin: float):
         if support != "kinematic":
             raise TrialError(f"support must be 'kinematic' or 'plates', got {support!r}")
         kin = self.kinematic_support(margin)
-        both = kin.all(axis=1)
-        runs = _runs(both)
-        if not runs:
-            raise TrialError(f"trial {self.name}: the kinematic events give no double support")
-        start, stop = max(runs, key=lambda r: self.force[r[0]:r[1], 2].mean())
+        return kin, _runs(kin.all(axis=1))
+
+    def _event_hint(self) -> str:
+        kinds = sorted({e.kind for e in self.events})
+        if not self.events:
+            return ": no heel strike or toe off found (check the foot markers)"
+        return (f" ({len(self.events)} events: {', '.join(kinds)}); check "
+                "data.settings.walking_direction, and data.settings.treadmill for a "
+                "treadmill trial")
+
+    def _span(self, kin: np.ndarray, start: int, stop: int) -> tuple[np.ndarray, np.ndarray]:
+        """The samples of the double support [start, stop) with the single supports
+        next to it (see the module docstring), cut to a loaded total."""
+        total_ok = self.force[:, 2] > self.threshold
         # the foot in support before the double support leaves at its end
         before = max(start - 1, 0)
         leaving = int(np.argmax(kin[before])) if kin[before].sum() == 1 else None
@@ -148,6 +244,15 @@ class Trial:
         idx = _longest_run(span & total_ok)
         return idx, kin[idx]
 
+    def gaps_in(self, idx: np.ndarray, limit: float) -> list[str]:
+        """The marker gaps longer than ``limit`` s that overlap the samples ``idx``."""
+        if idx.size == 0:
+            return []
+        t0, t1 = self.time[idx[0]], self.time[idx[-1]]
+        return [f"marker {g.marker} is missing for {g.duration:.3f} s "
+                f"({g.start:.3f}-{g.stop:.3f} s) > max_marker_gap {limit:g} s"
+                for g in self.gaps if g.duration > limit and g.start <= t1 and g.stop >= t0]
+
     def problem(self, support: str = "kinematic", margin: float = 0.0,
                 body=None) -> tuple[Problem, np.ndarray]:
         """(Problem, index of its samples in the trial) for ``support`` = 'kinematic'
@@ -156,6 +261,12 @@ class Trial:
         a :class:`grfdist.human.segments.BodyDemand` sampled at :attr:`time` takes it
         from the body's motion, ``F = m (c'' - g)``, ``M_O = c x F + Ldot_G``."""
         idx, mask = self.window(support, margin)
+        return self.problem_at(idx, mask, support, body), idx
+
+    def problem_at(self, idx: np.ndarray, mask: np.ndarray, support: str = "kinematic",
+                   body=None) -> Problem:
+        """The Problem of the samples ``idx`` with the support mask ``mask`` (S, N);
+        ``body`` as in :meth:`problem`."""
         if idx.size == 0:
             raise TrialError(f"trial {self.name}: empty {support} window")
         g = [self.geometry[f] for f in self.feet]
@@ -167,16 +278,56 @@ class Trial:
             ankle_offset=[geo.ankle_offset for geo in g], gravity=self.gravity,
             names=self.feet, time=self.time[idx])
         if body is None:
-            problem = Problem.from_wrench(force=self.force[idx], moment=self.moment[idx],
-                                          mass=self.mass, **contacts)
-        else:
-            if len(body.com) != len(self.time):
-                raise TrialError(f"trial {self.name}: the body demand has {len(body.com)} "
-                                 f"samples, the trial {len(self.time)}")
-            problem = Problem.from_arrays(mass=body.mass, com=body.com[idx],
-                                          com_acc=body.com_acc[idx],
-                                          angmom_rate=body.angmom_rate[idx], **contacts)
-        return problem, idx
+            return Problem.from_wrench(force=self.force[idx], moment=self.moment[idx],
+                                       mass=self.mass, **contacts)
+        if len(body.com) != len(self.time):
+            raise TrialError(f"trial {self.name}: the body demand has {len(body.com)} "
+                             f"samples, the trial {len(self.time)}")
+        return Problem.from_arrays(mass=body.mass, com=body.com[idx], com_acc=body.com_acc[idx],
+                                   angmom_rate=body.angmom_rate[idx], **contacts)
+
+
+#: values of ``windows``: every complete double support, or the one of highest load
+WINDOW_CHOICES = ("all", "best")
+
+
+@dataclass(frozen=True)
+class Window:
+    """One scored window of a trial: ``number`` (0, 1, ... in time order), ``index``
+    (S,) its samples in the trial, ``support`` (S, N) the support mask, ``scored``
+    (S,) the samples it scores (the plate double support it owns)."""
+
+    number: int
+    index: np.ndarray
+    support: np.ndarray
+    scored: np.ndarray
+
+
+@dataclass(frozen=True)
+class MarkerGap:
+    """Frames where ``marker`` is not seen: from its last frame seen before
+    (``start``, s; the recording's start if none) to its first frame seen after
+    (``stop``; the recording's end if none)."""
+
+    marker: str
+    start: float
+    stop: float
+
+    @property
+    def duration(self) -> float:
+        return self.stop - self.start
+
+
+def marker_gaps(markers: MarkerData, names) -> list[MarkerGap]:
+    """Every gap of the markers ``names`` present in ``markers``."""
+    gaps = []
+    t = markers.time
+    for name in dict.fromkeys(n for n in names if n and n in markers.positions):
+        seen = np.isfinite(markers.positions[name]).all(axis=1)
+        for start, stop in _runs(~seen):
+            gaps.append(MarkerGap(name, float(t[start - 1] if start > 0 else t[0]),
+                                  float(t[stop] if stop < len(t) else t[-1])))
+    return gaps
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -213,17 +364,19 @@ def plate_columns(mot_path, settings: LabSettings) -> tuple[PlateColumns, ...]:
     return tuple(plates)
 
 
-def _plate_wrenches(table, plates, frame) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _plate_wrenches(table, plates, frame, source="") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(P, T, 3) forces, CoPs and free moments of the plates, grfdist frame."""
-    def block(prefix: str) -> np.ndarray:
+    def block(prefix: str, i: int, key: str) -> np.ndarray:
         cols = [prefix + a for a in "xyz"]
         missing = [c for c in cols if c not in table.columns]
         if missing:
-            raise TrialError(f".mot: no column(s) {missing}; columns are {list(table.columns)}")
+            raise TrialError(f"{source or '.mot'}: no column(s) {missing} (plate {i} {key} "
+                             f"{prefix!r}, data.settings.plates); its columns are "
+                             f"{list(table.columns)}")
         return to_z_up(table[cols].to_numpy(), frame)
-    forces = np.stack([block(p.force) for p in plates])
-    cops = np.stack([block(p.point) for p in plates])
-    torques = np.stack([block(p.torque) for p in plates])
+    forces = np.stack([block(p.force, i, "force") for i, p in enumerate(plates)])
+    cops = np.stack([block(p.point, i, "point") for i, p in enumerate(plates)])
+    torques = np.stack([block(p.torque, i, "torque") for i, p in enumerate(plates)])
     return forces, cops, torques
 
 
@@ -247,22 +400,68 @@ def _marker(markers: MarkerData, name: str | None, frame, scale: float, times: n
     return CubicSpline(markers.time[seen], xyz[seen])(times)
 
 
+#: default name of a trial's force file, from its marker file's stem
+FORCES_PATTERN = "{stem}_grf.mot"
+
+
+def forces_path(trc_path, pattern: str = FORCES_PATTERN) -> Path:
+    """The force file of the marker file ``trc_path``: ``pattern`` with ``{stem}`` (the
+    marker file's name without suffix) and ``{subject}`` (its folder's name), relative
+    to the marker file's folder."""
+    trc_path = Path(trc_path)
+    try:
+        name = pattern.format(stem=trc_path.stem, subject=trc_path.parent.name)
+    except (KeyError, IndexError, ValueError) as exc:
+        raise TrialError(f"data.forces {pattern!r}: only {{stem}} and {{subject}} can be "
+                         f"filled in ({exc})") from None
+    return trc_path.parent / name
+
+
 def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
                mass: float | None = None, subject: str | None = None,
-               threshold: float = 20.0, gravity: float = 9.81) -> Trial:
-    """Read a trial: markers ``trc_path``, plates ``mot_path`` (default: the ``.trc``
-    name with ``_grf.mot``). ``mass`` [kg] expresses the scores in body weight."""
+               threshold: float = 20.0, gravity: float = 9.81,
+               forces_pattern: str = FORCES_PATTERN) -> Trial:
+    """Read a trial: markers ``trc_path``, plates ``mot_path`` (default: the force file
+    of ``forces_pattern``, e.g. ``{stem}_grf.mot``). ``mass`` [kg] expresses the scores
+    in body weight. Each foot must stand on exactly one plate (force channel)."""
     settings = settings or LabSettings()
     trc_path = Path(trc_path)
-    mot_path = Path(mot_path) if mot_path else trc_path.with_name(trc_path.stem + "_grf.mot")
-    markers = read_trc(trc_path, default_units=settings.marker_units)
+    mot_path = Path(mot_path) if mot_path else forces_path(trc_path, forces_pattern)
+    for label, path in (("marker file", trc_path), ("force file", mot_path)):
+        if not path.is_file():
+            raise TrialError(f"{label} {path} does not exist (markers {trc_path}, forces "
+                             f"{mot_path}; data.forces is {forces_pattern!r})")
+    markers = read_trc(trc_path, units=settings.marker_units)
     table = read_mot(mot_path)
     plates = plate_columns(mot_path, settings)
-    forces, cops, torques = _plate_wrenches(table, plates, settings.frame)
+    feet = list(settings.feet)
+    counts = {foot: sum(p.foot == foot for p in plates) for foot in feet}
+    if any(n != 1 for n in counts.values()):
+        raise TrialError(f"{mot_path}: each foot needs exactly one plate (force channel); the "
+                         f"plates give {counts} (data.settings.plates or the _grf.xml)")
+    forces, cops, torques = _plate_wrenches(table, plates, settings.frame, mot_path)
     return build_trial(trc_path.stem, subject or trc_path.parent.name, markers, settings.frame,
                        table["time"].to_numpy(), forces, cops, torques,
                        [p.foot for p in plates], settings=settings, mass=mass,
                        threshold=threshold, gravity=gravity)
+
+
+def _check_markers(name: str, markers: MarkerData, settings: LabSettings) -> None:
+    """Each foot's heel (or lateral malleolus) and one forefoot marker must be in the
+    file; the error names the setting and lists the file's markers."""
+    have = set(markers.positions)
+    source = markers.source or name
+    for foot, roles in settings.feet.items():
+        named = roles.as_dict()
+        needs = [("heel", "lateral_malleolus"), ("second_met", "first_met", "fifth_met", "toe")]
+        for group in needs:
+            if not any(named[r] and named[r] in have for r in group):
+                given = {r: named[r] for r in group if named[r]}
+                raise TrialError(
+                    f"{source}: foot {foot}: none of the markers "
+                    + (", ".join(f"data.settings.feet.{foot}.{r} = {m!r}" for r, m in given.items())
+                       or f"for {'/'.join(group)} (none set in data.settings.feet.{foot})")
+                    + f" is in the file; its markers are {sorted(have)}")
 
 
 def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plate_time,
@@ -312,48 +511,86 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
                                                - p[:, 1] * foot_forces[on, k, 0])
 
     notes: list[str] = []
+    _check_markers(name, markers, settings)
     scale = markers.scale_to_metres()
     geometry: dict[str, FootGeometry] = {}
     frame_markers = {}
+    low, high = settings.foot_length_range
+    sampled_feet = {foot_name: {role: _marker(markers, marker, frame, scale, time, notes)
+                                for role, marker in roles.as_dict().items()}
+                    for foot_name, roles in settings.feet.items()}
     for foot_name, roles in settings.feet.items():
-        sampled = {role: _marker(markers, marker, frame, scale, time, notes)
-                   for role, marker in roles.as_dict().items()}
+        sampled = sampled_feet[foot_name]
+        other = next(v for k, v in sampled_feet.items() if k != foot_name)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             geometry[foot_name] = foot_geometry(foot_name, sampled,
                                                 toe_extension=settings.toe_extension,
-                                                ground_height=settings.ground_height)
+                                                ground_height=settings.ground_height,
+                                                medial=other.get("heel"))
         for w in caught:
             notes.append(str(w.message))
             warnings.warn(f"{name}: {w.message}", UserWarning, stacklevel=2)
+        length = 2.0 * geometry[foot_name].half_length
+        if not low <= length <= high:
+            raise TrialError(
+                f"{markers.source or name}: foot {foot_name} is {length:.3g} m long (heel to toe), "
+                f"outside data.settings.foot_length_range [{low:g}, {high:g}] m; check the "
+                f"marker units (read as {markers.units!r}; data.settings.marker_units "
+                "overrides the file) and data.settings.feet")
         # events work at the marker frames (their own spline), not at the plate rate
         heel_frames = _marker(markers, roles.heel, frame, scale, markers.time, [])
-        fore_frames = _marker(markers, roles.as_dict()[_forefoot_role(roles.as_dict(), markers)],
-                              frame, scale, markers.time, [])
+        fore_frames = _event_forefoot(roles.as_dict(), markers, frame, scale)
         frame_markers[foot_name] = (heel_frames, fore_frames)
     pelvis_parts = [to_z_up(markers.positions[m], frame, scale) for m in settings.pelvis_markers
                     if m in markers.positions]
     pelvis = np.nanmean(pelvis_parts, axis=0) if pelvis_parts else None
     if pelvis is None:
         notes.append("no pelvis marker; events use the mean of the heels")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            direction, belt = resolve_walking(markers.time, frame_markers, pelvis, settings)
+        except DirectionError as exc:
+            raise TrialError(f"{markers.source or name}: {exc}") from None
+    for w in caught:
+        notes.append(str(w.message))
+        warnings.warn(f"{name}: {w.message}", UserWarning, stacklevel=2)
+    if belt > 0:
+        shift = belt_shift(markers.time, direction, belt)
+        frame_markers = {k: (h + shift, f + shift) for k, (h, f) in frame_markers.items()}
+        pelvis = None if pelvis is None else pelvis + shift
+        notes.append(f"treadmill: events on markers moved by the belt's travel, "
+                     f"{belt:.3f} m/s along {np.round(direction, 3).tolist()}")
     events = detect_events(markers.time, frame_markers, pelvis,
                            heel_strike=settings.heel_strike_method,
                            toe_off=settings.toe_off_method,
-                           heel_speed=settings.heel_strike_speed)
+                           heel_speed=settings.heel_strike_speed, direction=direction)
+    used = [m for roles in settings.feet.values() for m in roles.as_dict().values()]
+    gaps = marker_gaps(markers, used + list(settings.pelvis_markers))
 
     return Trial(name=name, subject=subject, time=time, force=demand_force,
                  moment=demand_moment, measured=MeasuredFeet(foot_forces, foot_cops, free),
                  geometry=geometry, events=events, mass=mass, feet=feet, threshold=threshold,
-                 gravity=gravity, notes=notes)
+                 gravity=gravity, notes=notes, gaps=gaps, direction=direction, belt_speed=belt)
 
 
-def _forefoot_role(roles: dict, markers: MarkerData) -> str:
-    """The forefoot marker role the events use: the first present of second_met, toe,
-    first_met, fifth_met."""
-    for role in ("second_met", "toe", "first_met", "fifth_met"):
-        if roles.get(role) and roles[role] in markers.positions:
-            return role
-    raise TrialError("no forefoot marker (second_met, toe, first_met, fifth_met) in the file")
+def _event_forefoot(roles: dict, markers: MarkerData, frame, scale: float) -> np.ndarray:
+    """(T, 3) the forefoot point the events use, at the marker frames: the first
+    present of the second metatarsal head, the toe tip, the mean of the first and
+    fifth heads, the first head, the fifth head (the lateral forefoot leaves the
+    ground first at push-off, so the fifth alone gives early toe offs)."""
+    def get(role):
+        name = roles.get(role)
+        if not name or name not in markers.positions:
+            return None
+        return _marker(markers, name, frame, scale, markers.time, [])
+    for pick in (("second_met",), ("toe",), ("first_met", "fifth_met"), ("first_met",), ("fifth_met",)):
+        points = [get(role) for role in pick]
+        if all(p is not None for p in points):
+            return np.mean(points, axis=0)
+    raise TrialError(f"{markers.source}: no forefoot marker (second_met, toe, first_met, "
+                     "fifth_met) in the file")
 
 
 def trial_condition(name: str) -> str:
