@@ -405,7 +405,8 @@ def _prepare_one(spec: TrialSpec, mass: float, support: str, *, settings, thresh
         except TRIAL_ERRORS as exc:
             excluded.append(Exclusion(name, subject, file, str(exc)))
             return []
-    notes += [f"{name} (subject {subject}, {file}): {w.message}" for w in caught]
+    notes += [f"{name} (subject {subject}, {file}): {str(w.message).removeprefix(f'{name}: ')}"
+              for w in caught]
     trial.condition = spec.condition
     if skipped_windows is not None:
         skipped_windows += [f"{name} (subject {subject}, {file}): {text}" for text in skipped]
