@@ -10,9 +10,12 @@ KKT system
     [ P_i    G_iW^T ] [ z ]   [ -q_i  ]
     [ G_iW   0      ] [ l ] = [  h_iW ]
 
-which is one batched linear solve for all samples that share W. The guess is *the
-active set of the nearest preceding solved sample*: consecutive samples of a gait
-mostly share it. Every batched answer is accepted only where the KKT conditions hold
+which is one batched linear solve for all samples whose W has the same number of
+rows (each sample gathers its own rows: ``rows`` (S, k) indices), so a round costs a
+handful of batched solves however many distinct active sets the samples have. The
+first guess is the active set of the first sample (solved by the dense solver);
+consecutive samples of a gait mostly share it, and a wrong guess is improved by
+batched primal-dual steps. Every batched answer is accepted only where the KKT conditions hold
 for that sample:
 
 - primal feasibility   ``max(G z - h) <= primal_tol``,
@@ -34,8 +37,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["ActiveSetResult", "KKTTolerance", "active_set_rounds", "group_rows", "matvec", "rmatvec",
-           "solve_active_set", "solve_each"]
+__all__ = ["ActiveSetResult", "KKTTolerance", "active_set_rounds", "gather_columns", "gather_rows",
+           "group_counts", "group_rows", "matvec", "rmatvec", "scatter", "solve_active_set",
+           "solve_each"]
 
 
 def matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -45,17 +49,33 @@ def matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 def solve_each(M: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """Batched ``M_i x_i = rhs_i`` (S, k, k), (S, k); rows whose matrix is singular (a
-    degenerate active set) come back NaN instead of failing the whole batch."""
+    degenerate active set) come back NaN instead of failing the whole batch. A batch
+    with a singular matrix is split in halves until the singular ones are isolated
+    (about ``log2 S`` extra solves per singular matrix)."""
     try:
         return np.linalg.solve(M, rhs[..., None])[..., 0]
     except np.linalg.LinAlgError:
-        out = np.full(rhs.shape, np.nan)
-        for i in range(len(rhs)):
-            try:
-                out[i] = np.linalg.solve(M[i], rhs[i])
-            except np.linalg.LinAlgError:
-                pass
-        return out
+        if len(rhs) == 1:
+            return np.full(rhs.shape, np.nan)
+        half = len(rhs) // 2
+        return np.concatenate([solve_each(M[:half], rhs[:half]), solve_each(M[half:], rhs[half:])])
+
+
+def gather_rows(M: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """Per-sample rows ``M_i[rows_i]``: (S, r, n), (S, k) -> (S, k, n)."""
+    return np.take_along_axis(M, rows[:, :, None], axis=1)
+
+
+def gather_columns(M: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """Per-sample columns ``M_i[:, rows_i]``: (S, a, r), (S, k) -> (S, a, k)."""
+    return np.take_along_axis(M, rows[:, None, :], axis=2)
+
+
+def scatter(values: np.ndarray, rows: np.ndarray, r: int) -> np.ndarray:
+    """(S, r) zeros with ``values`` (S, k) at the per-sample ``rows`` (S, k)."""
+    out = np.zeros((len(values), r))
+    np.put_along_axis(out, rows, values, axis=1)
+    return out
 
 
 def rmatvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -94,20 +114,20 @@ def _dense_solve(P, q, G, h, tol: KKTTolerance):
 
 
 def _kkt_group(P, q, G, h, rows: np.ndarray, tol: KKTTolerance, P_inv=None):
-    """Batched KKT solve of samples sharing the active ``rows``; returns ``(z, l, ok)``
-    with ``l`` (S, r) the multipliers (negative entries: the guess was wrong there).
+    """Batched KKT solve of samples with ``k`` active rows each, ``rows`` (S, k) their
+    indices; returns ``(z, l, ok)`` with ``l`` (S, r) the multipliers (negative entries:
+    the guess was wrong there).
 
     By the Schur complement of P: ``(G_W P^-1 G_W^T) l_W = -(h_W + G_W P^-1 q)``,
     ``z = -P^-1 (q + G_W^T l_W)`` (``P_inv`` given or computed)."""
     if P_inv is None:
         P_inv = np.linalg.inv(P)
-    Gw = G[:, rows, :]
+    Gw = gather_rows(G, rows)
     Gw_Pinv = Gw @ P_inv
     S = Gw_Pinv @ np.swapaxes(Gw, 1, 2)
-    rhs = -(h[:, rows] + matvec(Gw_Pinv, q))
+    rhs = -(np.take_along_axis(h, rows, axis=1) + matvec(Gw_Pinv, q))
     lam_w = solve_each(S, rhs)
-    l_full = np.zeros(G.shape[:2])
-    l_full[:, rows] = lam_w
+    l_full = scatter(lam_w, rows, G.shape[1])
     gradient = q + rmatvec(Gw, lam_w)  # q + G_W^T l_W
     z = -matvec(P_inv, gradient)
     with np.errstate(invalid="ignore"):
@@ -143,6 +163,19 @@ def group_rows(masks: np.ndarray):
     bounds = np.searchsorted(inverse[order], np.arange(first.size + 1))
     for g, row in enumerate(first):
         yield order[bounds[g]:bounds[g + 1]], row
+
+
+def group_counts(masks: np.ndarray):
+    """Yield ``(members, rows)`` for each number ``k`` of True entries in the rows of the
+    bool matrix ``masks`` (S, r): the indices of the rows with k entries (ascending) and
+    their True columns, (len(members), k) ascending per row."""
+    counts = masks.sum(axis=1)
+    order = np.argsort(counts, kind="stable")
+    bounds = np.searchsorted(counts[order], np.arange(masks.shape[1] + 2))
+    for k in range(masks.shape[1] + 1):
+        members = order[bounds[k]:bounds[k + 1]]
+        if members.size:
+            yield members, np.nonzero(masks[members])[1].reshape(members.size, k)
 
 
 def _nearest_previous(resolved: np.ndarray) -> np.ndarray:
@@ -191,8 +224,8 @@ def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
                       max_steps: int = 6) -> ActiveSetResult:
     """The batched rounds of the module docstring over ``s`` samples with ``n`` unknowns
     and ``r`` inequality rows. ``kernel`` provides ``kkt(members, rows) -> (z, l, ok)``
-    (batched KKT solve and check of the samples ``members`` with the active ``rows``),
-    ``violation(members, z) -> G z - h`` and ``dense(i) -> (z, l) | None`` (an exact
+    (batched KKT solve and check of the samples ``members``, each with as many active
+    rows, ``rows`` (len(members), k) their indices), ``violation(members, z) -> G z - h`` and ``dense(i) -> (z, l) | None`` (an exact
     per-sample solve, None where it reports no optimum)."""
     tol = kernel.tol
     z = np.full((s, n), np.nan)
@@ -213,7 +246,7 @@ def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
             given_up[i] = True
             return
         # polish on the dense solver's own active set, so both paths give the same digits
-        zi, li, ok = kernel.kkt(np.array([i]), np.flatnonzero(out[1] > 0))
+        zi, li, ok = kernel.kkt(np.array([i]), np.flatnonzero(out[1] > 0)[None, :])
         z[i], lam[i] = (zi[0], np.maximum(li[0], 0)) if ok[0] else out
         active[i] = lam[i] > 0
         resolved[i] = True
@@ -228,12 +261,12 @@ def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
             break
         rounds += 1
         pending_guess = guess[pending]
-        for group, row in group_rows(pending_guess):
-            members, pattern = pending[group], pending_guess[row]
-            zg, lg, ok = kernel.kkt(members, np.flatnonzero(pattern))
+        for group, rows in group_counts(pending_guess):
+            members = pending[group]
+            zg, lg, ok = kernel.kkt(members, rows)
             done, wrong = members[ok], members[~ok]
             z[done], lam[done] = zg[ok], np.maximum(lg[ok], 0.0)
-            active[done] = pattern
+            active[done] = pending_guess[group[ok]]
             resolved[done] = batched[done] = True
             if wrong.size:
                 guess[wrong] = _improved_guess(kernel.violation(wrong, zg[~ok]), lg[~ok],

@@ -1,29 +1,42 @@
-"""Whole-trajectory fast path of weighted minimum-norm QPs, in sole-frame variables.
+"""Whole-trajectory fast path of contact QPs in sole-frame variables.
 
-When the objective is ``1/2 sum_i w_i x_i^2`` with weights that are the same for the
-three force and the three moment components of a contact (rotation invariant), the
-QP can be written over the *sole-frame* centre wrenches ``x_s = blockdiag(R^T) x``.
-Then the contact wrench cone rows ``G`` and bounds ``h`` are the same for every sample
-(:func:`grfdist.wrench_cone.sole_inequalities`) and only the equilibrium rows
-``A_s = A blockdiag(R)`` change. With the active rows W, the KKT system
+The QP ``min 1/2 x'Px`` subject to equalities and the contact wrench cones can be
+written over the *sole-frame* centre wrenches ``x_s = blockdiag(R^T) x`` (``R`` the
+yaw rotations of the soles). Then the cone rows ``G`` and bounds ``h`` are the same
+for every sample (:func:`grfdist.wrench_cone.sole_inequalities`, bounds scaled per
+sample) and only the equality rows ``A_s = A blockdiag(R)`` and the objective
+``P_s = blockdiag(R^T) P blockdiag(R)`` may change. Two kinds of ``P_s``:
 
-    W x + A^T mu + G_W^T l = 0,   A x = b,   G_W x = h_W
+- diagonal and shared, ``P = diag(w)`` with weights that are the same for the three
+  force and the three moment components of a contact (rotation invariant):
+  ``min_norm``, ``min_friction``'s parallel splits;
+- per sample, dense, with its inverse given (``cop_in_foot``: see
+  :mod:`grfdist.qp.low_rank`).
 
-is solved through ``E = [A; G_W]``: ``(E W^-1 E^T) nu = -(b, h_W)``,
-``x = -W^-1 E^T nu``, where ``A W^-1 A^T`` and ``A W^-1 G^T`` are formed once per
-sample and ``G W^-1 G^T`` once for all. Each answer is accepted only where the KKT
-conditions hold (``|A x - b|``, ``max(G x - h)``, ``min(l)``; stationarity holds by
-construction); the rounds, guesses and the dense fallback (DAQP with the equalities)
-are those of :func:`grfdist.qp.active_set.active_set_rounds`.
+With the active rows W, the KKT system
+
+    P x + A^T mu + G_W^T l = 0,   A x = b,   G_W x = h_W
+
+is solved through ``E = [A; G_W]``: ``(E P^-1 E^T) nu = -(b, h_W)``,
+``x = -P^-1 E^T nu``, where ``A P^-1 A^T`` and ``A P^-1 G^T`` are formed once per
+sample and ``G P^-1 G^T`` once for all (diagonal P) or ``P^-1 G^T`` once per sample
+(dense P, ``G_W P^-1 G_W^T`` then gathered per round). Each answer is accepted only
+where the KKT conditions hold (``|A x - b|``, ``max(G x - h)``, ``min(l)``;
+stationarity holds by construction); the rounds, guesses and the dense fallback (DAQP
+with the equalities) are those of :func:`grfdist.qp.active_set.active_set_rounds`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .active_set import ActiveSetResult, KKTTolerance, active_set_rounds, matvec, rmatvec, solve_each
+from .active_set import (ActiveSetResult, KKTTolerance, active_set_rounds, gather_columns, matvec,
+                         rmatvec, scatter, solve_each)
+from .batch import BatchResult
+from ..solution import Status
 
-__all__ = ["solve_weighted_min_norm", "to_sole_columns", "to_world_wrenches"]
+__all__ = ["solve_equality_qp", "solve_sole_frame_chunk", "solve_weighted_min_norm", "to_sole_columns",
+           "to_world_wrenches"]
 
 
 def to_sole_columns(M: np.ndarray, yaw: np.ndarray) -> np.ndarray:
@@ -50,36 +63,61 @@ def to_world_wrenches(x: np.ndarray, yaw: np.ndarray) -> np.ndarray:
     return out
 
 
-class _EqualityQP:
-    """Kernel: ``min 1/2 x'diag(w)x`` s.t. ``A_i x = b_i``, ``G x <= h_i`` (G shared)."""
+def _rows_times(X: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """``X @ M`` for many rows ``X`` (R, a) and a small ``M`` (a, b), in blocks of rows
+    whose product BLAS runs on one thread: with inner sizes of 12, spreading one
+    product over threads costs more than it saves, and far more on a loaded machine."""
+    out = np.empty((X.shape[0], M.shape[1]))
+    block = max(64, (1 << 17) // max(1, M.size))
+    for i in range(0, X.shape[0], block):
+        np.matmul(X[i:i + block], M, out=out[i:i + block])
+    return out
 
-    def __init__(self, weights, A, b, G, h, tol: KKTTolerance):
-        self.w, self.A, self.b, self.G, self.h, self.tol = weights, A, b, G, h, tol
-        self.winv = 1.0 / weights
-        AW = A * self.winv
-        self.AWA = AW @ np.swapaxes(A, 1, 2)  # (S, e, e)
+
+class _EqualityQP:
+    """Kernel: ``min 1/2 x'P_i x`` s.t. ``A_i x = b_i``, ``G x <= h_i`` (G shared). ``P``
+    and ``P_inv`` are the diagonal (m,) of a shared P and its inverse, or per-sample
+    matrices (S, m, m)."""
+
+    def __init__(self, P, P_inv, A, b, G, h, tol: KKTTolerance):
+        self.P, self.P_inv, self.A, self.b, self.G, self.h, self.tol = P, P_inv, A, b, G, h, tol
         s, e, m = A.shape
-        self.AWG = (AW.reshape(s * e, m) @ G.T).reshape(s, e, -1)  # (S, e, r), one GEMM
-        self.GWG = (G * self.winv) @ G.T  # (r, r)
+        r = G.shape[0]
+        self.diagonal = P_inv.ndim == 1
+        if self.diagonal:
+            self.AP = A * P_inv  # A P^-1
+            self.GPG = (G * P_inv) @ G.T  # (r, r), shared
+        else:
+            self.AP = A @ P_inv  # P symmetric: (P^-1 A^T)^T
+            self.PG = _rows_times(P_inv.reshape(s * m, m), G.T).reshape(s, m, r)  # P^-1 G^T
+        self.APA = self.AP @ np.swapaxes(A, 1, 2)  # (S, e, e)
+        self.APG = _rows_times(self.AP.reshape(s * e, m), G.T).reshape(s, e, r)  # (S, e, r)
 
     def kkt(self, members, rows):
-        pick = slice(None) if members.size == len(self.b) else members
+        every = members.size == len(self.b)
+        pick = slice(None) if every else members
         A, b, h = self.A[pick], self.b[pick], self.h[pick]
-        e, k = b.shape[1], rows.size
+        e, k = b.shape[1], rows.shape[1]
+        Gw = self.G[rows]  # (S, k, m)
         M = np.empty((len(b), e + k, e + k))
-        M[:, :e, :e] = self.AWA[pick]
-        cross = (self.AWG[:, :, rows] if members.size == len(self.b)
-                 else self.AWG[np.ix_(members, np.arange(e), rows)])
+        M[:, :e, :e] = self.APA[pick]
+        cross = gather_columns(self.APG[pick], rows)
         M[:, :e, e:] = cross
         M[:, e:, :e] = np.swapaxes(cross, 1, 2)
-        M[:, e:, e:] = self.GWG[np.ix_(rows, rows)]
-        rhs = -np.concatenate([b, h[:, rows]], axis=1)
+        if self.diagonal:
+            M[:, e:, e:] = self.GPG[rows[:, :, None], rows[:, None, :]]
+        else:
+            PGw = gather_columns(self.PG[pick], rows)  # (S, m, k)
+            M[:, e:, e:] = Gw @ PGw
+        rhs = -np.concatenate([b, np.take_along_axis(h, rows, axis=1)], axis=1)
         nu = solve_each(M, rhs)
-        x = -self.winv * (rmatvec(A, nu[:, :e]) + nu[:, e:] @ self.G[rows])
-        lam = np.zeros(h.shape)
-        lam[:, rows] = nu[:, e:]
+        if self.diagonal:
+            x = -self.P_inv * (rmatvec(A, nu[:, :e]) + rmatvec(Gw, nu[:, e:]))
+        else:
+            x = -(rmatvec(self.AP[pick], nu[:, :e]) + matvec(PGw, nu[:, e:]))
+        lam = scatter(nu[:, e:], rows, h.shape[1])
         with np.errstate(invalid="ignore"):
-            primal = (x @ self.G.T - h).max(axis=1, initial=-np.inf)
+            primal = (_rows_times(x, self.G.T) - h).max(axis=1, initial=-np.inf)
             equality = np.abs(matvec(A, x) - b).max(axis=1)
             dual = nu[:, e:].min(axis=1, initial=np.inf)
             tol = self.tol
@@ -88,7 +126,7 @@ class _EqualityQP:
 
     def violation(self, members, x):
         with np.errstate(invalid="ignore"):
-            return x @ self.G.T - self.h[members]
+            return _rows_times(x, self.G.T) - self.h[members]
 
     def dense(self, i):
         """DAQP on sample i with the equalities as ``sense = 5`` rows."""
@@ -98,7 +136,8 @@ class _EqualityQP:
         upper = np.concatenate([self.b[i], self.h[i]])
         lower = np.concatenate([self.b[i], np.full(r, -1e30)])
         sense = np.r_[np.full(e, 5), np.zeros(r)].astype(np.intc)
-        x, _, exitflag, info = daqp.solve(np.diag(self.w), np.zeros(self.w.size), rows, upper, lower,
+        P = np.diag(self.P) if self.diagonal else np.ascontiguousarray(self.P[i])
+        x, _, exitflag, info = daqp.solve(P, np.zeros(P.shape[0]), rows, upper, lower,
                                           sense, primal_tol=self.tol.primal * 0.1,
                                           dual_tol=self.tol.dual)
         if exitflag != 1:
@@ -106,12 +145,41 @@ class _EqualityQP:
         return np.asarray(x, dtype=float), np.maximum(np.asarray(info["lam"])[e:], 0.0)
 
 
+def solve_equality_qp(P, P_inv, A, b, G, h, *, tol: KKTTolerance = KKTTolerance(),
+                      max_rounds: int = 32, max_steps: int = 6) -> ActiveSetResult:
+    """Minimise ``1/2 x'P_s x`` subject to ``A_s x = b_s`` and ``G x <= h_s`` for every
+    sample s: ``P``, ``P_inv`` (m,) (a shared diagonal and its inverse) or (S, m, m)
+    positive definite, ``A`` (S, e, m) full row rank, ``b`` (S, e), ``G`` (r, m) shared,
+    ``h`` (S, r). ``ActiveSetResult.z`` holds ``x``."""
+    kernel = _EqualityQP(P, P_inv, A, b, np.asarray(G, dtype=float), h, tol)
+    return active_set_rounds(kernel, b.shape[0], A.shape[2], G.shape[0], max_rounds=max_rounds,
+                             max_steps=max_steps)
+
+
 def solve_weighted_min_norm(weights, A, b, G, h, *, tol: KKTTolerance = KKTTolerance(),
                             max_rounds: int = 32, max_steps: int = 6) -> ActiveSetResult:
-    """Minimise ``1/2 sum_i weights_i x_i^2`` subject to ``A_s x = b_s`` and ``G x <= h_s``
-    for every sample s: ``weights`` (m,) > 0, ``A`` (S, e, m) full row rank, ``b``
-    (S, e), ``G`` (r, m) shared, ``h`` (S, r). ``ActiveSetResult.z`` holds ``x``."""
+    """:func:`solve_equality_qp` with ``P = diag(weights)``, ``weights`` (m,) > 0."""
     weights = np.asarray(weights, dtype=float)
-    kernel = _EqualityQP(weights, A, b, np.asarray(G, dtype=float), h, tol)
-    return active_set_rounds(kernel, b.shape[0], weights.size, G.shape[0], max_rounds=max_rounds,
+    return solve_equality_qp(weights, 1.0 / weights, A, b, G, h, tol=tol, max_rounds=max_rounds,
                              max_steps=max_steps)
+
+
+def solve_sole_frame_chunk(P, P_inv, A, b, G, h, yaw, scale, rest) -> BatchResult:
+    """BatchResult (world-frame wrenches, N and N m) of one chunk of samples solved in
+    sole-frame variables: ``P``, ``P_inv``, ``A`` (S, e, m) and ``G`` (r, m) act on the
+    sole-frame wrenches, ``b`` (S, e) and ``h`` (r,) are in physical units and divided by
+    ``scale`` (S,) (the normal load) here; ``yaw`` (S, n). The samples the kernel leaves
+    unresolved (infeasible, degenerate) go to ``rest(indices) -> BatchResult`` (the
+    generic path) and keep its answers, statuses and per-sample marks."""
+    h_scaled = h[None, :] / scale[:, None]
+    fast = solve_equality_qp(P, P_inv, A, b / scale[:, None], G, h_scaled)
+    x = to_world_wrenches(np.nan_to_num(fast.z), yaw) * scale[:, None]
+    violation = np.maximum(_rows_times(np.nan_to_num(fast.z), G.T) - h_scaled, 0.0).max(axis=1)
+    status = np.full(scale.size, Status.OK, dtype=np.int8)
+    per_sample = np.zeros(scale.size, dtype=bool)
+    left = np.flatnonzero(~fast.resolved)
+    if left.size:
+        other = rest(left)
+        x[left], status[left], violation[left] = other.x, other.status, other.violation
+        per_sample[left] = other.per_sample
+    return BatchResult(x, status, np.where(np.isfinite(violation), violation, 0.0), per_sample)

@@ -23,11 +23,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..qp import DEFAULT_SOLVER, ContactQP
-from ..qp.batch import BatchResult
 from ..qp.contact_qp import equilibrium_rows
-from ..qp.sole_frame import solve_weighted_min_norm, to_sole_columns, to_world_wrenches
+from ..qp.sole_frame import solve_sole_frame_chunk, to_sole_columns
 from ..registry import register
-from ..solution import Status
 from ..strategy import StrategyError
 from ..wrench_cone import contact_inequalities, sole_inequalities
 
@@ -69,20 +67,11 @@ class MinNorm(ContactQP):
         if self._backend.kind != "batched":
             return super()._solve_chunk(problem, contacts, samples)
         samples = np.arange(problem.n_samples) if samples is None else samples
-        scale = problem.force[samples, 2]
         A, b = equilibrium_rows(problem, samples, contacts)
         yaw = problem.contact_yaw[np.ix_(samples, contacts)]
         G, h = sole_inequalities(problem, contacts, min_normal_force=self.min_normal_force)
         weights = np.tile([self.force_weight] * 3 + [self.moment_weight] * 3, contacts.size)
-        fast = solve_weighted_min_norm(weights, to_sole_columns(A, yaw), b / scale[:, None], G,
-                                       h[None, :] / scale[:, None])
-        x = to_world_wrenches(np.nan_to_num(fast.z), yaw) * scale[:, None]
-        violation = np.maximum(fast.z @ G.T - h[None, :] / scale[:, None], 0.0).max(axis=1)
-        status = np.full(samples.size, Status.OK, dtype=np.int8)
-        per_sample = np.zeros(samples.size, dtype=bool)
-        left = np.flatnonzero(~fast.resolved)
-        if left.size:  # the generic batched path, then its per-sample solver
-            rest = super()._solve_chunk(problem, contacts, samples[left])
-            x[left], status[left], violation[left] = rest.x, rest.status, rest.violation
-            per_sample[left] = rest.per_sample
-        return BatchResult(x, status, np.where(np.isfinite(violation), violation, 0.0), per_sample)
+        return solve_sole_frame_chunk(weights, 1.0 / weights, to_sole_columns(A, yaw), b, G, h, yaw,
+                                      problem.force[samples, 2],
+                                      lambda left: super(MinNorm, self)._solve_chunk(
+                                          problem, contacts, samples[left]))
