@@ -14,8 +14,8 @@ which is one batched linear solve for all samples whose W has the same number of
 rows (each sample gathers its own rows: ``rows`` (S, k) indices), so a round costs a
 handful of batched solves however many distinct active sets the samples have. The
 first guess is the active set of the first sample (solved by the dense solver);
-consecutive samples of a gait mostly share it, and a wrong guess is improved by
-batched primal-dual steps. Every batched answer is accepted only where the KKT conditions hold
+consecutive samples of a gait mostly share it. A wrong guess is improved by batched
+steps of the dual active-set method (:func:`_dual_step`), which cannot cycle. Every batched answer is accepted only where the KKT conditions hold
 for that sample:
 
 - primal feasibility   ``max(G z - h) <= primal_tol``,
@@ -139,16 +139,53 @@ def _kkt_group(P, q, G, h, rows: np.ndarray, tol: KKTTolerance, P_inv=None):
     return z, l_full, ok
 
 
-def _improved_guess(violation, lam, guess, tol: KKTTolerance) -> np.ndarray:
-    """One primal-dual active-set step per sample: drop the rows with negative
-    multipliers; if none, add the most violated row (``violation`` = G z - h)."""
-    new = guess & ~(lam < -tol.dual)
-    dropped = (new != guess).any(axis=1)
+def _dual_step(violation, lam, guess, current, ascending, tol: KKTTolerance):
+    """One step per sample of the dual active-set method of Goldfarb & Idnani (1983), on
+    samples whose KKT solve with the rows ``guess`` (S, r) was not accepted; ``lam`` are
+    its multipliers, ``violation`` its ``G z - h``. Returns the new ``(guess, current,
+    ascending, stalled)``.
+
+    ``current`` (S, r) are the multipliers of the sample's present dual-feasible point
+    (``ascending``): the solution with its active rows held, all multipliers >= 0, and
+    the row being added (in ``guess``) partly relaxed. Along the way to the solution of
+    ``guess`` the multipliers move linearly, ``current + t (lam - current)``:
+
+    - if some go negative (``lam_j < 0``), the step stops at the first that reaches
+      zero, ``t = current_j / (current_j - lam_j)``, and that row leaves the guess
+      (partial step; the row being added stays);
+    - otherwise the guess's solution is the new point (full step) and the most violated
+      row joins the guess.
+
+    A guess that is not dual feasible and not reached this way (a seed from another
+    sample with a negative multiplier) restarts the method from no active rows, whose
+    solution is always dual feasible. ``stalled`` marks samples with nothing left to do
+    (no negative multiplier, no violated row, yet not accepted: a singular or
+    inaccurate KKT solve); they go to the dense solver."""
+    new_guess, new_current, new_ascending = guess.copy(), current.copy(), ascending.copy()
+    negative = guess & (lam < -tol.dual)
+    has_negative = negative.any(axis=1)
+    restart = ~ascending & has_negative
+    new_guess[restart] = False
+    new_current[restart] = 0.0
+    partial = np.flatnonzero(ascending & has_negative)
+    if partial.size:
+        c, l = current[partial], lam[partial]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(negative[partial], c / (c - l), np.inf)
+        block = np.argmin(t, axis=1)
+        step = t[np.arange(partial.size), block][:, None]
+        moved = np.where(guess[partial], c + step * (l - c), 0.0)
+        moved[np.arange(partial.size), block] = 0.0
+        new_current[partial] = np.maximum(moved, 0.0)
+        new_guess[partial, block] = False
+    full = ~has_negative
+    new_current[full] = np.where(guess[full] & np.isfinite(lam[full]), np.maximum(lam[full], 0.0), 0.0)
+    new_ascending[full] = True
     violation = np.where(np.isfinite(violation) & ~guess, violation, -np.inf)
     worst = np.argmax(violation, axis=1)
-    add = ~dropped & (violation[np.arange(len(violation)), worst] > tol.primal)
-    new[np.flatnonzero(add), worst[add]] = True
-    return new
+    add = full & (violation[np.arange(len(violation)), worst] > tol.primal)
+    new_guess[np.flatnonzero(add), worst[add]] = True
+    return new_guess, new_current, new_ascending, full & ~add
 
 
 def group_rows(masks: np.ndarray):
@@ -211,7 +248,7 @@ class _ReducedQP:
 
 
 def solve_active_set(P, q, G, h, *, tol: KKTTolerance = KKTTolerance(), max_rounds: int = 32,
-                     max_steps: int = 6) -> ActiveSetResult:
+                     max_steps: int = 16) -> ActiveSetResult:
     """Solve every sample (shapes (S, n, n), (S, n), (S, r, n), (S, r)); see the module
     docstring. A sample whose guess fails takes up to ``max_steps`` batched primal-dual
     steps (drop negative multipliers, add the most violated row) before the dense
@@ -221,7 +258,7 @@ def solve_active_set(P, q, G, h, *, tol: KKTTolerance = KKTTolerance(), max_roun
 
 
 def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
-                      max_steps: int = 6) -> ActiveSetResult:
+                      max_steps: int = 16) -> ActiveSetResult:
     """The batched rounds of the module docstring over ``s`` samples with ``n`` unknowns
     and ``r`` inequality rows. ``kernel`` provides ``kkt(members, rows) -> (z, l, ok)``
     (batched KKT solve and check of the samples ``members``, each with as many active
@@ -235,6 +272,8 @@ def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
     batched = np.zeros(s, dtype=bool)
     given_up = np.zeros(s, dtype=bool)
     guess = np.zeros((s, r), dtype=bool)
+    current = np.zeros((s, r))  # multipliers of the dual method's present point
+    ascending = np.zeros(s, dtype=bool)  # the guess is a step of the dual method
     steps = np.zeros(s, dtype=int)
     dense = 0
 
@@ -269,9 +308,11 @@ def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
             active[done] = pending_guess[group[ok]]
             resolved[done] = batched[done] = True
             if wrong.size:
-                guess[wrong] = _improved_guess(kernel.violation(wrong, zg[~ok]), lg[~ok],
-                                               guess[wrong], tol)
+                guess[wrong], current[wrong], ascending[wrong], stalled = _dual_step(
+                    kernel.violation(wrong, zg[~ok]), lg[~ok], guess[wrong], current[wrong],
+                    ascending[wrong], tol)
                 steps[wrong] += 1
+                steps[wrong[stalled]] = max_steps
         stuck = np.flatnonzero(~resolved & ~given_up & (steps >= max_steps))
         if stuck.size:
             for i in stuck[np.r_[True, np.diff(stuck) > 1]]:
@@ -280,7 +321,7 @@ def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
             again = stuck[~resolved[stuck] & ~given_up[stuck]]
             source = _nearest_previous(resolved)[again]
             guess[again] = active[source]
-            steps[again] = 0
+            current[again], ascending[again], steps[again] = 0.0, False, 0
     for i in np.flatnonzero(~resolved & ~given_up):  # rounds exhausted
         dense_at(i)
     return ActiveSetResult(z, lam, resolved, batched, rounds, dense)

@@ -146,7 +146,7 @@ class _EqualityQP:
 
 
 def solve_equality_qp(P, P_inv, A, b, G, h, *, tol: KKTTolerance = KKTTolerance(),
-                      max_rounds: int = 32, max_steps: int = 6) -> ActiveSetResult:
+                      max_rounds: int = 32, max_steps: int = 16) -> ActiveSetResult:
     """Minimise ``1/2 x'P_s x`` subject to ``A_s x = b_s`` and ``G x <= h_s`` for every
     sample s: ``P``, ``P_inv`` (m,) (a shared diagonal and its inverse) or (S, m, m)
     positive definite, ``A`` (S, e, m) full row rank, ``b`` (S, e), ``G`` (r, m) shared,
@@ -157,7 +157,7 @@ def solve_equality_qp(P, P_inv, A, b, G, h, *, tol: KKTTolerance = KKTTolerance(
 
 
 def solve_weighted_min_norm(weights, A, b, G, h, *, tol: KKTTolerance = KKTTolerance(),
-                            max_rounds: int = 32, max_steps: int = 6) -> ActiveSetResult:
+                            max_rounds: int = 32, max_steps: int = 16) -> ActiveSetResult:
     """:func:`solve_equality_qp` with ``P = diag(weights)``, ``weights`` (m,) > 0."""
     weights = np.asarray(weights, dtype=float)
     return solve_equality_qp(weights, 1.0 / weights, A, b, G, h, tol=tol, max_rounds=max_rounds,

@@ -49,10 +49,12 @@ from ..problem import line_of_action_point
 from ..qp import DEFAULT_SOLVER, ContactQP
 from ..equilibrium import equilibrium_residual
 from ..qp.contact_qp import equilibrium_rows, skew
+from ..qp.low_rank import identity_plus_gram, identity_plus_gram_inverse
+from ..qp.sole_frame import solve_sole_frame_chunk, to_sole_columns
 from ..registry import register
 from ..solution import Solution, Status
 from ..strategy import StrategyError
-from ..wrench_cone import contact_inequalities
+from ..wrench_cone import contact_inequalities, sole_inequalities
 
 
 @register
@@ -95,7 +97,9 @@ class CopInFoot(ContactQP):
         self.net_moment_tolerance = None if net_moment_tolerance is None else float(net_moment_tolerance)
         self._set_solver(solver)
 
-    def _objective(self, problem, samples, contacts):
+    def _cost_rows(self, problem, samples, contacts):
+        """Rows ``U`` (S, 2 n [+1], 6 n) of the ankle-torque and pressure-ratio terms:
+        the objective is ``1/2 (||U x||^2 + wrench_weight ||x||^2)`` (hard equilibrium)."""
         n, s_count = contacts.size, samples.size
         m = 6 * n
         ankles = problem.ankle_points[np.ix_(samples, contacts)]
@@ -115,8 +119,13 @@ class CopInFoot(ContactQP):
             ratio[:, 0, 2] = 1.0 - share
             ratio[:, 0, 8] = -share
             rows.append(np.sqrt(self.pressure_ratio_weight) * ratio)
-        rows.append(np.broadcast_to(np.sqrt(self.wrench_weight) * np.eye(m), (s_count, m, m)))
-        C = np.concatenate(rows, axis=1)
+        return np.concatenate(rows, axis=1)
+
+    def _objective(self, problem, samples, contacts):
+        m = 6 * contacts.size
+        U = self._cost_rows(problem, samples, contacts)
+        C = np.concatenate([U, np.broadcast_to(np.sqrt(self.wrench_weight) * np.eye(m),
+                                               (samples.size, m, m))], axis=1)
         d = np.zeros(C.shape[:2])
         if self.net_wrench_weight is not None:
             A, b = equilibrium_rows(problem, samples, contacts)
@@ -124,6 +133,25 @@ class CopInFoot(ContactQP):
             C = np.concatenate([C, root * A], axis=1)
             d = np.concatenate([d, root * b], axis=1)
         return C, d
+
+    def _solve_chunk(self, problem, contacts, samples=None):
+        """On the ``batched`` backend with hard equilibrium: the sole-frame kernel with
+        ``P = wrench_weight I + U^T U`` per sample, inverted by Woodbury
+        (:mod:`grfdist.qp.low_rank`); otherwise, and for the samples it leaves, the
+        generic path."""
+        if self._backend.kind != "batched" or self.net_wrench_weight is not None:
+            return super()._solve_chunk(problem, contacts, samples)
+        samples = np.arange(problem.n_samples) if samples is None else samples
+        A, b = equilibrium_rows(problem, samples, contacts)
+        yaw = problem.contact_yaw[np.ix_(samples, contacts)]
+        G, h = sole_inequalities(problem, contacts, cop_margin=self.cop_margin,
+                                 min_normal_force=self.min_normal_force)
+        U = to_sole_columns(self._cost_rows(problem, samples, contacts), yaw)
+        return solve_sole_frame_chunk(identity_plus_gram(self.wrench_weight, U),
+                                      identity_plus_gram_inverse(self.wrench_weight, U),
+                                      to_sole_columns(A, yaw), b, G, h, yaw, problem.force[samples, 2],
+                                      lambda left: super(CopInFoot, self)._solve_chunk(
+                                          problem, contacts, samples[left]))
 
     def _equalities(self, problem, samples, contacts):
         if self.net_wrench_weight is None:

@@ -50,7 +50,9 @@ not meet the constraints, so its ratio would understate the optimum).
 (no solver). Status ``inadmissible`` where the optimum exceeds a foot's friction
 coefficient (the strategy minimises friction, it does not bound it).
 
-``solver`` picks the QP backend of step 1 (:mod:`grfdist.qp.backends`). The conic
+``solver`` picks the QP backend of step 1 (:mod:`grfdist.qp.backends`); on the
+``batched`` backend step 1 is solved in sole-frame variables (:mod:`grfdist.qp.sole_frame`),
+and the samples that kernel leaves take the generic batched path. The conic
 step always runs through a parametrised cvxpy problem (built once per contact
 count), with the conic solver named by ``solver="cvxpy:clarabel"`` /
 ``"cvxpy:scs"`` and Clarabel otherwise; its answer is projected back onto the
@@ -69,7 +71,8 @@ from ..qp.contact_qp import equilibrium_rows
 from ..registry import register
 from ..solution import Status
 from ..strategy import SolvedArrays, StrategyError
-from ..wrench_cone import contact_inequalities
+from ..qp.sole_frame import solve_sole_frame_chunk, to_sole_columns
+from ..wrench_cone import contact_inequalities, sole_inequalities
 from .min_norm import weighted_norm_rows
 
 #: largest friction coefficient the bisection of step 2 searches up to
@@ -170,6 +173,24 @@ class MinFriction(ContactQP):
     def _inequalities(self, problem, samples, contacts):
         return contact_inequalities(problem, samples, contacts, blocks=("cop",),
                                     min_normal_force=self.min_normal_force)
+
+    def _solve_chunk(self, problem, contacts, samples=None):
+        """Step 1 on the ``batched`` backend: the sole-frame kernel (the weights are the
+        same for the components of a force and of a moment, the CoP rows are shared in
+        the sole frame; :mod:`grfdist.qp.sole_frame`); the samples it leaves take the
+        generic path."""
+        if self._backend.kind != "batched":
+            return super()._solve_chunk(problem, contacts, samples)
+        samples = np.arange(problem.n_samples) if samples is None else samples
+        A, b = parallel_split_rows(problem, samples, contacts)
+        yaw = problem.contact_yaw[np.ix_(samples, contacts)]
+        G, h = sole_inequalities(problem, contacts, blocks=("cop",),
+                                 min_normal_force=self.min_normal_force)
+        weights = np.tile([self.force_weight] * 3 + [self.moment_weight] * 3, contacts.size)
+        return solve_sole_frame_chunk(weights, 1.0 / weights, to_sole_columns(A, yaw), b, G, h, yaw,
+                                      problem.force[samples, 2],
+                                      lambda left: super(MinFriction, self)._solve_chunk(
+                                          problem, contacts, samples[left]))
 
     def _solve(self, problem) -> SolvedArrays:
         wrenches, status, violation, per_sample = self._solve_wrenches(problem)
