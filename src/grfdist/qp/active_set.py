@@ -13,9 +13,9 @@ KKT system
 which is one batched linear solve for all samples whose W has the same number of
 rows (each sample gathers its own rows: ``rows`` (S, k) indices), so a round costs a
 handful of batched solves however many distinct active sets the samples have. The
-first guess is the active set of the first sample (solved by the dense solver);
-consecutive samples of a gait mostly share it. A wrong guess is improved by batched
-steps of the dual active-set method (:func:`_dual_step`), which cannot cycle. Every batched answer is accepted only where the KKT conditions hold
+first guess is no active row (most samples of a gait need none, and that solve is the
+cheapest); a wrong guess is improved by batched steps of the dual active-set method
+(:func:`_dual_step`), which cannot cycle. Every batched answer is accepted only where the KKT conditions hold
 for that sample:
 
 - primal feasibility   ``max(G z - h) <= primal_tol``,
@@ -290,9 +290,7 @@ def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
         active[i] = lam[i] > 0
         resolved[i] = True
 
-    if s:
-        dense_at(0)
-        guess[:] = active[0]
+    ascending[:] = True  # the first guess, no active rows, starts the dual method
     rounds = 0
     while rounds < max_rounds:
         pending = np.flatnonzero(~resolved & ~given_up)

@@ -17,10 +17,8 @@ With the active rows W, the KKT system
 
     P x + A^T mu + G_W^T l = 0,   A x = b,   G_W x = h_W
 
-is solved through ``E = [A; G_W]``: ``(E P^-1 E^T) nu = -(b, h_W)``,
-``x = -P^-1 E^T nu``, where ``A P^-1 A^T`` and ``A P^-1 G^T`` are formed once per
-sample and ``G P^-1 G^T`` once for all (diagonal P) or ``P^-1 G^T`` once per sample
-(dense P, ``G_W P^-1 G_W^T`` then gathered per round). Each answer is accepted only
+is solved with the equalities taken out once per sample (:class:`_EqualityQP`): a
+k x k solve per sample and round for k active rows. Each answer is accepted only
 where the KKT conditions hold (``|A x - b|``, ``max(G x - h)``, ``min(l)``;
 stationarity holds by construction); the rounds, guesses and the dense fallback (DAQP
 with the equalities) are those of :func:`grfdist.qp.active_set.active_set_rounds`.
@@ -77,49 +75,46 @@ def _rows_times(X: np.ndarray, M: np.ndarray) -> np.ndarray:
 class _EqualityQP:
     """Kernel: ``min 1/2 x'P_i x`` s.t. ``A_i x = b_i``, ``G x <= h_i`` (G shared). ``P``
     and ``P_inv`` are the diagonal (m,) of a shared P and its inverse, or per-sample
-    matrices (S, m, m)."""
+    matrices (S, m, m).
+
+    The equalities are taken out once per sample: with ``K = (A P^-1 A^T)^-1``,
+    ``x_eq = P^-1 A^T K b`` is the optimum without inequalities and
+    ``Q = P^-1 - P^-1 A^T K A P^-1`` the inverse Hessian on ``A x = 0``. Active rows W
+    then give ``(G_W Q G_W^T) l = G_W x_eq - h_W`` and ``x = x_eq - Q G_W^T l``: a k x k
+    solve for k active rows (none when W is empty), with ``Q G^T`` formed once."""
 
     def __init__(self, P, P_inv, A, b, G, h, tol: KKTTolerance):
-        self.P, self.P_inv, self.A, self.b, self.G, self.h, self.tol = P, P_inv, A, b, G, h, tol
+        self.P, self.A, self.b, self.G, self.h, self.tol = P, A, b, G, h, tol
         s, e, m = A.shape
         r = G.shape[0]
         self.diagonal = P_inv.ndim == 1
+        AP = A * P_inv if self.diagonal else A @ P_inv  # A P^-1 (P symmetric)
+        K = np.linalg.inv(AP @ np.swapaxes(A, 1, 2))  # (S, e, e)
+        KAP = K @ AP
+        Q = -(np.swapaxes(AP, 1, 2) @ KAP)
         if self.diagonal:
-            self.AP = A * P_inv  # A P^-1
-            self.GPG = (G * P_inv) @ G.T  # (r, r), shared
+            idx = np.arange(m)
+            Q[:, idx, idx] += P_inv
         else:
-            self.AP = A @ P_inv  # P symmetric: (P^-1 A^T)^T
-            self.PG = _rows_times(P_inv.reshape(s * m, m), G.T).reshape(s, m, r)  # P^-1 G^T
-        self.APA = self.AP @ np.swapaxes(A, 1, 2)  # (S, e, e)
-        self.APG = _rows_times(self.AP.reshape(s * e, m), G.T).reshape(s, e, r)  # (S, e, r)
+            Q += P_inv
+        self.x_eq = rmatvec(KAP, b)  # P^-1 A^T K b
+        self.QG = _rows_times(Q.reshape(s * m, m), G.T).reshape(s, m, r)  # Q G^T
+        self.slack = _rows_times(self.x_eq, G.T) - h  # G x_eq - h
 
     def kkt(self, members, rows):
-        every = members.size == len(self.b)
-        pick = slice(None) if every else members
-        A, b, h = self.A[pick], self.b[pick], self.h[pick]
-        e, k = b.shape[1], rows.shape[1]
-        Gw = self.G[rows]  # (S, k, m)
-        M = np.empty((len(b), e + k, e + k))
-        M[:, :e, :e] = self.APA[pick]
-        cross = gather_columns(self.APG[pick], rows)
-        M[:, :e, e:] = cross
-        M[:, e:, :e] = np.swapaxes(cross, 1, 2)
-        if self.diagonal:
-            M[:, e:, e:] = self.GPG[rows[:, :, None], rows[:, None, :]]
+        pick = slice(None) if members.size == len(self.b) else members
+        A, b, h, x_eq = self.A[pick], self.b[pick], self.h[pick], self.x_eq[pick]
+        if rows.shape[1]:
+            QGw = gather_columns(self.QG[pick], rows)  # (S, m, k)
+            l_w = solve_each(self.G[rows] @ QGw, np.take_along_axis(self.slack[pick], rows, axis=1))
+            x = x_eq - matvec(QGw, l_w)
         else:
-            PGw = gather_columns(self.PG[pick], rows)  # (S, m, k)
-            M[:, e:, e:] = Gw @ PGw
-        rhs = -np.concatenate([b, np.take_along_axis(h, rows, axis=1)], axis=1)
-        nu = solve_each(M, rhs)
-        if self.diagonal:
-            x = -self.P_inv * (rmatvec(A, nu[:, :e]) + rmatvec(Gw, nu[:, e:]))
-        else:
-            x = -(rmatvec(self.AP[pick], nu[:, :e]) + matvec(PGw, nu[:, e:]))
-        lam = scatter(nu[:, e:], rows, h.shape[1])
+            l_w, x = np.zeros((len(b), 0)), np.array(x_eq)
+        lam = scatter(l_w, rows, h.shape[1])
         with np.errstate(invalid="ignore"):
             primal = (_rows_times(x, self.G.T) - h).max(axis=1, initial=-np.inf)
             equality = np.abs(matvec(A, x) - b).max(axis=1)
-            dual = nu[:, e:].min(axis=1, initial=np.inf)
+            dual = l_w.min(axis=1, initial=np.inf)
             tol = self.tol
             ok = (primal <= tol.primal) & (equality <= tol.primal) & (dual >= -tol.dual)
         return x, lam, ok & np.isfinite(x).all(axis=1)
