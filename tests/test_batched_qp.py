@@ -144,7 +144,7 @@ def test_sole_frame_path_matches_dense_solves_of_the_same_qp():
     h_s = np.broadcast_to(h, (150, h.size)) / scale
     result = solve_weighted_min_norm(w, A, b / scale, G, h_s)
     assert result.resolved.all() and result.batched.mean() > 0.9
-    kernel = _EqualityQP(w, 1.0 / w, A, b / scale, G, h_s, KKTTolerance())
+    kernel = _EqualityQP(w, A, b / scale, G, h_s, KKTTolerance(), P_inv=1.0 / w)
     for i in range(0, 150, 7):
         x, _ = kernel.dense(i)
         np.testing.assert_allclose(result.z[i], x, rtol=1e-8, atol=1e-10)

@@ -10,8 +10,7 @@ sample) and only the equality rows ``A_s = A blockdiag(R)`` and the objective
 - diagonal and shared, ``P = diag(w)`` with weights that are the same for the three
   force and the three moment components of a contact (rotation invariant):
   ``min_norm``, ``min_friction``'s parallel splits;
-- per sample, dense, with its inverse given (``cop_in_foot``: see
-  :mod:`grfdist.qp.low_rank`).
+- per sample, dense (``cop_in_foot``: ankle-torque and pressure-ratio rows).
 
 With the active rows W, the KKT system
 
@@ -33,7 +32,7 @@ from .active_set import (ActiveSetResult, KKTTolerance, active_set_rounds, gathe
 from .batch import BatchResult
 from ..solution import Status
 
-__all__ = ["solve_equality_qp", "solve_sole_frame_chunk", "solve_weighted_min_norm", "to_sole_columns",
+__all__ = ["sole_frame_reduction", "solve_equality_qp", "solve_sole_frame_chunk", "solve_weighted_min_norm", "to_sole_columns",
            "to_world_wrenches"]
 
 
@@ -77,28 +76,36 @@ class _EqualityQP:
     and ``P_inv`` are the diagonal (m,) of a shared P and its inverse, or per-sample
     matrices (S, m, m).
 
-    The equalities are taken out once per sample: with ``K = (A P^-1 A^T)^-1``,
-    ``x_eq = P^-1 A^T K b`` is the optimum without inequalities and
-    ``Q = P^-1 - P^-1 A^T K A P^-1`` the inverse Hessian on ``A x = 0``. Active rows W
-    then give ``(G_W Q G_W^T) l = G_W x_eq - h_W`` and ``x = x_eq - Q G_W^T l``: a k x k
-    solve for k active rows (none when W is empty), with ``Q G^T`` formed once."""
+    The equalities are taken out once per sample: ``x_eq`` is the optimum without
+    inequalities and ``Q`` the inverse Hessian on ``A x = 0``, either from a null-space
+    basis ``reduction = (x0, Z)`` (``A x0 = b``, ``A Z = 0``) as ``Q = Z (Z'PZ)^-1 Z'``,
+    ``x_eq = x0 - Q P x0``, or from ``P_inv`` as ``Q = P^-1 - P^-1 A'KAP^-1``,
+    ``x_eq = P^-1 A'K b`` with ``K = (A P^-1 A')^-1``. Active rows W then give
+    ``(G_W Q G_W') l = G_W x_eq - h_W`` and ``x = x_eq - Q G_W' l``: a k x k solve for
+    k active rows (none when W is empty), with ``Q G'`` formed once."""
 
-    def __init__(self, P, P_inv, A, b, G, h, tol: KKTTolerance):
+    def __init__(self, P, A, b, G, h, tol: KKTTolerance, *, P_inv=None, reduction=None):
         self.P, self.A, self.b, self.G, self.h, self.tol = P, A, b, G, h, tol
         s, e, m = A.shape
         r = G.shape[0]
-        self.diagonal = P_inv.ndim == 1
-        AP = A * P_inv if self.diagonal else A @ P_inv  # A P^-1 (P symmetric)
-        K = np.linalg.inv(AP @ np.swapaxes(A, 1, 2))  # (S, e, e)
-        KAP = K @ AP
-        Q = -(np.swapaxes(AP, 1, 2) @ KAP)
-        if self.diagonal:
-            idx = np.arange(m)
-            Q[:, idx, idx] += P_inv
+        self.diagonal = P.ndim == 1
+        if reduction is not None:
+            x0, Z = reduction
+            PZ = P[:, None] * Z if self.diagonal else P @ Z
+            ZR = Z @ np.linalg.inv(np.swapaxes(Z, 1, 2) @ PZ)  # Z (Z'PZ)^-1
+            Q = ZR @ np.swapaxes(Z, 1, 2)
+            self.x_eq = x0 - matvec(ZR, rmatvec(PZ, x0))
         else:
-            Q += P_inv
-        self.x_eq = rmatvec(KAP, b)  # P^-1 A^T K b
-        self.QG = _rows_times(Q.reshape(s * m, m), G.T).reshape(s, m, r)  # Q G^T
+            AP = A * P_inv if self.diagonal else A @ P_inv  # A P^-1 (P symmetric)
+            KAP = np.linalg.inv(AP @ np.swapaxes(A, 1, 2)) @ AP
+            Q = -(np.swapaxes(AP, 1, 2) @ KAP)
+            if self.diagonal:
+                idx = np.arange(m)
+                Q[:, idx, idx] += P_inv
+            else:
+                Q += P_inv
+            self.x_eq = rmatvec(KAP, b)
+        self.QG = _rows_times(Q.reshape(s * m, m), G.T).reshape(s, m, r)  # Q G'
         self.slack = _rows_times(self.x_eq, G.T) - h  # G x_eq - h
 
     def kkt(self, members, rows):
@@ -140,13 +147,19 @@ class _EqualityQP:
         return np.asarray(x, dtype=float), np.maximum(np.asarray(info["lam"])[e:], 0.0)
 
 
-def solve_equality_qp(P, P_inv, A, b, G, h, *, tol: KKTTolerance = KKTTolerance(),
-                      max_rounds: int = 32, max_steps: int = 16) -> ActiveSetResult:
+def solve_equality_qp(P, A, b, G, h, *, P_inv=None, reduction=None,
+                      tol: KKTTolerance = KKTTolerance(), max_rounds: int = 32,
+                      max_steps: int = 16) -> ActiveSetResult:
     """Minimise ``1/2 x'P_s x`` subject to ``A_s x = b_s`` and ``G x <= h_s`` for every
-    sample s: ``P``, ``P_inv`` (m,) (a shared diagonal and its inverse) or (S, m, m)
-    positive definite, ``A`` (S, e, m) full row rank, ``b`` (S, e), ``G`` (r, m) shared,
-    ``h`` (S, r). ``ActiveSetResult.z`` holds ``x``."""
-    kernel = _EqualityQP(P, P_inv, A, b, np.asarray(G, dtype=float), h, tol)
+    sample s: ``P`` (m,) (a shared diagonal) or (S, m, m) positive definite, ``A``
+    (S, e, m) full row rank, ``b`` (S, e), ``G`` (r, m) shared, ``h`` (S, r). The
+    equalities are taken out by the null-space basis ``reduction = (x0, Z)`` ((S, m),
+    (S, m, m - e)) when given, else with ``P_inv`` (the inverse of ``P``, same shape).
+    ``ActiveSetResult.z`` holds ``x``."""
+    if (P_inv is None) == (reduction is None):
+        raise ValueError("solve_equality_qp needs exactly one of P_inv and reduction")
+    kernel = _EqualityQP(P, A, b, np.asarray(G, dtype=float), h, tol, P_inv=P_inv,
+                         reduction=reduction)
     return active_set_rounds(kernel, b.shape[0], A.shape[2], G.shape[0], max_rounds=max_rounds,
                              max_steps=max_steps)
 
@@ -155,21 +168,36 @@ def solve_weighted_min_norm(weights, A, b, G, h, *, tol: KKTTolerance = KKTToler
                             max_rounds: int = 32, max_steps: int = 16) -> ActiveSetResult:
     """:func:`solve_equality_qp` with ``P = diag(weights)``, ``weights`` (m,) > 0."""
     weights = np.asarray(weights, dtype=float)
-    return solve_equality_qp(weights, 1.0 / weights, A, b, G, h, tol=tol, max_rounds=max_rounds,
-                             max_steps=max_steps)
+    return solve_equality_qp(weights, A, b, G, h, P_inv=1.0 / weights, tol=tol,
+                             max_rounds=max_rounds, max_steps=max_steps)
 
 
-def solve_sole_frame_chunk(P, P_inv, A, b, G, h, yaw, scale, rest) -> BatchResult:
+def sole_frame_reduction(x0: np.ndarray, Z: np.ndarray, yaw: np.ndarray):
+    """A null-space pair ``(x0, Z)`` of world-frame equalities (S, 6 n), (S, 6 n, f) as
+    the pair of the same equalities on sole-frame wrenches: ``blockdiag(R^T) x0``,
+    ``blockdiag(R^T) Z``."""
+    x0_s = to_sole_columns(x0[:, None, :], yaw)[:, 0, :]
+    Z_s = np.swapaxes(to_sole_columns(np.swapaxes(Z, 1, 2), yaw), 1, 2)
+    return x0_s, Z_s
+
+
+def solve_sole_frame_chunk(P, A, b, G, h, yaw, scale, rest, *, P_inv=None,
+                           reduction=None) -> BatchResult:
     """BatchResult (world-frame wrenches, N and N m) of one chunk of samples solved in
-    sole-frame variables: ``P``, ``P_inv``, ``A`` (S, e, m) and ``G`` (r, m) act on the
-    sole-frame wrenches, ``b`` (S, e) and ``h`` (r,) are in physical units and divided by
+    sole-frame variables by :func:`solve_equality_qp`: ``P``, ``A`` (S, e, m), ``G``
+    (r, m) and ``P_inv`` or ``reduction`` act on the sole-frame wrenches; ``b`` (S, e),
+    ``h`` (r,) and the ``x0`` of ``reduction`` are in physical units and divided by
     ``scale`` (S,) (the normal load) here; ``yaw`` (S, n). The samples the kernel leaves
     unresolved (infeasible, degenerate) go to ``rest(indices) -> BatchResult`` (the
     generic path) and keep its answers, statuses and per-sample marks."""
     h_scaled = h[None, :] / scale[:, None]
-    fast = solve_equality_qp(P, P_inv, A, b / scale[:, None], G, h_scaled)
-    x = to_world_wrenches(np.nan_to_num(fast.z), yaw) * scale[:, None]
-    violation = np.maximum(_rows_times(np.nan_to_num(fast.z), G.T) - h_scaled, 0.0).max(axis=1)
+    if reduction is not None:
+        reduction = (reduction[0] / scale[:, None], reduction[1])
+    fast = solve_equality_qp(P, A, b / scale[:, None], G, h_scaled, P_inv=P_inv,
+                             reduction=reduction)
+    z = np.nan_to_num(fast.z)
+    x = to_world_wrenches(z, yaw) * scale[:, None]
+    violation = np.maximum(_rows_times(z, G.T) - h_scaled, 0.0).max(axis=1)
     status = np.full(scale.size, Status.OK, dtype=np.int8)
     per_sample = np.zeros(scale.size, dtype=bool)
     left = np.flatnonzero(~fast.resolved)

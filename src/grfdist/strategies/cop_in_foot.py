@@ -48,9 +48,8 @@ from .closed_form import segment_share
 from ..problem import line_of_action_point
 from ..qp import DEFAULT_SOLVER, ContactQP
 from ..equilibrium import equilibrium_residual
-from ..qp.contact_qp import equilibrium_rows, skew
-from ..qp.low_rank import identity_plus_gram, identity_plus_gram_inverse
-from ..qp.sole_frame import solve_sole_frame_chunk, to_sole_columns
+from ..qp.contact_qp import equilibrium_null_space, equilibrium_rows, skew
+from ..qp.sole_frame import sole_frame_reduction, solve_sole_frame_chunk, to_sole_columns
 from ..registry import register
 from ..solution import Solution, Status
 from ..strategy import StrategyError
@@ -135,10 +134,11 @@ class CopInFoot(ContactQP):
         return C, d
 
     def _solve_chunk(self, problem, contacts, samples=None):
-        """On the ``batched`` backend with hard equilibrium: the sole-frame kernel with
-        ``P = wrench_weight I + U^T U`` per sample, inverted by Woodbury
-        (:mod:`grfdist.qp.low_rank`); otherwise, and for the samples it leaves, the
-        generic path."""
+        """On the ``batched`` backend with hard equilibrium: the sole-frame kernel
+        (:mod:`grfdist.qp.sole_frame`) with ``P = wrench_weight I + U'U`` per sample (the
+        cone rows are shared in the sole frame, the equilibrium is taken out by its
+        closed-form null space); otherwise, and for the samples it leaves, the generic
+        path. The soft ``net_wrench_weight`` mode always takes the generic path."""
         if self._backend.kind != "batched" or self.net_wrench_weight is not None:
             return super()._solve_chunk(problem, contacts, samples)
         samples = np.arange(problem.n_samples) if samples is None else samples
@@ -147,11 +147,13 @@ class CopInFoot(ContactQP):
         G, h = sole_inequalities(problem, contacts, cop_margin=self.cop_margin,
                                  min_normal_force=self.min_normal_force)
         U = to_sole_columns(self._cost_rows(problem, samples, contacts), yaw)
-        return solve_sole_frame_chunk(identity_plus_gram(self.wrench_weight, U),
-                                      identity_plus_gram_inverse(self.wrench_weight, U),
-                                      to_sole_columns(A, yaw), b, G, h, yaw, problem.force[samples, 2],
-                                      lambda left: super(CopInFoot, self)._solve_chunk(
-                                          problem, contacts, samples[left]))
+        P = np.swapaxes(U, 1, 2) @ U  # wrench_weight I + U'U
+        idx = np.arange(P.shape[1])
+        P[:, idx, idx] += self.wrench_weight
+        return solve_sole_frame_chunk(
+            P, to_sole_columns(A, yaw), b, G, h, yaw, problem.force[samples, 2],
+            lambda left: super(CopInFoot, self)._solve_chunk(problem, contacts, samples[left]),
+            reduction=sole_frame_reduction(*equilibrium_null_space(A, b), yaw))
 
     def _equalities(self, problem, samples, contacts):
         if self.net_wrench_weight is None:

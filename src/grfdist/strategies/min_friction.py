@@ -187,10 +187,10 @@ class MinFriction(ContactQP):
         G, h = sole_inequalities(problem, contacts, blocks=("cop",),
                                  min_normal_force=self.min_normal_force)
         weights = np.tile([self.force_weight] * 3 + [self.moment_weight] * 3, contacts.size)
-        return solve_sole_frame_chunk(weights, 1.0 / weights, to_sole_columns(A, yaw), b, G, h, yaw,
-                                      problem.force[samples, 2],
-                                      lambda left: super(MinFriction, self)._solve_chunk(
-                                          problem, contacts, samples[left]))
+        return solve_sole_frame_chunk(
+            weights, to_sole_columns(A, yaw), b, G, h, yaw, problem.force[samples, 2],
+            lambda left: super(MinFriction, self)._solve_chunk(problem, contacts, samples[left]),
+            P_inv=1.0 / weights)
 
     def _solve(self, problem) -> SolvedArrays:
         wrenches, status, violation, per_sample = self._solve_wrenches(problem)
