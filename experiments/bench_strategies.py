@@ -19,16 +19,23 @@ Targets on the 2-core reference machine: QP strategies on their default backend
     python experiments/bench_strategies.py                  # full run (several minutes)
     python experiments/bench_strategies.py --samples 2000 --repeats 1   # quick look
     python experiments/bench_strategies.py --samples 100000 --repeats 5 --strategy pseudo_inverse
-    python experiments/bench_strategies.py --fast-path      # batched path vs DAQP, T x N grid
+    python experiments/bench_strategies.py --fast-path      # batched paths vs DAQP
+    python experiments/bench_strategies.py --fast-path --sizes 10000 --repeats 5 --strategy cop_in_foot
 
-``--fast-path``: for T = 1e3, 1e4, 1e5 samples and N = 2 (this trajectory) and N = 4
-(a trotting quadruped's gait, repeated), ``min_norm`` through per-sample DAQP via
-qpsolvers (``daqp``), DAQP called directly (``daqp-raw``) and the batched active-set
-path (``batched``, and ``batched:2`` processes), all in one run: median us per sample,
-the ratio batched / raw DAQP, how many samples the batched path left to the per-sample
-solver, and the largest force deviation from ``daqp`` relative to the sample's largest
-force. Target: batched <= 10 us per sample at T = 1e4, N = 2, at least 3x faster than
-raw DAQP, cost linear in T.
+``--fast-path``: the strategies with a batched kernel (``min_norm``, ``cop_in_foot``,
+``min_friction``; ``--strategy`` picks some) on three trajectories: the walk above
+(N = 2), random independent double-support samples (N = 2: feet, yaws, ZMP inside
+the soles and CoM accelerations drawn at random, no two samples alike; see
+:func:`random_double_support`) and a trotting quadruped's gait, repeated (N = 4, not
+for ``cop_in_foot``, which takes at most two feet), for T = 1e3, 1e4, 1e5
+(``--sizes``). Each row solves the same problem through per-sample DAQP via qpsolvers
+(``daqp``), DAQP called directly (``daqp-raw``) and the batched path (``batched``, and
+``batched:2`` processes), interleaved ``--repeats`` times, and prints the median us
+per sample of each, the ratio batched / raw DAQP of those medians, how many samples
+the batched path left to the per-sample solver, the largest force deviation from
+``daqp`` relative to the sample's largest force, and whether all statuses agree.
+Targets: batched at least 3x faster than raw DAQP (ratio <= 0.33) at T = 1e4 on the
+walk and the random samples, cost linear in T.
 """
 
 from __future__ import annotations
@@ -100,31 +107,73 @@ def quadruped_trajectory(n_samples: int) -> Problem:
         names=base.names, mass=base.mass, time=0.01 * np.arange(n_samples))
 
 
-def fast_path(repeats: int, sizes=(1000, 10000, 100000)) -> None:
+def random_double_support(n_samples: int, seed: int = 0) -> Problem:
+    """Independent random double-support samples: left foot at x in [-0.3, 0.3], y in
+    [0.06, 0.25] m, right foot mirrored, yaws in [-0.4, 0.4] rad; the ZMP a random
+    convex combination of a point inside each sole (within 70 % of its size); CoM
+    height in [0.4, 1.0] m, CoM acceleration in [-2, 2] x [-1.5, 1.5] x [-3, 3] m/s^2
+    and the CoM placed on the line of action through the ZMP."""
+    rng = np.random.default_rng(seed)
+    u = lambda lo, hi, *shape: rng.uniform(lo, hi, size=(n_samples,) + shape)
+    feet = np.zeros((n_samples, 2, 3))
+    feet[:, 0, :2] = np.column_stack([u(-0.3, 0.3), u(0.06, 0.25)])
+    feet[:, 1, :2] = np.column_stack([u(-0.3, 0.3), u(-0.25, -0.06)])
+    yaw = u(-0.4, 0.4, 2)
+    half_length, half_width = 0.11, 0.05
+    local = np.stack([u(-0.7, 0.7, 2) * half_length, u(-0.7, 0.7, 2) * half_width], axis=-1)
+    c, s = np.cos(yaw), np.sin(yaw)
+    inner = feet[..., :2] + np.stack([c * local[..., 0] - s * local[..., 1],
+                                      s * local[..., 0] + c * local[..., 1]], axis=-1)
+    share = u(0.1, 0.9)[:, None]
+    zmp = share * inner[:, 0] + (1.0 - share) * inner[:, 1]
+    height = u(0.4, 1.0)
+    acc = np.column_stack([u(-2.0, 2.0), u(-1.5, 1.5), u(-3.0, 3.0)])
+    com_xy = zmp + height[:, None] * acc[:, :2] / (acc[:, 2:] + 9.81)
+    return Problem.from_arrays(
+        mass=60.0, com=np.column_stack([com_xy, height]), com_acc=acc, contact_positions=feet,
+        contact_yaw=yaw, support=np.ones((n_samples, 2), dtype=bool), half_length=half_length,
+        half_width=half_width, friction=0.8, ankle_offset=[[0.0, 0.0, 0.05]] * 2,
+        names=("L", "R"), time=0.01 * np.arange(n_samples))
+
+
+FAST_PATH_STRATEGIES = ("min_norm", "cop_in_foot", "min_friction")
+
+
+def fast_path(repeats: int, sizes=(1000, 10000, 100000), strategies=FAST_PATH_STRATEGIES) -> None:
     """The ``--fast-path`` table (see the module docstring)."""
     backends = ("daqp", "daqp-raw", "batched", "batched:2")
-    print(f"min_norm, {repeats} repeat(s), median us per sample; deviation = max over samples of "
+    print(f"{repeats} repeat(s), median us per sample; deviation = max over samples of "
           "|f - f_daqp| / max |f_daqp|")
-    header = (f"{'N':>2} {'T':>7} " + "".join(f"{b:>11}" for b in backends)
-              + f"{'batched/raw':>13}{'per-sample':>12}{'max dev':>10}")
+    header = (f"{'strategy':<14}{'trajectory':<8}{'N':>2} {'T':>7} " + "".join(f"{b:>11}" for b in backends)
+              + f"{'batched/raw':>13}{'per-sample':>12}{'max dev':>10}{'statuses':>10}")
     print(header)
     print("-" * len(header))
-    for n_contacts, build in ((2, walking_trajectory), (4, quadruped_trajectory)):
-        for size in sizes:
-            problem = build(size)
-            times, sols = {}, {}
-            for _ in range(repeats):  # interleaved, so load changes hit every backend alike
-                for b in backends:
-                    sol = grfdist.solve(problem, "min_norm", solver=b)
-                    times.setdefault(b, []).append(sol.us_per_sample)
-                    sols[b] = sol
-            med = {b: statistics.median(v) for b, v in times.items()}
-            ref = sols["daqp"].forces
-            scale = np.abs(ref).max(axis=(1, 2))
-            dev = (np.abs(sols["batched"].forces - ref).max(axis=(1, 2)) / scale).max()
-            left = int(sols["batched"].extras["per_sample"].sum())
-            print(f"{n_contacts:>2} {size:>7} " + "".join(f"{med[b]:>11.2f}" for b in backends)
-                  + f"{med['batched'] / med['daqp-raw']:>13.2f}{left:>12d}{dev:>10.1e}", flush=True)
+    trajectories = (("walk", 2, walking_trajectory), ("random", 2, random_double_support),
+                    ("trot", 4, quadruped_trajectory))
+    for name in strategies:
+        for label, n_contacts, build in trajectories:
+            if n_contacts > (grfdist.strategy_class(name).max_contacts or n_contacts):
+                continue
+            for size in sizes:
+                problem = build(size)
+                times, sols = {}, {}
+                for _ in range(repeats):  # interleaved, so load changes hit every backend alike
+                    for b in backends:
+                        with warnings.catch_warnings():
+                            warnings.simplefilter("ignore")
+                            sol = grfdist.solve(problem, name, solver=b)
+                        times.setdefault(b, []).append(sol.us_per_sample)
+                        sols[b] = sol
+                med = {b: statistics.median(v) for b, v in times.items()}
+                ref = sols["daqp"].forces
+                scale = np.abs(ref).max(axis=(1, 2))
+                dev = (np.abs(sols["batched"].forces - ref).max(axis=(1, 2)) / scale).max()
+                left = int(sols["batched"].extras["per_sample"].sum())
+                same = all(np.array_equal(sols[b].status, sols["daqp"].status) for b in backends)
+                print(f"{name:<14}{label:<8}{n_contacts:>2} {size:>7} "
+                      + "".join(f"{med[b]:>11.2f}" for b in backends)
+                      + f"{med['batched'] / med['daqp-raw']:>13.2f}{left:>12d}{dev:>10.1e}"
+                      + f"{'equal' if same else 'DIFFER':>10}", flush=True)
 
 
 def main(argv=None) -> int:
@@ -137,12 +186,23 @@ def main(argv=None) -> int:
     parser.add_argument("--strategy", action="append", metavar="NAME",
                         help="benchmark only this strategy (repeatable; default: all)")
     parser.add_argument("--fast-path", action="store_true",
-                        help="only the batched-path table over T = 1e3, 1e4, 1e5 and N = 2, 4")
+                        help="only the batched-path table (walk, random samples, trot; T = --sizes)")
+    parser.add_argument("--sizes", default="1000,10000,100000",
+                        help="comma-separated trajectory lengths of --fast-path")
     args = parser.parse_args(argv)
     if args.samples < 1 or args.repeats < 1:
         parser.error("--samples and --repeats must be positive")
     if args.fast_path:
-        fast_path(args.repeats)
+        try:
+            sizes = tuple(int(v) for v in args.sizes.split(","))
+        except ValueError:
+            parser.error(f"--sizes must be comma-separated integers, got {args.sizes!r}")
+        if min(sizes) < 1:
+            parser.error("--sizes must be positive")
+        unknown = set(args.strategy or ()) - set(FAST_PATH_STRATEGIES)
+        if unknown:
+            parser.error(f"--fast-path covers {', '.join(FAST_PATH_STRATEGIES)}; not {', '.join(sorted(unknown))}")
+        fast_path(args.repeats, sizes, tuple(args.strategy or FAST_PATH_STRATEGIES))
         return 0
 
     problem = walking_trajectory(args.samples)
