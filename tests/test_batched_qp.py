@@ -12,7 +12,7 @@ from grfdist.qp import resolve_solver
 from grfdist.qp.active_set import KKTTolerance, _dense_solve, solve_active_set
 from states import double_support_states, problem_from_states
 
-QP_STRATEGIES = ["min_norm", "cop_in_foot"]
+QP_STRATEGIES = ["min_norm", "cop_in_foot", "min_friction"]
 
 
 def _relative_force_gap(a, b):
@@ -148,3 +148,133 @@ def test_sole_frame_path_matches_dense_solves_of_the_same_qp():
     for i in range(0, 150, 7):
         x, _ = kernel.dense(i)
         np.testing.assert_allclose(result.z[i], x, rtol=1e-8, atol=1e-10)
+
+
+def _tilted_ankle_problem(n=240, seed=3):
+    """Independent double-support samples (no two alike), ankles offset from the sole
+    centres in x and y as well as z (an ankle lever with all three components), feet
+    turned by random yaws and a demand with tangential force and free moment."""
+    rng = np.random.default_rng(seed)
+    feet = np.zeros((n, 2, 3))
+    feet[:, 0, :2] = np.column_stack([rng.uniform(-0.2, 0.2, n), rng.uniform(0.08, 0.2, n)])
+    feet[:, 1, :2] = np.column_stack([rng.uniform(-0.2, 0.2, n), rng.uniform(-0.2, -0.08, n)])
+    share = rng.uniform(0.1, 0.9, n)[:, None]
+    zmp = share * feet[:, 0, :2] + (1 - share) * feet[:, 1, :2] + rng.normal(0, 0.02, (n, 2))
+    acc = np.column_stack([rng.uniform(-2.5, 2.5, n), rng.uniform(-2, 2, n), rng.uniform(-2, 2, n)])
+    height = rng.uniform(0.6, 0.9, n)
+    com = np.column_stack([zmp + height[:, None] * acc[:, :2] / (acc[:, 2:] + 9.81), height])
+    return grfdist.Problem.from_arrays(
+        mass=60.0, com=com, com_acc=acc, angmom_rate=rng.normal(0, 2, (n, 3)),
+        contact_positions=feet, contact_yaw=rng.uniform(-0.5, 0.5, (n, 2)),
+        support=np.ones((n, 2), bool), half_length=0.11, half_width=0.05, friction=0.6,
+        ankle_offset=[[0.03, 0.01, 0.06], [-0.02, -0.015, 0.05]], time=np.arange(n) * 0.01)
+
+
+@pytest.mark.parametrize("name", QP_STRATEGIES)
+def test_independent_samples_with_many_active_sets(name):
+    """Samples unrelated to their neighbours: the active sets vary from sample to sample
+    (the dual steps of the batched rounds have to find each one), same answers."""
+    problem = _tilted_ankle_problem()
+    fast, dense = _assert_same(problem, name)
+    if name == "cop_in_foot":  # the friction pyramid and the yaw rows engage in many ways
+        from grfdist.wrench_cone import world_wrench_cone
+        cone = world_wrench_cone(0.6 / np.sqrt(2), 0.11, 0.05, problem.contact_yaw)
+        wrench = np.concatenate([fast.forces, fast.moments], axis=-1)  # moments about the CoP
+        assert len(cone) == problem.n_samples and (fast.status == Status.OK).mean() > 0.9
+
+
+@pytest.mark.parametrize("name", QP_STRATEGIES)
+def test_single_support_samples(name):
+    """Single support only, one foot then the other, with one sample whose ZMP leaves the
+    sole (infeasible): the same answers and statuses as per-sample DAQP."""
+    n = 60
+    problem = _sweeping_problem(n=n, outside=[20])
+    support = np.zeros((n, 2), bool)
+    support[:30, 0] = support[30:, 1] = True
+    com = problem.com.copy()
+    com[:, :2] = problem.contact_positions[np.arange(n), np.where(support[:, 0], 0, 1), :2]
+    com[:, 0] += 0.02 * np.sin(np.arange(n))
+    com[20, 1] += 0.5
+    one_foot = grfdist.Problem.from_arrays(
+        mass=60.0, com=com, com_acc=problem.com_acc * 0.2, contact_positions=problem.contact_positions,
+        contact_yaw=problem.contact_yaw, support=support, half_length=0.11, half_width=0.05,
+        friction=0.7, time=problem.time)
+    fast, dense = _assert_same(one_foot, name)
+    assert fast.status[20] == Status.INFEASIBLE and (fast.status != Status.INFEASIBLE).sum() == n - 1
+
+
+def test_cop_in_foot_margin_and_minimum_normal_force_rows_engage():
+    """cop_margin shrinks every cone row and min_normal_force adds a bound per foot: both
+    take part in the batched active sets."""
+    problem = _sweeping_problem()
+    params = dict(cop_margin=0.02, min_normal_force=60.0)
+    fast, dense = _assert_same(problem, "cop_in_foot", **params)
+    fz = fast.forces[..., 2][fast.status == Status.OK]
+    assert (np.abs(fz - 60.0) < 1e-6).any()  # the bound is active somewhere
+    margin = grfdist.cop_margin(problem, fast.cops)[fast.status == Status.OK]
+    assert (np.abs(margin - 0.02) < 1e-9).any()  # a shrunk CoP edge is active somewhere
+
+
+def test_cop_in_foot_soft_mode_takes_the_generic_path():
+    """With net_wrench_weight the objective has the demand in it; the sole-frame kernel
+    is not used, and the generic batched path still equals DAQP."""
+    problem = _sweeping_problem(n=120, outside=[30])
+    fast = grfdist.solve(problem, "cop_in_foot", solver="batched", net_wrench_weight=1e4)
+    dense = grfdist.solve(problem, "cop_in_foot", solver="daqp", net_wrench_weight=1e4)
+    np.testing.assert_array_equal(fast.status, dense.status)
+    assert _relative_force_gap(fast, dense) <= 1e-8
+
+
+def test_sole_frame_kernel_with_per_sample_hessians():
+    """The kernel with a dense P per sample, equalities taken out by a null-space basis
+    or by P^-1, against DAQP on the very QP it solves."""
+    from grfdist.qp.sole_frame import _EqualityQP, solve_equality_qp
+    rng = np.random.default_rng(5)
+    s, m, e, r = 200, 10, 3, 16
+    U = rng.normal(size=(s, 4, m))
+    P = np.swapaxes(U, 1, 2) @ U + 1e-2 * np.eye(m)
+    A = rng.normal(size=(s, e, m))
+    G = rng.normal(size=(r, m))
+    inside = rng.normal(scale=2.0, size=(s, m))  # a feasible point of each sample
+    b = (A @ inside[..., None])[..., 0]
+    h = inside @ G.T + rng.uniform(0.05, 0.5, size=(s, r))
+    # a null-space pair of A (by SVD and least squares, independent of the kernel)
+    _, _, vt = np.linalg.svd(A)
+    Z = np.swapaxes(vt[:, e:, :], 1, 2)
+    x0 = np.stack([np.linalg.lstsq(A[i], b[i], rcond=None)[0] for i in range(s)])
+    by_basis = solve_equality_qp(P, A, b, G, h, reduction=(x0, Z))
+    by_inverse = solve_equality_qp(P, A, b, G, h, P_inv=np.linalg.inv(P))
+    assert by_basis.resolved.all() and by_inverse.resolved.all()
+    # a row that depends on the active ones (here often: seven free variables, optima
+    # with up to seven active rows) sends the sample to the dense solver
+    assert by_basis.batched.mean() > 0.3 and by_inverse.batched.mean() > 0.3
+    assert len(np.unique(by_basis.multipliers > 0, axis=0)) >= 5  # several active sets
+    kernel = _EqualityQP(P, A, b, G, h, KKTTolerance(), P_inv=np.linalg.inv(P))
+    for i in range(0, s, 9):
+        x, _ = kernel.dense(i)
+        np.testing.assert_allclose(by_basis.z[i], x, rtol=1e-8, atol=1e-9)
+        np.testing.assert_allclose(by_inverse.z[i], x, rtol=1e-8, atol=1e-9)
+    with pytest.raises(ValueError, match="exactly one"):
+        solve_equality_qp(P, A, b, G, h)
+
+
+def test_dual_steps_reach_optima_with_many_active_rows():
+    """From no active rows, the batched dual steps reach optima with up to five active
+    rows on nearly every sample, without the dense solver."""
+    from grfdist.qp.active_set import solve_active_set
+    rng = np.random.default_rng(7)
+    s, n, r = 500, 6, 30
+    a = rng.normal(size=(s, n, n))
+    P = a @ np.swapaxes(a, 1, 2) + np.eye(n)
+    q = rng.normal(scale=4.0, size=(s, n))
+    G = rng.normal(size=(s, r, n))
+    h = np.ones((s, r))
+    result = solve_active_set(P, q, G, h)
+    assert result.resolved.all()
+    counts = (result.multipliers > 0).sum(axis=1)
+    assert counts.max() >= 4 and (counts >= 3).sum() >= 50
+    assert result.dense_solves <= 0.02 * s
+    tol = KKTTolerance()
+    for i in range(0, s, 23):
+        z, _ = _dense_solve(P[i], q[i], G[i], h[i], tol)
+        np.testing.assert_allclose(result.z[i], z, rtol=1e-8, atol=1e-10)

@@ -134,7 +134,9 @@ def _kkt_group(P, q, G, h, rows: np.ndarray, tol: KKTTolerance, P_inv=None):
         primal = (matvec(G, z) - h).max(axis=1, initial=-np.inf)
         stationarity = np.abs(matvec(P, z) + gradient).max(axis=1)
         dual = lam_w.min(axis=1, initial=np.inf)
-        ok = (primal <= tol.primal) & (dual >= -tol.dual) & (stationarity <= tol.stationarity)
+        sound = stationarity <= tol.stationarity  # else a (nearly) singular solve
+        l_full[~sound] = np.nan
+        ok = (primal <= tol.primal) & (dual >= -tol.dual) & sound
     ok &= np.isfinite(z).all(axis=1)
     return z, l_full, ok
 
@@ -158,9 +160,13 @@ def _dual_step(violation, lam, guess, current, ascending, tol: KKTTolerance):
 
     A guess that is not dual feasible and not reached this way (a seed from another
     sample with a negative multiplier) restarts the method from no active rows, whose
-    solution is always dual feasible. ``stalled`` marks samples with nothing left to do
-    (no negative multiplier, no violated row, yet not accepted: a singular or
-    inaccurate KKT solve); they go to the dense solver."""
+    solution is always dual feasible. ``stalled`` marks samples this cannot go on with:
+    multipliers that are not finite (the kernel's sign of a singular or unsound solve:
+    the added row depends on the active ones, where the method would need a pure dual
+    step) or nothing left to do (no negative multiplier, no violated row, yet not
+    accepted); they go to the dense solver."""
+    broken = ~np.isfinite(np.where(guess, lam, 0.0)).all(axis=1)
+    lam = np.where(broken[:, None], 0.0, lam)
     new_guess, new_current, new_ascending = guess.copy(), current.copy(), ascending.copy()
     negative = guess & (lam < -tol.dual)
     has_negative = negative.any(axis=1)
@@ -185,7 +191,7 @@ def _dual_step(violation, lam, guess, current, ascending, tol: KKTTolerance):
     worst = np.argmax(violation, axis=1)
     add = full & (violation[np.arange(len(violation)), worst] > tol.primal)
     new_guess[np.flatnonzero(add), worst[add]] = True
-    return new_guess, new_current, new_ascending, full & ~add
+    return new_guess, new_current, new_ascending, (full & ~add) | broken
 
 
 def group_rows(masks: np.ndarray):

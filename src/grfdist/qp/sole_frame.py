@@ -27,8 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .active_set import (ActiveSetResult, KKTTolerance, active_set_rounds, gather_columns, matvec,
-                         rmatvec, scatter, solve_each)
+from .active_set import (ActiveSetResult, KKTTolerance, active_set_rounds, matvec, rmatvec, scatter,
+                         solve_each)
 from .batch import BatchResult
 from ..solution import Status
 
@@ -82,7 +82,7 @@ class _EqualityQP:
     ``x_eq = x0 - Q P x0``, or from ``P_inv`` as ``Q = P^-1 - P^-1 A'KAP^-1``,
     ``x_eq = P^-1 A'K b`` with ``K = (A P^-1 A')^-1``. Active rows W then give
     ``(G_W Q G_W') l = G_W x_eq - h_W`` and ``x = x_eq - Q G_W' l``: a k x k solve for
-    k active rows (none when W is empty), with ``Q G'`` formed once."""
+    k active rows (none when W is empty), with ``G Q`` formed once."""
 
     def __init__(self, P, A, b, G, h, tol: KKTTolerance, *, P_inv=None, reduction=None):
         self.P, self.A, self.b, self.G, self.h, self.tol = P, A, b, G, h, tol
@@ -105,25 +105,37 @@ class _EqualityQP:
             else:
                 Q += P_inv
             self.x_eq = rmatvec(KAP, b)
-        self.QG = _rows_times(Q.reshape(s * m, m), G.T).reshape(s, m, r)  # Q G'
+        # G Q (S, r, m), row by row: Q is symmetric, so its rows are those of (Q G')'
+        self.GQ = np.ascontiguousarray(np.swapaxes(
+            _rows_times(Q.reshape(s * m, m), G.T).reshape(s, m, r), 1, 2))
         self.slack = _rows_times(self.x_eq, G.T) - h  # G x_eq - h
 
     def kkt(self, members, rows):
-        pick = slice(None) if members.size == len(self.b) else members
+        every = members.size == len(self.b)
+        pick = slice(None) if every else members
         A, b, h, x_eq = self.A[pick], self.b[pick], self.h[pick], self.x_eq[pick]
-        if rows.shape[1]:
-            QGw = gather_columns(self.QG[pick], rows)  # (S, m, k)
-            l_w = solve_each(self.G[rows] @ QGw, np.take_along_axis(self.slack[pick], rows, axis=1))
-            x = x_eq - matvec(QGw, l_w)
+        k = rows.shape[1]
+        if k > A.shape[2] - A.shape[1]:  # more active rows than free variables: dependent
+            l_w, x = np.full((len(b), k), np.nan), np.full(x_eq.shape, np.nan)
+        elif k:
+            at = (np.arange(len(b)) if every else members)[:, None]
+            GQw = self.GQ[at, rows]  # (S, k, m)
+            l_w = solve_each(GQw @ np.swapaxes(self.G[rows], 1, 2), self.slack[at, rows])
+            x = x_eq - rmatvec(GQw, l_w)
         else:
             l_w, x = np.zeros((len(b), 0)), np.array(x_eq)
         lam = scatter(l_w, rows, h.shape[1])
         with np.errstate(invalid="ignore"):
-            primal = (_rows_times(x, self.G.T) - h).max(axis=1, initial=-np.inf)
+            if rows.shape[1]:
+                primal = (_rows_times(x, self.G.T) - h).max(axis=1, initial=-np.inf)
+            else:  # x = x_eq
+                primal = self.slack[pick].max(axis=1, initial=-np.inf)
             equality = np.abs(matvec(A, x) - b).max(axis=1)
             dual = l_w.min(axis=1, initial=np.inf)
             tol = self.tol
-            ok = (primal <= tol.primal) & (equality <= tol.primal) & (dual >= -tol.dual)
+            sound = equality <= tol.primal  # else a (nearly) singular solve: no multipliers
+            lam[~sound] = np.nan
+            ok = (primal <= tol.primal) & sound & (dual >= -tol.dual)
         return x, lam, ok & np.isfinite(x).all(axis=1)
 
     def violation(self, members, x):
