@@ -37,9 +37,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["ActiveSetResult", "KKTTolerance", "active_set_rounds", "gather_columns", "gather_rows",
-           "group_counts", "group_rows", "matvec", "rmatvec", "scatter", "solve_active_set",
-           "solve_each"]
+__all__ = ["DEPENDENT_PIVOT", "ActiveSetResult", "KKTTolerance", "active_set_rounds", "gather_columns",
+           "gather_rows", "group_counts", "group_rows", "matvec", "rmatvec", "scatter",
+           "solve_active_set", "solve_each", "spd_inverse"]
 
 
 def matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -59,6 +59,35 @@ def solve_each(M: np.ndarray, rhs: np.ndarray) -> np.ndarray:
             return np.full(rhs.shape, np.nan)
         half = len(rhs) // 2
         return np.concatenate([solve_each(M[:half], rhs[:half]), solve_each(M[half:], rhs[half:])])
+
+
+#: pivots of :func:`spd_inverse` below this share of their matrix's diagonal entry mean
+#: a row (nearly) dependent on the rows before it
+DEPENDENT_PIVOT = 1e-12
+
+
+def spd_inverse(M: np.ndarray) -> np.ndarray:
+    """Inverses (S, k, k) of symmetric positive definite matrices ``M`` (S, k, k) by
+    Gauss-Jordan sweeps without pivoting (stable for positive definite matrices),
+    vectorised over the samples: k steps of a few array operations instead of one
+    LAPACK call per matrix. A matrix with a pivot below :data:`DEPENDENT_PIVOT` times its
+    diagonal entry (a singular or nearly singular one) comes back NaN."""
+    A = np.ascontiguousarray(np.moveaxis(M, 0, -1), dtype=float)  # (k, k, S): long inner loops
+    k = A.shape[0]
+    singular = np.zeros(A.shape[2], dtype=bool)
+    diagonal = np.array([A[p, p] for p in range(k)])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for p in range(k):
+            singular |= ~(A[p, p] > DEPENDENT_PIVOT * diagonal[p])
+            d = 1.0 / A[p, p]
+            col = A[:, p].copy()
+            row = A[p] * d
+            A -= col[:, None, :] * row[None, :, :]
+            A[p] = row
+            A[:, p] = -col * d
+            A[p, p] = d
+    A[:, :, singular] = np.nan
+    return np.ascontiguousarray(np.moveaxis(A, -1, 0))
 
 
 def gather_rows(M: np.ndarray, rows: np.ndarray) -> np.ndarray:

@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from .active_set import (ActiveSetResult, KKTTolerance, active_set_rounds, matvec, rmatvec, scatter,
-                         solve_each)
+                         spd_inverse)
 from .batch import BatchResult
 from ..solution import Status
 
@@ -92,12 +92,12 @@ class _EqualityQP:
         if reduction is not None:
             x0, Z = reduction
             PZ = P[:, None] * Z if self.diagonal else P @ Z
-            ZR = Z @ np.linalg.inv(np.swapaxes(Z, 1, 2) @ PZ)  # Z (Z'PZ)^-1
+            ZR = Z @ spd_inverse(np.swapaxes(Z, 1, 2) @ PZ)  # Z (Z'PZ)^-1
             Q = ZR @ np.swapaxes(Z, 1, 2)
             self.x_eq = x0 - matvec(ZR, rmatvec(PZ, x0))
         else:
             AP = A * P_inv if self.diagonal else A @ P_inv  # A P^-1 (P symmetric)
-            KAP = np.linalg.inv(AP @ np.swapaxes(A, 1, 2)) @ AP
+            KAP = spd_inverse(AP @ np.swapaxes(A, 1, 2)) @ AP
             Q = -(np.swapaxes(AP, 1, 2) @ KAP)
             if self.diagonal:
                 idx = np.arange(m)
@@ -105,9 +105,7 @@ class _EqualityQP:
             else:
                 Q += P_inv
             self.x_eq = rmatvec(KAP, b)
-        # G Q (S, r, m), row by row: Q is symmetric, so its rows are those of (Q G')'
-        self.GQ = np.ascontiguousarray(np.swapaxes(
-            _rows_times(Q.reshape(s * m, m), G.T).reshape(s, m, r), 1, 2))
+        self.GQ = G @ Q  # (S, r, m)
         self.slack = _rows_times(self.x_eq, G.T) - h  # G x_eq - h
 
     def kkt(self, members, rows):
@@ -120,7 +118,7 @@ class _EqualityQP:
         elif k:
             at = (np.arange(len(b)) if every else members)[:, None]
             GQw = self.GQ[at, rows]  # (S, k, m)
-            l_w = solve_each(GQw @ np.swapaxes(self.G[rows], 1, 2), self.slack[at, rows])
+            l_w = matvec(spd_inverse(GQw @ np.swapaxes(self.G[rows], 1, 2)), self.slack[at, rows])
             x = x_eq - rmatvec(GQw, l_w)
         else:
             l_w, x = np.zeros((len(b), 0)), np.array(x_eq)
