@@ -144,7 +144,7 @@ def test_sole_frame_path_matches_dense_solves_of_the_same_qp():
     h_s = np.broadcast_to(h, (150, h.size)) / scale
     result = solve_weighted_min_norm(w, A, b / scale, G, h_s)
     assert result.resolved.all() and result.batched.mean() > 0.9
-    kernel = _EqualityQP(w, A, b / scale, G, h_s, KKTTolerance(), P_inv=1.0 / w)
+    kernel = _EqualityQP(w, (A, b / scale), G, h_s, KKTTolerance(), P_inv=1.0 / w)
     for i in range(0, 150, 7):
         x, _ = kernel.dense(i)
         np.testing.assert_allclose(result.z[i], x, rtol=1e-8, atol=1e-10)
@@ -242,20 +242,20 @@ def test_sole_frame_kernel_with_per_sample_hessians():
     _, _, vt = np.linalg.svd(A)
     Z = np.swapaxes(vt[:, e:, :], 1, 2)
     x0 = np.stack([np.linalg.lstsq(A[i], b[i], rcond=None)[0] for i in range(s)])
-    by_basis = solve_equality_qp(P, A, b, G, h, reduction=(x0, Z))
-    by_inverse = solve_equality_qp(P, A, b, G, h, P_inv=np.linalg.inv(P))
+    by_basis = solve_equality_qp(P, (A, b), G, h, reduction=(x0, Z))
+    by_inverse = solve_equality_qp(P, (A, b), G, h, P_inv=np.linalg.inv(P))
     assert by_basis.resolved.all() and by_inverse.resolved.all()
     # a row that depends on the active ones (here often: seven free variables, optima
     # with up to seven active rows) sends the sample to the dense solver
     assert by_basis.batched.mean() > 0.3 and by_inverse.batched.mean() > 0.3
     assert len(np.unique(by_basis.multipliers > 0, axis=0)) >= 5  # several active sets
-    kernel = _EqualityQP(P, A, b, G, h, KKTTolerance(), P_inv=np.linalg.inv(P))
+    kernel = _EqualityQP(P, (A, b), G, h, KKTTolerance(), P_inv=np.linalg.inv(P))
     for i in range(0, s, 9):
         x, _ = kernel.dense(i)
         np.testing.assert_allclose(by_basis.z[i], x, rtol=1e-8, atol=1e-9)
         np.testing.assert_allclose(by_inverse.z[i], x, rtol=1e-8, atol=1e-9)
     with pytest.raises(ValueError, match="exactly one"):
-        solve_equality_qp(P, A, b, G, h)
+        solve_equality_qp(P, (A, b), G, h)
 
 
 def test_dual_steps_reach_optima_with_many_active_rows():

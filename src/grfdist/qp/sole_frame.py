@@ -30,10 +30,11 @@ import numpy as np
 from .active_set import (ActiveSetResult, KKTTolerance, active_set_rounds, matvec, rmatvec, scatter,
                          spd_inverse)
 from .batch import BatchResult
+from .contact_qp import equilibrium_rows, skew
 from ..solution import Status
 
-__all__ = ["sole_frame_reduction", "solve_equality_qp", "solve_sole_frame_chunk", "solve_weighted_min_norm", "to_sole_columns",
-           "to_world_wrenches"]
+__all__ = ["sole_equilibrium_null_space", "sole_equilibrium_rows", "solve_equality_qp",
+           "solve_sole_frame_chunk", "solve_weighted_min_norm", "to_sole_columns", "to_world_wrenches"]
 
 
 def to_sole_columns(M: np.ndarray, yaw: np.ndarray) -> np.ndarray:
@@ -73,29 +74,39 @@ def _rows_times(X: np.ndarray, M: np.ndarray) -> np.ndarray:
 
 class _EqualityQP:
     """Kernel: ``min 1/2 x'P_i x`` s.t. ``A_i x = b_i``, ``G x <= h_i`` (G shared). ``P``
-    and ``P_inv`` are the diagonal (m,) of a shared P and its inverse, or per-sample
-    matrices (S, m, m).
+    is the diagonal (m,) of a shared P or per-sample matrices (S, m, m).
 
     The equalities are taken out once per sample: ``x_eq`` is the optimum without
     inequalities and ``Q`` the inverse Hessian on ``A x = 0``, either from a null-space
     basis ``reduction = (x0, Z)`` (``A x0 = b``, ``A Z = 0``) as ``Q = Z (Z'PZ)^-1 Z'``,
-    ``x_eq = x0 - Q P x0``, or from ``P_inv`` as ``Q = P^-1 - P^-1 A'KAP^-1``,
-    ``x_eq = P^-1 A'K b`` with ``K = (A P^-1 A')^-1``. Active rows W then give
-    ``(G_W Q G_W') l = G_W x_eq - h_W`` and ``x = x_eq - Q G_W' l``: a k x k solve for
-    k active rows (none when W is empty), with ``G Q`` formed once."""
+    ``x_eq = x0 - Q P x0``, or from ``P_inv`` (the inverse of P, same shape) as
+    ``Q = P^-1 - P^-1 A'KAP^-1``, ``x_eq = P^-1 A'K b`` with ``K = (A P^-1 A')^-1``.
+    Active rows W then give ``(G_W Q G_W') l = G_W x_eq - h_W`` and
+    ``x = x_eq - Q G_W' l``: a k x k solve for k active rows (none when W is empty),
+    with ``G Q`` formed once.
 
-    def __init__(self, P, A, b, G, h, tol: KKTTolerance, *, P_inv=None, reduction=None):
-        self.P, self.A, self.b, self.G, self.h, self.tol = P, A, b, G, h, tol
-        s, e, m = A.shape
-        r = G.shape[0]
+    ``equalities`` is ``(A, b)`` ((S, e, m), (S, e)) or, with ``reduction``, may be a
+    function ``i -> (A_i, b_i)``: then only the dense solver asks for rows, and ``A x = b``
+    holds by construction (``A Z = 0``); with ``(A, b)`` it is checked as well."""
+
+    def __init__(self, P, equalities, G, h, tol: KKTTolerance, *, P_inv=None, reduction=None):
+        if (P_inv is None) == (reduction is None):
+            raise ValueError("the sole-frame kernel needs exactly one of P_inv and reduction")
+        self.P, self.G, self.h, self.tol = P, G, h, tol
+        self.arrays = not callable(equalities)
+        self.equalities = equalities
+        s, m, r = h.shape[0], G.shape[1], G.shape[0]
         self.diagonal = P.ndim == 1
         if reduction is not None:
             x0, Z = reduction
+            self.free = Z.shape[2]
             PZ = P[:, None] * Z if self.diagonal else P @ Z
             ZR = Z @ spd_inverse(np.swapaxes(Z, 1, 2) @ PZ)  # Z (Z'PZ)^-1
             Q = ZR @ np.swapaxes(Z, 1, 2)
             self.x_eq = x0 - matvec(ZR, rmatvec(PZ, x0))
         else:
+            A, b = equalities
+            self.free = m - A.shape[1]
             AP = A * P_inv if self.diagonal else A @ P_inv  # A P^-1 (P symmetric)
             KAP = spd_inverse(AP @ np.swapaxes(A, 1, 2)) @ AP
             Q = -(np.swapaxes(AP, 1, 2) @ KAP)
@@ -109,31 +120,34 @@ class _EqualityQP:
         self.slack = _rows_times(self.x_eq, G.T) - h  # G x_eq - h
 
     def kkt(self, members, rows):
-        every = members.size == len(self.b)
+        every = members.size == len(self.h)
         pick = slice(None) if every else members
-        A, b, h, x_eq = self.A[pick], self.b[pick], self.h[pick], self.x_eq[pick]
+        h, x_eq = self.h[pick], self.x_eq[pick]
         k = rows.shape[1]
-        if k > A.shape[2] - A.shape[1]:  # more active rows than free variables: dependent
-            l_w, x = np.full((len(b), k), np.nan), np.full(x_eq.shape, np.nan)
+        if k > self.free:  # more active rows than free variables: dependent
+            l_w, x = np.full((len(h), k), np.nan), np.full(x_eq.shape, np.nan)
         elif k:
-            at = (np.arange(len(b)) if every else members)[:, None]
+            at = (np.arange(len(h)) if every else members)[:, None]
             GQw = self.GQ[at, rows]  # (S, k, m)
+            # NaN where the rows are (nearly) dependent: no multipliers, no acceptance
             l_w = matvec(spd_inverse(GQw @ np.swapaxes(self.G[rows], 1, 2)), self.slack[at, rows])
             x = x_eq - rmatvec(GQw, l_w)
         else:
-            l_w, x = np.zeros((len(b), 0)), np.array(x_eq)
+            l_w, x = np.zeros((len(h), 0)), np.array(x_eq)
         lam = scatter(l_w, rows, h.shape[1])
+        tol = self.tol
         with np.errstate(invalid="ignore"):
-            if rows.shape[1]:
+            if k:
                 primal = (_rows_times(x, self.G.T) - h).max(axis=1, initial=-np.inf)
             else:  # x = x_eq
                 primal = self.slack[pick].max(axis=1, initial=-np.inf)
-            equality = np.abs(matvec(A, x) - b).max(axis=1)
             dual = l_w.min(axis=1, initial=np.inf)
-            tol = self.tol
-            sound = equality <= tol.primal  # else a (nearly) singular solve: no multipliers
-            lam[~sound] = np.nan
-            ok = (primal <= tol.primal) & sound & (dual >= -tol.dual)
+            ok = (primal <= tol.primal) & (dual >= -tol.dual)
+            if self.arrays:
+                A, b = self.equalities
+                sound = np.abs(matvec(A[pick], x) - b[pick]).max(axis=1) <= tol.primal
+                lam[~sound] = np.nan  # a (nearly) singular solve
+                ok &= sound
         return x, lam, ok & np.isfinite(x).all(axis=1)
 
     def violation(self, members, x):
@@ -143,10 +157,11 @@ class _EqualityQP:
     def dense(self, i):
         """DAQP on sample i with the equalities as ``sense = 5`` rows."""
         import daqp
-        e, r = self.b.shape[1], self.G.shape[0]
-        rows = np.ascontiguousarray(np.vstack([self.A[i], self.G]))
-        upper = np.concatenate([self.b[i], self.h[i]])
-        lower = np.concatenate([self.b[i], np.full(r, -1e30)])
+        A, b = (self.equalities[0][i], self.equalities[1][i]) if self.arrays else self.equalities(i)
+        e, r = b.size, self.G.shape[0]
+        rows = np.ascontiguousarray(np.vstack([A, self.G]))
+        upper = np.concatenate([b, self.h[i]])
+        lower = np.concatenate([b, np.full(r, -1e30)])
         sense = np.r_[np.full(e, 5), np.zeros(r)].astype(np.intc)
         P = np.diag(self.P) if self.diagonal else np.ascontiguousarray(self.P[i])
         x, _, exitflag, info = daqp.solve(P, np.zeros(P.shape[0]), rows, upper, lower,
@@ -157,20 +172,19 @@ class _EqualityQP:
         return np.asarray(x, dtype=float), np.maximum(np.asarray(info["lam"])[e:], 0.0)
 
 
-def solve_equality_qp(P, A, b, G, h, *, P_inv=None, reduction=None,
+def solve_equality_qp(P, equalities, G, h, *, P_inv=None, reduction=None,
                       tol: KKTTolerance = KKTTolerance(), max_rounds: int = 32,
                       max_steps: int = 16) -> ActiveSetResult:
     """Minimise ``1/2 x'P_s x`` subject to ``A_s x = b_s`` and ``G x <= h_s`` for every
-    sample s: ``P`` (m,) (a shared diagonal) or (S, m, m) positive definite, ``A``
-    (S, e, m) full row rank, ``b`` (S, e), ``G`` (r, m) shared, ``h`` (S, r). The
+    sample s: ``P`` (m,) (a shared diagonal) or (S, m, m) positive definite,
+    ``equalities`` ``(A, b)`` ((S, e, m) full row rank, (S, e)) or a function
+    ``i -> (A_i, b_i)`` (with ``reduction``), ``G`` (r, m) shared, ``h`` (S, r). The
     equalities are taken out by the null-space basis ``reduction = (x0, Z)`` ((S, m),
     (S, m, m - e)) when given, else with ``P_inv`` (the inverse of ``P``, same shape).
     ``ActiveSetResult.z`` holds ``x``."""
-    if (P_inv is None) == (reduction is None):
-        raise ValueError("solve_equality_qp needs exactly one of P_inv and reduction")
-    kernel = _EqualityQP(P, A, b, np.asarray(G, dtype=float), h, tol, P_inv=P_inv,
+    kernel = _EqualityQP(P, equalities, np.asarray(G, dtype=float), h, tol, P_inv=P_inv,
                          reduction=reduction)
-    return active_set_rounds(kernel, b.shape[0], A.shape[2], G.shape[0], max_rounds=max_rounds,
+    return active_set_rounds(kernel, h.shape[0], G.shape[1], G.shape[0], max_rounds=max_rounds,
                              max_steps=max_steps)
 
 
@@ -178,33 +192,69 @@ def solve_weighted_min_norm(weights, A, b, G, h, *, tol: KKTTolerance = KKTToler
                             max_rounds: int = 32, max_steps: int = 16) -> ActiveSetResult:
     """:func:`solve_equality_qp` with ``P = diag(weights)``, ``weights`` (m,) > 0."""
     weights = np.asarray(weights, dtype=float)
-    return solve_equality_qp(weights, A, b, G, h, P_inv=1.0 / weights, tol=tol,
+    return solve_equality_qp(weights, (A, b), G, h, P_inv=1.0 / weights, tol=tol,
                              max_rounds=max_rounds, max_steps=max_steps)
 
 
-def sole_frame_reduction(x0: np.ndarray, Z: np.ndarray, yaw: np.ndarray):
-    """A null-space pair ``(x0, Z)`` of world-frame equalities (S, 6 n), (S, 6 n, f) as
-    the pair of the same equalities on sole-frame wrenches: ``blockdiag(R^T) x0``,
-    ``blockdiag(R^T) Z``."""
-    x0_s = to_sole_columns(x0[:, None, :], yaw)[:, 0, :]
-    Z_s = np.swapaxes(to_sole_columns(np.swapaxes(Z, 1, 2), yaw), 1, 2)
-    return x0_s, Z_s
+def _z_rotation(yaw: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) rotations about z by ``yaw`` (...)."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    out = np.zeros(np.shape(yaw) + (3, 3))
+    out[..., 0, 0], out[..., 0, 1], out[..., 1, 0], out[..., 1, 1] = c, -s, s, c
+    out[..., 2, 2] = 1.0
+    return out
 
 
-def solve_sole_frame_chunk(P, A, b, G, h, yaw, scale, rest, *, P_inv=None,
+def sole_equilibrium_null_space(problem, samples, contacts):
+    """Equilibrium (the wrenches sum to the demand) over *sole-frame* centre wrenches as
+    ``x = x0 + Z z``, with ``z`` the sole-frame wrenches of contacts 2..n and contact 1
+    taking the rest. In the world, ``w_1 = (F - sum_k f_k, M_O - o_1 x F -
+    sum_k ((o_k - o_1) x f_k + tau_k))`` with ``f_k = R_k f_k'``, ``tau_k = R_k tau_k'``;
+    in contact 1's sole frame, with ``R_1k = R_1^T R_k`` and ``d_k = R_1^T (o_k - o_1)``,
+
+        x0 = (R_1^T F, R_1^T (M_O - o_1 x F), 0, ...),
+        Z block of contact k = [[-R_1k, 0], [-[d_k]x R_1k, -R_1k]]   (above I_6).
+
+    Returns ``x0`` (S, 6 n) [N, N m] and ``Z`` (S, 6 n, 6 n - 6)."""
+    o = problem.contact_positions[np.ix_(samples, contacts)]  # (S, n, 3)
+    yaw = problem.contact_yaw[np.ix_(samples, contacts)]
+    force, moment = problem.force[samples], problem.moment[samples]
+    n = contacts.size
+    R1t = np.swapaxes(_z_rotation(yaw[:, 0]), 1, 2)
+    x0 = np.zeros((samples.size, 6 * n))
+    x0[:, 0:3] = matvec(R1t, force)
+    x0[:, 3:6] = matvec(R1t, moment - np.cross(o[:, 0], force))
+    Z = np.zeros((samples.size, 6 * n, 6 * (n - 1)))
+    for j in range(1, n):
+        col = 6 * (j - 1)
+        R1k = _z_rotation(yaw[:, j] - yaw[:, 0])
+        d = matvec(R1t, o[:, j] - o[:, 0])
+        Z[:, 0:3, col:col + 3] = -R1k
+        Z[:, 3:6, col + 3:col + 6] = -R1k
+        Z[:, 3:6, col:col + 3] = -(skew(d) @ R1k)
+        Z[:, 6 * j:6 * j + 6, col:col + 6] = np.eye(6)
+    return x0, Z
+
+
+def solve_sole_frame_chunk(P, equalities, G, h, yaw, scale, rest, *, P_inv=None,
                            reduction=None) -> BatchResult:
     """BatchResult (world-frame wrenches, N and N m) of one chunk of samples solved in
-    sole-frame variables by :func:`solve_equality_qp`: ``P``, ``A`` (S, e, m), ``G``
-    (r, m) and ``P_inv`` or ``reduction`` act on the sole-frame wrenches; ``b`` (S, e),
-    ``h`` (r,) and the ``x0`` of ``reduction`` are in physical units and divided by
-    ``scale`` (S,) (the normal load) here; ``yaw`` (S, n). The samples the kernel leaves
-    unresolved (infeasible, degenerate) go to ``rest(indices) -> BatchResult`` (the
-    generic path) and keep its answers, statuses and per-sample marks."""
+    sole-frame variables by :func:`solve_equality_qp`: ``P``, ``G`` (r, m), the rows of
+    ``equalities`` and ``P_inv`` or ``reduction`` act on the sole-frame wrenches; the
+    right-hand sides ``b`` and ``h`` (r,) and the ``x0`` of ``reduction`` are in physical
+    units and divided by ``scale`` (S,) (the normal load) here; ``yaw`` (S, n). The
+    samples the kernel leaves unresolved (infeasible, degenerate) go to
+    ``rest(indices) -> BatchResult`` (the generic path) and keep its answers, statuses
+    and per-sample marks."""
     h_scaled = h[None, :] / scale[:, None]
     if reduction is not None:
         reduction = (reduction[0] / scale[:, None], reduction[1])
-    fast = solve_equality_qp(P, A, b / scale[:, None], G, h_scaled, P_inv=P_inv,
-                             reduction=reduction)
+    if callable(equalities):
+        rows_of = equalities
+        equalities = lambda i: (lambda A_i, b_i: (A_i, b_i / scale[i]))(*rows_of(i))
+    else:
+        equalities = (equalities[0], equalities[1] / scale[:, None])
+    fast = solve_equality_qp(P, equalities, G, h_scaled, P_inv=P_inv, reduction=reduction)
     z = np.nan_to_num(fast.z)
     x = to_world_wrenches(z, yaw) * scale[:, None]
     violation = np.maximum(_rows_times(z, G.T) - h_scaled, 0.0).max(axis=1)
@@ -216,3 +266,14 @@ def solve_sole_frame_chunk(P, A, b, G, h, yaw, scale, rest, *, P_inv=None,
         x[left], status[left], violation[left] = other.x, other.status, other.violation
         per_sample[left] = other.per_sample
     return BatchResult(x, status, np.where(np.isfinite(violation), violation, 0.0), per_sample)
+
+
+def sole_equilibrium_rows(problem, samples, contacts):
+    """``i -> (A_i, b_i)``: the equilibrium rows of ``samples[i]`` acting on sole-frame
+    wrenches (:func:`grfdist.qp.contact_qp.equilibrium_rows` turned by the yaws), for the
+    dense solver of :func:`solve_sole_frame_chunk`."""
+    def rows(i):
+        one = samples[i:i + 1]
+        A, b = equilibrium_rows(problem, one, contacts)
+        return to_sole_columns(A, problem.contact_yaw[np.ix_(one, contacts)])[0], b[0]
+    return rows

@@ -48,8 +48,8 @@ from .closed_form import segment_share
 from ..problem import line_of_action_point
 from ..qp import DEFAULT_SOLVER, ContactQP
 from ..equilibrium import equilibrium_residual
-from ..qp.contact_qp import equilibrium_null_space, equilibrium_rows, skew
-from ..qp.sole_frame import sole_frame_reduction, solve_sole_frame_chunk, to_sole_columns
+from ..qp.contact_qp import equilibrium_rows, skew
+from ..qp.sole_frame import sole_equilibrium_null_space, sole_equilibrium_rows, solve_sole_frame_chunk
 from ..registry import register
 from ..solution import Solution, Status
 from ..strategy import StrategyError
@@ -96,6 +96,13 @@ class CopInFoot(ContactQP):
         self.net_moment_tolerance = None if net_moment_tolerance is None else float(net_moment_tolerance)
         self._set_solver(solver)
 
+    def _pressure_share(self, problem, samples, contacts):
+        """(S,) desired share ``s`` of the first of two feet (see the module docstring)."""
+        ankles = problem.ankle_points[np.ix_(samples, contacts)]
+        zmp = line_of_action_point(problem.force[samples], problem.moment[samples],
+                                   problem.contact_positions[samples][:, contacts, 2].mean(axis=1))
+        return segment_share(ankles[:, 0, :2], ankles[:, 1, :2], zmp[:, :2])
+
     def _cost_rows(self, problem, samples, contacts):
         """Rows ``U`` (S, 2 n [+1], 6 n) of the ankle-torque and pressure-ratio terms:
         the objective is ``1/2 (||U x||^2 + wrench_weight ||x||^2)`` (hard equilibrium)."""
@@ -111,14 +118,35 @@ class CopInFoot(ContactQP):
             ankle[:, 2 * j:2 * j + 2, 6 * j + 3:6 * j + 5] = np.eye(2)
         rows.append(np.sqrt(self.ankle_torque_weight) * ankle)
         if n == 2:
-            zmp = line_of_action_point(problem.force[samples], problem.moment[samples],
-                                       problem.contact_positions[samples][:, contacts, 2].mean(axis=1))
-            share = segment_share(ankles[:, 0, :2], ankles[:, 1, :2], zmp[:, :2])
+            share = self._pressure_share(problem, samples, contacts)
             ratio = np.zeros((s_count, 1, m))
             ratio[:, 0, 2] = 1.0 - share
             ratio[:, 0, 8] = -share
             rows.append(np.sqrt(self.pressure_ratio_weight) * ratio)
         return np.concatenate(rows, axis=1)
+
+    def _sole_hessian(self, problem, samples, contacts):
+        """``P`` (S, 6 n, 6 n) of the objective over *sole-frame* wrenches (hard
+        equilibrium). In contact k's sole frame the lever is ``R_k^T (o_k - a_k) =
+        -ankle_offset_k``, the same for every sample, so the ankle-torque part
+        ``ankle_torque_weight sum_k J_k'J_k`` and ``wrench_weight I`` are shared; only
+        the pressure-ratio term (f_z entries) changes with the sample's share ``s``."""
+        n = contacts.size
+        m = 6 * n
+        J = np.zeros((2 * n, m))
+        for j, k in enumerate(contacts):
+            J[2 * j:2 * j + 2, 6 * j:6 * j + 3] = skew(-problem.ankle_offset[k])[:2, :]
+            J[2 * j:2 * j + 2, 6 * j + 3:6 * j + 5] = np.eye(2)
+        shared = self.ankle_torque_weight * (J.T @ J) + self.wrench_weight * np.eye(m)
+        P = np.repeat(shared[None], samples.size, axis=0)
+        if n == 2:
+            share = self._pressure_share(problem, samples, contacts)
+            w = self.pressure_ratio_weight
+            P[:, 2, 2] += w * (1.0 - share) ** 2
+            P[:, 8, 8] += w * share ** 2
+            P[:, 2, 8] -= w * share * (1.0 - share)
+            P[:, 8, 2] -= w * share * (1.0 - share)
+        return P
 
     def _objective(self, problem, samples, contacts):
         m = 6 * contacts.size
@@ -135,25 +163,21 @@ class CopInFoot(ContactQP):
 
     def _solve_chunk(self, problem, contacts, samples=None):
         """On the ``batched`` backend with hard equilibrium: the sole-frame kernel
-        (:mod:`grfdist.qp.sole_frame`) with ``P = wrench_weight I + U'U`` per sample (the
-        cone rows are shared in the sole frame, the equilibrium is taken out by its
-        closed-form null space); otherwise, and for the samples it leaves, the generic
+        (:mod:`grfdist.qp.sole_frame`) with the sole-frame Hessian of
+        :meth:`_sole_hessian` (the cone rows are shared in the sole frame, the
+        equilibrium is taken out by its closed-form null space); otherwise, and for the samples it leaves, the generic
         path. The soft ``net_wrench_weight`` mode always takes the generic path."""
         if self._backend.kind != "batched" or self.net_wrench_weight is not None:
             return super()._solve_chunk(problem, contacts, samples)
         samples = np.arange(problem.n_samples) if samples is None else samples
-        A, b = equilibrium_rows(problem, samples, contacts)
-        yaw = problem.contact_yaw[np.ix_(samples, contacts)]
         G, h = sole_inequalities(problem, contacts, cop_margin=self.cop_margin,
                                  min_normal_force=self.min_normal_force)
-        U = to_sole_columns(self._cost_rows(problem, samples, contacts), yaw)
-        P = np.swapaxes(U, 1, 2) @ U  # wrench_weight I + U'U
-        idx = np.arange(P.shape[1])
-        P[:, idx, idx] += self.wrench_weight
         return solve_sole_frame_chunk(
-            P, to_sole_columns(A, yaw), b, G, h, yaw, problem.force[samples, 2],
+            self._sole_hessian(problem, samples, contacts),
+            sole_equilibrium_rows(problem, samples, contacts), G, h,
+            problem.contact_yaw[np.ix_(samples, contacts)], problem.force[samples, 2],
             lambda left: super(CopInFoot, self)._solve_chunk(problem, contacts, samples[left]),
-            reduction=sole_frame_reduction(*equilibrium_null_space(A, b), yaw))
+            reduction=sole_equilibrium_null_space(problem, samples, contacts))
 
     def _equalities(self, problem, samples, contacts):
         if self.net_wrench_weight is None:

@@ -188,7 +188,7 @@ class MinFriction(ContactQP):
                                  min_normal_force=self.min_normal_force)
         weights = np.tile([self.force_weight] * 3 + [self.moment_weight] * 3, contacts.size)
         return solve_sole_frame_chunk(
-            weights, to_sole_columns(A, yaw), b, G, h, yaw, problem.force[samples, 2],
+            weights, (to_sole_columns(A, yaw), b), G, h, yaw, problem.force[samples, 2],
             lambda left: super(MinFriction, self)._solve_chunk(problem, contacts, samples[left]),
             P_inv=1.0 / weights)
 

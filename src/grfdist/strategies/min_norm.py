@@ -23,8 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..qp import DEFAULT_SOLVER, ContactQP
-from ..qp.contact_qp import equilibrium_null_space, equilibrium_rows
-from ..qp.sole_frame import sole_frame_reduction, solve_sole_frame_chunk, to_sole_columns
+from ..qp.sole_frame import sole_equilibrium_null_space, sole_equilibrium_rows, solve_sole_frame_chunk
 from ..registry import register
 from ..strategy import StrategyError
 from ..wrench_cone import contact_inequalities, sole_inequalities
@@ -67,11 +66,10 @@ class MinNorm(ContactQP):
         if self._backend.kind != "batched":
             return super()._solve_chunk(problem, contacts, samples)
         samples = np.arange(problem.n_samples) if samples is None else samples
-        A, b = equilibrium_rows(problem, samples, contacts)
-        yaw = problem.contact_yaw[np.ix_(samples, contacts)]
         G, h = sole_inequalities(problem, contacts, min_normal_force=self.min_normal_force)
         weights = np.tile([self.force_weight] * 3 + [self.moment_weight] * 3, contacts.size)
         return solve_sole_frame_chunk(
-            weights, to_sole_columns(A, yaw), b, G, h, yaw, problem.force[samples, 2],
+            weights, sole_equilibrium_rows(problem, samples, contacts), G, h,
+            problem.contact_yaw[np.ix_(samples, contacts)], problem.force[samples, 2],
             lambda left: super(MinNorm, self)._solve_chunk(problem, contacts, samples[left]),
-            reduction=sole_frame_reduction(*equilibrium_null_space(A, b), yaw))
+            reduction=sole_equilibrium_null_space(problem, samples, contacts))
