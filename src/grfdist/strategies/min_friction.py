@@ -114,6 +114,43 @@ def parallel_split_rows(problem, samples, contacts):
     return A, b
 
 
+def parallel_split_null_space(problem, samples, contacts):
+    """The parallel splits of :func:`parallel_split_rows` over *sole-frame* wrenches as
+    ``x = x0 + Z z``: ``f_k = alpha_k u`` (``u = F / |F|``), ``z`` holds ``alpha_k`` and
+    the sole-frame moment ``tau_k'`` of contacts 2..n, and contact 1 takes the rest,
+    ``alpha_1 = |F| - sum_k alpha_k``, ``tau_1 = M_O - o_1 x F - sum_k ((o_k - o_1) x
+    alpha_k u + R_k tau_k')``. In contact 1's sole frame (``R_1k = R_1^T R_k``):
+
+        x0 = (R_1^T F, R_1^T (M_O - o_1 x F), 0, ...),
+        column alpha_k: f_1' = -R_1^T u, tau_1' = -R_1^T ((o_k - o_1) x u), f_k' = R_k^T u,
+        columns tau_k': tau_1' = -R_1k tau_k', tau_k' = tau_k'.
+
+    Returns ``x0`` (S, 6 n) [N, N m] and ``Z`` (S, 6 n, 4 (n - 1))."""
+    o = problem.contact_positions[np.ix_(samples, contacts)]
+    yaw = problem.contact_yaw[np.ix_(samples, contacts)]
+    force, moment = problem.force[samples], problem.moment[samples]
+    unit = force / np.linalg.norm(force, axis=1, keepdims=True)
+    n = contacts.size
+    turn = lambda angle, v: np.stack([np.cos(angle) * v[:, 0] + np.sin(angle) * v[:, 1],
+                                      -np.sin(angle) * v[:, 0] + np.cos(angle) * v[:, 1],
+                                      v[:, 2]], axis=1)  # Rz(angle)^T v
+    x0 = np.zeros((samples.size, 6 * n))
+    x0[:, 0:3] = turn(yaw[:, 0], force)
+    x0[:, 3:6] = turn(yaw[:, 0], moment - np.cross(o[:, 0], force))
+    Z = np.zeros((samples.size, 6 * n, 4 * (n - 1)))
+    for j in range(1, n):
+        col = 4 * (j - 1)
+        Z[:, 0:3, col] = -turn(yaw[:, 0], unit)
+        Z[:, 3:6, col] = -turn(yaw[:, 0], np.cross(o[:, j] - o[:, 0], unit))
+        Z[:, 6 * j:6 * j + 3, col] = turn(yaw[:, j], unit)
+        c, s = np.cos(yaw[:, j] - yaw[:, 0]), np.sin(yaw[:, j] - yaw[:, 0])
+        Z[:, 3, col + 1], Z[:, 3, col + 2] = -c, s  # -R_1k
+        Z[:, 4, col + 1], Z[:, 4, col + 2] = -s, -c
+        Z[:, 5, col + 3] = -1.0
+        Z[:, 6 * j + 3:6 * j + 6, col + 1:col + 4] = np.eye(3)
+    return x0, Z
+
+
 def unload_light_contacts(problem, wrenches: np.ndarray, share: float) -> np.ndarray:
     """Move the centre wrench of every supporting contact with ``f_z <= share F_z`` onto
     the sample's most loaded contact ``j`` (in place): ``f_j += f_k``,
@@ -177,20 +214,25 @@ class MinFriction(ContactQP):
     def _solve_chunk(self, problem, contacts, samples=None):
         """Step 1 on the ``batched`` backend: the sole-frame kernel (the weights are the
         same for the components of a force and of a moment, the CoP rows are shared in
-        the sole frame; :mod:`grfdist.qp.sole_frame`); the samples it leaves take the
-        generic path."""
+        the sole frame; :mod:`grfdist.qp.sole_frame`) with the parallel splits in closed
+        form (:func:`parallel_split_null_space`); the samples it leaves take the generic
+        path."""
         if self._backend.kind != "batched":
             return super()._solve_chunk(problem, contacts, samples)
         samples = np.arange(problem.n_samples) if samples is None else samples
-        A, b = parallel_split_rows(problem, samples, contacts)
         yaw = problem.contact_yaw[np.ix_(samples, contacts)]
         G, h = sole_inequalities(problem, contacts, blocks=("cop",),
                                  min_normal_force=self.min_normal_force)
         weights = np.tile([self.force_weight] * 3 + [self.moment_weight] * 3, contacts.size)
+
+        def rows(i):  # the parallel-split rows of sample i on sole-frame wrenches
+            A, b = parallel_split_rows(problem, samples[i:i + 1], contacts)
+            return to_sole_columns(A, yaw[i:i + 1])[0], b[0]
+
         return solve_sole_frame_chunk(
-            weights, (to_sole_columns(A, yaw), b), G, h, yaw, problem.force[samples, 2],
+            weights, rows, G, h, yaw, problem.force[samples, 2],
             lambda left: super(MinFriction, self)._solve_chunk(problem, contacts, samples[left]),
-            P_inv=1.0 / weights)
+            reduction=parallel_split_null_space(problem, samples, contacts))
 
     def _solve(self, problem) -> SolvedArrays:
         wrenches, status, violation, per_sample = self._solve_wrenches(problem)
