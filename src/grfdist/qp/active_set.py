@@ -333,19 +333,22 @@ def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
             break
         rounds += 1
         pending_guess = guess[pending]
+        rejected = []  # (samples, z, l) of the guesses not accepted, one step for all below
         for group, rows in group_counts(pending_guess):
             members = pending[group]
             zg, lg, ok = kernel.kkt(members, rows)
-            done, wrong = members[ok], members[~ok]
+            done = members[ok]
             z[done], lam[done] = zg[ok], np.maximum(lg[ok], 0.0)
             active[done] = pending_guess[group[ok]]
             resolved[done] = batched[done] = True
-            if wrong.size:
-                guess[wrong], current[wrong], ascending[wrong], stalled = _dual_step(
-                    kernel.violation(wrong, zg[~ok]), lg[~ok], guess[wrong], current[wrong],
-                    ascending[wrong], tol)
-                steps[wrong] += 1
-                steps[wrong[stalled]] = max_steps
+            if not ok.all():
+                rejected.append((members[~ok], zg[~ok], lg[~ok]))
+        if rejected:
+            wrong, zw, lw = (np.concatenate(part) for part in zip(*rejected))
+            guess[wrong], current[wrong], ascending[wrong], stalled = _dual_step(
+                kernel.violation(wrong, zw), lw, guess[wrong], current[wrong], ascending[wrong], tol)
+            steps[wrong] += 1
+            steps[wrong[stalled]] = max_steps
         stuck = np.flatnonzero(~resolved & ~given_up & (steps >= max_steps))
         if stuck.size:
             for i in stuck[np.r_[True, np.diff(stuck) > 1]]:
