@@ -170,7 +170,7 @@ def _kkt_group(P, q, G, h, rows: np.ndarray, tol: KKTTolerance, P_inv=None):
     return z, l_full, ok
 
 
-def _dual_step(violation, lam, guess, current, ascending, tol: KKTTolerance):
+def _dual_step(violation, lam, guess, current, ascending, tol: KKTTolerance, row_norms=None):
     """One step per sample of the dual active-set method of Goldfarb & Idnani (1983), on
     samples whose KKT solve with the rows ``guess`` (S, r) was not accepted; ``lam`` are
     its multipliers, ``violation`` its ``G z - h``. Returns the new ``(guess, current,
@@ -185,7 +185,9 @@ def _dual_step(violation, lam, guess, current, ascending, tol: KKTTolerance):
       zero, ``t = current_j / (current_j - lam_j)``, and that row leaves the guess
       (partial step; the row being added stays);
     - otherwise the guess's solution is the new point (full step) and the most violated
-      row joins the guess.
+      row joins the guess: largest ``G z - h``, or, with ``row_norms`` (S, r) given, the
+      largest violation per unit of the row's norm in the metric of the inverse
+      Hessian (a steeper step in the dual, usually fewer steps).
 
     A guess that is not dual feasible and not reached this way (a seed from another
     sample with a negative multiplier) restarts the method from no active rows, whose
@@ -217,7 +219,7 @@ def _dual_step(violation, lam, guess, current, ascending, tol: KKTTolerance):
     new_current[full] = np.where(guess[full] & np.isfinite(lam[full]), np.maximum(lam[full], 0.0), 0.0)
     new_ascending[full] = True
     violation = np.where(np.isfinite(violation) & ~guess, violation, -np.inf)
-    worst = np.argmax(violation, axis=1)
+    worst = np.argmax(violation if row_norms is None else violation / row_norms, axis=1)
     add = full & (violation[np.arange(len(violation)), worst] > tol.primal)
     new_guess[np.flatnonzero(add), worst[add]] = True
     return new_guess, new_current, new_ascending, (full & ~add) | broken
@@ -298,7 +300,8 @@ def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
     and ``r`` inequality rows. ``kernel`` provides ``kkt(members, rows) -> (z, l, ok)``
     (batched KKT solve and check of the samples ``members``, each with as many active
     rows, ``rows`` (len(members), k) their indices), ``violation(members, z) -> G z - h`` and ``dense(i) -> (z, l) | None`` (an exact
-    per-sample solve, None where it reports no optimum)."""
+    per-sample solve, None where it reports no optimum); an optional attribute
+    ``row_norms`` (s, r) weighs the choice of the row a dual step adds (:func:`_dual_step`)."""
     tol = kernel.tol
     z = np.full((s, n), np.nan)
     lam = np.zeros((s, r))
@@ -338,15 +341,19 @@ def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
             members = pending[group]
             zg, lg, ok = kernel.kkt(members, rows)
             done = members[ok]
-            z[done], lam[done] = zg[ok], np.maximum(lg[ok], 0.0)
-            active[done] = pending_guess[group[ok]]
+            z[done] = zg[ok]
+            if rows.shape[1]:  # (with no active rows, lam and active stay zero)
+                lam[done] = np.maximum(lg[ok], 0.0)
+                active[done] = pending_guess[group[ok]]
             resolved[done] = batched[done] = True
             if not ok.all():
                 rejected.append((members[~ok], zg[~ok], lg[~ok]))
         if rejected:
             wrong, zw, lw = (np.concatenate(part) for part in zip(*rejected))
+            norms = getattr(kernel, "row_norms", None)
             guess[wrong], current[wrong], ascending[wrong], stalled = _dual_step(
-                kernel.violation(wrong, zw), lw, guess[wrong], current[wrong], ascending[wrong], tol)
+                kernel.violation(wrong, zw), lw, guess[wrong], current[wrong], ascending[wrong], tol,
+                None if norms is None else norms[wrong])
             steps[wrong] += 1
             steps[wrong[stalled]] = max_steps
         stuck = np.flatnonzero(~resolved & ~given_up & (steps >= max_steps))

@@ -117,6 +117,8 @@ class _EqualityQP:
                 Q += P_inv
             self.x_eq = rmatvec(KAP, b)
         self.GQ = G @ Q  # (S, r, m)
+        # |g_r|_Q = sqrt(g_r Q g_r'): the dual steps add the row violated most per unit of it
+        self.row_norms = np.sqrt(np.maximum(np.einsum("srm,rm->sr", self.GQ, G), 1e-300))
         self.slack = _rows_times(self.x_eq, G.T) - h  # G x_eq - h
 
     def kkt(self, members, rows):
