@@ -35,7 +35,8 @@ per sample of each, the ratio batched / raw DAQP of those medians, how many samp
 the batched path left to the per-sample solver, the largest force deviation from
 ``daqp`` relative to the sample's largest force, and whether all statuses agree.
 Targets: batched at least 3x faster than raw DAQP (ratio <= 0.33) at T = 1e4 on the
-walk and the random samples, cost linear in T.
+walk and the random samples, cost linear in T. On a loaded machine ``--clock cpu``
+times each solve by this process's CPU time instead of wall-clock time.
 """
 
 from __future__ import annotations
@@ -43,6 +44,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
+import time
 import warnings
 
 import numpy as np
@@ -139,10 +141,14 @@ def random_double_support(n_samples: int, seed: int = 0) -> Problem:
 FAST_PATH_STRATEGIES = ("min_norm", "cop_in_foot", "min_friction")
 
 
-def fast_path(repeats: int, sizes=(1000, 10000, 100000), strategies=FAST_PATH_STRATEGIES) -> None:
-    """The ``--fast-path`` table (see the module docstring)."""
-    backends = ("daqp", "daqp-raw", "batched", "batched:2")
-    print(f"{repeats} repeat(s), median us per sample; deviation = max over samples of "
+def fast_path(repeats: int, sizes=(1000, 10000, 100000), strategies=FAST_PATH_STRATEGIES,
+              clock: str = "wall") -> None:
+    """The ``--fast-path`` table (see the module docstring). ``clock="cpu"``: this
+    process's CPU time around each solve instead of the solution's own wall-clock
+    ``us_per_sample`` (steadier on a loaded machine; ``batched:2``, whose work is done
+    in other processes, is then left out)."""
+    backends = ("daqp", "daqp-raw", "batched") + (("batched:2",) if clock == "wall" else ())
+    print(f"{repeats} repeat(s), median {clock}-clock us per sample; deviation = max over samples of "
           "|f - f_daqp| / max |f_daqp|")
     header = (f"{'strategy':<14}{'trajectory':<8}{'N':>2} {'T':>7} " + "".join(f"{b:>11}" for b in backends)
               + f"{'batched/raw':>13}{'per-sample':>12}{'max dev':>10}{'statuses':>10}")
@@ -161,8 +167,10 @@ def fast_path(repeats: int, sizes=(1000, 10000, 100000), strategies=FAST_PATH_ST
                     for b in backends:
                         with warnings.catch_warnings():
                             warnings.simplefilter("ignore")
+                            start = time.process_time()
                             sol = grfdist.solve(problem, name, solver=b)
-                        times.setdefault(b, []).append(sol.us_per_sample)
+                            cpu_us = (time.process_time() - start) / size * 1e6
+                        times.setdefault(b, []).append(sol.us_per_sample if clock == "wall" else cpu_us)
                         sols[b] = sol
                 med = {b: statistics.median(v) for b, v in times.items()}
                 ref = sols["daqp"].forces
@@ -189,6 +197,9 @@ def main(argv=None) -> int:
                         help="only the batched-path table (walk, random samples, trot; T = --sizes)")
     parser.add_argument("--sizes", default="1000,10000,100000",
                         help="comma-separated trajectory lengths of --fast-path")
+    parser.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                        help="--fast-path timings: the solutions' wall-clock us_per_sample, or "
+                             "this process's CPU time (steadier on a loaded machine)")
     args = parser.parse_args(argv)
     if args.samples < 1 or args.repeats < 1:
         parser.error("--samples and --repeats must be positive")
@@ -202,7 +213,7 @@ def main(argv=None) -> int:
         unknown = set(args.strategy or ()) - set(FAST_PATH_STRATEGIES)
         if unknown:
             parser.error(f"--fast-path covers {', '.join(FAST_PATH_STRATEGIES)}; not {', '.join(sorted(unknown))}")
-        fast_path(args.repeats, sizes, tuple(args.strategy or FAST_PATH_STRATEGIES))
+        fast_path(args.repeats, sizes, tuple(args.strategy or FAST_PATH_STRATEGIES), args.clock)
         return 0
 
     problem = walking_trajectory(args.samples)

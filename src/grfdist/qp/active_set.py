@@ -15,8 +15,8 @@ rows (each sample gathers its own rows: ``rows`` (S, k) indices), so a round cos
 handful of batched solves however many distinct active sets the samples have. The
 first guess is no active row (most samples of a gait need none, and that solve is the
 cheapest); a wrong guess is improved by batched steps of the dual active-set method
-(:func:`_dual_step`), which cannot cycle. Every batched answer is accepted only where the KKT conditions hold
-for that sample:
+(:func:`_dual_step`), which cannot cycle. Every batched answer is accepted only where
+the KKT conditions hold for that sample:
 
 - primal feasibility   ``max(G z - h) <= primal_tol``,
 - dual feasibility     ``min(l) >= -dual_tol`` (inactive rows have l = 0),
@@ -25,10 +25,11 @@ for that sample:
 
 With P positive definite these conditions identify the unique optimum, so an accepted
 sample is the same answer an exact dense solver returns (to its accuracy). Samples
-that fail the check are, run by run, handed to the per-sample dense solver (DAQP);
-its active set then seeds the following samples, and the batched round is repeated.
-Samples the dense solver cannot solve (infeasible, degenerate) are returned
-unresolved for the caller's per-sample path.
+whose dual steps stall (a row that depends on the active ones, a singular solve) or
+take more than ``max_steps`` are handed to the per-sample dense solver (DAQP), the
+first of each run of consecutive ones; the rest of the run restarts from the nearest
+solved sample's active set. Samples the dense solver cannot solve (infeasible,
+degenerate) are returned unresolved for the caller's per-sample path.
 """
 
 from __future__ import annotations

@@ -23,10 +23,11 @@ Every backend is one :class:`SolverBackend` row of :data:`BACKENDS`, named by th
   installed (kind ``"qpsolvers"``);
 - ``"daqp-raw"``: DAQP called directly, without qpsolvers' conversions (same
   tolerances as ``"daqp"``; kind ``"raw"``);
-- ``"batched"`` (default): the trajectory fast path (:mod:`grfdist.qp.active_set`): samples that
-  share an active set solved together as one batched KKT system, each answer accepted
-  only where its KKT conditions hold, the others sent to DAQP one by one (``min_norm``
-  solves in sole-frame variables, :mod:`grfdist.qp.sole_frame`);
+- ``"batched"`` (default): the trajectory fast path (:mod:`grfdist.qp.active_set`): samples with
+  as many active rows solved together as one batched KKT system, each answer accepted
+  only where its KKT conditions hold, the others sent to DAQP one by one (``min_norm``,
+  ``cop_in_foot`` with hard equilibrium and ``min_friction``'s first step solve in
+  sole-frame variables, :mod:`grfdist.qp.sole_frame`);
   ``"batched:<k>"`` shares the trajectory's chunks between ``k`` processes;
 - ``"cvxpy:clarabel"``, ``"cvxpy:osqp"``, ``"cvxpy:scs"``: the readable reference path,
   one parametrised cvxpy problem per problem size (``cvxpy.Parameter`` for C, d, G, h),

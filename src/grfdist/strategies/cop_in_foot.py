@@ -38,6 +38,11 @@ f_z >= 15 N per foot; grfdist's default ``min_normal_force`` is 0 N.
 
 Handles one or two supporting feet. ``solver`` picks the backend
 (:mod:`grfdist.qp.backends`); statuses and fallbacks: :mod:`grfdist.qp.contact_qp`.
+With the ``batched`` backend and hard equilibrium the QP is solved over sole-frame
+wrenches (:mod:`grfdist.qp.sole_frame`): there the cone rows are the same for every
+sample and so is the ankle lever (``-ankle_offset``), so the objective's Hessian only
+changes in its pressure-ratio entries; the samples that kernel cannot accept, and the
+soft ``net_wrench_weight`` mode, take the generic batched path.
 """
 
 from __future__ import annotations
