@@ -176,11 +176,15 @@ def test_independent_samples_with_many_active_sets(name):
     (the dual steps of the batched rounds have to find each one), same answers."""
     problem = _tilted_ankle_problem()
     fast, dense = _assert_same(problem, name)
-    if name == "cop_in_foot":  # the friction pyramid and the yaw rows engage in many ways
-        from grfdist.wrench_cone import world_wrench_cone
-        cone = world_wrench_cone(0.6 / np.sqrt(2), 0.11, 0.05, problem.contact_yaw)
-        wrench = np.concatenate([fast.forces, fast.moments], axis=-1)  # moments about the CoP
-        assert len(cone) == problem.n_samples and (fast.status == Status.OK).mean() > 0.9
+    assert (fast.status == Status.OK).all()
+    # constraints engage on some samples and not on others
+    c, s = np.cos(problem.contact_yaw), np.sin(problem.contact_yaw)
+    f = fast.forces
+    tangential = np.maximum(np.abs(c * f[..., 0] + s * f[..., 1]), np.abs(-s * f[..., 0] + c * f[..., 1]))
+    at_pyramid = ((tangential >= 0.6 / np.sqrt(2) * f[..., 2] - 1e-6) & (f[..., 2] > 1.0)).any(axis=1)
+    on_edge = (np.abs(grfdist.cop_margin(problem, fast.cops)) < 1e-9).any(axis=1)
+    engaged = at_pyramid | on_edge
+    assert 20 <= engaged.sum() <= problem.n_samples - 20
 
 
 @pytest.mark.parametrize("name", QP_STRATEGIES)

@@ -38,8 +38,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["DEPENDENT_PIVOT", "ActiveSetResult", "KKTTolerance", "active_set_rounds", "gather_columns",
-           "gather_rows", "group_counts", "group_rows", "matvec", "rmatvec", "scatter",
+__all__ = ["DEPENDENT_PIVOT", "ActiveSetResult", "KKTTolerance", "active_set_rounds", "gather_rows",
+           "group_counts", "group_rows", "matvec", "rmatvec", "scatter",
            "solve_active_set", "solve_each", "spd_inverse"]
 
 
@@ -94,11 +94,6 @@ def spd_inverse(M: np.ndarray) -> np.ndarray:
 def gather_rows(M: np.ndarray, rows: np.ndarray) -> np.ndarray:
     """Per-sample rows ``M_i[rows_i]``: (S, r, n), (S, k) -> (S, k, n)."""
     return np.take_along_axis(M, rows[:, :, None], axis=1)
-
-
-def gather_columns(M: np.ndarray, rows: np.ndarray) -> np.ndarray:
-    """Per-sample columns ``M_i[:, rows_i]``: (S, a, r), (S, k) -> (S, a, k)."""
-    return np.take_along_axis(M, rows[:, None, :], axis=2)
 
 
 def scatter(values: np.ndarray, rows: np.ndarray, r: int) -> np.ndarray:
