@@ -18,9 +18,12 @@ With the active rows W, the KKT system
 
 is solved with the equalities taken out once per sample (:class:`_EqualityQP`): a
 k x k solve per sample and round for k active rows. Each answer is accepted only
-where the KKT conditions hold (``|A x - b|``, ``max(G x - h)``, ``min(l)``;
-stationarity holds by construction); the rounds, guesses and the dense fallback (DAQP
-with the equalities) are those of :func:`grfdist.qp.active_set.active_set_rounds`.
+where the KKT conditions hold (``max(G x - h)``, ``min(l)``, and ``|A x - b|`` unless
+the equalities are taken out by a null-space basis, where it holds by construction, as
+stationarity always does); a (nearly) singular solve, i.e. an added row that depends
+on the active ones, is never accepted (:func:`grfdist.qp.active_set.spd_inverse`). The
+rounds, guesses and the dense fallback (DAQP with the equalities) are those of
+:func:`grfdist.qp.active_set.active_set_rounds`.
 """
 
 from __future__ import annotations
