@@ -19,112 +19,45 @@ Targets on the 2-core reference machine: QP strategies on their default backend
     python experiments/bench_strategies.py                  # full run (several minutes)
     python experiments/bench_strategies.py --samples 2000 --repeats 1   # quick look
     python experiments/bench_strategies.py --samples 100000 --repeats 5 --strategy pseudo_inverse
-    python experiments/bench_strategies.py --fast-path      # batched path vs DAQP, T x N grid
+    python experiments/bench_strategies.py --fast-path      # batched paths vs DAQP
+    python experiments/bench_strategies.py --fast-path --sizes 10000 --repeats 5 --strategy cop_in_foot
 
-``--fast-path``: for T = 1e3, 1e4, 1e5 samples and N = 2 (this trajectory) and N = 4
-(a trotting quadruped's gait, repeated), ``min_norm`` through per-sample DAQP via
-qpsolvers (``daqp``), DAQP called directly (``daqp-raw``) and the batched active-set
-path (``batched``, and ``batched:2`` processes), all in one run: median us per sample,
-the ratio batched / raw DAQP, how many samples the batched path left to the per-sample
-solver, and the largest force deviation from ``daqp`` relative to the sample's largest
-force. Target: batched <= 10 us per sample at T = 1e4, N = 2, at least 3x faster than
-raw DAQP, cost linear in T.
+``--fast-path``: the strategies with a batched kernel (``min_norm``, ``cop_in_foot``,
+``min_friction``; ``--strategy`` picks some) on three trajectories: the walk above
+(N = 2), random independent double-support samples (N = 2: feet, yaws, ZMP inside
+the soles and CoM accelerations drawn at random, no two samples alike; see
+:func:`grfdist.examples.random_double_support`) and a trotting quadruped's gait, repeated (N = 4, not
+for ``cop_in_foot``, which takes at most two feet), for T = 1e3, 1e4, 1e5
+(``--sizes``). Each row solves the same problem through per-sample DAQP via qpsolvers
+(``daqp``), DAQP called directly (``daqp-raw``) and the batched path (``batched``, and
+``batched:2`` processes), interleaved ``--repeats`` times, and prints the median us
+per sample of each, the ratio batched / raw DAQP of those medians, how many samples
+the batched path left to the per-sample solver, the largest force deviation from
+``daqp`` relative to the sample's largest force, and whether all statuses agree.
+Targets: batched at least 3x faster than raw DAQP (ratio <= 0.33) at T = 1e4 on the
+walk and the random samples, cost linear in T. On a loaded machine ``--clock cpu``
+times each solve by this process's CPU time instead of wall-clock time.
 """
 
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
-import warnings
 
-import numpy as np
-
-import grfdist
-from grfdist import Problem
-from grfdist.examples import double_support_transfer
-from grfdist.qp import DEFAULT_SOLVER, installed_solvers
-
-FAST_BACKENDS = ("daqp", "daqp-raw", "batched", "quadprog")
-QP_TARGET_US = 60.0
-CLOSED_FORM_TARGET_US = 1.0
+from grfdist.examples import perturbed_transfers, random_double_support, repeated_trot
+from grfdist.experiment.benchmark import FAST_PATH_STRATEGIES, fast_path_table, strategy_table
 
 
-def walking_trajectory(n_samples: int, seed: int = 0) -> Problem:
-    """Double-support phases with perturbed gait parameters, laid end to end."""
-    rng = np.random.default_rng(seed)
-    phase = 201
-    parts, t0 = [], 0.0
-    mass = 60.0
-    while sum(p.n_samples for p, _ in parts) < n_samples:
-        duration = rng.uniform(0.15, 0.3)
-        p = double_support_transfer(n_samples=phase, duration=duration, mass=mass,
-                                    com_height=rng.uniform(0.75, 0.9),
-                                    step_length=rng.uniform(0.2, 0.4),
-                                    step_width=rng.uniform(0.15, 0.25))
-        parts.append((p, t0))
-        t0 += duration + 1e-3
-    cat = lambda get: np.concatenate([get(p) for p, _ in parts])[:n_samples]
-    yaw = np.concatenate([np.broadcast_to(rng.uniform(-0.2, 0.2, size=2), (p.n_samples, 2))
-                          for p, _ in parts])[:n_samples]
-    return Problem.from_arrays(
-        mass=mass, com=cat(lambda p: p.com), com_acc=cat(lambda p: p.com_acc),
-        contact_positions=cat(lambda p: p.contact_positions), support=cat(lambda p: p.support),
-        half_length=0.11, half_width=0.05, friction=0.7, contact_yaw=yaw,
-        ankle_offset=[[0.0, 0.0, 0.05]] * 2, names=("L", "R"),
-        time=np.concatenate([p.time + t for p, t in parts])[:n_samples])
+def _printer(columns: list[str], widths: list[int]):
+    """A function that prints a row of ``columns`` (floats to 4 significant digits)."""
+    def cell(value, width):
+        text = f"{value:.4g}" if isinstance(value, float) else str(value)
+        return text.rjust(width)
+    print("".join(c.rjust(w) for c, w in zip(columns, widths)))
 
-
-def measure(problem: Problem, name: str, params: dict, repeats: int):
-    """(median us/sample, max force residual / mg, max moment residual / mg m, counts)."""
-    times, solution = [], None
-    for _ in range(repeats):
-        solution = grfdist.solve(problem, name, **params)
-        times.append(solution.us_per_sample)
-    res = grfdist.equilibrium_residual(problem, solution)
-    weight = problem.weight
-    return (statistics.median(times), np.abs(res[:, :3]).max() / weight,
-            np.abs(res[:, 3:]).max() / weight, solution.status_counts())
-
-
-def quadruped_trajectory(n_samples: int) -> Problem:
-    """A trot (N = 4: diagonal pairs, four-foot transfers) repeated to ``n_samples``."""
-    from grfdist.motion import trot
-    gait = trot()
-    base = gait.to_problem(**gait.info["contact"])
-    idx = np.resize(np.arange(base.n_samples), n_samples)
-    return Problem.from_wrench(
-        force=base.force[idx], moment=base.moment[idx], contact_positions=base.contact_positions[idx],
-        contact_yaw=base.contact_yaw[idx], support=base.support[idx], half_length=base.half_length,
-        half_width=base.half_width, friction=base.friction, ankle_offset=base.ankle_offset,
-        names=base.names, mass=base.mass, time=0.01 * np.arange(n_samples))
-
-
-def fast_path(repeats: int, sizes=(1000, 10000, 100000)) -> None:
-    """The ``--fast-path`` table (see the module docstring)."""
-    backends = ("daqp", "daqp-raw", "batched", "batched:2")
-    print(f"min_norm, {repeats} repeat(s), median us per sample; deviation = max over samples of "
-          "|f - f_daqp| / max |f_daqp|")
-    header = (f"{'N':>2} {'T':>7} " + "".join(f"{b:>11}" for b in backends)
-              + f"{'batched/raw':>13}{'per-sample':>12}{'max dev':>10}")
-    print(header)
-    print("-" * len(header))
-    for n_contacts, build in ((2, walking_trajectory), (4, quadruped_trajectory)):
-        for size in sizes:
-            problem = build(size)
-            times, sols = {}, {}
-            for _ in range(repeats):  # interleaved, so load changes hit every backend alike
-                for b in backends:
-                    sol = grfdist.solve(problem, "min_norm", solver=b)
-                    times.setdefault(b, []).append(sol.us_per_sample)
-                    sols[b] = sol
-            med = {b: statistics.median(v) for b, v in times.items()}
-            ref = sols["daqp"].forces
-            scale = np.abs(ref).max(axis=(1, 2))
-            dev = (np.abs(sols["batched"].forces - ref).max(axis=(1, 2)) / scale).max()
-            left = int(sols["batched"].extras["per_sample"].sum())
-            print(f"{n_contacts:>2} {size:>7} " + "".join(f"{med[b]:>11.2f}" for b in backends)
-                  + f"{med['batched'] / med['daqp-raw']:>13.2f}{left:>12d}{dev:>10.1e}", flush=True)
+    def show(row: dict) -> None:
+        print("".join(cell(row.get(c, ""), w) for c, w in zip(columns, widths)), flush=True)
+    return show
 
 
 def main(argv=None) -> int:
@@ -137,59 +70,45 @@ def main(argv=None) -> int:
     parser.add_argument("--strategy", action="append", metavar="NAME",
                         help="benchmark only this strategy (repeatable; default: all)")
     parser.add_argument("--fast-path", action="store_true",
-                        help="only the batched-path table over T = 1e3, 1e4, 1e5 and N = 2, 4")
+                        help="only the batched-path table (walk, random samples, trot; T = --sizes)")
+    parser.add_argument("--sizes", default="1000,10000,100000",
+                        help="comma-separated trajectory lengths of --fast-path")
+    parser.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                        help="--fast-path timings: the solutions' wall-clock us_per_sample, or "
+                             "this process's CPU time (steadier on a loaded machine)")
     args = parser.parse_args(argv)
     if args.samples < 1 or args.repeats < 1:
         parser.error("--samples and --repeats must be positive")
     if args.fast_path:
-        fast_path(args.repeats)
+        try:
+            sizes = tuple(int(v) for v in args.sizes.split(","))
+        except ValueError:
+            parser.error(f"--sizes must be comma-separated integers, got {args.sizes!r}")
+        if min(sizes) < 1:
+            parser.error("--sizes must be positive")
+        unknown = set(args.strategy or ()) - set(FAST_PATH_STRATEGIES)
+        if unknown:
+            parser.error(f"--fast-path covers {', '.join(FAST_PATH_STRATEGIES)}; not {', '.join(sorted(unknown))}")
+        backends = ["daqp", "daqp-raw", "batched"] + (["batched:2"] if args.clock == "wall" else [])
+        print(f"{args.repeats} repeat(s), median {args.clock}-clock us per sample; max dev = max over "
+              "samples of |f - f_daqp| / max |f_daqp|")
+        columns = ["strategy", "trajectory", "N", "T"] + [f"{b} us" for b in backends] + \
+            ["batched/raw", "per-sample", "max dev", "statuses"]
+        show = _printer(columns, [14, 11, 3, 8] + [14] * len(backends) + [13, 12, 11, 10])
+        trajectories = {"walk": (2, perturbed_transfers), "random": (2, random_double_support),
+                        "trot": (4, repeated_trot)}
+        fast_path_table(trajectories, sizes, args.repeats, clock=args.clock, on_row=show,
+                        strategies=tuple(args.strategy or FAST_PATH_STRATEGIES))
         return 0
 
-    problem = walking_trajectory(args.samples)
-    subsets = {}
-
-    def subset(n):
-        n = min(n, problem.n_samples)
-        if n not in subsets:
-            subsets[n] = problem if n == problem.n_samples else problem.select(slice(0, n))
-        return subsets[n]
-
-    backends = installed_solvers()
+    problem = perturbed_transfers(args.samples)
     print(f"trajectory: {problem.n_samples} double-support samples, {args.repeats} repeat(s); "
-          f"installed backends: {', '.join(backends)}")
-    print(f"slow dense backends on {min(args.slow_samples, args.samples)} samples, "
-          f"cvxpy on {min(args.cvxpy_samples, args.samples)} samples")
-    header = (f"{'strategy':<22}{'backend':<17}{'samples':>8}{'us/sample':>12}"
-              f"{'max |res_f|/mg':>16}{'max |res_m|/mg m':>18}  {'target':<15}statuses")
-    print(header)
-    print("-" * len(header))
-    for name in args.strategy or grfdist.available_strategies():
-        cls = grfdist.strategy_class(name)
-        if "solver" in cls.parameters():
-            runs = [(b, subset(args.samples if b in FAST_BACKENDS else
-                               args.cvxpy_samples if b.startswith("cvxpy:") else args.slow_samples))
-                    for b in backends]
-        else:
-            runs = [(None, problem)]
-        for backend, prob in runs:
-            params = {} if backend is None else {"solver": backend}
-            label = "closed form" if backend is None else backend
-            try:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore")
-                    us, res_f, res_m, counts = measure(prob, name, params, args.repeats)
-            except Exception as exc:  # report, keep benchmarking the others
-                print(f"{name:<22}{label:<17}{prob.n_samples:>8}  error: {type(exc).__name__}: {exc}")
-                continue
-            if backend is None:
-                target = f"<= {CLOSED_FORM_TARGET_US:g} us " + ("ok" if us <= CLOSED_FORM_TARGET_US else "MISS")
-            elif backend == DEFAULT_SOLVER:
-                target = f"<= {QP_TARGET_US:g} us " + ("ok" if us <= QP_TARGET_US else "MISS")
-            else:
-                target = "-"
-            shown = ", ".join(f"{k} {v}" for k, v in counts.items() if v)
-            print(f"{name:<22}{label:<17}{prob.n_samples:>8}{us:>12.2f}{res_f:>16.2e}{res_m:>18.2e}"
-                  f"  {target:<15}{shown}", flush=True)
+          f"slow dense backends on {min(args.slow_samples, args.samples)} samples, cvxpy on "
+          f"{min(args.cvxpy_samples, args.samples)}")
+    show = _printer(["strategy", "backend", "samples", "us_per_sample", "max_force_residual_mg",
+                     "max_moment_residual_mg_m", "target", "statuses"], [22, 17, 8, 15, 23, 26, 16, 40])
+    strategy_table(problem, args.repeats, strategies=args.strategy, slow_samples=args.slow_samples,
+                   cvxpy_samples=args.cvxpy_samples, on_row=show)
     return 0
 
 

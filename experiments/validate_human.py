@@ -73,6 +73,7 @@ def main(argv=None) -> int:
             ("oracle", "", prepare(args.data, oracle=True), args.out / "oracle")]
     for _, extra, prepared, out in runs:
         result = evaluate(prepared)
+        result.citation = CITATION
         write_validation(result, out, figures=not args.no_figures)
         print(f"\n== support: {prepared[0].support_label}{extra}; {len(prepared)} trials; written to {out}")
         print(result.summary[COLUMNS].to_string(index=False, float_format=lambda v: f"{v:.3g}"))

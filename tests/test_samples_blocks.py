@@ -100,3 +100,13 @@ def test_a_written_run_never_builds_the_whole_table(tmp_path, monkeypatch):
               "strategies": [{"name": "pseudo_inverse"}], "output": {"figures": False}}
     result = grfdist.run_experiment(config, out_dir=tmp_path / "run")
     assert pq.ParquetFile(result.samples_file).metadata.num_rows == result.problem.n_samples * 2
+
+
+def test_the_memory_estimate_counts_the_table_only_when_a_run_holds_it():
+    from grfdist.experiment.config import load_config
+    from grfdist.experiment.guards import estimate_memory
+    cfg, _ = load_config("configs/default.yaml", [])
+    held, streamed = estimate_memory(cfg, table_in_memory=True), estimate_memory(cfg, table_in_memory=False)
+    assert held[0] == streamed[0] == 1721 and streamed[1] < held[1]
+    unwritten, _ = load_config("configs/default.yaml", ["output.samples=false"])
+    assert estimate_memory(unwritten)[1] == streamed[1]

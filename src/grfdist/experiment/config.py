@@ -3,12 +3,16 @@
 Sections: ``name``, ``description``, ``motion`` (the motion source, selected by its
 ``source`` key among the registered ones, :mod:`.sources`) or ``data`` (recorded trials validated against their force plates), ``robot`` (mass, CoM height), ``contacts`` (sole sizes, friction, ankle height), ``strategies``
 (``all`` or a list of ``{name, label, params}``), ``metrics`` (admissibility
-tolerances, the load share of a loaded contact), ``output`` (folder, figures, samples) and an optional ``sweep``.
+tolerances, the load share of a loaded contact), ``output`` (folder, figures, samples),
+``limits`` (the memory a run may need) and an optional ``sweep``.
 """
 
 from __future__ import annotations
 
 import itertools
+import math
+import re
+from os import PathLike
 from pathlib import Path
 from typing import Any, Literal
 
@@ -17,8 +21,8 @@ from pydantic import BaseModel, ConfigDict, Field, NonNegativeFloat, PositiveFlo
     field_validator, model_validator
 from pydantic.fields import FieldInfo
 
-from .loading import ConfigError, apply_overrides, read_yaml, validate
 from ..metrics import DEFAULT_LOAD_SHARE
+from .loading import ConfigError, RawConfig, apply_overrides, read_yaml_lines, validate
 from ..sole import AdmissibilityTolerance
 from .sources import ContactsConfig, RobotConfig, motion_config_type, on_new_source
 
@@ -48,6 +52,9 @@ class StrategyEntry(Strict):
             get_strategy(self.name, **self.params)
         except StrategyError as exc:
             raise ValueError(str(exc)) from None
+        except Exception as exc:  # a parameter the strategy's constructor cannot use
+            raise ValueError(f"strategy {self.name!r}: parameters {self.params!r} rejected: "
+                             f"{type(exc).__name__}: {exc}") from None
         return self
 
     @property
@@ -71,6 +78,10 @@ class MetricsConfig(Strict):
 
 
 class OutputConfig(Strict):
+    """Where and what a run writes. ``dir``: ``~`` is expanded; grfdist writes only a new
+    or empty folder or one holding its own earlier result of the same kind (see
+    :mod:`grfdist.experiment.output`)."""
+
     dir: Path | None = Field(None, description="default: results/<name>/")
     figures: bool = True
     samples: bool = True
@@ -81,6 +92,17 @@ class OutputConfig(Strict):
         description="contact name -> OpenSim body the ExternalLoads apply its force to")
 
 
+class LimitsConfig(Strict):
+    """Resources a run may use (see :mod:`grfdist.experiment.guards`)."""
+
+    memory_gb: PositiveFloat | None = Field(
+        None, description="GB a run may need; None: $GRFDIST_MEMORY_LIMIT_GB, else the available memory")
+
+
+#: most points a sweep may have (each is validated up front, about 3 ms apiece)
+MAX_SWEEP_POINTS = 10_000
+
+
 class SweepConfig(Strict):
     """Runs over a grid (every combination) and/or explicit points of dotted keys."""
 
@@ -88,7 +110,10 @@ class SweepConfig(Strict):
     points: list[dict[str, Any]] = Field(default_factory=list)
     executor: Literal["local", "dask"] = "local"
     jobs: PositiveInt = 1
-    address: str | None = Field(None, description="dask scheduler address, e.g. tcp://127.0.0.1:8786")
+    address: str | None = Field(None, description="dask scheduler address on this machine (loopback), "
+                                "e.g. tcp://127.0.0.1:8786; a remote one only from --dask-address or "
+                                "$GRFDIST_DASK_ADDRESS")
+    connect_timeout: PositiveFloat = Field(10.0, description="s, to reach the dask scheduler")
 
     @model_validator(mode="after")
     def _has_points(self):
@@ -100,9 +125,19 @@ class SweepConfig(Strict):
         for key, values in self.grid.items():
             if not values:
                 raise ValueError(f"grid key {key!r} has no values")
-        if self.executor == "dask" and not self.address:
-            raise ValueError("executor 'dask' needs the scheduler 'address'")
+        size = math.prod(len(v) for v in self.grid.values()) if self.grid else 0
+        if size + len(self.points) > MAX_SWEEP_POINTS:
+            raise ValueError(f"a sweep of {size + len(self.points)} points is more than "
+                             f"{MAX_SWEEP_POINTS}; split it into several sweeps")
         return self
+
+    @field_validator("address")
+    @classmethod
+    def _on_this_machine(cls, value):
+        if value is not None:
+            from .scheduler import check_config_address
+            check_config_address(value)
+        return value
 
     def expand(self) -> list[dict[str, Any]]:
         """Every sweep point as a {dotted key: value} mapping: the grid's product, then
@@ -112,25 +147,69 @@ class SweepConfig(Strict):
         return grid + [dict(p) for p in self.points]
 
 
+class TrialFiles(Strict):
+    """One trial of ``data.trials`` given as a mapping (paths relative to ``data.dir``
+    or absolute)."""
+
+    markers: Path
+    forces: Path | None = Field(None, description="default: data.forces applied to the marker file")
+    subject: str | None = Field(None, description="default: the marker file's folder name")
+    mass: PositiveFloat | None = Field(None, description="kg; default: data.masses / data.mass / anthropometrics")
+    condition: str | None = Field(None, description="default: from the name (_C4_)")
+
+
+class Anthropometrics(Strict):
+    """A table of body masses (CSV, comma or semicolon separated)."""
+
+    file: Path = Field(description="relative to data.dir or absolute")
+    subject_column: str = "subjectID"
+    mass_column: str = Field("mass", description="kg")
+    sex_column: str | None = Field(None, description="male/female (M, H, W, F) for the segment "
+                                   "tables of data.demand: markers; None: a gender or sex column")
+
+
 class RecordedData(Strict):
     """Recorded human trials scored against their force plates (instead of ``motion``):
     a folder in the layout of Schreiber & Moissenet (2019) or one described by
-    ``settings`` (marker names, plate columns, frame: see
-    :class:`grfdist.human.settings.LabSettings`)."""
+    ``settings`` (marker names, plate columns, frame, treadmill: see
+    :class:`grfdist.human.settings.LabSettings`).
+
+    Trials: ``trials`` lists marker files or ``{markers, forces, subject, mass,
+    condition}`` mappings; None scans ``dir`` for ``.trc`` files whose force file
+    (``forces``, a pattern of ``{stem}`` and ``{subject}``) exists, listing the others
+    as exclusions. Body mass [kg], first found: the trial's ``mass``,
+    ``masses[subject]``, ``mass``, the ``anthropometrics`` table (default: any
+    ``anthropometrics.csv`` under ``dir`` with columns subjectID, mass)."""
 
     dir: Path | None = Field(None, description="trial folder; None: $GRFDIST_GAIT_DATA or ../shared/gait")
     oracle: bool = Field(False, description="support mask from the plates (labelled as such)")
     margin: NonNegativeFloat = Field(0.0, description="s, each kinematic stance widened at both ends")
     threshold: PositiveFloat = Field(20.0, description="N, a plate carries its foot above this")
-    trials: list[str] | None = Field(None, description="trial .trc files relative to dir; None: all")
+    trials: list[str | TrialFiles] | None = Field(
+        None, description="marker files or {markers, forces, subject, mass, condition}; None: all under dir")
+    forces: str = Field("{stem}_grf.mot", description="force file of a marker file: {stem}, {subject}")
+    windows: Literal["all", "best"] = Field(
+        "all", description="all: every complete double support; best: the one of highest load")
+    mass: PositiveFloat | None = Field(None, description="kg, of every trial without another mass")
+    masses: dict[str, PositiveFloat] = Field(default_factory=dict, description="subject -> kg")
+    anthropometrics: Anthropometrics | None = None
+    citation: str | None = Field(None, description="the data's citation, written into the outputs")
     settings: dict[str, Any] = Field(default_factory=dict)
     demand: Literal["plates", "markers"] = Field(
         "plates", description="total wrench from the plates, or from the markers' body-segment "
         "model (grfdist.human.segments; the plates then give only the scores)")
 
+    @field_validator("masses", mode="before")
+    @classmethod
+    def _subjects_as_text(cls, value):
+        return {str(k): v for k, v in value.items()} if isinstance(value, dict) else value
+
     @model_validator(mode="after")
     def _settings_are_valid(self):
         self.lab_settings()
+        if "{stem}" not in self.forces and "{subject}" not in self.forces:
+            raise ValueError(f"forces {self.forces!r} must contain {{stem}} (the marker file's "
+                             "name without suffix), e.g. '{stem}_grf.mot'")
         return self
 
     def lab_settings(self):
@@ -147,9 +226,44 @@ class RecordedData(Strict):
             raise ValueError("no gait data folder: set data.dir or GRFDIST_GAIT_DATA")
         return Path(folder)
 
+    def trial_specs(self, folder: Path):
+        """The ``trials`` as :class:`grfdist.human.validation.TrialSpec` (None: scan)."""
+        from ..human.validation import TrialSpec
+        if self.trials is None:
+            return None
+        def place(path):
+            return None if path is None else (path if path.is_absolute() else folder / path)
+        specs = []
+        for item in self.trials:
+            if isinstance(item, str):
+                specs.append(TrialSpec(place(Path(item))))
+            else:
+                specs.append(TrialSpec(place(item.markers), place(item.forces), item.subject,
+                                       item.mass, item.condition))
+        return specs
+
+    def subject_masses(self, folder: Path) -> dict[str, float]:
+        """subject -> kg: the anthropometrics table, overridden by ``masses``."""
+        from ..human.validation import read_masses
+        if self.anthropometrics is None:
+            table = read_masses(folder)
+        else:
+            a = self.anthropometrics
+            table = read_masses(folder, a.file, a.subject_column, a.mass_column)
+        return {**table, **self.masses}
+
+    def subject_sexes(self, folder: Path) -> dict[str, str | None]:
+        """subject -> 'male' / 'female' / None for the body-segment tables
+        (:func:`grfdist.human.anthropometrics.read_sexes`)."""
+        from ..human.anthropometrics import read_sexes
+        if self.anthropometrics is None:
+            return read_sexes(folder)
+        a = self.anthropometrics
+        return read_sexes(folder, a.file, a.subject_column, a.sex_column)
+
 
 class ExperimentConfig(Strict):
-    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    name: str = Field(max_length=100, description="names the default result folder results/<name>/")
     description: str = ""
     motion: motion_config_type() | None = None
     data: RecordedData | None = None
@@ -158,7 +272,16 @@ class ExperimentConfig(Strict):
     strategies: Literal["all"] | list[StrategyEntry] = "all"
     metrics: MetricsConfig = MetricsConfig()
     output: OutputConfig = OutputConfig()
+    limits: LimitsConfig = LimitsConfig()
     sweep: SweepConfig | None = None
+
+    @field_validator("name")
+    @classmethod
+    def _a_folder_name(cls, value):
+        if not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.-]*", value):
+            raise ValueError(f"{value!r} cannot name a result folder: use letters, digits, '_', '.' "
+                             "and '-', not starting with '.' or '-'")
+        return value
 
     @field_validator("strategies")
     @classmethod
@@ -199,16 +322,34 @@ def load_config(source: str | Path | dict | ExperimentConfig | None = None,
                 overrides: list[str] | tuple[str, ...] = ()) -> tuple[ExperimentConfig, dict]:
     """Validated config and the raw mapping it came from (after ``overrides``).
     ``source``: a YAML path (None: :data:`DEFAULT_CONFIG`), a mapping or a config."""
+    lines: dict[str, int] = {}
     if isinstance(source, ExperimentConfig):
         raw = source.model_dump(mode="json", exclude_none=True)
         label = f"config {source.name!r}"
     elif isinstance(source, dict):
         raw, label = source, "config"
-    else:
+    elif source is None or isinstance(source, (str, PathLike)):
         path = Path(source) if source is not None else DEFAULT_CONFIG
-        raw, label = read_yaml(path), str(path)
-    raw = apply_overrides(raw, list(overrides))
-    return validate(ExperimentConfig, raw, label), raw
+        raw, lines = read_yaml_lines(path)
+        label = str(path)
+    else:
+        raise ConfigError(f"config must be a YAML path, a mapping or an ExperimentConfig, "
+                          f"got {type(source).__name__}")
+    raw = apply_overrides(raw, overrides)
+    keys = apply_overrides({}, overrides) if overrides else {}
+    lines = {k: v for k, v in lines.items() if not _overridden(k, keys)}
+    raw = RawConfig(raw, source=label, lines=lines)
+    return validate(ExperimentConfig, raw, label, lines), raw
+
+
+def _overridden(dotted: str, overrides: dict) -> bool:
+    """Whether ``dotted`` lies under a key that the overrides (as a nested mapping) set."""
+    node = overrides
+    for part in dotted.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return not isinstance(node, dict)
+        node = node[part]
+    return True
 
 
 __all__ += ["ConfigError"]

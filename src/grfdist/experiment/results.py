@@ -25,7 +25,7 @@ class Result:
     point), the long per-sample table (None for sweeps or when not kept), the solved
     problem and solutions (single runs), the strategies skipped (cannot handle the
     problem) and failed (raised; label -> "ExceptionType: message"), where it was
-    written, and timings [s].
+    written, timings [s] and warnings about the run (e.g. a physically implausible demand).
 
     ``samples`` of a run kept in memory (``write=False``) is the DataFrame itself. A
     written run streams the table to ``samples_file`` (its ``samples.parquet``) without
@@ -41,6 +41,7 @@ class Result:
     failed: dict[str, str] = field(default_factory=dict)
     out_dir: Path | None = None
     timings: dict[str, float] = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)  # e.g. a physically implausible demand
     samples_file: Path | None = None
 
 

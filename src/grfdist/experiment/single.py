@@ -16,6 +16,8 @@ from ..metrics import summary_table
 from ..problem import Problem
 from ..registry import available_strategies, get_strategy, strategy_class
 from .config import ExperimentConfig
+from .guards import check_memory, demand_warnings
+from .output import check_target
 from .report import write_run
 from .results import Result, RunError, progress_bar
 from .tables import samples_table, summary_with_failures
@@ -31,13 +33,20 @@ def run_single(cfg: ExperimentConfig, *, out_dir=None, write=True, progress=Fals
     timings: dict[str, float] = {}
     if cfg.data is not None:
         raise RunError("run_single needs a 'motion' section; recorded data go through run_validation")
+    if write:  # refuse a target it may not write, and a motion too large, before any work
+        out_dir = check_target(out_dir if out_dir is not None else cfg.output_dir(), "run")
+    check_memory(cfg, table_in_memory=not write)  # a written run streams its samples table
     try:
         problem = cfg.motion.build(cfg.robot, cfg.contacts)
-    except (ValueError, ImportError) as exc:
+    except (ValueError, ImportError, RuntimeError) as exc:  # RuntimeError: e.g. IK that diverges
         raise RunError(f"motion ({cfg.motion.source}): {exc}") from None
     timings["motion"] = time.perf_counter() - start
     log.info("%s: %d samples, %d contacts from the %s source", cfg.name, problem.n_samples,
              problem.n_contacts, cfg.motion.source)
+    plan = getattr(cfg.motion, "plan", None)  # a motion source need not have a footstep plan
+    notes = demand_warnings(problem, getattr(plan, "step_length", None), cfg.robot.com_height)
+    for note in notes:
+        log.warning("%s: %s", cfg.name, note)
 
     solved = solve_all(cfg, problem, progress=progress)
     solutions = solved.solutions
@@ -49,9 +58,9 @@ def run_single(cfg: ExperimentConfig, *, out_dir=None, write=True, progress=Fals
     samples = (samples_table(problem, solutions, tol, load_share)
                if cfg.output.samples and solutions and not write else None)
     result = Result(cfg, summary, samples, problem, solutions, solved.skipped, solved.failed,
-                    timings=timings)
+                    timings=timings, warnings=notes)
     if write:
-        result.out_dir = Path(out_dir) if out_dir is not None else cfg.output_dir()
+        result.out_dir = out_dir
         write_run(result, start)
         if cfg.output.samples and solutions:
             result.samples_file = result.out_dir / "samples.parquet"

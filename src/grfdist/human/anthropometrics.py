@@ -1,6 +1,7 @@
 """Subject data besides the mass: the sex that selects the segment tables of
 :mod:`grfdist.human.segments` (``anthropometrics.csv``: columns ``subjectID`` and
-``gender`` or ``sex``; M / male / H -> 'male', W / F / female -> 'female')."""
+``gender`` or ``sex``, or the table and columns of ``data.anthropometrics``; M / male /
+H -> 'male', W / F / female -> 'female')."""
 
 from __future__ import annotations
 
@@ -14,15 +15,26 @@ _SEX_CODES = {"m": "male", "male": "male", "h": "male", "man": "male",
               "w": "female", "f": "female", "female": "female", "woman": "female"}
 
 
-def read_sexes(data_dir) -> dict[str, str | None]:
-    """subject -> 'male' / 'female' (None: not given or not recognised) from every
-    ``anthropometrics.csv`` under ``data_dir``."""
+def read_sexes(data_dir, file=None, subject_column: str = "subjectID",
+               sex_column: str | None = None) -> dict[str, str | None]:
+    """subject -> 'male' / 'female' (None: not given or not recognised) from the table
+    ``file`` (relative to ``data_dir`` unless absolute, comma or semicolon separated)
+    or, with ``file`` None, from every ``anthropometrics.csv`` under ``data_dir``.
+    ``sex_column`` None takes a ``gender`` or ``sex`` column; a table without one
+    gives no sexes."""
+    if file is not None:
+        paths = [Path(file) if Path(file).is_absolute() else Path(data_dir) / file]
+    else:
+        paths = sorted(Path(data_dir).rglob("anthropometrics.csv")) if Path(data_dir).is_dir() else []
     sexes: dict[str, str | None] = {}
-    for path in Path(data_dir).rglob("anthropometrics.csv"):
-        table = pd.read_csv(path)
-        column = next((c for c in ("gender", "sex") if c in table.columns), None)
-        if "subjectID" not in table.columns or column is None:
+    for path in paths:
+        if not path.is_file():
             continue
-        for subject, code in zip(table["subjectID"], table[column]):
+        table = pd.read_csv(path, sep=None, engine="python")
+        names = (sex_column,) if sex_column is not None else ("gender", "sex")
+        column = next((c for c in names if c in table.columns), None)
+        if subject_column not in table.columns or column is None:
+            continue
+        for subject, code in zip(table[subject_column], table[column]):
             sexes[str(subject)] = _SEX_CODES.get(str(code).strip().lower())
     return sexes
