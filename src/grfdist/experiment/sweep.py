@@ -191,10 +191,15 @@ def _point_summary(folder: Path) -> pd.DataFrame:
 _PR_SET_PDEATHSIG = 1
 
 
-def _worker_init(parent_pid: int) -> None:
+def _worker_init(parent_pid: int, n_workers: int = 1) -> None:
     """Pool worker initializer: die with the parent (PR_SET_PDEATHSIG on Linux, and a
-    watchdog thread polling the parent PID), leave Ctrl-C to the parent, and remove
-    unfinished staging folders on SIGTERM."""
+    watchdog thread polling the parent PID), leave Ctrl-C to the parent, remove
+    unfinished staging folders on SIGTERM, and share the cores: each worker's BLAS gets
+    ``cpu_count // n_workers`` threads (at least 1). Left at the default, two workers
+    with two BLAS threads each on two cores ran a 100-point sweep 1.7x slower
+    (``experiments/bench_scale.py``)."""
+    from threadpoolctl import threadpool_limits
+    threadpool_limits(limits=max(1, (os.cpu_count() or 1) // max(1, n_workers)))
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _worker_terminated)
     if sys.platform.startswith("linux"):
@@ -226,7 +231,7 @@ def _run_on_pool(n_workers: int, jobs: list[tuple[str, str]], progress: bool) ->
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
     pool = ProcessPoolExecutor(max_workers=n_workers, initializer=_worker_init,
-                               initargs=(os.getpid(),))
+                               initargs=(os.getpid(), n_workers))
     try:
         futures = [pool.submit(_run_point, *job) for job in jobs]
         for future in progress_bar(as_completed(futures), progress, "points"):
