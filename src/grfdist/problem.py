@@ -7,9 +7,11 @@ Conventions (world frame, z up, SI units):
 
 - demand force ``F = m (c'' - g)`` [N], with ``g = (0, 0, -gravity)``;
 - demand moment about the world origin ``M_O = c x F + Ldot_G`` [N m];
-- contact k is a horizontal rectangular sole centred at ``contact_positions[:, k]``
-  [m], half-length ``half_length[k]`` along the sole's x axis and half-width
-  ``half_width[k]`` [m], turned by ``contact_yaw[:, k]`` [rad] about z;
+- contact k is a rectangular sole centred at ``contact_positions[:, k]`` [m],
+  half-length ``half_length[k]`` along the sole's x axis and half-width
+  ``half_width[k]`` [m], with the frame ``contact_rotation[:, k]`` (world from sole:
+  columns sole x, sole y, outward normal; :mod:`grfdist.frames`). ``contact_yaw``
+  [rad] is the shorthand of horizontal soles, ``R = Rz(yaw)``;
 - forces are exerted *by the ground on the robot*.
 
 Every strategy reads only the demand wrench and the contacts, so a Problem built
@@ -23,6 +25,8 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 import numpy as np
+
+from .frames import contact_frames, yaw_rotations
 
 __all__ = ["Problem", "ProblemError", "line_of_action_point", "support_mask"]
 
@@ -70,7 +74,7 @@ class Problem:
     support: np.ndarray  # (T, N) bool
     half_length: np.ndarray  # (N,) m
     half_width: np.ndarray  # (N,) m
-    contact_yaw: np.ndarray  # (T, N) rad
+    contact_yaw: np.ndarray  # (T, N) rad, heading of each sole's x axis, atan2(R_yx, R_xx)
     friction: np.ndarray  # (N,)
     ankle_offset: np.ndarray  # (N, 3) m, in the sole frame; z is the ankle height h_0
     names: tuple[str, ...]
@@ -79,6 +83,8 @@ class Problem:
     com: np.ndarray | None = None  # (T, 3) m
     com_acc: np.ndarray | None = None  # (T, 3) m/s^2
     angmom_rate: np.ndarray | None = None  # (T, 3) N m, Ldot_G
+    contact_rotation: np.ndarray | None = None  # (T, N, 3, 3), world from sole (set by _build)
+    horizontal_soles: bool = True  # every sole's normal is world z (see grfdist.frames)
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     # ------------------------------------------------------------------ builders
@@ -96,6 +102,7 @@ class Problem:
         friction,
         angmom_rate=None,
         contact_yaw=None,
+        contact_rotation=None,
         ankle_offset=None,
         gravity: float = 9.81,
         names: Sequence[str] | None = None,
@@ -104,8 +111,13 @@ class Problem:
         """Problem from a CoM motion: ``F = m (c'' - g)``, ``M_O = c x F + Ldot_G``.
 
         Shapes: ``com``, ``com_acc``, ``angmom_rate`` (T, 3); ``contact_positions``
-        (T, N, 3); ``support`` and ``contact_yaw`` (T, N); ``half_length``,
-        ``half_width``, ``friction`` (N,) or scalars; ``ankle_offset`` (N, 3).
+        (T, N, 3); ``support`` and ``contact_yaw`` (T, N); ``contact_rotation``
+        (T, N, 3, 3) or (N, 3, 3); ``half_length``, ``half_width``, ``friction`` (N,) or
+        scalars; ``ankle_offset`` (N, 3) in the sole frame.
+        Contact frames: ``contact_rotation`` (world from sole, :mod:`grfdist.frames`;
+        each matrix must be a rotation within ``frames.ROTATION_TOLERANCE``), or
+        ``contact_yaw`` for horizontal soles (``R = Rz(yaw)``), or neither (yaw 0). Both
+        together are accepted only when they describe the same horizontal soles.
         ``angmom_rate=None`` means Ldot_G = 0 (point mass / non-rotating trunk).
         ``time=None`` numbers the samples 0, 1, 2, ... (seconds).
         """
@@ -131,8 +143,9 @@ class Problem:
         return cls._build(
             force=force, moment=moment, contact_positions=contact_positions, support=support,
             half_length=half_length, half_width=half_width, friction=friction,
-            contact_yaw=contact_yaw, ankle_offset=ankle_offset, gravity=gravity, names=names,
-            time=time, mass=mass, com=com, com_acc=com_acc, angmom_rate=angmom_rate)
+            contact_yaw=contact_yaw, contact_rotation=contact_rotation, ankle_offset=ankle_offset,
+            gravity=gravity, names=names, time=time, mass=mass, com=com, com_acc=com_acc,
+            angmom_rate=angmom_rate)
 
     @classmethod
     def from_wrench(
@@ -146,6 +159,7 @@ class Problem:
         half_width,
         friction,
         contact_yaw=None,
+        contact_rotation=None,
         ankle_offset=None,
         gravity: float = 9.81,
         names: Sequence[str] | None = None,
@@ -156,6 +170,7 @@ class Problem:
         (T, 3) N m about the world origin (for example the sum of force plates).
 
         ``mass`` [kg] is optional and used only to express results in body weight.
+        Contact frames (``contact_rotation``, ``contact_yaw``) as in :meth:`from_arrays`.
         """
         if mass is not None:
             mass = float(mass)
@@ -164,13 +179,13 @@ class Problem:
         return cls._build(
             force=force, moment=moment, contact_positions=contact_positions, support=support,
             half_length=half_length, half_width=half_width, friction=friction,
-            contact_yaw=contact_yaw, ankle_offset=ankle_offset, gravity=_check_gravity(gravity),
-            names=names, time=time, mass=mass)
+            contact_yaw=contact_yaw, contact_rotation=contact_rotation, ankle_offset=ankle_offset,
+            gravity=_check_gravity(gravity), names=names, time=time, mass=mass)
 
     @classmethod
     def _build(cls, *, force, moment, contact_positions, support, half_length, half_width,
                friction, contact_yaw, ankle_offset, gravity, names, time, mass,
-               com=None, com_acc=None, angmom_rate=None) -> "Problem":
+               com=None, com_acc=None, angmom_rate=None, contact_rotation=None) -> "Problem":
         force_arr = np.asarray(force, dtype=float)
         if force_arr.ndim != 2 or force_arr.shape[0] == 0:
             raise ProblemError(f"force must have shape (T, 3) with T >= 1, got {force_arr.shape}")
@@ -204,9 +219,18 @@ class Problem:
                 k = int(np.argmax(arr <= 0))
                 raise ProblemError(f"{name} must be positive, got {arr[k]} for contact {k}")
 
-        if contact_yaw is None:
-            contact_yaw = np.zeros((t, n))
-        contact_yaw = _as_float_array("contact_yaw", contact_yaw, (t, n), "(T, N)")
+        if contact_rotation is None:
+            if contact_yaw is None:
+                contact_yaw = np.zeros((t, n))
+            contact_yaw = _as_float_array("contact_yaw", contact_yaw, (t, n), "(T, N)")
+            rotation, horizontal = yaw_rotations(np.cos(contact_yaw), np.sin(contact_yaw)), True
+        else:
+            if contact_yaw is not None:
+                contact_yaw = _as_float_array("contact_yaw", contact_yaw, (t, n), "(T, N)")
+            rotation, contact_yaw, horizontal = contact_frames(contact_rotation, contact_yaw, t, n,
+                                                               ProblemError)
+            contact_yaw.setflags(write=False)
+        rotation.setflags(write=False)
         if ankle_offset is None:
             ankle_offset = np.zeros((n, 3))
         ankle_offset = _as_float_array("ankle_offset", ankle_offset, (n, 3), "(N, 3)")
@@ -235,7 +259,7 @@ class Problem:
                    support=support_arr, half_length=half_length, half_width=half_width,
                    contact_yaw=contact_yaw, friction=friction, ankle_offset=ankle_offset,
                    names=names, gravity=gravity, mass=mass, com=com, com_acc=com_acc,
-                   angmom_rate=angmom_rate)
+                   angmom_rate=angmom_rate, contact_rotation=rotation, horizontal_soles=horizontal)
 
     # ------------------------------------------------------------------ sizes
     @property
@@ -277,21 +301,30 @@ class Problem:
         return line_of_action_point(self.force, self.moment, height)
 
     @property
+    def contact_normals(self) -> np.ndarray:
+        """(T, N, 3) outward sole normals n (the third columns of ``contact_rotation``)."""
+        return self.contact_rotation[..., 2]
+
+    @property
     def ankle_points(self) -> np.ndarray:
-        """(T, N, 3) ankle points [m]: sole centre + Rz(yaw) ankle_offset."""
+        """(T, N, 3) ankle points [m]: sole centre + R ankle_offset."""
         def compute():
-            c, s = np.cos(self.contact_yaw), np.sin(self.contact_yaw)
+            R = self.contact_rotation
             ox, oy, oz = self.ankle_offset.T
-            return self.contact_positions + np.stack(
-                [c * ox - s * oy, s * ox + c * oy, np.broadcast_to(oz, c.shape)], axis=-1)
+            if self.horizontal_soles:
+                c, s = R[..., 0, 0], R[..., 1, 0]
+                return self.contact_positions + np.stack(
+                    [c * ox - s * oy, s * ox + c * oy, np.broadcast_to(oz, c.shape)], axis=-1)
+            return self.contact_positions + np.einsum("tnij,nj->tni", R, self.ankle_offset)
         return self._cached("ankle_points", compute)
 
     @property
     def heading_yaw(self) -> np.ndarray:
-        """(T,) heading [rad]: circular mean of the supporting soles' yaw angles."""
+        """(T,) heading [rad]: circular mean of the supporting soles' x-axis headings
+        (their yaw angles on horizontal ground)."""
+        R = self.contact_rotation
         return self._cached("heading_yaw", lambda: np.arctan2(
-            (np.sin(self.contact_yaw) * self.support).sum(axis=1),
-            (np.cos(self.contact_yaw) * self.support).sum(axis=1)))
+            (R[..., 1, 0] * self.support).sum(axis=1), (R[..., 0, 0] * self.support).sum(axis=1)))
 
     def select(self, index) -> "Problem":
         """A Problem made of the samples ``index`` (a slice, an int array or a mask)."""
@@ -302,7 +335,8 @@ class Problem:
             force=self.force[index], moment=self.moment[index],
             contact_positions=self.contact_positions[index], support=self.support[index],
             half_length=self.half_length, half_width=self.half_width, friction=self.friction,
-            contact_yaw=self.contact_yaw[index], ankle_offset=self.ankle_offset,
+            contact_yaw=None, contact_rotation=self.contact_rotation[index],
+            ankle_offset=self.ankle_offset,
             gravity=self.gravity, names=self.names, time=self.time[index], mass=self.mass,
             com=pick(self.com), com_acc=pick(self.com_acc), angmom_rate=pick(self.angmom_rate))
 
