@@ -137,7 +137,7 @@ def test_sole_frame_path_matches_dense_solves_of_the_same_qp():
     problem = _sweeping_problem(n=150)
     samples, contacts = np.arange(150), np.array([0, 1])
     A, b = equilibrium_rows(problem, samples, contacts)
-    A = to_sole_columns(A, problem.contact_yaw[:, :2])
+    A = to_sole_columns(A, problem.contact_rotation[:, :2])
     G, h = sole_inequalities(problem, contacts)
     scale = problem.force[:, 2:3]
     w = np.tile([1.0] * 3 + [100.0] * 3, 2)

@@ -41,8 +41,10 @@ def test_friction_demand_share_margin_and_ankle_torque(problem):
     # ankle torque of the right foot about (0, -0.1, 0.06): lever (0.12, 0, -0.06) x (0, 0, 300)
     assert first.loc["R", "ankle_tau_y"] == pytest.approx(-0.12 * 300)
     # left: lever (0.02, 0, -0.06) x (30, 40, 200) = (0*200 - (-0.06)*40, -0.06*30 - 0.02*200, 0.02*40)
+    # = (2.4, -5.8, 0.8) in the world; the sole frame of the left foot (turned 90 deg:
+    # sole x = world y, sole y = -world x) gives (-5.8, -2.4, 0.8)
     np.testing.assert_allclose(first.loc["L", ["ankle_tau_x", "ankle_tau_y", "ankle_tau_z"]].astype(float),
-                               [2.4, -5.8, 0.8])
+                               [-5.8, -2.4, 0.8])
     swing = table[(table["sample"] == 1) & (table["contact"] == "R")].iloc[0]
     assert not swing["support"] and np.isnan(swing["cop_margin"]) and swing["mu"] == 0
 

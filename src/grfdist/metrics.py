@@ -5,6 +5,12 @@ share ``f_z,k / sum_j f_z,j``, CoP margin to the sole edge (negative outside), a
 torque ``tau_a = (p - a) x f + tau`` about the ankle point ``a``, admissibility flags,
 and the sample's equilibrium residual norms. Per strategy: the summary row.
 
+Contact frames (:mod:`grfdist.frames`): "normal force" ``f_z`` is ``f . n`` with n the
+sole normal, friction demand, CoP margin and admissibility are judged in each sole's
+frame, and the ankle torque components ``ankle_tau_x, _y, _z`` are those of
+``R^T tau_a`` (along the sole, across it, along its normal). Forces, CoPs, free
+moments and the residuals stay in the world frame.
+
 Loaded contacts: a supporting contact k is *loaded* at a sample when
 ``f_z,k >= load_share * sum_j f_z,j`` (sum over the sample's supporting contacts) and
 ``f_z,k > NEAR_ZERO * max_t |F_z(t)|`` (the run's peak demand normal force), so forces of
@@ -28,7 +34,7 @@ import numpy as np
 import pandas as pd
 
 from .sole import AdmissibilityTolerance, admissibility, cop_from_centre_wrench, cop_margin, \
-    friction_demand
+    friction_demand, normal_force, sole_normals
 from .equilibrium import equilibrium_residual
 from .problem import Problem
 from .solution import Solution, Status
@@ -72,7 +78,7 @@ def loaded_contacts(problem: Problem, forces: np.ndarray,
     over the sample's supporting contacts and ``f_z,k > NEAR_ZERO * max_t |F_z(t)|`` [N]."""
     if not 0.0 <= load_share < 1.0:
         raise ValueError(f"load_share must be in [0, 1), got {load_share}")
-    fz = np.where(problem.support, forces[..., 2], 0.0)
+    fz = np.where(problem.support, normal_force(forces, sole_normals(problem)), 0.0)
     total = fz.sum(axis=1, keepdims=True)
     floor = NEAR_ZERO * float(np.max(np.abs(problem.force[:, 2]), initial=0.0))
     return problem.support & (fz > floor) & (fz >= load_share * total)
@@ -91,7 +97,8 @@ def crossing_wrenches(problem: Problem, solution: Solution,
     NaN where there is none (always in the last row)."""
     f = solution.forces
     support = problem.support
-    fz = np.where(support, f[..., 2], 0.0)
+    normals = sole_normals(problem)
+    fz = np.where(support, normal_force(f, normals), 0.0)
     excess = fz - load_share * fz.sum(axis=1, keepdims=True)
     loaded = loaded_contacts(problem, f, load_share)
     g0, g1 = excess[:-1], excess[1:]
@@ -105,15 +112,22 @@ def crossing_wrenches(problem: Problem, solution: Solution,
     moments = np.full_like(f, np.nan)
     forces[:-1] = f[:-1] + a * (f[1:] - f[:-1])
     moments[:-1] = moment[:-1] + a * (moment[1:] - moment[:-1])
-    cops, _ = cop_from_centre_wrench(centre, forces, moments)
+    cops, _ = cop_from_centre_wrench(centre, forces, moments, normals=normals)
     cops[~np.isfinite(forces[..., 2])] = np.nan
     return forces, cops
 
 
 def _ankle_torque(problem: Problem, solution: Solution) -> np.ndarray:
-    """(T, N, 3) moment of each contact wrench about its ankle point [N m]."""
+    """(T, N, 3) moment of each contact wrench about its ankle point [N m], in the
+    sole frame: ``R^T ((p - a) x f + tau)``."""
     lever = solution.cops - problem.ankle_points
-    return np.cross(lever, solution.forces) + solution.moments
+    world = np.cross(lever, solution.forces) + solution.moments
+    R = problem.contact_rotation
+    if problem.horizontal_soles:
+        c, s = R[..., 0, 0], R[..., 1, 0]
+        return np.stack([c * world[..., 0] + s * world[..., 1],
+                         -s * world[..., 0] + c * world[..., 1], world[..., 2]], axis=-1)
+    return np.einsum("tnji,tnj->tni", R, world)
 
 
 def contact_metrics(problem: Problem, solution: Solution,
@@ -124,9 +138,11 @@ def contact_metrics(problem: Problem, solution: Solution,
     t, n = problem.support.shape
     f, p, tau = solution.forces, solution.cops, solution.moments
     residual = equilibrium_residual(problem, solution)
-    total_fz = np.where(problem.support, f[..., 2], 0.0).sum(axis=1, keepdims=True)
+    normals = sole_normals(problem)
+    fn = normal_force(f, normals)
+    total_fz = np.where(problem.support, fn, 0.0).sum(axis=1, keepdims=True)
     with np.errstate(divide="ignore", invalid="ignore"):
-        share = np.where(problem.support, f[..., 2] / total_fz, 0.0)
+        share = np.where(problem.support, fn / total_fz, 0.0)
     margin = np.where(problem.support, cop_margin(problem, p), np.nan)
     ankle = _ankle_torque(problem, solution)
     flags = admissibility(problem, f, p, tol)
@@ -138,7 +154,7 @@ def contact_metrics(problem: Problem, solution: Solution,
         "fx": f[..., 0].ravel(), "fy": f[..., 1].ravel(), "fz": f[..., 2].ravel(),
         "px": p[..., 0].ravel(), "py": p[..., 1].ravel(), "pz": p[..., 2].ravel(),
         "tau_x": tau[..., 0].ravel(), "tau_y": tau[..., 1].ravel(), "tau_z": tau[..., 2].ravel(),
-        "mu": friction_demand(f).ravel(),
+        "mu": friction_demand(f, normals).ravel(),
         "normal_share": share.ravel(),
         "loaded": loaded_contacts(problem, f, load_share).ravel(),
         "cop_margin": margin.ravel(),
@@ -169,12 +185,13 @@ def summary(problem: Problem, solution: Solution,
     f = solution.forces
     residual = equilibrium_residual(problem, solution)
     loaded = loaded_contacts(problem, f, load_share)
-    mu = friction_demand(f)
+    normals = sole_normals(problem)
+    mu = friction_demand(f, normals)
     loaded_mu = mu[loaded]
     sample_mu = np.where(loaded, mu, -np.inf).max(axis=1)  # -inf: no loaded contact
     double = (problem.n_support >= 2) & np.isfinite(sample_mu)
     crossing_forces, crossing_cops = crossing_wrenches(problem, solution, load_share)
-    peak_mu = np.concatenate([loaded_mu, friction_demand(crossing_forces).ravel()])
+    peak_mu = np.concatenate([loaded_mu, friction_demand(crossing_forces, normals).ravel()])
     margin = np.concatenate([cop_margin(problem, solution.cops)[loaded],
                              cop_margin(problem, crossing_cops).ravel()])
     ankle = np.where(support, np.linalg.norm(_ankle_torque(problem, solution), axis=-1), 0.0)
@@ -189,7 +206,7 @@ def summary(problem: Problem, solution: Solution,
         "peak_mu": _statistic(np.nanmax, peak_mu),
         "mu_p99": _statistic(lambda x: np.nanpercentile(x, 99.0), loaded_mu),
         "mean_mu_double_support": _statistic(np.nanmean, sample_mu[double]),
-        "peak_normal_force": float(np.nanmax(np.where(support, f[..., 2], -np.inf))),
+        "peak_normal_force": float(np.nanmax(np.where(support, normal_force(f, normals), -np.inf))),
         "max_force_residual": float(np.nanmax(np.abs(residual[:, :3]))),
         "max_moment_residual": float(np.nanmax(np.abs(residual[:, 3:]))),
         "min_cop_margin": _statistic(np.nanmin, margin),

@@ -1,8 +1,11 @@
 """Quantities of single soles: sole frames, corners, CoP margin, friction demand (eq. 16),
 the CoP form of a centre wrench and the admissibility of a split.
 
-All soles are horizontal rectangles (normal = world z), so a sole frame differs from
-the world only by its yaw about z and its centre.
+Each sole is a rectangle in its own frame (:mod:`grfdist.frames`): centre ``o``,
+rotation ``R`` (world from sole, columns sole x, sole y, outward normal ``n``). CoPs,
+margins and friction demand are judged in that frame. Functions that take ``normals``
+(..., 3) read ``None`` as world z (every sole horizontal), the fast path of flat ground;
+:func:`sole_normals` gives the right argument for a problem.
 """
 
 from __future__ import annotations
@@ -21,33 +24,53 @@ __all__ = [
     "cop_margin",
     "equivalent_cop",
     "friction_demand",
+    "normal_force",
     "sole_corners",
+    "sole_normals",
     "to_sole_frame",
 ]
 
 
+def sole_normals(problem: Problem) -> np.ndarray | None:
+    """(T, N, 3) sole normals of ``problem``, or None when every sole is horizontal."""
+    return None if problem.horizontal_soles else problem.contact_normals
+
+
+def normal_force(forces: np.ndarray, normals: np.ndarray | None = None) -> np.ndarray:
+    """(...) normal component ``f . n`` [N] of ``forces`` (..., 3); ``f_z`` for None."""
+    if normals is None:
+        return forces[..., 2]
+    return (forces * normals).sum(axis=-1)
+
+
 def to_sole_frame(problem: Problem, points: np.ndarray) -> np.ndarray:
-    """(T, N, 2) horizontal coordinates (u, v) [m] of ``points`` (T, N, 3) in each sole
-    frame: ``(u, v) = Rz(-yaw) (p - o)_xy`` with ``o`` the sole centre."""
-    d = points[..., :2] - problem.contact_positions[..., :2]
-    c, s = np.cos(problem.contact_yaw), np.sin(problem.contact_yaw)
-    return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
+    """(T, N, 2) in-plane coordinates (u, v) [m] of ``points`` (T, N, 3) in each sole
+    frame: the first two components of ``R^T (p - o)`` with ``o`` the sole centre
+    (``Rz(-yaw) (p - o)_xy`` on horizontal soles)."""
+    R = problem.contact_rotation
+    if problem.horizontal_soles:
+        d = points[..., :2] - problem.contact_positions[..., :2]
+        c, s = R[..., 0, 0], R[..., 1, 0]
+        return np.stack([c * d[..., 0] + s * d[..., 1], -s * d[..., 0] + c * d[..., 1]], axis=-1)
+    d = points - problem.contact_positions
+    return np.einsum("tnji,tnj->tni", R[..., :2], d)
 
 
 def sole_corners(problem: Problem, samples=slice(None)) -> np.ndarray:
-    """(S, N, 4, 2) horizontal corners [m] of every sole rectangle at ``samples``,
-    counter-clockwise: ``o + Rz(yaw) (+-X, +-Y)``."""
+    """(S, N, 4, 2) horizontal projections [m] of the corners of every sole rectangle at
+    ``samples``, counter-clockwise seen from the normal: ``(o + R (+-X, +-Y, 0))_xy``."""
     signs = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
     local = signs[None, :, :] * np.stack([problem.half_length, problem.half_width], axis=1)[:, None, :]
-    yaw = problem.contact_yaw[samples]
-    c, s = np.cos(yaw)[..., None], np.sin(yaw)[..., None]
-    u, v = local[None, ..., 0], local[None, ..., 1]  # (1, N, 4)
+    R = problem.contact_rotation[samples]
+    x_axis, y_axis = R[..., None, :2, 0], R[..., None, :2, 1]  # (S, N, 1, 2)
+    u, v = local[None, ..., 0, None], local[None, ..., 1, None]  # (1, N, 4, 1)
     centre = problem.contact_positions[samples][..., None, :2]
-    return centre + np.stack([c * u - s * v, s * u + c * v], axis=-1)
+    return centre + (u * x_axis + v * y_axis)
 
 
 def cop_margin(problem: Problem, cops: np.ndarray) -> np.ndarray:
-    """(T, N) signed distance [m] from each CoP to its sole's edge: positive inside,
+    """(T, N) signed distance [m] from each CoP to its sole's edge, in the sole plane
+    (coordinates of :func:`to_sole_frame`): positive inside,
     ``min(X - |u|, Y - |v|)``; negative outside, minus the Euclidean distance to the
     rectangle ``-sqrt(max(|u| - X, 0)^2 + max(|v| - Y, 0)^2)``."""
     uv = np.abs(to_sole_frame(problem, cops))
@@ -58,26 +81,43 @@ def cop_margin(problem: Problem, cops: np.ndarray) -> np.ndarray:
     return np.where((du <= 0) & (dv <= 0), inside, outside)
 
 
-def friction_demand(forces: np.ndarray) -> np.ndarray:
-    """Eq. (16): friction coefficient needed by each contact,
-    ``mu_k = sqrt(f_x^2 + f_y^2) / |f_z|``; 0 for a contact carrying nothing, inf for a
-    tangential force without normal force."""
-    tangential = np.hypot(forces[..., 0], forces[..., 1])
-    normal = np.abs(forces[..., 2])
+def friction_demand(forces: np.ndarray, normals: np.ndarray | None = None) -> np.ndarray:
+    """Eq. (16) in each sole's frame: friction coefficient needed by each contact,
+    ``mu_k = ||f - (f . n) n|| / |f . n|`` (``sqrt(f_x^2 + f_y^2) / |f_z|`` on horizontal
+    soles, ``normals=None``); 0 for a contact carrying nothing, inf for a tangential force
+    without normal force."""
+    if normals is None:
+        tangential = np.hypot(forces[..., 0], forces[..., 1])
+        normal = np.abs(forces[..., 2])
+    else:
+        along = (forces * normals).sum(axis=-1)
+        tangential = np.linalg.norm(forces - along[..., None] * normals, axis=-1)
+        normal = np.abs(along)
     with np.errstate(divide="ignore", invalid="ignore"):
         mu = tangential / normal
     return np.where(tangential == 0, 0.0, mu)
 
 
 def cop_from_centre_wrench(centres: np.ndarray, forces: np.ndarray, centre_moments: np.ndarray,
-                           min_normal: float = 1e-9) -> tuple[np.ndarray, np.ndarray]:
+                           min_normal: float = 1e-9,
+                           normals: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Centre of pressure and free moment of a wrench given at the sole centre.
 
-    For ``f_z > min_normal`` [N]: ``r = (-tau_y / f_z, tau_x / f_z, 0)``, ``p = o + r``
-    and the free moment ``(0, 0, tau_z - (r x f)_z)`` so that ``r x f + tau_free`` equals
-    the moment at the centre. Otherwise the CoP stays at the centre and the whole
-    moment is kept as the free moment. Returns ``(cops, free_moments)``, both (..., 3).
+    For ``f . n > min_normal`` [N]: ``r = (n x tau) / (f . n)`` (on horizontal soles,
+    ``normals=None``: ``r = (-tau_y / f_z, tau_x / f_z, 0)``), ``p = o + r`` and the free
+    moment ``tau - r x f = ((tau . f) / (f . n)) n``, normal to the sole, so that
+    ``r x f + tau_free`` equals the moment at the centre. Otherwise the CoP stays at the
+    centre and the whole moment is kept as the free moment. Returns ``(cops,
+    free_moments)``, both (..., 3).
     """
+    if normals is not None:
+        fn = (forces * normals).sum(axis=-1)
+        pressing = fn > min_normal
+        safe = np.where(pressing, fn, 1.0)[..., None]
+        r = np.where(pressing[..., None], np.cross(normals, centre_moments) / safe, 0.0)
+        twist = (centre_moments * forces).sum(axis=-1, keepdims=True) / safe
+        free = np.where(pressing[..., None], twist * normals, centre_moments)
+        return centres + r, free
     fz = forces[..., 2]
     pressing = fz > min_normal
     safe_fz = np.where(pressing, fz, 1.0)
@@ -94,19 +134,31 @@ def cop_from_centre_wrench(centres: np.ndarray, forces: np.ndarray, centre_momen
 
 
 def equivalent_cop(forces: np.ndarray, cops: np.ndarray, moments: np.ndarray,
-                   pressing: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                   pressing: np.ndarray, normals: np.ndarray | None = None,
+                   centres: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Equivalent CoP and free moment of each pressing contact's wrench (DESIGN section 7).
 
-    A flat sole with normal n (world z here) transmits only a normal free moment. The
-    wrench ``f`` [N] at ``p`` [m] with moment ``tau`` [N m] is the same wrench as ``f`` at
+    A flat sole with normal n transmits only a normal free moment. The wrench ``f`` [N]
+    at ``p`` [m] with moment ``tau`` [N m] is the same wrench as ``f`` at
 
-        p' = p + (n x tau) / (n . f) = p + (-tau_y, tau_x, 0) / f_z
+        p' = p + (n x tau + h f) / (n . f),   h = n . (o - p)
 
-    with the normal moment ``tau' = tau - (p' - p) x f = (0, 0, tau_z - (dx f_y - dy f_x))``,
-    ``(dx, dy) = p' - p``. Contacts where ``pressing`` (..., N) is False, and those
-    without a horizontal moment, are returned unchanged (the inputs themselves when no
-    contact changes, else copies). Returns ``(cops, moments)``, both (..., N, 3).
+    with the normal moment ``tau' = tau - (p' - p) x f = ((tau . f) / (n . f)) n``; the
+    ``h f`` term slides the point along the force to the sole plane through the centre
+    ``o`` (``h = 0`` when ``p`` is on it, or when ``centres`` is None). On horizontal
+    soles (``normals=None``, n = z, ``p`` taken on the plane):
+    ``p' = p + (-tau_y, tau_x, 0) / f_z`` and ``tau' = (0, 0, tau_z - (dx f_y - dy f_x))``,
+    ``(dx, dy) = p' - p``; contacts without a horizontal moment are left as they are
+    (the inputs themselves when no contact changes). Contacts where ``pressing``
+    (..., N) is False are returned unchanged. Returns ``(cops, moments)``, both (..., N, 3).
     """
+    if normals is not None:
+        fn = np.where(pressing, (forces * normals).sum(axis=-1), 1.0)[..., None]
+        lift = 0.0 if centres is None else ((centres - cops) * normals).sum(axis=-1, keepdims=True)
+        shift = (np.cross(normals, moments) + lift * forces) / fn
+        twist = ((moments * forces).sum(axis=-1, keepdims=True) / fn) * normals
+        keep = ~pressing[..., None]
+        return np.where(keep, cops, cops + shift), np.where(keep, moments, twist)
     move = pressing & ((moments[..., 0] != 0) | (moments[..., 1] != 0))
     if not move.any():
         return cops, moments
@@ -147,10 +199,11 @@ class Admissibility(NamedTuple):
 
 def admissibility(problem: Problem, forces: np.ndarray, cops: np.ndarray,
                   tol: AdmissibilityTolerance = AdmissibilityTolerance()) -> Admissibility:
-    """Physical limits per contact: unilateral ``f_z >= 0``, CoP inside the sole,
-    friction demand (eq. 16) within the contact's coefficient."""
+    """Physical limits per contact, in its sole frame: unilateral ``f . n >= 0``, CoP
+    inside the sole, friction demand (eq. 16) within the contact's coefficient."""
     swing = ~problem.support
-    unilateral = forces[..., 2] >= -tol.normal_force
+    normals = sole_normals(problem)
+    unilateral = normal_force(forces, normals) >= -tol.normal_force
     cop_ok = cop_margin(problem, cops) >= -tol.cop
-    friction_ok = friction_demand(forces) <= problem.friction * (1.0 + tol.friction)
+    friction_ok = friction_demand(forces, normals) <= problem.friction * (1.0 + tol.friction)
     return Admissibility(unilateral | swing, cop_ok | swing, friction_ok | swing)

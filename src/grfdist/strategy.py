@@ -10,10 +10,12 @@ plug-in, to one contract:
 - :meth:`Strategy.solve` checks the contact-count capability, the shapes, the statuses
   (codes of :class:`~grfdist.solution.Status` only), swing contacts (exactly zero),
   non-finite values (only on ``failed`` samples), then
-- moves the horizontal moment of every pressing contact into its CoP (the equivalent
-  CoP, :func:`grfdist.sole.equivalent_cop`); a supporting contact that does not press
-  (``f_z`` at most the force tolerance) but carries a horizontal moment beyond the
-  moment tolerance cannot be written so: an ``ok`` sample becomes ``inadmissible``;
+- moves the in-plane moment of every pressing contact into its CoP (the equivalent
+  CoP, :func:`grfdist.sole.equivalent_cop`, with n the sole normal; on a tilted sole
+  the CoP also slides along the force onto the sole plane); a supporting contact that
+  does not press (``f . n`` at most the force tolerance) but carries an in-plane moment
+  beyond the moment tolerance cannot be written so: an ``ok`` sample becomes
+  ``inadmissible``;
 - recomputes the equilibrium residual about the CoM independently
   (:func:`grfdist.equilibrium.centroidal_residual`); a sample whose force residual norm
   exceeds 1e-6 m g [N] or whose moment residual norm exceeds 1e-6 m g L [N m] (L the
@@ -35,7 +37,7 @@ import numpy as np
 from .equilibrium import equilibrium_tolerance, reference_points, residual_about
 from .parameters import ParameterError, check_arguments
 from .problem import Problem
-from .sole import equivalent_cop
+from .sole import equivalent_cop, normal_force, sole_normals
 from .solution import Solution, Status
 
 __all__ = ["SolvedArrays", "Strategy", "StrategyError"]
@@ -67,6 +69,9 @@ class Strategy(ABC):
     max_contacts: ClassVar[int | None] = None
     #: former registry names that still resolve to this class (with a warning)
     aliases: ClassVar[tuple[str, ...]] = ()
+    #: True for rules derived for horizontal coplanar soles; such a strategy says in its
+    #: docstring what it does with other contact frames (``grfdist strategies`` shows it)
+    assumes_flat_coplanar: ClassVar[bool] = False
 
     def __init_subclass__(cls, **kwargs):
         """Wrap the subclass's own ``__init__`` so that its arguments are checked
@@ -173,10 +178,18 @@ def _hold_to_contract(problem: Problem, forces: np.ndarray, cops: np.ndarray,
     """Equivalent CoPs and the equilibrium verdict of the module docstring. Returns the
     new ``(cops, moments)``; ``status`` (T,) is updated in place."""
     tol = equilibrium_tolerance(problem)
-    pressing = problem.support & (forces[..., 2] > tol.force)
-    cops, moments = equivalent_cop(forces, cops, moments, pressing)
+    normals = sole_normals(problem)
+    pressing = problem.support & (normal_force(forces, normals) > tol.force)
+    cops, moments = equivalent_cop(forces, cops, moments, pressing, normals,
+                                   None if normals is None else problem.contact_positions)
     t, k = np.nonzero(problem.support & ~pressing)  # supporting contacts that do not press
-    stuck = t[np.hypot(moments[t, k, 0], moments[t, k, 1]) > tol.moment]
+    if normals is None:
+        in_plane = np.hypot(moments[t, k, 0], moments[t, k, 1])
+    else:
+        n_tk = normals[t, k]
+        tau = moments[t, k]
+        in_plane = np.linalg.norm(tau - (tau * n_tk).sum(axis=-1, keepdims=True) * n_tk, axis=-1)
+    stuck = t[in_plane > tol.moment]
     status[stuck[status[stuck] == Status.OK]] = Status.INADMISSIBLE
     r = residual_about(problem, forces, cops, moments, reference_points(problem))
     force_norm = np.sqrt(r[:, 0] ** 2 + r[:, 1] ** 2 + r[:, 2] ** 2)

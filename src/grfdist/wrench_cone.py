@@ -20,8 +20,9 @@ wrench they admit is physically realisable, at the price of up to 1 - 1/sqrt(2) 
 of friction in the diagonal directions. The conic path (``min_friction``) uses the
 exact circular cone ``||(f_x, f_y)|| <= mu f_z`` instead.
 
-The rows are rotated to the world with the sole's yaw: ``U_world = U_sole R^T``,
-``R = blockdiag(Rz(yaw), Rz(yaw))``. A CoP margin ``m`` [m] shrinks the sole to
+The rows are rotated to the world with the sole's frame ``R`` (world from sole,
+:mod:`grfdist.frames`): ``U_world = U_sole blockdiag(R^T, R^T)``, since the sole-frame
+wrench is ``(R^T f, R^T tau)``; horizontal soles have ``R = Rz(yaw)``. A CoP margin ``m`` [m] shrinks the sole to
 ``X - m, Y - m`` in every row (the cone of the smaller sole, which is conservative).
 """
 
@@ -29,6 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .frames import yaw_rotations
 from .problem import Problem
 
 __all__ = [
@@ -84,27 +86,31 @@ def sole_wrench_cone(mu, half_length, half_width) -> np.ndarray:
     return u
 
 
-def _rotated_rows(u: np.ndarray, yaw: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-    """Rows ``u`` (..., r, 6) of a sole turned by ``yaw`` (...) expressed in the world:
-    a row acts on ``w_sole = blockdiag(R^T, R^T) w_world``, so its world form is
-    ``blockdiag(R, R) u``: ``x' = c x - s y``, ``y' = s x + c y`` in the force and the
-    moment blocks. Written into ``out`` (..., r, 6) when given."""
-    c = np.cos(yaw)[..., None]
-    s = np.sin(yaw)[..., None]
-    if out is None:
-        out = np.empty(np.broadcast_shapes(u.shape[:-2], np.shape(yaw)) + u.shape[-2:])
+def _rotated_rows(u: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """Rows ``u`` (..., r, 6) of a sole with frame ``rotation`` (..., 3, 3) expressed in
+    the world: a row acts on ``w_sole = blockdiag(R^T, R^T) w_world``, so its world
+    form is ``blockdiag(R, R) u`` (each 3-block of the row turned by R)."""
+    R = rotation[..., None, :, :]  # (..., 1, 3, 3)
+    shape = np.broadcast_shapes(u.shape[:-2], rotation.shape[:-2]) + u.shape[-2:]
+    out = np.empty(shape)
     for block in (0, 3):
-        ux, uy = u[..., block], u[..., block + 1]
-        out[..., block] = c * ux - s * uy
-        out[..., block + 1] = s * ux + c * uy
-        out[..., block + 2] = u[..., block + 2]
+        part = u[..., block:block + 3]
+        for i in range(3):
+            out[..., block + i] = (R[..., i, 0] * part[..., 0] + R[..., i, 1] * part[..., 1]
+                                   + R[..., i, 2] * part[..., 2])
     return out
 
 
-def world_wrench_cone(mu, half_length, half_width, yaw) -> np.ndarray:
+def world_wrench_cone(mu, half_length, half_width, yaw=None, *, rotation=None) -> np.ndarray:
     """(..., 16, 6) cone rows acting on the centre wrench expressed in the world frame,
-    for a horizontal sole turned by ``yaw`` [rad] about z (arguments broadcast)."""
-    return _rotated_rows(sole_wrench_cone(mu, half_length, half_width), np.asarray(yaw, dtype=float))
+    for a sole with frame ``rotation`` (..., 3, 3) (world from sole) or, on horizontal
+    ground, turned by ``yaw`` [rad] about z (give one; arguments broadcast)."""
+    if (yaw is None) == (rotation is None):
+        raise ValueError("world_wrench_cone needs exactly one of yaw and rotation")
+    if rotation is None:
+        yaw = np.asarray(yaw, dtype=float)
+        rotation = yaw_rotations(np.cos(yaw), np.sin(yaw))
+    return _rotated_rows(sole_wrench_cone(mu, half_length, half_width), np.asarray(rotation, dtype=float))
 
 
 def sole_inequalities(problem: Problem, contacts: np.ndarray, *,
@@ -148,14 +154,14 @@ def contact_inequalities(problem: Problem, samples: np.ndarray, contacts: np.nda
     samples = np.asarray(samples)
     g_sole, h_sole = sole_inequalities(problem, contacts, blocks=blocks,
                                        min_normal_force=min_normal_force, cop_margin=cop_margin)
-    yaw = problem.contact_yaw[np.ix_(samples, contacts)]  # (S, n)
     n = contacts.size
     per = g_sole.shape[0] // n
     g = np.zeros((samples.size,) + g_sole.shape)
     for j in range(n):
         block = (slice(j * per, (j + 1) * per), slice(6 * j, 6 * j + 6))
-        # a sole keeps its yaw through a stance: rotate once per run of equal yaw angles
-        starts = np.r_[True, yaw[1:, j] != yaw[:-1, j]]
-        rotated = _rotated_rows(g_sole[block], yaw[starts, j])
+        frames = problem.contact_rotation[samples, contacts[j]].reshape(samples.size, 9)
+        # a sole keeps its frame through a stance: rotate once per run of equal frames
+        starts = np.r_[True, (frames[1:] != frames[:-1]).any(axis=1)]
+        rotated = _rotated_rows(g_sole[block], frames[starts].reshape(-1, 3, 3))
         g[:, block[0], block[1]] = rotated[np.cumsum(starts) - 1]
     return g, np.broadcast_to(h_sole, (samples.size, h_sole.size)).copy()

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..sole import cop_from_centre_wrench
+from ..sole import cop_from_centre_wrench, sole_normals
 from ..problem import Problem
 from ..solution import Status
 from ..strategy import SolvedArrays, Strategy
@@ -188,7 +188,8 @@ def wrench_solution(problem: Problem, wrenches: np.ndarray, status: np.ndarray,
     """SolvedArrays from centre wrenches (T, N, 6) (swing rows must be zero)."""
     forces = np.ascontiguousarray(wrenches[..., :3])
     cops, moments = cop_from_centre_wrench(np.array(problem.contact_positions), forces,
-                                           np.ascontiguousarray(wrenches[..., 3:]))
+                                           np.ascontiguousarray(wrenches[..., 3:]),
+                                           normals=sole_normals(problem))
     return SolvedArrays(forces, cops, moments, status, extras)
 
 

@@ -26,27 +26,49 @@ from .active_set import ActiveSetResult, KKTTolerance, active_set_rounds, matvec
 __all__ = ["solve_weighted_min_norm", "to_sole_columns", "to_world_wrenches"]
 
 
-def to_sole_columns(M: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+def _yaw_only(rotation: np.ndarray) -> bool:
+    """True when every frame of ``rotation`` (S, n, 3, 3) is a rotation about z."""
+    return not (rotation[..., 2, :2].any() or rotation[..., :2, 2].any())
+
+
+def to_sole_columns(M: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     """``M blockdiag(R_1, R_1, ..., R_n, R_n)`` for rows ``M`` (S, a, 6 n) acting on
-    world-frame centre wrenches, ``R_k = Rz(yaw[:, k])``: the same rows acting on
-    sole-frame wrenches. Column pair (x, y): ``(x c + y s, -x s + y c)``."""
+    world-frame centre wrenches, ``R_k = rotation[:, k]`` (S, n, 3, 3) world from sole:
+    the same rows acting on sole-frame wrenches. Column j of a 3-block becomes
+    ``sum_i M_i R_ij``; for rotations about z (c, s) only the x, y columns change,
+    ``(x c + y s, -x s + y c)``."""
     out = np.array(M)
-    c, s = np.cos(yaw)[:, None, :], np.sin(yaw)[:, None, :]  # (S, 1, n)
+    if _yaw_only(rotation):
+        c, s = rotation[:, None, :, 0, 0], rotation[:, None, :, 1, 0]  # (S, 1, n)
+        for block in (0, 3):
+            mx, my = M[..., block::6], M[..., block + 1::6]
+            out[..., block::6] = mx * c + my * s
+            out[..., block + 1::6] = -mx * s + my * c
+        return out
+    R = rotation[:, None]  # (S, 1, n, 3, 3)
     for block in (0, 3):
-        mx, my = M[..., block::6], M[..., block + 1::6]
-        out[..., block::6] = mx * c + my * s
-        out[..., block + 1::6] = -mx * s + my * c
+        m = [M[..., block + i::6] for i in range(3)]  # (S, a, n) each
+        for j in range(3):
+            out[..., block + j::6] = m[0] * R[..., 0, j] + m[1] * R[..., 1, j] + m[2] * R[..., 2, j]
     return out
 
 
-def to_world_wrenches(x: np.ndarray, yaw: np.ndarray) -> np.ndarray:
-    """World-frame wrenches (S, 6 n) from sole-frame ones: ``blockdiag(R) x``."""
+def to_world_wrenches(x: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """World-frame wrenches (S, 6 n) from sole-frame ones: ``blockdiag(R) x`` with
+    ``R_k = rotation[:, k]`` (S, n, 3, 3)."""
     out = np.array(x)
-    c, s = np.cos(yaw), np.sin(yaw)  # (S, n)
+    if _yaw_only(rotation):
+        c, s = rotation[..., 0, 0], rotation[..., 1, 0]  # (S, n)
+        for block in (0, 3):
+            ux, uy = x[:, block::6], x[:, block + 1::6]
+            out[:, block::6] = c * ux - s * uy
+            out[:, block + 1::6] = s * ux + c * uy
+        return out
     for block in (0, 3):
-        ux, uy = x[:, block::6], x[:, block + 1::6]
-        out[:, block::6] = c * ux - s * uy
-        out[:, block + 1::6] = s * ux + c * uy
+        u = [x[:, block + j::6] for j in range(3)]  # (S, n) each
+        for i in range(3):
+            out[:, block + i::6] = (rotation[..., i, 0] * u[0] + rotation[..., i, 1] * u[1]
+                                    + rotation[..., i, 2] * u[2])
     return out
 
 

@@ -12,56 +12,89 @@ sample by sample in batch. These helpers do the parts every such rule shares:
   the moment left for the ankles, and the wrench at each ankle turned into a CoP and a
   vertical free moment;
 - :func:`mark_inadmissible`: the one rule that turns ``ok`` into ``inadmissible`` where
-  a contact pulls, leaves its sole or exceeds friction.
+  a contact pulls, leaves its sole or exceeds friction;
+- :func:`substitute_tilted_double_support`: the substitute of rules derived for
+  horizontal coplanar soles where a supporting sole is tilted.
 
 A split that uses them meets the six equilibrium equations by construction when its
 forces sum to the demand force (:func:`cops_from_ankle_wrenches` closes the moments).
+
+Contact frames (:mod:`grfdist.frames`). The built-in closed forms are rules of flat
+ground (``Strategy.assumes_flat_coplanar``). Their documented generalisation to
+horizontal soles at different heights (stairs): the ZMP is taken on the plane at the
+mean supporting sole height and each CoP on its own sole's plane, and the moment
+equations are closed exactly there. Single support is exact on any sole: the demand
+acts where its line of action meets the sole plane, with the free moment along the
+normal (:func:`demand_at_zmp`). A double-support sample with a tilted supporting sole
+(normal not world z) is outside their assumptions: it gets the least-norm split of
+``pseudo_inverse`` (default weights, equilibrium exact), status ``fallback``, and
+``extras["outside_assumption"]`` (T,) int8 says why (:data:`ASSUMPTION_REASONS`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..frames import HORIZONTAL_TOLERANCE
 from ..problem import Problem, line_of_action_point
-from ..sole import admissibility, cop_from_centre_wrench
+from ..qp.least_norm import least_norm_wrenches
+from ..sole import admissibility, cop_from_centre_wrench, normal_force, sole_normals
 from ..solution import Status
 
 __all__ = [
+    "ASSUMPTION_REASONS",
     "ankle_moment_demand",
     "cops_from_ankle_wrenches",
     "demand_at_zmp",
     "mark_inadmissible",
     "segment_share",
     "single_support_split",
+    "substitute_tilted_double_support",
 ]
+
+#: codes of ``extras["outside_assumption"]``
+ASSUMPTION_REASONS = {0: "within the flat coplanar assumption (or single support)",
+                      1: "double support with a tilted supporting sole (normal not world z)"}
 
 
 def demand_at_zmp(problem: Problem, samples: np.ndarray, contacts: np.ndarray):
     """The whole demand of ``samples`` on one contact each (``contacts``, same length):
-    its CoP is the ZMP of that sole's plane (eq. 5) and ``free_yaw`` (S,) [N m] the
-    vertical free moment that closes the yaw equation,
-    ``M_z - (p_x F_y - p_y F_x)`` (zero when Ldot_G = 0). Returns ``(cops, free_yaw)``."""
+    its CoP is the ZMP of that sole's plane (eq. 5), where the demand's line of action
+    meets it, and ``free`` (S, 3) [N m] the free moment along the sole normal that
+    closes the moment equations. Horizontal sole: ``p`` from
+    :func:`grfdist.problem.line_of_action_point`, ``free = (0, 0, M_z - (p_x F_y - p_y F_x))``
+    (zero when Ldot_G = 0). Sole with normal n through o:
+    ``p = (n x M_O + (n . o) F) / (n . F)`` and ``free = ((M_O . F) / (n . F)) n``.
+    Returns ``(cops, free)``."""
     force, moment = problem.force[samples], problem.moment[samples]
-    cops = line_of_action_point(force, moment, problem.contact_positions[samples, contacts, 2])
-    free_yaw = moment[:, 2] - (cops[:, 0] * force[:, 1] - cops[:, 1] * force[:, 0])
-    return cops, free_yaw
+    centres = problem.contact_positions[samples, contacts]
+    free = np.zeros_like(force)
+    if problem.horizontal_soles:
+        cops = line_of_action_point(force, moment, centres[:, 2])
+        free[:, 2] = moment[:, 2] - (cops[:, 0] * force[:, 1] - cops[:, 1] * force[:, 0])
+        return cops, free
+    n = problem.contact_normals[samples, contacts]
+    fn = (n * force).sum(axis=1, keepdims=True)
+    cops = (np.cross(n, moment) + (n * centres).sum(axis=1, keepdims=True) * force) / fn
+    free = ((moment * force).sum(axis=1, keepdims=True) / fn) * n
+    return cops, free
 
 
 def single_support_split(problem: Problem):
     """Arrays of a closed-form split with the single-support samples filled in: the
     supporting contact takes the whole demand at the ZMP of its sole (eqs. 4, 5).
     Returns ``forces`` (T, N, 3) [N], ``cops`` (T, N, 3) [m] (sole centres elsewhere) and
-    ``free_yaw`` (T, N) [N m], the vertical free moment that would close the yaw
-    equation there (zero elsewhere)."""
+    ``free`` (T, N, 3) [N m], the free moment along the sole normal that would close the
+    moment equations there (vertical on horizontal soles; zero elsewhere)."""
     forces = np.zeros(problem.contact_positions.shape)
     cops = np.array(problem.contact_positions)
-    free_yaw = np.zeros(problem.support.shape)
+    free = np.zeros(problem.contact_positions.shape)
     single = np.flatnonzero(problem.n_support == 1)
     if single.size:
         k = np.argmax(problem.support[single], axis=1)
         forces[single, k] = problem.force[single]
-        cops[single, k], free_yaw[single, k] = demand_at_zmp(problem, single, k)
-    return forces, cops, free_yaw
+        cops[single, k], free[single, k] = demand_at_zmp(problem, single, k)
+    return forces, cops, free
 
 
 def segment_share(a1: np.ndarray, a2: np.ndarray, point: np.ndarray) -> np.ndarray:
@@ -81,25 +114,31 @@ def ankle_moment_demand(problem: Problem, forces: np.ndarray) -> np.ndarray:
 
 def cops_from_ankle_wrenches(problem: Problem, forces: np.ndarray, ankle_moments: np.ndarray,
                              min_normal_share: float = 1e-9):
-    """CoP on each sole's plane and vertical free moment of the wrench ``(f_k, tau_k)``
-    given at the ankle point ``a_k``.
+    """CoP on each sole's plane and free moment along its normal of the wrench
+    ``(f_k, tau_k)`` given at the ankle point ``a_k``.
 
     The moment at the sole centre ``o_k`` is ``tau_k + (a_k - o_k) x f_k``; it is turned
     into a CoP by :func:`grfdist.sole.cop_from_centre_wrench`, exact for
-    ``f_k,z > min_normal_share F_z``. Below that the wrench stays at the sole centre
+    ``f_k . n_k > min_normal_share F_z``. Below that the wrench stays at the sole centre
     with its whole moment as free moment (still exact). Swing contacts get zero.
 
     Returns ``(cops, free_moments, substituted)``: (T, N, 3), (T, N, 3) and (T,) True
-    where a supporting contact keeps a non-zero horizontal free moment.
+    where a supporting contact keeps a non-zero in-plane free moment.
     """
     support = problem.support[..., None]
     forces = np.where(support, forces, 0.0)
     lever = problem.ankle_points - problem.contact_positions
     centre_moments = np.where(support, ankle_moments + np.cross(lever, forces), 0.0)
     threshold = min_normal_share * problem.force[:, 2:3]  # (T, 1) N
+    normals = sole_normals(problem)
     cops, free = cop_from_centre_wrench(np.array(problem.contact_positions), forces,
-                                        centre_moments, min_normal=threshold)
-    substituted = ((free[..., :2] != 0).any(axis=-1) & problem.support).any(axis=1)
+                                        centre_moments, min_normal=threshold, normals=normals)
+    if normals is None:
+        stuck = (free[..., :2] != 0).any(axis=-1)
+    else:
+        in_plane = centre_moments - (centre_moments * normals).sum(axis=-1, keepdims=True) * normals
+        stuck = (normal_force(forces, normals) <= threshold) & (in_plane != 0).any(axis=-1)
+    substituted = (stuck & problem.support).any(axis=1)
     return cops, free, substituted
 
 
@@ -109,3 +148,28 @@ def mark_inadmissible(problem: Problem, forces: np.ndarray, cops: np.ndarray,
     leaves its sole or exceeds friction (:func:`admissibility`); returns ``status``."""
     status[~admissibility(problem, forces, cops).all & (status == Status.OK)] = Status.INADMISSIBLE
     return status
+
+
+def substitute_tilted_double_support(problem: Problem, forces: np.ndarray, cops: np.ndarray,
+                                     moments: np.ndarray, status: np.ndarray) -> np.ndarray:
+    """Replace, in place, every sample with two or more supporting contacts of which one
+    is tilted (``|n_x|`` or ``|n_y|`` above :data:`grfdist.frames.HORIZONTAL_TOLERANCE`)
+    by the least-norm split (:func:`grfdist.qp.least_norm.least_norm_wrenches`, default
+    weights, written as CoP + normal free moment) with status ``fallback``. Returns
+    ``outside_assumption`` (T,) int8, the :data:`ASSUMPTION_REASONS` code per sample."""
+    reason = np.zeros(problem.n_samples, dtype=np.int8)
+    if problem.horizontal_soles:
+        return reason
+    normals = problem.contact_normals
+    tilted = np.maximum(np.abs(normals[..., 0]), np.abs(normals[..., 1])) > HORIZONTAL_TOLERANCE
+    outside = np.flatnonzero((tilted & problem.support).any(axis=1) & (problem.n_support >= 2))
+    if outside.size == 0:
+        return reason
+    part = problem.select(outside)
+    f, centre_moments = least_norm_wrenches(part)
+    p, tau = cop_from_centre_wrench(np.array(part.contact_positions), f, centre_moments,
+                                    normals=part.contact_normals)
+    forces[outside], cops[outside], moments[outside] = f, p, tau
+    status[outside] = Status.FALLBACK
+    reason[outside] = 1
+    return reason

@@ -46,7 +46,12 @@ latter uses a planned left-foot ratio as a soft pressure term of its wrench QP.
 
 ``extras``: ``alpha`` (T,) share of contact 1 (1 or 0 in single support, NaN when the
 problem has one contact); ``sole_distance`` (T,) closest-point distance of the soles
-[m] in double support, NaN elsewhere.
+[m] in double support, NaN elsewhere; ``outside_assumption`` (T,) (below).
+
+Contact frames: a rule of flat coplanar ground (``assumes_flat_coplanar``); soles at
+different heights, single support on any sole and the ``fallback`` substitute of
+double support on tilted soles (``extras["outside_assumption"]``) are described in
+:mod:`grfdist.strategies.closed_form`.
 """
 
 from __future__ import annotations
@@ -54,7 +59,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..sole import sole_corners
-from .closed_form import ankle_moment_demand, cops_from_ankle_wrenches, mark_inadmissible, segment_share
+from .closed_form import ankle_moment_demand, cops_from_ankle_wrenches, mark_inadmissible, segment_share, \
+    substitute_tilted_double_support
 from ..problem import Problem
 from ..registry import register
 from ..solution import Status
@@ -68,6 +74,7 @@ class KajitaRatio(Strategy):
     name = "kajita_ratio"
     summary = "Kajita 2010 ratio: ZMP projected between the soles' closest points, wrench split by it"
     max_contacts = 2
+    assumes_flat_coplanar = True
 
     def __init__(self, *, min_separation: float = 1e-6):
         if not min_separation >= 0:
@@ -91,10 +98,12 @@ class KajitaRatio(Strategy):
         cops, moments, substituted = cops_from_ankle_wrenches(problem, forces, ankle_moments)
         status[substituted] = Status.SINGULAR
 
+        outside = substitute_tilted_double_support(problem, forces, cops, moments, status)
         mark_inadmissible(problem, forces, cops, status)
         alpha_all = shares[:, 1] if n == 2 else np.full(t, np.nan)
         return SolvedArrays(forces, cops, moments, status,
-                            extras={"alpha": alpha_all, "sole_distance": distance})
+                            extras={"alpha": alpha_all, "sole_distance": distance,
+                                    "outside_assumption": outside})
 
     def _alpha(self, problem: Problem, idx: np.ndarray):
         """(D,) alpha, (D,) distance between the soles [m], (D,) touching flags."""

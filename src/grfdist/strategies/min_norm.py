@@ -71,12 +71,12 @@ class MinNorm(ContactQP):
         samples = np.arange(problem.n_samples) if samples is None else samples
         scale = problem.force[samples, 2]
         A, b = equilibrium_rows(problem, samples, contacts)
-        yaw = problem.contact_yaw[np.ix_(samples, contacts)]
+        frames = problem.contact_rotation[np.ix_(samples, contacts)]  # (S, n, 3, 3)
         G, h = sole_inequalities(problem, contacts, min_normal_force=self.min_normal_force)
         weights = np.tile([self.force_weight] * 3 + [self.moment_weight] * 3, contacts.size)
-        fast = solve_weighted_min_norm(weights, to_sole_columns(A, yaw), b / scale[:, None], G,
+        fast = solve_weighted_min_norm(weights, to_sole_columns(A, frames), b / scale[:, None], G,
                                        h[None, :] / scale[:, None])
-        x = to_world_wrenches(np.nan_to_num(fast.z), yaw) * scale[:, None]
+        x = to_world_wrenches(np.nan_to_num(fast.z), frames) * scale[:, None]
         violation = np.maximum(fast.z @ G.T - h[None, :] / scale[:, None], 0.0).max(axis=1)
         status = np.full(samples.size, Status.OK, dtype=np.int8)
         per_sample = np.zeros(samples.size, dtype=bool)

@@ -12,7 +12,9 @@ The KKT conditions give ``f_k = (lambda_f + lambda_m x r_k) / w_f`` and
 ``K = (n / w_tau) I + (1 / w_f) sum_k (|r_k|^2 I - r_k r_k^T)``, solved in batch (:func:`grfdist.qp.least_norm.least_norm_wrenches`).
 Any number of contacts. Weights: ``force_weight`` [1/N^2], ``moment_weight``
 [1/(N m)^2]; the default ratio 100 makes 1 N cost as much as 0.1 N m (a sole-sized
-lever). The centre wrench is then expressed as a CoP plus a vertical free moment.
+lever). The split does not depend on the contact frames (the weights are rotation
+invariant); the centre wrench is then expressed as a CoP on the sole plus a free
+moment along the sole normal.
 Status ``inadmissible`` where the split pulls, leaves a sole, or exceeds friction.
 """
 
@@ -20,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..sole import cop_from_centre_wrench
+from ..sole import cop_from_centre_wrench, sole_normals
 from .closed_form import mark_inadmissible
 from ..problem import Problem
 from ..qp.least_norm import least_norm_wrenches
@@ -44,7 +46,8 @@ class PseudoInverse(Strategy):
     def _solve(self, problem: Problem) -> SolvedArrays:
         forces, centre_moments = least_norm_wrenches(problem, self.force_weight, self.moment_weight)
         centres = problem.contact_positions
-        cops, moments = cop_from_centre_wrench(np.array(centres), forces, centre_moments)
+        cops, moments = cop_from_centre_wrench(np.array(centres), forces, centre_moments,
+                                               normals=sole_normals(problem))
 
         status = mark_inadmissible(problem, forces, cops, np.full(problem.n_samples, Status.OK, np.int8))
         return SolvedArrays(forces, cops, moments, status)

@@ -52,13 +52,18 @@ free moment that closes the yaw equation. Statuses: ``singular`` where the share
 clamped (the ZMP lies behind the trailing prior or ahead of the leading one) or the
 prior CoPs do not separate along the heading; ``inadmissible`` where a CoP leaves its
 sole or the friction demand (16) exceeds the coefficient.
+
+Contact frames: a rule of flat coplanar ground (``assumes_flat_coplanar``); soles at
+different heights, single support on any sole and the ``fallback`` substitute of
+double support on tilted soles (``extras["outside_assumption"]``) are described in
+:mod:`grfdist.strategies.closed_form`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .closed_form import mark_inadmissible, single_support_split
+from .closed_form import mark_inadmissible, single_support_split, substitute_tilted_double_support
 from ..problem import Problem, line_of_action_point
 from ..registry import register
 from ..solution import Status
@@ -73,6 +78,7 @@ class RockerLever(Strategy):
     summary = ("ZMP lever between foot-rocker CoP priors (trailing forefoot, advancing "
                "leading heel), forces through a virtual pivot")
     max_contacts = 2
+    assumes_flat_coplanar = True
 
     def __init__(self, *, trailing_cop: float = 0.68, leading_cop_start: float = 0.15,
                  leading_cop_gain: float = 0.11, pivot_height: float = 1.4,
@@ -93,9 +99,7 @@ class RockerLever(Strategy):
         self.min_separation = float(min_separation)  # m
 
     def _solve(self, problem: Problem) -> SolvedArrays:
-        forces, cops, free_yaw = single_support_split(problem)
-        moments = np.zeros_like(forces)
-        moments[..., 2] = free_yaw
+        forces, cops, moments = single_support_split(problem)
         status = np.full(problem.n_samples, Status.OK, dtype=np.int8)
 
         double = np.flatnonzero(problem.n_support == 2)
@@ -104,15 +108,15 @@ class RockerLever(Strategy):
             forces[double], cops[double], moments[double] = f, p, tau
             status[double[singular]] = Status.SINGULAR
 
+        outside = substitute_tilted_double_support(problem, forces, cops, moments, status)
         mark_inadmissible(problem, forces, cops, status)
-        return SolvedArrays(forces, cops, moments, status)
+        return SolvedArrays(forces, cops, moments, status, extras={"outside_assumption": outside})
 
     def _double_support(self, problem: Problem, idx: np.ndarray):
         F = problem.force[idx]
         M = problem.moment[idx]
         centres = problem.contact_positions[idx]  # (D, 2, 3)
-        yaw = problem.contact_yaw[idx]
-        u = np.stack([np.cos(yaw), np.sin(yaw)], axis=-1)  # (D, 2, 2)
+        u = problem.contact_rotation[idx][..., :2, 0]  # (D, 2, 2) sole x axes (cos, sin of yaw)
         length = 2.0 * problem.half_length  # (2,)
         rear = centres[..., :2] - (length / 2)[None, :, None] * u
         psi = problem.heading_yaw[idx]

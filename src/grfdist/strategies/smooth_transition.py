@@ -63,7 +63,12 @@ at the ankle), near ``x = 2`` the trailing foot likewise.
 
 ``extras`` (T,) arrays: ``x``, ``phase_time`` t [s], ``half_duration`` T [s] (NaN outside
 transitions), ``trailing`` contact index (-1 outside transitions), ``outside_transition``
-(int8 codes above).
+(int8 codes above), ``outside_assumption`` (below).
+
+Contact frames: a rule of flat coplanar ground (``assumes_flat_coplanar``); soles at
+different heights, single support on any sole and the ``fallback`` substitute of
+double support on tilted soles (``extras["outside_assumption"]``) are described in
+:mod:`grfdist.strategies.closed_form`.
 """
 
 from __future__ import annotations
@@ -72,7 +77,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .closed_form import ankle_moment_demand, cops_from_ankle_wrenches, mark_inadmissible, segment_share
+from .closed_form import ankle_moment_demand, cops_from_ankle_wrenches, mark_inadmissible, segment_share, \
+    substitute_tilted_double_support
 from ..problem import Problem
 from ..registry import register
 from ..schedule import ScheduleError, SupportSchedule, support_schedule
@@ -164,6 +170,7 @@ class SmoothTransition(Strategy):
     name = "smooth_transition"
     summary = "Smooth transition assumption: trailing foot's load decays along fixed curves of time"
     max_contacts = 2
+    assumes_flat_coplanar = True
 
     def __init__(self, *, reference: str = "instantaneous", anterior: str = "ren",
                  min_normal_share: float = 1e-6):
@@ -224,9 +231,11 @@ class SmoothTransition(Strategy):
             problem, forces, ankle_moments, min_normal_share=self.min_normal_share)
         status[outside] = Status.FALLBACK
         status[substituted] = Status.SINGULAR
+        outside = substitute_tilted_double_support(problem, forces, cops, moments, status)
         mark_inadmissible(problem, forces, cops, status)
         extras = {"x": clock.x, "phase_time": clock.t, "half_duration": clock.half_duration,
-                  "trailing": clock.trailing, "outside_transition": clock.reason}
+                  "trailing": clock.trailing, "outside_transition": clock.reason,
+                  "outside_assumption": outside}
         return SolvedArrays(forces, cops, moments, status, extras=extras)
 
 

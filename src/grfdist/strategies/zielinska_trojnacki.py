@@ -32,13 +32,19 @@ projection on the segment A_1 A_2, clamped) or a share vanishes
 (``|s_k| < min_share``; that foot then gets no offset and the other takes the whole
 mismatch); ``inadmissible`` where a foot pulls (ZMP outside [y_A2, y_A1]), a contact
 point leaves its sole, or the friction demand (16) exceeds the coefficient.
+
+Contact frames: a rule of flat coplanar ground (``assumes_flat_coplanar``); soles at
+different heights, single support on any sole and the ``fallback`` substitute of
+double support on tilted soles (``extras["outside_assumption"]``) are described in
+:mod:`grfdist.strategies.closed_form`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from .closed_form import mark_inadmissible, segment_share, single_support_split
+from .closed_form import mark_inadmissible, segment_share, single_support_split, \
+    substitute_tilted_double_support
 from ..problem import Problem, line_of_action_point
 from ..registry import register
 from ..solution import Status
@@ -51,6 +57,7 @@ class ZielinskaTrojnacki(Strategy):
     aliases = ("zielinska_trojnecki",)  # the spelling of releases up to 0.1
     summary = "Seed paper: ZMP lever rule on the lateral axis, forces parallel to the resultant"
     max_contacts = 2
+    assumes_flat_coplanar = True
 
     def __init__(self, *, yaw_moment: bool = False, min_lateral_separation: float = 1e-6,
                  min_share: float = 1e-6):
@@ -73,8 +80,9 @@ class ZielinskaTrojnacki(Strategy):
         if self.yaw_moment:
             moments[..., 2] = _yaw_share(problem, forces, cops)
 
+        outside = substitute_tilted_double_support(problem, forces, cops, moments, status)
         mark_inadmissible(problem, forces, cops, status)
-        return SolvedArrays(forces, cops, moments, status)
+        return SolvedArrays(forces, cops, moments, status, extras={"outside_assumption": outside})
 
     def _double_support(self, problem: Problem, idx: np.ndarray):
         f_tot = problem.force[idx]
