@@ -55,7 +55,9 @@ def _strategies(_args) -> int:
         cls = strategy_class(name)
         contacts = "any" if cls.max_contacts is None else f"<= {cls.max_contacts}"
         params = ", ".join(f"{k}={v!r}" for k, v in cls.parameters().items())
-        rows.append({"name": name, "summary": cls.summary, "contacts": contacts, "parameters": params})
+        frames = "flat coplanar" if cls.assumes_flat_coplanar else "any"
+        rows.append({"name": name, "summary": cls.summary, "contacts": contacts, "frames": frames,
+                     "parameters": params})
     with pd.option_context("display.width", 250, "display.max_colwidth", 120):
         print(pd.DataFrame(rows).to_string(index=False))
     return 0

@@ -38,7 +38,9 @@ norms. ``wrench_weight`` is a small
 tie-break that makes the QP strictly convex (the solution unique). mc_rtc also asks
 f_z >= 15 N per foot; grfdist's default ``min_normal_force`` is 0 N.
 
-Handles one or two supporting feet. ``solver`` picks the backend
+Contact frames: the ankle torques of the objective are the in-plane components
+``R^T tau_a`` and the pressure ratio uses ``f . n``; the ZMP of ``s`` stays on the
+plane at the mean sole height. Handles one or two supporting feet. ``solver`` picks the backend
 (:mod:`grfdist.qp.backends`); statuses and fallbacks: :mod:`grfdist.qp.contact_qp`.
 """
 
@@ -108,6 +110,10 @@ class CopInFoot(ContactQP):
         for j in range(n):
             ankle[:, 2 * j:2 * j + 2, 6 * j:6 * j + 3] = skew(lever[:, j])[:, :2, :]
             ankle[:, 2 * j:2 * j + 2, 6 * j + 3:6 * j + 5] = np.eye(2)
+            if not problem.horizontal_soles:  # in-plane components in the sole frame
+                tangent = np.swapaxes(problem.contact_rotation[samples, contacts[j]][..., :2], 1, 2)
+                ankle[:, 2 * j:2 * j + 2, 6 * j:6 * j + 3] = tangent @ skew(lever[:, j])
+                ankle[:, 2 * j:2 * j + 2, 6 * j + 3:6 * j + 6] = tangent
         rows.append(np.sqrt(self.ankle_torque_weight) * ankle)
         if n == 2:
             zmp = line_of_action_point(problem.force[samples], problem.moment[samples],
@@ -116,6 +122,10 @@ class CopInFoot(ContactQP):
             ratio = np.zeros((s_count, 1, m))
             ratio[:, 0, 2] = 1.0 - share
             ratio[:, 0, 8] = -share
+            if not problem.horizontal_soles:  # normal forces f . n
+                normals = problem.contact_normals[np.ix_(samples, contacts)]
+                ratio[:, 0, 0:3] = (1.0 - share)[:, None] * normals[:, 0]
+                ratio[:, 0, 6:9] = -share[:, None] * normals[:, 1]
             rows.append(np.sqrt(self.pressure_ratio_weight) * ratio)
         rows.append(np.broadcast_to(np.sqrt(self.wrench_weight) * np.eye(m), (s_count, m, m)))
         C = np.concatenate(rows, axis=1)

@@ -50,6 +50,12 @@ not meet the constraints, so its ratio would understate the optimum).
 (no solver). Status ``inadmissible`` where the optimum exceeds a foot's friction
 coefficient (the strategy minimises friction, it does not bound it).
 
+Contact frames: the cones and eq. (16) are taken in each sole's frame (the conic step
+works on sole-frame wrenches, ``x_s = blockdiag(R^T) x``, where the cone is
+``||(f_x, f_y)_s|| <= mu f_z,s``). The mediant bound of step 1 holds only when every
+supporting sole is horizontal; a sample with a tilted supporting sole goes to step 2
+with ``mu_F`` replaced by 0 as the lower end (``extras["mu_bound"]`` is then 0).
+
 ``solver`` picks the QP backend of step 1 (:mod:`grfdist.qp.backends`). The conic
 step always runs through a parametrised cvxpy problem (built once per contact
 count), with the conic solver named by ``solver="cvxpy:clarabel"`` /
@@ -63,7 +69,9 @@ import warnings
 
 import numpy as np
 
-from ..sole import admissibility, friction_demand
+from ..frames import HORIZONTAL_TOLERANCE
+from ..qp.sole_frame import to_sole_columns, to_world_wrenches
+from ..sole import admissibility, friction_demand, normal_force, sole_normals
 from ..qp import DEFAULT_SOLVER, ContactQP, wrench_solution
 from ..qp.contact_qp import equilibrium_rows
 from ..registry import register
@@ -116,7 +124,7 @@ def unload_light_contacts(problem, wrenches: np.ndarray, share: float) -> np.nda
     the sample's most loaded contact ``j`` (in place): ``f_j += f_k``,
     ``tau_j += tau_k + (o_k - o_j) x f_k``, then ``w_k = 0``. The sums of forces and of
     moments about any point are unchanged. Returns the (T, N) mask of unloaded contacts."""
-    fz = wrenches[..., 2]
+    fz = normal_force(wrenches[..., :3], sole_normals(problem))
     light = problem.support & (fz <= share * problem.force[:, 2:3])
     light &= problem.n_support[:, None] >= 2
     heavy = np.argmax(np.where(problem.support, fz, -np.inf), axis=1)  # (T,)
@@ -173,7 +181,8 @@ class MinFriction(ContactQP):
 
     def _solve(self, problem) -> SolvedArrays:
         wrenches, status, violation, per_sample = self._solve_wrenches(problem)
-        retry = np.flatnonzero((status != Status.OK) & (problem.n_support >= 2))
+        tilted = self._tilted_samples(problem)
+        retry = np.flatnonzero(((status != Status.OK) | tilted) & (problem.n_support >= 2))
         for t in retry:
             answer, cop_feasible = self._conic_step(problem, t)
             if answer is not None:
@@ -182,15 +191,25 @@ class MinFriction(ContactQP):
                 status[t] = Status.FALLBACK  # conic solver failure: step 1's answer kept
         unloaded = unload_light_contacts(problem, wrenches, self.unloaded_share)
         out = wrench_solution(problem, wrenches, status, {"violation": violation})
-        mu = np.where(problem.support, friction_demand(out.forces), 0.0).max(axis=1)
+        mu = np.where(problem.support, friction_demand(out.forces, sole_normals(problem)),
+                      0.0).max(axis=1)
         mu[status == Status.INFEASIBLE] = np.inf  # no split keeps the CoPs in the soles
         mu[status == Status.FALLBACK] = np.nan  # the split kept does not meet the constraints
         force = problem.force
-        bound = np.hypot(force[:, 0], force[:, 1]) / force[:, 2]
+        bound = np.where(tilted, 0.0, np.hypot(force[:, 0], force[:, 1]) / force[:, 2])
         too_slippery = ~admissibility(problem, out.forces, out.cops).friction.all(axis=1)
         out.status[too_slippery & (out.status == Status.OK)] = Status.INADMISSIBLE
         return out._replace(extras={"mu": mu, "mu_bound": bound, "violation": violation,
                                     "per_sample": per_sample, "unloaded": unloaded})
+
+    @staticmethod
+    def _tilted_samples(problem) -> np.ndarray:
+        """(T,) True where a supporting sole is tilted (the mediant bound does not hold)."""
+        if problem.horizontal_soles:
+            return np.zeros(problem.n_samples, dtype=bool)
+        n = problem.contact_normals
+        tilted = np.maximum(np.abs(n[..., 0]), np.abs(n[..., 1])) > HORIZONTAL_TOLERANCE
+        return (tilted & problem.support).any(axis=1)
 
     # step 2: bisection with the exact friction cones
     def _conic_step(self, problem, t: int):
@@ -203,6 +222,8 @@ class MinFriction(ContactQP):
         scale = problem.force[t, 2]
         A, b = equilibrium_rows(problem, samples, contacts)
         G, h = self._inequalities(problem, samples, contacts)
+        frames = problem.contact_rotation[np.ix_(samples, contacts)]  # (1, n, 3, 3)
+        A, G = to_sole_columns(A, frames), to_sole_columns(G, frames)  # sole-frame variables
         conic = self._conic.get(contacts.size)
         if conic is None:
             conic = self._conic[contacts.size] = _ConicFriction(
@@ -213,7 +234,9 @@ class MinFriction(ContactQP):
         x = conic.least_norm(mu=None)
         if x is None:
             return None, not conic.infeasible
-        lo = float(np.hypot(*problem.force[t, :2]) / scale)
+        tilted = not problem.horizontal_soles and \
+            np.abs(problem.contact_normals[t, contacts, :2]).max() > HORIZONTAL_TOLERANCE
+        lo = 0.0 if tilted else float(np.hypot(*problem.force[t, :2]) / scale)
         hi = float(friction_demand(x.reshape(-1, 6)[:, :3]).max())
         if not hi <= MU_CAP:  # a nearly unloaded foot with a tangential force (or inf)
             hi = MU_CAP
@@ -232,7 +255,7 @@ class MinFriction(ContactQP):
         if x is None:  # keep the bisection's feasible split rather than step 1's answer
             x = feasible_x
         out = np.zeros((problem.n_contacts, 6))
-        out[contacts] = conic.project(x).reshape(-1, 6) * scale
+        out[contacts] = to_world_wrenches(conic.project(x)[None, :], frames)[0].reshape(-1, 6) * scale
         return out, True
 
     def _conic_solver(self) -> str:
