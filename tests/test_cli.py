@@ -103,5 +103,6 @@ def test_check_strategies_and_version(small_config):
     assert done.returncode == 0 and "valid" in done.stdout
     done = grfdist("strategies")
     assert done.returncode == 0 and "zielinska_trojnacki" in done.stdout and "<= 2" in done.stdout
+    assert "flat coplanar" in done.stdout  # the frames a closed form of flat ground assumes
     done = grfdist("--version")
     assert done.returncode == 0 and done.stdout.startswith("grfdist ")
