@@ -81,18 +81,20 @@ def cop_margin(problem: Problem, cops: np.ndarray) -> np.ndarray:
     return np.where((du <= 0) & (dv <= 0), inside, outside)
 
 
+def _tangential_and_normal(forces: np.ndarray, normals: np.ndarray | None):
+    """``(||f_t||, |f . n|)`` [N] of ``forces`` (..., 3) in the sole frames."""
+    if normals is None:
+        return np.hypot(forces[..., 0], forces[..., 1]), np.abs(forces[..., 2])
+    along = (forces * normals).sum(axis=-1)
+    return np.linalg.norm(forces - along[..., None] * normals, axis=-1), np.abs(along)
+
+
 def friction_demand(forces: np.ndarray, normals: np.ndarray | None = None) -> np.ndarray:
     """Eq. (16) in each sole's frame: friction coefficient needed by each contact,
     ``mu_k = ||f - (f . n) n|| / |f . n|`` (``sqrt(f_x^2 + f_y^2) / |f_z|`` on horizontal
     soles, ``normals=None``); 0 for a contact carrying nothing, inf for a tangential force
     without normal force."""
-    if normals is None:
-        tangential = np.hypot(forces[..., 0], forces[..., 1])
-        normal = np.abs(forces[..., 2])
-    else:
-        along = (forces * normals).sum(axis=-1)
-        tangential = np.linalg.norm(forces - along[..., None] * normals, axis=-1)
-        normal = np.abs(along)
+    tangential, normal = _tangential_and_normal(forces, normals)
     with np.errstate(divide="ignore", invalid="ignore"):
         mu = tangential / normal
     return np.where(tangential == 0, 0.0, mu)
@@ -182,6 +184,7 @@ class AdmissibilityTolerance(NamedTuple):
     normal_force: float = 1e-6  # N: f_z >= -normal_force
     cop: float = 1e-6  # m: cop_margin >= -cop
     friction: float = 1e-6  # relative: mu_k <= friction_k (1 + friction)
+    tangential_force: float = 1e-6  # N: ||f_t|| <= friction_k (1 + friction) |f_n| + this
 
 
 class Admissibility(NamedTuple):
@@ -200,10 +203,13 @@ class Admissibility(NamedTuple):
 def admissibility(problem: Problem, forces: np.ndarray, cops: np.ndarray,
                   tol: AdmissibilityTolerance = AdmissibilityTolerance()) -> Admissibility:
     """Physical limits per contact, in its sole frame: unilateral ``f . n >= 0``, CoP
-    inside the sole, friction demand (eq. 16) within the contact's coefficient."""
+    inside the sole, friction demand (eq. 16) within the contact's coefficient
+    (``||f_t|| <= mu (1 + tol.friction) |f . n| + tol.tangential_force``)."""
     swing = ~problem.support
     normals = sole_normals(problem)
     unilateral = normal_force(forces, normals) >= -tol.normal_force
     cop_ok = cop_margin(problem, cops) >= -tol.cop
-    friction_ok = friction_demand(forces, normals) <= problem.friction * (1.0 + tol.friction)
+    tangential, normal = _tangential_and_normal(forces, normals)
+    # eq. (16) written without the division, so a contact carrying only rounding noise passes
+    friction_ok = tangential <= problem.friction * (1.0 + tol.friction) * normal + tol.tangential_force
     return Admissibility(unilateral | swing, cop_ok | swing, friction_ok | swing)

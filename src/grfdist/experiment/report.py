@@ -96,6 +96,7 @@ def _report(result, summary_md: str, figures: list[Path], versions: dict) -> str
     for sol in result.solutions:
         counts = ", ".join(f"{k} {v}" for k, v in sol.status_counts().items() if v)
         lines.append(f"- `{sol.strategy}`: {counts}")
+    lines += ["", "## Contact frames", "", *_frames_text(result)]
     if figures:
         lines += ["", "## Figures", ""]
         lines += [f"![{p.stem}](figures/{p.name})" for p in figures]
@@ -121,3 +122,38 @@ def _loaded_text(load_share: float) -> str:
         "`light_contact_samples` counts the supporting contact-samples below the threshold; "
         "`admissible_fraction` still judges them. The per-contact `loaded` flag is in "
         "`samples.parquet`.")
+
+
+def _frames_text(result) -> list[str]:
+    """Lines saying whether the soles are horizontal and, per strategy built on flat
+    coplanar ground, how many samples it marked as outside that assumption and why."""
+    from ..registry import strategy_class
+    from ..strategies.closed_form import ASSUMPTION_REASONS
+    problem = result.problem
+    heights = problem.contact_positions[..., 2][problem.support]
+    if problem.horizontal_soles:
+        lines = ["Every sole is horizontal" + (
+            f" (sole heights {heights.min():.3g} to {heights.max():.3g} m)." if heights.size else ".")]
+    else:
+        tilt = np.degrees(np.arccos(np.clip(problem.contact_normals[..., 2][problem.support], -1, 1)))
+        lines = [f"Tilted contacts: the supporting soles' normals are up to {tilt.max():.3g} degrees "
+                 "from world z; cones, CoPs and friction demand are judged in each sole's frame."]
+    lines.append("")
+    for sol in result.solutions:
+        try:
+            flat_rule = strategy_class(sol.strategy).assumes_flat_coplanar
+        except Exception:  # noqa: BLE001 - a strategy no longer registered
+            flat_rule = False
+        reasons = sol.extras.get("outside_assumption")
+        if not flat_rule:
+            continue
+        if reasons is None or not np.any(reasons):
+            lines.append(f"- `{sol.strategy}` (rule of flat coplanar ground): no sample outside "
+                         "its assumption.")
+            continue
+        codes, counts = np.unique(reasons[reasons > 0], return_counts=True)
+        why = "; ".join(f"{n} samples: {ASSUMPTION_REASONS.get(int(c), f'code {c}')}"
+                        for c, n in zip(codes, counts))
+        lines.append(f"- `{sol.strategy}` (rule of flat coplanar ground) marked samples `fallback` "
+                     f"with the least-norm split: {why}.")
+    return lines

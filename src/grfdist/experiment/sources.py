@@ -29,8 +29,8 @@ from ..motion.quadruped import TROT_PLAN
 from ..motion.springs import FootSpring
 from ..problem import Problem
 
-__all__ = ["ContactsConfig", "ENTRY_POINT_GROUP", "GeneratorMotion", "MotionSource", "MultibodyMotion",
-           "QuadrupedMotion", "RobotConfig", "load_motion_source_plugins", "motion_config_type",
+__all__ = ["ContactsConfig", "ENTRY_POINT_GROUP", "GeneratorMotion", "HandOnWallMotion", "MotionSource",
+           "MultibodyMotion", "QuadrupedMotion", "RobotConfig", "SlopeMotion", "StairsMotion", "load_motion_source_plugins", "motion_config_type",
            "motion_sources", "on_new_source", "register_motion_source", "source_name"]
 
 ENTRY_POINT_GROUP = "grfdist.motion_sources"
@@ -145,15 +145,23 @@ class GeneratorMotion(MotionSource):
     support_from: Literal["timing", "springs"] = "timing"
     spring: FootSpring | None = None
 
+    def body(self, robot: RobotConfig, contacts: ContactsConfig, mass: float | None = None):
+        """The generator's PointMassBiped (``mass`` overrides ``robot.mass``)."""
+        from ..motion.lipm import PointMassBiped
+        return PointMassBiped(mass=robot.mass if mass is None else mass, com_height=robot.com_height,
+                              sole_half_length=contacts.half_length, sole_half_width=contacts.half_width,
+                              friction=contacts.friction, ankle_height=contacts.ankle_height,
+                              zmp_travel=self.zmp_travel)
+
+    def options(self) -> dict:
+        """Keyword arguments of :func:`grfdist.motion.lipm.lipm_walk` besides plan and body."""
+        return dict(dt=self.dt, preview_time=self.preview_time, support_from=self.support_from,
+                    spring=self.spring)
+
     def walk(self, robot: RobotConfig, contacts: ContactsConfig, mass: float | None = None):
         """The generator's Gait (``mass`` overrides ``robot.mass``)."""
-        from ..motion.lipm import PointMassBiped, lipm_walk
-        body = PointMassBiped(mass=robot.mass if mass is None else mass, com_height=robot.com_height,
-                     sole_half_length=contacts.half_length, sole_half_width=contacts.half_width,
-                     friction=contacts.friction, ankle_height=contacts.ankle_height,
-                     zmp_travel=self.zmp_travel)
-        return lipm_walk(self.plan, body, dt=self.dt, preview_time=self.preview_time,
-                         support_from=self.support_from, spring=self.spring)
+        from ..motion.lipm import lipm_walk
+        return lipm_walk(self.plan, self.body(robot, contacts, mass), **self.options())
 
     def build(self, robot: RobotConfig, contacts: ContactsConfig) -> Problem:
         gait = self.walk(robot, contacts)
@@ -179,6 +187,65 @@ class MultibodyMotion(GeneratorMotion):
         model = build_biped(self.biped) if self.model == "parametric_biped" else load_talos()
         gait = multibody_gait(self.walk(robot, contacts, mass=model.mass), model)
         return gait.to_problem(**contacts.problem_kwargs(gait.feet.shape[1]))
+
+
+@register_motion_source
+class SlopeMotion(GeneratorMotion):
+    """The LIPM generator's walk on a constant slope rising along x by ``slope_deg``
+    degrees: CoM plane parallel to the slope, ZMP reference and soles on the slope
+    (:func:`grfdist.motion.terrain.slope_walk`)."""
+
+    source: Literal["slope"]
+    slope_deg: float = Field(10.0, gt=-60, lt=60, description="degrees, positive: uphill along +x")
+
+    def walk(self, robot: RobotConfig, contacts: ContactsConfig, mass: float | None = None):
+        import math
+        from ..motion.terrain import slope_walk
+        return slope_walk(self.plan, self.body(robot, contacts, mass), slope=math.radians(self.slope_deg),
+                          **self.options())
+
+
+@register_motion_source
+class StairsMotion(GeneratorMotion):
+    """The LIPM generator's walk up (``rise`` > 0) or down stairs, one horizontal tread
+    per step (:func:`grfdist.motion.terrain.stairs_walk`); needs a straight plan."""
+
+    source: Literal["stairs"]
+    rise: float = Field(0.02, description="m, tread height per step")
+
+    def walk(self, robot: RobotConfig, contacts: ContactsConfig, mass: float | None = None):
+        from ..motion.terrain import stairs_walk
+        return stairs_walk(self.plan, self.body(robot, contacts, mass), rise=self.rise, **self.options())
+
+
+@register_motion_source
+class HandOnWallMotion(MotionSource):
+    """Quasi-static CoM sweep on both feet with a hand pressing a wall ahead
+    (:func:`grfdist.motion.multicontact.hand_on_wall`); ``robot`` gives mass and CoM
+    height, ``contacts`` the feet; the hand is a square pad of ``hand_half_size``."""
+
+    source: Literal["hand_on_wall"]
+    sweep_start: float = Field(0.0, description="m, CoM x relative to the feet at t = 0")
+    sweep_end: float = Field(0.25, description="m, CoM x at the end")
+    duration: PositiveFloat = Field(2.0, description="s")
+    dt: PositiveFloat = Field(0.01, description="s, sampling period")
+    step_width: PositiveFloat = Field(0.2, description="m, between the feet's centres")
+    wall_distance: PositiveFloat = Field(0.5, description="m, wall ahead of the feet")
+    hand_height: PositiveFloat = Field(1.2, description="m above the ground")
+    hand_half_size: PositiveFloat = Field(0.05, description="m, half side of the hand pad")
+    hand_friction: PositiveFloat = Field(0.6, description="Coulomb coefficient at the wall")
+
+    def build(self, robot: RobotConfig, contacts: ContactsConfig) -> Problem:
+        from ..motion.multicontact import hand_on_wall
+        gait = hand_on_wall(mass=robot.mass, com_height=robot.com_height, sweep_start=self.sweep_start,
+                            sweep_end=self.sweep_end, duration=self.duration, dt=self.dt,
+                            step_width=self.step_width, wall_distance=self.wall_distance,
+                            hand_height=self.hand_height)
+        hand = self.hand_half_size
+        return gait.to_problem(half_length=[contacts.half_length] * 2 + [hand],
+                               half_width=[contacts.half_width] * 2 + [hand],
+                               friction=[contacts.friction] * 2 + [self.hand_friction],
+                               ankle_offset=[[0.0, 0.0, contacts.ankle_height]] * 2 + [[0.0, 0.0, 0.0]])
 
 
 @register_motion_source
