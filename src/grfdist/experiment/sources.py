@@ -190,6 +190,25 @@ class MultibodyMotion(GeneratorMotion):
 
 
 @register_motion_source
+class QuadrupedMotion(MotionSource):
+    """A trotting quadruped (diagonal pairs in support, preview-controlled CoM); feet are
+    square pads of ``contacts.half_length``; ``robot`` gives mass and CoM height."""
+
+    source: Literal["quadruped"]
+    plan: FootstepPlan = TROT_PLAN
+    stance_length: PositiveFloat = Field(0.40, description="m, hind to front feet")
+    dt: PositiveFloat = Field(0.01, description="s, sampling period")
+    preview_time: PositiveFloat = Field(1.6, description="s")
+
+    def build(self, robot: RobotConfig, contacts: ContactsConfig) -> Problem:
+        from ..motion.quadruped import Quadruped, trot
+        body = Quadruped(mass=robot.mass, com_height=robot.com_height, stance_length=self.stance_length,
+                         foot_half_size=contacts.half_length, friction=contacts.friction)
+        gait = trot(self.plan, body, dt=self.dt, preview_time=self.preview_time)
+        return gait.to_problem(**contacts.problem_kwargs(gait.feet.shape[1]))
+
+
+@register_motion_source
 class SlopeMotion(GeneratorMotion):
     """The LIPM generator's walk on a constant slope rising along x by ``slope_deg``
     degrees: CoM plane parallel to the slope, ZMP reference and soles on the slope
@@ -246,23 +265,3 @@ class HandOnWallMotion(MotionSource):
                                half_width=[contacts.half_width] * 2 + [hand],
                                friction=[contacts.friction] * 2 + [self.hand_friction],
                                ankle_offset=[[0.0, 0.0, contacts.ankle_height]] * 2 + [[0.0, 0.0, 0.0]])
-
-
-@register_motion_source
-class QuadrupedMotion(MotionSource):
-    """A trotting quadruped (diagonal pairs in support, preview-controlled CoM); feet are
-    square pads of ``contacts.half_length``; ``robot`` gives mass and CoM height."""
-
-    source: Literal["quadruped"]
-    plan: FootstepPlan = TROT_PLAN
-    stance_length: PositiveFloat = Field(0.40, description="m, hind to front feet")
-    dt: PositiveFloat = Field(0.01, description="s, sampling period")
-    preview_time: PositiveFloat = Field(1.6, description="s")
-
-    def build(self, robot: RobotConfig, contacts: ContactsConfig) -> Problem:
-        from ..motion.quadruped import Quadruped, trot
-        body = Quadruped(mass=robot.mass, com_height=robot.com_height, stance_length=self.stance_length,
-                         foot_half_size=contacts.half_length, friction=contacts.friction)
-        gait = trot(self.plan, body, dt=self.dt, preview_time=self.preview_time)
-        return gait.to_problem(**contacts.problem_kwargs(gait.feet.shape[1]))
-

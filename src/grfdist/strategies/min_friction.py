@@ -52,7 +52,8 @@ coefficient (the strategy minimises friction, it does not bound it).
 
 Contact frames: the cones and eq. (16) are taken in each sole's frame (the conic step
 works on sole-frame wrenches, ``x_s = blockdiag(R^T) x``, where the cone is
-``||(f_x, f_y)_s|| <= mu f_z,s``). The mediant bound of step 1 holds only when every
+``||(f_x, f_y)_s|| <= mu f_z,s``, on samples with a tilted sole; on horizontal soles
+the world-frame cones are the same). The mediant bound of step 1 holds only when every
 supporting sole is horizontal; a sample with a tilted supporting sole goes to step 2
 with ``mu_F`` replaced by 0 as the lower end (``extras["mu_bound"]`` is then 0).
 
@@ -222,8 +223,11 @@ class MinFriction(ContactQP):
         scale = problem.force[t, 2]
         A, b = equilibrium_rows(problem, samples, contacts)
         G, h = self._inequalities(problem, samples, contacts)
-        frames = problem.contact_rotation[np.ix_(samples, contacts)]  # (1, n, 3, 3)
-        A, G = to_sole_columns(A, frames), to_sole_columns(G, frames)  # sole-frame variables
+        tilted = not problem.horizontal_soles and \
+            np.abs(problem.contact_normals[t, contacts, :2]).max() > HORIZONTAL_TOLERANCE
+        if tilted:  # sole-frame variables (on horizontal soles the cones are those of the world)
+            frames = problem.contact_rotation[np.ix_(samples, contacts)]  # (1, n, 3, 3)
+            A, G = to_sole_columns(A, frames), to_sole_columns(G, frames)
         conic = self._conic.get(contacts.size)
         if conic is None:
             conic = self._conic[contacts.size] = _ConicFriction(
@@ -234,8 +238,6 @@ class MinFriction(ContactQP):
         x = conic.least_norm(mu=None)
         if x is None:
             return None, not conic.infeasible
-        tilted = not problem.horizontal_soles and \
-            np.abs(problem.contact_normals[t, contacts, :2]).max() > HORIZONTAL_TOLERANCE
         lo = 0.0 if tilted else float(np.hypot(*problem.force[t, :2]) / scale)
         hi = float(friction_demand(x.reshape(-1, 6)[:, :3]).max())
         if not hi <= MU_CAP:  # a nearly unloaded foot with a tangential force (or inf)
@@ -255,7 +257,10 @@ class MinFriction(ContactQP):
         if x is None:  # keep the bisection's feasible split rather than step 1's answer
             x = feasible_x
         out = np.zeros((problem.n_contacts, 6))
-        out[contacts] = to_world_wrenches(conic.project(x)[None, :], frames)[0].reshape(-1, 6) * scale
+        x = conic.project(x)
+        if tilted:
+            x = to_world_wrenches(x[None, :], frames)[0]
+        out[contacts] = x.reshape(-1, 6) * scale
         return out, True
 
     def _conic_solver(self) -> str:
