@@ -90,6 +90,13 @@ def test_multibody_gait_replaces_the_demand_and_keeps_the_schedule(biped_run):
     np.testing.assert_array_equal(mb.support, gait.support)
     np.testing.assert_array_equal(mb.feet, gait.feet)
     assert mb.mass == pytest.approx(3.4) and mb.info["source"] == "multibody"
+    # contact frames: the model's sole frames, Rz(yaw) to the IK tolerance on flat ground
+    yaw = gait.foot_yaw
+    rz = np.zeros(yaw.shape + (3, 3))
+    rz[..., 0, 0], rz[..., 0, 1], rz[..., 1, 0], rz[..., 1, 1] = np.cos(yaw), -np.sin(yaw), np.sin(yaw), np.cos(yaw)
+    rz[..., 2, 2] = 1.0
+    np.testing.assert_allclose(mb.foot_rotation[gait.support], rz[gait.support], atol=1e-8)
+    assert mb.to_problem(**CONTACT).horizontal_soles
     np.testing.assert_allclose(mb.com, gait.com, atol=IK_BOUND)
     # c'' by central differences of the IK motion: error ~ dt^2/12 |c''''| <= 5e-4 m/s^2
     # here (|c''''| <= 50 m/s^4); first-order one-sided ends: ~dt |c'''| <= 0.06 m/s^2.

@@ -8,7 +8,8 @@ on horizontal ground turned by ``yaw`` about z is ``R = Rz(yaw)``.
 A matrix is accepted as a rotation when ``max |R^T R - I| <= ROTATION_TOLERANCE``
 and ``|det R - 1| <= ROTATION_TOLERANCE`` (entry-wise, dimensionless). A sole counts
 as horizontal when its normal is world z within ``HORIZONTAL_TOLERANCE`` (largest of
-``|n_x|``, ``|n_y|``); such a sole is stored exactly as ``Rz(yaw)`` with ``cos yaw``,
+``|n_x|``, ``|n_y|``; 1e-9, a tilt of a nanoradian, so that soles placed by inverse
+kinematics to its tolerance count as flat); such a sole is stored exactly as ``Rz(yaw)`` with ``cos yaw``,
 ``sin yaw`` taken from its first column, so problems on flat ground follow the
 yaw-only code paths whichever way their frames were given.
 """
@@ -22,7 +23,7 @@ __all__ = ["HORIZONTAL_TOLERANCE", "ROTATION_TOLERANCE", "contact_frames", "yaw_
 #: largest entry of |R^T R - I| and |det R - 1| of an accepted rotation
 ROTATION_TOLERANCE = 1e-6
 #: largest |n_x|, |n_y| of a sole normal taken as world z (horizontal sole)
-HORIZONTAL_TOLERANCE = 1e-12
+HORIZONTAL_TOLERANCE = 1e-9
 
 
 def yaw_rotations(cos: np.ndarray, sin: np.ndarray) -> np.ndarray:

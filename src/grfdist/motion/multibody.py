@@ -132,8 +132,9 @@ def multibody_gait(gait: Gait, robot: RobotModel, **ik_options) -> Gait:
     """The gait's demand from a multibody model: ``robot`` tracks the gait's CoM and
     feet (inverse kinematics, ``ik_options`` go to :func:`~grfdist.motion.ik.track`),
     and the returned Gait has the model's ``com``, ``com_acc`` and ``angmom_rate``
-    (Ldot_G) and the robot's total mass; time, feet, yaw, support, names, zmp_ref and
-    gravity are the input's. ``info`` adds ``"source": "multibody"``, ``"robot"``,
+    (Ldot_G), the robot's total mass and its sole frames as ``foot_rotation`` (forward
+    kinematics of the tracked configurations: Rz(yaw) to the tracking tolerance on flat
+    ground); time, feet, yaw, support, names, zmp_ref and gravity are the input's. ``info`` adds ``"source": "multibody"``, ``"robot"``,
     ``"input_mass"``, ``"ik"`` (:class:`~grfdist.motion.ik.IKResult`), ``"v"`` and ``"a"``
     (T, nv) and ``"angular_momentum"`` (T, 3) kg m^2/s.
 
@@ -149,8 +150,11 @@ def multibody_gait(gait: Gait, robot: RobotModel, **ik_options) -> Gait:
     motion = centroidal_motion(robot.model, ik.q, v, a)
     info = {**gait.info, "source": "multibody", "robot": robot.label, "input_mass": gait.mass,
             "ik": ik, "v": v, "a": a, "angular_momentum": motion.angular_momentum}
+    frames = np.empty((gait.time.size, len(order), 3, 3))
+    frames[:, order] = robot.sole_rotations(ik.q)  # the model's sole frames, gait order
     return dataclasses.replace(gait, com=motion.com, com_acc=motion.com_acc,
-                               angmom_rate=motion.angmom_rate, mass=motion.mass, info=info)
+                               angmom_rate=motion.angmom_rate, mass=motion.mass,
+                               foot_rotation=frames, info=info)
 
 
 class DemandGap(NamedTuple):

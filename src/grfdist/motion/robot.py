@@ -90,6 +90,18 @@ class RobotModel:
         return {name: data.oMf[self.model.getFrameId(name)].copy()
                 for name in (*self.foot_frames, self.trunk_frame)}
 
+    def sole_rotations(self, qs) -> np.ndarray:
+        """(T, N, 3, 3) rotations (world from sole) of the foot frames at the
+        configurations ``qs`` (T, nq), in the order of ``names``."""
+        data = self.model.createData()
+        ids = self.foot_frame_ids
+        out = np.empty((len(qs), len(ids), 3, 3))
+        for t, q in enumerate(np.asarray(qs, dtype=float)):
+            pin.framesForwardKinematics(self.model, data, q)
+            for k, frame in enumerate(ids):
+                out[t, k] = data.oMf[frame].rotation
+        return out
+
     def center_of_mass(self, q) -> np.ndarray:
         """(3,) CoM [m] at configuration ``q``."""
         data = self.model.createData()
