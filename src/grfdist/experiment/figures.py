@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
-from ..sole import friction_demand, sole_corners  # noqa: E402
+from ..sole import friction_demand, sole_corners, sole_normals  # noqa: E402
 from ..problem import Problem  # noqa: E402
 from ..solution import Solution  # noqa: E402
 from .axes import body_weight_range, plot_in_range, scatter_in_box  # noqa: E402
@@ -64,7 +64,7 @@ def friction_demand_figure(problem: Problem, solutions: list[Solution]):
     ax.plot(problem.time, available, "k--", lw=1.2, label="friction coefficient")
     limits = (0.0, max(1.2 * float(problem.friction.max()), 0.1))
     for sol in solutions:
-        mu = np.where(problem.support, friction_demand(sol.forces), 0.0).max(axis=1)
+        mu = np.where(problem.support, friction_demand(sol.forces, sole_normals(problem)), 0.0).max(axis=1)
         plot_in_range(ax, problem.time, mu, limits, sol.strategy, lw=1.2)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("max_k mu_k")
