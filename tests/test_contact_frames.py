@@ -311,3 +311,22 @@ def test_sole_frame_columns_are_the_rows_times_the_block_rotations():
         np.testing.assert_allclose(to_sole_columns(M[:s], mixed), M[:s] @ block, atol=1e-14)
         np.testing.assert_allclose(to_world_wrenches(x[:s], mixed), np.einsum("sij,sj->si", block, x[:s]),
                                    atol=1e-14)
+
+
+def test_friction_admissibility_ignores_rounding_size_forces_only():
+    from grfdist.sole import admissibility
+    p = Problem.from_arrays(**_args(t=1))
+    noise = np.array([[[3e-14, 0.0, 0.0], [0.0, 0.0, 588.6]]])  # no normal force, 3e-14 N across
+    assert friction_demand(noise)[0, 0] == np.inf  # eq. (16) itself is a ratio of noise
+    assert admissibility(p, noise, p.contact_positions).friction.all()
+    real = np.array([[[1e-3, 0.0, 0.0], [0.0, 0.0, 588.6]]])  # a millinewton without support
+    assert not admissibility(p, real, p.contact_positions).friction[0, 0]
+
+
+def test_select_of_a_tilted_problem_keeps_its_frames_and_flags_flat_parts():
+    frames = np.broadcast_to(np.eye(3), (3, 2, 3, 3)).copy()
+    frames[2, 0] = rot("y", 0.2)
+    p = Problem.from_arrays(**_args(contact_rotation=frames))
+    assert not p.horizontal_soles
+    assert p.select([0, 1]).horizontal_soles and not p.select([2]).horizontal_soles
+    np.testing.assert_array_equal(p.select([2]).contact_rotation[0], frames[2])

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["HORIZONTAL_TOLERANCE", "ROTATION_TOLERANCE", "contact_frames", "yaw_rotations"]
+__all__ = ["HORIZONTAL_TOLERANCE", "ROTATION_TOLERANCE", "contact_frames", "is_horizontal", "tilted", "yaw_rotations"]
 
 #: largest entry of |R^T R - I| and |det R - 1| of an accepted rotation
 ROTATION_TOLERANCE = 1e-6
@@ -33,6 +33,23 @@ def yaw_rotations(cos: np.ndarray, sin: np.ndarray) -> np.ndarray:
     out[..., 1, 0], out[..., 1, 1] = sin, cos
     out[..., 2, 2] = 1.0
     return out
+
+
+def _tilt(rotation: np.ndarray) -> np.ndarray:
+    """(...) largest horizontal component ``max(|n_x|, |n_y|)`` of the sole normals."""
+    return np.maximum(np.abs(rotation[..., 0, 2]), np.abs(rotation[..., 1, 2]))
+
+
+def tilted(rotation: np.ndarray) -> np.ndarray:
+    """(...) True where the frame's normal is more than :data:`HORIZONTAL_TOLERANCE`
+    from world z (the sole is not horizontal)."""
+    return _tilt(rotation) > HORIZONTAL_TOLERANCE
+
+
+def is_horizontal(rotation: np.ndarray) -> bool:
+    """Whether every frame of ``rotation`` (..., 3, 3) has its normal within
+    :data:`HORIZONTAL_TOLERANCE` of world z."""
+    return bool((_tilt(rotation) <= HORIZONTAL_TOLERANCE).all())
 
 
 def _check_rotations(rotation: np.ndarray, error) -> None:
@@ -71,7 +88,7 @@ def contact_frames(contact_rotation, contact_yaw, t: int, n: int, error):
         tt, k = np.argwhere(~finite)[0]
         raise error(f"contact_rotation has a non-finite value at sample {tt}, contact {k}")
     _check_rotations(rotation, error)
-    tilt = np.maximum(np.abs(rotation[..., 0, 2]), np.abs(rotation[..., 1, 2]))
+    tilt = _tilt(rotation)
     horizontal = bool((tilt <= HORIZONTAL_TOLERANCE).all())
     yaw = np.arctan2(rotation[..., 1, 0], rotation[..., 0, 0])
     if contact_yaw is not None:

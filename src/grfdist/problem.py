@@ -26,7 +26,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .frames import contact_frames, yaw_rotations
+from .frames import contact_frames, is_horizontal, yaw_rotations
 
 __all__ = ["Problem", "ProblemError", "line_of_action_point", "support_mask"]
 
@@ -185,7 +185,8 @@ class Problem:
     @classmethod
     def _build(cls, *, force, moment, contact_positions, support, half_length, half_width,
                friction, contact_yaw, ankle_offset, gravity, names, time, mass,
-               com=None, com_acc=None, angmom_rate=None, contact_rotation=None) -> "Problem":
+               com=None, com_acc=None, angmom_rate=None, contact_rotation=None,
+               checked_frames=None) -> "Problem":
         force_arr = np.asarray(force, dtype=float)
         if force_arr.ndim != 2 or force_arr.shape[0] == 0:
             raise ProblemError(f"force must have shape (T, 3) with T >= 1, got {force_arr.shape}")
@@ -219,7 +220,9 @@ class Problem:
                 k = int(np.argmax(arr <= 0))
                 raise ProblemError(f"{name} must be positive, got {arr[k]} for contact {k}")
 
-        if contact_rotation is None:
+        if checked_frames is not None:  # frames of a Problem already built (select)
+            rotation, contact_yaw, horizontal = checked_frames
+        elif contact_rotation is None:
             if contact_yaw is None:
                 contact_yaw = np.zeros((t, n))
             contact_yaw = _as_float_array("contact_yaw", contact_yaw, (t, n), "(T, N)")
@@ -331,11 +334,13 @@ class Problem:
         if isinstance(index, (int, np.integer)):
             index = [int(index)]
         pick = lambda a: None if a is None else a[index]
+        rotation = self.contact_rotation[index]
+        horizontal = self.horizontal_soles or is_horizontal(rotation)
         return Problem._build(
             force=self.force[index], moment=self.moment[index],
             contact_positions=self.contact_positions[index], support=self.support[index],
             half_length=self.half_length, half_width=self.half_width, friction=self.friction,
-            contact_yaw=None, contact_rotation=self.contact_rotation[index],
+            contact_yaw=None, checked_frames=(rotation, self.contact_yaw[index], horizontal),
             ankle_offset=self.ankle_offset,
             gravity=self.gravity, names=self.names, time=self.time[index], mass=self.mass,
             com=pick(self.com), com_acc=pick(self.com_acc), angmom_rate=pick(self.angmom_rate))

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..frames import HORIZONTAL_TOLERANCE
+from ..frames import tilted
 from ..problem import Problem, line_of_action_point
 from ..qp.least_norm import least_norm_wrenches
 from ..sole import admissibility, cop_from_centre_wrench, normal_force, sole_normals
@@ -153,16 +153,15 @@ def mark_inadmissible(problem: Problem, forces: np.ndarray, cops: np.ndarray,
 def substitute_tilted_double_support(problem: Problem, forces: np.ndarray, cops: np.ndarray,
                                      moments: np.ndarray, status: np.ndarray) -> np.ndarray:
     """Replace, in place, every sample with two or more supporting contacts of which one
-    is tilted (``|n_x|`` or ``|n_y|`` above :data:`grfdist.frames.HORIZONTAL_TOLERANCE`)
+    is tilted (:func:`grfdist.frames.tilted`)
     by the least-norm split (:func:`grfdist.qp.least_norm.least_norm_wrenches`, default
     weights, written as CoP + normal free moment) with status ``fallback``. Returns
     ``outside_assumption`` (T,) int8, the :data:`ASSUMPTION_REASONS` code per sample."""
     reason = np.zeros(problem.n_samples, dtype=np.int8)
     if problem.horizontal_soles:
         return reason
-    normals = problem.contact_normals
-    tilted = np.maximum(np.abs(normals[..., 0]), np.abs(normals[..., 1])) > HORIZONTAL_TOLERANCE
-    outside = np.flatnonzero((tilted & problem.support).any(axis=1) & (problem.n_support >= 2))
+    on_tilt = tilted(problem.contact_rotation) & problem.support
+    outside = np.flatnonzero(on_tilt.any(axis=1) & (problem.n_support >= 2))
     if outside.size == 0:
         return reason
     part = problem.select(outside)

@@ -70,7 +70,7 @@ import warnings
 
 import numpy as np
 
-from ..frames import HORIZONTAL_TOLERANCE
+from ..frames import tilted
 from ..qp.sole_frame import to_sole_columns, to_world_wrenches
 from ..sole import admissibility, friction_demand, normal_force, sole_normals
 from ..qp import DEFAULT_SOLVER, ContactQP, wrench_solution
@@ -182,8 +182,8 @@ class MinFriction(ContactQP):
 
     def _solve(self, problem) -> SolvedArrays:
         wrenches, status, violation, per_sample = self._solve_wrenches(problem)
-        tilted = self._tilted_samples(problem)
-        retry = np.flatnonzero(((status != Status.OK) | tilted) & (problem.n_support >= 2))
+        on_tilt = self._tilted_samples(problem)
+        retry = np.flatnonzero(((status != Status.OK) | on_tilt) & (problem.n_support >= 2))
         for t in retry:
             answer, cop_feasible = self._conic_step(problem, t)
             if answer is not None:
@@ -197,7 +197,7 @@ class MinFriction(ContactQP):
         mu[status == Status.INFEASIBLE] = np.inf  # no split keeps the CoPs in the soles
         mu[status == Status.FALLBACK] = np.nan  # the split kept does not meet the constraints
         force = problem.force
-        bound = np.where(tilted, 0.0, np.hypot(force[:, 0], force[:, 1]) / force[:, 2])
+        bound = np.where(on_tilt, 0.0, np.hypot(force[:, 0], force[:, 1]) / force[:, 2])
         too_slippery = ~admissibility(problem, out.forces, out.cops).friction.all(axis=1)
         out.status[too_slippery & (out.status == Status.OK)] = Status.INADMISSIBLE
         return out._replace(extras={"mu": mu, "mu_bound": bound, "violation": violation,
@@ -208,9 +208,7 @@ class MinFriction(ContactQP):
         """(T,) True where a supporting sole is tilted (the mediant bound does not hold)."""
         if problem.horizontal_soles:
             return np.zeros(problem.n_samples, dtype=bool)
-        n = problem.contact_normals
-        tilted = np.maximum(np.abs(n[..., 0]), np.abs(n[..., 1])) > HORIZONTAL_TOLERANCE
-        return (tilted & problem.support).any(axis=1)
+        return (tilted(problem.contact_rotation) & problem.support).any(axis=1)
 
     # step 2: bisection with the exact friction cones
     def _conic_step(self, problem, t: int):
@@ -223,9 +221,8 @@ class MinFriction(ContactQP):
         scale = problem.force[t, 2]
         A, b = equilibrium_rows(problem, samples, contacts)
         G, h = self._inequalities(problem, samples, contacts)
-        tilted = not problem.horizontal_soles and \
-            np.abs(problem.contact_normals[t, contacts, :2]).max() > HORIZONTAL_TOLERANCE
-        if tilted:  # sole-frame variables (on horizontal soles the cones are those of the world)
+        on_tilt = not problem.horizontal_soles and tilted(problem.contact_rotation[t, contacts]).any()
+        if on_tilt:  # sole-frame variables (on horizontal soles the cones are those of the world)
             frames = problem.contact_rotation[np.ix_(samples, contacts)]  # (1, n, 3, 3)
             A, G = to_sole_columns(A, frames), to_sole_columns(G, frames)
         conic = self._conic.get(contacts.size)
@@ -238,7 +235,7 @@ class MinFriction(ContactQP):
         x = conic.least_norm(mu=None)
         if x is None:
             return None, not conic.infeasible
-        lo = 0.0 if tilted else float(np.hypot(*problem.force[t, :2]) / scale)
+        lo = 0.0 if on_tilt else float(np.hypot(*problem.force[t, :2]) / scale)
         hi = float(friction_demand(x.reshape(-1, 6)[:, :3]).max())
         if not hi <= MU_CAP:  # a nearly unloaded foot with a tangential force (or inf)
             hi = MU_CAP
@@ -258,7 +255,7 @@ class MinFriction(ContactQP):
             x = feasible_x
         out = np.zeros((problem.n_contacts, 6))
         x = conic.project(x)
-        if tilted:
+        if on_tilt:
             x = to_world_wrenches(x[None, :], frames)[0]
         out[contacts] = x.reshape(-1, 6) * scale
         return out, True
