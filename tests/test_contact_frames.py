@@ -193,15 +193,16 @@ def test_world_rows_of_a_tilted_sole_match_the_span_of_its_corner_cones():
     assert inside > 20 and outside > 20  # both sides were probed
 
 
-QP_STRATEGIES = ("min_norm", "cop_in_foot")
+QP_STRATEGIES = [("min_norm", "batched"), ("min_norm", "daqp"), ("cop_in_foot", "batched"),
+                 ("cop_in_foot", "daqp")]
 
 
-@pytest.mark.parametrize("name", QP_STRATEGIES)
-def test_qp_solutions_on_tilted_soles_balance_and_lie_in_the_corner_cones(name):
+@pytest.mark.parametrize("name, solver", QP_STRATEGIES)
+def test_qp_solutions_on_tilted_soles_balance_and_lie_in_the_corner_cones(name, solver):
     rng = np.random.default_rng(11)
     problem = random_problem(rng, 2, angular_momentum=True, tilt=0.35)
     assert not problem.horizontal_soles
-    sol = grfdist.solve(problem, name)
+    sol = grfdist.solve(problem, name, solver=solver)
     ok = sol.status == Status.OK
     assert ok.mean() > 0.8
     # equilibrium about the origin, from the definition
