@@ -84,7 +84,7 @@ def _report(result, summary_md: str, figures: list[Path], versions: dict) -> str
         f"Every strategy is held to one contract: a sample whose residual about the CoM exceeds "
         f"{tol.force:.3g} N or {tol.moment:.3g} N m (1e-6 m g and 1e-6 m g L, trajectory size "
         f"L = {trajectory_size(problem):.3g} m) is `unbalanced` whatever its strategy reported; "
-        "horizontal moments of pressing soles are moved into their CoPs.", "",
+        "moments of pressing soles in their sole planes are moved into their CoPs.", "",
     ]
     if result.failed:
         lines += ["Failed strategies (no results; the others are complete):", ""]
