@@ -331,3 +331,12 @@ def test_select_of_a_tilted_problem_keeps_its_frames_and_flags_flat_parts():
     assert not p.horizontal_soles
     assert p.select([0, 1]).horizontal_soles and not p.select([2]).horizontal_soles
     np.testing.assert_array_equal(p.select([2]).contact_rotation[0], frames[2])
+
+
+def test_cop_admissibility_ignores_rounding_size_moments_only():
+    from grfdist.sole import admissibility
+    p = Problem.from_arrays(**_args(t=1))
+    cops = p.contact_positions + np.array([[[0.101, 0.0, 0.0], [0.101, 0.0, 0.0]]])  # 1 mm past the toes
+    forces = np.array([[[0.0, 0.0, 3e-5], [0.0, 0.0, 588.6]]])  # 3e-8 N m of moment vs 0.59 N m
+    flags = admissibility(p, forces, cops).cop_in_sole
+    assert flags[0, 0] and not flags[0, 1]

@@ -185,6 +185,7 @@ class AdmissibilityTolerance(NamedTuple):
     cop: float = 1e-6  # m: cop_margin >= -cop
     friction: float = 1e-6  # relative: mu_k <= friction_k (1 + friction)
     tangential_force: float = 1e-6  # N: ||f_t|| <= friction_k (1 + friction) |f_n| + this
+    moment: float = 1e-6  # N m: a CoP outside by d passes while |f_n| d <= this
 
 
 class Admissibility(NamedTuple):
@@ -203,13 +204,17 @@ class Admissibility(NamedTuple):
 def admissibility(problem: Problem, forces: np.ndarray, cops: np.ndarray,
                   tol: AdmissibilityTolerance = AdmissibilityTolerance()) -> Admissibility:
     """Physical limits per contact, in its sole frame: unilateral ``f . n >= 0``, CoP
-    inside the sole, friction demand (eq. 16) within the contact's coefficient
-    (``||f_t|| <= mu (1 + tol.friction) |f . n| + tol.tangential_force``)."""
+    inside the sole (``cop_margin >= -tol.cop``, or outside by ``d`` with
+    ``|f . n| d <= tol.moment``), friction demand (eq. 16) within the contact's
+    coefficient (``||f_t|| <= mu (1 + tol.friction) |f . n| + tol.tangential_force``):
+    a contact carrying rounding-size forces is never judged by ratios of them."""
     swing = ~problem.support
     normals = sole_normals(problem)
     unilateral = normal_force(forces, normals) >= -tol.normal_force
-    cop_ok = cop_margin(problem, cops) >= -tol.cop
     tangential, normal = _tangential_and_normal(forces, normals)
+    margin = cop_margin(problem, cops)
+    # a CoP outside only by what a rounding-size moment moves it (a nearly unloaded contact)
+    cop_ok = (margin >= -tol.cop) | (-margin * normal <= tol.moment)
     # eq. (16) written without the division, so a contact carrying only rounding noise passes
     friction_ok = tangential <= problem.friction * (1.0 + tol.friction) * normal + tol.tangential_force
     return Admissibility(unilateral | swing, cop_ok | swing, friction_ok | swing)
