@@ -13,7 +13,7 @@ from ..equilibrium import equilibrium_tolerance, trajectory_size
 from ..metrics import NEAR_ZERO, SUMMARY_COLUMNS
 from .config import config_yaml
 from .figures import write_figures
-from .output import atomic_folder, environment_versions, git_commit, write_json
+from .output import atomic_folder, environment_versions, git_commit, write_manifest
 from .tables import RUN_COLUMNS, markdown_table
 
 __all__ = ["write_run"]
@@ -22,7 +22,7 @@ __all__ = ["write_run"]
 def write_run(result, start: float) -> Path:
     """Write ``result`` (a :class:`grfdist.experiment.results.Result`) to ``result.out_dir``."""
     cfg, problem = result.config, result.problem
-    with atomic_folder(result.out_dir) as folder:
+    with atomic_folder(result.out_dir, "run") as folder:
         result.summary.to_csv(folder / "summary.csv", index=False)
         summary_md = markdown_table(result.summary, {**SUMMARY_COLUMNS, **RUN_COLUMNS})
         (folder / "summary.md").write_text(summary_md)
@@ -39,7 +39,7 @@ def write_run(result, start: float) -> Path:
         versions = environment_versions()
         result.timings["total"] = time.perf_counter() - start
         (folder / "report.md").write_text(_report(result, summary_md, figures, versions))
-        write_json(folder / "manifest.json", {
+        write_manifest(folder, "run", {
             "experiment": cfg.name,
             "config": cfg.model_dump(mode="json"),
             "versions": versions,
@@ -50,8 +50,7 @@ def write_run(result, start: float) -> Path:
             "skipped_strategies": result.skipped,
             "failed_strategies": result.failed,
             "status_counts": {s.strategy: s.status_counts() for s in result.solutions},
-            "files": sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
-            + ["manifest.json"],
+            "warnings": list(result.warnings),
         })
     return result.out_dir
 
@@ -86,6 +85,8 @@ def _report(result, summary_md: str, figures: list[Path], versions: dict) -> str
         f"L = {trajectory_size(problem):.3g} m) is `unbalanced` whatever its strategy reported; "
         "moments of pressing soles in their sole planes are moved into their CoPs.", "",
     ]
+    if result.warnings:
+        lines += ["## Warnings", ""] + [f"- {note}" for note in result.warnings] + [""]
     if result.failed:
         lines += ["Failed strategies (no results; the others are complete):", ""]
         lines += [f"- `{name}`: {reason}" for name, reason in result.failed.items()] + [""]

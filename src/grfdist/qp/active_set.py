@@ -10,10 +10,13 @@ KKT system
     [ P_i    G_iW^T ] [ z ]   [ -q_i  ]
     [ G_iW   0      ] [ l ] = [  h_iW ]
 
-which is one batched linear solve for all samples that share W. The guess is *the
-active set of the nearest preceding solved sample*: consecutive samples of a gait
-mostly share it. Every batched answer is accepted only where the KKT conditions hold
-for that sample:
+which is one batched linear solve for all samples whose W has the same number of
+rows (each sample gathers its own rows: ``rows`` (S, k) indices), so a round costs a
+handful of batched solves however many distinct active sets the samples have. The
+first guess is no active row (most samples of a gait need none, and that solve is the
+cheapest); a wrong guess is improved by batched steps of the dual active-set method
+(:func:`_dual_step`), which cannot cycle. Every batched answer is accepted only where
+the KKT conditions hold for that sample:
 
 - primal feasibility   ``max(G z - h) <= primal_tol``,
 - dual feasibility     ``min(l) >= -dual_tol`` (inactive rows have l = 0),
@@ -22,10 +25,11 @@ for that sample:
 
 With P positive definite these conditions identify the unique optimum, so an accepted
 sample is the same answer an exact dense solver returns (to its accuracy). Samples
-that fail the check are, run by run, handed to the per-sample dense solver (DAQP);
-its active set then seeds the following samples, and the batched round is repeated.
-Samples the dense solver cannot solve (infeasible, degenerate) are returned
-unresolved for the caller's per-sample path.
+whose dual steps stall (a row that depends on the active ones, a singular solve) or
+take more than ``max_steps`` are handed to the per-sample dense solver (DAQP), the
+first of each run of consecutive ones; the rest of the run restarts from the nearest
+solved sample's active set. Samples the dense solver cannot solve (infeasible,
+degenerate) are returned unresolved for the caller's per-sample path.
 """
 
 from __future__ import annotations
@@ -34,8 +38,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["ActiveSetResult", "KKTTolerance", "active_set_rounds", "group_rows", "matvec", "rmatvec",
-           "solve_active_set", "solve_each"]
+__all__ = ["DEPENDENT_PIVOT", "ActiveSetResult", "KKTTolerance", "active_set_rounds", "gather_rows",
+           "group_counts", "group_rows", "matvec", "rmatvec", "scatter",
+           "solve_active_set", "solve_each", "spd_inverse"]
 
 
 def matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -45,17 +50,57 @@ def matvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
 
 def solve_each(M: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """Batched ``M_i x_i = rhs_i`` (S, k, k), (S, k); rows whose matrix is singular (a
-    degenerate active set) come back NaN instead of failing the whole batch."""
+    degenerate active set) come back NaN instead of failing the whole batch. A batch
+    with a singular matrix is split in halves until the singular ones are isolated
+    (about ``log2 S`` extra solves per singular matrix)."""
     try:
         return np.linalg.solve(M, rhs[..., None])[..., 0]
     except np.linalg.LinAlgError:
-        out = np.full(rhs.shape, np.nan)
-        for i in range(len(rhs)):
-            try:
-                out[i] = np.linalg.solve(M[i], rhs[i])
-            except np.linalg.LinAlgError:
-                pass
-        return out
+        if len(rhs) == 1:
+            return np.full(rhs.shape, np.nan)
+        half = len(rhs) // 2
+        return np.concatenate([solve_each(M[:half], rhs[:half]), solve_each(M[half:], rhs[half:])])
+
+
+#: pivots of :func:`spd_inverse` below this share of their matrix's diagonal entry mean
+#: a row (nearly) dependent on the rows before it
+DEPENDENT_PIVOT = 1e-12
+
+
+def spd_inverse(M: np.ndarray) -> np.ndarray:
+    """Inverses (S, k, k) of symmetric positive definite matrices ``M`` (S, k, k) by
+    Gauss-Jordan sweeps without pivoting (stable for positive definite matrices),
+    vectorised over the samples: k steps of a few array operations instead of one
+    LAPACK call per matrix. A matrix with a pivot below :data:`DEPENDENT_PIVOT` times its
+    diagonal entry (a singular or nearly singular one) comes back NaN."""
+    A = np.ascontiguousarray(np.moveaxis(M, 0, -1), dtype=float)  # (k, k, S): long inner loops
+    k = A.shape[0]
+    singular = np.zeros(A.shape[2], dtype=bool)
+    diagonal = np.array([A[p, p] for p in range(k)])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for p in range(k):
+            singular |= ~(A[p, p] > DEPENDENT_PIVOT * diagonal[p])
+            d = 1.0 / A[p, p]
+            col = A[:, p].copy()
+            row = A[p] * d
+            A -= col[:, None, :] * row[None, :, :]
+            A[p] = row
+            A[:, p] = -col * d
+            A[p, p] = d
+    A[:, :, singular] = np.nan
+    return np.ascontiguousarray(np.moveaxis(A, -1, 0))
+
+
+def gather_rows(M: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """Per-sample rows ``M_i[rows_i]``: (S, r, n), (S, k) -> (S, k, n)."""
+    return np.take_along_axis(M, rows[:, :, None], axis=1)
+
+
+def scatter(values: np.ndarray, rows: np.ndarray, r: int) -> np.ndarray:
+    """(S, r) zeros with ``values`` (S, k) at the per-sample ``rows`` (S, k)."""
+    out = np.zeros((len(values), r))
+    np.put_along_axis(out, rows, values, axis=1)
+    return out
 
 
 def rmatvec(M: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -94,41 +139,86 @@ def _dense_solve(P, q, G, h, tol: KKTTolerance):
 
 
 def _kkt_group(P, q, G, h, rows: np.ndarray, tol: KKTTolerance, P_inv=None):
-    """Batched KKT solve of samples sharing the active ``rows``; returns ``(z, l, ok)``
-    with ``l`` (S, r) the multipliers (negative entries: the guess was wrong there).
+    """Batched KKT solve of samples with ``k`` active rows each, ``rows`` (S, k) their
+    indices; returns ``(z, l, ok)`` with ``l`` (S, r) the multipliers (negative entries:
+    the guess was wrong there).
 
     By the Schur complement of P: ``(G_W P^-1 G_W^T) l_W = -(h_W + G_W P^-1 q)``,
     ``z = -P^-1 (q + G_W^T l_W)`` (``P_inv`` given or computed)."""
     if P_inv is None:
         P_inv = np.linalg.inv(P)
-    Gw = G[:, rows, :]
+    Gw = gather_rows(G, rows)
     Gw_Pinv = Gw @ P_inv
     S = Gw_Pinv @ np.swapaxes(Gw, 1, 2)
-    rhs = -(h[:, rows] + matvec(Gw_Pinv, q))
+    rhs = -(np.take_along_axis(h, rows, axis=1) + matvec(Gw_Pinv, q))
     lam_w = solve_each(S, rhs)
-    l_full = np.zeros(G.shape[:2])
-    l_full[:, rows] = lam_w
+    l_full = scatter(lam_w, rows, G.shape[1])
     gradient = q + rmatvec(Gw, lam_w)  # q + G_W^T l_W
     z = -matvec(P_inv, gradient)
     with np.errstate(invalid="ignore"):
         primal = (matvec(G, z) - h).max(axis=1, initial=-np.inf)
         stationarity = np.abs(matvec(P, z) + gradient).max(axis=1)
         dual = lam_w.min(axis=1, initial=np.inf)
-        ok = (primal <= tol.primal) & (dual >= -tol.dual) & (stationarity <= tol.stationarity)
+        sound = stationarity <= tol.stationarity  # else a (nearly) singular solve
+        l_full[~sound] = np.nan
+        ok = (primal <= tol.primal) & (dual >= -tol.dual) & sound
     ok &= np.isfinite(z).all(axis=1)
     return z, l_full, ok
 
 
-def _improved_guess(violation, lam, guess, tol: KKTTolerance) -> np.ndarray:
-    """One primal-dual active-set step per sample: drop the rows with negative
-    multipliers; if none, add the most violated row (``violation`` = G z - h)."""
-    new = guess & ~(lam < -tol.dual)
-    dropped = (new != guess).any(axis=1)
+def _dual_step(violation, lam, guess, current, ascending, tol: KKTTolerance, row_norms=None):
+    """One step per sample of the dual active-set method of Goldfarb & Idnani (1983), on
+    samples whose KKT solve with the rows ``guess`` (S, r) was not accepted; ``lam`` are
+    its multipliers, ``violation`` its ``G z - h``. Returns the new ``(guess, current,
+    ascending, stalled)``.
+
+    ``current`` (S, r) are the multipliers of the sample's present dual-feasible point
+    (``ascending``): the solution with its active rows held, all multipliers >= 0, and
+    the row being added (in ``guess``) partly relaxed. Along the way to the solution of
+    ``guess`` the multipliers move linearly, ``current + t (lam - current)``:
+
+    - if some go negative (``lam_j < 0``), the step stops at the first that reaches
+      zero, ``t = current_j / (current_j - lam_j)``, and that row leaves the guess
+      (partial step; the row being added stays);
+    - otherwise the guess's solution is the new point (full step) and the most violated
+      row joins the guess: largest ``G z - h``, or, with ``row_norms`` (S, r) given, the
+      largest violation per unit of the row's norm in the metric of the inverse
+      Hessian (a steeper step in the dual, usually fewer steps).
+
+    A guess that is not dual feasible and not reached this way (a seed from another
+    sample with a negative multiplier) restarts the method from no active rows, whose
+    solution is always dual feasible. ``stalled`` marks samples this cannot go on with:
+    multipliers that are not finite (the kernel's sign of a singular or unsound solve:
+    the added row depends on the active ones, where the method would need a pure dual
+    step) or nothing left to do (no negative multiplier, no violated row, yet not
+    accepted); they go to the dense solver."""
+    broken = ~np.isfinite(np.where(guess, lam, 0.0)).all(axis=1)
+    lam = np.where(broken[:, None], 0.0, lam)
+    new_guess, new_current, new_ascending = guess.copy(), current.copy(), ascending.copy()
+    negative = guess & (lam < -tol.dual)
+    has_negative = negative.any(axis=1)
+    restart = ~ascending & has_negative
+    new_guess[restart] = False
+    new_current[restart] = 0.0
+    partial = np.flatnonzero(ascending & has_negative)
+    if partial.size:
+        c, l = current[partial], lam[partial]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = np.where(negative[partial], c / (c - l), np.inf)
+        block = np.argmin(t, axis=1)
+        step = t[np.arange(partial.size), block][:, None]
+        moved = np.where(guess[partial], c + step * (l - c), 0.0)
+        moved[np.arange(partial.size), block] = 0.0
+        new_current[partial] = np.maximum(moved, 0.0)
+        new_guess[partial, block] = False
+    full = ~has_negative
+    new_current[full] = np.where(guess[full] & np.isfinite(lam[full]), np.maximum(lam[full], 0.0), 0.0)
+    new_ascending[full] = True
     violation = np.where(np.isfinite(violation) & ~guess, violation, -np.inf)
-    worst = np.argmax(violation, axis=1)
-    add = ~dropped & (violation[np.arange(len(violation)), worst] > tol.primal)
-    new[np.flatnonzero(add), worst[add]] = True
-    return new
+    worst = np.argmax(violation if row_norms is None else violation / row_norms, axis=1)
+    add = full & (violation[np.arange(len(violation)), worst] > tol.primal)
+    new_guess[np.flatnonzero(add), worst[add]] = True
+    return new_guess, new_current, new_ascending, (full & ~add) | broken
 
 
 def group_rows(masks: np.ndarray):
@@ -143,6 +233,19 @@ def group_rows(masks: np.ndarray):
     bounds = np.searchsorted(inverse[order], np.arange(first.size + 1))
     for g, row in enumerate(first):
         yield order[bounds[g]:bounds[g + 1]], row
+
+
+def group_counts(masks: np.ndarray):
+    """Yield ``(members, rows)`` for each number ``k`` of True entries in the rows of the
+    bool matrix ``masks`` (S, r): the indices of the rows with k entries (ascending) and
+    their True columns, (len(members), k) ascending per row."""
+    counts = masks.sum(axis=1)
+    order = np.argsort(counts, kind="stable")
+    bounds = np.searchsorted(counts[order], np.arange(masks.shape[1] + 2))
+    for k in range(masks.shape[1] + 1):
+        members = order[bounds[k]:bounds[k + 1]]
+        if members.size:
+            yield members, np.nonzero(masks[members])[1].reshape(members.size, k)
 
 
 def _nearest_previous(resolved: np.ndarray) -> np.ndarray:
@@ -178,7 +281,7 @@ class _ReducedQP:
 
 
 def solve_active_set(P, q, G, h, *, tol: KKTTolerance = KKTTolerance(), max_rounds: int = 32,
-                     max_steps: int = 6) -> ActiveSetResult:
+                     max_steps: int = 16) -> ActiveSetResult:
     """Solve every sample (shapes (S, n, n), (S, n), (S, r, n), (S, r)); see the module
     docstring. A sample whose guess fails takes up to ``max_steps`` batched primal-dual
     steps (drop negative multipliers, add the most violated row) before the dense
@@ -188,12 +291,13 @@ def solve_active_set(P, q, G, h, *, tol: KKTTolerance = KKTTolerance(), max_roun
 
 
 def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
-                      max_steps: int = 6) -> ActiveSetResult:
+                      max_steps: int = 16) -> ActiveSetResult:
     """The batched rounds of the module docstring over ``s`` samples with ``n`` unknowns
     and ``r`` inequality rows. ``kernel`` provides ``kkt(members, rows) -> (z, l, ok)``
-    (batched KKT solve and check of the samples ``members`` with the active ``rows``),
-    ``violation(members, z) -> G z - h`` and ``dense(i) -> (z, l) | None`` (an exact
-    per-sample solve, None where it reports no optimum)."""
+    (batched KKT solve and check of the samples ``members``, each with as many active
+    rows, ``rows`` (len(members), k) their indices), ``violation(members, z) -> G z - h`` and ``dense(i) -> (z, l) | None`` (an exact
+    per-sample solve, None where it reports no optimum); an optional attribute
+    ``row_norms`` (s, r) weighs the choice of the row a dual step adds (:func:`_dual_step`)."""
     tol = kernel.tol
     z = np.full((s, n), np.nan)
     lam = np.zeros((s, r))
@@ -202,6 +306,8 @@ def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
     batched = np.zeros(s, dtype=bool)
     given_up = np.zeros(s, dtype=bool)
     guess = np.zeros((s, r), dtype=bool)
+    current = np.zeros((s, r))  # multipliers of the dual method's present point
+    ascending = np.zeros(s, dtype=bool)  # the guess is a step of the dual method
     steps = np.zeros(s, dtype=int)
     dense = 0
 
@@ -213,14 +319,12 @@ def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
             given_up[i] = True
             return
         # polish on the dense solver's own active set, so both paths give the same digits
-        zi, li, ok = kernel.kkt(np.array([i]), np.flatnonzero(out[1] > 0))
+        zi, li, ok = kernel.kkt(np.array([i]), np.flatnonzero(out[1] > 0)[None, :])
         z[i], lam[i] = (zi[0], np.maximum(li[0], 0)) if ok[0] else out
         active[i] = lam[i] > 0
         resolved[i] = True
 
-    if s:
-        dense_at(0)
-        guess[:] = active[0]
+    ascending[:] = True  # the first guess, no active rows, starts the dual method
     rounds = 0
     while rounds < max_rounds:
         pending = np.flatnonzero(~resolved & ~given_up)
@@ -228,17 +332,26 @@ def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
             break
         rounds += 1
         pending_guess = guess[pending]
-        for group, row in group_rows(pending_guess):
-            members, pattern = pending[group], pending_guess[row]
-            zg, lg, ok = kernel.kkt(members, np.flatnonzero(pattern))
-            done, wrong = members[ok], members[~ok]
-            z[done], lam[done] = zg[ok], np.maximum(lg[ok], 0.0)
-            active[done] = pattern
+        rejected = []  # (samples, z, l) of the guesses not accepted, one step for all below
+        for group, rows in group_counts(pending_guess):
+            members = pending[group]
+            zg, lg, ok = kernel.kkt(members, rows)
+            done = members[ok]
+            z[done] = zg[ok]
+            if rows.shape[1]:  # (with no active rows, lam and active stay zero)
+                lam[done] = np.maximum(lg[ok], 0.0)
+                active[done] = pending_guess[group[ok]]
             resolved[done] = batched[done] = True
-            if wrong.size:
-                guess[wrong] = _improved_guess(kernel.violation(wrong, zg[~ok]), lg[~ok],
-                                               guess[wrong], tol)
-                steps[wrong] += 1
+            if not ok.all():
+                rejected.append((members[~ok], zg[~ok], lg[~ok]))
+        if rejected:
+            wrong, zw, lw = (np.concatenate(part) for part in zip(*rejected))
+            norms = getattr(kernel, "row_norms", None)
+            guess[wrong], current[wrong], ascending[wrong], stalled = _dual_step(
+                kernel.violation(wrong, zw), lw, guess[wrong], current[wrong], ascending[wrong], tol,
+                None if norms is None else norms[wrong])
+            steps[wrong] += 1
+            steps[wrong[stalled]] = max_steps
         stuck = np.flatnonzero(~resolved & ~given_up & (steps >= max_steps))
         if stuck.size:
             for i in stuck[np.r_[True, np.diff(stuck) > 1]]:
@@ -247,7 +360,7 @@ def active_set_rounds(kernel, s: int, n: int, r: int, *, max_rounds: int = 32,
             again = stuck[~resolved[stuck] & ~given_up[stuck]]
             source = _nearest_previous(resolved)[again]
             guess[again] = active[source]
-            steps[again] = 0
+            current[again], ascending[again], steps[again] = 0.0, False, 0
     for i in np.flatnonzero(~resolved & ~given_up):  # rounds exhausted
         dense_at(i)
     return ActiveSetResult(z, lam, resolved, batched, rounds, dense)
