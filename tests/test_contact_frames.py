@@ -340,3 +340,9 @@ def test_cop_admissibility_ignores_rounding_size_moments_only():
     forces = np.array([[[0.0, 0.0, 3e-5], [0.0, 0.0, 588.6]]])  # 3e-8 N m of moment vs 0.59 N m
     flags = admissibility(p, forces, cops).cop_in_sole
     assert flags[0, 0] and not flags[0, 1]
+
+
+@pytest.mark.parametrize("bad", ["tilted", [[[1, 0, 0], [0, 1]]]])
+def test_non_numeric_rotations_name_the_field(bad):
+    with pytest.raises(ProblemError, match="contact_rotation must be"):
+        Problem.from_arrays(**_args(contact_rotation=bad))
