@@ -346,3 +346,19 @@ def test_cop_admissibility_ignores_rounding_size_moments_only():
 def test_non_numeric_rotations_name_the_field(bad):
     with pytest.raises(ProblemError, match="contact_rotation must be"):
         Problem.from_arrays(**_args(contact_rotation=bad))
+
+
+MIN_FRICTION_SHIFT = pytest.mark.xfail(
+    strict=True, reason="min_friction's least-norm answer at the end of its bisection moves by "
+    "~1e-4 of the load between runs that differ by rounding (the set of splits at the optimum "
+    "shrinks to a point), beyond the contract's 1e-6 m g")
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=MIN_FRICTION_SHIFT) if n == "min_friction" else n
+                                  for n in grfdist.available_strategies()])
+def test_splits_on_tilted_soles_do_not_depend_on_where_the_world_is(name):
+    from grfdist.testing import _check_translation
+    strategy = grfdist.get_strategy(name)
+    rng = np.random.default_rng(1)
+    problem = random_problem(rng, 2, tilt=0.3)
+    _check_translation(strategy, problem, strategy.solve(problem), [1.75, -0.78, -0.47], name, "tilted walk")
