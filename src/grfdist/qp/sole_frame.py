@@ -40,27 +40,49 @@ __all__ = ["sole_equilibrium_null_space", "sole_equilibrium_rows", "solve_equali
            "solve_sole_frame_chunk", "solve_weighted_min_norm", "to_sole_columns", "to_world_wrenches"]
 
 
-def to_sole_columns(M: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+def _yaw_only(rotation: np.ndarray) -> bool:
+    """True when every frame of ``rotation`` (S, n, 3, 3) is a rotation about z."""
+    return not (rotation[..., 2, :2].any() or rotation[..., :2, 2].any())
+
+
+def to_sole_columns(M: np.ndarray, rotation: np.ndarray) -> np.ndarray:
     """``M blockdiag(R_1, R_1, ..., R_n, R_n)`` for rows ``M`` (S, a, 6 n) acting on
-    world-frame centre wrenches, ``R_k = Rz(yaw[:, k])``: the same rows acting on
-    sole-frame wrenches. Column pair (x, y): ``(x c + y s, -x s + y c)``."""
+    world-frame centre wrenches, ``R_k = rotation[:, k]`` (S, n, 3, 3) world from sole:
+    the same rows acting on sole-frame wrenches. Column j of a 3-block becomes
+    ``sum_i M_i R_ij``; for rotations about z (c, s) only the x, y columns change,
+    ``(x c + y s, -x s + y c)``."""
     out = np.array(M)
-    c, s = np.cos(yaw)[:, None, :], np.sin(yaw)[:, None, :]  # (S, 1, n)
+    if _yaw_only(rotation):
+        c, s = rotation[:, None, :, 0, 0], rotation[:, None, :, 1, 0]  # (S, 1, n)
+        for block in (0, 3):
+            mx, my = M[..., block::6], M[..., block + 1::6]
+            out[..., block::6] = mx * c + my * s
+            out[..., block + 1::6] = -mx * s + my * c
+        return out
+    R = rotation[:, None]  # (S, 1, n, 3, 3)
     for block in (0, 3):
-        mx, my = M[..., block::6], M[..., block + 1::6]
-        out[..., block::6] = mx * c + my * s
-        out[..., block + 1::6] = -mx * s + my * c
+        m = [M[..., block + i::6] for i in range(3)]  # (S, a, n) each
+        for j in range(3):
+            out[..., block + j::6] = m[0] * R[..., 0, j] + m[1] * R[..., 1, j] + m[2] * R[..., 2, j]
     return out
 
 
-def to_world_wrenches(x: np.ndarray, yaw: np.ndarray) -> np.ndarray:
-    """World-frame wrenches (S, 6 n) from sole-frame ones: ``blockdiag(R) x``."""
+def to_world_wrenches(x: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+    """World-frame wrenches (S, 6 n) from sole-frame ones: ``blockdiag(R) x`` with
+    ``R_k = rotation[:, k]`` (S, n, 3, 3)."""
     out = np.array(x)
-    c, s = np.cos(yaw), np.sin(yaw)  # (S, n)
+    if _yaw_only(rotation):
+        c, s = rotation[..., 0, 0], rotation[..., 1, 0]  # (S, n)
+        for block in (0, 3):
+            ux, uy = x[:, block::6], x[:, block + 1::6]
+            out[:, block::6] = c * ux - s * uy
+            out[:, block + 1::6] = s * ux + c * uy
+        return out
     for block in (0, 3):
-        ux, uy = x[:, block::6], x[:, block + 1::6]
-        out[:, block::6] = c * ux - s * uy
-        out[:, block + 1::6] = s * ux + c * uy
+        u = [x[:, block + j::6] for j in range(3)]  # (S, n) each
+        for i in range(3):
+            out[:, block + i::6] = (rotation[..., i, 0] * u[0] + rotation[..., i, 1] * u[1]
+                                    + rotation[..., i, 2] * u[2])
     return out
 
 
@@ -222,17 +244,23 @@ def sole_equilibrium_null_space(problem, samples, contacts):
 
     Returns ``x0`` (S, 6 n) [N, N m] and ``Z`` (S, 6 n, 6 n - 6)."""
     o = problem.contact_positions[np.ix_(samples, contacts)]  # (S, n, 3)
-    yaw = problem.contact_yaw[np.ix_(samples, contacts)]
     force, moment = problem.force[samples], problem.moment[samples]
     n = contacts.size
-    R1t = np.swapaxes(_z_rotation(yaw[:, 0]), 1, 2)
+    if problem.horizontal_soles:  # rotations about z: R_1k = Rz(yaw_k - yaw_1)
+        yaw = problem.contact_yaw[np.ix_(samples, contacts)]
+        R1t = np.swapaxes(_z_rotation(yaw[:, 0]), 1, 2)
+        relative = lambda j: _z_rotation(yaw[:, j] - yaw[:, 0])
+    else:
+        R = problem.contact_rotation[np.ix_(samples, contacts)]
+        R1t = np.swapaxes(R[:, 0], 1, 2)
+        relative = lambda j: R1t @ R[:, j]
     x0 = np.zeros((samples.size, 6 * n))
     x0[:, 0:3] = matvec(R1t, force)
     x0[:, 3:6] = matvec(R1t, moment - np.cross(o[:, 0], force))
     Z = np.zeros((samples.size, 6 * n, 6 * (n - 1)))
     for j in range(1, n):
         col = 6 * (j - 1)
-        R1k = _z_rotation(yaw[:, j] - yaw[:, 0])
+        R1k = relative(j)
         d = matvec(R1t, o[:, j] - o[:, 0])
         Z[:, 0:3, col:col + 3] = -R1k
         Z[:, 3:6, col + 3:col + 6] = -R1k
@@ -241,13 +269,14 @@ def sole_equilibrium_null_space(problem, samples, contacts):
     return x0, Z
 
 
-def solve_sole_frame_chunk(P, equalities, G, h, yaw, scale, rest, *, P_inv=None,
+def solve_sole_frame_chunk(P, equalities, G, h, rotation, scale, rest, *, P_inv=None,
                            reduction=None) -> BatchResult:
     """BatchResult (world-frame wrenches, N and N m) of one chunk of samples solved in
     sole-frame variables by :func:`solve_equality_qp`: ``P``, ``G`` (r, m), the rows of
     ``equalities`` and ``P_inv`` or ``reduction`` act on the sole-frame wrenches; the
     right-hand sides ``b`` and ``h`` (r,) and the ``x0`` of ``reduction`` are in physical
-    units and divided by ``scale`` (S,) (the normal load) here; ``yaw`` (S, n). The
+    units and divided by ``scale`` (S,) (the normal load) here; ``rotation`` (S, n, 3, 3)
+    the sole frames (world from sole). The
     samples the kernel leaves unresolved (infeasible, degenerate) go to
     ``rest(indices) -> BatchResult`` (the generic path) and keep its answers, statuses
     and per-sample marks."""
@@ -261,7 +290,7 @@ def solve_sole_frame_chunk(P, equalities, G, h, yaw, scale, rest, *, P_inv=None,
         equalities = (equalities[0], equalities[1] / scale[:, None])
     fast = solve_equality_qp(P, equalities, G, h_scaled, P_inv=P_inv, reduction=reduction)
     z = np.nan_to_num(fast.z)
-    x = to_world_wrenches(z, yaw) * scale[:, None]
+    x = to_world_wrenches(z, rotation) * scale[:, None]
     violation = np.maximum(_rows_times(z, G.T) - h_scaled, 0.0).max(axis=1)
     status = np.full(scale.size, Status.OK, dtype=np.int8)
     per_sample = np.zeros(scale.size, dtype=bool)
@@ -275,10 +304,10 @@ def solve_sole_frame_chunk(P, equalities, G, h, yaw, scale, rest, *, P_inv=None,
 
 def sole_equilibrium_rows(problem, samples, contacts):
     """``i -> (A_i, b_i)``: the equilibrium rows of ``samples[i]`` acting on sole-frame
-    wrenches (:func:`grfdist.qp.contact_qp.equilibrium_rows` turned by the yaws), for the
+    wrenches (:func:`grfdist.qp.contact_qp.equilibrium_rows` turned by the sole frames), for the
     dense solver of :func:`solve_sole_frame_chunk`."""
     def rows(i):
         one = samples[i:i + 1]
         A, b = equilibrium_rows(problem, one, contacts)
-        return to_sole_columns(A, problem.contact_yaw[np.ix_(one, contacts)])[0], b[0]
+        return to_sole_columns(A, problem.contact_rotation[np.ix_(one, contacts)])[0], b[0]
     return rows

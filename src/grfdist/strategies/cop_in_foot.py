@@ -38,7 +38,9 @@ norms. ``wrench_weight`` is a small
 tie-break that makes the QP strictly convex (the solution unique). mc_rtc also asks
 f_z >= 15 N per foot; grfdist's default ``min_normal_force`` is 0 N.
 
-Handles one or two supporting feet. ``solver`` picks the backend
+Contact frames: the ankle torques of the objective are the in-plane components
+``R^T tau_a`` and the pressure ratio uses ``f . n``; the ZMP of ``s`` stays on the
+plane at the mean sole height. Handles one or two supporting feet. ``solver`` picks the backend
 (:mod:`grfdist.qp.backends`); statuses and fallbacks: :mod:`grfdist.qp.contact_qp`.
 With the ``batched`` backend and hard equilibrium the QP is solved over sole-frame
 wrenches (:mod:`grfdist.qp.sole_frame`): there the cone rows are the same for every
@@ -123,12 +125,20 @@ class CopInFoot(ContactQP):
         for j in range(n):
             ankle[:, 2 * j:2 * j + 2, 6 * j:6 * j + 3] = skew(lever[:, j])[:, :2, :]
             ankle[:, 2 * j:2 * j + 2, 6 * j + 3:6 * j + 5] = np.eye(2)
+            if not problem.horizontal_soles:  # in-plane components in the sole frame
+                tangent = np.swapaxes(problem.contact_rotation[samples, contacts[j]][..., :2], 1, 2)
+                ankle[:, 2 * j:2 * j + 2, 6 * j:6 * j + 3] = tangent @ skew(lever[:, j])
+                ankle[:, 2 * j:2 * j + 2, 6 * j + 3:6 * j + 6] = tangent
         rows.append(np.sqrt(self.ankle_torque_weight) * ankle)
         if n == 2:
             share = self._pressure_share(problem, samples, contacts)
             ratio = np.zeros((s_count, 1, m))
             ratio[:, 0, 2] = 1.0 - share
             ratio[:, 0, 8] = -share
+            if not problem.horizontal_soles:  # normal forces f . n
+                normals = problem.contact_normals[np.ix_(samples, contacts)]
+                ratio[:, 0, 0:3] = (1.0 - share)[:, None] * normals[:, 0]
+                ratio[:, 0, 6:9] = -share[:, None] * normals[:, 1]
             rows.append(np.sqrt(self.pressure_ratio_weight) * ratio)
         return np.concatenate(rows, axis=1)
 
@@ -173,8 +183,10 @@ class CopInFoot(ContactQP):
         (:mod:`grfdist.qp.sole_frame`) with the sole-frame Hessian of
         :meth:`_sole_hessian` (the cone rows are shared in the sole frame, the
         equilibrium is taken out by its closed-form null space); otherwise, and for the samples it leaves, the generic
-        path. The soft ``net_wrench_weight`` mode always takes the generic path."""
-        if self._backend.kind != "batched" or self.net_wrench_weight is not None:
+        path. The soft ``net_wrench_weight`` mode, and problems with tilted soles, always
+        take the generic path."""
+        if self._backend.kind != "batched" or self.net_wrench_weight is not None \
+                or not problem.horizontal_soles:
             return super()._solve_chunk(problem, contacts, samples)
         samples = np.arange(problem.n_samples) if samples is None else samples
         G, h = sole_inequalities(problem, contacts, cop_margin=self.cop_margin,
@@ -182,7 +194,7 @@ class CopInFoot(ContactQP):
         return solve_sole_frame_chunk(
             self._sole_hessian(problem, samples, contacts),
             sole_equilibrium_rows(problem, samples, contacts), G, h,
-            problem.contact_yaw[np.ix_(samples, contacts)], problem.force[samples, 2],
+            problem.contact_rotation[np.ix_(samples, contacts)], problem.force[samples, 2],
             lambda left: super(CopInFoot, self)._solve_chunk(problem, contacts, samples[left]),
             reduction=sole_equilibrium_null_space(problem, samples, contacts))
 

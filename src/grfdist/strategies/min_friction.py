@@ -50,6 +50,13 @@ not meet the constraints, so its ratio would understate the optimum).
 (no solver). Status ``inadmissible`` where the optimum exceeds a foot's friction
 coefficient (the strategy minimises friction, it does not bound it).
 
+Contact frames: the cones and eq. (16) are taken in each sole's frame (the conic step
+works on sole-frame wrenches, ``x_s = blockdiag(R^T) x``, where the cone is
+``||(f_x, f_y)_s|| <= mu f_z,s``, on samples with a tilted sole; on horizontal soles
+the world-frame cones are the same). The mediant bound of step 1 holds only when every
+supporting sole is horizontal; a sample with a tilted supporting sole goes to step 2
+with ``mu_F`` replaced by 0 as the lower end (``extras["mu_bound"]`` is then 0).
+
 ``solver`` picks the QP backend of step 1 (:mod:`grfdist.qp.backends`); on the
 ``batched`` backend step 1 is solved in sole-frame variables (:mod:`grfdist.qp.sole_frame`),
 and the samples that kernel leaves take the generic batched path. The conic
@@ -65,7 +72,9 @@ import warnings
 
 import numpy as np
 
-from ..sole import admissibility, friction_demand
+from ..frames import tilted
+from ..qp.sole_frame import to_sole_columns, to_world_wrenches
+from ..sole import admissibility, friction_demand, normal_force, sole_normals
 from ..qp import DEFAULT_SOLVER, ContactQP, wrench_solution
 from ..qp.contact_qp import equilibrium_rows
 from ..registry import register
@@ -156,7 +165,7 @@ def unload_light_contacts(problem, wrenches: np.ndarray, share: float) -> np.nda
     the sample's most loaded contact ``j`` (in place): ``f_j += f_k``,
     ``tau_j += tau_k + (o_k - o_j) x f_k``, then ``w_k = 0``. The sums of forces and of
     moments about any point are unchanged. Returns the (T, N) mask of unloaded contacts."""
-    fz = wrenches[..., 2]
+    fz = normal_force(wrenches[..., :3], sole_normals(problem))
     light = problem.support & (fz <= share * problem.force[:, 2:3])
     light &= problem.n_support[:, None] >= 2
     heavy = np.argmax(np.where(problem.support, fz, -np.inf), axis=1)  # (T,)
@@ -215,28 +224,29 @@ class MinFriction(ContactQP):
         """Step 1 on the ``batched`` backend: the sole-frame kernel (the weights are the
         same for the components of a force and of a moment, the CoP rows are shared in
         the sole frame; :mod:`grfdist.qp.sole_frame`) with the parallel splits in closed
-        form (:func:`parallel_split_null_space`); the samples it leaves take the generic
-        path."""
-        if self._backend.kind != "batched":
+        form (:func:`parallel_split_null_space`); the samples it leaves, and problems with
+        tilted soles, take the generic path."""
+        if self._backend.kind != "batched" or not problem.horizontal_soles:
             return super()._solve_chunk(problem, contacts, samples)
         samples = np.arange(problem.n_samples) if samples is None else samples
-        yaw = problem.contact_yaw[np.ix_(samples, contacts)]
+        frames = problem.contact_rotation[np.ix_(samples, contacts)]
         G, h = sole_inequalities(problem, contacts, blocks=("cop",),
                                  min_normal_force=self.min_normal_force)
         weights = np.tile([self.force_weight] * 3 + [self.moment_weight] * 3, contacts.size)
 
         def rows(i):  # the parallel-split rows of sample i on sole-frame wrenches
             A, b = parallel_split_rows(problem, samples[i:i + 1], contacts)
-            return to_sole_columns(A, yaw[i:i + 1])[0], b[0]
+            return to_sole_columns(A, frames[i:i + 1])[0], b[0]
 
         return solve_sole_frame_chunk(
-            weights, rows, G, h, yaw, problem.force[samples, 2],
+            weights, rows, G, h, frames, problem.force[samples, 2],
             lambda left: super(MinFriction, self)._solve_chunk(problem, contacts, samples[left]),
             reduction=parallel_split_null_space(problem, samples, contacts))
 
     def _solve(self, problem) -> SolvedArrays:
         wrenches, status, violation, per_sample = self._solve_wrenches(problem)
-        retry = np.flatnonzero((status != Status.OK) & (problem.n_support >= 2))
+        on_tilt = self._tilted_samples(problem)
+        retry = np.flatnonzero(((status != Status.OK) | on_tilt) & (problem.n_support >= 2))
         for t in retry:
             answer, cop_feasible = self._conic_step(problem, t)
             if answer is not None:
@@ -245,15 +255,23 @@ class MinFriction(ContactQP):
                 status[t] = Status.FALLBACK  # conic solver failure: step 1's answer kept
         unloaded = unload_light_contacts(problem, wrenches, self.unloaded_share)
         out = wrench_solution(problem, wrenches, status, {"violation": violation})
-        mu = np.where(problem.support, friction_demand(out.forces), 0.0).max(axis=1)
+        mu = np.where(problem.support, friction_demand(out.forces, sole_normals(problem)),
+                      0.0).max(axis=1)
         mu[status == Status.INFEASIBLE] = np.inf  # no split keeps the CoPs in the soles
         mu[status == Status.FALLBACK] = np.nan  # the split kept does not meet the constraints
         force = problem.force
-        bound = np.hypot(force[:, 0], force[:, 1]) / force[:, 2]
+        bound = np.where(on_tilt, 0.0, np.hypot(force[:, 0], force[:, 1]) / force[:, 2])
         too_slippery = ~admissibility(problem, out.forces, out.cops).friction.all(axis=1)
         out.status[too_slippery & (out.status == Status.OK)] = Status.INADMISSIBLE
         return out._replace(extras={"mu": mu, "mu_bound": bound, "violation": violation,
                                     "per_sample": per_sample, "unloaded": unloaded})
+
+    @staticmethod
+    def _tilted_samples(problem) -> np.ndarray:
+        """(T,) True where a supporting sole is tilted (the mediant bound does not hold)."""
+        if problem.horizontal_soles:
+            return np.zeros(problem.n_samples, dtype=bool)
+        return (tilted(problem.contact_rotation) & problem.support).any(axis=1)
 
     # step 2: bisection with the exact friction cones
     def _conic_step(self, problem, t: int):
@@ -266,6 +284,10 @@ class MinFriction(ContactQP):
         scale = problem.force[t, 2]
         A, b = equilibrium_rows(problem, samples, contacts)
         G, h = self._inequalities(problem, samples, contacts)
+        on_tilt = not problem.horizontal_soles and tilted(problem.contact_rotation[t, contacts]).any()
+        if on_tilt:  # sole-frame variables (on horizontal soles the cones are those of the world)
+            frames = problem.contact_rotation[np.ix_(samples, contacts)]  # (1, n, 3, 3)
+            A, G = to_sole_columns(A, frames), to_sole_columns(G, frames)
         conic = self._conic.get(contacts.size)
         if conic is None:
             conic = self._conic[contacts.size] = _ConicFriction(
@@ -276,7 +298,7 @@ class MinFriction(ContactQP):
         x = conic.least_norm(mu=None)
         if x is None:
             return None, not conic.infeasible
-        lo = float(np.hypot(*problem.force[t, :2]) / scale)
+        lo = 0.0 if on_tilt else float(np.hypot(*problem.force[t, :2]) / scale)
         hi = float(friction_demand(x.reshape(-1, 6)[:, :3]).max())
         if not hi <= MU_CAP:  # a nearly unloaded foot with a tangential force (or inf)
             hi = MU_CAP
@@ -295,7 +317,10 @@ class MinFriction(ContactQP):
         if x is None:  # keep the bisection's feasible split rather than step 1's answer
             x = feasible_x
         out = np.zeros((problem.n_contacts, 6))
-        out[contacts] = conic.project(x).reshape(-1, 6) * scale
+        x = conic.project(x)
+        if on_tilt:
+            x = to_world_wrenches(x[None, :], frames)[0]
+        out[contacts] = x.reshape(-1, 6) * scale
         return out, True
 
     def _conic_solver(self) -> str:

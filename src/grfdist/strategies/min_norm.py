@@ -70,6 +70,6 @@ class MinNorm(ContactQP):
         weights = np.tile([self.force_weight] * 3 + [self.moment_weight] * 3, contacts.size)
         return solve_sole_frame_chunk(
             weights, sole_equilibrium_rows(problem, samples, contacts), G, h,
-            problem.contact_yaw[np.ix_(samples, contacts)], problem.force[samples, 2],
+            problem.contact_rotation[np.ix_(samples, contacts)], problem.force[samples, 2],
             lambda left: super(MinNorm, self)._solve_chunk(problem, contacts, samples[left]),
             reduction=sole_equilibrium_null_space(problem, samples, contacts))
