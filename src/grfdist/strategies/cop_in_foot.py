@@ -25,10 +25,9 @@ mc_rtc: the QP is then always feasible, and the equilibrium residual is *not* ze
 (it is the price the weights put on the other terms, and the whole unmet demand where
 the demand lies outside the cones; weights beyond about 1e8 make the QP ill-conditioned,
 use the hard equality instead). The residual is judged independently of the QP
-(:func:`grfdist.equilibrium.equilibrium_residual`), moved to a point that moves with
-the body, the CoM ``c`` (the mean supporting sole centre when the problem has no CoM):
-``dM_c = dM_O - c x dF``, so the decision does not depend on where the world origin
-is. A sample is ``inadmissible`` when ``|dF| > net_force_tolerance`` [N] or
+(:func:`grfdist.equilibrium.centroidal_residual`), about a point that moves with the
+body, the CoM ``c`` (the mean supporting sole centre when the problem has no CoM), so
+the decision does not depend on where the world origin is. A sample is ``inadmissible`` when ``|dF| > net_force_tolerance`` [N] or
 ``|dM_c| > net_moment_tolerance`` [N m]; by default (None) these are ``1e-6 F_z`` N and
 ``F_z x 1e-6 m`` N m (the moment error of a one-micrometre CoP shift). These can
 only tighten the contract every strategy is held to (:meth:`grfdist.Strategy.solve`:
@@ -56,7 +55,7 @@ import numpy as np
 from .closed_form import segment_share
 from ..problem import line_of_action_point
 from ..qp import DEFAULT_SOLVER, ContactQP
-from ..equilibrium import equilibrium_residual
+from ..equilibrium import centroidal_residual
 from ..qp.contact_qp import equilibrium_rows, skew
 from ..qp.sole_frame import sole_equilibrium_null_space, sole_equilibrium_rows, solve_sole_frame_chunk
 from ..registry import register
@@ -219,16 +218,11 @@ class CopInFoot(ContactQP):
 
     def _net_wrench_errors(self, problem, out):
         """(T,) norms of the equilibrium residual's force [N] and of its moment about the
-        CoM (or the mean supporting sole centre) [N m], from the independent residual."""
-        residual = equilibrium_residual(problem, Solution(
+        CoM (or the mean supporting sole centre) [N m], from the independent residual
+        (:func:`grfdist.equilibrium.centroidal_residual`)."""
+        residual = centroidal_residual(problem, Solution(
             self.name, out.forces, out.cops, out.moments, out.status))
-        if problem.com is not None:
-            point = problem.com
-        else:
-            count = np.maximum(problem.n_support, 1)[:, None]
-            point = (problem.contact_positions * problem.support[..., None]).sum(axis=1) / count
-        moment = residual[:, 3:] - np.cross(point, residual[:, :3])
-        return np.linalg.norm(residual[:, :3], axis=1), np.linalg.norm(moment, axis=1)
+        return np.linalg.norm(residual[:, :3], axis=1), np.linalg.norm(residual[:, 3:], axis=1)
 
     def _inequalities(self, problem, samples, contacts):
         return contact_inequalities(problem, samples, contacts, cop_margin=self.cop_margin,
