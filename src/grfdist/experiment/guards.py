@@ -33,6 +33,7 @@ import os
 
 import numpy as np
 
+from ..motion.preview_gait import sample_count
 from ..problem import Problem
 from ..registry import available_strategies
 from .loading import ConfigError
@@ -74,7 +75,7 @@ def _expected_samples(motion) -> int | None:
     plan, dt = getattr(motion, "plan", None), getattr(motion, "dt", None)
     if plan is None or dt is None or not hasattr(plan, "duration"):
         return None
-    return int(np.floor(plan.duration / dt + 1e-9)) + 1
+    return sample_count(plan, dt)
 
 
 def estimate_memory(cfg, table_in_memory: bool = True) -> tuple[int, int, int] | None:

@@ -20,7 +20,12 @@ from .preview import preview_gains, track_zmp
 from .springs import FootSpring
 from .swing import foot_trajectories
 
-__all__ = ["preview_gait"]
+__all__ = ["preview_gait", "sample_count"]
+
+
+def sample_count(plan: FootstepPlan, dt: float) -> int:
+    """Samples of a walk of ``plan`` at period ``dt`` [s]: ``floor(duration / dt) + 1``."""
+    return int(np.floor(plan.duration / dt + 1e-9)) + 1
 
 
 def preview_gait(plan: FootstepPlan, *, offsets, groups: Sequence[Sequence[int]],
@@ -54,7 +59,7 @@ def preview_gait(plan: FootstepPlan, *, offsets, groups: Sequence[Sequence[int]]
     n_feet = poses.shape[1]
     if n_feet != len(names):
         raise PlanError(f"names must name the {n_feet} feet, got {names}")
-    n_samples = int(np.floor(plan.duration / dt + 1e-9)) + 1
+    n_samples = sample_count(plan, dt)
     time = dt * np.arange(n_samples)
 
     zmp_ref = _reference_zmp(time, schedule, poses, groups, stance_zmp)
