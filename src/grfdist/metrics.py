@@ -91,8 +91,8 @@ def loaded_contacts(problem: Problem, forces: np.ndarray,
     return problem.support & (fz > floor) & (fz >= load_share * total)
 
 
-def crossing_wrenches(problem: Problem, solution: Solution,
-                      load_share: float = DEFAULT_LOAD_SHARE) -> tuple[np.ndarray, np.ndarray]:
+def crossing_wrenches(problem: Problem, solution: Solution, load_share: float = DEFAULT_LOAD_SHARE,
+                      loaded: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Contact wrenches at the load threshold crossings between consecutive samples.
 
     For samples t, t+1 at which contact k supports and is loaded at exactly one of them,
@@ -101,13 +101,15 @@ def crossing_wrenches(problem: Problem, solution: Solution,
     ``w(a) = w_t + a (w_t+1 - w_t)``, and the CoP is recomputed from them
     (:func:`grfdist.sole.cop_from_centre_wrench`), placed on sample t's sole frame.
     Returns ``(forces, cops)``, each (T, N, 3), row t for the crossing between t and t+1,
-    NaN where there is none (always in the last row)."""
+    NaN where there is none (always in the last row). ``loaded``: the (T, N)
+    :func:`loaded_contacts` of the solution when the caller has them already."""
     f = solution.forces
     support = problem.support
     normals = sole_normals(problem)
     fz = np.where(support, normal_force(f, normals), 0.0)
     excess = fz - load_share * fz.sum(axis=1, keepdims=True)
-    loaded = loaded_contacts(problem, f, load_share)
+    if loaded is None:
+        loaded = loaded_contacts(problem, f, load_share)
     g0, g1 = excess[:-1], excess[1:]
     cross = (support[:-1] & support[1:] & (loaded[:-1] != loaded[1:]) & np.isfinite(g0)
              & np.isfinite(g1) & (np.sign(g0) != np.sign(g1)))
@@ -198,7 +200,7 @@ def summary(problem: Problem, solution: Solution,
     loaded_mu = mu[loaded]
     sample_mu = np.where(loaded, mu, -np.inf).max(axis=1)  # -inf: no loaded contact
     double = (problem.n_support >= 2) & np.isfinite(sample_mu)
-    crossing_forces, crossing_cops = crossing_wrenches(problem, solution, load_share)
+    crossing_forces, crossing_cops = crossing_wrenches(problem, solution, load_share, loaded)
     peak_mu = np.concatenate([loaded_mu, friction_demand(crossing_forces, normals).ravel()])
     margin = np.concatenate([cop_margin(problem, solution.cops)[loaded],
                              cop_margin(problem, crossing_cops).ravel()])
