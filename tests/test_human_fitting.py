@@ -11,7 +11,8 @@ import pytest
 from grfdist import get_strategy
 from grfdist.human.events import GaitEvent
 from grfdist.human.feet import FootGeometry
-from grfdist.human.fitting import IN_SAMPLE, fit_rocker, loso
+from grfdist.human.fitting import (IN_SAMPLE, fit_phase_prior, fit_rocker, loso, loso_phase_prior,
+                                   phase_grid)
 from grfdist.human.studies import shift_events, shift_sensitivity, whole_window
 from grfdist.human.trial import MeasuredFeet, Trial
 from grfdist.human.validation import PreparedTrial, evaluate
@@ -119,6 +120,42 @@ def test_loso_never_passes_the_held_out_subject_to_the_fit(monkeypatch):
 def test_loso_needs_two_subjects():
     with pytest.raises(ValueError, match="two subjects"):
         loso([synthetic_trial(DEFAULTS, "A")])
+
+
+PHASE_A = dict(DEFAULTS, phase_weight=0.5, phase_start=0.2, phase_end=0.8)
+PHASE_B = dict(DEFAULTS, phase_weight=0.75, phase_start=0.1, phase_end=0.9)
+SMALL_GRID = {"phase_weight": [0.25, 0.5, 0.75], "phase_start": [0.1, 0.2, 0.3],
+              "phase_end": [0.7, 0.8, 0.9]}
+
+
+def test_the_phase_grid_tries_no_prior_once_and_only_ordered_ramps():
+    points = phase_grid({"phase_weight": [0.5], "phase_start": [0.2, 0.8], "phase_end": [0.5, 0.9]})
+    assert points == [{"phase_weight": 0.0},
+                      {"phase_weight": 0.5, "phase_start": 0.2, "phase_end": 0.5},
+                      {"phase_weight": 0.5, "phase_start": 0.2, "phase_end": 0.9},
+                      {"phase_weight": 0.5, "phase_start": 0.8, "phase_end": 0.9}]
+
+
+@pytest.mark.parametrize("truth,expected", [
+    (PHASE_A, {"phase_weight": 0.5, "phase_start": 0.2, "phase_end": 0.8}),
+    (DEFAULTS, {"phase_weight": 0.0})])
+def test_phase_fit_finds_the_prior_that_produced_the_split(truth, expected):
+    """The plates measure rocker_lever with (or without) a phase prior: the fit returns
+    the grid point that made them (phase_weight 0 when there was none)."""
+    assert fit_phase_prior([synthetic_trial(truth)], grid=SMALL_GRID) == expected
+
+
+def test_phase_loso_scores_each_subject_with_the_other_subjects_prior():
+    prepared = [synthetic_trial(PHASE_A, "A"), synthetic_trial(PHASE_B, "B")]
+    scores, folds = loso_phase_prior(prepared, grid=SMALL_GRID)
+    folds = folds.set_index("held_out")
+    for held_out, other in (("A", PHASE_B), ("B", PHASE_A)):
+        for name in ("phase_weight", "phase_start", "phase_end"):
+            assert folds.loc[held_out, name] == other[name], (held_out, name)
+        assert folds.loc[held_out, "train_vertical"] < 1e-9
+        held = scores[scores.held_out == held_out]
+        assert list(held.trial) == [f"{held_out}_1"] and held.vertical.iloc[0] > 0.5
+    assert sorted(scores[scores.held_out == IN_SAMPLE].trial) == ["A_1", "B_1"]
 
 
 def first_and_last(support: np.ndarray) -> tuple[int, int]:

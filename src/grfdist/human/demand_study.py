@@ -6,7 +6,10 @@
 - :func:`lead_scores` and :func:`leave_one_subject_out_lead`: the markers' clock taken
   to lead the plates' by a time (``LabSettings.marker_lead``), and the lead chosen on
   the other subjects' trials for each subject in turn (a calibration of the clocks on
-  some trials, scored on held-out ones).
+  some trials, scored on held-out ones);
+- :func:`rocker_fitted_to_markers` and :func:`phase_prior_fitted_to_markers`:
+  ``rocker_lever`` (all its parameters, or only its phase prior) fitted to the
+  markers' demand, one subject held out at a time.
 
 Scores: per foot over the measured double support (``vertical_rmse_bw_mean`` ...) and
 of the predicted total over the Problem's window (:data:`TOTAL`), means over trials.
@@ -21,14 +24,15 @@ import pandas as pd
 
 from ..problem import Problem, line_of_action_point
 
-from .fitting import IN_SAMPLE, loso
+from .fitting import IN_SAMPLE, loso, loso_phase_prior
 from .segments import low_pass
 from .settings import LabSettings
 from .validation import evaluate, prepare
 
 __all__ = ["CLOCKS", "PER_FOOT", "TOTAL", "clock_comparison", "compare_demands",
            "cutoff_effect", "lead_scores", "leave_one_subject_out_cutoff",
-           "leave_one_subject_out_lead", "rocker_fitted_to_markers", "split_error_sources"]
+           "leave_one_subject_out_lead", "phase_prior_fitted_to_markers", "rocker_fitted_to_markers",
+           "split_error_sources"]
 
 PER_FOOT = ["vertical_rmse_bw_mean", "ap_rmse_bw_mean", "ml_rmse_bw_mean", "cop_error_mm_mean"]
 TOTAL = ["total_vertical_rmse_bw_mean", "total_ap_rmse_bw_mean", "total_ml_rmse_bw_mean",
@@ -176,7 +180,25 @@ def rocker_fitted_to_markers(data, settings: LabSettings | None = None, trials=N
     RMSE [% BW] over double support; the last row (:data:`.fitting.IN_SAMPLE`) is the
     fit to every trial, scored in-sample."""
     settings = settings or LabSettings(marker_lead="auto")
-    fit = loso(prepare(data, settings=settings, trials=trials, demand="markers"))
+    return _fold_table(loso(prepare(data, settings=settings, trials=trials, demand="markers")))
+
+
+def phase_prior_fitted_to_markers(data, settings: LabSettings | None = None, trials=None,
+                                  base: dict | None = None, grid: dict | None = None
+                                  ) -> pd.DataFrame:
+    """``rocker_lever``'s phase prior (``phase_weight``, ``phase_start``, ``phase_end``;
+    the other parameters ``base``, default the shipped ones) fitted to the markers'
+    demand on all subjects but one and scored on that one
+    (:func:`.fitting.loso_phase_prior`; ``grid`` default :data:`.fitting.PHASE_GRID`);
+    the table of :func:`rocker_fitted_to_markers`."""
+    settings = settings or LabSettings(marker_lead="auto")
+    prepared = prepare(data, settings=settings, trials=trials, demand="markers")
+    return _fold_table(loso_phase_prior(prepared, base, grid))
+
+
+def _fold_table(fit) -> pd.DataFrame:
+    """One row per fold of a :class:`.fitting.LosoResult`: its parameters and
+    ``train_vertical``, the held-out trials' mean ``vertical`` and ``ap``, ``in_sample``."""
     held = fit.scores.groupby("held_out", sort=False)[["vertical", "ap"]].mean().reset_index()
     table = fit.folds.merge(held, on="held_out")
     return table.assign(in_sample=table.held_out == IN_SAMPLE)

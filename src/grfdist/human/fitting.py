@@ -17,6 +17,14 @@ steps) with the priors held, rounded to 0.01 m.
 
 The shipped defaults of ``rocker_lever`` are the rounded fit to the 12 trials of
 Schreiber & Moissenet (2019) with the plates' support mask.
+
+The phase prior (``phase_weight`` w, ``phase_start`` tau_0, ``phase_end`` tau_1, the
+blend of the ZMP share with a ramp of the time within double support) is fitted
+separately, with the other parameters held (:func:`fit_phase_prior`): the point of
+:data:`PHASE_GRID` with the least mean per-trial vertical RMSE [% BW]. Every grid point
+is scored on every trial once (:func:`phase_prior_scores`), so the leave-one-subject-
+out folds (:func:`loso_phase_prior`) only choose among rows already computed. On the
+plates' demand the fit is w = 0 (the ZMP is sharp); on the markers' it is not.
 """
 
 from __future__ import annotations
@@ -29,8 +37,9 @@ from scipy.optimize import minimize
 
 from .validation import PreparedTrial, evaluate
 
-__all__ = ["IN_SAMPLE", "LosoResult", "PENALTY", "PIVOT_GRID", "START", "VERTICAL_PARAMS",
-           "fit_rocker", "loso", "mean_score"]
+__all__ = ["COMPONENTS", "IN_SAMPLE", "LosoResult", "PENALTY", "PHASE_GRID", "PIVOT_GRID", "START",
+           "VERTICAL_PARAMS", "fit_phase_prior", "fit_rocker", "loso", "loso_phase_prior",
+           "mean_score", "phase_grid", "phase_prior_scores"]
 
 STRATEGY = "rocker_lever"
 #: rocker_lever parameters fitted to the vertical force, with their bounds
@@ -44,6 +53,12 @@ PIVOT_GRID = np.linspace(0.4, 2.5, 22)
 PENALTY = 1e3
 #: ``held_out`` label of the fold fitted and scored on every trial
 IN_SAMPLE = "(all: in-sample)"
+#: values tried for the phase prior (``phase_weight`` 0, no prior, is tried once)
+PHASE_GRID = {"phase_weight": np.round(np.linspace(0.1, 1.0, 10), 3),
+              "phase_start": np.round(np.linspace(0.0, 0.5, 11), 3),
+              "phase_end": np.round(np.linspace(0.5, 1.0, 11), 3)}
+#: score components of a per-trial row [% BW; cop in mm, free_moment in N m]
+COMPONENTS = ("vertical", "ap", "ml", "cop", "free_moment")
 
 
 def mean_score(prepared: list[PreparedTrial], params: dict, component: str = "vertical") -> float:
@@ -108,3 +123,77 @@ def loso(prepared: list[PreparedTrial]) -> LosoResult:
         table["held_out"] = subject
         scores.append(table.reset_index())
     return LosoResult(pd.concat(scores, ignore_index=True), pd.DataFrame(folds))
+
+
+def phase_grid(grid: dict | None = None) -> list[dict[str, float]]:
+    """The points of ``grid`` (default :data:`PHASE_GRID`) with ``phase_start <
+    phase_end``, after the point ``phase_weight = 0`` (no prior; its ramp is unused)."""
+    grid = PHASE_GRID if grid is None else grid
+    points = [{"phase_weight": 0.0}]
+    for w in grid["phase_weight"]:
+        for start in grid["phase_start"]:
+            for end in grid["phase_end"]:
+                if w > 0 and start < end:
+                    points.append({"phase_weight": float(w), "phase_start": float(start),
+                                   "phase_end": float(end)})
+    return points
+
+
+def phase_prior_scores(prepared: list[PreparedTrial], base: dict | None = None,
+                       grid: dict | None = None) -> pd.DataFrame:
+    """rocker_lever (``base`` parameters, default the shipped ones) with every point of
+    :func:`phase_grid` on every trial: one row per (``point``, trial window), columns
+    ``point`` (index into the grid), the phase parameters, ``trial``, ``subject``,
+    ``window`` and :data:`COMPONENTS` (NaN where the trial failed)."""
+    base = dict(base or {})
+    rows = []
+    for index, point in enumerate(phase_grid(grid)):
+        table = evaluate(prepared, [(STRATEGY, {**base, **point})]).validation
+        wide = table.set_index(["trial", "subject", "window", "component"])["value"] \
+            .unstack("component").reset_index()
+        wide = wide.reindex(columns=["trial", "subject", "window", *COMPONENTS])
+        rows.append(wide.assign(point=index, **{k: point.get(k, np.nan)
+                                                for k in ("phase_weight", "phase_start", "phase_end")}))
+    return pd.concat(rows, ignore_index=True)
+
+
+def _best_point(scores: pd.DataFrame) -> int:
+    """Grid point with the least mean vertical RMSE over ``scores``' rows (a point with
+    a failed trial scores :data:`PENALTY`; ties go to the first point)."""
+    mean = scores.groupby("point")["vertical"].agg(lambda v: v.mean() if v.notna().all() else PENALTY)
+    return int(mean.idxmin())
+
+
+def _phase_params(scores: pd.DataFrame, point: int) -> dict[str, float]:
+    row = scores[scores.point == point].iloc[0]
+    return {k: float(row[k]) for k in ("phase_weight", "phase_start", "phase_end") if pd.notna(row[k])}
+
+
+def fit_phase_prior(prepared: list[PreparedTrial], base: dict | None = None,
+                    grid: dict | None = None) -> dict[str, float]:
+    """The phase prior of rocker_lever (``base`` held) fitted to ``prepared``:
+    ``{phase_weight[, phase_start, phase_end]}``, the grid point of least mean vertical RMSE."""
+    if not prepared:
+        raise ValueError("fit_phase_prior: no trials to fit on")
+    scores = phase_prior_scores(prepared, base, grid)
+    return _phase_params(scores, _best_point(scores))
+
+
+def loso_phase_prior(prepared: list[PreparedTrial], base: dict | None = None,
+                     grid: dict | None = None) -> LosoResult:
+    """:func:`loso` for the phase prior: each subject's trials scored with the grid point
+    chosen on the other subjects' trials, then the fold :data:`IN_SAMPLE`. ``folds``
+    has the chosen phase parameters and ``train_vertical``."""
+    subjects = sorted({p.trial.subject for p in prepared})
+    if len(subjects) < 2:
+        raise ValueError(f"loso_phase_prior needs trials of at least two subjects, got {subjects}")
+    scores = phase_prior_scores(prepared, base, grid)
+    folds, held = [], []
+    for subject in subjects + [IN_SAMPLE]:
+        train = scores[scores.subject != subject]
+        point = _best_point(train)
+        test = scores[(scores.point == point) & ((scores.subject == subject) | (subject == IN_SAMPLE))]
+        folds.append(dict(held_out=subject, **_phase_params(scores, point),
+                          train_vertical=float(train[train.point == point]["vertical"].mean())))
+        held.append(test[["trial", *COMPONENTS]].assign(held_out=subject))
+    return LosoResult(pd.concat(held, ignore_index=True), pd.DataFrame(folds))

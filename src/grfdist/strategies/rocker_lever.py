@@ -49,6 +49,24 @@ the origin (``delta_x = -R_y / F_z``, ``delta_y = R_x / F_z``; zero on coplanar
 soles), and the vertical moment left, ``tau = M_z - sum_k (p_k x f_k)_z``, is shared
 as free moments ``tau_k = s_k tau``. All six equations hold to rounding.
 
+Phase prior (``phase_weight`` w > 0, for a demand whose ZMP is blurred, such as one
+from markers): on the samples of a transition (an observed heel strike to the matching
+toe off, :mod:`.transition`) the leading share is blended with a ramp of the time
+within double support,
+
+    s = (1 - w) s_ZMP + w g(tau),   g(tau) = clip((tau - tau_0) / (tau_1 - tau_0), 0, 1),
+
+with ``tau = (t - t_HS) / (t_TO - t_HS)`` in [0, 1), ``tau_0`` = ``phase_start`` and
+``tau_1`` = ``phase_end`` (fractions of the double support's duration; ``g`` is the
+share of the foot that landed); other double-support samples keep ``s_ZMP``
+(``extras["outside_transition"]`` says why, ``extras["phase"]`` holds ``tau``, NaN
+outside transitions). Equilibrium still holds exactly: the share-weighted prior is
+then off the ZMP, and the common shift ``e`` above moves both CoPs along the heading
+too. The default ``w = 0`` is the rule fitted to the plates' sharp ZMP; ``tau_0 = 0.3``,
+``tau_1 = 0.9`` and ``w = 0.4`` are the rounded fit to the markers' demand of
+:mod:`grfdist.human.segments` (:func:`grfdist.human.fitting.fit_phase_prior`).
+Real time stamps are needed only with ``w > 0``.
+
 Single support: the foot takes ``F`` at the ZMP of its sole's plane plus the vertical
 free moment that closes the yaw equation. Statuses: ``singular`` where the share is
 clamped (the ZMP lies behind the trailing prior or ahead of the leading one) or the
@@ -66,6 +84,7 @@ from __future__ import annotations
 import numpy as np
 
 from .closed_form import mark_inadmissible, single_support_split
+from .transition import transition_clock
 from ..problem import Problem, line_of_action_point
 from ..registry import register
 from ..solution import Status
@@ -84,6 +103,7 @@ class RockerLever(Strategy):
 
     def __init__(self, *, trailing_cop: float = 0.68, leading_cop_start: float = 0.15,
                  leading_cop_gain: float = 0.11, pivot_height: float = 1.4,
+                 phase_weight: float = 0.0, phase_start: float = 0.3, phase_end: float = 0.9,
                  min_separation: float = 1e-3):
         for label, value in (("trailing_cop", trailing_cop), ("leading_cop_start", leading_cop_start)):
             if not 0.0 <= value <= 1.0:
@@ -94,26 +114,43 @@ class RockerLever(Strategy):
                                 f"[0, 1], got {leading_cop_start + leading_cop_gain}")
         if not pivot_height > 0:
             raise StrategyError(f"rocker_lever: pivot_height must be positive [m], got {pivot_height}")
+        if not 0.0 <= phase_weight <= 1.0:
+            raise StrategyError(f"rocker_lever: phase_weight must be in [0, 1], got {phase_weight}")
+        if not 0.0 <= phase_start < phase_end <= 1.0:
+            raise StrategyError("rocker_lever: phase_start and phase_end are fractions of the "
+                                "double support's duration with 0 <= phase_start < phase_end "
+                                f"<= 1, got {phase_start} and {phase_end}")
         self.trailing_cop = float(trailing_cop)
         self.leading_cop_start = float(leading_cop_start)
         self.leading_cop_gain = float(leading_cop_gain)
         self.pivot_height = float(pivot_height)  # m
+        self.phase_weight = float(phase_weight)
+        self.phase_start = float(phase_start)
+        self.phase_end = float(phase_end)
         self.min_separation = float(min_separation)  # m
 
     def _solve(self, problem: Problem) -> SolvedArrays:
         forces, cops, moments = single_support_split(problem)
         status = np.full(problem.n_samples, Status.OK, dtype=np.int8)
+        extras = {}
+        phase_share = None
+        if self.phase_weight > 0:
+            _, clock = transition_clock(problem, self.name)
+            tau = clock.x / 2.0
+            ramp = np.clip((tau - self.phase_start) / (self.phase_end - self.phase_start), 0, 1)
+            phase_share = (ramp, clock.leading)
+            extras = {"phase": tau, "outside_transition": clock.reason}
 
         double = np.flatnonzero(problem.n_support == 2)
         if double.size:
-            f, p, tau, singular = self._double_support(problem, double)
+            f, p, tau, singular = self._double_support(problem, double, phase_share)
             forces[double], cops[double], moments[double] = f, p, tau
             status[double[singular]] = Status.SINGULAR
 
         mark_inadmissible(problem, forces, cops, status)
-        return SolvedArrays(forces, cops, moments, status)
+        return SolvedArrays(forces, cops, moments, status, extras=extras)
 
-    def _double_support(self, problem: Problem, idx: np.ndarray):
+    def _double_support(self, problem: Problem, idx: np.ndarray, phase_share=None):
         F = problem.force[idx]
         M = problem.moment[idx]
         centres = problem.contact_positions[idx]  # (D, 2, 3)
@@ -142,6 +179,11 @@ class RockerLever(Strategy):
         s = _quadratic_share(a, np.where(separated, b, 1.0), c)
         clamped = (s < 0.0) | (s > 1.0) | ~separated
         s = np.where(separated, np.clip(s, 0.0, 1.0), 0.5)
+        if phase_share is not None:
+            ramp, landed = phase_share[0][idx], phase_share[1][idx]
+            ramp = np.where(landed == lead, ramp, 1.0 - ramp)  # the rocker's leading foot
+            s = np.where(np.isfinite(ramp), (1.0 - self.phase_weight) * s
+                         + self.phase_weight * ramp, s)
 
         shares = np.zeros((idx.size, 2))
         shares[rows, lead] = s

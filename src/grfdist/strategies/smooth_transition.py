@@ -39,18 +39,9 @@ sample is outside the rule and gets the ZMP lever split instead,
 with ``z`` the ZMP (``Problem.zmp``, plane at the mean sole height) and ``o_a``, ``o_b``
 the sole centres (horizontal); ``f_k = s_k F`` and ankle moments ``s_k tau_0`` (above),
 so equilibrium holds and a ZMP midway between the feet gives 50/50. These samples have
-status ``fallback`` and ``extras["outside_transition"]`` says why (:data:`REASONS`):
-
-- ``1`` no heel strike observed: the phase starts with the trajectory (standing before
-  the first step, a recording cut at its start) or both feet landed together;
-- ``2`` no toe off observed: the phase ends with the trajectory (standing after the last
-  step, a recording cut at its end) or both feet lift off together;
-- ``3`` neither event observed;
-- ``4`` the landing foot lifts off again (``consistent = False``): no matching toe off.
-
-``0`` marks a transition sample and ``-1`` a sample outside double support. Real time
-stamps are required (``Problem.time`` strictly increasing, in seconds); a Problem built
-without them numbers the samples 0, 1, 2 s, which this rule would take literally.
+status ``fallback`` and ``extras["outside_transition"]`` says why (the codes of
+:data:`.transition.REASONS`: no heel strike, no toe off, neither, or the landing foot
+lifting off again). Real time stamps are required (:mod:`.transition`).
 
 Per-sample statuses: ``singular`` where a foot with a vanishing normal force (below
 ``min_normal_share F_z``) would need a horizontal moment (kept as a free moment at the
@@ -73,25 +64,20 @@ double support on tilted soles (``extras["outside_assumption"]``) are described 
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 
 from .closed_form import ankle_moment_demand, cops_from_ankle_wrenches, mark_inadmissible, segment_share
 from ..problem import Problem
 from ..registry import register
-from ..schedule import ScheduleError, SupportSchedule, support_schedule
 from ..solution import Status
 from ..strategy import SolvedArrays, Strategy, StrategyError
+from .transition import REASONS, PhaseClock, phase_clock, transition_clock
 
 __all__ = ["K1", "K2", "REASONS", "PhaseClock", "SmoothTransition", "anterior_curve", "phase_clock",
            "vertical_curve"]
 
 K1 = float(np.exp(4.0 / 9.0))
 K2 = float(K1 / 2.0 * np.exp(-16.0 / 9.0))
-
-#: codes of ``extras["outside_transition"]`` (-1: not double support)
-REASONS = ("transition", "no_heel_strike", "no_toe_off", "no_events", "landing_foot_lifts")
 
 
 def vertical_curve(x):
@@ -106,50 +92,6 @@ def anterior_curve(x):
     ``k1 exp(-(x - 2/3)^2) - k2 x``, at ``x = t / T``."""
     x = np.asarray(x, dtype=float)
     return K1 * np.exp(-(x - 2.0 / 3.0) ** 2) - K2 * x
-
-
-class PhaseClock(NamedTuple):
-    """Per-sample timing of the transitions, arrays of length T (NaN or -1 outside
-    transitions), and why a double-support sample is not one (:data:`REASONS`)."""
-
-    x: np.ndarray  # t / T
-    t: np.ndarray  # s, time since the heel strike
-    half_duration: np.ndarray  # s, T
-    leading: np.ndarray  # contact index
-    trailing: np.ndarray  # contact index
-    reference: np.ndarray  # sample index of the heel strike
-    reason: np.ndarray  # int8, index into REASONS; -1 outside double support
-
-
-def phase_clock(problem: Problem, schedule: SupportSchedule) -> PhaseClock:
-    """Time since heel strike and half duration of every transition sample (an observed
-    heel strike to the matching toe off), and the reason code of every other
-    double-support sample. Loops over phases, not samples."""
-    n_t = problem.n_samples
-    time = problem.time
-    clock = PhaseClock(
-        x=np.full(n_t, np.nan), t=np.full(n_t, np.nan), half_duration=np.full(n_t, np.nan),
-        leading=np.full(n_t, -1), trailing=np.full(n_t, -1), reference=np.full(n_t, -1),
-        reason=np.full(n_t, -1, dtype=np.int8))
-    for phase in schedule.phases:
-        rows = slice(phase.start, phase.stop)
-        if not phase.consistent:
-            clock.reason[rows] = REASONS.index("landing_foot_lifts")
-            continue
-        if not phase.complete:
-            missing = ("no_events" if phase.heel_strike is None and phase.toe_off is None
-                       else "no_heel_strike" if phase.heel_strike is None else "no_toe_off")
-            clock.reason[rows] = REASONS.index(missing)
-            continue
-        t = time[rows] - phase.heel_strike
-        clock.t[rows] = t
-        clock.half_duration[rows] = phase.duration / 2.0
-        clock.x[rows] = 2.0 * t / phase.duration
-        clock.leading[rows] = phase.leading
-        clock.trailing[rows] = phase.trailing
-        clock.reference[rows] = phase.start
-        clock.reason[rows] = REASONS.index("transition")
-    return clock
 
 
 def zmp_lever_shares(problem: Problem, samples: np.ndarray) -> np.ndarray:
@@ -187,16 +129,11 @@ class SmoothTransition(Strategy):
         self.min_normal_share = float(min_normal_share)
 
     def _solve(self, problem: Problem) -> SolvedArrays:
-        _check_time(problem.time)
-        try:
-            schedule = support_schedule(problem.support, problem.time)
-        except ScheduleError as exc:
-            raise StrategyError(f"smooth_transition: {exc}") from None
+        _, clock = transition_clock(problem, self.name)
         n_t, n = problem.support.shape
         status = np.full(n_t, Status.OK, dtype=np.int8)
         shares = problem.support.astype(float)  # single support: the whole demand
 
-        clock = phase_clock(problem, schedule)
         outside = np.flatnonzero(clock.reason > 0)
         if outside.size:
             shares[outside] = zmp_lever_shares(problem, outside)
@@ -247,20 +184,3 @@ def _trailing_force(reference_force, reference_yaw, yaw, c_ap, c_v) -> np.ndarra
     f_ml = (reference_force[:, :2] * ml_ref).sum(axis=1)
     horizontal = (c_ap * f_ap)[:, None] * ap_now + (c_v * f_ml)[:, None] * ml_now
     return np.column_stack([horizontal, c_v * reference_force[:, 2]])
-
-
-def _check_time(time: np.ndarray) -> None:
-    """Clear errors for time stamps that the phase clock cannot use."""
-    time = np.asarray(time, dtype=float)
-    if time.ndim != 1:
-        raise StrategyError(f"smooth_transition needs time stamps of shape (T,), got {time.shape}")
-    bad = ~np.isfinite(time)
-    if bad.any():
-        raise StrategyError(f"smooth_transition needs finite time stamps; problem.time is "
-                            f"not finite at sample {int(np.argmax(bad))}")
-    steps = np.diff(time)
-    if (steps <= 0).any():
-        k = int(np.argmax(steps <= 0)) + 1
-        raise StrategyError(f"smooth_transition needs strictly increasing time stamps [s]; "
-                            f"problem.time does not increase at sample {k} "
-                            f"({time[k - 1]:.9g} s then {time[k]:.9g} s)")
