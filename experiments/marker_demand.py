@@ -20,7 +20,9 @@ the clock of that table: the plates' total with the markers' feet, the markers' 
 the plates' true per-foot fractions, the plates' wrench through the markers'
 low-pass, the markers' demand; the total vertical and ZMP errors in double support);
 with --rocker-loso, rocker_lever fitted to the markers' demand (clock auto), one subject
-held out at a time. Support from kinematic events throughout; the plates only score.
+held out at a time; with --phase-loso, likewise its phase prior alone (phase_weight,
+phase_start, phase_end; the other parameters as shipped). Support from kinematic events
+throughout; the plates only score.
 
 Data: Schreiber C. & Moissenet F. (2019), Scientific Data 6:111,
 doi:10.1038/s41597-019-0124-4.
@@ -38,8 +40,8 @@ import pandas as pd
 from grfdist.experiment.tables import markdown_table
 from grfdist.human.demand_study import (clock_comparison, compare_demands, cutoff_effect,
                                         lead_scores, leave_one_subject_out_cutoff,
-                                        leave_one_subject_out_lead, rocker_fitted_to_markers,
-                                        split_error_sources)
+                                        leave_one_subject_out_lead, phase_prior_fitted_to_markers,
+                                        rocker_fitted_to_markers, split_error_sources)
 from grfdist.human.settings import LabSettings
 from grfdist.human.validation import CITATION, default_data_dir
 
@@ -67,6 +69,9 @@ def main(argv=None) -> int:
                         help="marker_lead of the error-source table: 'auto' or a lead [s]")
     parser.add_argument("--rocker-loso", action="store_true",
                         help="fit rocker_lever to the markers' demand, leave one subject out")
+    parser.add_argument("--phase-loso", action="store_true",
+                        help="fit rocker_lever's phase prior to the markers' demand, leave one "
+                             "subject out")
     args = parser.parse_args(argv)
     data = args.data or default_data_dir()
     if data is None:
@@ -130,6 +135,13 @@ def main(argv=None) -> int:
         _show("rocker_lever fitted to the markers' demand (clock auto) on the other subjects, "
               f"scored on the held-out one: mean {fitted[~fitted.in_sample].vertical.mean():.2f} "
               "% BW vertical (last row: in-sample)", fitted)
+    if args.phase_loso:
+        tables["phase_loso"] = fitted = phase_prior_fitted_to_markers(
+            data, settings.replace(marker_lead="auto"))
+        _show("rocker_lever's phase prior fitted to the markers' demand (clock auto) on the "
+              "other subjects, scored on the held-out one: mean "
+              f"{fitted[~fitted.in_sample].vertical.mean():.2f} % BW vertical (last row: in-sample)",
+              fitted)
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
         for name, table in tables.items():

@@ -82,17 +82,28 @@ def test_a_held_out_subjects_cut_off_is_the_one_the_other_subject_scores_best():
             total[best].loc[held, "value"], rel=1e-12)
 
 
-def test_rocker_fitted_to_the_markers_holds_each_subject_out_of_its_own_fit():
-    from grfdist.human.demand_study import rocker_fitted_to_markers
-    from grfdist.human.fitting import fit_rocker
+PHASE_GRID = {"phase_weight": [0.2, 0.4, 0.6], "phase_start": [0.2, 0.3], "phase_end": [0.8, 0.9]}
+
+
+@pytest.mark.parametrize("which", ["rocker", "phase prior"])
+def test_fits_to_the_markers_hold_each_subject_out_of_its_own_fit(which):
+    """rocker_lever's parameters, or its phase prior alone: each fold's parameters are
+    the fit to the other subject, and its score that fit on the held-out trials."""
+    from grfdist.human.demand_study import phase_prior_fitted_to_markers, rocker_fitted_to_markers
+    from grfdist.human.fitting import fit_phase_prior, fit_rocker
     settings = LabSettings(marker_lead="auto")
-    table = rocker_fitted_to_markers(DATA, settings, trials=_trials()).set_index("held_out")
+    if which == "rocker":
+        table, fit = rocker_fitted_to_markers(DATA, settings, trials=_trials()), fit_rocker
+    else:
+        table = phase_prior_fitted_to_markers(DATA, settings, trials=_trials(), grid=PHASE_GRID)
+        fit = lambda train: fit_phase_prior(train, grid=PHASE_GRID)  # noqa: E731
+    table = table.set_index("held_out")
     assert list(table.in_sample) == [False, False, True]
     prepared = prepare(DATA, trials=_trials(), demand="markers", settings=settings)
     for held_out in ("2014050", "2015026"):
         train = [p for p in prepared if p.trial.subject != held_out]
         test = [p for p in prepared if p.trial.subject == held_out]
-        params = fit_rocker(train)
+        params = fit(train)
         assert {k: table.loc[held_out, k] for k in params} == params
         scored = evaluate(test, [("rocker_lever", params)]).validation
         assert table.loc[held_out, "vertical"] == pytest.approx(

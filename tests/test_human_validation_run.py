@@ -40,6 +40,25 @@ def test_validation_run_writes_its_tables(tmp_path):
     assert (out / "manifest.json").is_file()
 
 
+def test_markers_run_keeps_the_labels_of_two_entries_of_one_strategy(tmp_path):
+    """configs/human_markers.yaml: the demand from markers; two rocker_lever entries,
+    one with the phase prior under its own label, scored as two strategies."""
+    out = tmp_path / "hm"
+    done = subprocess.run(
+        [sys.executable, "-m", "grfdist", "run", str(ROOT / "configs" / "human_markers.yaml"),
+         "--set", f"data.dir={DATA}", "--set", "data.trials=[2014007/2014007_C4_04.trc]",
+         "--set", "strategies=[{name: rocker_lever}, {name: rocker_lever, label: with_phase, "
+                  "params: {phase_weight: 0.4}}]", "--out", str(out), "--quiet"],
+        capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    summary = pd.read_csv(out / "validation_summary.csv").set_index("strategy")
+    assert set(summary.index) == {"rocker_lever", "with_phase"}
+    assert summary.loc["with_phase", "vertical_rmse_bw_mean"] != summary.loc["rocker_lever",
+                                                                                "vertical_rmse_bw_mean"]
+    rows = pd.read_csv(out / "validation.csv")
+    assert set(rows["demand"]) == {"markers"}
+
+
 def test_missing_data_folder_is_a_clear_error(tmp_path):
     done = subprocess.run(
         [sys.executable, "-m", "grfdist", "run", str(ROOT / "configs" / "human_validation.yaml"),

@@ -35,7 +35,8 @@ def run_validation(cfg: ExperimentConfig, *, out_dir=None, write=True) -> Result
     if write:  # refuse a target it may not write before scoring
         out_dir = check_target(out_dir if out_dir is not None else cfg.output_dir(), "validation")
     data = cfg.data
-    strategies = None if cfg.strategies == "all" else [(e.name, e.params) for e in cfg.strategies]
+    strategies = None if cfg.strategies == "all" else [(e.name, e.params, e.label)
+                                                        for e in cfg.strategies]
     try:
         folder = data.folder()
         settings = data.lab_settings()

@@ -186,16 +186,18 @@ def read_masses(data_dir, file=None, subject_column: str = "subjectID",
     return masses
 
 
-def _strategy_list(strategies) -> list[tuple[str, dict]]:
+def _strategy_list(strategies) -> list[tuple[str, dict, str]]:
+    """``(name, params, label)`` of each entry: a name, a (name, params) pair or a
+    (name, params, label) triple; the label defaults to :func:`_label`."""
     if strategies is None:
-        return [(name, {}) for name in available_strategies()]
+        return [(name, {}, name) for name in available_strategies()]
     out = []
     for item in strategies:
         if isinstance(item, str):
-            out.append((item, {}))
-        else:
-            name, params = item
-            out.append((name, dict(params)))
+            out.append((item, {}, item))
+            continue
+        name, params, *label = item
+        out.append((name, dict(params), label[0] if label and label[0] else _label(name, params)))
     return out
 
 
@@ -527,7 +529,8 @@ def prepare(data_dir, oracle: bool = False, *, settings: LabSettings | None = No
 def evaluate(prepared: list[PreparedTrial], strategies=None,
              excluded: list | None = None, keep_solutions: bool = False) -> ValidationResult:
     """Solve and score every prepared window with ``strategies`` (None: every
-    registered one; else names or (name, params) pairs); ``excluded`` trials become
+    registered one; else names, (name, params) pairs or (name, params, label) triples);
+    ``excluded`` trials become
     rows with their reason in ``error``. ``keep_solutions`` keeps ``(problem,
     solution)`` per (window key, strategy label) in ``result.solutions``."""
     rows: list[dict] = []
@@ -543,8 +546,7 @@ def evaluate(prepared: list[PreparedTrial], strategies=None,
                  "total_plates": trial.force[idx, 2], "total_demand": problem.force[:, 2],
                  "demand": item.demand}
         key = f"{trial.name}_ds{item.window}" if trial.name in several else trial.name
-        for name, params in _strategy_list(strategies):
-            label = _label(name, params)
+        for name, params, label in _strategy_list(strategies):
             try:
                 solution = get_strategy(name, **params).solve(problem)
             except Exception as exc:  # one failing strategy must not stop the others
@@ -561,8 +563,8 @@ def evaluate(prepared: list[PreparedTrial], strategies=None,
     support = prepared[0].support_label if prepared else ""
     demand = prepared[0].demand if prepared else "plates"
     for exc in excluded or []:
-        for name, params in _strategy_list(strategies):
-            rows += _failed_rows(exc.trial, exc.subject, "", _label(name, params), support,
+        for _, _, label in _strategy_list(strategies):
+            rows += _failed_rows(exc.trial, exc.subject, "", label, support,
                                  f"excluded: {exc.reason}", exc.window, demand)
     validation = pd.DataFrame(rows)
     return ValidationResult(validation, summarise(validation), traces, notes,
