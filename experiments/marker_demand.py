@@ -19,7 +19,7 @@ and where the per-foot error comes from over double support (``--sources-clock``
 the clock of that table: the plates' total with the markers' feet, the markers' total split with
 the plates' true per-foot fractions, the plates' wrench through the markers'
 low-pass, the markers' demand; the total vertical and ZMP errors in double support);
-with --rocker-loso, rocker_lever fitted to the markers' demand (clock auto), one subject
+with --rocker-loso, rocker_lever fitted to the markers' demand (clock --fit-clock), one subject
 held out at a time; with --phase-loso, likewise its phase prior alone (phase_weight,
 phase_start, phase_end; the other parameters as shipped). Support from kinematic events
 throughout; the plates only score.
@@ -51,6 +51,11 @@ def _show(title: str, table: pd.DataFrame) -> None:
     print(markdown_table(table.round(2)))
 
 
+def _clock(text: str):
+    """A ``marker_lead`` from the command line: 'auto' or a lead [s]."""
+    return text if text == "auto" else float(text)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--data", type=Path, default=None, help="gait data folder")
@@ -69,6 +74,8 @@ def main(argv=None) -> int:
                         help="marker_lead of the error-source table: 'auto' or a lead [s]")
     parser.add_argument("--rocker-loso", action="store_true",
                         help="fit rocker_lever to the markers' demand, leave one subject out")
+    parser.add_argument("--fit-clock", default="auto",
+                        help="marker_lead of --rocker-loso and --phase-loso: 'auto' or a lead [s]")
     parser.add_argument("--phase-loso", action="store_true",
                         help="fit rocker_lever's phase prior to the markers' demand, leave one "
                              "subject out")
@@ -123,25 +130,24 @@ def main(argv=None) -> int:
               loso.groupby("strategy")[["vertical_rmse_bw", "total_vertical_rmse_bw",
                                         "total_ap_rmse_bw", "total_ml_rmse_bw", "zmp_error_mm"]]
               .mean().sort_values("vertical_rmse_bw").reset_index())
-    clock = args.sources_clock if args.sources_clock == "auto" else float(args.sources_clock)
+    clock = _clock(args.sources_clock)
     sources = split_error_sources(data, args.strategies, settings.replace(marker_lead=clock))
     tables["error_sources"] = sources
     _show(f"Where the per-foot vertical error comes from (marker_lead {clock}; over double "
           "support, % BW, ZMP in mm; means over trials):",
           sources.drop(columns=["trial", "subject", "window"]).mean().rename("mean")
           .rename_axis("quantity").reset_index())
-    if args.rocker_loso:
-        tables["rocker_loso"] = fitted = rocker_fitted_to_markers(data, settings.replace(marker_lead="auto"))
-        _show("rocker_lever fitted to the markers' demand (clock auto) on the other subjects, "
-              f"scored on the held-out one: mean {fitted[~fitted.in_sample].vertical.mean():.2f} "
-              "% BW vertical (last row: in-sample)", fitted)
-    if args.phase_loso:
-        tables["phase_loso"] = fitted = phase_prior_fitted_to_markers(
-            data, settings.replace(marker_lead="auto"))
-        _show("rocker_lever's phase prior fitted to the markers' demand (clock auto) on the "
-              "other subjects, scored on the held-out one: mean "
-              f"{fitted[~fitted.in_sample].vertical.mean():.2f} % BW vertical (last row: in-sample)",
-              fitted)
+    fits = {"rocker_loso": ("rocker_lever", rocker_fitted_to_markers, args.rocker_loso),
+            "phase_loso": ("rocker_lever's phase prior", phase_prior_fitted_to_markers,
+                           args.phase_loso)}
+    for key, (what, fit, wanted) in fits.items():
+        if not wanted:
+            continue
+        tables[key] = fitted = fit(data, settings.replace(marker_lead=_clock(args.fit_clock)))
+        _show(f"{what} fitted to the markers' demand (clock {args.fit_clock}) on the other "
+              "subjects, scored on the held-out one: mean "
+              f"{fitted[~fitted.in_sample].vertical.mean():.2f} % BW vertical (last row: "
+              "in-sample)", fitted)
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
         for name, table in tables.items():
