@@ -12,8 +12,9 @@ in mm); for each cut-off, the total's scores and the best per-foot vertical RMSE
 the two clocks: the markers taken to lead the plates by 0 .. 25 ms
 (``LabSettings.marker_lead``; a diagnostic that looks at the plates) and that lead
 chosen on five subjects and scored on the sixth, for each subject in turn; the clocks
-side by side (lead 0, that held-out lead, ``marker_lead: auto`` estimated per trial
-against the plates' total vertical force) with the lead of each trial; the cut-off
+side by side (lead 0, that held-out lead, ``marker_lead: subject`` from the subject's
+other trials, ``marker_lead: auto`` estimated per trial against the plates' total
+vertical force) with the lead of each trial; the cut-off
 chosen on five subjects' total vertical RMSE (clock auto) and scored on the sixth;
 and where the per-foot error comes from over double support (``--sources-clock`` sets
 the clock of that table: the plates' total with the markers' feet, the markers' total split with
@@ -52,8 +53,8 @@ def _show(title: str, table: pd.DataFrame) -> None:
 
 
 def _clock(text: str):
-    """A ``marker_lead`` from the command line: 'auto' or a lead [s]."""
-    return text if text == "auto" else float(text)
+    """A ``marker_lead`` from the command line: 'auto', 'subject' or a lead [s]."""
+    return text if text in ("auto", "subject") else float(text)
 
 
 def main(argv=None) -> int:
@@ -71,11 +72,12 @@ def main(argv=None) -> int:
                         help="cut-offs [Hz] to choose from on five subjects' total vertical "
                              "RMSE, scored on the sixth, with marker_lead auto (none: skip)")
     parser.add_argument("--sources-clock", default="auto",
-                        help="marker_lead of the error-source table: 'auto' or a lead [s]")
+                        help="marker_lead of the error-source table: 'auto', 'subject' or a lead [s]")
     parser.add_argument("--rocker-loso", action="store_true",
                         help="fit rocker_lever to the markers' demand, leave one subject out")
     parser.add_argument("--fit-clock", default="auto",
-                        help="marker_lead of --rocker-loso and --phase-loso: 'auto' or a lead [s]")
+                        help="marker_lead of --rocker-loso and --phase-loso: 'auto', 'subject' or a "
+                             "lead [s]")
     parser.add_argument("--phase-loso", action="store_true",
                         help="fit rocker_lever's phase prior to the markers' demand, leave one "
                              "subject out")
@@ -114,7 +116,8 @@ def main(argv=None) -> int:
         tables["lead_loso_summary"] = overall.reset_index()
         clocks, leads = clock_comparison(data, args.leads, args.strategies, settings)
         tables["clock_comparison"], tables["clock_leads"] = clocks, leads
-        best = clocks.loc[clocks.groupby("clock", sort=False)["vertical_rmse_bw"].idxmin()]
+        scored = clocks.dropna(subset=["vertical_rmse_bw"])
+        best = scored.loc[scored.groupby("clock", sort=False)["vertical_rmse_bw"].idxmin()]
         rocker = clocks[clocks.strategy == "rocker_lever"].set_index("clock")["vertical_rmse_bw"]
         _show("Clocks side by side (per foot: best strategy, and rocker_lever):",
               best.assign(rocker_lever_vertical_rmse_bw=best["clock"].map(rocker)))

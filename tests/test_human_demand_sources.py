@@ -49,9 +49,14 @@ def test_a_low_pass_near_the_plates_bandwidth_gives_the_plates_score_back():
 
 
 def test_clocks_side_by_side_hold_each_clocks_leads_and_scores():
-    scores, leads = clock_comparison(DATA, [0.0, 0.015], ["rocker_lever"], trials=_trials())
+    second = DATA / "schreiber2019/2014050/2014050_C4_04.trc"  # a trial to calibrate on
+    scores, leads = clock_comparison(DATA, [0.0, 0.015], ["rocker_lever"], trials=_trials() + [second])
     assert list(scores["clock"]) == list(CLOCKS)
     leads = leads.set_index("trial")
+    # subject: the other trial's auto lead; 2015026 has no other trial and scores NaN
+    assert leads.loc["2014050_C5_05", "subject [ms]"] == pytest.approx(leads.loc["2014050_C4_04", "auto [ms]"])
+    assert leads.loc["2014050_C4_04", "subject [ms]"] == pytest.approx(leads.loc["2014050_C5_05", "auto [ms]"])
+    assert np.isnan(leads.loc["2015026_C4_04", "subject [ms]"])
     assert (leads["lead 0 [ms]"] == 0.0).all()
     # each subject's fixed lead is the one the other subject prefers
     assert set(leads["held-out fixed lead [ms]"]) <= {0.0, 15.0}
@@ -59,7 +64,8 @@ def test_clocks_side_by_side_hold_each_clocks_leads_and_scores():
     assert 14.0 < auto["2014050_C5_05"] < 24.0 and -2.0 < auto["2015026_C4_04"] < 7.0
     by = scores.set_index("clock")
     assert by.loc["auto", "total_vertical_rmse_bw"] < by.loc["lead 0", "total_vertical_rmse_bw"]
-    zero = evaluate(prepare(DATA, trials=_trials(), demand="markers"), ["rocker_lever"]).validation
+    zero = evaluate(prepare(DATA, trials=_trials() + [second], demand="markers"),
+                    ["rocker_lever"]).validation
     zero = zero[zero.component == "vertical"]
     assert by.loc["lead 0", "vertical_rmse_bw"] == pytest.approx(zero["value"].mean(), rel=1e-12)
 

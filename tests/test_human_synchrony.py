@@ -8,7 +8,7 @@ import pytest
 
 from grfdist.human.settings import LabSettings, SettingsError
 from grfdist.human.synchrony import SynchronyError, estimate_lead
-from grfdist.human.validation import default_data_dir, prepare
+from grfdist.human.validation import ValidationError, default_data_dir, prepare
 
 MASS, G = 70.0, 9.81
 
@@ -63,8 +63,9 @@ def test_plates_that_do_not_follow_the_markers_are_an_error_naming_the_correlati
         estimate_lead(marker_time, com, plate_time, unrelated)
 
 
-def test_marker_lead_accepts_auto_or_a_time_and_refuses_anything_else():
+def test_marker_lead_accepts_auto_subject_or_a_time_and_refuses_anything_else():
     assert LabSettings.from_dict({"marker_lead": "auto"}).marker_lead == "auto"
+    assert LabSettings.from_dict({"marker_lead": "subject"}).marker_lead == "subject"
     assert LabSettings.from_dict({"marker_lead": 0.015}).marker_lead == 0.015
     for bad in ("automatic", float("inf"), True, [0.01]):
         with pytest.raises(SettingsError, match="marker_lead"):
@@ -117,3 +118,30 @@ def test_a_lead_past_the_markers_span_excludes_the_trial_instead_of_holding_thei
     assert "settings.marker_lead +300.0 ms" in excluded[0].reason
     with pytest.raises(SettingsError, match="marker_lead_bound"):
         LabSettings(marker_lead=0.3)
+
+
+@pytest.mark.skipif(DATA is None, reason="gait data folder not found (set GRFDIST_GAIT_DATA)")
+def test_subject_clock_takes_each_trial_lead_from_the_subjects_other_trials():
+    """marker_lead: subject never looks at the scored trial's own plates: each trial
+    gets the mean ``auto`` lead of its subject's other trials, and a subject with a
+    single trial has nothing to calibrate on."""
+    pair = [DATA / "schreiber2019/2014050/2014050_C4_04.trc",
+            DATA / "schreiber2019/2014050/2014050_C5_05.trc"]
+    alone = DATA / "schreiber2019/2015026/2015026_C4_04.trc"
+    auto = {p.trial.name: p.marker_lead for p in prepare(
+        DATA, trials=pair, demand="markers", settings=LabSettings(marker_lead="auto"))}
+    assert abs(auto["2014050_C4_04"] - auto["2014050_C5_05"]) > 1e-4  # the swap is visible
+    excluded, notes = [], []
+    subject = prepare(DATA, trials=pair + [alone], demand="markers", excluded=excluded,
+                      notes=notes, settings=LabSettings(marker_lead="subject"))
+    leads = {p.trial.name: p.marker_lead for p in subject}
+    assert leads == pytest.approx({"2014050_C4_04": auto["2014050_C5_05"],
+                                   "2014050_C5_05": auto["2014050_C4_04"]}, abs=1e-12)
+    fixed = prepare(DATA, trials=pair[:1], demand="markers",
+                    settings=LabSettings(marker_lead=auto["2014050_C5_05"]))[0]
+    np.testing.assert_array_equal(subject[0].problem.force, fixed.problem.force)
+    assert [e.trial for e in excluded] == ["2015026_C4_04"]
+    assert "marker_lead subject" in excluded[0].reason and "2015026" in excluded[0].reason
+    assert any("mean of the subject's other trials (2014050_C5_05" in n for n in notes)
+    with pytest.raises(ValidationError, match="marker_lead subject"):
+        prepare(DATA, trials=[alone], demand="markers", settings=LabSettings(marker_lead="subject"))

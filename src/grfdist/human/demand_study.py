@@ -121,26 +121,30 @@ def leave_one_subject_out_lead(rows: pd.DataFrame, criterion: str = "total_verti
 #: the total's scores in the per-trial rows of a validation
 TOTAL_ROWS = ["total_vertical_rmse_bw", "total_ap_rmse_bw", "total_ml_rmse_bw", "zmp_error_mm"]
 #: the clocks of :func:`clock_comparison`
-CLOCKS = ("lead 0", "held-out fixed lead", "auto")
+CLOCKS = ("lead 0", "held-out fixed lead", "subject", "auto")
 
 
 def clock_comparison(data, leads, strategies=None, settings: LabSettings | None = None,
                      criterion: str = "total_vertical_rmse_bw", trials=None
                      ) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """The markers' scores with three clocks side by side: the files' own (``lead 0``),
+    """The markers' scores with four clocks side by side: the files' own (``lead 0``),
     one lead for each subject chosen among ``leads`` [s] on the other subjects'
-    ``criterion`` (``held-out fixed lead``, :func:`leave_one_subject_out_lead`), and
+    ``criterion`` (``held-out fixed lead``, :func:`leave_one_subject_out_lead`),
+    ``marker_lead: subject`` (each trial's lead from its subject's other trials) and
     ``marker_lead: auto`` per trial (:mod:`.synchrony`). Returns (one row per clock and
     strategy: per-foot ``vertical_rmse_bw`` and the total's scores, means over trials;
     one row per trial: the lead of each clock [ms]); ``trials`` as in :func:`lead_scores`."""
     settings = settings or LabSettings()
     rows = lead_scores(data, sorted(set(leads) | {0.0}), strategies, settings, trials)
-    auto = _summary(data, strategies, dataclasses.replace(settings, marker_lead="auto"),
-                    "markers", trials).validation
     clocks = {"lead 0": rows[rows["lead"] == 0.0],
-              "held-out fixed lead": _held_out_rows(rows, criterion),
-              "auto": auto[auto.component == "vertical"].assign(
-                  lead=lambda t: t["marker_lead_ms"] / 1000.0)}
+              "held-out fixed lead": _held_out_rows(rows, criterion)}
+    for clock in ("subject", "auto"):  # a trial the clock cannot calibrate scores NaN
+        excluded = []
+        prepared = prepare(data, settings=dataclasses.replace(settings, marker_lead=clock),
+                           demand="markers", trials=trials, excluded=excluded)
+        table = evaluate(prepared, strategies, excluded=excluded).validation
+        clocks[clock] = table[table.component == "vertical"].assign(
+            lead=lambda t: t["marker_lead_ms"] / 1000.0)
     scores, per_trial = [], {}
     for clock, table in clocks.items():
         for strategy, group in table.groupby("strategy", sort=False):

@@ -179,7 +179,10 @@ class LabSettings:
       0.05), the bound a given lead must lie within too; a best correlation below
       ``marker_lead_min_correlation`` (default 0.9) or a best lead on the bound
       excludes the trial with the reason, and so does a lead that takes a scored
-      window beyond the markers' time span.
+      window beyond the markers' time span. ``subject`` gives each trial the mean of
+      the ``auto`` leads of the *same subject's other* trials (a clock calibrated once
+      per session, as a laboratory would; the scored trial's own plates are not used):
+      a trial whose subject has no other trial with a lead is excluded with the reason.
     """
 
     feet: Mapping[str, FootMarkers] = field(default_factory=lambda: {
@@ -255,8 +258,9 @@ class LabSettings:
         _check_body_markers(self.body_markers)
         lead = self.marker_lead
         is_time = isinstance(lead, (int, float)) and not isinstance(lead, bool) and math.isfinite(lead)
-        if not (is_time or lead == "auto"):
-            raise SettingsError(f"marker_lead must be a finite time [s] or 'auto', got {lead!r}")
+        if not (is_time or lead in ("auto", "subject")):
+            raise SettingsError(f"marker_lead must be a finite time [s], 'auto' or 'subject', "
+                                f"got {lead!r}")
         bound = self.marker_lead_bound
         if not (isinstance(bound, (int, float)) and math.isfinite(bound) and 0.001 <= bound <= 1.0):
             raise SettingsError(f"marker_lead_bound must be a time in [0.001, 1] s, got {bound!r}")

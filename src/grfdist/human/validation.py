@@ -513,17 +513,59 @@ def prepare(data_dir, oracle: bool = False, *, settings: LabSettings | None = No
         raise FileNotFoundError(f"no trials (.trc with a force file {forces!r}) under "
                                 f"{data_dir}{listed}")
     masses = read_masses(data_dir) if masses is None else masses
+    settings = settings or LabSettings()
+    common = dict(threshold=threshold, margin=margin, windows=windows, forces=forces,
+                  demand=demand)
+    leads, missing = {}, {}
+    if demand == "markers" and settings.marker_lead == "subject":
+        leads, missing = _subject_clocks(specs, masses, mass, support, settings, sexes, common)
     out = []
-    for spec in specs:
+    for k, spec in enumerate(specs):
         before = len(excluded)
-        out += _prepare_one(spec, _mass(spec, masses, mass), support, settings=settings,
-                            threshold=threshold, margin=margin, windows=windows,
-                            forces=forces, notes=notes, excluded=excluded,
-                            skipped_windows=skipped, demand=demand,
-                            sex=(sexes or {}).get(spec.subject_name))
+        if k in missing:
+            excluded.append(missing[k])
+        else:
+            out += _prepare_one(
+                spec, _mass(spec, masses, mass), support,
+                settings=settings.replace(marker_lead=leads[k][0]) if k in leads else settings,
+                notes=notes, excluded=excluded, skipped_windows=skipped,
+                sex=(sexes or {}).get(spec.subject_name), **common)
+            if k in leads and len(excluded) == before:
+                notes.append(leads[k][1])
         if strict and len(excluded) > before:
             raise ValidationError(excluded[before].message())
     return out
+
+
+def _subject_clocks(specs, masses, mass, support, settings, sexes, common
+                    ) -> tuple[dict, dict]:
+    """``marker_lead: subject``: ``(leads, missing)``, by index into ``specs``: the mean
+    of the ``auto`` leads [s] of the same subject's other trials with its note, or the
+    :class:`Exclusion` of a trial whose subject has none. The calibration pass's own
+    exclusions and notes are dropped: each trial is prepared again with its lead and
+    fails there for its own reasons."""
+    found = {}
+    for k, spec in enumerate(specs):
+        items = _prepare_one(spec, _mass(spec, masses, mass), support,
+                             settings=settings.replace(marker_lead="auto"), notes=[],
+                             excluded=[], sex=(sexes or {}).get(spec.subject_name), **common)
+        if items:
+            found[k] = items[0].marker_lead
+    leads, missing = {}, {}
+    for k, spec in enumerate(specs):
+        others = {specs[j].markers.stem: lead for j, lead in found.items()
+                  if j != k and specs[j].subject_name == spec.subject_name}
+        name, file = spec.markers.stem, str(spec.markers)
+        if not others:
+            missing[k] = Exclusion(name, spec.subject_name, file, (
+                f"settings.marker_lead subject: no other trial of subject {spec.subject_name} "
+                "with a lead estimated from its signals to calibrate this trial's clock on"))
+            continue
+        lead = float(np.mean(list(others.values())))
+        leads[k] = (lead, f"{name} (subject {spec.subject_name}, {file}): marker lead "
+                          f"{1000 * lead:.1f} ms, the mean of the subject's other trials ("
+                    + ", ".join(f"{n} {1000 * v:.1f} ms" for n, v in sorted(others.items())) + ")")
+    return leads, missing
 
 
 def evaluate(prepared: list[PreparedTrial], strategies=None,
