@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from grfdist import Problem, StrategyError, equilibrium_residual, get_strategy
+from grfdist import Problem, Status, StrategyError, equilibrium_residual, get_strategy
+from grfdist.sole import cop_margin
 from grfdist.testing import check_strategy
 
 X = 0.13  # half sole length [m]
@@ -93,3 +94,21 @@ def test_bad_phase_parameters_are_named(params, name):
 
 def test_the_phase_prior_keeps_the_strategy_contract():
     check_strategy(get_strategy("rocker_lever", phase_weight=0.5, phase_start=0.2, phase_end=0.8))
+
+
+def test_a_cop_the_common_shift_takes_out_of_its_sole_is_brought_back():
+    """Half weight on this step gives the leading foot less load early in double support
+    than the ZMP asks for, and the common shift would take the trailing CoP past its
+    toe; it is clamped to the toe edge and the leading CoP takes up the rest, so every
+    sample is admissible while the share-weighted CoP stays at the ZMP."""
+    problem = step_problem(walking_support())
+    sol = get_strategy("rocker_lever", phase_weight=0.5).solve(problem)
+    ds = np.arange(LAND, LIFT)
+    margin = cop_margin(problem, np.asarray(sol.cops))[ds]
+    assert margin.min() >= -1e-12
+    assert (sol.status[ds] == Status.OK).all()
+    shares = sol.forces[ds, :, 2] / sol.forces[ds, :, 2].sum(axis=1, keepdims=True)
+    weighted = np.einsum("dk,dkj->dj", shares, sol.cops[ds, :, :2])
+    np.testing.assert_allclose(weighted, problem.zmp[ds, :2], atol=1e-12)
+    assert np.abs(equilibrium_residual(problem, sol)).max() <= 1e-9 * 700.0
+    assert np.isclose(sol.cops[ds, 1, 0], X, atol=1e-12).sum() >= 3  # the trailing toe edge

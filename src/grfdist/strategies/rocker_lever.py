@@ -32,7 +32,9 @@ whose root in [0, 1] is taken (clamped; ``s`` is monotonic in ``(z - p_T) . h``
 while ``p_L(0)`` is ahead of ``p_T``). The CoPs are the priors shifted by the same
 vector ``e = q - (1 - s) p_T - s p_L`` (the least ``sum_k s_k |shift_k|^2`` that puts
 the share-weighted CoP on the demand's line of action, ``q`` its point on the plane
-``z = sum_k s_k z_k``); with the quadratic root ``e`` is lateral.
+``z = sum_k s_k z_k``); with the quadratic root ``e`` is lateral. Where ``e`` takes one
+CoP out of its sole, that CoP is clamped to the sole's rectangle and the other moves
+so that ``sum_k s_k p_k`` stays at ``q`` (kept when it then lies inside its own sole).
 
 Forces: a virtual pivot ``P = q + (h_p / F_z) F`` on the demand's line of action,
 ``h_p`` = ``pivot_height`` above the ZMP (ground reaction forces of walking point near
@@ -62,9 +64,10 @@ share of the foot that landed); other double-support samples keep ``s_ZMP``
 (``extras["outside_transition"]`` says why, ``extras["phase"]`` holds ``tau``, NaN
 outside transitions). Equilibrium still holds exactly: the share-weighted prior is
 then off the ZMP, and the common shift ``e`` above moves both CoPs along the heading
-too. The default ``w = 0`` is the rule fitted to the plates' sharp ZMP; ``tau_0 = 0.3``,
-``tau_1 = 0.9`` and ``w = 0.4`` are the rounded fit to the markers' demand of
-:mod:`grfdist.human.segments` (:func:`grfdist.human.fitting.fit_phase_prior`).
+too. The default ``w = 0`` is the rule fitted to the plates' sharp ZMP (any ``w > 0``
+scores worse there). Fitted to the markers' demand of :mod:`grfdist.human.segments`
+(:func:`grfdist.human.fitting.fit_phase_prior`; 15 Hz cut-off) the prior is ``w`` 0.3-0.4,
+``tau_0`` 0.3-0.35, ``tau_1`` 0.85-0.9, the defaults of ``tau_0`` and ``tau_1``.
 Real time stamps are needed only with ``w > 0``.
 
 Single support: the foot takes ``F`` at the ZMP of its sole's plane plus the vertical
@@ -194,7 +197,9 @@ class RockerLever(Strategy):
         q_z = (shares * z_soles).sum(axis=1)
         q = line_of_action_point(F, M, q_z)
         shift = q[:, :2] - np.einsum("dk,dkj->dj", shares, prior)
-        cops = np.concatenate([prior + shift[:, None, :], z_soles[..., None]], axis=-1)
+        planar = _keep_in_soles(prior + shift[:, None, :], shares, centres[..., :2], u,
+                                problem.half_length, problem.half_width)
+        cops = np.concatenate([planar, z_soles[..., None]], axis=-1)
 
         lever = q[:, None, :] - cops  # (D, 2, 3)
         along = np.einsum("dkj,dj->dk", lever[..., :2], h)
@@ -208,6 +213,35 @@ class RockerLever(Strategy):
         moments = np.zeros_like(forces)
         moments[..., 2] = shares * yaw_left[:, None]
         return forces, cops, moments, clamped
+
+
+def _keep_in_soles(cops, shares, centres, u, half_length, half_width) -> np.ndarray:
+    """(D, 2, 2) CoPs with the share-weighted CoP ``sum_k s_k p_k`` unchanged, moved
+    back into the soles where the common shift took one out: that CoP is clamped to
+    its rectangle (sole frame: ``u`` the long axis, half sizes ``X_k``, ``Y_k``) and the
+    other takes ``p_j = (sum_k s_k p_k - s_k p_k') / s_j``; kept only where that one
+    then lies inside its own sole (otherwise the sample stays as it was)."""
+    v = np.stack([-u[..., 1], u[..., 0]], axis=-1)
+    rel = cops - centres
+    along, across = (rel * u).sum(-1), (rel * v).sum(-1)  # (D, 2)
+    limit_x, limit_y = np.asarray(half_length)[None, :], np.asarray(half_width)[None, :]
+    clamped = (np.clip(along, -limit_x, limit_x)[..., None] * u
+               + np.clip(across, -limit_y, limit_y)[..., None] * v + centres)
+    outside = (np.abs(along) > limit_x) | (np.abs(across) > limit_y)
+    target = np.einsum("dk,dkj->dj", shares, cops)
+    out = cops.copy()
+    for k in (0, 1):
+        j = 1 - k
+        rows = np.flatnonzero(outside[:, k] & ~outside[:, j] & (shares[:, j] > 1e-6))
+        if not rows.size:
+            continue
+        other = (target[rows] - shares[rows, k, None] * clamped[rows, k]) / shares[rows, j, None]
+        rel_j = other - centres[rows, j]
+        inside = ((np.abs((rel_j * u[rows, j]).sum(-1)) <= half_length[j])
+                  & (np.abs((rel_j * v[rows, j]).sum(-1)) <= half_width[j]))
+        rows = rows[inside]
+        out[rows, k], out[rows, j] = clamped[rows, k], other[inside]
+    return out
 
 
 def _quadratic_share(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
