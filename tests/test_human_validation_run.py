@@ -46,7 +46,7 @@ def test_markers_run_keeps_the_labels_of_two_entries_of_one_strategy(tmp_path):
     out = tmp_path / "hm"
     done = subprocess.run(
         [sys.executable, "-m", "grfdist", "run", str(ROOT / "configs" / "human_markers.yaml"),
-         "--set", f"data.dir={DATA}", "--set", "data.trials=[2014007/2014007_C4_04.trc]",
+         "--set", f"data.dir={DATA}", "--set", "data.trials=[2014007/2014007_C4_04.trc, 2014007/2014007_C5_04.trc]",
          "--set", "strategies=[{name: rocker_lever}, {name: rocker_lever, label: with_phase, "
                   "params: {phase_weight: 0.4}}]", "--out", str(out), "--quiet"],
         capture_output=True, text=True, timeout=600)

@@ -559,7 +559,8 @@ def _subject_clocks(specs, masses, mass, support, settings, sexes, common
         if not others:
             missing[k] = Exclusion(name, spec.subject_name, file, (
                 f"settings.marker_lead subject: no other trial of subject {spec.subject_name} "
-                "with a lead estimated from its signals to calibrate this trial's clock on"))
+                "with a lead estimated from its signals to calibrate this trial's clock on; "
+                "marker_lead: auto aligns each trial on its own plates, or give the lead in s"))
             continue
         lead = float(np.mean(list(others.values())))
         leads[k] = (lead, f"{name} (subject {spec.subject_name}, {file}): marker lead "
