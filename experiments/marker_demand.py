@@ -6,7 +6,7 @@ effect of the markers' low-pass cut-off.
     python experiments/marker_demand.py --cutoffs 4 6 8 10 12 --strategies rocker_lever kajita_ratio
 
 Prints (and with --out writes as CSV): per strategy the per-foot scores in double
-support with each demand and the scores of the predicted total over the Problem's
+support with each demand (the markers' clock ``--clock``, default the files' stamps) and the scores of the predicted total over the Problem's
 window (vertical, AP, ML force RMSE in % BW, ZMP error against the plates' combined CoP
 in mm); for each cut-off, the total's scores and the best per-foot vertical RMSE; then
 the two clocks: the markers taken to lead the plates by 0 .. 25 ms
@@ -64,6 +64,9 @@ def main(argv=None) -> int:
     parser.add_argument("--cutoff", type=float, default=LabSettings().marker_cutoff,
                         help="cut-off [Hz] of the side-by-side comparison")
     parser.add_argument("--cutoffs", type=float, nargs="+", default=[4, 6, 8, 10, 12])
+    parser.add_argument("--clock", default="0",
+                        help="marker_lead of the side-by-side and cut-off tables: 'auto', "
+                             "'subject' or a lead [s] (default 0: the files' stamps)")
     parser.add_argument("--strategies", nargs="+", default=None, help="default: all")
     parser.add_argument("--leads", type=float, nargs="*",
                         default=[0.0, 0.005, 0.01, 0.015, 0.02, 0.025],
@@ -88,13 +91,14 @@ def main(argv=None) -> int:
         return 2
     warnings.simplefilter("ignore", UserWarning)  # fallbacks are in the validation notes
     settings = LabSettings(marker_cutoff=args.cutoff)
-    tables = {"demand_comparison": compare_demands(data, args.strategies, settings),
-              "cutoff_effect": cutoff_effect(data, args.cutoffs, args.strategies, settings)}
+    compared = settings.replace(marker_lead=_clock(args.clock))
+    tables = {"demand_comparison": compare_demands(data, args.strategies, compared),
+              "cutoff_effect": cutoff_effect(data, args.cutoffs, args.strategies, compared)}
     print(f"Data: {CITATION}")
-    _show(f"Plates demand against markers demand (cut-off {args.cutoff:g} Hz); per-foot "
+    _show(f"Plates demand against markers demand (cut-off {args.cutoff:g} Hz, clock {args.clock}); per-foot "
           "scores over the measured double support, totals over the Problem's window:",
           tables["demand_comparison"])
-    _show("Cut-off of the markers' low-pass (totals; best strategy per foot):",
+    _show(f"Cut-off of the markers' low-pass (clock {args.clock}; totals; best strategy per foot):",
           tables["cutoff_effect"])
     if args.leads:
         rows = lead_scores(data, args.leads, args.strategies, settings)
