@@ -145,6 +145,14 @@ def test_phase_fit_finds_the_prior_that_produced_the_split(truth, expected):
     assert fit_phase_prior([synthetic_trial(truth)], grid=SMALL_GRID) == expected
 
 
+def test_phase_fit_refuses_a_trial_given_twice():
+    item = synthetic_trial(PHASE_A)
+    with pytest.raises(ValueError, match="A_1 window 0 is given more than once"):
+        fit_phase_prior([item, item], grid=SMALL_GRID)
+    with pytest.raises(ValueError, match="no trials"):
+        fit_phase_prior([], grid=SMALL_GRID)
+
+
 def test_phase_loso_scores_each_subject_with_the_other_subjects_prior():
     prepared = [synthetic_trial(PHASE_A, "A"), synthetic_trial(PHASE_B, "B")]
     scores, folds = loso_phase_prior(prepared, grid=SMALL_GRID)

@@ -146,6 +146,11 @@ def phase_prior_scores(prepared: list[PreparedTrial], base: dict | None = None,
     ``point`` (index into the grid), the phase parameters, ``trial``, ``subject``,
     ``window`` and :data:`COMPONENTS` (NaN where the trial failed)."""
     base = dict(base or {})
+    keys = [(p.trial.name, p.window) for p in prepared]
+    twice = sorted({k for k in keys if keys.count(k) > 1})
+    if twice:
+        raise ValueError(f"phase_prior_scores: trial {twice[0][0]} window {twice[0][1]} is "
+                         "given more than once")
     rows = []
     for index, point in enumerate(phase_grid(grid)):
         table = evaluate(prepared, [(STRATEGY, {**base, **point})]).validation
