@@ -95,6 +95,20 @@ def test_zmp_behind_the_trailing_prior_clamps_and_is_flagged():
     np.testing.assert_allclose(sol.forces[0, :, 2], [0.0, 700.0], atol=1e-9)
 
 
+def test_priors_that_do_not_separate_give_the_zmp_lever_between_the_sole_centres():
+    """A 0.1 m step with 0.26 m soles puts the leading heel prior behind the trailing
+    forefoot prior: the share is then the ZMP's projection between the sole centres
+    (leading (0.1, 0.1), trailing (0, -0.1)), flagged singular, equilibrium exact."""
+    zmp = np.array([[0.03, -0.04], [0.07, 0.05]])
+    problem = two_feet_problem(zmp, [10.0, 0.0, 700.0], tau=0.3, lead_x=0.1)
+    sol = solve(problem, "rocker_lever")
+    axis = np.array([0.1, 0.2])
+    expected = (zmp - [0.0, -0.1]) @ axis / (axis @ axis)
+    np.testing.assert_allclose(sol.forces[:, 0, 2] / 700.0, expected, atol=1e-12)
+    assert (sol.status == Status.SINGULAR).all()
+    assert np.abs(equilibrium_residual(problem, sol)).max() <= 1e-9 * 700.0
+
+
 @pytest.mark.parametrize("params", [{"trailing_cop": 1.2}, {"leading_cop_start": -0.1},
                                     {"leading_cop_start": 0.6, "leading_cop_gain": 0.5},
                                     {"pivot_height": 0.0}])

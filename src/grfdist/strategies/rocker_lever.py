@@ -73,7 +73,9 @@ Real time stamps are needed only with ``w > 0``.
 Single support: the foot takes ``F`` at the ZMP of its sole's plane plus the vertical
 free moment that closes the yaw equation. Statuses: ``singular`` where the share is
 clamped (the ZMP lies behind the trailing prior or ahead of the leading one) or the
-prior CoPs do not separate along the heading; ``inadmissible`` where a CoP leaves its
+prior CoPs do not separate along the heading (steps shorter than about half a sole
+length, ``(p_L(0) - p_T) . h <= min_separation``: the share is then the ZMP lever
+between the sole centres, ``clip((z - o_T) . (o_L - o_T) / |o_L - o_T|^2, 0, 1)``); ``inadmissible`` where a CoP leaves its
 sole or the friction demand (16) exceeds the coefficient.
 
 Contact frames: a rule of flat coplanar ground (``assumes_flat_coplanar``); soles at
@@ -86,7 +88,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .closed_form import mark_inadmissible, single_support_split
+from .closed_form import mark_inadmissible, segment_share, single_support_split
 from .transition import transition_clock
 from ..problem import Problem, line_of_action_point
 from ..registry import register
@@ -181,7 +183,8 @@ class RockerLever(Strategy):
         separated = b > self.min_separation
         s = _quadratic_share(a, np.where(separated, b, 1.0), c)
         clamped = (s < 0.0) | (s > 1.0) | ~separated
-        s = np.where(separated, np.clip(s, 0.0, 1.0), 0.5)
+        centre_share = segment_share(centres[rows, lead, :2], centres[rows, trail, :2], zmp)
+        s = np.where(separated, np.clip(s, 0.0, 1.0), centre_share)
         if phase_share is not None:
             ramp, landed = phase_share[0][idx], phase_share[1][idx]
             ramp = np.where(landed == lead, ramp, 1.0 - ramp)  # the rocker's leading foot
