@@ -573,9 +573,8 @@ def evaluate(prepared: list[PreparedTrial], strategies=None,
              excluded: list | None = None, keep_solutions: bool = False) -> ValidationResult:
     """Solve and score every prepared window with ``strategies`` (None: every
     registered one; else names, (name, params) pairs or (name, params, label) triples);
-    ``excluded`` trials become
-    rows with their reason in ``error``. ``keep_solutions`` keeps ``(problem,
-    solution)`` per (window key, strategy label) in ``result.solutions``."""
+    ``excluded`` trials become rows with their reason in ``error``. ``keep_solutions``
+    keeps ``(problem, solution)`` per (window key, strategy label) in ``result.solutions``."""
     rows: list[dict] = []
     traces: dict = {}
     notes: list[str] = []
