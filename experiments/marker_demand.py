@@ -43,7 +43,7 @@ from grfdist.human.demand_study import (clock_comparison, compare_demands, cutof
                                         lead_scores, leave_one_subject_out_cutoff,
                                         leave_one_subject_out_lead, phase_prior_fitted_to_markers,
                                         rocker_fitted_to_markers, split_error_sources)
-from grfdist.human.settings import LabSettings
+from grfdist.human.settings import LabSettings, SettingsError
 from grfdist.human.validation import CITATION, default_data_dir
 
 
@@ -54,7 +54,13 @@ def _show(title: str, table: pd.DataFrame) -> None:
 
 def _clock(text: str):
     """A ``marker_lead`` from the command line: 'auto', 'subject' or a lead [s]."""
-    return text if text in ("auto", "subject") else float(text)
+    if text in ("auto", "subject"):
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a clock is 'auto', 'subject' or a lead in seconds, "
+                                         f"got {text!r}") from None
 
 
 def main(argv=None) -> int:
@@ -64,7 +70,7 @@ def main(argv=None) -> int:
     parser.add_argument("--cutoff", type=float, default=LabSettings().marker_cutoff,
                         help="cut-off [Hz] of the side-by-side comparison")
     parser.add_argument("--cutoffs", type=float, nargs="+", default=[4, 6, 8, 10, 12])
-    parser.add_argument("--clock", default="0",
+    parser.add_argument("--clock", default="0", type=_clock,
                         help="marker_lead of the side-by-side and cut-off tables: 'auto', "
                              "'subject' or a lead [s] (default 0: the files' stamps)")
     parser.add_argument("--strategies", nargs="+", default=None, help="default: all")
@@ -74,11 +80,11 @@ def main(argv=None) -> int:
     parser.add_argument("--loso-cutoffs", type=float, nargs="*", default=[4, 6, 8, 10, 12, 15],
                         help="cut-offs [Hz] to choose from on five subjects' total vertical "
                              "RMSE, scored on the sixth, with marker_lead auto (none: skip)")
-    parser.add_argument("--sources-clock", default="auto",
+    parser.add_argument("--sources-clock", default="auto", type=_clock,
                         help="marker_lead of the error-source table: 'auto', 'subject' or a lead [s]")
     parser.add_argument("--rocker-loso", action="store_true",
                         help="fit rocker_lever to the markers' demand, leave one subject out")
-    parser.add_argument("--fit-clock", default="auto",
+    parser.add_argument("--fit-clock", default="auto", type=_clock,
                         help="marker_lead of --rocker-loso and --phase-loso: 'auto', 'subject' or a "
                              "lead [s]")
     parser.add_argument("--phase-loso", action="store_true",
@@ -90,8 +96,13 @@ def main(argv=None) -> int:
         print("no gait data folder: give --data or set GRFDIST_GAIT_DATA", file=sys.stderr)
         return 2
     warnings.simplefilter("ignore", UserWarning)  # fallbacks are in the validation notes
-    settings = LabSettings(marker_cutoff=args.cutoff)
-    compared = settings.replace(marker_lead=_clock(args.clock))
+    try:  # every clock and cut-off is checked before any work
+        settings = LabSettings(marker_cutoff=args.cutoff)
+        for clock in (args.clock, args.sources_clock, args.fit_clock):
+            settings.replace(marker_lead=clock)
+    except SettingsError as exc:
+        parser.error(str(exc))
+    compared = settings.replace(marker_lead=args.clock)
     tables = {"demand_comparison": compare_demands(data, args.strategies, compared),
               "cutoff_effect": cutoff_effect(data, args.cutoffs, args.strategies, compared)}
     print(f"Data: {CITATION}")
@@ -137,7 +148,7 @@ def main(argv=None) -> int:
               loso.groupby("strategy")[["vertical_rmse_bw", "total_vertical_rmse_bw",
                                         "total_ap_rmse_bw", "total_ml_rmse_bw", "zmp_error_mm"]]
               .mean().sort_values("vertical_rmse_bw").reset_index())
-    clock = _clock(args.sources_clock)
+    clock = args.sources_clock
     sources = split_error_sources(data, args.strategies, settings.replace(marker_lead=clock))
     tables["error_sources"] = sources
     _show(f"Where the per-foot vertical error comes from (marker_lead {clock}; over double "
@@ -150,7 +161,7 @@ def main(argv=None) -> int:
     for key, (what, fit, wanted) in fits.items():
         if not wanted:
             continue
-        tables[key] = fitted = fit(data, settings.replace(marker_lead=_clock(args.fit_clock)))
+        tables[key] = fitted = fit(data, settings.replace(marker_lead=args.fit_clock))
         _show(f"{what} fitted to the markers' demand (clock {args.fit_clock}) on the other "
               "subjects, scored on the held-out one: mean "
               f"{fitted[~fitted.in_sample].vertical.mean():.2f} % BW vertical (last row: "

@@ -2,6 +2,10 @@
 body-segment model, the plates only scoring), the scores of the predicted total, and
 the OpenSim export of a split read back with the project's readers."""
 
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -172,3 +176,15 @@ def test_a_recorded_split_exported_in_the_lab_frame_loads_back_as_plates(tmp_pat
     loaded = solution.forces[..., 2] > 1.0
     np.testing.assert_allclose(back.measured.cops[loaded][:, :2], solution.cops[loaded][:, :2],
                                atol=1e-6)
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--clock", "soon"], "a clock is 'auto', 'subject' or a lead in seconds, got 'soon'"),
+    (["--fit-clock", "0.3"], "marker_lead 0.3 s lies beyond +-marker_lead_bound"),
+    (["--cutoff", "-1"], "marker_cutoff must be a positive frequency")])
+def test_the_study_script_refuses_a_bad_clock_or_cut_off_in_one_line(tmp_path, args, message):
+    script = Path(__file__).resolve().parents[1] / "experiments" / "marker_demand.py"
+    done = subprocess.run([sys.executable, str(script), "--data", str(tmp_path), *args],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2
+    assert message in done.stderr and "Traceback" not in done.stderr
