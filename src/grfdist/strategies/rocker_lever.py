@@ -141,10 +141,10 @@ class RockerLever(Strategy):
         phase_share = None
         if self.phase_weight > 0:
             _, clock = transition_clock(problem, self.name)
-            tau = clock.x / 2.0
-            ramp = np.clip((tau - self.phase_start) / (self.phase_end - self.phase_start), 0, 1)
+            phase = clock.x / 2.0  # t / D, fraction of the double support
+            ramp = np.clip((phase - self.phase_start) / (self.phase_end - self.phase_start), 0, 1)
             phase_share = (ramp, clock.leading)
-            extras = {"phase": tau, "outside_transition": clock.reason}
+            extras = {"phase": phase, "outside_transition": clock.reason}
 
         double = np.flatnonzero(problem.n_support == 2)
         if double.size:
