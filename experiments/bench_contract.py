@@ -2,7 +2,7 @@
 
 A strategy that replays fixed arrays (the ``pseudo_inverse`` split of the trajectory,
 computed once) isolates the base class's work from any strategy's own. On ``--samples``
-double-support samples (:func:`grfdist.examples.double_support_transfer`), the script
+double-support samples (:func:`grfdist.demo_problems.double_support_transfer`), the script
 times, median of ``--repeats`` runs each:
 
 - ``replay solve``: ``Strategy.solve`` of the replaying strategy (every check);
@@ -27,7 +27,7 @@ import numpy as np
 
 import grfdist
 import grfdist.strategy as strategy_module
-from grfdist.examples import double_support_transfer
+from grfdist.demo_problems import double_support_transfer
 
 
 class Replay(grfdist.Strategy):

@@ -18,14 +18,14 @@ within one invocation rather than absolute numbers.
 against the in-process cost of the same points run one by one (both measured in this
 run); target: sweep wall time at most 1.5x (in-process cost / 2). ``--dask`` adds the
 same sweep on a local dask cluster of two single-threaded worker processes. The measurements are
-:mod:`grfdist.experiment.scaling`.
+:mod:`grfdist.studies.scaling`.
 """
 
 from __future__ import annotations
 
 import argparse
 
-from grfdist.experiment.scaling import (array_bytes_per_sample, cli_scaling, growth, motion_scaling,
+from grfdist.studies.scaling import (array_bytes_per_sample, cli_scaling, growth, motion_scaling,
                                         multibody_timings, sweep_throughput)
 from grfdist.experiment.tables import markdown_table
 

@@ -1,7 +1,7 @@
 """Benchmark: every registered strategy x every installed solver backend.
 
 Trajectory: ``--samples`` double-support samples (default 10000) made of repeated
-:func:`grfdist.examples.double_support_transfer` phases (201 samples each), every phase
+:func:`grfdist.demo_problems.double_support_transfer` phases (201 samples each), every phase
 with its own random step length, step width, CoM height, phase duration and mass, and
 the soles turned by a random yaw; the phases are laid end to end in time.
 
@@ -27,7 +27,7 @@ hard equilibrium and with the soft net-wrench term ``net_wrench_weight=1e4``,
 ``min_friction``; ``--strategy`` picks some) on three trajectories: the walk above
 (N = 2), random independent double-support samples (N = 2: feet, yaws, ZMP inside
 the soles and CoM accelerations drawn at random, no two samples alike; see
-:func:`grfdist.examples.random_double_support`) and a trotting quadruped's gait, repeated (N = 4, not
+:func:`grfdist.demo_problems.random_double_support`) and a trotting quadruped's gait, repeated (N = 4, not
 for ``cop_in_foot``, which takes at most two feet), for T = 1e3, 1e4, 1e5
 (``--sizes``). Each row solves the same problem through per-sample DAQP via qpsolvers
 (``daqp``), DAQP called directly (``daqp-raw``) and the batched path (``batched``, and
@@ -45,8 +45,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from grfdist.examples import perturbed_transfers, random_double_support, repeated_trot
-from grfdist.experiment.benchmark import (FAST_PATH_STRATEGIES, fast_path_table, fast_path_variants,
+from grfdist.demo_problems import perturbed_transfers, random_double_support, repeated_trot
+from grfdist.studies.benchmark import (FAST_PATH_STRATEGIES, fast_path_table, fast_path_variants,
                                          strategy_table)
 
 

@@ -1,5 +1,5 @@
 """The whole chain from kinematics: the demand from the markers' body-segment model
-(grfdist.human.segments) against the demand from the plates, per strategy, and the
+(grfdist.human.body.segments) against the demand from the plates, per strategy, and the
 effect of the markers' low-pass cut-off.
 
     python experiments/marker_demand.py --data /work/shared/gait [--out results/marker_demand]
@@ -39,12 +39,12 @@ from pathlib import Path
 import pandas as pd
 
 from grfdist.experiment.tables import markdown_table
-from grfdist.human.demand_study import (clock_comparison, compare_demands, cutoff_effect,
+from grfdist.studies.demand_study import (clock_comparison, compare_demands, cutoff_effect,
                                         lead_scores, leave_one_subject_out_cutoff,
                                         leave_one_subject_out_lead, phase_prior_fitted_to_markers,
                                         rocker_fitted_to_markers, split_error_sources)
-from grfdist.human.settings import LabSettings, SettingsError
-from grfdist.human.validation import CITATION, default_data_dir
+from grfdist.human.recordings.settings import LabSettings, SettingsError
+from grfdist.human.validation.pipeline import CITATION, default_data_dir
 
 
 def _show(title: str, table: pd.DataFrame) -> None:

@@ -5,11 +5,11 @@ other speeds, other subjects, a treadmill.
 
 - marker sets: every trial scored with reduced foot marker sets (settings only; a toe-tip
   marker is synthesised, since the shared lab has none: 0.35 of the heel-to-second-head
-  distance ahead of the second head, flat, ``grfdist.human.feet.toe_tip_estimate``),
+  distance ahead of the second head, flat, ``grfdist.human.body.feet.toe_tip_estimate``),
   per-trial difference to the full set;
 - cross-speed folds: rocker_lever fitted on the C4 (preferred speed) trials and scored
-  on C5 (fast), and back (fit: ``grfdist.human.fitting.fit_rocker``);
-- leave-one-subject-out (``grfdist.human.fitting.loso``);
+  on C5 (fast), and back (fit: ``grfdist.studies.fitting.fit_rocker``);
+- leave-one-subject-out (``grfdist.studies.fitting.loso``);
 - treadmill: every trial with a belt travel of 1.2 m/s taken off every marker and
   plate CoP (a treadmill recording of the same steps), scored with
   ``treadmill: {belt_speed: 1.2}`` and ``{belt_speed: auto}`` against overground, and
@@ -28,9 +28,9 @@ from pathlib import Path
 
 import pandas as pd
 
-from grfdist.human.fitting import IN_SAMPLE, loso
-from grfdist.human.transfer import copy_trials, cross_speed, marker_sets, treadmill
-from grfdist.human.validation import CITATION, prepare, read_masses
+from grfdist.studies.fitting import IN_SAMPLE, loso
+from grfdist.studies.transfer import copy_trials, cross_speed, marker_sets, treadmill
+from grfdist.human.validation.pipeline import CITATION, prepare, read_masses
 
 
 def main(argv=None) -> int:

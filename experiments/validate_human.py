@@ -16,7 +16,7 @@ every sample of the Problem, where a mask that is too wide shows); event_shift.c
 (the default events moved 10 .. 60 ms to the costly side); with --loso the
 leave-one-subject-out fit of ``rocker_lever`` for each of the five (loso_*.csv,
 loso_params_*.csv, loso.md); with --events the comparison of every pair of event
-methods (event_methods.csv / .md). Studies: grfdist.human.fitting, grfdist.human.studies.
+methods (event_methods.csv / .md). Studies: grfdist.studies.fitting, grfdist.studies.event_studies.
 
 Data: Schreiber C. & Moissenet F. (2019), Scientific Data 6:111,
 doi:10.1038/s41597-019-0124-4.
@@ -30,12 +30,12 @@ from pathlib import Path
 
 import pandas as pd
 
-from grfdist.experiment.fit_tables import event_methods_markdown, loso_markdown
+from grfdist.studies.fit_tables import event_methods_markdown, loso_markdown
 from grfdist.experiment.recorded import write_validation
-from grfdist.human.fitting import loso
-from grfdist.human.settings import LabSettings
-from grfdist.human.studies import compare_event_methods, event_method_pairs, shift_sensitivity, whole_window
-from grfdist.human.validation import CITATION, default_data_dir, evaluate, event_errors, prepare
+from grfdist.studies.fitting import loso
+from grfdist.human.recordings.settings import LabSettings
+from grfdist.studies.event_studies import compare_event_methods, event_method_pairs, shift_sensitivity, whole_window
+from grfdist.human.validation.pipeline import CITATION, default_data_dir, evaluate, event_errors, prepare
 
 COLUMNS = ["strategy", "trials", "vertical_rmse_bw_mean", "vertical_rmse_bw_median",
            "vertical_rmse_bw_max", "ap_rmse_bw_mean", "ml_rmse_bw_mean", "vertical_r_mean",

@@ -9,10 +9,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from grfdist.human import frame_matrix, read_mot, read_trc, writers
-from grfdist.human.feet import toe_tip_estimate
-from grfdist.human.settings import LabSettings
-from grfdist.human.validation import default_data_dir
+from grfdist.human import frame_matrix, read_mot, read_trc
+from grfdist.human.recordings import writers
+from grfdist.human.body.feet import toe_tip_estimate
+from grfdist.human.recordings.settings import LabSettings
+from grfdist.human.validation.pipeline import default_data_dir
 
 DATA = default_data_dir()
 SHARED = None if DATA is None else DATA / "schreiber2019"
@@ -49,7 +50,7 @@ def copy_trial(name: str, folder: Path, *, stem: str | None = None, forces: str 
     with ``units`` declared. Returns the marker file; the force file follows
     ``forces`` (its columns renamed by ``columns``, old -> new) and the plate mapping
     (_grf.xml) is copied beside it when ``xml``. ``toe``: add toe-tip markers
-    ``<side>_<toe>`` (:func:`grfdist.human.feet.toe_tip_estimate`)."""
+    ``<side>_<toe>`` (:func:`grfdist.human.body.feet.toe_tip_estimate`)."""
     trc, mot, shared_xml = shared_trial(name)
     markers = read_trc(trc)
     stem = stem or name

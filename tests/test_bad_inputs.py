@@ -294,7 +294,7 @@ def test_an_implausible_motion_is_warned_in_the_log_and_the_report(work, capsys,
 def test_keyboard_interrupt_while_writing_leaves_no_staging(work, capsys, monkeypatch):
     def interrupted(*_args, **_kwargs):
         raise KeyboardInterrupt
-    monkeypatch.setattr("grfdist.experiment.report.config_yaml", interrupted)
+    monkeypatch.setattr("grfdist.experiment.run_writer.config_yaml", interrupted)
     before = _snapshot(work)
     assert main(["run", "small.yaml", "--out", "r"]) == 130
     assert capsys.readouterr().err.strip() == "grfdist: interrupted"

@@ -1,8 +1,8 @@
 """The benchmark tables behind experiments/bench_strategies.py (small sizes; the timings
 themselves are not checked, only what the tables say about the solutions)."""
 
-from grfdist.examples import perturbed_transfers, random_double_support, repeated_trot
-from grfdist.experiment.benchmark import fast_path_table, fast_path_variants, strategy_table
+from grfdist.demo_problems import perturbed_transfers, random_double_support, repeated_trot
+from grfdist.studies.benchmark import fast_path_table, fast_path_variants, strategy_table
 from grfdist.qp import installed_solvers
 
 

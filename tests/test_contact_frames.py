@@ -221,7 +221,7 @@ def test_qp_solutions_on_tilted_soles_balance_and_lie_in_the_corner_cones(name, 
                                           problem.half_width[k], mu[k])
             assert distance_to_span(gen, w) <= 1e-7 * np.abs(w).max(), (t, k)
             # the same wrench judged as if the sole were horizontal (yaw only)
-            flat = corner_generators_world(o, grfdist.frames.yaw_rotations(
+            flat = corner_generators_world(o, grfdist.rotations.yaw_rotations(
                 np.cos(problem.contact_yaw[t, k]), np.sin(problem.contact_yaw[t, k])),
                 problem.half_length[k], problem.half_width[k], mu[k])
             flat_rejected += distance_to_span(flat, w) > 1e-6 * np.abs(w).max()

@@ -7,7 +7,7 @@ import pytest
 import grfdist
 from grfdist import Status, StrategyError
 from grfdist.equilibrium import centroidal_residual, equilibrium_tolerance, trajectory_size
-from grfdist.examples import double_support_transfer
+from grfdist.demo_problems import double_support_transfer
 from grfdist.sole import cop_margin
 
 MASS, G = 60.0, 9.81

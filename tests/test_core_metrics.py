@@ -68,7 +68,7 @@ def test_admissible_fraction_counts_samples_with_any_violation(problem):
 
 
 def test_summary_table_has_one_row_per_strategy():
-    from grfdist.examples import double_support_transfer
+    from grfdist.demo_problems import double_support_transfer
     problem = double_support_transfer(21)
     sols = [grfdist.solve(problem, n) for n in ("pseudo_inverse", "zielinska_trojnacki")]
     table = summary_table(problem, sols)

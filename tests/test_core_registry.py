@@ -28,7 +28,7 @@ def test_unknown_parameter_lists_the_parameters():
 
 
 def test_parameters_reach_the_strategy_and_the_solution():
-    from grfdist.examples import double_support_transfer
+    from grfdist.demo_problems import double_support_transfer
     sol = grfdist.solve(double_support_transfer(11), "pseudo_inverse", moment_weight=5.0)
     assert sol.params == {"force_weight": 1.0, "moment_weight": 5.0}
     assert sol.strategy == "pseudo_inverse"
@@ -83,7 +83,7 @@ def test_third_party_strategy_through_a_real_entry_point(tmp_path):
     info.mkdir()
     (info / "METADATA").write_text("Metadata-Version: 2.1\nName: halfhalf-plugin\nVersion: 0.1\n")
     (info / "entry_points.txt").write_text("[grfdist.strategies]\nhalf_half = halfhalf_plugin:HalfHalf\n")
-    script = ("import grfdist; from grfdist.examples import double_support_transfer as d;"
+    script = ("import grfdist; from grfdist.demo_problems import double_support_transfer as d;"
               "print(grfdist.available_strategies());"
               "s = grfdist.solve(d(5), 'half_half'); print(s.forces[0, 0, 2] == s.forces[0, 1, 2])")
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
@@ -94,7 +94,7 @@ def test_third_party_strategy_through_a_real_entry_point(tmp_path):
 
 
 def test_status_counts_name_every_status():
-    from grfdist.examples import double_support_transfer
+    from grfdist.demo_problems import double_support_transfer
     sol = grfdist.solve(double_support_transfer(), "zielinska_trojnacki")
     counts = sol.status_counts()
     assert set(counts) == {s.name.lower() for s in Status}

@@ -10,7 +10,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 import grfdist  # noqa: E402
-from grfdist.examples import double_support_transfer  # noqa: E402
+from grfdist.demo_problems import double_support_transfer  # noqa: E402
 from grfdist.experiment.figures import cop_traces_figure, friction_demand_figure, \
     normal_forces_figure  # noqa: E402
 from grfdist.experiment.recorded import trial_figure  # noqa: E402

@@ -1,5 +1,5 @@
 """Where the per-foot error of the markers' demand comes from
-(grfdist.human.demand_study.split_error_sources) and the clocks side by side
+(grfdist.studies.demand_study.split_error_sources) and the clocks side by side
 (clock_comparison), on two recorded trials: the parts agree with the validation run,
 the true-fraction split can never be worse than the total it splits, and a low-pass
 near the plates' own bandwidth gives the plates' score back."""
@@ -7,9 +7,9 @@ near the plates' own bandwidth gives the plates' score back."""
 import numpy as np
 import pytest
 
-from grfdist.human.demand_study import CLOCKS, clock_comparison, split_error_sources
-from grfdist.human.settings import LabSettings
-from grfdist.human.validation import default_data_dir, evaluate, prepare
+from grfdist.studies.demand_study import CLOCKS, clock_comparison, split_error_sources
+from grfdist.human.recordings.settings import LabSettings
+from grfdist.human.validation.pipeline import default_data_dir, evaluate, prepare
 
 DATA = default_data_dir()
 pytestmark = pytest.mark.skipif(DATA is None, reason="gait data folder not found (set GRFDIST_GAIT_DATA)")
@@ -71,7 +71,7 @@ def test_clocks_side_by_side_hold_each_clocks_leads_and_scores():
 
 
 def test_a_held_out_subjects_cut_off_is_the_one_the_other_subject_scores_best():
-    from grfdist.human.demand_study import leave_one_subject_out_cutoff
+    from grfdist.studies.demand_study import leave_one_subject_out_cutoff
     cutoffs = [4.0, 15.0]
     loso = leave_one_subject_out_cutoff(DATA, cutoffs, ["rocker_lever"], trials=_trials())
     total = {}
@@ -95,8 +95,8 @@ PHASE_GRID = {"phase_weight": [0.2, 0.4, 0.6], "phase_start": [0.2, 0.3], "phase
 def test_fits_to_the_markers_hold_each_subject_out_of_its_own_fit(which):
     """rocker_lever's parameters, or its phase prior alone: each fold's parameters are
     the fit to the other subject, and its score that fit on the held-out trials."""
-    from grfdist.human.demand_study import phase_prior_fitted_to_markers, rocker_fitted_to_markers
-    from grfdist.human.fitting import fit_phase_prior, fit_rocker
+    from grfdist.studies.demand_study import phase_prior_fitted_to_markers, rocker_fitted_to_markers
+    from grfdist.studies.fitting import fit_phase_prior, fit_rocker
     settings = LabSettings(marker_lead="auto")
     if which == "rocker":
         table, fit = rocker_fitted_to_markers(DATA, settings, trials=_trials()), fit_rocker

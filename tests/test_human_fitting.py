@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 
 from grfdist import get_strategy
-from grfdist.human.events import GaitEvent
-from grfdist.human.feet import FootGeometry
-from grfdist.human.fitting import (IN_SAMPLE, fit_phase_prior, fit_rocker, loso, loso_phase_prior,
+from grfdist.human.body.events import GaitEvent
+from grfdist.human.body.feet import FootGeometry
+from grfdist.studies.fitting import (IN_SAMPLE, fit_phase_prior, fit_rocker, loso, loso_phase_prior,
                                    phase_grid)
-from grfdist.human.studies import shift_events, shift_sensitivity, whole_window
-from grfdist.human.trial import MeasuredFeet, Trial
-from grfdist.human.validation import PreparedTrial, evaluate
+from grfdist.studies.event_studies import shift_events, shift_sensitivity, whole_window
+from grfdist.human.validation.trial import MeasuredFeet, Trial
+from grfdist.human.validation.pipeline import PreparedTrial, evaluate
 
-import grfdist.human.fitting as fitting
+import grfdist.studies.fitting as fitting
 
 DT = 0.005  # s
 HALF_LENGTH = 0.13  # m

@@ -10,7 +10,7 @@ import yaml
 from grfdist.cli import main
 from grfdist.experiment.config import load_config
 from grfdist.experiment.recorded import run_validation
-from grfdist.human.inspect import plate_groups, recognise_markers
+from grfdist.human.recordings.inspect import plate_groups, recognise_markers
 
 from recorded_files import SHARED, copy_trial
 

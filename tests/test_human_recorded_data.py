@@ -16,8 +16,8 @@ from grfdist.experiment.config import load_config
 from grfdist.experiment.recorded import run_validation
 from grfdist.experiment.results import RunError
 from grfdist.human import read_mot, read_trc
-from grfdist.human.readers import ReaderError
-from grfdist.human.settings import LabSettings, SettingsError
+from grfdist.human.recordings.readers import ReaderError
+from grfdist.human.recordings.settings import LabSettings, SettingsError
 
 from recorded_files import SHARED, copy_trial, write_trc
 
@@ -293,7 +293,7 @@ def test_a_fifth_metatarsal_alone_gives_the_foot_axis_and_length():
     """A flat right foot along +x, length 0.26 m: heel at the origin, fifth head at
     0.635 L from the heel and half the foot width to the side (lateral: -y), the left
     foot (medial reference) at +y."""
-    from grfdist.human.feet import FIFTH_MET_FRACTION, WIDTH_TO_LENGTH, foot_geometry
+    from grfdist.human.body.feet import FIFTH_MET_FRACTION, WIDTH_TO_LENGTH, foot_geometry
     length, t = 0.26, 50
     side = WIDTH_TO_LENGTH / 2 * length
     along = np.sqrt((FIFTH_MET_FRACTION * length) ** 2 - side ** 2)

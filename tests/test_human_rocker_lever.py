@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from grfdist import Problem, Status, StrategyError, equilibrium_residual, get_strategy, solve
-from grfdist.examples import double_support_transfer
+from grfdist.demo_problems import double_support_transfer
 
 X = 0.13  # half sole length [m]
 

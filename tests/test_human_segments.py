@@ -1,4 +1,4 @@
-"""The body-segment model (grfdist.human.segments): a still body gives F = m g, a
+"""The body-segment model (grfdist.human.body.segments): a still body gives F = m g, a
 translating one its known acceleration, and one turning about the vertical through its
 centre of mass the rate of angular momentum I_zz theta'' (I_zz summed here from the
 segments' masses, positions and inertias, independently of the model's derivatives)."""
@@ -6,9 +6,9 @@ segments' masses, positions and inertias, independently of the model's derivativ
 import numpy as np
 import pytest
 
-from grfdist.human.readers import MarkerData
-from grfdist.human.segments import SegmentError, TABLES, body_demand, body_model, low_pass
-from grfdist.human.settings import LabSettings, SettingsError
+from grfdist.human.recordings.readers import MarkerData
+from grfdist.human.body.segments import SegmentError, TABLES, body_demand, body_model, low_pass
+from grfdist.human.recordings.settings import LabSettings, SettingsError
 
 RATE = 100.0
 MASS = 70.0

@@ -10,7 +10,7 @@ import pytest
 
 from grfdist import equilibrium_residual, solve
 from grfdist.human import LabSettings, load_trial
-from grfdist.human.settings import SettingsError
+from grfdist.human.recordings.settings import SettingsError
 
 MASS = 70.0
 HEEL_R, HEEL_L = 0.0, 0.6  # heel positions along X [m]

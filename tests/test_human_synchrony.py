@@ -1,4 +1,4 @@
-"""The markers' clock lead read off the signals (grfdist.human.synchrony and
+"""The markers' clock lead read off the signals (grfdist.human.body.synchrony and
 ``settings.marker_lead: auto``): synthetic walking-like CoM heights whose plates are a
 known time late give that lead back to a fraction of a millisecond; a signal the
 plates do not share, or a lead outside the search, is an error naming the setting."""
@@ -6,9 +6,9 @@ plates do not share, or a lead outside the search, is an error naming the settin
 import numpy as np
 import pytest
 
-from grfdist.human.settings import LabSettings, SettingsError
-from grfdist.human.synchrony import SynchronyError, estimate_lead
-from grfdist.human.validation import ValidationError, default_data_dir, prepare
+from grfdist.human.recordings.settings import LabSettings, SettingsError
+from grfdist.human.body.synchrony import SynchronyError, estimate_lead
+from grfdist.human.validation.pipeline import ValidationError, default_data_dir, prepare
 
 MASS, G = 70.0, 9.81
 

@@ -1,10 +1,10 @@
-"""The transfer study's synthetic toe marker and copied trials (grfdist.human.transfer)."""
+"""The transfer study's synthetic toe marker and copied trials (grfdist.studies.transfer)."""
 
 import numpy as np
 
-from grfdist.human.frames import frame_matrix
-from grfdist.human.settings import LabSettings
-from grfdist.human.transfer import toe_tip
+from grfdist.human.recordings.lab_frames import frame_matrix
+from grfdist.human.recordings.settings import LabSettings
+from grfdist.studies.transfer import toe_tip
 
 
 def test_synthetic_toe_lies_ahead_of_the_second_head_at_its_height():

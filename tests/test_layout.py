@@ -1,5 +1,6 @@
 """The package's layout: no import cycle anywhere in src/ (module-level and
-function-level imports alike), the experiment layer above the core, the renamed seed
+function-level imports alike), the experiment layer above the core, no runtime module
+importing the study code (:mod:`grfdist.studies`), the renamed seed
 strategy with its old name as an alias, and the default experiment as package data."""
 
 import ast
@@ -102,12 +103,33 @@ def test_no_import_cycle_in_src():
     assert _cycles(_graph()) == []
 
 
+def _is_study(module: str) -> bool:
+    return module == "grfdist.studies" or module.startswith("grfdist.studies.")
+
+
 def test_the_core_does_not_import_the_experiment_layer():
     graph = _graph()
     below = [m for m in graph if m != PACKAGE and not m.startswith("grfdist.experiment")
-             and m != "grfdist.cli" and m != "grfdist.__main__"]
+             and m != "grfdist.cli" and m != "grfdist.__main__" and not _is_study(m)]
     offenders = {m: sorted(d for d in graph[m] if d.startswith("grfdist.experiment")) for m in below}
     assert {m: d for m, d in offenders.items() if d} == {}
+
+
+def _study_importers(graph: dict[str, set[str]]) -> dict[str, list[str]]:
+    """Runtime modules (outside :mod:`grfdist.studies`) -> the study modules they import."""
+    found = {m: sorted(d for d in deps if _is_study(d)) for m, deps in graph.items()
+             if not _is_study(m)}
+    return {m: d for m, d in found.items() if d}
+
+
+def test_no_runtime_module_imports_the_study_code():
+    assert _study_importers(_graph()) == {}
+
+
+def test_the_study_check_sees_an_import_of_the_studies():
+    graph = {"grfdist.metrics": {"grfdist.studies.fitting"}, "grfdist.studies.fitting": set(),
+             "grfdist.studies.transfer": {"grfdist.studies.fitting"}}
+    assert _study_importers(graph) == {"grfdist.metrics": ["grfdist.studies.fitting"]}
 
 
 def test_the_renamed_seed_strategy_is_listed_and_the_old_name_warns_once():
@@ -124,7 +146,7 @@ def test_the_renamed_seed_strategy_is_listed_and_the_old_name_warns_once():
 
 
 def test_an_old_config_with_the_old_name_still_runs():
-    from grfdist.examples import double_support_transfer
+    from grfdist.demo_problems import double_support_transfer
     problem = double_support_transfer(11)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FutureWarning)

@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 
 import grfdist
-from grfdist.examples import double_support_transfer
+from grfdist.demo_problems import double_support_transfer
 from grfdist.experiment.config import load_config
 from grfdist.experiment.loading import ConfigError
 from grfdist.experiment.opensim import OPENSIM_FRAME, write_split
-from grfdist.human.frames import to_z_up
-from grfdist.human.readers import read_external_loads, read_mot
-from grfdist.human.scoring import score_total
-from grfdist.human.validation import TOTAL_SUMMARY_COLUMNS, default_data_dir, evaluate, prepare
+from grfdist.human.recordings.lab_frames import to_z_up
+from grfdist.human.recordings.readers import read_external_loads, read_mot
+from grfdist.human.validation.scoring import score_total
+from grfdist.human.validation.pipeline import TOTAL_SUMMARY_COLUMNS, default_data_dir, evaluate, prepare
 
 DATA = default_data_dir()
 needs_data = pytest.mark.skipif(DATA is None, reason="gait data folder not found (set GRFDIST_GAIT_DATA)")
@@ -81,7 +81,7 @@ def test_markers_demand_feeds_every_strategy_and_the_plates_only_score():
 
 @needs_data
 def test_marker_lead_takes_the_body_demand_earlier_on_the_markers_clock():
-    from grfdist.human.settings import LabSettings
+    from grfdist.human.recordings.settings import LabSettings
     base = prepare(DATA, trials=[DATA / TRIAL], demand="markers")[0]
     lead = prepare(DATA, trials=[DATA / TRIAL], demand="markers",
                    settings=LabSettings(marker_lead=0.02))[0]
@@ -145,7 +145,7 @@ def test_a_generated_gait_run_writes_opensim_files(tmp_path):
 
 def test_the_lead_of_a_held_out_subject_is_chosen_on_the_others():
     import pandas as pd
-    from grfdist.human.demand_study import leave_one_subject_out_lead
+    from grfdist.studies.demand_study import leave_one_subject_out_lead
     rows = []
     # subjects B and C fit best at 10 ms, A at 0 ms
     for subject, best in (("A", 0.0), ("B", 0.01), ("C", 0.01)):
@@ -161,10 +161,10 @@ def test_the_lead_of_a_held_out_subject_is_chosen_on_the_others():
 
 @needs_data
 def test_a_recorded_split_exported_in_the_lab_frame_loads_back_as_plates(tmp_path):
-    from grfdist.human.trial import load_trial
+    from grfdist.human.validation.trial import load_trial
     item = prepare(DATA, trials=[DATA / TRIAL], demand="markers")[0]
     solution = grfdist.solve(item.problem, "rocker_lever")
-    from grfdist.human.settings import LabSettings
+    from grfdist.human.recordings.settings import LabSettings
     frame = LabSettings().frame  # the trial's laboratory frame (OpenSim's here)
     mot, _ = write_split(tmp_path, "split", item.problem, solution,
                          {"L": "calcn_l", "R": "calcn_r"}, frame)

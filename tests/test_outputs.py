@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 import grfdist
-from grfdist.examples import double_support_transfer
+from grfdist.demo_problems import double_support_transfer
 from grfdist.experiment.figures import write_figures
 from grfdist.experiment.output import OutputError, atomic_folder, write_manifest
 from grfdist.experiment.tables import markdown_table, samples_table

@@ -6,7 +6,7 @@ import pytest
 import grfdist
 from grfdist import Problem, Status
 from grfdist.sole import cop_margin, friction_demand
-from grfdist.examples import double_support_transfer
+from grfdist.demo_problems import double_support_transfer
 from grfdist.metrics import summary
 from grfdist.qp import UnknownSolverError, installed_solvers
 from grfdist.qp import backends

@@ -14,7 +14,7 @@ def test_readme_examples_run():
     blocks = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
     assert len(blocks) >= 4
     check = (
-        "\nfrom grfdist.examples import double_support_transfer\n"
+        "\nfrom grfdist.demo_problems import double_support_transfer\n"
         "p = double_support_transfer(11)\n"
         "s = grfdist.solve(p, 'equal_shares')\n"
         "assert abs(grfdist.equilibrium_residual(p, s)).max() < 1e-9 * p.mass * 9.81\n"

@@ -16,9 +16,9 @@ import pytest
 from grfdist.experiment.config import load_config
 from grfdist.experiment.recorded import run_validation, trial_figure
 from grfdist.human import read_trc
-from grfdist.human.segments import body_demand, body_model
-from grfdist.human.settings import LabSettings
-from grfdist.human.validation import TrialSpec, prepare
+from grfdist.human.body.segments import body_demand, body_model
+from grfdist.human.recordings.settings import LabSettings
+from grfdist.human.validation.pipeline import TrialSpec, prepare
 
 from recorded_files import SHARED, copy_trial, write_trc
 

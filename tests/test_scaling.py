@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from grfdist.experiment.scaling import growth, motion_scaling, steps_for, sweep_throughput
+from grfdist.studies.scaling import growth, motion_scaling, steps_for, sweep_throughput
 
 
 def test_steps_for_hits_the_sample_count_within_one_step():

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from grfdist.schedule import ScheduleError, support_schedule
+from grfdist.support_phases import ScheduleError, support_schedule
 
 # contact 0 = L, 1 = R; 10 samples 0.1 s apart
 #            0  1  2  3  4  5  6  7  8  9

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from grfdist.examples import double_support_transfer
+from grfdist.demo_problems import double_support_transfer
 from grfdist.wrench_cone import (contact_inequalities, pyramid_coefficient, sole_wrench_cone,
                                  world_wrench_cone)
 

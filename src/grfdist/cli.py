@@ -68,8 +68,8 @@ def _strategies(_args) -> int:
 
 
 def _inspect(args) -> int:
-    from .human.inspect import inspect_paths, suggested_yaml
-    from .human.readers import ReaderError
+    from .human.recordings.inspect import inspect_paths, suggested_yaml
+    from .human.recordings.readers import ReaderError
     try:
         report, config = inspect_paths(args.paths)
     except (OSError, ReaderError) as exc:

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .frames import tilted
+from .rotations import tilted
 from .problem import Problem
 from .sole import cop_from_centre_wrench
 from .solution import Status
@@ -61,7 +61,7 @@ def least_norm_wrenches(problem: Problem, force_weight: float = 1.0,
 def substitute_tilted_double_support(problem: Problem, forces: np.ndarray, cops: np.ndarray,
                                      moments: np.ndarray, status: np.ndarray) -> np.ndarray:
     """Replace, in place, every sample with two or more supporting contacts of which one
-    is tilted (:func:`grfdist.frames.tilted`) by the least-norm split
+    is tilted (:func:`grfdist.rotations.tilted`) by the least-norm split
     (:func:`least_norm_wrenches`, default weights, written as CoP + normal free moment)
     with status ``fallback``. Returns ``outside_assumption`` (T,) int8, the
     :data:`ASSUMPTION_REASONS` code per sample."""

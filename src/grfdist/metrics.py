@@ -5,7 +5,7 @@ share ``f_z,k / sum_j f_z,j``, CoP margin to the sole edge (negative outside), a
 torque ``tau_a = (p - a) x f + tau`` about the ankle point ``a``, admissibility flags,
 and the sample's equilibrium residual norms. Per strategy: the summary row.
 
-Contact frames (:mod:`grfdist.frames`): "normal force" ``f_z`` is ``f . n`` with n the
+Contact frames (:mod:`grfdist.rotations`): "normal force" ``f_z`` is ``f . n`` with n the
 sole normal, friction demand, CoP margin and admissibility are judged in each sole's
 frame, and the ankle torque components ``ankle_tau_x, _y, _z`` are those of
 ``R^T tau_a`` (along the sole, across it, along its normal). Forces, CoPs, free

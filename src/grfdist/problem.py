@@ -10,7 +10,7 @@ Conventions (world frame, z up, SI units):
 - contact k is a rectangular sole centred at ``contact_positions[:, k]`` [m],
   half-length ``half_length[k]`` along the sole's x axis and half-width
   ``half_width[k]`` [m], with the frame ``contact_rotation[:, k]`` (world from sole:
-  columns sole x, sole y, outward normal; :mod:`grfdist.frames`). ``contact_yaw``
+  columns sole x, sole y, outward normal; :mod:`grfdist.rotations`). ``contact_yaw``
   [rad] is the shorthand of horizontal soles, ``R = Rz(yaw)``;
 - forces are exerted *by the ground on the robot*.
 
@@ -26,7 +26,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .frames import contact_frames, is_horizontal, yaw_rotations
+from .rotations import contact_frames, is_horizontal, yaw_rotations
 
 __all__ = ["Problem", "ProblemError", "line_of_action_point", "support_mask"]
 
@@ -102,7 +102,7 @@ class Problem:
     com_acc: np.ndarray | None = None  # (T, 3) m/s^2
     angmom_rate: np.ndarray | None = None  # (T, 3) N m, Ldot_G
     contact_rotation: np.ndarray | None = None  # (T, N, 3, 3), world from sole (set by _build)
-    horizontal_soles: bool = True  # every sole's normal is world z (see grfdist.frames)
+    horizontal_soles: bool = True  # every sole's normal is world z (see grfdist.rotations)
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     # ------------------------------------------------------------------ builders
@@ -132,7 +132,7 @@ class Problem:
         (T, N, 3); ``support`` and ``contact_yaw`` (T, N); ``contact_rotation``
         (T, N, 3, 3) or (N, 3, 3); ``half_length``, ``half_width``, ``friction`` (N,) or
         scalars; ``ankle_offset`` (N, 3) in the sole frame.
-        Contact frames: ``contact_rotation`` (world from sole, :mod:`grfdist.frames`;
+        Contact frames: ``contact_rotation`` (world from sole, :mod:`grfdist.rotations`;
         each matrix must be a rotation within ``frames.ROTATION_TOLERANCE``), or
         ``contact_yaw`` for horizontal soles (``R = Rz(yaw)``), or neither (yaw 0). Both
         together are accepted only when they describe the same horizontal soles.

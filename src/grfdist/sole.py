@@ -1,7 +1,7 @@
 """Quantities of single soles: sole frames, corners, CoP margin, friction demand (eq. 16),
 the CoP form of a centre wrench and the admissibility of a split.
 
-Each sole is a rectangle in its own frame (:mod:`grfdist.frames`): centre ``o``,
+Each sole is a rectangle in its own frame (:mod:`grfdist.rotations`): centre ``o``,
 rotation ``R`` (world from sole, columns sole x, sole y, outward normal ``n``). CoPs,
 margins and friction demand are judged in that frame. Functions that take ``normals``
 (..., 3) read ``None`` as world z (every sole horizontal), the fast path of flat ground;

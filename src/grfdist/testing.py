@@ -1,6 +1,6 @@
 """The contract every strategy meets, as one function for the tests of a strategy's author.
 
-    from grfdist.testing import check_strategy
+    from .testing import check_strategy
     check_strategy(MyStrategy())          # raises ContractViolation on the first broken rule
 
 :func:`check_strategy` solves seeded random trajectories (:func:`random_problem`: a walk

@@ -21,7 +21,7 @@ of friction in the diagonal directions. The conic path (``min_friction``) uses t
 exact circular cone ``||(f_x, f_y)|| <= mu f_z`` instead.
 
 The rows are rotated to the world with the sole's frame ``R`` (world from sole,
-:mod:`grfdist.frames`): ``U_world = U_sole blockdiag(R^T, R^T)``, since the sole-frame
+:mod:`grfdist.rotations`): ``U_world = U_sole blockdiag(R^T, R^T)``, since the sole-frame
 wrench is ``(R^T f, R^T tau)``; horizontal soles have ``R = Rz(yaw)``. A CoP margin
 ``m`` [m] shrinks the sole to ``X - m, Y - m`` in every row (the cone of the smaller
 sole, which is conservative).
@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .frames import yaw_rotations
+from .rotations import yaw_rotations
 from .problem import Problem
 
 __all__ = [

@@ -135,7 +135,7 @@ class SweepConfig(Strict):
     @classmethod
     def _on_this_machine(cls, value):
         if value is not None:
-            from .scheduler import check_config_address
+            from .dask_cluster import check_config_address
             check_config_address(value)
         return value
 
@@ -172,7 +172,7 @@ class RecordedData(Strict):
     """Recorded human trials scored against their force plates (instead of ``motion``):
     a folder in the layout of Schreiber & Moissenet (2019) or one described by
     ``settings`` (marker names, plate columns, frame, treadmill: see
-    :class:`grfdist.human.settings.LabSettings`).
+    :class:`grfdist.human.recordings.settings.LabSettings`).
 
     Trials: ``trials`` lists marker files or ``{markers, forces, subject, mass,
     condition}`` mappings; None scans ``dir`` for ``.trc`` files whose force file
@@ -197,7 +197,7 @@ class RecordedData(Strict):
     settings: dict[str, Any] = Field(default_factory=dict)
     demand: Literal["plates", "markers"] = Field(
         "plates", description="total wrench from the plates, or from the markers' body-segment "
-        "model (grfdist.human.segments; the plates then give only the scores)")
+        "model (grfdist.human.body.segments; the plates then give only the scores)")
 
     @field_validator("masses", mode="before")
     @classmethod
@@ -213,22 +213,22 @@ class RecordedData(Strict):
         return self
 
     def lab_settings(self):
-        from ..human.settings import LabSettings, SettingsError
+        from ..human.recordings.settings import LabSettings, SettingsError
         try:
             return LabSettings.from_dict(self.settings)
         except SettingsError as exc:
             raise ValueError(f"settings: {exc}") from None
 
     def folder(self) -> Path:
-        from ..human.validation import default_data_dir
+        from ..human.validation.pipeline import default_data_dir
         folder = self.dir if self.dir is not None else default_data_dir()
         if folder is None:
             raise ValueError("no gait data folder: set data.dir or GRFDIST_GAIT_DATA")
         return Path(folder)
 
     def trial_specs(self, folder: Path):
-        """The ``trials`` as :class:`grfdist.human.validation.TrialSpec` (None: scan)."""
-        from ..human.validation import TrialSpec
+        """The ``trials`` as :class:`grfdist.human.validation.pipeline.TrialSpec` (None: scan)."""
+        from ..human.validation.pipeline import TrialSpec
         if self.trials is None:
             return None
         def place(path):
@@ -244,7 +244,7 @@ class RecordedData(Strict):
 
     def subject_masses(self, folder: Path) -> dict[str, float]:
         """subject -> kg: the anthropometrics table, overridden by ``masses``."""
-        from ..human.validation import read_masses
+        from ..human.validation.pipeline import read_masses
         if self.anthropometrics is None:
             table = read_masses(folder)
         else:
@@ -254,8 +254,8 @@ class RecordedData(Strict):
 
     def subject_sexes(self, folder: Path) -> dict[str, str | None]:
         """subject -> 'male' / 'female' / None for the body-segment tables
-        (:func:`grfdist.human.anthropometrics.read_sexes`)."""
-        from ..human.anthropometrics import read_sexes
+        (:func:`grfdist.human.recordings.anthropometrics.read_sexes`)."""
+        from ..human.recordings.anthropometrics import read_sexes
         if self.anthropometrics is None:
             return read_sexes(folder)
         a = self.anthropometrics

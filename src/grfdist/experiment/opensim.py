@@ -10,7 +10,7 @@ point [N m], all in OpenSim's ground frame, the frame the ExternalForce names as
 ``force_expressed_in_body`` / ``point_expressed_in_body`` = ``ground``.
 
 Frame: vectors are written in the laboratory frame ``frame`` (a spec of
-:mod:`grfdist.human.frames`, the laboratory axes that became grfdist's z-up axes),
+:mod:`grfdist.human.recordings.lab_frames`, the laboratory axes that became grfdist's z-up axes),
 ``v_lab = R^T v_grfdist``. Recorded trials use their own laboratory frame; generated
 gaits use OpenSim's ground frame (X forward, Y up, Z right): ``("x", "-z", "y")``.
 A swing foot has zero force and moment; its point is the sole centre.
@@ -23,7 +23,7 @@ from xml.sax.saxutils import escape
 
 import numpy as np
 
-from ..human.frames import frame_matrix
+from ..human.recordings.lab_frames import frame_matrix
 
 __all__ = ["OPENSIM_FRAME", "column_prefix", "file_stem", "write_external_loads", "write_mot", "write_split"]
 

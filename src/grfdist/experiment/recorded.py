@@ -1,5 +1,5 @@
 """A validation run over recorded trials: score the configured strategies against the
-force plates (:func:`grfdist.human.validation.validate`) and write ``validation.csv``,
+force plates (:func:`grfdist.human.validation.pipeline.validate`) and write ``validation.csv``,
 ``validation_summary.csv`` / ``.md``, a figure per trial, ``config.yaml`` and
 ``manifest.json`` into one result folder (written atomically)."""
 
@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..human.validation import SUMMARY_COLUMNS, TOTAL_SUMMARY_COLUMNS, ValidationResult, validate
+from ..human.validation.pipeline import SUMMARY_COLUMNS, TOTAL_SUMMARY_COLUMNS, ValidationResult, validate
 from .config import ExperimentConfig, config_yaml
 from .output import atomic_folder, check_target, environment_versions, git_commit, write_manifest
 from .results import Result, RunError

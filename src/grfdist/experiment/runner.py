@@ -26,7 +26,7 @@ def run_experiment(config=None, *, overrides=(), out_dir: str | Path | None = No
     :mod:`grfdist.experiment.output` for what may be written); ``write=False`` keeps
     everything in memory; ``dask_address``: the scheduler of a dask sweep, the only way
     besides ``$GRFDIST_DASK_ADDRESS`` to name a remote one (see
-    :mod:`grfdist.experiment.scheduler`)."""
+    :mod:`grfdist.experiment.dask_cluster`)."""
     cfg, raw = load_config(config, overrides)
     if out_dir is not None:
         out_dir = resolve_target(out_dir)

@@ -18,7 +18,7 @@ from ..registry import available_strategies, get_strategy, strategy_class
 from .config import ExperimentConfig
 from .guards import check_memory, demand_warnings
 from .output import check_target
-from .report import write_run
+from .run_writer import write_run
 from .results import Result, RunError, progress_bar
 from .tables import samples_table, summary_with_failures
 

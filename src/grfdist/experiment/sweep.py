@@ -51,7 +51,7 @@ from .loading import ConfigError, line_of, set_dotted, validate
 from .output import (check_target, environment_versions, git_commit, read_manifest, remove_active_staging,
                      result_kind, write_atomic, write_manifest)
 from .results import Result, RunError, progress_bar
-from .scheduler import connect, scheduler_address
+from .dask_cluster import connect, scheduler_address
 from .single import run_single
 from .tables import RUN_COLUMNS, markdown_table
 

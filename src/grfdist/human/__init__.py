@@ -1,20 +1,22 @@
-"""Recorded human walking: readers and writers, markers -> feet, gait events, treadmill
-and walking direction, trial -> Problem, scores against the measured per-foot wrenches,
-the validation over a folder, and ``inspect`` (what a folder holds, a config for it).
+"""Recorded human walking, in three parts by concern: :mod:`.recordings` (reading and
+writing a laboratory's files, its settings, ``grfdist inspect``), :mod:`.body` (feet,
+gait events, walking direction, the body-segment demand, the markers' clock) and
+:mod:`.validation` (a trial as a Problem with its measured per-foot wrenches, the scores,
+the pipeline over a folder). The studies over them live in :mod:`grfdist.studies`.
 
 Data of the default settings: Schreiber & Moissenet (2019), Scientific Data 6:111,
 doi:10.1038/s41597-019-0124-4 (OpenSim conversion, one force plate per foot).
 """
 
-from .events import GaitEvent, detect_events, support_from_events
-from .feet import FootGeometry, foot_geometry
-from .frames import frame_matrix, to_z_up
-from .readers import read_external_loads, read_mot, read_trc
-from .scoring import pearson_r, rmse, score_split
-from .settings import FootMarkers, LabSettings, PlateColumns
-from .trial import MeasuredFeet, Trial, build_trial, load_trial
-from .validation import (CITATION, Exclusion, TrialSpec, ValidationError, ValidationResult,
-                         default_data_dir, evaluate, prepare, validate)
+from .body.events import GaitEvent, detect_events, support_from_events
+from .body.feet import FootGeometry, foot_geometry
+from .recordings.lab_frames import frame_matrix, to_z_up
+from .recordings.readers import read_external_loads, read_mot, read_trc
+from .recordings.settings import FootMarkers, LabSettings, PlateColumns
+from .validation.pipeline import (CITATION, Exclusion, TrialSpec, ValidationError, ValidationResult,
+                                  default_data_dir, evaluate, prepare, validate)
+from .validation.scoring import pearson_r, rmse, score_split
+from .validation.trial import MeasuredFeet, Trial, build_trial, load_trial
 
 __all__ = [
     "CITATION", "Exclusion", "FootGeometry", "FootMarkers", "GaitEvent", "LabSettings", "MeasuredFeet",

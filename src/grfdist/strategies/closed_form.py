@@ -17,7 +17,7 @@ sample by sample in batch. These helpers do the parts every such rule shares:
 A split that uses them meets the six equilibrium equations by construction when its
 forces sum to the demand force (:func:`cops_from_ankle_wrenches` closes the moments).
 
-Contact frames (:mod:`grfdist.frames`). The built-in closed forms are rules of flat
+Contact frames (:mod:`grfdist.rotations`). The built-in closed forms are rules of flat
 ground (``Strategy.assumes_flat_coplanar``). Their documented generalisation to
 horizontal soles at different heights (stairs): the ZMP is taken on the plane at the
 mean supporting sole height and each CoP on its own sole's plane, and the moment

@@ -72,7 +72,7 @@ import warnings
 
 import numpy as np
 
-from ..frames import tilted
+from ..rotations import tilted
 from ..qp.sole_frame import to_sole_columns, to_world_wrenches
 from ..sole import admissibility, friction_demand, normal_force, sole_normals
 from ..qp import DEFAULT_SOLVER, ContactQP, wrench_solution

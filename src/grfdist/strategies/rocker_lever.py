@@ -13,15 +13,15 @@ with ``s`` the leading foot's share of the normal force. The leading foot is the
 further forward along the heading (``Problem.heading_yaw``), so the rule is for
 forward walking. Defaults (fractions of sole length from the rear edge; on recorded
 feet the sole runs from the heel to the toe tip whatever the marker set, with the
-metatarsal heads at 0.635 (fifth) to 0.74 (second), :mod:`grfdist.human.feet`):
+metatarsal heads at 0.635 (fifth) to 0.74 (second), :mod:`grfdist.human.body.feet`):
 ``trailing_cop = 0.68`` (the metatarsal heads: with the sole of
-:mod:`grfdist.human.feet` they sit at 1/1.35 = 0.74 of its length),
+:mod:`grfdist.human.body.feet` they sit at 1/1.35 = 0.74 of its length),
 ``leading_cop_start = 0.15`` (under the heel) and ``leading_cop_gain = 0.11`` (the
 heel-rocker advance while the foot takes the load), ``pivot_height = 1.4`` m. They
-are the rounded fit (:func:`grfdist.human.fitting.fit_rocker`) to the 12 trials of
+are the rounded fit (:func:`grfdist.studies.fitting.fit_rocker`) to the 12 trials of
 Schreiber & Moissenet (2019, Sci. Data 6:111) with the plates' support mask;
 ``experiments/validate_human.py --loso`` repeats the fit leaving one subject out
-(:func:`grfdist.human.fitting.loso`) and reports held-out and in-sample scores.
+(:func:`grfdist.studies.fitting.loso`) and reports held-out and in-sample scores.
 
 Share: the ZMP ``z`` (plane at the mean sole height) must be ``(1 - s) p_T + s p_L(s)``
 along the heading ``h``:
@@ -65,8 +65,8 @@ share of the foot that landed); other double-support samples keep ``s_ZMP``
 outside transitions). Equilibrium still holds exactly: the share-weighted prior is
 then off the ZMP, and the common shift ``e`` above moves both CoPs along the heading
 too. The default ``w = 0`` is the rule fitted to the plates' sharp ZMP (any ``w > 0``
-scores worse there). Fitted to the markers' demand of :mod:`grfdist.human.segments`
-(:func:`grfdist.human.fitting.fit_phase_prior`; 15 Hz cut-off) the prior is ``w`` 0.3-0.4,
+scores worse there). Fitted to the markers' demand of :mod:`grfdist.human.body.segments`
+(:func:`grfdist.studies.fitting.fit_phase_prior`; 15 Hz cut-off) the prior is ``w`` 0.3-0.4,
 ``tau_0`` 0.3-0.35, ``tau_1`` 0.85-0.9, the defaults of ``tau_0`` and ``tau_1``.
 Real time stamps are needed only with ``w > 0``.
 
@@ -89,7 +89,7 @@ from __future__ import annotations
 import numpy as np
 
 from .closed_form import mark_inadmissible, segment_share, single_support_split
-from .transition import transition_clock
+from .transition_clock import transition_clock
 from ..problem import Problem, line_of_action_point
 from ..registry import register
 from ..solution import Status

@@ -29,7 +29,7 @@ plus a vertical free moment, exact while ``f_z > 0`` (see
 the whole demand at the ZMP of the sole's plane plus the free yaw moment.
 
 Scope: the rule describes a transition, so the curves apply only from an observed heel
-strike to the matching toe off (:mod:`grfdist.schedule`; events at the first sample of
+strike to the matching toe off (:mod:`grfdist.support_phases`; events at the first sample of
 the new state): ``t = time - heel_strike`` and ``2T = toe_off - heel_strike``, the
 trailing foot being the one that lifts off at the toe off. Every other double-support
 sample is outside the rule and gets the ZMP lever split instead,
@@ -71,7 +71,7 @@ from ..problem import Problem
 from ..registry import register
 from ..solution import Status
 from ..strategy import SolvedArrays, Strategy, StrategyError
-from .transition import REASONS, PhaseClock, phase_clock, transition_clock
+from .transition_clock import REASONS, PhaseClock, phase_clock, transition_clock
 
 __all__ = ["K1", "K2", "REASONS", "PhaseClock", "SmoothTransition", "anterior_curve", "phase_clock",
            "vertical_curve"]

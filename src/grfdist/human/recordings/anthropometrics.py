@@ -1,5 +1,5 @@
 """Subject data besides the mass: the sex that selects the segment tables of
-:mod:`grfdist.human.segments` (``anthropometrics.csv``: columns ``subjectID`` and
+:mod:`grfdist.human.body.segments` (``anthropometrics.csv``: columns ``subjectID`` and
 ``gender`` or ``sex``, or the table and columns of ``data.anthropometrics``; M / male /
 H -> 'male', W / F / female -> 'female')."""
 

@@ -19,7 +19,7 @@ import warnings
 
 import numpy as np
 
-from .settings import LabSettings
+from ..recordings.settings import LabSettings
 
 __all__ = ["DirectionError", "FLAT_HEIGHT", "MIN_PELVIS_TRAVEL", "belt_shift", "resolve_walking",
            "stance_velocity"]

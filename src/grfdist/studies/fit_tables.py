@@ -1,13 +1,13 @@
 """Markdown pages of rocker_lever's fit studies on recorded gait
-(:mod:`grfdist.human.fitting`, :mod:`grfdist.human.studies`): the
+(:mod:`grfdist.studies.fitting`, :mod:`grfdist.studies.event_studies`): the
 leave-one-subject-out fit and the comparison of gait-event methods."""
 
 from __future__ import annotations
 
-from ..human.fitting import IN_SAMPLE, LosoResult
-from ..human.studies import EventMethodComparison
-from ..human.validation import CITATION
-from .tables import markdown_table
+from .fitting import IN_SAMPLE, LosoResult
+from .event_studies import EventMethodComparison
+from ..human.validation.pipeline import CITATION
+from ..experiment.tables import markdown_table
 
 __all__ = ["event_methods_markdown", "loso_markdown"]
 

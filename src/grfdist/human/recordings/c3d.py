@@ -1,6 +1,6 @@
 """C3D recordings through ezc3d (optional extra ``c3d``: ``pip install ezc3d``).
 
-:func:`read_c3d` returns the markers (as :class:`~grfdist.human.readers.MarkerData`,
+:func:`read_c3d` returns the markers (as :class:`~grfdist.human.recordings.readers.MarkerData`,
 laboratory frame and units of the file) and every force platform as computed by
 ezc3d from the analog channels and the FORCE_PLATFORM parameters: the reaction
 force [N], the centre of pressure [m] and the free moment at the CoP [N m], in the
@@ -8,8 +8,8 @@ laboratory frame, at the analog rate (samples where a plate carries no load have
 NaN CoP and moment; they are set to zero force, CoP and moment here, which adds
 nothing to the demand).
 
-:func:`load_trial_c3d` builds the same :class:`~grfdist.human.trial.Trial` as
-:func:`~grfdist.human.trial.load_trial`, with the laboratory axes
+:func:`load_trial_c3d` builds the same :class:`~grfdist.human.validation.trial.Trial` as
+:func:`~grfdist.human.validation.trial.load_trial`, with the laboratory axes
 ``settings.c3d_frame``; platform i carries the foot of the i-th plate of
 ``settings.plates`` or, if None, of the OpenSim ``_grf.xml`` with the C3D's name.
 """
@@ -21,10 +21,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .frames import to_z_up
+from .lab_frames import to_z_up
 from .readers import UNIT_TO_METRES, MarkerData
 from .settings import LabSettings
-from .trial import Trial, TrialError, build_trial, plate_columns
+from ..validation.trial import Trial, TrialError, build_trial, plate_columns
 
 __all__ = ["C3DPlatform", "C3DRecording", "load_trial_c3d", "read_c3d"]
 

@@ -28,16 +28,16 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..equilibrium import equilibrium_residual
-from ..registry import available_strategies, get_strategy
-from ..solution import Status
-from .anthropometrics import read_sexes
-from .feet import FootGeometryError
-from .readers import ReaderError, read_trc
+from ...equilibrium import equilibrium_residual
+from ...registry import available_strategies, get_strategy
+from ...solution import Status
+from ..recordings.anthropometrics import read_sexes
+from ..body.feet import FootGeometryError
+from ..recordings.readers import ReaderError, read_trc
 from .scoring import COMPONENTS, score_split, score_total
-from .segments import body_demand, body_model
-from .synchrony import estimate_lead
-from .settings import LabSettings
+from ..body.segments import body_demand, body_model
+from ..body.synchrony import estimate_lead
+from ..recordings.settings import LabSettings
 from .trial import FORCES_PATTERN, Trial, TrialError, forces_path, load_trial, trial_condition
 
 __all__ = ["CITATION", "SUMMARY_COLUMNS", "TOTAL_SUMMARY_COLUMNS", "Exclusion", "PreparedTrial",
@@ -134,7 +134,7 @@ def default_data_dir() -> Path | None:
     env = os.environ.get("GRFDIST_GAIT_DATA")
     if env:
         return Path(env) if Path(env).is_dir() else None
-    candidates = [Path(__file__).resolve().parents[3].parent / "shared" / "gait",
+    candidates = [Path(__file__).resolve().parents[4].parent / "shared" / "gait",
                   Path("/work/shared/gait")]
     return next((c for c in candidates if c.is_dir()), None)
 

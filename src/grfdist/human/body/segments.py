@@ -50,7 +50,7 @@ components are mirrored. The masses are renormalised to add up to the body mass.
 Unknown sex: the mean of the male and female tables.
 
 Joint centres and segment lengths from the markers (roles of
-:data:`grfdist.human.settings.BODY_SIDE_ROLES`; median lengths over the trial):
+:data:`grfdist.human.recordings.settings.BODY_SIDE_ROLES`; median lengths over the trial):
 
 - pelvis: ISB frame from the iliac spines; hip and lumbar joint centres at
   ``midASIS + w (a_x X + a_y Y + a_z Z)``, ``w`` the inter-ASIS distance, ``a`` the
@@ -102,8 +102,8 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.signal import butter, filtfilt
 
-from .frames import to_z_up
-from .readers import MarkerData
+from ..recordings.lab_frames import to_z_up
+from ..recordings.readers import MarkerData
 
 __all__ = ["BodyDemand", "BodyModel", "SegmentError", "TABLES", "body_demand", "body_model", "low_pass"]
 

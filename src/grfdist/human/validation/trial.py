@@ -5,8 +5,8 @@ Demand: the sum of all plates' wrenches in grfdist's frame,
 ``F = sum_i f_i`` [N] and ``M_O = sum_i (p_i x f_i + tau_i)`` [N m] with ``p_i`` the
 plate's CoP and ``tau_i`` its free moment (at the CoP).
 
-Contacts: the two feet, geometry from markers only (:mod:`grfdist.human.feet`);
-support from kinematic gait events (:mod:`grfdist.human.events`, methods
+Contacts: the two feet, geometry from markers only (:mod:`grfdist.human.body.feet`);
+support from kinematic gait events (:mod:`grfdist.human.body.events`, methods
 ``settings.heel_strike_method`` and ``settings.toe_off_method``), or, in the
 *oracle* mode ``support="plates"`` (reported separately), from the plates
 (foot in support while its plates carry more than ``threshold`` N).
@@ -21,7 +21,7 @@ Checks of :func:`load_trial` / :func:`build_trial` (a :class:`TrialError` naming
 file and the setting): each foot on exactly one plate, the feet's heel and forefoot
 markers in the file, each foot's length within ``settings.foot_length_range``. On a
 treadmill (``settings.treadmill``) the events come from markers moved by the belt's
-travel (:mod:`grfdist.human.treadmill`).
+travel (:mod:`grfdist.human.body.treadmill`).
 
 Windows of the Problems: a Problem needs the demand to be the *whole* ground
 reaction. In the kinematic mode a window runs over one kinematic double support
@@ -50,13 +50,13 @@ from pathlib import Path
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from ..problem import Problem, line_of_action_point
-from .events import detect_events, support_from_events
-from .feet import FootGeometry, foot_geometry
-from .frames import to_z_up
-from .readers import MarkerData, read_external_loads, read_mot, read_trc
-from .settings import LabSettings, PlateColumns
-from .treadmill import DirectionError, belt_shift, resolve_walking
+from ...problem import Problem, line_of_action_point
+from ..body.events import detect_events, support_from_events
+from ..body.feet import FootGeometry, foot_geometry
+from ..recordings.lab_frames import to_z_up
+from ..recordings.readers import MarkerData, read_external_loads, read_mot, read_trc
+from ..recordings.settings import LabSettings, PlateColumns
+from ..body.treadmill import DirectionError, belt_shift, resolve_walking
 
 __all__ = ["FORCES_PATTERN", "MarkerGap", "MeasuredFeet", "Trial", "TrialError", "WINDOW_CHOICES",
            "Window", "build_trial", "forces_path", "load_trial", "marker_gaps", "plate_columns"]
@@ -258,7 +258,7 @@ class Trial:
         """(Problem, index of its samples in the trial) for ``support`` = 'kinematic'
         (gait events from markers; ``margin`` [s] widens each stance at both ends) or
         'plates' (oracle support mask). ``body``: None takes the demand from the plates;
-        a :class:`grfdist.human.segments.BodyDemand` sampled at :attr:`time` takes it
+        a :class:`grfdist.human.body.segments.BodyDemand` sampled at :attr:`time` takes it
         from the body's motion, ``F = m (c'' - g)``, ``M_O = c x F + Ldot_G``."""
         idx, mask = self.window(support, margin)
         return self.problem_at(idx, mask, support, body), idx

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .config import DEFAULT_CONFIG, load_config
+from ..experiment.config import DEFAULT_CONFIG, load_config
 
 __all__ = ["array_bytes_per_sample", "cli_scaling", "growth", "motion_scaling", "multibody_timings",
            "steps_for", "sweep_throughput"]
@@ -60,7 +60,7 @@ def _cli_run(n_steps: int, out: Path) -> tuple[int, float, float]:
 
 def array_bytes_per_sample(n_steps: int = 8) -> float:
     """Bytes per sample of the problem's arrays and every strategy's solution arrays."""
-    from .runner import run_experiment
+    from ..experiment.runner import run_experiment
     result = run_experiment(str(DEFAULT_CONFIG), write=False, overrides=[f"motion.plan.n_steps={n_steps}"])
     problem = result.problem
     total = sum(v.nbytes for v in vars(problem).values() if isinstance(v, np.ndarray)
@@ -138,9 +138,9 @@ def sweep_throughput(points: int = 100, jobs: int = 2, n_steps: int = 6,
     the same points run one by one in process (see the module docstring); with
     ``dask``, also the sweep on a local dask cluster of ``jobs`` single-threaded worker
     processes (started before the clock runs, as a cluster a user keeps up would be)."""
-    from .runner import run_experiment
-    from .single import run_single
-    from .sweep import sweep_points
+    from ..experiment.runner import run_experiment
+    from ..experiment.single import run_single
+    from ..experiment.sweep import sweep_points
     lengths = [round(float(v), 5) for v in np.linspace(0.02, 0.08, points)]
     config = {"name": "bench_sweep", "motion": {"source": "generator", "plan": {"n_steps": n_steps}},
               "strategies": "all", "output": {"samples": False, "figures": False},

@@ -3,13 +3,13 @@
 sets, cross-speed folds, and synthetic treadmill copies of the trials.
 
 - :func:`copy_trials`: copies of every trial with a synthetic toe-tip marker (the
-  shared lab has none: :func:`grfdist.human.feet.toe_tip_estimate`, flat, 0.35 of the
+  shared lab has none: :func:`grfdist.human.body.feet.toe_tip_estimate`, flat, 0.35 of the
   heel-to-second-head distance ahead of the second head), optionally with a belt travel
   [m/s] taken off every marker and plate CoP (a treadmill recording of the same steps);
 - :func:`marker_sets`: every trial scored with each of :data:`MARKER_SETS` (settings
   only), per-trial difference to the full set;
 - :func:`cross_speed`: rocker_lever fitted on C4 (preferred speed) and scored on C5
-  (fast), and back (:func:`grfdist.human.fitting.fit_rocker`);
+  (fast), and back (:func:`grfdist.studies.fitting.fit_rocker`);
 - :func:`treadmill`: belts of 1.2 m/s (speed given and ``auto``) and 1.6 m/s (``auto``)
   against overground.
 Scores are vertical RMSE in % body weight.
@@ -22,13 +22,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .feet import toe_tip_estimate
+from ..human.body.feet import toe_tip_estimate
 from .fitting import fit_rocker
-from .frames import frame_matrix
-from .readers import read_mot, read_trc
-from .settings import FootMarkers, LabSettings
-from .validation import evaluate, prepare
-from .writers import write_mot, write_trc
+from ..human.recordings.lab_frames import frame_matrix
+from ..human.recordings.readers import read_mot, read_trc
+from ..human.recordings.settings import FootMarkers, LabSettings
+from ..human.validation.pipeline import evaluate, prepare
+from ..human.recordings.writers import write_mot, write_trc
 
 __all__ = ["MARKER_SETS", "STRATEGIES", "copy_trials", "cross_speed", "marker_sets", "toe_tip",
            "treadmill", "vertical"]
@@ -53,7 +53,7 @@ MARKER_SETS = {
 
 def toe_tip(heel: np.ndarray, second: np.ndarray) -> np.ndarray:
     """A toe-tip marker in the files' OpenSim frame (Y up) and units, from
-    :func:`grfdist.human.feet.toe_tip_estimate` (flat toes ahead of the second head)."""
+    :func:`grfdist.human.body.feet.toe_tip_estimate` (flat toes ahead of the second head)."""
     r = frame_matrix(FRAME)
     return toe_tip_estimate(heel @ r.T, second @ r.T) @ r
 

@@ -131,7 +131,7 @@ def _lateral_sign(heel: np.ndarray, u: np.ndarray, medial: np.ndarray | None) ->
 def foot_geometry(name: str, markers: dict, *, toe_extension: float = 0.35,
                   ground_height: float = 0.0, medial: np.ndarray | None = None) -> FootGeometry:
     """Sole rectangle, yaw and ankle offset of foot ``name`` from ``markers``, a dict
-    role -> (T, 3) array (roles of :class:`~grfdist.human.settings.FootMarkers`; a
+    role -> (T, 3) array (roles of :class:`~grfdist.human.recordings.settings.FootMarkers`; a
     missing role is absent or None). ``medial`` (T, 3): a point on the foot's medial
     side (the other foot's heel), used to turn an axis drawn to the first or fifth
     metatarsal head alone. See the module docstring for the rules."""

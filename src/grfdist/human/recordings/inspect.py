@@ -24,7 +24,7 @@ import yaml
 
 from .readers import UNIT_TO_METRES, ReaderError, read_external_loads, read_mot, read_trc
 from .settings import FOOT_ROLES, LabSettings
-from .treadmill import MIN_PELVIS_TRAVEL
+from ..body.treadmill import MIN_PELVIS_TRAVEL
 
 __all__ = ["LANDMARK_NAMES", "inspect_paths", "plate_groups", "recognise_markers", "suggested_yaml"]
 

@@ -31,8 +31,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..metrics import DEFAULT_LOAD_SHARE
-from ..problem import line_of_action_point
+from ...metrics import DEFAULT_LOAD_SHARE
+from ...problem import line_of_action_point
 
 __all__ = ["COMPONENTS", "FootScores", "pearson_r", "rmse", "score_split", "score_total"]
 

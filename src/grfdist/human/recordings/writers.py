@@ -1,5 +1,5 @@
 """Writers of OpenSim text files: ``.trc`` (markers) and ``.mot`` (force plates), in
-the layout :mod:`grfdist.human.readers` reads (tab-separated, one row per frame,
+the layout :mod:`grfdist.human.recordings.readers` reads (tab-separated, one row per frame,
 an empty cell where a marker is not seen)."""
 
 from __future__ import annotations

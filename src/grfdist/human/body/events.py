@@ -108,7 +108,7 @@ def detect_events(time: np.ndarray, feet: dict, pelvis: np.ndarray | None, *,
     ``heel_strike`` / ``toe_off`` the method of each event (:data:`EVENT_METHODS`);
     ``heel_speed`` [m/s] the optional refinement of the Zeni heel strike;
     ``cutoff`` [Hz] the low-pass of the derivative-based methods; ``direction`` (2,)
-    the walking direction (None: the pelvis's travel; :mod:`grfdist.human.treadmill`
+    the walking direction (None: the pelvis's travel; :mod:`grfdist.human.body.treadmill`
     resolves it from the settings). See the module docstring.
     """
     for label, method in (("heel_strike", heel_strike), ("toe_off", toe_off)):

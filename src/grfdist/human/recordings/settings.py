@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass, field, fields, replace
 from typing import Any, Mapping
 
-from .events import EVENT_METHODS
+from ..body.events import EVENT_METHODS
 
 __all__ = ["BODY_SIDE_ROLES", "BODY_TRUNK_ROLES", "FootMarkers", "LabSettings", "PlateColumns",
            "SettingsError", "WALKING_DIRECTIONS"]
@@ -79,7 +79,7 @@ def _schreiber_foot(side: str) -> FootMarkers:
                                    medial_malleolus="TAM")
 
 
-#: landmark roles of the body-segment model (:mod:`grfdist.human.segments`): the trunk's
+#: landmark roles of the body-segment model (:mod:`grfdist.human.body.segments`): the trunk's
 #: ``c7`` (7th cervical spinous process) and ``jugular_notch`` (suprasternal notch) ...
 BODY_TRUNK_ROLES = ("c7", "jugular_notch")
 #: ... and, per side (``left`` / ``right``): anterior / posterior superior iliac spines,
@@ -140,7 +140,7 @@ class LabSettings:
       ``{belt_speed: 1.2}`` [m/s]: gait events are detected on markers moved by the
       belt's travel ``v t`` along the walking direction (as if walking overground);
       foot geometry and the Problem use the recorded markers. ``auto`` is the stance
-      feet's backward speed (:mod:`grfdist.human.treadmill`).
+      feet's backward speed (:mod:`grfdist.human.body.treadmill`).
     - ``max_marker_gap`` [s]: the longest marker gap (frames where a foot or pelvis
       marker is not seen, filled by the cubic spline) allowed inside a scored
       window; a longer gap excludes the window with the reason. 0.1 s (10 frames at
@@ -154,16 +154,16 @@ class LabSettings:
     - ``ground_height``: height [m, z-up frame] of the walkway surface, where the
       soles are placed (the plates of this dataset report their CoPs at -2 mm).
     - ``heel_strike_method`` / ``toe_off_method``: gait-event detection from the
-      markers, each one of :data:`grfdist.human.events.EVENT_METHODS` (see
-      :mod:`grfdist.human.events` for the methods and why the defaults).
+      markers, each one of :data:`grfdist.human.body.events.EVENT_METHODS` (see
+      :mod:`grfdist.human.body.events` for the methods and why the defaults).
     - ``heel_strike_speed``: heel speed [m/s] below which a Zeni heel strike is moved
-      to after the heel's forward-most instant (:mod:`grfdist.human.events`); None
+      to after the heel's forward-most instant (:mod:`grfdist.human.body.events`); None
       (default) keeps Zeni et al.'s forward-most instant. 0.3 reproduces the earlier
       default, which was calibrated on the plates of the Schreiber & Moissenet trials.
     - ``toe_extension``: toe length beyond the metatarsal heads as a fraction of the
       heel-to-metatarsal distance (used when no toe marker exists).
     - ``body_markers``: the body-segment model's landmarks (``data.demand: markers``,
-      :mod:`grfdist.human.segments`): ``{"trunk": {role: marker}, "left": {...},
+      :mod:`grfdist.human.body.segments`): ``{"trunk": {role: marker}, "left": {...},
       "right": {...}}`` with the roles :data:`BODY_TRUNK_ROLES` and
       :data:`BODY_SIDE_ROLES`. In :meth:`from_dict` the roles given replace this
       dataset's defaults one by one; a role set to None is not recorded.
@@ -172,7 +172,7 @@ class LabSettings:
     - ``marker_lead``: time [s] by which the marker recording leads the plates'
       clock; the body demand at plate time t is the markers' at t - marker_lead
       (default 0: the files' own time stamps). ``auto`` estimates it per trial from
-      the signals (:mod:`grfdist.human.synchrony`: the lead that best aligns the
+      the signals (:mod:`grfdist.human.body.synchrony`: the lead that best aligns the
       CoM's vertical acceleration with the plates' total vertical force over the
       plate-covered samples; the plates serve as the clock reference, never their
       per-foot signals), searched within +-``marker_lead_bound`` [s] (default

@@ -2,7 +2,7 @@
 (markers) and the ExternalLoads ``_grf.xml`` (which plate loads which body).
 
 The readers return the files' numbers as they are (laboratory frame and units);
-:mod:`grfdist.human.frames` converts them. Errors name the file and the line.
+:mod:`grfdist.human.recordings.lab_frames` converts them. Errors name the file and the line.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@ over the whole Problem window, sensitivity to late heel strikes and early toe of
 and the comparison of the gait-event methods (each pair fitted leave-one-subject-out
 with :mod:`.fitting`).
 
-All scores are RMSE in % body weight (:mod:`grfdist.human.scoring`); times in s,
+All scores are RMSE in % body weight (:mod:`grfdist.human.validation.scoring`); times in s,
 event errors in ms. Nothing here writes files.
 """
 
@@ -17,10 +17,10 @@ import numpy as np
 import pandas as pd
 
 from ..registry import get_strategy
-from .events import EVENT_METHODS, GaitEvent
+from ..human.body.events import EVENT_METHODS, GaitEvent
 from .fitting import IN_SAMPLE, LosoResult, loso
-from .settings import LabSettings
-from .validation import PreparedTrial, evaluate, event_errors, prepare
+from ..human.recordings.settings import LabSettings
+from ..human.validation.pipeline import PreparedTrial, evaluate, event_errors, prepare
 
 __all__ = ["SHIFTS", "EventMethodComparison", "compare_event_methods", "event_method_pairs",
            "select_then_fit", "shift_events", "shift_sensitivity", "whole_window"]

@@ -8,7 +8,7 @@ What is fitted (fractions of sole length from the rear edge, see
 
 Objective: the mean over trials of the per-trial RMSE [% body weight] of the
 component (vertical, then antero-posterior; mean of the two feet over the measured
-double support, :mod:`grfdist.human.scoring`) of ``rocker_lever`` against the plates.
+double support, :mod:`grfdist.human.validation.scoring`) of ``rocker_lever`` against the plates.
 The three priors are searched by Nelder-Mead from ``(0.70, 0.10, 0.15)`` inside
 :data:`VERTICAL_PARAMS` (a point outside is clipped; ``leading_cop_start +
 leading_cop_gain > 1`` or a failed trial scores :data:`PENALTY`) and rounded to
@@ -35,7 +35,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import minimize
 
-from .validation import PreparedTrial, evaluate
+from ..human.validation.pipeline import PreparedTrial, evaluate
 
 __all__ = ["COMPONENTS", "IN_SAMPLE", "LosoResult", "PENALTY", "PHASE_GRID", "PIVOT_GRID", "START",
            "VERTICAL_PARAMS", "fit_phase_prior", "fit_rocker", "loso", "loso_phase_prior",

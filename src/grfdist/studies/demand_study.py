@@ -25,9 +25,9 @@ import pandas as pd
 from ..problem import Problem, line_of_action_point
 
 from .fitting import IN_SAMPLE, loso, loso_phase_prior
-from .segments import low_pass
-from .settings import LabSettings
-from .validation import evaluate, prepare
+from ..human.body.segments import low_pass
+from ..human.recordings.settings import LabSettings
+from ..human.validation.pipeline import evaluate, prepare
 
 __all__ = ["CLOCKS", "PER_FOOT", "TOTAL", "clock_comparison", "compare_demands",
            "cutoff_effect", "lead_scores", "leave_one_subject_out_cutoff",
