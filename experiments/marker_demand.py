@@ -44,7 +44,7 @@ from grfdist.studies.demand_study import (clock_comparison, compare_demands, cut
                                         leave_one_subject_out_lead, phase_prior_fitted_to_markers,
                                         rocker_fitted_to_markers, split_error_sources)
 from grfdist.human.recordings.settings import LabSettings, SettingsError
-from grfdist.human.validation.pipeline import CITATION, default_data_dir
+from grfdist.human.validation import CITATION, default_data_dir
 
 
 def _show(title: str, table: pd.DataFrame) -> None:

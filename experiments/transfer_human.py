@@ -30,7 +30,7 @@ import pandas as pd
 
 from grfdist.studies.fitting import IN_SAMPLE, loso
 from grfdist.studies.transfer import copy_trials, cross_speed, marker_sets, treadmill
-from grfdist.human.validation.pipeline import CITATION, prepare, read_masses
+from grfdist.human.validation import CITATION, prepare, read_masses
 
 
 def main(argv=None) -> int:

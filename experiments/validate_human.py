@@ -35,7 +35,7 @@ from grfdist.experiment.recorded import write_validation
 from grfdist.studies.fitting import loso
 from grfdist.human.recordings.settings import LabSettings
 from grfdist.studies.event_studies import compare_event_methods, event_method_pairs, shift_sensitivity, whole_window
-from grfdist.human.validation.pipeline import CITATION, default_data_dir, evaluate, event_errors, prepare
+from grfdist.human.validation import CITATION, default_data_dir, evaluate, event_errors, prepare
 
 COLUMNS = ["strategy", "trials", "vertical_rmse_bw_mean", "vertical_rmse_bw_median",
            "vertical_rmse_bw_max", "ap_rmse_bw_mean", "ml_rmse_bw_mean", "vertical_r_mean",

@@ -13,7 +13,7 @@ from grfdist.human import frame_matrix, read_mot, read_trc
 from grfdist.human.recordings import writers
 from grfdist.human.body.feet import toe_tip_estimate
 from grfdist.human.recordings.settings import LabSettings
-from grfdist.human.validation.pipeline import default_data_dir
+from grfdist.human.validation import default_data_dir
 
 DATA = default_data_dir()
 SHARED = None if DATA is None else DATA / "schreiber2019"

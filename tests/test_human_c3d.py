@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from grfdist.human import load_trial
-from grfdist.human.validation.pipeline import default_data_dir
+from grfdist.human.validation import default_data_dir
 
 pytest.importorskip("ezc3d", reason="optional extra 'c3d' (ezc3d) not installed")
 from grfdist.human.recordings.c3d import load_trial_c3d, read_c3d  # noqa: E402

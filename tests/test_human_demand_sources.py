@@ -9,7 +9,7 @@ import pytest
 
 from grfdist.studies.demand_study import CLOCKS, clock_comparison, split_error_sources
 from grfdist.human.recordings.settings import LabSettings
-from grfdist.human.validation.pipeline import default_data_dir, evaluate, prepare
+from grfdist.human.validation import default_data_dir, evaluate, prepare
 
 DATA = default_data_dir()
 pytestmark = pytest.mark.skipif(DATA is None, reason="gait data folder not found (set GRFDIST_GAIT_DATA)")

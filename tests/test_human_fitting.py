@@ -15,7 +15,7 @@ from grfdist.studies.fitting import (IN_SAMPLE, fit_phase_prior, fit_rocker, los
                                    phase_grid)
 from grfdist.studies.event_studies import shift_events, shift_sensitivity, whole_window
 from grfdist.human.validation.trial import MeasuredFeet, Trial
-from grfdist.human.validation.pipeline import PreparedTrial, evaluate
+from grfdist.human.validation import PreparedTrial, evaluate
 
 import grfdist.studies.fitting as fitting
 

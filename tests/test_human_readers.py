@@ -9,7 +9,7 @@ import pytest
 from grfdist.human import frame_matrix, load_trial, read_external_loads, read_mot, read_trc, to_z_up
 from grfdist.human.recordings.lab_frames import FrameError
 from grfdist.human.recordings.readers import ReaderError
-from grfdist.human.validation.pipeline import default_data_dir
+from grfdist.human.validation import default_data_dir
 
 DATA = default_data_dir()
 needs_data = pytest.mark.skipif(DATA is None, reason="gait data folder not found (set GRFDIST_GAIT_DATA)")

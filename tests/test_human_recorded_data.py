@@ -103,7 +103,7 @@ def _run(data: dict, tmp_path, write=False, strategies=STRATEGIES):
 
 
 def _vertical(result, strategy="rocker_lever") -> pd.Series:
-    rows = result.samples
+    rows = result.validation
     rows = rows[(rows.component == "vertical") & (rows.strategy == strategy)]
     return rows.set_index("trial")["value"]
 
@@ -123,7 +123,7 @@ def test_trial_mappings_with_other_names_score_like_the_original(tmp_path, refer
         {"markers": "walk01.trc", "forces": "forces/walk01.mot", "subject": "P1", "mass": MASS,
          "condition": "slow"}]}
     result = _run(data, tmp_path, write=True)
-    rows = result.samples
+    rows = result.validation
     assert set(rows.subject) == {"P1"} and set(rows.condition) == {"slow"}
     assert _vertical(result)["walk01"] == pytest.approx(_vertical(reference)[TRIAL], rel=1e-9)
     manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
@@ -144,7 +144,7 @@ def test_a_missing_force_file_is_named_or_listed(tmp_path):
     # scanning the folder: the one without a force file is an exclusion, listed
     result = _run({"dir": str(tmp_path), "mass": MASS}, tmp_path, write=True)
     assert _vertical(result).notna().to_dict() == {TRIAL: True, "other": False}
-    errors = result.samples.set_index("trial")["error"]
+    errors = result.validation.set_index("trial")["error"]
     assert "no force file" in errors["other"].iloc[0]
     listed = pd.read_csv(tmp_path / "out" / "validation_excluded.csv")
     assert list(listed.trial) == ["other"] and "data.forces" in listed.reason[0]
@@ -224,7 +224,7 @@ def test_a_long_marker_gap_in_the_window_excludes_it_and_the_others_are_scored(t
     scores = _vertical(result)
     assert scores[TRIAL] == pytest.approx(_vertical(reference)[TRIAL], rel=1e-12)
     assert np.isnan(scores["gappy"])
-    error = result.samples.set_index("trial")["error"]["gappy"].iloc[0]
+    error = result.validation.set_index("trial")["error"]["gappy"].iloc[0]
     assert "L_FCC" in error and "max_marker_gap" in error
     # a short gap (spline-filled, within the limit) is scored
     copy_trial(TRIAL, tmp_path / "s2", stem="short_gap", gap=("L_FCC", 0.6, 0.65))

@@ -8,7 +8,7 @@ import pytest
 
 import grfdist
 from grfdist.human import load_trial, pearson_r, rmse, score_split
-from grfdist.human.validation.pipeline import default_data_dir, evaluate, summarise, prepare
+from grfdist.human.validation import default_data_dir, evaluate, summarise, prepare
 
 DATA = default_data_dir()
 needs_data = pytest.mark.skipif(DATA is None, reason="gait data folder not found (set GRFDIST_GAIT_DATA)")
@@ -85,7 +85,7 @@ def test_every_strategy_splits_the_measured_total_in_double_support():
 @needs_data
 def test_validate_tables_have_the_promised_columns(tmp_path):
     from grfdist.experiment.recorded import write_validation
-    from grfdist.human.validation.pipeline import SUMMARY_COLUMNS
+    from grfdist.human.validation import SUMMARY_COLUMNS
     prepared = prepare(DATA, trials=[DATA / "schreiber2019/2014050/2014050_C5_05.trc"])
     result = evaluate(prepared, ["rocker_lever", "kajita_ratio"])
     assert list(result.summary.columns[:len(SUMMARY_COLUMNS)]) == SUMMARY_COLUMNS

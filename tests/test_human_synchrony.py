@@ -8,7 +8,7 @@ import pytest
 
 from grfdist.human.recordings.settings import LabSettings, SettingsError
 from grfdist.human.body.synchrony import SynchronyError, estimate_lead
-from grfdist.human.validation.pipeline import ValidationError, default_data_dir, prepare
+from grfdist.human.validation import ValidationError, default_data_dir, load_cases, prepare
 
 MASS, G = 70.0, 9.81
 
@@ -99,10 +99,10 @@ def test_auto_finds_the_recordings_own_leads_and_uses_them():
 
 @pytest.mark.skipif(DATA is None, reason="gait data folder not found (set GRFDIST_GAIT_DATA)")
 def test_a_poor_alignment_excludes_the_trial_with_the_setting_named():
-    excluded = []
     trial = DATA / "schreiber2019/2014050/2014050_C5_05.trc"
-    out = prepare(DATA, trials=[trial], demand="markers", excluded=excluded,
-                  settings=LabSettings(marker_lead="auto", marker_lead_min_correlation=0.999))
+    out, excluded, _, _ = load_cases(
+        DATA, trials=[trial], demand="markers",
+        settings=LabSettings(marker_lead="auto", marker_lead_min_correlation=0.999))
     assert out == [] and len(excluded) == 1
     assert "marker_lead_min_correlation" in excluded[0].reason
     assert "body-segment demand" in excluded[0].reason
@@ -110,10 +110,10 @@ def test_a_poor_alignment_excludes_the_trial_with_the_setting_named():
 
 @pytest.mark.skipif(DATA is None, reason="gait data folder not found (set GRFDIST_GAIT_DATA)")
 def test_a_lead_past_the_markers_span_excludes_the_trial_instead_of_holding_their_ends():
-    excluded = []
     trial = DATA / "schreiber2019/2014050/2014050_C5_05.trc"
     settings = LabSettings(marker_lead=0.3, marker_lead_bound=1.0)  # scored window from 0.16 s
-    assert prepare(DATA, trials=[trial], demand="markers", excluded=excluded, settings=settings) == []
+    cases, excluded, _, _ = load_cases(DATA, trials=[trial], demand="markers", settings=settings)
+    assert cases == []
     assert len(excluded) == 1 and "beyond the markers'" in excluded[0].reason
     assert "settings.marker_lead +300.0 ms" in excluded[0].reason
     with pytest.raises(SettingsError, match="marker_lead_bound"):
@@ -131,9 +131,8 @@ def test_subject_clock_takes_each_trial_lead_from_the_subjects_other_trials():
     auto = {p.trial.name: p.marker_lead for p in prepare(
         DATA, trials=pair, demand="markers", settings=LabSettings(marker_lead="auto"))}
     assert abs(auto["2014050_C4_04"] - auto["2014050_C5_05"]) > 1e-4  # the swap is visible
-    excluded, notes = [], []
-    subject = prepare(DATA, trials=pair + [alone], demand="markers", excluded=excluded,
-                      notes=notes, settings=LabSettings(marker_lead="subject"))
+    subject, excluded, notes, _ = load_cases(DATA, trials=pair + [alone], demand="markers",
+                                             settings=LabSettings(marker_lead="subject"))
     leads = {p.trial.name: p.marker_lead for p in subject}
     assert leads == pytest.approx({"2014050_C4_04": auto["2014050_C5_05"],
                                    "2014050_C5_05": auto["2014050_C4_04"]}, abs=1e-12)

@@ -17,7 +17,7 @@ from grfdist.experiment.opensim import OPENSIM_FRAME, write_split
 from grfdist.human.recordings.lab_frames import to_z_up
 from grfdist.human.recordings.readers import read_external_loads, read_mot
 from grfdist.human.validation.scoring import score_total
-from grfdist.human.validation.pipeline import TOTAL_SUMMARY_COLUMNS, default_data_dir, evaluate, prepare
+from grfdist.human.validation import TOTAL_SUMMARY_COLUMNS, default_data_dir, evaluate, prepare
 
 DATA = default_data_dir()
 needs_data = pytest.mark.skipif(DATA is None, reason="gait data folder not found (set GRFDIST_GAIT_DATA)")

@@ -18,7 +18,7 @@ from grfdist.experiment.recorded import run_validation, trial_figure
 from grfdist.human import read_trc
 from grfdist.human.body.segments import body_demand, body_model
 from grfdist.human.recordings.settings import LabSettings
-from grfdist.human.validation.pipeline import TrialSpec, prepare
+from grfdist.human.validation import TrialSpec, prepare
 
 from recorded_files import SHARED, copy_trial, write_trc
 
@@ -39,7 +39,7 @@ def test_a_markers_run_keeps_exclusions_windows_and_opensim_files(tmp_path):
                                    "windows": "all", "citation": "Lab 2026"},
                           "output": {"figures": False, "opensim": True}})
     result = run_validation(cfg, out_dir=tmp_path / "out")
-    rows = result.samples
+    rows = result.validation
     assert set(rows.demand) == {"markers"}  # scored and excluded rows alike
     scored = rows[rows.error == ""]
     assert set(scored.trial) == {TRIAL} and set(scored.window) == {0}

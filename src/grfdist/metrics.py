@@ -39,8 +39,8 @@ from .equilibrium import equilibrium_residual
 from .problem import Problem
 from .solution import Solution, Status
 
-__all__ = ["DEFAULT_LOAD_SHARE", "NEAR_ZERO", "SUMMARY_COLUMNS", "contact_metrics", "crossing_wrenches",
-           "loaded_contacts", "peak_demand_normal_force", "summary", "summary_table"]
+__all__ = ["DEFAULT_LOAD_SHARE", "NEAR_ZERO", "SUMMARY_COLUMNS", "combine_summaries", "contact_metrics",
+           "crossing_wrenches", "loaded_contacts", "peak_demand_normal_force", "summary", "summary_table"]
 
 #: default share of the sample's total normal force from which a contact counts as loaded
 DEFAULT_LOAD_SHARE = 0.05
@@ -238,3 +238,41 @@ def summary_table(problem: Problem, solutions: list[Solution],
     """One summary row per solution."""
     return pd.DataFrame([summary(problem, s, tol, load_share) for s in solutions],
                         columns=list(SUMMARY_COLUMNS))
+
+
+#: how :func:`combine_summaries` pools a summary column over several problems: ``sum`` of
+#: counts, ``max`` / ``min`` of extremes, means weighted by the samples they are taken over
+COMBINE_RULES = {
+    "samples": "sum", "double_support_samples": "sum", "infeasible_samples": "sum",
+    "singular_samples": "sum", "unbalanced_samples": "sum", "light_contact_samples": "sum",
+    "admissible_fraction": "samples", "us_per_sample": "samples",
+    "mean_mu_double_support": "double_support_samples",
+    "peak_mu": "max", "mu_p99": "max", "peak_normal_force": "max", "max_force_residual": "max",
+    "max_moment_residual": "max", "peak_ankle_torque": "max", "min_cop_margin": "min",
+}
+
+
+def combine_summaries(table: pd.DataFrame) -> pd.DataFrame:
+    """One summary row per strategy from the summary rows of several problems (e.g. the
+    scored windows of recorded trials), pooled by :data:`COMBINE_RULES`: counts add up,
+    peaks are the largest (``mu_p99``: the largest of the problems' 99th percentiles),
+    ``min_cop_margin`` the least, ``admissible_fraction`` and ``us_per_sample`` are
+    weighted by samples, ``mean_mu_double_support`` by double-support samples. NaN
+    values (a statistic over an empty set) are left out of extremes and means."""
+    rows = []
+    for label, group in table.groupby("strategy", sort=False):
+        row = {"strategy": label}
+        for column, rule in COMBINE_RULES.items():
+            values = group[column].to_numpy(float)
+            if rule == "sum":
+                row[column] = int(values.sum())
+            elif rule in ("max", "min"):
+                kept = values[~np.isnan(values)]
+                row[column] = float(kept.max() if rule == "max" else kept.min()) if kept.size else np.nan
+            else:
+                weights = group[rule].to_numpy(float)
+                keep = ~np.isnan(values) & (weights > 0)
+                row[column] = (float(np.average(values[keep], weights=weights[keep]))
+                               if keep.any() else np.nan)
+        rows.append(row)
+    return pd.DataFrame(rows, columns=list(SUMMARY_COLUMNS))

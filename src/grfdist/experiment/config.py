@@ -220,15 +220,15 @@ class RecordedData(Strict):
             raise ValueError(f"settings: {exc}") from None
 
     def folder(self) -> Path:
-        from ..human.validation.pipeline import default_data_dir
+        from ..human.validation.specs import default_data_dir
         folder = self.dir if self.dir is not None else default_data_dir()
         if folder is None:
             raise ValueError("no gait data folder: set data.dir or GRFDIST_GAIT_DATA")
         return Path(folder)
 
     def trial_specs(self, folder: Path):
-        """The ``trials`` as :class:`grfdist.human.validation.pipeline.TrialSpec` (None: scan)."""
-        from ..human.validation.pipeline import TrialSpec
+        """The ``trials`` as :class:`grfdist.human.validation.specs.TrialSpec` (None: scan)."""
+        from ..human.validation.specs import TrialSpec
         if self.trials is None:
             return None
         def place(path):
@@ -244,7 +244,7 @@ class RecordedData(Strict):
 
     def subject_masses(self, folder: Path) -> dict[str, float]:
         """subject -> kg: the anthropometrics table, overridden by ``masses``."""
-        from ..human.validation.pipeline import read_masses
+        from ..human.validation.specs import read_masses
         if self.anthropometrics is None:
             table = read_masses(folder)
         else:

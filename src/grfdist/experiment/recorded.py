@@ -1,7 +1,22 @@
-"""A validation run over recorded trials: score the configured strategies against the
-force plates (:func:`grfdist.human.validation.pipeline.validate`) and write ``validation.csv``,
-``validation_summary.csv`` / ``.md``, a figure per trial, ``config.yaml`` and
-``manifest.json`` into one result folder (written atomically)."""
+"""A run over recorded trials, on the path every run takes: the cases (each scored
+window of each trial: a Problem with the plates' truth, :func:`grfdist.human.validation.load_cases`)
+-> one solve over the strategies (:func:`grfdist.comparison.solve_each`, through
+:func:`grfdist.human.validation.evaluate`) -> the metrics every run gets
+(:func:`grfdist.metrics.summary_table` per window, pooled by
+:func:`grfdist.metrics.combine_summaries`; ``metrics.*`` settings apply) and the scores
+against the plates -> one writer (:mod:`.run_writer`'s summary, provenance and samples).
+
+Files: ``summary.csv`` / ``.md`` (the metrics, as for a generated motion),
+``summary_windows.csv`` (the metrics per window), ``samples.parquet`` (the generated run's
+columns, plus ``trial``, ``subject``, ``window``, the measured per-foot wrench
+``measured_fx .. measured_fz`` [N], ``measured_px .. measured_pz`` [m],
+``measured_tau_z`` [N m], ``scored`` (the sample is in the scored double support),
+``body_weight`` [N] and ``heading`` [rad], so every score can be recomputed from the file
+alone), ``validation.csv``, ``validation_summary.csv`` / ``.md`` (the scores, with the
+metrics' columns of :data:`METRIC_COLUMNS`), ``validation_excluded.csv``, a figure per
+scored window, ``report.md``, with ``output.opensim`` an ``opensim/`` folder,
+``config.yaml`` and ``manifest.json`` (with the data's citation, the notes and the
+exclusions), written atomically."""
 
 from __future__ import annotations
 
@@ -13,76 +28,185 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..human.validation.pipeline import SUMMARY_COLUMNS, TOTAL_SUMMARY_COLUMNS, ValidationResult, validate
+from ..human.validation import TOTAL_SUMMARY_COLUMNS, SUMMARY_COLUMNS, ValidationResult, case_keys, \
+    evaluate, load_cases
+from ..metrics import combine_summaries, summary_table
 from .config import ExperimentConfig, config_yaml
-from .output import atomic_folder, check_target, environment_versions, git_commit, write_manifest
+from .output import atomic_folder, check_target, environment_versions
 from .results import Result, RunError
-from .tables import markdown_table
+from .run_writer import loaded_text, write_provenance, write_summary
+from .single import config_entries
+from .tables import markdown_table, sample_blocks, summary_with_failures, write_blocks
 
-__all__ = ["run_validation", "trial_figure", "write_validation"]
+__all__ = ["METRIC_COLUMNS", "run_validation", "trial_figure", "write_validation"]
 
 log = logging.getLogger("grfdist")
 
+#: the metrics' summary columns the validation summary carries beside the scores
+METRIC_COLUMNS = ["admissible_fraction", "peak_mu", "mu_p99", "mean_mu_double_support",
+                  "min_cop_margin", "light_contact_samples", "peak_ankle_torque", "us_per_sample"]
+
+#: measured per-foot columns of a recorded run's samples.parquet
+MEASURED_COLUMNS = ("measured_fx", "measured_fy", "measured_fz", "measured_px", "measured_py",
+                    "measured_pz", "measured_tau_z")
+
+
+def _cases(cfg: ExperimentConfig):
+    """The cases of the config's data section (:func:`~grfdist.human.validation.load_cases`)."""
+    data = cfg.data
+    try:
+        folder = data.folder()
+        prepared = load_cases(folder, data.oracle, settings=data.lab_settings(),
+                              masses=data.subject_masses(folder), threshold=data.threshold,
+                              trials=data.trial_specs(folder), margin=data.margin,
+                              windows=data.windows, forces=data.forces, mass=data.mass,
+                              demand=data.demand,
+                              sexes=data.subject_sexes(folder) if data.demand == "markers" else None)
+    except (ValueError, OSError) as exc:
+        raise RunError(f"data: {exc}") from None
+    if not prepared.cases:
+        raise RunError("data: no trial scored: " + "; ".join(e.message() for e in prepared.excluded))
+    return folder, prepared
+
+
+def window_metrics(outcome: ValidationResult, tol, load_share: float) -> pd.DataFrame:
+    """The metrics' summary row (:func:`grfdist.metrics.summary_table`) of every strategy on
+    every scored window, with the window's ``case`` key, ``trial`` and ``window`` number."""
+    frames = []
+    for case, key in zip(outcome.cases, case_keys(outcome.cases)):
+        solutions = [s for (k, _), (_, s) in outcome.solutions.items() if k == key]
+        if solutions:
+            frame = summary_table(case.problem, solutions, tol, load_share)
+            frame.insert(0, "window", case.window)
+            frame.insert(0, "trial", case.trial.name)
+            frame.insert(0, "case", key)
+            frames.append(frame)
+    return pd.concat(frames, ignore_index=True)
+
+
+def _case_extra(case) -> dict:
+    """The columns samples.parquet adds for a recorded case (see the module docstring)."""
+    trial, idx = case.trial, case.index
+    meas = trial.measured
+    return {"trial": trial.name, "subject": str(trial.subject), "window": int(case.window),
+            **{name: meas.forces[idx][..., j] for j, name in enumerate(MEASURED_COLUMNS[:3])},
+            **{name: meas.cops[idx][..., j] for j, name in enumerate(MEASURED_COLUMNS[3:6])},
+            "measured_tau_z": meas.free_moments[idx], "scored": case.scored_mask,
+            "body_weight": float(trial.mass * trial.gravity), "heading": case.problem.heading_yaw}
+
+
+def recorded_sample_blocks(outcome: ValidationResult, tol, load_share: float):
+    """The rows of a recorded run's samples table, window by window (:func:`sample_blocks`
+    with the labels of every window, so the blocks share one schema)."""
+    labels = sorted({label for _, label in outcome.solutions})
+    for case, key in zip(outcome.cases, case_keys(outcome.cases)):
+        solutions = [s for (k, _), (_, s) in outcome.solutions.items() if k == key]
+        if solutions:
+            yield from sample_blocks(case.problem, solutions, tol, load_share, labels=labels,
+                                     extra=_case_extra(case))
+
+
+def _failed_everywhere(outcome: ValidationResult) -> dict[str, str]:
+    """Strategies with no solution on any scored window -> the first window's error."""
+    solved = {label for _, label in outcome.solutions}
+    rows = outcome.validation
+    failed = rows[(rows.error != "") & ~rows.error.str.startswith("excluded") & ~rows.strategy.isin(solved)]
+    return {label: group.error.iloc[0] for label, group in failed.groupby("strategy", sort=False)}
+
 
 def run_validation(cfg: ExperimentConfig, *, out_dir=None, write=True) -> Result:
-    """Score the configured strategies against recorded trials (``cfg.data``): writes
-    ``validation.csv`` (excluded trials as rows with their reason in ``error``),
-    ``validation_summary.csv`` / ``.md``, a figure per scored window,
-    ``validation_excluded.csv``, with ``output.opensim`` an ``opensim/`` folder of each
-    split (:mod:`.opensim`), ``config.yaml`` and ``manifest.json`` (with the data's
-    ``citation``, the notes and the exclusions)."""
+    """Score the configured strategies against recorded trials (``cfg.data``) and judge
+    them by the metrics every run gets; writes the files of the module docstring.
+    ``result.summary`` is the validation summary (with :data:`METRIC_COLUMNS`),
+    ``result.metrics`` the metrics' summary, ``result.validation`` the validation rows,
+    ``result.samples`` the per-sample table."""
     start = time.perf_counter()
     if write:  # refuse a target it may not write before scoring
         out_dir = check_target(out_dir if out_dir is not None else cfg.output_dir(), "validation")
-    data = cfg.data
-    strategies = None if cfg.strategies == "all" else [(e.name, e.params, e.label)
-                                                        for e in cfg.strategies]
-    try:
-        folder = data.folder()
-        settings = data.lab_settings()
-        outcome = validate(folder, strategies, oracle=data.oracle, settings=settings,
-                           masses=data.subject_masses(folder), threshold=data.threshold,
-                           trials=data.trial_specs(folder), margin=data.margin,
-                           windows=data.windows, forces=data.forces, mass=data.mass,
-                           citation=data.citation, demand=data.demand,
-                           sexes=data.subject_sexes(folder) if data.demand == "markers" else None,
-                           keep_solutions=cfg.output.opensim)
-    except (ValueError, OSError) as exc:
-        raise RunError(f"data: {exc}") from None
+    folder, prepared = _cases(cfg)
+    tol, load_share = cfg.metrics.tolerance(), cfg.metrics.load_share
+    outcome = evaluate(prepared.cases, config_entries(cfg), prepared.excluded, keep_solutions=True,
+                       load_share=load_share)
+    outcome.notes = prepared.notes + [e.message() for e in prepared.excluded] + outcome.notes
+    outcome.citation, outcome.skipped = cfg.data.citation, prepared.skipped
     for note in outcome.notes:
         log.warning("%s", note)
-    for text in outcome.skipped:
-        log.debug("%s", text)
-    scored = outcome.summary["windows"].max() if len(outcome.summary) else 0
     log.info("scored %d windows of %d trials; %d trials excluded; %d double supports skipped "
              "(cut by the recording's ends or not on the plates: manifest.json)",
-             scored, outcome.summary["trials"].max() if len(outcome.summary) else 0,
-             len({(e.trial, e.file) for e in outcome.excluded if e.window < 0}),
-             len(outcome.skipped))
+             len(outcome.cases), len({c.trial.name for c in outcome.cases}),
+             len({(e.trial, e.file) for e in outcome.excluded if e.window < 0}), len(outcome.skipped))
     for trace in outcome.traces.values():
-        trace["citation"] = data.citation
-    result = Result(cfg, outcome.summary, samples=outcome.validation,
-                    timings={"validation": time.perf_counter() - start})
+        trace["citation"] = cfg.data.citation
+    per_window = window_metrics(outcome, tol, load_share)
+    failed = _failed_everywhere(outcome)
+    metrics = summary_with_failures(combine_summaries(per_window), failed)
+    summary = outcome.summary.merge(metrics[["strategy"] + METRIC_COLUMNS], on="strategy", how="left")
+    samples = None
+    if cfg.output.samples and not write:
+        samples = pd.concat(list(recorded_sample_blocks(outcome, tol, load_share)), ignore_index=True)
+    result = Result(cfg, summary, samples=samples, failed=failed,
+                    timings={"validation": time.perf_counter() - start}, warnings=list(outcome.notes),
+                    metrics=metrics, windows=per_window, validation=outcome.validation,
+                    outcome=outcome)
     if write:
         result.out_dir = Path(out_dir) if out_dir is not None else cfg.output_dir()
-        excluded = pd.DataFrame([dataclasses.asdict(e) for e in outcome.excluded],
-                                columns=["trial", "subject", "file", "reason", "window"])
-        with atomic_folder(result.out_dir, "validation") as staging:
-            write_validation(outcome, staging, figures=cfg.output.figures)
-            excluded.to_csv(staging / "validation_excluded.csv", index=False)
-            if cfg.output.opensim:
-                _write_opensim(outcome, staging / "opensim", cfg.output.opensim_bodies,
-                               settings.frame)
-            (staging / "config.yaml").write_text(config_yaml(cfg))
-            result.timings["total"] = time.perf_counter() - start
-            write_manifest(staging, "validation", {
-                "experiment": cfg.name, "config": cfg.model_dump(mode="json"),
-                "data": str(folder), "citation": data.citation, "notes": outcome.notes,
-                "excluded": [e.message() for e in outcome.excluded],
-                "skipped_windows": outcome.skipped,
-                "versions": environment_versions(), "git_commit": git_commit(),
-                "timings_s": result.timings})
+        _write(result, folder, start)
+        if cfg.output.samples:
+            result.samples_file = result.out_dir / "samples.parquet"
     return result
+
+
+def _write(result: Result, folder: Path, start: float) -> None:
+    """The result folder of a recorded run (atomic)."""
+    cfg, outcome = result.config, result.outcome
+    excluded = pd.DataFrame([dataclasses.asdict(e) for e in outcome.excluded],
+                            columns=["trial", "subject", "file", "reason", "window"])
+    with atomic_folder(result.out_dir, "validation") as staging:
+        write_validation(outcome, staging, figures=cfg.output.figures, summary=result.summary)
+        excluded.to_csv(staging / "validation_excluded.csv", index=False)
+        metrics_md = write_summary(staging, result.metrics)
+        result.windows.to_csv(staging / "summary_windows.csv", index=False)
+        if cfg.output.samples:
+            t0 = time.perf_counter()
+            write_blocks(staging / "samples.parquet", recorded_sample_blocks(
+                outcome, cfg.metrics.tolerance(), cfg.metrics.load_share),
+                dictionary=("strategy", "contact", "status", "trial", "subject"))
+            result.timings["samples"] = time.perf_counter() - t0
+        if cfg.output.opensim:
+            _write_opensim(outcome, staging / "opensim", cfg.output.opensim_bodies,
+                           cfg.data.lab_settings().frame)
+        versions = environment_versions()
+        result.timings["total"] = time.perf_counter() - start
+        (staging / "report.md").write_text(_report(result, folder, metrics_md, versions))
+        write_provenance(staging, "validation", cfg, result.timings, versions, {
+            "data": str(folder), "citation": cfg.data.citation, "notes": outcome.notes,
+            "excluded": [e.message() for e in outcome.excluded],
+            "skipped_windows": outcome.skipped, "failed_strategies": result.failed})
+
+
+def _report(result: Result, folder: Path, metrics_md: str, versions: dict) -> str:
+    """report.md of a recorded run: the data, the scores, the metrics and the notes."""
+    cfg, outcome = result.config, result.outcome
+    lines = [f"# {cfg.name}", ""]
+    if cfg.description:
+        lines += [cfg.description.strip(), ""]
+    lines += [f"Recorded trials from `{folder}`: {len(outcome.cases)} scored windows of "
+              f"{len({c.trial.name for c in outcome.cases})} trials, demand from the "
+              f"{cfg.data.demand}.", ""]
+    if cfg.data.citation:
+        lines += [f"Data: {cfg.data.citation}", ""]
+    lines += ["## Scores against the plates", "", _markdown(result.summary, outcome.summary["support"].iloc[0]
+              if len(outcome.summary) else "", None),
+              "## Metrics (pooled over the windows; per window in `summary_windows.csv`)", "",
+              metrics_md, loaded_text(cfg.metrics.load_share), ""]
+    for title, items in (("Failed strategies", [f"`{k}`: {v}" for k, v in result.failed.items()]),
+                         ("Excluded", [e.message() for e in outcome.excluded]),
+                         ("Notes", outcome.notes)):
+        if items:
+            lines += [f"## {title}", ""] + [f"- {item}" for item in items] + [""]
+    lines += ["## Configuration", "", "```yaml", config_yaml(cfg).rstrip(), "```", "", "## Versions", ""]
+    lines += [f"- {k}: {v}" for k, v in versions.items()]
+    return "\n".join(lines) + "\n"
 
 
 def _write_opensim(outcome: ValidationResult, folder: Path, bodies: dict, frame) -> None:
@@ -96,6 +220,7 @@ def _write_opensim(outcome: ValidationResult, folder: Path, bodies: dict, frame)
 
 def _markdown(summary: pd.DataFrame, support: str, citation: str | None = None) -> str:
     cols = SUMMARY_COLUMNS + ["vertical_rmse_bw_median", "free_moment_rmse_mean", "failed_trials"]
+    cols += [c for c in ("non_ok_samples", "admissible_fraction", "peak_mu") if c in summary]
     demand = summary["demand"].iloc[0] if len(summary) and "demand" in summary else "plates"
     totals = ["strategy"] + TOTAL_SUMMARY_COLUMNS
     return "\n".join([
@@ -163,15 +288,18 @@ def _figure(name: str, trace: dict, path: Path, citation: str | None = None) -> 
     plt.close(fig)
 
 
-def write_validation(result: ValidationResult, out_dir, figures: bool = True) -> Path:
-    """Write ``validation.csv``, ``validation_summary.csv``, ``validation_summary.md``
-    and (``figures``) ``<trial>_vertical.png`` into ``out_dir``; returns ``out_dir``."""
+def write_validation(result: ValidationResult, out_dir, figures: bool = True,
+                     summary: pd.DataFrame | None = None) -> Path:
+    """Write ``validation.csv``, ``validation_summary.csv`` (``summary``, default the
+    result's), ``validation_summary.md`` and (``figures``) ``<trial>_vertical.png`` into
+    ``out_dir``; returns ``out_dir``."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    summary = result.summary if summary is None else summary
     result.validation.to_csv(out / "validation.csv", index=False)
-    result.summary.to_csv(out / "validation_summary.csv", index=False)
-    support = result.summary["support"].iloc[0] if len(result.summary) else ""
-    (out / "validation_summary.md").write_text(_markdown(result.summary, support, result.citation))
+    summary.to_csv(out / "validation_summary.csv", index=False)
+    support = summary["support"].iloc[0] if len(summary) else ""
+    (out / "validation_summary.md").write_text(_markdown(summary, support, result.citation))
     if figures:
         for name, trace in result.traces.items():
             _figure(name, trace, out / f"{name}_vertical.png",

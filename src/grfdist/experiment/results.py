@@ -27,6 +27,11 @@ class Result:
     problem) and failed (raised; label -> "ExceptionType: message"), where it was
     written, timings [s] and warnings about the run (e.g. a physically implausible demand).
 
+    A recorded run's ``summary`` is the validation summary (scores against the plates and
+    the metrics' columns), ``metrics`` the metrics' summary (the columns of a generated
+    run's ``summary``), ``windows`` the metrics per scored window and ``validation`` the
+    validation rows.
+
     ``samples`` of a run kept in memory (``write=False``) is the DataFrame itself. A
     written run streams the table to ``samples_file`` (its ``samples.parquet``) without
     holding it, and ``samples`` reads that file on each access (nothing is cached, so
@@ -43,6 +48,12 @@ class Result:
     timings: dict[str, float] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)  # e.g. a physically implausible demand
     samples_file: Path | None = None
+    # recorded runs: the metrics' summary (``summary`` is then the validation summary),
+    # the metrics per window, the validation rows and the whole validation outcome
+    metrics: pd.DataFrame | None = field(default=None, repr=False)
+    windows: pd.DataFrame | None = field(default=None, repr=False)
+    validation: pd.DataFrame | None = field(default=None, repr=False)
+    outcome: Any = field(default=None, repr=False)  # grfdist.human.validation.ValidationResult
 
 
 def _read_samples(result: Result) -> pd.DataFrame | None:

@@ -16,16 +16,38 @@ from .figures import write_figures
 from .output import atomic_folder, environment_versions, git_commit, write_manifest
 from .tables import RUN_COLUMNS, markdown_table, write_samples
 
-__all__ = ["write_run"]
+__all__ = ["loaded_text", "write_provenance", "write_run", "write_summary"]
+
+
+def write_summary(folder: Path, summary) -> str:
+    """``summary.csv`` and ``summary.md`` (with the unit row) of the metrics summary, the
+    same columns for every run; returns the Markdown table."""
+    summary.to_csv(folder / "summary.csv", index=False)
+    summary_md = markdown_table(summary, {**SUMMARY_COLUMNS, **RUN_COLUMNS})
+    (folder / "summary.md").write_text(summary_md)
+    return summary_md
+
+
+def write_provenance(folder: Path, kind: str, cfg, timings: dict, versions: dict, data: dict) -> None:
+    """``config.yaml`` and ``manifest.json`` (the experiment, its validated config, the
+    metrics' settings, versions, commit, timings [s] and ``data``), the last files written."""
+    (folder / "config.yaml").write_text(config_yaml(cfg))
+    write_manifest(folder, kind, {
+        "experiment": cfg.name,
+        "config": cfg.model_dump(mode="json"),
+        "metrics": cfg.metrics.model_dump(mode="json"),  # load_share and tolerances
+        "versions": versions,
+        "git_commit": git_commit(),
+        "timings_s": timings,
+        **data,
+    })
 
 
 def write_run(result, start: float) -> Path:
     """Write ``result`` (a :class:`grfdist.experiment.results.Result`) to ``result.out_dir``."""
     cfg, problem = result.config, result.problem
     with atomic_folder(result.out_dir, "run") as folder:
-        result.summary.to_csv(folder / "summary.csv", index=False)
-        summary_md = markdown_table(result.summary, {**SUMMARY_COLUMNS, **RUN_COLUMNS})
-        (folder / "summary.md").write_text(summary_md)
+        summary_md = write_summary(folder, result.summary)
         if result.samples is not None:
             result.samples.to_parquet(folder / "samples.parquet", index=False)
         elif cfg.output.samples and result.solutions:
@@ -40,16 +62,10 @@ def write_run(result, start: float) -> Path:
             result.timings["figures"] = time.perf_counter() - t0
         if cfg.output.opensim:
             _write_opensim(result, folder / "opensim")
-        (folder / "config.yaml").write_text(config_yaml(cfg))
         versions = environment_versions()
         result.timings["total"] = time.perf_counter() - start
         (folder / "report.md").write_text(_report(result, summary_md, figures, versions))
-        write_manifest(folder, "run", {
-            "experiment": cfg.name,
-            "config": cfg.model_dump(mode="json"),
-            "versions": versions,
-            "git_commit": git_commit(),
-            "timings_s": result.timings,
+        write_provenance(folder, "run", cfg, result.timings, versions, {
             "samples": problem.n_samples,
             "contacts": list(problem.names),
             "skipped_strategies": result.skipped,
@@ -84,7 +100,7 @@ def _report(result, summary_md: str, figures: list[Path], versions: dict) -> str
         "Residuals are the largest absolute component of sum f - F [N] and sum (p x f + tau) - M_O "
         "[N m], computed independently of the strategies. `admissible_fraction` counts samples whose "
         "every supporting contact pushes, keeps its CoP on the sole and stays within friction.", "",
-        _loaded_text(cfg.metrics.load_share), "",
+        loaded_text(cfg.metrics.load_share), "",
         f"Every strategy is held to one contract: a sample whose residual about the CoM exceeds "
         f"{tol.force:.3g} N or {tol.moment:.3g} N m (1e-6 m g and 1e-6 m g L, trajectory size "
         f"L = {trajectory_size(problem):.3g} m) is `unbalanced` whatever its strategy reported; "
@@ -113,7 +129,7 @@ def _report(result, summary_md: str, figures: list[Path], versions: dict) -> str
     return "\n".join(lines) + "\n"
 
 
-def _loaded_text(load_share: float) -> str:
+def loaded_text(load_share: float) -> str:
     """The report's definition of loaded contacts and of the statistics taken over them."""
     return (
         f"A supporting contact is *loaded* when its normal force is at least {load_share:.3g} "

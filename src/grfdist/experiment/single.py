@@ -10,11 +10,9 @@ from __future__ import annotations
 import logging
 import time
 from pathlib import Path
-from typing import NamedTuple
-
 from ..metrics import summary_table
 from ..problem import Problem
-from ..registry import available_strategies, get_strategy, strategy_class
+from ..comparison import Solved, StrategyEntry, solve_each, strategy_entries
 from .config import ExperimentConfig
 from .guards import check_memory, demand_warnings
 from .output import check_target
@@ -22,7 +20,7 @@ from .run_writer import write_run
 from .results import Result, RunError, progress_bar
 from .tables import samples_table, summary_with_failures
 
-__all__ = ["Solved", "run_single", "solve_all"]
+__all__ = ["Solved", "config_entries", "run_single", "solve_all"]
 
 log = logging.getLogger("grfdist")
 
@@ -68,48 +66,26 @@ def run_single(cfg: ExperimentConfig, *, out_dir=None, write=True, progress=Fals
     return result
 
 
-class Solved(NamedTuple):
-    """What :func:`solve_all` returns: the solutions (labelled), the strategies skipped
-    (label -> reason) and those that raised (label -> "ExceptionType: message")."""
-
-    solutions: list
-    skipped: dict
-    failed: dict
+def config_entries(cfg: ExperimentConfig) -> list[StrategyEntry]:
+    """The config's strategies as :class:`~grfdist.comparison.StrategyEntry` (``all``: every
+    registered strategy), labels as the tables show them."""
+    if cfg.strategies == "all":
+        return strategy_entries("all")
+    return [StrategyEntry(e.display_name, e.name, dict(e.params)) for e in cfg.strategies]
 
 
 def solve_all(cfg: ExperimentConfig, problem: Problem, progress: bool = False) -> Solved:
-    """Solve ``problem`` with each configured strategy. Strategies that cannot handle
-    the problem's number of contacts are skipped with a message; one that raises is
-    recorded as failed and the others still run. A RunError only when no strategy
-    handles the problem at all, or every one that does failed."""
-    if cfg.strategies == "all":
-        entries = [(name, name, {}) for name in available_strategies()]
-    else:
-        entries = [(e.display_name, e.name, e.params) for e in cfg.strategies]
-    solutions, skipped, failed = [], {}, {}
-    bar = progress_bar(entries, progress, "strategies")
-    for label, name, params in bar:
-        cls = strategy_class(name)
-        if not cls.supports(problem.n_contacts):
-            skipped[label] = (f"handles at most {cls.max_contacts} contacts, the problem has "
-                              f"{problem.n_contacts}")
-            log.warning("skipping %s: %s", label, skipped[label])
-            continue
-        if hasattr(bar, "set_postfix_str"):
-            bar.set_postfix_str(label)
-        try:
-            solution = get_strategy(name, **params).solve(problem)
-        except Exception as exc:  # one failing strategy must not lose the others' results
-            failed[label] = " ".join(f"{type(exc).__name__}: {exc}".split())  # one line
-            # reported by the caller (summary, report, manifest; the CLI's error line)
-            log.info("strategy %s failed: %s", label, failed[label])
-            continue
-        solution.strategy = label
-        solutions.append(solution)
-        log.info("%s: %.2f us per sample, %s", label, solution.us_per_sample,
+    """Solve ``problem`` with each configured strategy (:func:`grfdist.comparison.solve_each`:
+    skips and failures isolated). A RunError only when no strategy handles the problem at
+    all, or every one that does failed."""
+    bar = progress_bar(config_entries(cfg), progress, "strategies")  # advances as it is read
+    solved = solve_each(problem, bar, on_entry=getattr(bar, "set_postfix_str", None))
+    for solution in solved.solutions:
+        log.info("%s: %.2f us per sample, %s", solution.strategy, solution.us_per_sample,
                  {k: v for k, v in solution.status_counts().items() if v})
-    if not solutions:
-        if failed:
-            raise RunError("every strategy failed: " + "; ".join(f"{k!r}: {v}" for k, v in failed.items()))
+    if not solved.solutions:
+        if solved.failed:
+            raise RunError("every strategy failed: " + "; ".join(
+                f"{k!r}: {v}" for k, v in solved.failed.items()))
         raise RunError(f"no configured strategy handles {problem.n_contacts} contacts")
-    return Solved(solutions, skipped, failed)
+    return solved

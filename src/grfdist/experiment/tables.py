@@ -16,7 +16,7 @@ from ..sole import AdmissibilityTolerance
 from ..solution import Solution
 
 __all__ = ["RUN_COLUMNS", "SAMPLE_BLOCK", "markdown_table", "sample_blocks", "samples_table",
-           "summary_with_failures", "write_samples"]
+           "summary_with_failures", "write_blocks", "write_samples"]
 
 #: columns a run adds to the metrics' summary (:func:`summary_with_failures`), with their meaning
 RUN_COLUMNS = {"status": "solved / failed", "error": "why the strategy failed"}
@@ -40,16 +40,21 @@ SAMPLE_BLOCK = 32768
 def sample_blocks(problem: Problem, solutions: list[Solution],
                   tol: AdmissibilityTolerance = AdmissibilityTolerance(),
                   load_share: float = DEFAULT_LOAD_SHARE,
-                  block: int = SAMPLE_BLOCK) -> Iterator[pd.DataFrame]:
+                  block: int = SAMPLE_BLOCK, labels: list[str] | None = None,
+                  extra: dict | None = None) -> Iterator[pd.DataFrame]:
     """The rows of :func:`samples_table` in order (strategy by strategy, then by sample),
     ``block`` samples at a time, so a long run never holds the whole table. The columns
     ``strategy``, ``contact`` and ``status`` are categorical with the same categories in
-    every block (the sorted strategy labels, the sorted contact names, every status)."""
+    every block (the sorted strategy labels, or ``labels`` when given, so that the blocks
+    of several problems share them; the sorted contact names; every status). ``extra``:
+    more columns, each a scalar, a (T,) array (per sample) or a (T, N) array (per sample
+    and contact), e.g. the measured wrench of a recorded trial."""
     if block < 1:
         raise ValueError(f"block must be at least one sample, got {block}")
     n, t = problem.n_contacts, problem.n_samples
     peak_fz = peak_demand_normal_force(problem)  # the loaded threshold's floor is per run
-    strategies = pd.CategoricalDtype(sorted({s.strategy for s in solutions}))
+    strategies = pd.CategoricalDtype(sorted(labels if labels is not None
+                                            else {s.strategy for s in solutions}))
     contacts = pd.CategoricalDtype(sorted(problem.names))
     statuses = pd.CategoricalDtype(sorted(STATUS_NAMES))
     for solution in solutions:
@@ -66,7 +71,18 @@ def sample_blocks(problem: Problem, solutions: list[Solution],
             demand = np.repeat(np.hstack([problem.force[rows], problem.moment[rows]]), n, axis=0)
             for j, name in enumerate(DEMAND_COLUMNS):
                 frame[name] = demand[:, j]
+            for name, value in (extra or {}).items():
+                frame[name] = _per_row(value, rows, n)
             yield frame
+
+
+def _per_row(value, rows: slice, n: int):
+    """``value`` (scalar, (T,) or (T, N)) for the rows (sample, contact) of ``rows``."""
+    value = np.asarray(value)
+    if value.ndim == 0:
+        return value.item()
+    part = value[rows]
+    return np.repeat(part, n) if part.ndim == 1 else part.reshape(-1)
 
 
 def samples_table(problem: Problem, solutions: list[Solution],
@@ -90,15 +106,23 @@ def write_samples(path: Path, problem: Problem, solutions: list[Solution],
     """:func:`samples_table` written to the Parquet file ``path`` one block at a time
     (one row group per block of :func:`sample_blocks`), never held whole. Returns the
     number of rows."""
+    return write_blocks(path, sample_blocks(problem, solutions, tol, load_share, block))
+
+
+def write_blocks(path: Path, blocks: Iterator[pd.DataFrame],
+                 dictionary: tuple[str, ...] = DICTIONARY_COLUMNS) -> int:
+    """Write the frames of ``blocks`` (one schema) to the Parquet file ``path``, one row
+    group each, the ``dictionary`` columns dictionary-encoded. Returns the number of rows."""
     import pyarrow as pa
     import pyarrow.parquet as pq
 
     writer, rows = None, 0
     try:
-        for frame in sample_blocks(problem, solutions, tol, load_share, block):
+        for frame in blocks:
             table = pa.Table.from_pandas(frame, preserve_index=False)
             if writer is None:
-                writer = pq.ParquetWriter(path, table.schema, use_dictionary=list(DICTIONARY_COLUMNS))
+                writer = pq.ParquetWriter(path, table.schema, use_dictionary=[
+                    c for c in dictionary if c in frame.columns])
             writer.write_table(table)
             rows += len(frame)
     finally:

@@ -13,8 +13,8 @@ from .body.feet import FootGeometry, foot_geometry
 from .recordings.lab_frames import frame_matrix, to_z_up
 from .recordings.readers import read_external_loads, read_mot, read_trc
 from .recordings.settings import FootMarkers, LabSettings, PlateColumns
-from .validation.pipeline import (CITATION, Exclusion, TrialSpec, ValidationError, ValidationResult,
-                                  default_data_dir, evaluate, prepare, validate)
+from .validation import (CITATION, Exclusion, TrialSpec, ValidationError, ValidationResult,
+                         default_data_dir, evaluate, prepare, validate)
 from .validation.scoring import pearson_r, rmse, score_split
 from .validation.trial import MeasuredFeet, Trial, build_trial, load_trial
 

@@ -27,7 +27,7 @@ from ..problem import Problem, line_of_action_point
 from .fitting import IN_SAMPLE, loso, loso_phase_prior
 from ..human.body.segments import low_pass
 from ..human.recordings.settings import LabSettings
-from ..human.validation.pipeline import evaluate, prepare
+from ..human.validation import evaluate, load_cases, prepare
 
 __all__ = ["CLOCKS", "PER_FOOT", "TOTAL", "clock_comparison", "compare_demands",
            "cutoff_effect", "lead_scores", "leave_one_subject_out_cutoff",
@@ -139,10 +139,9 @@ def clock_comparison(data, leads, strategies=None, settings: LabSettings | None 
     clocks = {"lead 0": rows[rows["lead"] == 0.0],
               "held-out fixed lead": _held_out_rows(rows, criterion)}
     for clock in ("subject", "auto"):  # a trial the clock cannot calibrate scores NaN
-        excluded = []
-        prepared = prepare(data, settings=dataclasses.replace(settings, marker_lead=clock),
-                           demand="markers", trials=trials, excluded=excluded)
-        table = evaluate(prepared, strategies, excluded=excluded).validation
+        prepared = load_cases(data, settings=dataclasses.replace(settings, marker_lead=clock),
+                              demand="markers", trials=trials)
+        table = evaluate(prepared.cases, strategies, excluded=prepared.excluded).validation
         clocks[clock] = table[table.component == "vertical"].assign(
             lead=lambda t: t["marker_lead_ms"] / 1000.0)
     scores, per_trial = [], {}

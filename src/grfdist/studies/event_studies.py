@@ -20,7 +20,7 @@ from ..registry import get_strategy
 from ..human.body.events import EVENT_METHODS, GaitEvent
 from .fitting import IN_SAMPLE, LosoResult, loso
 from ..human.recordings.settings import LabSettings
-from ..human.validation.pipeline import PreparedTrial, evaluate, event_errors, prepare
+from ..human.validation import PreparedTrial, evaluate, event_errors, prepare
 
 __all__ = ["SHIFTS", "EventMethodComparison", "compare_event_methods", "event_method_pairs",
            "select_then_fit", "shift_events", "shift_sensitivity", "whole_window"]

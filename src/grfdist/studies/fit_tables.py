@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from .fitting import IN_SAMPLE, LosoResult
 from .event_studies import EventMethodComparison
-from ..human.validation.pipeline import CITATION
+from ..human.validation import CITATION
 from ..experiment.tables import markdown_table
 
 __all__ = ["event_methods_markdown", "loso_markdown"]

@@ -35,7 +35,7 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import minimize
 
-from ..human.validation.pipeline import PreparedTrial, evaluate
+from ..human.validation import PreparedTrial, evaluate
 
 __all__ = ["COMPONENTS", "IN_SAMPLE", "LosoResult", "PENALTY", "PHASE_GRID", "PIVOT_GRID", "START",
            "VERTICAL_PARAMS", "fit_phase_prior", "fit_rocker", "loso", "loso_phase_prior",

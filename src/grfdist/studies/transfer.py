@@ -27,7 +27,7 @@ from .fitting import fit_rocker
 from ..human.recordings.lab_frames import frame_matrix
 from ..human.recordings.readers import read_mot, read_trc
 from ..human.recordings.settings import FootMarkers, LabSettings
-from ..human.validation.pipeline import evaluate, prepare
+from ..human.validation import evaluate, prepare
 from ..human.recordings.writers import write_mot, write_trc
 
 __all__ = ["MARKER_SETS", "STRATEGIES", "copy_trials", "cross_speed", "marker_sets", "toe_tip",
@@ -134,8 +134,7 @@ def treadmill(data: Path, tmp: Path, masses: dict) -> pd.DataFrame:
         if not belt.is_dir():
             copy_trials(data, belt, belt=travel)
         settings = LabSettings(treadmill={"belt_speed": speed})
-        notes: list[str] = []
-        prepared = prepare(belt, settings=settings, masses=masses, notes=notes)
+        prepared = prepare(belt, settings=settings, masses=masses)
         table = vertical(evaluate(prepared, STRATEGIES))
         speeds = [p.trial.belt_speed for p in prepared]
         for strategy in STRATEGIES:
