@@ -1,9 +1,14 @@
 """The package's layout: no import cycle anywhere in src/ (module-level and
 function-level imports alike), the experiment layer above the core, no runtime module
 importing the study code (:mod:`grfdist.studies`), the renamed seed
-strategy with its old name as an alias, and the default experiment as package data."""
+strategy with its old name as an alias, the default experiment as package data, and
+every exception class of the package derived from :class:`grfdist.GrfdistError`."""
 
 import ast
+import importlib
+import inspect
+import pkgutil
+import types
 import warnings
 from pathlib import Path
 
@@ -162,3 +167,83 @@ def test_the_default_experiment_ships_inside_the_package():
     repo_copy = SRC.parents[1] / "configs" / "default.yaml"
     if repo_copy.exists():  # a source checkout: the repository's file is the same one
         assert repo_copy.resolve() == DEFAULT_CONFIG.resolve()
+
+
+def _all_modules() -> list[types.ModuleType]:
+    """Every module of the package, imported (``__main__`` runs the command line: left out)."""
+    found = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the old module paths warn on import
+        for info in pkgutil.walk_packages(grfdist.__path__, f"{PACKAGE}."):
+            if info.name.rpartition(".")[2] != "__main__":
+                found.append(importlib.import_module(info.name))
+    return [grfdist, *found]
+
+
+def _exception_classes(modules) -> dict[str, type]:
+    """Exception classes defined in grfdist (by where they are defined), whichever
+    module they are found in."""
+    return {f"{obj.__module__}.{obj.__qualname__}": obj for module in modules
+            for obj in vars(module).values()
+            if inspect.isclass(obj) and issubclass(obj, BaseException)
+            and obj.__module__.split(".")[0] == PACKAGE}
+
+
+def _outside_the_base(modules) -> list[str]:
+    return sorted(name for name, cls in _exception_classes(modules).items()
+                  if not issubclass(cls, grfdist.GrfdistError))
+
+
+@pytest.fixture(scope="module")
+def all_modules():
+    return _all_modules()
+
+
+def test_every_grfdist_exception_derives_from_grfdist_error(all_modules):
+    classes = _exception_classes(all_modules)
+    assert len(classes) >= 20  # the walk reached the subpackages
+    assert "grfdist.motion.robot.RobotUnavailable" in classes
+    assert _outside_the_base(all_modules) == []
+
+
+def test_the_exception_check_sees_a_class_outside_the_base():
+    module = types.ModuleType("grfdist.somewhere")
+    exec("class Loose(ValueError):\n    pass\n"
+         "class Kept(grfdist.GrfdistError, ValueError):\n    pass\n",
+         {"__name__": "grfdist.somewhere", "grfdist": grfdist}, vars(module))
+    module.ValueError = ValueError  # a builtin seen through a module: not grfdist's
+    assert _outside_the_base([module]) == ["grfdist.somewhere.Loose"]
+
+
+def test_the_errors_keep_their_builtin_bases():
+    from grfdist import errors
+    assert issubclass(errors.ProblemError, ValueError)
+    assert issubclass(errors.RunError, RuntimeError)
+    assert issubclass(errors.RobotUnavailable, ImportError)
+    assert issubclass(errors.ContractViolation, AssertionError)
+    assert issubclass(errors.UnknownSolverError, errors.StrategyError)
+    for caught in (ValueError, grfdist.GrfdistError):  # an old except clause and the new one
+        with pytest.raises(caught, match="needs a grfdist Problem"):
+            grfdist.solve({}, "pseudo_inverse")
+
+
+def test_grfdist_errors_names_every_exception_class(all_modules):
+    from grfdist import errors
+    for qualified, cls in _exception_classes(all_modules).items():
+        assert getattr(errors, cls.__name__) is cls, qualified
+        assert cls.__name__ in dir(errors)
+    with pytest.raises(AttributeError, match="no attribute 'NoSuchError'"):
+        errors.NoSuchError
+
+
+def test_grfdist_errors_imports_nothing_at_import_time():
+    """``import grfdist.errors`` stays cheap: the module imports only the standard
+    library at its top level, the defining modules on first use of a name."""
+    tree = ast.parse((SRC / "errors.py").read_text())
+    imported = set()
+    for node in tree.body:
+        if isinstance(node, ast.Import):
+            imported |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            imported.add("." * node.level + (node.module or ""))
+    assert imported <= {"__future__", "importlib"}

@@ -9,6 +9,7 @@ from importlib.metadata import PackageNotFoundError, version
 
 from .sole import admissibility, cop_margin, equivalent_cop, friction_demand
 from .equilibrium import centroidal_residual, equilibrium_residual
+from .errors import GrfdistError
 from .problem import Problem, ProblemError
 from .registry import available_strategies, get_strategy, register, solve, strategy_class
 from .solution import Solution, Status
@@ -21,7 +22,7 @@ except PackageNotFoundError:  # running from a source tree without installation
     __version__ = "0.0.0+unknown"
 
 __all__ = [
-    "Problem", "ProblemError", "Result", "RunError", "Solution", "SolvedArrays", "Status", "Strategy", "StrategyError",
+    "GrfdistError", "Problem", "ProblemError", "Result", "RunError", "Solution", "SolvedArrays", "Status", "Strategy", "StrategyError",
     "admissibility", "available_strategies", "centroidal_residual", "cop_margin",
     "equilibrium_residual", "equivalent_cop",
     "friction_demand", "get_strategy", "register", "run_experiment", "solve", "strategy_class",

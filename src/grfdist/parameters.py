@@ -31,11 +31,13 @@ from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
+from .errors import GrfdistError
+
 __all__ = ["ParameterError", "ParameterRule", "check_arguments", "check_defaults", "check_value",
            "parameter_rules"]
 
 
-class ParameterError(ValueError):
+class ParameterError(GrfdistError, ValueError):
     """A parameter value breaks its rule (the message names the parameter)."""
 
 

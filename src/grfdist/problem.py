@@ -26,12 +26,13 @@ from typing import Sequence
 
 import numpy as np
 
+from .errors import GrfdistError
 from .rotations import contact_frames, is_horizontal, yaw_rotations
 
 __all__ = ["Problem", "ProblemError", "line_of_action_point", "support_mask"]
 
 
-class ProblemError(ValueError):
+class ProblemError(GrfdistError, ValueError):
     """Invalid problem data; the message names the field and, where it applies, the sample."""
 
 

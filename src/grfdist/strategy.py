@@ -39,6 +39,7 @@ from typing import Any, ClassVar, NamedTuple
 import numpy as np
 
 from .equilibrium import equilibrium_tolerance, reference_points, residual_about
+from .errors import GrfdistError
 from .least_norm import substitute_tilted_double_support
 from .parameters import ParameterError, check_arguments
 from .problem import Problem
@@ -51,7 +52,7 @@ __all__ = ["SolvedArrays", "Strategy", "StrategyError"]
 STATUS_CODES = np.array([s.value for s in Status])
 
 
-class StrategyError(ValueError):
+class StrategyError(GrfdistError, ValueError):
     """A strategy cannot be built or cannot run on a problem (the message says why)."""
 
 

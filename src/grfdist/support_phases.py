@@ -31,12 +31,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import GrfdistError
 from .problem import support_mask
 
 __all__ = ["DoubleSupportPhase", "ScheduleError", "SupportSchedule", "support_schedule"]
 
 
-class ScheduleError(ValueError):
+class ScheduleError(GrfdistError, ValueError):
     """Invalid support mask or time stamps (the message names the field and sample)."""
 
 

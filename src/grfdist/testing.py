@@ -38,6 +38,7 @@ import inspect
 import numpy as np
 
 from .equilibrium import equilibrium_residual, equilibrium_tolerance
+from .errors import GrfdistError
 from .parameters import ParameterError, check_defaults, parameter_rules
 from .problem import Problem
 from .solution import Solution, Status
@@ -52,7 +53,7 @@ ROUNDING_HEIGHT = 1e-9
 TILT = 0.3
 
 
-class ContractViolation(AssertionError):
+class ContractViolation(GrfdistError, AssertionError):
     """A strategy breaks a rule of the contract (the message names the strategy, the
     rule, the trajectory and the first sample concerned)."""
 

@@ -20,11 +20,13 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ValidationError
 
+from ..errors import GrfdistError
+
 __all__ = ["ConfigError", "RawConfig", "apply_overrides", "read_yaml", "read_yaml_lines", "set_dotted",
            "validate"]
 
 
-class ConfigError(ValueError):
+class ConfigError(GrfdistError, ValueError):
     """A configuration problem, in one line that names the file, key or value."""
 
 

@@ -9,13 +9,14 @@ from typing import Any
 
 import pandas as pd
 
+from ..errors import GrfdistError
 from ..problem import Problem
 from ..solution import Solution
 
 __all__ = ["Result", "RunError", "progress_bar"]
 
 
-class RunError(RuntimeError):
+class RunError(GrfdistError, RuntimeError):
     """An experiment could not run (one line that says which part failed and why)."""
 
 

@@ -30,13 +30,15 @@ from typing import NamedTuple, Sequence
 
 import numpy as np
 
+from ..errors import GrfdistError
+
 __all__ = ["FootstepPlan", "Phase", "PlanError", "centre_line", "footholds", "phases", "swing_group"]
 
 #: largest heading change per step [rad]; beyond it the inner foot would cross the outer one
 MAX_TURN = np.pi / 4
 
 
-class PlanError(ValueError):
+class PlanError(GrfdistError, ValueError):
     """Invalid footstep plan or walking parameter (the message names the field)."""
 
 

@@ -54,11 +54,12 @@ import pinocchio as pin
 from scipy.linalg.lapack import dgesv as _dgesv
 
 from .robot import RobotModel
+from ..errors import GrfdistError
 
 __all__ = ["IKError", "IKResult", "track"]
 
 
-class IKError(RuntimeError):
+class IKError(GrfdistError, RuntimeError):
     """The inverse kinematics did not reach its tolerance; the message names the sample."""
 
 

@@ -20,15 +20,17 @@ from typing import Sequence
 import numpy as np
 import pinocchio as pin
 
+from ..errors import GrfdistError
+
 __all__ = ["RobotModel", "RobotModelError", "RobotUnavailable", "load_talos", "load_urdf",
            "soles_on_ground", "talos_available"]
 
 
-class RobotModelError(ValueError):
+class RobotModelError(GrfdistError, ValueError):
     """Invalid robot description; the message names the frame, joint or field."""
 
 
-class RobotUnavailable(ImportError):
+class RobotUnavailable(GrfdistError, ImportError):
     """A robot description that needs an optional package which is not installed."""
 
 

@@ -52,6 +52,7 @@ from typing import Callable
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import GrfdistError
 from ..strategy import StrategyError
 
 __all__ = [
@@ -86,7 +87,7 @@ class UnknownSolverError(StrategyError):
     """The ``solver=`` name is not an installed backend (the message lists them)."""
 
 
-class SolverFailure(RuntimeError):
+class SolverFailure(GrfdistError, RuntimeError):
     """The solver gave no usable answer for one sample."""
 
 

@@ -55,6 +55,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ...errors import GrfdistError
+
 __all__ = ["FootGeometry", "FootGeometryError", "foot_geometry", "toe_tip_estimate"]
 
 #: foot width / foot length of adult feet, used when a metatarsal head is missing
@@ -79,7 +81,7 @@ FIFTH_MET_ANGLE = float(np.arcsin(WIDTH_TO_LENGTH / 2 / FIFTH_MET_FRACTION))
 FLAT_TOLERANCE = 0.010
 
 
-class FootGeometryError(ValueError):
+class FootGeometryError(GrfdistError, ValueError):
     """The markers do not define a foot; the message names the foot and markers."""
 
 

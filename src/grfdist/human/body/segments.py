@@ -104,6 +104,7 @@ from scipy.signal import butter, filtfilt
 
 from ..recordings.lab_frames import to_z_up
 from ..recordings.readers import MarkerData
+from ...errors import GrfdistError
 
 __all__ = ["BodyDemand", "BodyModel", "SegmentError", "TABLES", "body_demand", "body_model", "low_pass"]
 
@@ -147,7 +148,7 @@ SIDES = ("left", "right")
 LIMB_SEGMENTS = ("arm", "forearm", "hand", "thigh", "shank", "foot")
 
 
-class SegmentError(ValueError):
+class SegmentError(GrfdistError, ValueError):
     """Markers that do not define the body model; the message names the marker."""
 
 

@@ -27,10 +27,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from ...errors import GrfdistError
+
 __all__ = ["LeadEstimate", "SynchronyError", "estimate_lead"]
 
 
-class SynchronyError(ValueError):
+class SynchronyError(GrfdistError, ValueError):
     """No trustworthy lead: the message names the setting to change."""
 
 

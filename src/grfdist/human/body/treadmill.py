@@ -20,6 +20,7 @@ import warnings
 import numpy as np
 
 from ..recordings.settings import LabSettings
+from ...errors import GrfdistError
 
 __all__ = ["DirectionError", "FLAT_HEIGHT", "MIN_PELVIS_TRAVEL", "belt_shift", "resolve_walking",
            "stance_velocity"]
@@ -34,7 +35,7 @@ MIN_BELT_SPEED = 0.2
 _AXIS = {"+x": (1.0, 0.0), "-x": (-1.0, 0.0), "+y": (0.0, 1.0), "-y": (0.0, -1.0)}
 
 
-class DirectionError(ValueError):
+class DirectionError(GrfdistError, ValueError):
     """The markers do not tell the walking direction or the belt speed."""
 
 

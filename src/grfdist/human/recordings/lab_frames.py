@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...errors import GrfdistError
+
 __all__ = ["FrameError", "frame_matrix", "to_z_up"]
 
 _AXES = {"x": 0, "y": 1, "z": 2}
 
 
-class FrameError(ValueError):
+class FrameError(GrfdistError, ValueError):
     """Invalid frame specification."""
 
 

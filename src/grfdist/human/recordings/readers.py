@@ -15,13 +15,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ...errors import GrfdistError
+
 __all__ = ["MarkerData", "ReaderError", "read_external_loads", "read_mot", "read_trc"]
 
 #: trc length units and their size in metres
 UNIT_TO_METRES = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
 
 
-class ReaderError(ValueError):
+class ReaderError(GrfdistError, ValueError):
     """A file that cannot be read; the message names the file and what is wrong."""
 
 

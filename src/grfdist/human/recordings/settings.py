@@ -15,6 +15,7 @@ from dataclasses import dataclass, field, fields, replace
 from typing import Any, Mapping
 
 from ..body.events import EVENT_METHODS
+from ...errors import GrfdistError
 
 __all__ = ["BODY_SIDE_ROLES", "BODY_TRUNK_ROLES", "FootMarkers", "LabSettings", "PlateColumns",
            "SettingsError", "WALKING_DIRECTIONS"]
@@ -23,7 +24,7 @@ __all__ = ["BODY_SIDE_ROLES", "BODY_TRUNK_ROLES", "FootMarkers", "LabSettings", 
 WALKING_DIRECTIONS = ("auto", "+x", "-x", "+y", "-y")
 
 
-class SettingsError(ValueError):
+class SettingsError(GrfdistError, ValueError):
     """Invalid laboratory settings; the message names the field."""
 
 

@@ -39,6 +39,7 @@ from ..body.segments import body_demand, body_model
 from ..body.synchrony import estimate_lead
 from ..recordings.settings import LabSettings
 from .trial import FORCES_PATTERN, Trial, TrialError, forces_path, load_trial, trial_condition
+from ...errors import GrfdistError
 
 __all__ = ["CITATION", "SUMMARY_COLUMNS", "TOTAL_SUMMARY_COLUMNS", "Exclusion", "PreparedTrial",
            "TrialSpec", "ValidationError", "ValidationResult", "default_data_dir", "evaluate", "event_errors", "find_trials",
@@ -70,7 +71,7 @@ DEMANDS = ("plates", "markers")
 SUPPORT_LABELS = {"kinematic": "kinematic events", "plates": "plates (oracle)"}
 
 
-class ValidationError(ValueError):
+class ValidationError(GrfdistError, ValueError):
     """A validation that cannot run (no trial scored, a missing mass, a missing force
     file of a listed trial); the message names the file, trial and subject."""
 

@@ -57,6 +57,7 @@ from ..recordings.lab_frames import to_z_up
 from ..recordings.readers import MarkerData, read_external_loads, read_mot, read_trc
 from ..recordings.settings import LabSettings, PlateColumns
 from ..body.treadmill import DirectionError, belt_shift, resolve_walking
+from ...errors import GrfdistError
 
 __all__ = ["FORCES_PATTERN", "MarkerGap", "MeasuredFeet", "Trial", "TrialError", "WINDOW_CHOICES",
            "Window", "build_trial", "forces_path", "load_trial", "marker_gaps", "plate_columns"]
@@ -66,7 +67,7 @@ __all__ = ["FORCES_PATTERN", "MarkerGap", "MeasuredFeet", "Trial", "TrialError",
 FRICTION = 0.8
 
 
-class TrialError(ValueError):
+class TrialError(GrfdistError, ValueError):
     """A trial that cannot be turned into a Problem; the message says which part."""
 
 
