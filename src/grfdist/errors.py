@@ -36,6 +36,7 @@ WHERE = {
     "PlanError": "motion.footsteps",
     "ProblemError": "problem",
     "ReaderError": "human.recordings.readers",
+    "RegistryError": "plugins",
     "RobotModelError": "motion.robot",
     "RobotUnavailable": "motion.robot",
     "RunError": "experiment.results",
