@@ -36,6 +36,12 @@ Every backend is one :class:`SolverBackend` row of :data:`BACKENDS`, named by th
 A new backend is one more row (:func:`register_backend`); one that solves a dense QP
 ``min 1/2 z^T P z + q^T z, G z <= h`` only needs a :class:`DenseSession` subclass with
 its :meth:`~DenseSession.solve_qp`, the least-violation problem is built from it.
+Another package publishes its backends under the entry-point group ``grfdist.solvers``
+(:data:`ENTRY_POINT_GROUP`): each entry point names a :class:`SolverBackend`, or a
+module that registers its rows on import; they are loaded on the first
+:func:`installed_solvers` or :func:`resolve_solver` (a plug-in that fails to load is
+skipped with a warning). The table is kept by a :class:`grfdist.plugins.Registry`,
+:data:`SOLVERS`.
 
 Tolerances are set explicitly in every row's ``settings`` (the solver's own keywords);
 the data are scaled to O(1) (wrenches divided by the demand's normal force), so
@@ -45,6 +51,7 @@ absolute tolerances are relative to the body weight.
 from __future__ import annotations
 
 import importlib.util
+import types
 from dataclasses import dataclass, field
 from functools import lru_cache, partial
 from typing import Callable
@@ -53,6 +60,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import GrfdistError
+from ..plugins import Registry
 from ..strategy import StrategyError
 
 __all__ = [
@@ -60,8 +68,10 @@ __all__ = [
     "Backend",
     "DEFAULT_SOLVER",
     "DenseSession",
+    "ENTRY_POINT_GROUP",
     "KINDS",
     "SLACK_WEIGHT",
+    "SOLVERS",
     "Session",
     "SolverBackend",
     "SolverFailure",
@@ -114,8 +124,17 @@ class SolverBackend:
     parallel: bool = False
 
     def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise StrategyError(f"a backend's name must be a non-empty string, got {self.name!r}")
         if self.kind not in KINDS:
-            raise ValueError(f"backend {self.name!r}: kind must be one of {KINDS}, got {self.kind!r}")
+            raise StrategyError(f"backend {self.name!r}: kind must be one of {KINDS}, got {self.kind!r}")
+        for label in ("installed", "session"):
+            if not callable(getattr(self, label)):
+                raise StrategyError(f"backend {self.name!r}: {label} must be callable, "
+                                    f"got {getattr(self, label)!r}")
+        if not isinstance(self.settings, dict):
+            raise StrategyError(f"backend {self.name!r}: settings must be a dict of the solver's "
+                                f"keywords, got {type(self.settings).__name__}")
         if not self.solver:
             object.__setattr__(self, "solver", self.name)
 
@@ -147,38 +166,54 @@ class Backend:
 
 
 #: every backend by ``solver=`` name, in order of preference (the order of
-#: :func:`installed_solvers`)
+#: :func:`installed_solvers`); the built-in rows, without the plug-ins until the first
+#: :func:`installed_solvers` or :func:`resolve_solver`
 BACKENDS: dict[str, SolverBackend] = {}
+
+ENTRY_POINT_GROUP = "grfdist.solvers"
+
+
+def _register_loaded(obj) -> None:
+    if isinstance(obj, SolverBackend):
+        register_backend(obj)
+    elif not isinstance(obj, types.ModuleType):  # a module registered its rows on import
+        raise TypeError(f"an entry point of {ENTRY_POINT_GROUP} must name a SolverBackend or a "
+                        f"module, got {obj!r}")
+
+
+#: the registry of :data:`BACKENDS` (read through the module, so a replaced table is seen)
+SOLVERS: Registry[SolverBackend] = Registry(
+    "solver", group=ENTRY_POINT_GROUP, on_load=_register_loaded, error=UnknownSolverError,
+    duplicate_error=StrategyError, usable=lambda row: row.installed(),
+    missing="unknown or uninstalled", listed="installed", entries=lambda: BACKENDS)
 
 
 def register_backend(row: SolverBackend) -> SolverBackend:
     """Add ``row`` to :data:`BACKENDS` (a name already taken by another row is an error)."""
-    known = BACKENDS.get(row.name)
-    if known is not None and known is not row:
-        raise StrategyError(f"solver name {row.name!r} is already taken")
-    BACKENDS[row.name] = row
-    return row
+    if not isinstance(row, SolverBackend):
+        raise TypeError(f"only SolverBackend rows can be registered, got {row!r}")
+    return SOLVERS.register(row.name, row)
 
 
 def installed_solvers() -> list[str]:
     """Names accepted by ``solver=`` here: the installed rows of :data:`BACKENDS`."""
-    return [name for name, row in BACKENDS.items() if row.installed()]
+    return SOLVERS.names(usable_only=True)
 
 
 def resolve_solver(spec: str) -> Backend:
-    """The backend of ``spec``; an unknown or uninstalled name lists the installed ones."""
+    """The backend of ``spec``; an unknown or uninstalled name lists the installed ones
+    (and the closest of them, for a name no row has)."""
     text = str(spec).strip().lower()
     name, _, workers = text.partition(":")
-    if text in BACKENDS:
+    if text in SOLVERS:
         name, workers = text, ""
-    row = BACKENDS.get(name)
+    row = SOLVERS.get(name)
     if row is not None and row.installed():
         if not workers:
             return Backend(row)
         if row.parallel and workers.isdigit() and int(workers) >= 1:
             return Backend(row, int(workers))
-    raise UnknownSolverError(f"unknown or uninstalled solver {spec!r}; installed solvers: "
-                             f"{', '.join(installed_solvers())}")
+    raise SOLVERS.unknown(spec, hint=row is None)
 
 
 def importable(module: str) -> Callable[[], bool]:
