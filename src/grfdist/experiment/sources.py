@@ -12,13 +12,14 @@ registers its sources on import; :func:`load_motion_source_plugins` loads them w
 config's ``motion`` section is the union of the registered sources told apart by
 ``source`` (:func:`motion_config_type`); callbacks given to :func:`on_new_source` are
 told of every registration, so the config model can be rebuilt with the new member.
+The table is kept by a :class:`grfdist.plugins.Registry`, :data:`SOURCES` (its
+errors are :class:`~grfdist.experiment.loading.ConfigError`).
 """
 
 from __future__ import annotations
 
 import typing
-import warnings
-from importlib import metadata
+from importlib import metadata  # noqa: F401 - the module SOURCES reads its entry points from
 from typing import Annotated, Callable, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, PositiveFloat
@@ -27,15 +28,29 @@ from ..motion.biped_model import BipedParameters
 from ..motion.footsteps import FootstepPlan
 from ..motion.quadruped import TROT_PLAN
 from ..motion.springs import FootSpring
+from ..plugins import Registry
 from ..problem import Problem
+from .loading import ConfigError
 
 __all__ = ["ContactsConfig", "ENTRY_POINT_GROUP", "GeneratorMotion", "HandOnWallMotion", "MotionSource",
-           "MultibodyMotion", "QuadrupedMotion", "RobotConfig", "SlopeMotion", "StairsMotion", "load_motion_source_plugins", "motion_config_type",
+           "MultibodyMotion", "QuadrupedMotion", "RobotConfig", "SOURCES", "SlopeMotion", "StairsMotion", "load_motion_source_plugins", "motion_config_type",
            "motion_sources", "on_new_source", "register_motion_source", "source_name"]
 
 ENTRY_POINT_GROUP = "grfdist.motion_sources"
 
 _SOURCES: dict[str, type[BaseModel]] = {}
+
+
+def _register_loaded(obj) -> None:
+    if isinstance(obj, type):  # else a module that registered its sources on import
+        register_motion_source(obj)
+
+
+#: the registry of the sources; its entry points are loaded by
+#: :func:`load_motion_source_plugins` (when :mod:`grfdist.experiment` is imported)
+SOURCES: Registry[type[BaseModel]] = Registry(
+    "motion source", group=ENTRY_POINT_GROUP, on_load=_register_loaded, error=ConfigError,
+    entries=_SOURCES)
 _listeners: list[Callable[[], None]] = []
 
 
@@ -57,13 +72,9 @@ def register_motion_source(cls):
     name = source_name(cls)
     if not callable(getattr(cls, "build", None)):
         raise TypeError(f"motion source {cls.__name__} has no build(robot, contacts) method")
-    known = _SOURCES.get(name)
-    if known is cls:
+    if _SOURCES.get(name) is cls:
         return cls
-    if known is not None:
-        raise ValueError(f"motion source {name!r} is already taken by "
-                         f"{known.__module__}.{known.__qualname__}")
-    _SOURCES[name] = cls
+    SOURCES.register(name, cls)
     for callback in _listeners:
         callback()
     return cls
@@ -88,14 +99,7 @@ def on_new_source(callback: Callable[[], None]) -> None:
 def load_motion_source_plugins() -> None:
     """Register the sources published under :data:`ENTRY_POINT_GROUP`; a plug-in that
     fails to load or is not a valid source is skipped with a warning."""
-    for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
-        try:
-            obj = ep.load()
-            if isinstance(obj, type):  # else a module that registered its sources on import
-                register_motion_source(obj)
-        except Exception as exc:  # noqa: BLE001 - a broken plug-in must not break grfdist
-            warnings.warn(f"could not load motion source plug-in {ep.name!r} ({ep.value}): {exc}",
-                          stacklevel=2)
+    SOURCES.load_entry_points()
 
 
 class Strict(BaseModel):
