@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import functools
 import inspect
+import reprlib
 import time
 from abc import ABC, abstractmethod
 from typing import Any, ClassVar, NamedTuple
@@ -42,7 +43,7 @@ from .equilibrium import equilibrium_tolerance, reference_points, residual_about
 from .errors import GrfdistError
 from .least_norm import substitute_tilted_double_support
 from .parameters import ParameterError, check_arguments
-from .problem import Problem
+from .problem import Problem, ProblemError
 from .sole import equivalent_cop, normal_force, sole_normals
 from .solution import Solution, Status
 
@@ -122,6 +123,10 @@ class Strategy(ABC):
         """Solve every sample of ``problem`` and return a :class:`Solution` held to the
         contract of the module docstring. ``solve_seconds`` covers the strategy and the
         contract checks."""
+        if not isinstance(problem, Problem):
+            raise ProblemError(f"{type(self).__name__}.solve() needs a grfdist Problem "
+                               f"(Problem.from_arrays or Problem.from_wrench), got "
+                               f"{type(problem).__name__} {reprlib.repr(problem)}")
         if not self.supports(problem.n_contacts):
             raise StrategyError(
                 f"strategy {self.name!r} handles at most {self.max_contacts} contacts, "
