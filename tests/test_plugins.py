@@ -116,6 +116,16 @@ def test_entry_points_load_on_first_use_broken_plug_ins_warn(monkeypatch, plugin
     assert loaded == [Thing]  # once
 
 
+def test_a_plug_in_taking_a_built_in_name_is_the_one_refused(monkeypatch, plugin_module):
+    plugin_module.Impostor = Other
+    _entry_points(monkeypatch, "fruit.plugins", ("impostor", "fake_grfdist_plugin:Impostor"),
+                  ("own", "grfdist.plugins:Registry"))  # listed after the plug-in
+    fruit = Registry("fruit", group="fruit.plugins", error=KeyError,
+                     on_load=lambda obj: fruit.register("apple", obj))
+    with pytest.warns(UserWarning, match=r"plug-in 'impostor'.*'apple' is already taken by grfdist"):
+        assert fruit.lookup("apple") is Registry
+
+
 def test_a_broken_built_in_plug_in_raises(monkeypatch):
     _entry_points(monkeypatch, "fruit.plugins", ("gone", "grfdist.no_such_module:Thing"))
     fruit = Registry("fruit", group="fruit.plugins")

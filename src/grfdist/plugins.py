@@ -41,6 +41,11 @@ def _describe(obj: Any) -> str:
     return f"another {type(obj).__name__}"
 
 
+def _built_in(ep: metadata.EntryPoint) -> bool:
+    """Whether ``ep`` points into grfdist itself."""
+    return ep.value.startswith("grfdist.")
+
+
 class Registry(Generic[T]):
     """Objects of one kind of plug-in by name.
 
@@ -113,13 +118,14 @@ class Registry(Generic[T]):
         self.loaded = True
         if self.group is None:
             return
-        for ep in self.entry_points():
+        # the built-ins first: a plug-in taking a built-in's name is then the one refused
+        for ep in sorted(self.entry_points(), key=lambda ep: not _built_in(ep)):
             try:
                 obj = ep.load()
                 if self.on_load is not None:
                     self.on_load(obj)
             except Exception as exc:
-                if ep.value.startswith("grfdist."):  # a built-in: a broken install, say so
+                if _built_in(ep):  # a broken install: say so
                     raise
                 warnings.warn(f"could not load {self.kind} plug-in {ep.name!r} ({ep.value}): {exc}",
                               stacklevel=3)

@@ -111,7 +111,11 @@ class SolverBackend:
     ``solver``: the underlying solver's own name (default: ``name``); ``settings``: its
     keywords (tolerances); ``sparse`` / ``warm_start``: for qpsolvers, pass scipy.sparse
     matrices / the previous sample's answer; ``parallel``: ``name:<k>`` runs the
-    trajectory's chunks on ``k`` processes."""
+    trajectory's chunks on ``k`` processes.
+
+    A dataclass checked by hand rather than a pydantic model: every QP strategy imports
+    this module, and pydantic (imported by nothing else on that path) would about double
+    its import time."""
 
     name: str
     kind: str
