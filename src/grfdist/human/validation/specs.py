@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from ...errors import GrfdistError
 from .trial import FORCES_PATTERN, forces_path
 
 __all__ = ["CITATION", "Exclusion", "TrialSpec", "ValidationError", "body_mass", "default_data_dir",
@@ -25,7 +26,7 @@ CITATION = ("Schreiber C. & Moissenet F. (2019). A multimodal dataset of human g
             "different walking speeds established on injury-free adult participants. "
             "Scientific Data 6:111, doi:10.1038/s41597-019-0124-4.")
 
-class ValidationError(ValueError):
+class ValidationError(GrfdistError, ValueError):
     """A validation that cannot run (no trial scored, a missing mass, a missing force
     file of a listed trial); the message names the file, trial and subject."""
 
