@@ -31,7 +31,7 @@ def test_overrides_are_typed_and_dotted():
     (["contact.friction=0.5"], r"unknown key 'contact'; did you mean 'contacts'\?"),
     (["contacts.friction=-1"], r"contacts.friction: Input should be greater than 0 \(got -1\)"),
     (["motion.support_from=spring"], r"motion.support_from: Input should be 'timing' or 'springs'"),
-    (["motion.plan.step_width=-0.1"], r"motion.plan: Value error, step_width must be positive"),
+    (["motion.plan.step_width=-0.1"], r"motion.plan.step_width: Input should be greater than 0 \(got -0.1\)"),
     (["motion.source=walker"], r"motion: Input tag 'walker'"),
     (["strategies=[{name: min_nrm}]"], r"unknown strategy 'min_nrm' \(did you mean 'min_norm'\?\); known strategies: .*zielinska_trojnacki"),
     (["strategies=[{name: pseudo_inverse, params: {weight: 1}}]"], r"no parameter 'weight'"),

@@ -24,11 +24,12 @@ by a transfer (``double_support``), and standing still again (``final_standing``
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from numbers import Real
-from typing import NamedTuple, Sequence
+from typing import Literal, NamedTuple, Sequence
 
 import numpy as np
+from pydantic import Field
+
+from ._params import Finite, Integer, parameters
 
 __all__ = ["FootstepPlan", "Phase", "PlanError", "centre_line", "footholds", "phases", "swing_group"]
 
@@ -40,7 +41,7 @@ class PlanError(ValueError):
     """Invalid footstep plan or walking parameter (the message names the field)."""
 
 
-@dataclass(frozen=True)
+@parameters(PlanError)
 class FootstepPlan:
     """Footstep plan of a walk on flat ground.
 
@@ -58,39 +59,22 @@ class FootstepPlan:
     short) the ZMP makes an excursion at the start: keep ``initial_standing`` near the
     preview time for a tall body (the human gait: 0.23 m excursion with 0.5 s, none
     beyond the 7 mm walking error with 1.6 s).
+    Bad values raise :class:`PlanError` naming the field (``FootstepPlan.step_width
+    must be positive, got -0.1``); in a config they name the dotted key.
     The defaults are those of the small biped (:data:`grfdist.motion.lipm.SMALL_BIPED`).
     """
 
-    n_steps: int = 8
-    step_length: float = 0.05
-    step_width: float = 0.08
-    turn: float = 0.0
-    single_support: float = 0.6
-    double_support: float = 0.2
-    step_height: float = 0.02
-    first_swing: str = "R"
-    initial_standing: float = 1.0
-    final_standing: float = 1.0
-
-    def __post_init__(self):
-        if isinstance(self.n_steps, bool) or not isinstance(self.n_steps, (int, np.integer)) \
-                or self.n_steps < 1:
-            raise PlanError(f"n_steps must be an integer >= 1, got {self.n_steps!r}")
-        for name in ("step_length", "step_width", "turn", "single_support", "double_support",
-                     "step_height", "initial_standing", "final_standing"):
-            value = getattr(self, name)
-            if not isinstance(value, Real) or isinstance(value, bool) or not np.isfinite(value):
-                raise PlanError(f"{name} must be a finite number, got {value!r}")
-        for name in ("step_width", "single_support", "double_support", "step_height"):
-            if getattr(self, name) <= 0:
-                raise PlanError(f"{name} must be positive, got {getattr(self, name)}")
-        for name in ("initial_standing", "final_standing"):
-            if getattr(self, name) < 0:
-                raise PlanError(f"{name} must be >= 0 s, got {getattr(self, name)}")
-        if abs(self.turn) > MAX_TURN:
-            raise PlanError(f"turn must be within +-pi/4 rad per step, got {self.turn}")
-        if self.first_swing not in ("L", "R"):
-            raise PlanError(f"first_swing must be 'L' or 'R', got {self.first_swing!r}")
+    n_steps: Integer = Field(8, ge=1, description="steps, the last one closing the feet together")
+    step_length: Finite = Field(0.05, description="m, forward (negative: backwards)")
+    step_width: Finite = Field(0.08, gt=0, description="m, between the left and right feet")
+    turn: Finite = Field(0.0, ge=-MAX_TURN, le=MAX_TURN,
+                         description="rad per step, positive to the left, |turn| <= pi/4")
+    single_support: Finite = Field(0.6, gt=0, description="s, one swing")
+    double_support: Finite = Field(0.2, gt=0, description="s, one transfer")
+    step_height: Finite = Field(0.02, gt=0, description="m, swing-foot apex")
+    first_swing: Literal["R", "L"] = Field("R", description="side of the first swinging foot")
+    initial_standing: Finite = Field(1.0, ge=0, description="s, standing still at the start")
+    final_standing: Finite = Field(1.0, ge=0, description="s, standing still at the end")
 
     @property
     def duration(self) -> float:
