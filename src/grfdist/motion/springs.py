@@ -27,40 +27,38 @@ pressed by the extending spring, until ``z = h_max - h_min`` (the spring's strok
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
+from pydantic import Field, model_validator
+
+from ._params import Finite, parameters
 
 __all__ = ["FootSpring"]
 
 
-@dataclass(frozen=True)
+@parameters(ValueError)
 class FootSpring:
-    """Foot spring of eq. (15): ``stiffness`` k_s [N/m], ``h_min``/``h_max`` [m],
-    ``lower_foot_mass`` m_6 [kg] (not given in the paper: 0 by default),
-    ``min_support_force`` R_min [N] (None: ``k_s (h_max - h_min)``, the paper's rule),
-    ``gravity`` g [m/s^2]."""
+    """Foot spring of eq. (15): ``stiffness`` k_s [N/m], ``h_min``/``h_max`` [m]
+    (``h_min < h_max``), ``lower_foot_mass`` m_6 [kg] (not given in the paper: 0 by
+    default), ``min_support_force`` R_min [N] in ``(0, k_s (h_max - h_min)]`` (None:
+    ``k_s (h_max - h_min)``, the paper's rule), ``gravity`` g [m/s^2]. Bad values raise
+    ValueError naming the field."""
 
-    stiffness: float = 300.0
-    h_min: float = 0.039
-    h_max: float = 0.049
-    lower_foot_mass: float = 0.0
-    min_support_force: float | None = None
-    gravity: float = 9.81
+    stiffness: Finite = Field(300.0, gt=0, description="N/m, k_s")
+    h_min: Finite = Field(0.039, gt=0, description="m, spring length at the rigid stop")
+    h_max: Finite = Field(0.049, gt=0, description="m, spring length unloaded")
+    lower_foot_mass: Finite = Field(0.0, ge=0, description="kg, m_6")
+    min_support_force: Finite | None = Field(
+        None, gt=0, description="N, R_min (None: k_s (h_max - h_min))")
+    gravity: Finite = Field(9.81, gt=0, description="m/s^2")
 
-    def __post_init__(self):
-        for name in ("stiffness", "h_min", "h_max", "gravity"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"FootSpring.{name} must be positive and finite, got {value}")
+    @model_validator(mode="after")
+    def _stroke_and_threshold(self):
         if not self.h_max > self.h_min:
             raise ValueError(f"FootSpring.h_max ({self.h_max} m) must exceed h_min ({self.h_min} m)")
-        if not (np.isfinite(self.lower_foot_mass) and self.lower_foot_mass >= 0):
-            raise ValueError(f"FootSpring.lower_foot_mass must be >= 0 kg, got {self.lower_foot_mass}")
-        if self.min_support_force is not None and not (
-                np.isfinite(self.min_support_force) and 0 < self.min_support_force <= self.stop_force):
+        if self.min_support_force is not None and not self.min_support_force <= self.stop_force:
             raise ValueError(f"FootSpring.min_support_force must be in (0, {self.stop_force}] N "
                              f"(the spring force at the stop), got {self.min_support_force}")
+        return self
 
     @property
     def stroke(self) -> float:
