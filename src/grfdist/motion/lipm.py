@@ -43,11 +43,10 @@ largest ``|p - p_ref|`` over samples and the x, y axes [m] (measured with the de
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
-from numbers import Real
-
 import numpy as np
+from pydantic import Field, model_validator
 
+from ._params import Finite, parameters
 from .footsteps import FootstepPlan, PlanError
 from .gait import Gait
 from .preview_gait import preview_gait
@@ -57,34 +56,32 @@ __all__ = ["HUMAN", "HUMAN_PLAN", "PointMassBiped", "SMALL_BIPED", "SMALL_BIPED_
            "human_walk", "lipm_walk"]
 
 
-@dataclass(frozen=True)
+@parameters(PlanError)
 class PointMassBiped:
     """Body parameters of a point-mass biped for the LIPM generator (not a multibody model).
 
     ``mass`` [kg]; ``com_height`` z_c [m] of the CoM above the ground (constant);
     ``sole_half_length``/``sole_half_width`` [m] rectangular soles; ``friction``
     coefficient; ``ankle_height`` [m] ankle above the sole centre (the paper's h_0);
-    ``zmp_travel`` [m] length of the ZMP's path through a stance sole in single support.
+    ``zmp_travel`` [m] length of the ZMP's path through a stance sole in single support,
+    ``0 <= zmp_travel < 2 sole_half_length``. Bad values raise :class:`PlanError`
+    naming the field.
     """
 
-    mass: float
-    com_height: float
-    sole_half_length: float
-    sole_half_width: float
-    friction: float
-    ankle_height: float
-    zmp_travel: float
+    mass: Finite = Field(gt=0, description="kg")
+    com_height: Finite = Field(gt=0, description="m, z_c above the ground")
+    sole_half_length: Finite = Field(gt=0, description="m, along the sole")
+    sole_half_width: Finite = Field(gt=0, description="m, across the sole")
+    friction: Finite = Field(gt=0, description="Coulomb coefficient")
+    ankle_height: Finite = Field(description="m, ankle above the sole centre (h_0)")
+    zmp_travel: Finite = Field(ge=0, description="m, ZMP path through a stance sole")
 
-    def __post_init__(self):
-        for name, value in asdict(self).items():
-            if not (isinstance(value, Real) and not isinstance(value, bool) and np.isfinite(value)):
-                raise PlanError(f"PointMassBiped.{name} must be a finite number, got {value!r}")
-        for name in ("mass", "com_height", "sole_half_length", "sole_half_width", "friction"):
-            if getattr(self, name) <= 0:
-                raise PlanError(f"PointMassBiped.{name} must be positive, got {getattr(self, name)}")
-        if not 0 <= self.zmp_travel < 2 * self.sole_half_length:
+    @model_validator(mode="after")
+    def _travel_within_the_sole(self):
+        if not self.zmp_travel < 2 * self.sole_half_length:
             raise PlanError(f"PointMassBiped.zmp_travel must be in [0, sole length = "
                             f"{2 * self.sole_half_length}) m, got {self.zmp_travel}")
+        return self
 
     def contact(self) -> dict:
         """Keyword arguments of :meth:`Gait.to_problem` for this biped's feet."""

@@ -19,11 +19,10 @@ biped-only and refuse this gait.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
-from numbers import Real
-
 import numpy as np
+from pydantic import Field
 
+from ._params import Finite, parameters
 from .footsteps import FootstepPlan, PlanError
 from .gait import Gait
 from .preview_gait import preview_gait
@@ -34,23 +33,18 @@ __all__ = ["QUADRUPED", "QUADRUPED_NAMES", "Quadruped", "TROT_PLAN", "trot"]
 QUADRUPED_NAMES = ("LF", "RF", "LH", "RH")
 
 
-@dataclass(frozen=True)
+@parameters(PlanError)
 class Quadruped:
     """Body parameters of a quadruped: ``mass`` [kg], ``com_height`` [m] (constant),
     ``stance_length`` [m] distance from the hind to the front feet, ``foot_half_size``
-    [m] half side of the square foot pads, ``friction`` coefficient."""
+    [m] half side of the square foot pads, ``friction`` coefficient; all positive and
+    finite (else :class:`PlanError` naming the field)."""
 
-    mass: float
-    com_height: float
-    stance_length: float
-    foot_half_size: float
-    friction: float
-
-    def __post_init__(self):
-        for name, value in asdict(self).items():
-            number = isinstance(value, Real) and not isinstance(value, bool)
-            if not (number and np.isfinite(value) and value > 0):
-                raise PlanError(f"Quadruped.{name} must be positive and finite, got {value!r}")
+    mass: Finite = Field(gt=0, description="kg")
+    com_height: Finite = Field(gt=0, description="m, constant")
+    stance_length: Finite = Field(gt=0, description="m, hind to front feet")
+    foot_half_size: Finite = Field(gt=0, description="m, half side of a square pad")
+    friction: Finite = Field(gt=0, description="Coulomb coefficient")
 
     def contact(self) -> dict:
         """Keyword arguments of :meth:`Gait.to_problem` for the four foot pads (point-like
