@@ -32,11 +32,14 @@ when standing with straight legs.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, fields
+from typing import Annotated
 
 import numpy as np
 import pinocchio as pin
+from pydantic import BeforeValidator, Field
 
+from ._params import Finite, parameters
 from .robot import RobotModel, RobotModelError, soles_on_ground
 
 __all__ = ["BipedParameters", "build_biped", "LEG_JOINTS"]
@@ -45,49 +48,48 @@ LEG_JOINTS = ("hip_yaw", "hip_roll", "hip_pitch", "knee", "ankle_pitch", "ankle_
 _SIDES = (("left", 1.0), ("right", -1.0))
 
 
-@dataclass(frozen=True)
+Length = Annotated[Finite, Field(gt=0)]
+
+
+def _three_lengths(value):
+    if isinstance(value, (str, bytes)) or not hasattr(value, "__len__") or len(value) != 3:
+        raise ValueError("must be 3 lengths (x, y, z) in m")
+    return tuple(value)
+
+
+#: a box size (x depth, y width, z height) [m], three positive lengths
+BoxSize = Annotated[tuple[Length, Length, Length], BeforeValidator(_three_lengths)]
+
+
+@parameters(RobotModelError)
 class BipedParameters:
     """Dimensions [m], masses [kg] and the standing posture [rad] of the parametric biped.
 
     Box sizes are (x depth, y width, z height) [m]; the thigh and shank boxes are
     ``limb_section`` x ``limb_section`` x their length. ``knee_bend`` is the knee
-    angle of the reference (standing) configuration, with hip and ankle pitch at
-    ``-knee_bend / 2`` so that the soles stay flat.
+    angle of the reference (standing) configuration, in [0, pi) rad, with hip and
+    ankle pitch at ``-knee_bend / 2`` so that the soles stay flat. Masses and lengths
+    are positive, ``trunk_com_height`` and ``sole_forward_offset`` any finite number;
+    bad values raise :class:`~grfdist.motion.robot.RobotModelError` naming the field.
     """
 
-    trunk_mass: float = 1.6
-    trunk_size: tuple[float, float, float] = (0.08, 0.14, 0.20)
-    trunk_com_height: float = 0.10
-    hip_half_width: float = 0.045
-    hip_mass: float = 0.15
-    hip_size: tuple[float, float, float] = (0.05, 0.04, 0.05)
-    thigh_length: float = 0.12
-    thigh_mass: float = 0.35
-    shank_length: float = 0.12
-    shank_mass: float = 0.25
-    limb_section: float = 0.04
-    ankle_height: float = 0.045
-    foot_mass: float = 0.15
-    foot_length: float = 0.16
-    foot_width: float = 0.08
-    sole_forward_offset: float = 0.0
-    knee_bend: float = 0.6
-
-    def __post_init__(self):
-        for f in fields(self):
-            value = getattr(self, f.name)
-            values = value if isinstance(value, tuple) else (value,)
-            if f.name in ("trunk_size", "hip_size") and len(values) != 3:
-                raise RobotModelError(f"BipedParameters.{f.name} must be 3 lengths (x, y, z) in m, "
-                                      f"got {value!r}")
-            if not all(np.isfinite(v) for v in values):
-                raise RobotModelError(f"BipedParameters.{f.name} must be finite, got {value!r}")
-            if f.name in ("sole_forward_offset", "trunk_com_height", "knee_bend"):
-                continue
-            if not all(v > 0 for v in values):
-                raise RobotModelError(f"BipedParameters.{f.name} must be positive, got {value!r}")
-        if not 0.0 <= self.knee_bend < np.pi:
-            raise RobotModelError(f"BipedParameters.knee_bend must be in [0, pi) rad, got {self.knee_bend}")
+    trunk_mass: Finite = Field(1.6, gt=0, description="kg")
+    trunk_size: BoxSize = Field((0.08, 0.14, 0.20), description="m, box (x, y, z)")
+    trunk_com_height: Finite = Field(0.10, description="m, trunk CoM above the pelvis centre")
+    hip_half_width: Finite = Field(0.045, gt=0, description="m, pelvis centre to a hip joint")
+    hip_mass: Finite = Field(0.15, gt=0, description="kg")
+    hip_size: BoxSize = Field((0.05, 0.04, 0.05), description="m, box (x, y, z)")
+    thigh_length: Finite = Field(0.12, gt=0, description="m, hip to knee")
+    thigh_mass: Finite = Field(0.35, gt=0, description="kg")
+    shank_length: Finite = Field(0.12, gt=0, description="m, knee to ankle")
+    shank_mass: Finite = Field(0.25, gt=0, description="kg")
+    limb_section: Finite = Field(0.04, gt=0, description="m, side of the thigh and shank boxes")
+    ankle_height: Finite = Field(0.045, gt=0, description="m, ankle above the sole centre")
+    foot_mass: Finite = Field(0.15, gt=0, description="kg")
+    foot_length: Finite = Field(0.16, gt=0, description="m")
+    foot_width: Finite = Field(0.08, gt=0, description="m")
+    sole_forward_offset: Finite = Field(0.0, description="m, sole centre ahead of the ankle")
+    knee_bend: Finite = Field(0.6, ge=0, lt=np.pi, description="rad, knee angle standing, [0, pi)")
 
     @classmethod
     def from_dict(cls, values: dict) -> "BipedParameters":
