@@ -13,12 +13,14 @@ optional ``example-robot-data`` package (extra ``robots``).
 from __future__ import annotations
 
 import importlib.metadata
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 import pinocchio as pin
+from pydantic import Field, model_validator
+
+from ._params import FloatArray, parameters
 
 __all__ = ["RobotModel", "RobotModelError", "RobotUnavailable", "load_talos", "load_urdf",
            "soles_on_ground", "talos_available"]
@@ -32,25 +34,32 @@ class RobotUnavailable(ImportError):
     """A robot description that needs an optional package which is not installed."""
 
 
-@dataclass(frozen=True, eq=False)
+@parameters(RobotModelError, eq=False)
 class RobotModel:
     """A pinocchio model with a free-flyer root joint and its tracking frames.
 
     ``foot_frames[k]`` is the sole-centre frame of contact ``names[k]``;
     ``trunk_frame`` is the frame kept upright (yaw = walking heading) by the inverse
     kinematics; ``q_reference`` (nq,) is a standing configuration with the soles on
-    z = 0, used to start the inverse kinematics and as the posture of redundant joints.
+    z = 0, used to start the inverse kinematics and as the posture of redundant joints
+    (stored as a read-only float array). A model without a free-flyer root, a frame it
+    does not have, names that are not one per foot frame or a ``q_reference`` of the
+    wrong size raise :class:`RobotModelError` naming the frame or field.
     """
 
-    model: pin.Model
-    foot_frames: tuple[str, ...]
-    names: tuple[str, ...]
-    trunk_frame: str
-    q_reference: np.ndarray
-    label: str = "robot"
+    model: Any = Field(description="pinocchio.Model with a free-flyer root joint")
+    foot_frames: tuple[str, ...] = Field(description="sole-centre frames, in contact order")
+    names: tuple[str, ...] = Field(description="contact names, one per foot frame")
+    trunk_frame: str = Field(description="frame held upright by the inverse kinematics")
+    q_reference: FloatArray = Field(description="(nq,) standing configuration, soles on z = 0")
+    label: str = Field("robot", description="name used in messages")
 
-    def __post_init__(self):
+    @model_validator(mode="after")
+    def _frames_and_configuration(self):
         model = self.model
+        if not isinstance(model, pin.Model):
+            raise RobotModelError(f"{self.label}: model must be a pinocchio.Model, "
+                                  f"got {type(model).__name__}")
         if model.njoints < 2 or model.joints[1].shortname() != "JointModelFreeFlyer":
             raise RobotModelError(f"{self.label}: the first joint must be a free-flyer "
                                   "(build the model with pin.JointModelFreeFlyer())")
@@ -63,12 +72,11 @@ class RobotModel:
         if len(self.names) != len(self.foot_frames) or len(set(self.names)) != len(self.names):
             raise RobotModelError(f"{self.label}: names {self.names} must be distinct, one per "
                                   f"foot frame {self.foot_frames}")
-        q = np.array(self.q_reference, dtype=float)
+        q = self.q_reference
         if q.shape != (model.nq,) or not np.isfinite(q).all():
             raise RobotModelError(f"{self.label}: q_reference must be {model.nq} finite numbers, "
                                   f"got shape {q.shape}")
-        q.setflags(write=False)
-        object.__setattr__(self, "q_reference", q)
+        return self
 
     @property
     def mass(self) -> float:
