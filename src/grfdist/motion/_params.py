@@ -15,6 +15,7 @@ array-like, stored as a read-only float array).
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from numbers import Integral, Real
 from typing import Annotated
@@ -26,7 +27,7 @@ from pydantic.dataclasses import dataclass as pydantic_dataclass
 __all__ = ["Finite", "FloatArray", "Integer", "parameters"]
 
 #: pydantic errors that are a wrong call rather than a wrong value (Python's TypeError)
-_SIGNATURE_ERRORS = {"missing_argument", "unexpected_keyword_argument", "unexpected_positional_argument",
+_SIGNATURE_ERRORS = {"missing", "missing_argument", "unexpected_keyword_argument", "unexpected_positional_argument",
                      "multiple_argument_values", "missing_keyword_only_argument",
                      "missing_positional_only_argument"}
 
@@ -63,6 +64,9 @@ FloatArray = Annotated[np.ndarray, PlainValidator(_float_array)]
 def _message(err: dict) -> str:
     msg = err["msg"]
     ctx = err.get("ctx") or {}
+    got = err.get("input")
+    if isinstance(got, float) and not np.isfinite(got):  # nan fails a bound before finiteness
+        return "must be a finite number"
     if err["type"] == "greater_than" and ctx.get("gt") == 0:
         return "must be positive"
     if err["type"] == "greater_than_equal" and ctx.get("ge") == 0:
@@ -74,23 +78,30 @@ def _message(err: dict) -> str:
     return msg[:1].lower() + msg[1:]
 
 
-def _one_line(name: str, exc: ValidationError) -> str:
-    """``Class.field <what is wrong>, got <value>`` for the first error of ``exc``."""
-    errors = exc.errors()
+def _field_path(cls, loc: tuple) -> str:
+    """Dotted field of an error location; positional arguments by their field name."""
+    names = [f.name for f in dataclasses.fields(cls)]
+    parts = [names[part] if i == 0 and isinstance(part, int) and part < len(names) else part
+             for i, part in enumerate(loc)]
+    return ".".join(str(part) for part in parts)
+
+
+def _one_line(cls, errors: list) -> str:
+    """``Class.field <what is wrong>, got <value>`` for the first of ``errors``."""
     err = errors[0]
-    field = ".".join(str(part) for part in err["loc"])
-    where = f"{name}.{field}" if field else name
+    field = _field_path(cls, err["loc"])
+    where = f"{cls.__name__}.{field}" if field else cls.__name__
     got = f", got {err['input']!r}" if field and "input" in err else ""
     more = f" (+{len(errors) - 1} more)" if len(errors) > 1 else ""
     return f"{where} {_message(err)}{got}{more}"
 
 
-def parameters(error: type[ValueError], *, eq: bool = True, arbitrary_types: bool = False):
+def parameters(error: type[ValueError], *, eq: bool = True):
     """Class decorator: a frozen pydantic dataclass (unknown keys forbidden) whose
     direct construction raises ``error`` (a ValueError subclass) instead of pydantic's
     ValidationError; a wrong call (a missing or unknown argument) is a TypeError as
     for any Python function."""
-    config = ConfigDict(extra="forbid", arbitrary_types_allowed=arbitrary_types)
+    config = ConfigDict(extra="forbid")
 
     def decorate(cls):
         cls = pydantic_dataclass(frozen=True, eq=eq, config=config)(cls)
@@ -105,11 +116,12 @@ def parameters(error: type[ValueError], *, eq: bool = True, arbitrary_types: boo
                 original = (errors[0].get("ctx") or {}).get("error")
                 if isinstance(original, error) and not errors[0]["loc"]:
                     raise original from None  # a cross-field check's own message
-                if all(e["type"] in _SIGNATURE_ERRORS for e in errors):
-                    err = errors[0]
-                    raise TypeError(f"{cls.__name__}(): {err['msg'].lower()} "
-                                    f"{'.'.join(str(part) for part in err['loc'])!r}") from None
-                raise error(_one_line(cls.__name__, exc)) from None
+                wrong_call = [e for e in errors if e["type"] in _SIGNATURE_ERRORS]
+                if wrong_call:  # as Python itself, before any value is looked at
+                    err = wrong_call[0]
+                    what = "missing argument" if err["type"] == "missing" else err["msg"].lower()
+                    raise TypeError(f"{cls.__name__}(): {what} {_field_path(cls, err['loc'])!r}") from None
+                raise error(_one_line(cls, errors)) from None
 
         cls.__init__ = __init__
         return cls
