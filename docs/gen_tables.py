@@ -61,10 +61,10 @@ def _first_line(text: str | None) -> str:
 
 
 def _cell(text: str) -> str:
-    """Text of a table cell: pipes escaped, and ``<`` outside code spans, so that
-    ``results/<name>/`` is not read as an HTML tag."""
+    """Text of a table cell: pipes escaped, and ``<`` that would open a tag outside code
+    spans, so that ``results/<name>/`` is not read as HTML."""
     pieces = text.replace("|", "\\|").split("`")
-    return "`".join(p if i % 2 else p.replace("<", "&lt;") for i, p in enumerate(pieces))
+    return "`".join(p if i % 2 else re.sub(r"<(?=[A-Za-z/!])", "&lt;", p) for i, p in enumerate(pieces))
 
 
 def strategy_rows(builtin_only: bool = True) -> list[dict[str, str]]:
