@@ -26,6 +26,7 @@ nav:
       - Core: api/core.md
       - Metrics: api/metrics.md
       - Testing a strategy: api/testing.md
+      - Extension points: api/extending.md
       - Recorded human walking: api/human.md
 markdown_extensions:
   - toc:

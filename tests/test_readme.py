@@ -48,13 +48,29 @@ def _id(path: Path) -> str:
     return str(path.relative_to(ROOT))
 
 
-@pytest.mark.parametrize("page", [p for p in PAGES if python_blocks(p)], ids=_id)
-def test_python_blocks_run(page):
-    script = "\n".join(python_blocks(page)) + "\n" + CHECKS.get(page.name, "") + "print('ok')\n"
-    done = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True, text=True,
-                          timeout=300)
-    assert done.returncode == 0, f"{_id(page)}: {done.stderr[-2000:]}"
-    assert done.stdout.strip().endswith("ok")
+RUNNABLE = [p for p in PAGES if python_blocks(p)]
+
+
+@pytest.fixture(scope="module")
+def runs():
+    """Every page's script started at once (they are independent), collected by the tests."""
+    started = {}
+    for page in RUNNABLE:
+        script = "\n".join(python_blocks(page)) + "\n" + CHECKS.get(page.name, "") + "print('ok')\n"
+        started[page] = subprocess.Popen([sys.executable, "-c", script], cwd=ROOT, text=True,
+                                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    yield started
+    for process in started.values():
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+
+
+@pytest.mark.parametrize("page", RUNNABLE, ids=_id)
+def test_python_blocks_run(page, runs):
+    out, err = runs[page].communicate(timeout=300)
+    assert runs[page].returncode == 0, f"{_id(page)}: {err[-2000:]}"
+    assert out.strip().endswith("ok")
 
 
 def test_the_guides_and_the_readme_have_python_blocks():
