@@ -85,6 +85,11 @@ def test_no_other_fence_claims_to_be_python():
         assert not {f for f in fences if f.startswith("py") and f != "python"}, _id(page)
 
 
+def test_readme_stays_short():
+    # the entry point; the details live in docs/
+    assert len((ROOT / "README.md").read_text().splitlines()) <= 150
+
+
 def test_readme_starts_with_the_two_commands_ci_runs():
     text = (ROOT / "README.md").read_text()
     commands = [line.strip() for line in text.splitlines() if line.startswith("    python3 -m venv")]
