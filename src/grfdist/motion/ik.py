@@ -229,6 +229,21 @@ class _SecantSteps:
         return step
 
 
+def _warm_start(model, solved: np.ndarray, t: int) -> np.ndarray:
+    """Starting configuration (nq,) of sample ``t >= 1`` from the samples solved before
+    it (``solved[:t]``, (t, nq)), extrapolated on the configuration manifold: ``q_0``
+    at t = 1; ``q_1 (+) (q_1 (-) q_0)`` at t = 2; from t = 3 on second order,
+    ``q_{t-1} (+) (2 d_{t-1} - d_{t-2})`` with ``d_k = q_k (-) q_{k-1}`` (``(+)`` /
+    ``(-)``: :func:`pinocchio.integrate` / :func:`pinocchio.difference`)."""
+    if t >= 3:
+        d1 = pin.difference(model, solved[t - 2], solved[t - 1])
+        d2 = pin.difference(model, solved[t - 3], solved[t - 2])
+        return pin.integrate(model, solved[t - 1], 2.0 * d1 - d2)
+    if t == 2:
+        return pin.integrate(model, solved[t - 1], pin.difference(model, solved[t - 2], solved[t - 1]))
+    return np.array(solved[0])
+
+
 def track(robot: RobotModel, com, feet, foot_yaw, *, tolerance: float = 1e-10,
           max_iterations: int = 30, first_iterations: int = 300, damping: float = 1e-6,
           q_start=None, on_failure: str = "raise") -> IKResult:
@@ -274,14 +289,8 @@ def track(robot: RobotModel, com, feet, foot_yaw, *, tolerance: float = 1e-10,
     iterations = np.zeros(n_samples, dtype=int)
     converged = np.zeros(n_samples, dtype=bool)
     for t in range(n_samples):
-        if t >= 3:  # second-order extrapolation: q_{t-1} (+) (2 d_{t-1} - d_{t-2})
-            d1 = pin.difference(model, out_q[t - 2], out_q[t - 1])
-            d2 = pin.difference(model, out_q[t - 3], out_q[t - 2])
-            q = pin.integrate(model, out_q[t - 1], 2.0 * d1 - d2)
-        elif t == 2:
-            q = pin.integrate(model, out_q[t - 1], pin.difference(model, out_q[t - 2], out_q[t - 1]))
-        elif t == 1:
-            q = np.array(out_q[0])
+        if t >= 1:
+            q = _warm_start(model, out_q, t)
         rotations = [_rot_z(yaw) for yaw in foot_yaw[t]]
         trunk_rotation = _rot_z(heading[t])
         budget = first_iterations if t == 0 else max_iterations
