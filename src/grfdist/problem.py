@@ -22,11 +22,14 @@ wrench (:meth:`Problem.from_wrench`) are solved the same way.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Sequence
 
 import numpy as np
 
-from .rotations import contact_frames, is_horizontal, yaw_rotations
+from .problem_arrays import (contact_names, float_array, gravity_magnitude, per_contact, positive_sizes,
+                             sample_times, shaped_array, sole_frames)
+from .rotations import is_horizontal
 
 __all__ = ["Problem", "ProblemError", "line_of_action_point", "support_mask"]
 
@@ -35,46 +38,11 @@ class ProblemError(ValueError):
     """Invalid problem data; the message names the field and, where it applies, the sample."""
 
 
-def _float_array(name: str, value, shape_text: str) -> np.ndarray:
-    """``value`` as a float array; non-numeric or ragged input names the field."""
-    if value is None:
-        raise ProblemError(f"{name} is missing: expected numbers with shape {shape_text}")
-    if isinstance(value, (str, bytes, dict, set)):
-        raise ProblemError(f"{name} must be numbers with shape {shape_text}, got {type(value).__name__}")
-    try:
-        raw = np.asarray(value)
-        if raw.dtype.kind in "USVc":
-            kind = "complex" if raw.dtype.kind == "c" else "text"
-            raise ProblemError(f"{name} must be real numbers with shape {shape_text}, got {kind}")
-        return np.array(raw, dtype=float)
-    except ProblemError:
-        raise
-    except (TypeError, ValueError, OverflowError) as exc:
-        reason = "ragged (rows of different lengths)" if "inhomogeneous" in str(exc) or \
-            "sequence" in str(exc) else "not numeric"
-        raise ProblemError(f"{name} must be numbers with shape {shape_text}: the input is {reason}") from None
-
-
-def _as_float_array(name: str, value, shape: tuple[int, ...], shape_text: str) -> np.ndarray:
-    array = _float_array(name, value, shape_text)
-    if array.shape != shape:
-        raise ProblemError(f"{name} must have shape {shape_text} = {shape}, got {array.shape}")
-    bad = ~np.isfinite(array)
-    if bad.any():
-        first = np.argwhere(bad)[0]
-        where = f"sample {first[0]}" if array.ndim >= 1 and shape_text.startswith("(T") else \
-            f"index {tuple(int(i) for i in first)}"
-        raise ProblemError(f"{name} has a non-finite value at {where}")
-    array.setflags(write=False)
-    return array
-
-
-def _per_contact(name: str, value, n: int) -> np.ndarray:
-    """A scalar or an (N,) array, broadcast to (N,)."""
-    array = _float_array(name, value, "(N,) or a scalar")
-    if array.ndim == 0:
-        array = np.full(n, float(array))
-    return _as_float_array(name, array, (n,), "(N,)")
+# the checks of :mod:`.problem_arrays`, raising ProblemError
+_float_array = partial(float_array, error=ProblemError)
+_as_float_array = partial(shaped_array, error=ProblemError)
+_per_contact = partial(per_contact, error=ProblemError)
+_check_gravity = partial(gravity_magnitude, error=ProblemError)
 
 
 @dataclass(frozen=True, eq=False)
@@ -240,43 +208,20 @@ class Problem:
         half_length = _per_contact("half_length", half_length, n)
         half_width = _per_contact("half_width", half_width, n)
         friction = _per_contact("friction", friction, n)
-        for name, arr in (("half_length", half_length), ("half_width", half_width), ("friction", friction)):
-            if (arr <= 0).any():
-                k = int(np.argmax(arr <= 0))
-                raise ProblemError(f"{name} must be positive, got {arr[k]} for contact {k}")
+        positive_sizes((("half_length", half_length), ("half_width", half_width), ("friction", friction)),
+                       ProblemError)
 
         if checked_frames is not None:  # frames of a Problem already built (select)
             rotation, contact_yaw, horizontal = checked_frames
-        elif contact_rotation is None:
-            if contact_yaw is None:
-                contact_yaw = np.zeros((t, n))
-            contact_yaw = _as_float_array("contact_yaw", contact_yaw, (t, n), "(T, N)")
-            rotation, horizontal = yaw_rotations(np.cos(contact_yaw), np.sin(contact_yaw)), True
         else:
-            if contact_yaw is not None:
-                contact_yaw = _as_float_array("contact_yaw", contact_yaw, (t, n), "(T, N)")
-            rotation = _float_array("contact_rotation", contact_rotation, "(T, N, 3, 3) or (N, 3, 3)")
-            rotation, contact_yaw, horizontal = contact_frames(rotation, contact_yaw, t, n, ProblemError)
-            contact_yaw.setflags(write=False)
+            rotation, contact_yaw, horizontal = sole_frames(contact_rotation, contact_yaw, t, n, ProblemError)
         rotation.setflags(write=False)
         if ankle_offset is None:
             ankle_offset = np.zeros((n, 3))
         ankle_offset = _as_float_array("ankle_offset", ankle_offset, (n, 3), "(N, 3)")
 
-        if names is None:
-            names = ("L", "R") if n == 2 else tuple(f"c{k}" for k in range(n))
-        if isinstance(names, (str, bytes)) or not hasattr(names, "__iter__"):
-            raise ProblemError(f"names must be a sequence of {n} distinct strings, got {names!r}")
-        names = tuple(str(x) for x in names)
-        if len(names) != n or len(set(names)) != n:
-            raise ProblemError(f"names must be {n} distinct strings, got {names}")
-
-        if time is None:
-            time = np.arange(t, dtype=float)
-        time = _as_float_array("time", time, (t,), "(T,)")
-        if t > 1 and (np.diff(time) <= 0).any():
-            k = int(np.argmax(np.diff(time) <= 0)) + 1
-            raise ProblemError(f"time must increase strictly; it does not at sample {k}")
+        names = contact_names(names, n, ProblemError)
+        time = sample_times(time, t, ProblemError)
 
         not_pushing = force[:, 2] <= 0
         if not_pushing.any():
@@ -378,16 +323,6 @@ class Problem:
             value.setflags(write=False)
             self._cache[key] = value
         return self._cache[key]
-
-
-def _check_gravity(gravity) -> float:
-    try:
-        gravity = float(gravity)
-    except (TypeError, ValueError):
-        raise ProblemError(f"gravity must be a number in m/s^2, got {gravity!r}") from None
-    if not np.isfinite(gravity) or gravity <= 0:
-        raise ProblemError(f"gravity must be a positive magnitude in m/s^2, got {gravity}")
-    return gravity
 
 
 def line_of_action_point(force: np.ndarray, moment: np.ndarray, height) -> np.ndarray:

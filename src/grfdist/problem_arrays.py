@@ -1,0 +1,126 @@
+"""Validation of the arrays a :class:`~grfdist.problem.Problem` is built from.
+
+Each check returns a float (or bool) copy of its input in the expected shape and
+raises ``error`` (the caller's exception class, :class:`~grfdist.problem.ProblemError`
+for a Problem) with a message naming the field and, where it applies, the sample or
+index. Units are those of the Problem's fields (SI: s, m, N, N m, rad).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .rotations import contact_frames, yaw_rotations
+
+__all__ = ["contact_names", "float_array", "gravity_magnitude", "per_contact", "positive_sizes",
+           "sample_times", "shaped_array", "sole_frames"]
+
+
+def float_array(name: str, value, shape_text: str, error) -> np.ndarray:
+    """``value`` as a float array (any shape); non-numeric or ragged input names the
+    field and the expected shape ``shape_text``."""
+    if value is None:
+        raise error(f"{name} is missing: expected numbers with shape {shape_text}")
+    if isinstance(value, (str, bytes, dict, set)):
+        raise error(f"{name} must be numbers with shape {shape_text}, got {type(value).__name__}")
+    try:
+        raw = np.asarray(value)
+        if raw.dtype.kind in "USVc":
+            kind = "complex" if raw.dtype.kind == "c" else "text"
+            raise error(f"{name} must be real numbers with shape {shape_text}, got {kind}")
+        return np.array(raw, dtype=float)
+    except error:
+        raise
+    except (TypeError, ValueError, OverflowError) as exc:
+        reason = "ragged (rows of different lengths)" if "inhomogeneous" in str(exc) or \
+            "sequence" in str(exc) else "not numeric"
+        raise error(f"{name} must be numbers with shape {shape_text}: the input is {reason}") from None
+
+
+def shaped_array(name: str, value, shape: tuple[int, ...], shape_text: str, error) -> np.ndarray:
+    """A read-only float array of exactly ``shape``, every entry finite; a non-finite
+    entry is named by its sample (fields with a leading time axis, ``shape_text``
+    starting ``(T``) or its index."""
+    array = float_array(name, value, shape_text, error)
+    if array.shape != shape:
+        raise error(f"{name} must have shape {shape_text} = {shape}, got {array.shape}")
+    bad = ~np.isfinite(array)
+    if bad.any():
+        first = np.argwhere(bad)[0]
+        where = f"sample {first[0]}" if array.ndim >= 1 and shape_text.startswith("(T") else \
+            f"index {tuple(int(i) for i in first)}"
+        raise error(f"{name} has a non-finite value at {where}")
+    array.setflags(write=False)
+    return array
+
+
+def per_contact(name: str, value, n: int, error) -> np.ndarray:
+    """A scalar or an (N,) array, broadcast to a read-only (N,) array (``n`` = N)."""
+    array = float_array(name, value, "(N,) or a scalar", error)
+    if array.ndim == 0:
+        array = np.full(n, float(array))
+    return shaped_array(name, array, (n,), "(N,)", error)
+
+
+def positive_sizes(named: tuple[tuple[str, np.ndarray], ...], error) -> None:
+    """Every entry of each ``(name, (N,) array)`` pair must be > 0 (sole half sizes
+    [m], friction coefficients); the first offender names its contact."""
+    for name, arr in named:
+        if (arr <= 0).any():
+            k = int(np.argmax(arr <= 0))
+            raise error(f"{name} must be positive, got {arr[k]} for contact {k}")
+
+
+def gravity_magnitude(gravity, error) -> float:
+    """``gravity`` as a positive finite magnitude ``|g|`` [m/s^2]."""
+    try:
+        gravity = float(gravity)
+    except (TypeError, ValueError):
+        raise error(f"gravity must be a number in m/s^2, got {gravity!r}") from None
+    if not np.isfinite(gravity) or gravity <= 0:
+        raise error(f"gravity must be a positive magnitude in m/s^2, got {gravity}")
+    return gravity
+
+
+def sole_frames(contact_rotation, contact_yaw, t: int, n: int, error):
+    """``(rotation (T, N, 3, 3), contact_yaw (T, N) [rad], horizontal)`` of the soles:
+    from ``contact_yaw`` alone ``R = Rz(yaw)`` (neither given: yaw 0), else from
+    ``contact_rotation`` (world from sole, checked by
+    :func:`grfdist.rotations.contact_frames` against ``contact_yaw`` when both are
+    given). The rotation is left writable; the yaw is read-only."""
+    if contact_rotation is None:
+        if contact_yaw is None:
+            contact_yaw = np.zeros((t, n))
+        contact_yaw = shaped_array("contact_yaw", contact_yaw, (t, n), "(T, N)", error)
+        return yaw_rotations(np.cos(contact_yaw), np.sin(contact_yaw)), contact_yaw, True
+    if contact_yaw is not None:
+        contact_yaw = shaped_array("contact_yaw", contact_yaw, (t, n), "(T, N)", error)
+    rotation = float_array("contact_rotation", contact_rotation, "(T, N, 3, 3) or (N, 3, 3)", error)
+    rotation, contact_yaw, horizontal = contact_frames(rotation, contact_yaw, t, n, error)
+    contact_yaw.setflags(write=False)
+    return rotation, contact_yaw, horizontal
+
+
+def contact_names(names, n: int, error) -> tuple[str, ...]:
+    """``n`` distinct contact names as strings; None gives ``("L", "R")`` for two
+    contacts, else ``c0, c1, ...``."""
+    if names is None:
+        names = ("L", "R") if n == 2 else tuple(f"c{k}" for k in range(n))
+    if isinstance(names, (str, bytes)) or not hasattr(names, "__iter__"):
+        raise error(f"names must be a sequence of {n} distinct strings, got {names!r}")
+    names = tuple(str(x) for x in names)
+    if len(names) != n or len(set(names)) != n:
+        raise error(f"names must be {n} distinct strings, got {names}")
+    return names
+
+
+def sample_times(time, t: int, error) -> np.ndarray:
+    """Read-only (T,) sample times [s], strictly increasing; None numbers the samples
+    0, 1, 2, ..."""
+    if time is None:
+        time = np.arange(t, dtype=float)
+    time = shaped_array("time", time, (t,), "(T,)", error)
+    if t > 1 and (np.diff(time) <= 0).any():
+        k = int(np.argmax(np.diff(time) <= 0)) + 1
+        raise error(f"time must increase strictly; it does not at sample {k}")
+    return time
