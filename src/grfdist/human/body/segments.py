@@ -6,42 +6,9 @@ segments i (mass m_i, centre of mass c_i, rotation R_i with columns the segment 
 central inertia I_i in the segment frame, angular velocity w_i with
 ``[w_i]x = R_i' R_i^T``), with ``G = sum_i m_i c_i / m``.
 
-Segment inertial parameters: Dumas, Cheze & Verriest (2007), *Adjustments to
-McConville et al. and Young et al. body segment inertial parameters*, J Biomech
-40:543-553, in the tables of Dumas & Wojtusch (2018), *Estimation of the body segment
-inertial parameters for the rigid body biomechanical models used in motion analysis*
-(Handbook of Human Motion, Springer), tables 1 and 4-10; the single trunk segment
-(thorax and abdomen together) of Dumas et al. (2007), table 2. Per segment and sex:
-mass [% body mass], CoM position [% segment length] in the segment coordinate system
-(SCS: x anterior, y proximal/superior, z to the right; origin at the proximal joint
-centre), radii of gyration r about the SCS axes through the CoM [% length]
-(:data:`TABLES`; torso: Dumas et al. 2007 table 2, the others Dumas & Wojtusch 2018):
-
-    ==========  ======  =====================  ===============  ======  =====================  ===============
-    segment     male %  male CoM x, y, z       male r x, y, z   fem. %  female CoM x, y, z     female r x, y, z
-    ==========  ======  =====================  ===============  ======  =====================  ===============
-    head        6.7     2, 53.4, 0.1           28, 21, 30       6.7     0.8, 55.9, -0.1        30, 24, 31
-    torso       33.3    -3.6, -42, -0.2        27, 25, 28       30.4    -1.6, -43.6, -0.6      29, 27, 29
-    pelvis      14.2    -0.2, -28.2, -0.6      102, 106, 96     14.7    -7.2, -22.8, 0.2       95, 105, 82
-    arm         2.4     1.8, -48.2, -3.1       29, 13, 30       2.3     -5.5, -50, -3.3        30, 15, 30
-    forearm     1.7     -1.3, -41.7, 1.1       28, 11, 28       1.4     2.1, -41.1, 1.9        27, 14, 25
-    hand        0.6     8.2, -83.9, 7.5        61, 38, 56       0.5     7.7, -76.8, 4.8        64, 43, 59
-    thigh       12.3    -4.1, -42.9, 3.3       29, 15, 30       14.6    -7.7, -37.7, 0.8       31, 19, 32
-    shank       4.8     -4.8, -41, 0.7         28, 10, 28       4.5     -4.9, -40.4, 3.1       28, 10, 28
-    foot        1.2     50.2, -19.9, 3.4       22, 49, 48       1       38.2, -30.9, 5.5       24, 50, 50
-    ==========  ======  =====================  ===============  ======  =====================  ===============
-
-Where the values were checked (no value needed changing): every entry but the torso
-matches, for both sexes, a public Python transcription of the Dumas & Wojtusch (2018)
-tables (a ``dumas(weight, length_segment, sexe, segment_name)`` function with the
-thorax and abdomen apart: male 30.4 % + 2.9 %, female 26.3 % + 4.1 %, which add up
-to the single torso's 33.3 % and 30.4 %); the torso's mass, CoM and radii match the
-Dumas et al. (2007) values in J. Wojtusch's HuMoD subject-parameter script
-(github.com/wojtusch/HuMoD, ``SubjectParameterEstimation.m``). That script's 2007
-values of the head, pelvis, arm, hand and foot differ from the table above because
-the 2007 segment frames differ (e.g. the 2007 foot's x axis runs from the ankle centre
-to the metatarsal heads, the 2018 one, used here, from the calcaneus; the hand here
-ends at the metacarpal heads); the values follow the frames built below.
+Segment inertial parameters (Dumas, Cheze & Verriest 2007, in the tables of Dumas &
+Wojtusch 2018) and joint-centre regressions, per sex, with their sources and checks:
+:mod:`.segment_tables` (:data:`TABLES`, re-exported here).
 
 Products of inertia are neglected: the segments' own spin (the ``R_i I_i R_i^T w_i``
 term) is a small part of ``Ldot_G`` in walking next to their motion about the
@@ -104,47 +71,15 @@ from scipy.signal import butter, filtfilt
 
 from ..recordings.lab_frames import to_z_up
 from ..recordings.readers import MarkerData
+from .segment_tables import (ANKLE_TO_KNEE_WIDTH, HEAD_TO_TORSO, KNEE_TO_PELVIS_WIDTH, PELVIS_JOINTS,
+                             SEXES, TABLES, TRUNK_JOINTS, mean_entry)
 
 __all__ = ["BodyDemand", "BodyModel", "SegmentError", "TABLES", "body_demand", "body_model", "low_pass"]
 
-SEXES = ("male", "female")
-
-#: segment -> sex -> (mass %, CoM (x, y, z) % length, radii of gyration (x, y, z) % length)
-TABLES: dict = {
-    "head": {"male": (6.7, (2.0, 53.4, 0.1), (28, 21, 30)),
-             "female": (6.7, (0.8, 55.9, -0.1), (30, 24, 31))},
-    "torso": {"male": (33.3, (-3.6, -42.0, -0.2), (27, 25, 28)),
-              "female": (30.4, (-1.6, -43.6, -0.6), (29, 27, 29))},
-    "pelvis": {"male": (14.2, (-0.2, -28.2, -0.6), (102, 106, 96)),
-               "female": (14.7, (-7.2, -22.8, 0.2), (95, 105, 82))},
-    "arm": {"male": (2.4, (1.8, -48.2, -3.1), (29, 13, 30)),
-            "female": (2.3, (-5.5, -50.0, -3.3), (30, 15, 30))},
-    "forearm": {"male": (1.7, (-1.3, -41.7, 1.1), (28, 11, 28)),
-                "female": (1.4, (2.1, -41.1, 1.9), (27, 14, 25))},
-    "hand": {"male": (0.6, (8.2, -83.9, 7.5), (61, 38, 56)),
-             "female": (0.5, (7.7, -76.8, 4.8), (64, 43, 59))},
-    "thigh": {"male": (12.3, (-4.1, -42.9, 3.3), (29, 15, 30)),
-              "female": (14.6, (-7.7, -37.7, 0.8), (31, 19, 32))},
-    "shank": {"male": (4.8, (-4.8, -41.0, 0.7), (28, 10, 28)),
-              "female": (4.5, (-4.9, -40.4, 3.1), (28, 10, 28))},
-    "foot": {"male": (1.2, (50.2, -19.9, 3.4), (22, 49, 48)),
-             "female": (1.0, (38.2, -30.9, 5.5), (24, 50, 50))},
-}
-#: joint centres in the pelvis frame [inter-ASIS widths from midASIS] (right hip; left: -z)
-PELVIS_JOINTS = {"hip": {"male": (-0.095, -0.370, 0.361), "female": (-0.139, -0.336, 0.372)},
-                 "lumbar": {"male": (-0.335, -0.032, 0.0), "female": (-0.340, 0.049, 0.0)}}
-#: (k, angle deg) of the cervical and shoulder joint centres from C7 and the acromion
-TRUNK_JOINTS = {"cervical": {"male": (0.55, 8.0), "female": (0.53, 14.0)},
-                "shoulder": {"male": (0.33, -11.0), "female": (0.36, -5.0)}}
-#: reference lengths [mm] of head and torso (head length = torso length x their ratio)
-HEAD_TO_TORSO = {"male": 278.0 / 477.0, "female": 243.0 / 429.0}
-#: malleolar / epicondylar marker width (median of the shared data's ten trials with both)
-ANKLE_TO_KNEE_WIDTH = 0.71
-#: epicondylar marker width / inter-ASIS width (median of the shared data's 20 legs with both)
-KNEE_TO_PELVIS_WIDTH = 0.52
-
 SIDES = ("left", "right")
 LIMB_SEGMENTS = ("arm", "forearm", "hand", "thigh", "shank", "foot")
+#: per side, the factor of a right-side offset in a segment frame (left: z mirrored)
+_MIRROR = {"left": np.array([1.0, 1.0, -1.0]), "right": np.ones(3)}
 
 
 class SegmentError(ValueError):
@@ -154,16 +89,10 @@ class SegmentError(ValueError):
 def _param(table: Mapping, sex: str | None):
     """The male or female entry, or their mean for an unknown sex."""
     if sex is None:
-        return _mean(table["male"], table["female"])
+        return mean_entry(table["male"], table["female"])
     if sex not in SEXES:
         raise SegmentError(f"sex must be 'male', 'female' or None, got {sex!r}")
     return table[sex]
-
-
-def _mean(a, b):
-    if isinstance(a, (tuple, list)):
-        return tuple(_mean(x, y) for x, y in zip(a, b))
-    return 0.5 * (a + b)
 
 
 def low_pass(signal: np.ndarray, rate: float, cutoff: float) -> np.ndarray:
@@ -287,8 +216,43 @@ def body_model(markers: MarkerData, body_markers: Mapping, frame, mass: float,
                                f"({name!r} is {'not set' if name is None else 'missing'})")
         return p[key]
 
-    coms, rotations, lengths, names = {}, {}, {}, {}
-    # pelvis, hips, lumbar joint
+    segments = _Segments()
+    pelvis_r, width, lumbar, hips, pelvis_length = _pelvis(need, sex)
+    segments.add("pelvis", "pelvis", pelvis_r, lumbar, pelvis_length)
+    torso_r, cervical, from_trunk = _torso(need, lumbar, sex)
+    segments.add("torso", "torso", torso_r, cervical, _length(cervical, lumbar))
+    ratio = HEAD_TO_TORSO[sex] if sex in SEXES else mean_entry(*HEAD_TO_TORSO.values())
+    head_length = segments.lengths["torso"] * ratio
+    segments.add("head", "head", torso_r, cervical, head_length)
+    notes.append("head and neck estimated: no head markers; moves with the torso, "
+                 f"length {head_length:.3f} m from the torso length")
+    for side in SIDES:
+        _add_limbs(segments, side, need, lambda role, side=side: f"{side}.{role}" in p,
+                   from_trunk, hips[side], pelvis_r[..., 2], width, notes)
+    masses, coms, inertias = _inertial_parameters(segments, mass, sex)
+    return BodyModel(time=np.asarray(markers.time, float), masses=masses, coms=coms,
+                     rotations=segments.rotations, inertias=inertias, notes=tuple(notes))
+
+
+class _Segments:
+    """Per key (``pelvis``, ``left_thigh``, ...): table segment ``names``, ``rotations``
+    (F, 3, 3), ``origins`` (F, 3) [m] (proximal joint centre), ``lengths`` [m]."""
+
+    def __init__(self):
+        self.names, self.rotations, self.origins, self.lengths = {}, {}, {}, {}
+
+    def add(self, key: str, segment: str, rotation, origin, length: float) -> None:
+        self.names[key], self.rotations[key] = segment, rotation
+        self.origins[key], self.lengths[key] = origin, length
+
+
+def _pelvis(need, sex):
+    """(rotation (F, 3, 3), inter-ASIS width ``w`` [m], lumbar joint centre (F, 3) [m],
+    side -> hip joint centre (F, 3) [m], pelvis length [m]) of the ISB pelvis frame:
+    z from the left to the right ASIS, y normal to the plane of the ASIS and the
+    mid-PSIS, x = y x z; joint centres ``midASIS + w R a`` with ``a`` of
+    :data:`PELVIS_JOINTS` (left hip: a_z mirrored); length
+    ``w |(a_lumbar - a_hip)_xy|``, lumbar joint to the hips on the sagittal plane."""
     l_asis, r_asis = need("left.asis"), need("right.asis")
     mid_asis = 0.5 * (l_asis + r_asis)
     mid_psis = 0.5 * (need("left.psis") + need("right.psis"))
@@ -297,14 +261,17 @@ def body_model(markers: MarkerData, body_markers: Mapping, frame, mass: float,
     pelvis_r = np.stack([np.cross(y_p, z_p), y_p, z_p], axis=-1)
     width = _length(l_asis, r_asis)
     hip_c, lumbar_c = (np.array(_param(PELVIS_JOINTS[j], sex)) for j in ("hip", "lumbar"))
-    mirror = {"left": np.array([1.0, 1.0, -1.0]), "right": np.ones(3)}
     lumbar = mid_asis + width * np.einsum("tij,j->ti", pelvis_r, lumbar_c)
-    hips = {s: mid_asis + width * np.einsum("tij,j->ti", pelvis_r, hip_c * mirror[s]) for s in SIDES}
-    rotations["pelvis"], names["pelvis"] = pelvis_r, "pelvis"
-    lengths["pelvis"] = width * float(np.hypot(*(lumbar_c - hip_c)[:2]))
-    origins = {"pelvis": lumbar}
+    hips = {s: mid_asis + width * np.einsum("tij,j->ti", pelvis_r, hip_c * _MIRROR[s]) for s in SIDES}
+    return pelvis_r, width, lumbar, hips, width * float(np.hypot(*(lumbar_c - hip_c)[:2]))
 
-    # torso, cervical and shoulder joints
+
+def _torso(need, lumbar: np.ndarray, sex):
+    """(rotation (F, 3, 3), cervical joint centre (F, 3) [m], ``from_trunk``) of the
+    torso: y from the lumbar to the cervical joint centre, z normal to the trunk's
+    sagittal plane (C7, jugular notch, lumbar joint), x = y x z. ``from_trunk(point,
+    joint)`` = ``point + t k (cos a u + sin a v)`` [m], ``t = |SJN - C7|``, ``u`` along
+    C7 -> SJN, ``v`` perpendicular and up, ``(k, a)`` of :data:`TRUNK_JOINTS`."""
     c7, sjn = need("trunk.c7"), need("trunk.jugular_notch")
     t_width = _length(c7, sjn)
     u = _unit(sjn - c7)
@@ -319,80 +286,83 @@ def body_model(markers: MarkerData, body_markers: Mapping, frame, mass: float,
     cervical = from_trunk(c7, "cervical")
     y_t = _unit(cervical - lumbar)
     x_t = _unit(np.cross(y_t, z_t))
-    rotations["torso"] = np.stack([x_t, y_t, np.cross(x_t, y_t)], axis=-1)
-    origins["torso"], lengths["torso"] = cervical, _length(cervical, lumbar)
-    rotations["head"], origins["head"] = rotations["torso"], cervical
-    ratio = HEAD_TO_TORSO[sex] if sex in SEXES else _mean(*HEAD_TO_TORSO.values())
-    lengths["head"] = lengths["torso"] * ratio
-    notes.append("head and neck estimated: no head markers; moves with the torso, "
-                 f"length {lengths['head']:.3f} m from the torso length")
-    names.update(torso="torso", head="head")
+    return np.stack([x_t, y_t, np.cross(x_t, y_t)], axis=-1), cervical, from_trunk
 
-    for side in SIDES:
-        right = 1.0 if side == "right" else -1.0
-        q = lambda role: need(f"{side}.{role}")  # noqa: E731
-        shoulder = from_trunk(q("acromion"), "shoulder")
-        elbow = 0.5 * (q("elbow_lateral") + q("elbow_medial"))
-        wrist = 0.5 * (q("wrist_radial") + q("wrist_ulnar"))
-        knuckles = 0.5 * (q("mc2") + q("mc5"))
-        knee_lat = q("knee_lateral")
-        if f"{side}.knee_medial" in p:
-            knee_width = _length(knee_lat, q("knee_medial"))
-            knee_medial = _unit(q("knee_medial") - knee_lat)
-            knee = 0.5 * (knee_lat + q("knee_medial"))
-        else:
-            knee_width = KNEE_TO_PELVIS_WIDTH * width
-            thigh_axis = _unit(hips[side] - knee_lat)
-            knee_medial = _unit(_perpendicular(-right * z_p, thigh_axis))
-            knee = knee_lat + 0.5 * knee_width * knee_medial
-            notes.append(f"{side} knee centre estimated: no medial epicondyle marker; lateral "
-                         f"epicondyle moved {500 * knee_width:.0f} mm medially")
-        if f"{side}.ankle_medial" in p:
-            ankle = 0.5 * (q("ankle_lateral") + q("ankle_medial"))
-            malleoli = right * (q("ankle_lateral") - q("ankle_medial"))
-        else:
-            lateral = q("ankle_lateral")
-            medial = _unit(_perpendicular(knee_medial, _unit(knee - lateral)))
-            half = 0.5 * ANKLE_TO_KNEE_WIDTH * knee_width
-            ankle = lateral + half * medial
-            malleoli = -right * medial
-            notes.append(f"{side} ankle centre estimated: no medial malleolus marker; lateral "
-                         f"malleolus moved {1000 * half:.0f} mm medially")
-        metatarsals = 0.5 * (q("mt1") + q("mt5"))
-        limbs = {
-            "arm": (shoulder, elbow, right * (q("elbow_lateral") - q("elbow_medial"))),
-            "forearm": (elbow, wrist, right * (q("wrist_radial") - q("wrist_ulnar"))),
-            "hand": (wrist, knuckles, right * (q("mc2") - q("mc5"))),
-            "thigh": (hips[side], knee, -right * knee_medial),
-            "shank": (knee, ankle, malleoli),
-        }
-        for seg, (prox, dist, z_hint) in limbs.items():
-            key = f"{side}_{seg}"
-            rotations[key] = _frame_from_yz(prox - dist, z_hint)
-            origins[key], lengths[key], names[key] = prox, _length(prox, dist), seg
-        forward = metatarsals - q("heel")
-        z_hint = right * (q("mt5") - q("mt1"))
-        y_f = _unit(np.cross(z_hint, forward))
-        x_f = _unit(np.cross(y_f, z_hint))
-        key = f"{side}_foot"
-        rotations[key] = np.stack([x_f, y_f, np.cross(x_f, y_f)], axis=-1)
-        origins[key], lengths[key], names[key] = ankle, _length(ankle, metatarsals), "foot"
 
+def _add_limbs(segments: _Segments, side: str, need, has, from_trunk, hip: np.ndarray,
+               z_pelvis: np.ndarray, width: float, notes: list) -> None:
+    """Add the arm, forearm, hand, thigh, shank and foot of ``side`` (module docstring)
+    to ``segments``; ``has(role)``: that marker is there; ``z_pelvis`` (F, 3) and
+    ``width`` [m] (pelvis z axis, inter-ASIS width) place a knee without a medial marker."""
+    right = 1.0 if side == "right" else -1.0
+    q = lambda role: need(f"{side}.{role}")  # noqa: E731
+    shoulder = from_trunk(q("acromion"), "shoulder")
+    elbow = 0.5 * (q("elbow_lateral") + q("elbow_medial"))
+    wrist = 0.5 * (q("wrist_radial") + q("wrist_ulnar"))
+    knuckles = 0.5 * (q("mc2") + q("mc5"))
+    knee_lat = q("knee_lateral")
+    if has("knee_medial"):
+        knee_width = _length(knee_lat, q("knee_medial"))
+        knee_medial = _unit(q("knee_medial") - knee_lat)
+        knee = 0.5 * (knee_lat + q("knee_medial"))
+    else:
+        knee_width = KNEE_TO_PELVIS_WIDTH * width
+        thigh_axis = _unit(hip - knee_lat)
+        knee_medial = _unit(_perpendicular(-right * z_pelvis, thigh_axis))
+        knee = knee_lat + 0.5 * knee_width * knee_medial
+        notes.append(f"{side} knee centre estimated: no medial epicondyle marker; lateral "
+                     f"epicondyle moved {500 * knee_width:.0f} mm medially")
+    if has("ankle_medial"):
+        ankle = 0.5 * (q("ankle_lateral") + q("ankle_medial"))
+        malleoli = right * (q("ankle_lateral") - q("ankle_medial"))
+    else:
+        lateral = q("ankle_lateral")
+        medial = _unit(_perpendicular(knee_medial, _unit(knee - lateral)))
+        half = 0.5 * ANKLE_TO_KNEE_WIDTH * knee_width
+        ankle = lateral + half * medial
+        malleoli = -right * medial
+        notes.append(f"{side} ankle centre estimated: no medial malleolus marker; lateral "
+                     f"malleolus moved {1000 * half:.0f} mm medially")
+    metatarsals = 0.5 * (q("mt1") + q("mt5"))
+    limbs = {
+        "arm": (shoulder, elbow, right * (q("elbow_lateral") - q("elbow_medial"))),
+        "forearm": (elbow, wrist, right * (q("wrist_radial") - q("wrist_ulnar"))),
+        "hand": (wrist, knuckles, right * (q("mc2") - q("mc5"))),
+        "thigh": (hip, knee, -right * knee_medial),
+        "shank": (knee, ankle, malleoli),
+    }
+    for seg, (prox, dist, z_hint) in limbs.items():
+        segments.add(f"{side}_{seg}", seg, _frame_from_yz(prox - dist, z_hint), prox, _length(prox, dist))
+    forward = metatarsals - q("heel")
+    z_hint = right * (q("mt5") - q("mt1"))
+    y_f = _unit(np.cross(z_hint, forward))
+    x_f = _unit(np.cross(y_f, z_hint))
+    segments.add(f"{side}_foot", "foot", np.stack([x_f, y_f, np.cross(x_f, y_f)], axis=-1),
+                 ankle, _length(ankle, metatarsals))
+
+
+def _inertial_parameters(segments: _Segments, mass: float, sex) -> tuple[dict, dict, dict]:
+    """(masses [kg], CoMs (F, 3) [m], central inertias (3, 3) [kg m^2]) per segment
+    from :data:`TABLES`: ``m_i = mass p_i / sum_j p_j`` (table mass fractions p
+    renormalised), ``c_i = o_i + l_i R_i s_i`` (CoM ``s_i`` in % of the length ``l_i``,
+    its z mirrored on the left), ``I_i = m_i diag((r_i l_i)^2)`` (radii of gyration r_i
+    in % of the length; products of inertia neglected)."""
+    names = segments.names
     fractions = {key: _param(TABLES[seg], sex)[0] for key, seg in names.items()}
     total = sum(fractions.values())
-    masses, inertias = {}, {}
+    masses, coms, inertias = {}, {}, {}
     for key, seg in names.items():
         _, com_pct, radii = _param(TABLES[seg], sex)
-        offset = np.array(com_pct) / 100.0 * (mirror["left"] if key.startswith("left") else 1.0)
-        coms[key] = origins[key] + lengths[key] * np.einsum("tij,j->ti", rotations[key], offset)
+        length, rotation = segments.lengths[key], segments.rotations[key]
+        offset = np.array(com_pct) / 100.0 * (_MIRROR["left"] if key.startswith("left") else 1.0)
+        coms[key] = segments.origins[key] + length * np.einsum("tij,j->ti", rotation, offset)
         masses[key] = mass * fractions[key] / total
-        inertias[key] = np.diag(masses[key] * (np.array(radii) / 100.0 * lengths[key]) ** 2)
+        inertias[key] = np.diag(masses[key] * (np.array(radii) / 100.0 * length) ** 2)
     for key, com in coms.items():
         if not np.isfinite(com).all():
             raise SegmentError(f"body model: segment {key} is undefined at frame "
                                f"{int(np.argmax(~np.isfinite(com).all(axis=1)))}")
-    return BodyModel(time=np.asarray(markers.time, float), masses=masses, coms=coms,
-                     rotations=rotations, inertias=inertias, notes=tuple(notes))
+    return masses, coms, inertias
 
 
 @dataclass(frozen=True)
