@@ -138,107 +138,30 @@ def foot_geometry(name: str, markers: dict, *, toe_extension: float = 0.35,
     get = {role: np.asarray(v, dtype=float) for role, v in markers.items() if v is not None}
     notes: list[str] = []
 
-    def note(text: str) -> None:
-        notes.append(text)
-        warnings.warn(f"foot {name}: {text}", UserWarning, stacklevel=3)
+    def note(*texts: str) -> None:
+        for text in texts:
+            notes.append(text)
+            warnings.warn(f"foot {name}: {text}", UserWarning, stacklevel=3)
 
     heel = get.get("heel")
     if heel is None:
         raise FootGeometryError(f"foot {name}: no heel marker; a sole needs the heel")
-    second_fraction = 1.0 / (1.0 + toe_extension)
-    # (label, landmark, its fraction of L from the heel, its angle off the axis [rad],
-    #  sign of that angle towards the lateral side)
-    choices = []
-    if "second_met" in get:
-        choices.append(("second_met", get["second_met"], second_fraction, 0.0))
-    if "first_met" in get and "fifth_met" in get:
-        choices.append(("mean of first_met and fifth_met",
-                        0.5 * (get["first_met"] + get["fifth_met"]), MID_MET_FRACTION, 0.0))
-    if "toe" in get:
-        choices.append(("toe", get["toe"], 1.0, 0.0))
-    if "first_met" in get:
-        choices.append(("first_met", get["first_met"], FIRST_MET_FRACTION, -FIRST_MET_ANGLE))
-    if "fifth_met" in get:
-        choices.append(("fifth_met", get["fifth_met"], FIFTH_MET_FRACTION, FIFTH_MET_ANGLE))
-    if not choices:
-        raise FootGeometryError(f"foot {name}: no forefoot marker (second_met, first_met, "
-                                "fifth_met or toe); a sole needs one")
-    label, forefoot, fraction, angle = choices[0]
+    label, forefoot, fraction, angle = _axis_landmark(name, get, toe_extension)
     if label != "second_met":
         note(f"no second metatarsal marker; long axis from heel to {label}")
-
-    axis = forefoot[:, :2] - heel[:, :2]
-    norm = np.linalg.norm(axis, axis=1)
-    if not (norm > 1e-3).all():
-        k = int(np.argmax(~(norm > 1e-3)))
-        raise FootGeometryError(f"foot {name}: heel and forefoot markers coincide (or are "
-                                f"missing) in horizontal projection at sample {k}")
-    u = axis / norm[:, None]
-    if angle:
-        side = _lateral_sign(heel, u, medial)
-        if side == 0:
-            note(f"axis from heel to {label} not turned to the foot's long axis: no medial "
-                 "reference (the other foot)")
-            angle = 0.0
-        else:
-            # the landmark lies lateral (fifth) or medial (first) of the axis by
-            # b = d sin(angle), the same however the foot pitches: turn u back by
-            # asin(b / rho), rho the horizontal heel-to-landmark distance
-            offset = _median_distance(heel, forefoot) * np.sin(angle)
-            turn = -side * np.arcsin(np.clip(offset / norm, -1.0, 1.0))
-            c, s_ = np.cos(turn), np.sin(turn)
-            u = np.column_stack([c * u[:, 0] - s_ * u[:, 1], s_ * u[:, 0] + c * u[:, 1]])
-            note(f"long axis turned {np.degrees(abs(angle)):.1f} deg from heel-to-{label}")
+    u, angle, said = _long_axis(name, heel, forefoot, label, angle, medial)
+    note(*said)
     yaw = np.arctan2(u[:, 1], u[:, 0])
-
-    d_hf = _median_distance(heel, forefoot)
-    if "toe" in get:
-        length = _median_distance(heel, get["toe"])
-    else:
-        length = d_hf / fraction
-        if label != "second_met":
-            note(f"no toe marker; foot length {length:.3f} m = heel-to-{label} distance / "
-                 f"{fraction:.3f}")
-    toe_length = max(length - d_hf, 0.0)
-    if "first_met" in get and "fifth_met" in get:
-        width = _median_distance(get["first_met"], get["fifth_met"])
-    else:
-        width = WIDTH_TO_LENGTH * length
-        note(f"first or fifth metatarsal marker missing; sole width {width:.3f} m = "
-             f"{WIDTH_TO_LENGTH} x length")
+    length, width, toe_length, said = _sole_size(get, heel, forefoot, label, fraction)
+    note(*said)
 
     heel_rise = heel[:, 2] - np.nanmin(heel[:, 2])
     fore_rise = forefoot[:, 2] - np.nanmin(forefoot[:, 2])
-    heel_down = heel_rise <= fore_rise
-    if angle:
-        # off-axis landmark: its median sole-frame offset (along, across) from the heel
-        n = np.column_stack([-u[:, 1], u[:, 0]])
-        rel = forefoot[:, :2] - heel[:, :2]
-        pick = heel_down if heel_down.any() else np.ones_like(heel_down)
-        a_off = np.nanmedian((rel * u).sum(axis=1)[pick])
-        b_off = np.nanmedian((rel * n).sum(axis=1)[pick])
-        from_forefoot = forefoot[:, :2] - a_off * u - b_off * n
-    else:
-        from_forefoot = forefoot[:, :2] + u * (toe_length - length)
-    rear = np.where(heel_down[:, None], heel[:, :2], from_forefoot)
+    rear = _rear_edge(heel, forefoot, u, heel_rise <= fore_rise, angle, toe_length - length)
     centre_xy = rear + u * (length / 2)
     centre = np.column_stack([centre_xy, np.full(len(centre_xy), float(ground_height))])
-
-    lateral = get.get("lateral_malleolus")
-    medial = get.get("medial_malleolus")
-    if lateral is not None and medial is not None:
-        ankle = 0.5 * (lateral + medial)
-    elif lateral is not None or medial is not None:
-        one = lateral if lateral is not None else medial
-        missing = "medial" if lateral is not None else "lateral"
-        note(f"no {missing} malleolus marker; ankle = the other malleolus moved onto the "
-             "foot's long axis")
-        rel = one[:, :2] - heel[:, :2]
-        along = (rel * u).sum(axis=1)
-        ankle = np.column_stack([heel[:, :2] + u * along[:, None], one[:, 2]])
-    else:
-        note("no malleolus marker; ankle point above the sole centre at 0.08 m")
-        ankle = centre + np.array([0.0, 0.0, 0.08])
+    ankle, said = _ankle_point(get, heel, u, centre)
+    note(*said)
     flat = (heel_rise <= FLAT_TOLERANCE) & (fore_rise <= FLAT_TOLERANCE)
     if not flat.any():
         flat = np.ones_like(flat)
@@ -254,3 +177,122 @@ def foot_geometry(name: str, markers: dict, *, toe_extension: float = 0.35,
         raise FootGeometryError(f"foot {name}: a marker gap leaves the sole undefined at sample {k}")
     return FootGeometry(centre=centre, yaw=yaw, half_length=length / 2, half_width=width / 2,
                         ankle_offset=ankle_offset, heel=heel, forefoot=forefoot, notes=tuple(notes))
+
+
+def _axis_landmark(name: str, get: dict, toe_extension: float):
+    """(label, landmark (T, 3) [m], its fraction of L from the heel, its angle off the
+    long axis [rad], signed towards the lateral side) of the first forefoot landmark
+    present: second head (fraction ``1 / (1 + e)``), mean of first and fifth heads,
+    toe tip (1), first head (-:data:`FIRST_MET_ANGLE`), fifth head (:data:`FIFTH_MET_ANGLE`)."""
+    second_fraction = 1.0 / (1.0 + toe_extension)
+    choices = []
+    if "second_met" in get:
+        choices.append(("second_met", get["second_met"], second_fraction, 0.0))
+    if "first_met" in get and "fifth_met" in get:
+        choices.append(("mean of first_met and fifth_met",
+                        0.5 * (get["first_met"] + get["fifth_met"]), MID_MET_FRACTION, 0.0))
+    if "toe" in get:
+        choices.append(("toe", get["toe"], 1.0, 0.0))
+    if "first_met" in get:
+        choices.append(("first_met", get["first_met"], FIRST_MET_FRACTION, -FIRST_MET_ANGLE))
+    if "fifth_met" in get:
+        choices.append(("fifth_met", get["fifth_met"], FIFTH_MET_FRACTION, FIFTH_MET_ANGLE))
+    if not choices:
+        raise FootGeometryError(f"foot {name}: no forefoot marker (second_met, first_met, "
+                                "fifth_met or toe); a sole needs one")
+    return choices[0]
+
+
+def _long_axis(name: str, heel: np.ndarray, forefoot: np.ndarray, label: str, angle: float,
+               medial: np.ndarray | None) -> tuple[np.ndarray, float, list[str]]:
+    """(u (T, 2) horizontal unit long axis, the angle still applied [rad], notes): the
+    heel-to-landmark direction, turned by ``-side asin(b / rho)`` for an off-axis
+    landmark (``b = d sin(angle)``, ``d`` the median 3-D heel-to-landmark distance,
+    ``rho`` the horizontal one per sample, ``side`` from :func:`_lateral_sign`); not
+    turned (angle 0) without a ``medial`` reference."""
+    notes = []
+    axis = forefoot[:, :2] - heel[:, :2]
+    norm = np.linalg.norm(axis, axis=1)
+    if not (norm > 1e-3).all():
+        k = int(np.argmax(~(norm > 1e-3)))
+        raise FootGeometryError(f"foot {name}: heel and forefoot markers coincide (or are "
+                                f"missing) in horizontal projection at sample {k}")
+    u = axis / norm[:, None]
+    if angle:
+        side = _lateral_sign(heel, u, medial)
+        if side == 0:
+            notes.append(f"axis from heel to {label} not turned to the foot's long axis: no medial "
+                         "reference (the other foot)")
+            angle = 0.0
+        else:
+            # the landmark lies lateral (fifth) or medial (first) of the axis by
+            # b = d sin(angle), the same however the foot pitches: turn u back by
+            # asin(b / rho), rho the horizontal heel-to-landmark distance
+            offset = _median_distance(heel, forefoot) * np.sin(angle)
+            turn = -side * np.arcsin(np.clip(offset / norm, -1.0, 1.0))
+            c, s_ = np.cos(turn), np.sin(turn)
+            u = np.column_stack([c * u[:, 0] - s_ * u[:, 1], s_ * u[:, 0] + c * u[:, 1]])
+            notes.append(f"long axis turned {np.degrees(abs(angle)):.1f} deg from heel-to-{label}")
+    return u, angle, notes
+
+
+def _sole_size(get: dict, heel: np.ndarray, forefoot: np.ndarray, label: str,
+               fraction: float) -> tuple[float, float, float, list[str]]:
+    """(length L, width W, toe length ``max(L - d, 0)``, notes) [m]: L the median
+    heel-to-toe distance, else ``d / fraction`` (``d`` the median heel-to-landmark
+    distance); W the median first-to-fifth head distance, else ``0.38 L``."""
+    notes = []
+    d_hf = _median_distance(heel, forefoot)
+    if "toe" in get:
+        length = _median_distance(heel, get["toe"])
+    else:
+        length = d_hf / fraction
+        if label != "second_met":
+            notes.append(f"no toe marker; foot length {length:.3f} m = heel-to-{label} distance / "
+                         f"{fraction:.3f}")
+    toe_length = max(length - d_hf, 0.0)
+    if "first_met" in get and "fifth_met" in get:
+        width = _median_distance(get["first_met"], get["fifth_met"])
+    else:
+        width = WIDTH_TO_LENGTH * length
+        notes.append(f"first or fifth metatarsal marker missing; sole width {width:.3f} m = "
+                     f"{WIDTH_TO_LENGTH} x length")
+    return length, width, toe_length, notes
+
+
+def _rear_edge(heel: np.ndarray, forefoot: np.ndarray, u: np.ndarray, heel_down: np.ndarray,
+               angle: float, toe_minus_length: float) -> np.ndarray:
+    """(T, 2) the sole's rear edge [m]: the heel while ``heel_down``, else the landmark
+    minus its offset from the heel: ``a u + b n`` (``n`` the left normal; a, b its
+    median sole-frame offsets while the heel is down) for an off-axis landmark, else
+    ``(L - toe length) u`` along the axis (``toe_minus_length`` = toe length - L)."""
+    if angle:
+        n = np.column_stack([-u[:, 1], u[:, 0]])
+        rel = forefoot[:, :2] - heel[:, :2]
+        pick = heel_down if heel_down.any() else np.ones_like(heel_down)
+        a_off = np.nanmedian((rel * u).sum(axis=1)[pick])
+        b_off = np.nanmedian((rel * n).sum(axis=1)[pick])
+        from_forefoot = forefoot[:, :2] - a_off * u - b_off * n
+    else:
+        from_forefoot = forefoot[:, :2] + u * toe_minus_length
+    return np.where(heel_down[:, None], heel[:, :2], from_forefoot)
+
+
+def _ankle_point(get: dict, heel: np.ndarray, u: np.ndarray,
+                 centre: np.ndarray) -> tuple[np.ndarray, list[str]]:
+    """((T, 3) ankle reference point [m], notes): the malleoli's midpoint; one malleolus
+    moved onto the long axis (same along-axis position from the heel, same height);
+    without either, 0.08 m above the sole centre."""
+    lateral = get.get("lateral_malleolus")
+    medial = get.get("medial_malleolus")
+    if lateral is not None and medial is not None:
+        return 0.5 * (lateral + medial), []
+    if lateral is not None or medial is not None:
+        one = lateral if lateral is not None else medial
+        missing = "medial" if lateral is not None else "lateral"
+        rel = one[:, :2] - heel[:, :2]
+        along = (rel * u).sum(axis=1)
+        return np.column_stack([heel[:, :2] + u * along[:, None], one[:, 2]]), [
+            f"no {missing} malleolus marker; ankle = the other malleolus moved onto the foot's long axis"]
+    return centre + np.array([0.0, 0.0, 0.08]), [
+        "no malleolus marker; ankle point above the sole centre at 0.08 m"]
