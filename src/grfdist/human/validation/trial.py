@@ -23,21 +23,11 @@ markers in the file, each foot's length within ``settings.foot_length_range``. O
 treadmill (``settings.treadmill``) the events come from markers moved by the belt's
 travel (:mod:`grfdist.human.body.treadmill`).
 
-Windows of the Problems: a Problem needs the demand to be the *whole* ground
-reaction. In the kinematic mode a window runs over one kinematic double support
-together with the single supports next to it; :meth:`Trial.windows` gives one per
-complete double support during which the plates carry both feet (``all``), or the
-one of them with the highest mean total vertical force (``best``), and lists the
-double supports cut by the recording's ends or off the plates as skipped
-(:meth:`Trial.window`: the most loaded double support, cut or not). A window runs
-from the later of the
-leaving foot's heel strike and the arriving foot's previous toe off, to the earlier
-of the arriving foot's toe off and the leaving foot's next heel strike, cut to the
-samples where the total vertical force exceeds ``threshold``. In the oracle mode the
-window is every sample where the total exceeds ``threshold``.
+Windows of the Problems (a kinematic double support with the single supports next
+to it, cut to a loaded total; the oracle window): :mod:`.windows`.
 
 The measured per-foot wrench (sum of the foot's plates; CoP where its horizontal
-moment vanishes on the plate surface) is kept for scoring only.
+moment vanishes on the plate surface) is kept for scoring only (:mod:`.plates`).
 """
 
 from __future__ import annotations
@@ -48,15 +38,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
-from ...problem import Problem, line_of_action_point
+from ...problem import Problem
 from ..body.events import detect_events, support_from_events
 from ..body.feet import FootGeometry, foot_geometry
 from ..recordings.lab_frames import to_z_up
 from ..recordings.readers import MarkerData, read_external_loads, read_mot, read_trc
 from ..recordings.settings import LabSettings, PlateColumns
 from ..body.treadmill import DirectionError, belt_shift, resolve_walking
+from .plates import MeasuredFeet, demand_wrench, measured_feet, plate_wrenches, within_markers
+from .trial_markers import MarkerGap, check_foot_markers, event_forefoot, marker_gaps, sample_marker
+from .windows import WINDOW_CHOICES, Window, longest_run, owned_plate_samples, runs, scored_windows, support_span
 
 __all__ = ["FORCES_PATTERN", "MarkerGap", "MeasuredFeet", "Trial", "TrialError", "WINDOW_CHOICES",
            "Window", "build_trial", "forces_path", "load_trial", "marker_gaps", "plate_columns"]
@@ -68,17 +60,6 @@ FRICTION = 0.8
 
 class TrialError(ValueError):
     """A trial that cannot be turned into a Problem; the message says which part."""
-
-
-@dataclass(frozen=True)
-class MeasuredFeet:
-    """Measured wrench of each foot (order of the trial's feet), grfdist frame:
-    ``forces`` (T, N, 3) N, ``cops`` (T, N, 3) m (NaN where the foot's plates carry
-    less than 1 N), ``free_moments`` (T, N) N m vertical free moment at the CoP."""
-
-    forces: np.ndarray
-    cops: np.ndarray
-    free_moments: np.ndarray
 
 
 @dataclass
@@ -124,7 +105,7 @@ class Trial:
             return support
         widened = support.copy()
         for k in range(support.shape[1]):
-            for start, stop in _runs(support[:, k]):
+            for start, stop in runs(support[:, k]):
                 t0, t1 = self.time[start] - margin, self.time[stop - 1] + margin
                 widened[(self.time >= t0) & (self.time <= t1), k] = True
         return widened
@@ -132,7 +113,7 @@ class Trial:
     def window(self, support: str = "kinematic", margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """(index (S,), support (S, N)) of the Problem's samples around the kinematic
         double support with the highest mean total vertical force (``windows='best'``),
-        or the oracle window; see the module docstring. ``margin`` [s] widens the
+        or the oracle window; see :mod:`.windows`. ``margin`` [s] widens the
         kinematic stances (:meth:`kinematic_support`)."""
         if support == "plates":
             return self._oracle_window()
@@ -167,51 +148,22 @@ class Trial:
             raise TrialError(f"trial {self.name}: the kinematic events give no double support"
                              f"{self._event_hint()}")
         spans = [self._span(kin, start, stop) for start, stop in runs]
-        owned = [np.zeros(len(self.time), dtype=bool) for _ in runs]
-        both = kin.all(axis=1)
-        for start, stop in _runs(self.measured_double_support):
-            plate = np.zeros(len(self.time), dtype=bool)
-            plate[start:stop] = True
-            def overlap(k):
-                (r0, r1), (idx, _) = runs[k], spans[k]
-                return (int((plate & both)[r0:r1].sum()), int(plate[idx].sum()))
-            owner = max(range(len(runs)), key=overlap)
-            if overlap(owner) > (0, 0):
-                owned[owner] |= plate
-        out, skipped = [], []
-        for k, (start, stop) in enumerate(runs):
-            span = f"double support {self.time[start]:.3f}-{self.time[stop - 1]:.3f} s"
-            idx, mask = spans[k]
-            scored = owned[k][idx]
-            if start == 0 or stop == len(self.time):
-                end = "start" if start == 0 else "end"
-                skipped.append(f"{span} skipped: cut by the recording's {end}")
-            elif not scored.any():
-                skipped.append(f"{span} skipped: no plate double support of its own (a foot "
-                               "off the plates)")
-            else:
-                out.append((start, stop, Window(len(out), idx, mask, scored)))
-        if which == "best" and out:
-            best = max(out, key=lambda w: self.force[w[0]:w[1], 2].mean())
-            skipped += [f"double support {self.time[a]:.3f}-{self.time[b - 1]:.3f} s skipped: "
-                        "windows is 'best'" for a, b, w in out if w is not best[2]]
-            window = best[2]
-            out = [(best[0], best[1], Window(0, window.index, window.support, window.scored))]
-        return [w for _, _, w in out], skipped
+        owned = owned_plate_samples(runs, spans, kin, self.measured_double_support)
+        return scored_windows(self.time, self.force, runs, spans, owned, which)
 
     def _oracle_window(self) -> tuple[np.ndarray, np.ndarray]:
         total_ok = self.force[:, 2] > self.threshold
         mask = self.plate_loaded.copy()
         none = ~mask.any(axis=1)
         mask[none, np.argmax(self.measured.forces[none, :, 2], axis=1)] = True
-        idx = _longest_run(total_ok)
+        idx = longest_run(total_ok)
         return idx, mask[idx]
 
     def _double_supports(self, support: str, margin: float):
         if support != "kinematic":
             raise TrialError(f"support must be 'kinematic' or 'plates', got {support!r}")
         kin = self.kinematic_support(margin)
-        return kin, _runs(kin.all(axis=1))
+        return kin, runs(kin.all(axis=1))
 
     def _event_hint(self) -> str:
         kinds = sorted({e.kind for e in self.events})
@@ -223,26 +175,8 @@ class Trial:
 
     def _span(self, kin: np.ndarray, start: int, stop: int) -> tuple[np.ndarray, np.ndarray]:
         """The samples of the double support [start, stop) with the single supports
-        next to it (see the module docstring), cut to a loaded total."""
-        total_ok = self.force[:, 2] > self.threshold
-        # the foot in support before the double support leaves at its end
-        before = max(start - 1, 0)
-        leaving = int(np.argmax(kin[before])) if kin[before].sum() == 1 else None
-        if leaving is None:
-            after = min(stop, len(self.time) - 1)
-            arriving = int(np.argmax(kin[after])) if kin[after].sum() == 1 else 0
-            leaving = 1 - arriving
-        arriving = 1 - leaving
-        lo = start
-        while lo > 0 and kin[lo - 1, leaving] and not kin[lo - 1, arriving]:
-            lo -= 1
-        hi = stop
-        while hi < len(self.time) and kin[hi, arriving] and not kin[hi, leaving]:
-            hi += 1
-        span = np.zeros(len(self.time), dtype=bool)
-        span[lo:hi] = True
-        idx = _longest_run(span & total_ok)
-        return idx, kin[idx]
+        next to it (:func:`.windows.support_span`), cut to a loaded total."""
+        return support_span(kin, self.force[:, 2] > self.threshold, start, stop)
 
     def gaps_in(self, idx: np.ndarray, limit: float) -> list[str]:
         """The marker gaps longer than ``limit`` s that overlap the samples ``idx``."""
@@ -287,64 +221,6 @@ class Trial:
                                    angmom_rate=body.angmom_rate[idx], **contacts)
 
 
-#: values of ``windows``: every complete double support, or the one of highest load
-WINDOW_CHOICES = ("all", "best")
-
-
-@dataclass(frozen=True)
-class Window:
-    """One scored window of a trial: ``number`` (0, 1, ... in time order), ``index``
-    (S,) its samples in the trial, ``support`` (S, N) the support mask, ``scored``
-    (S,) the samples it scores (the plate double support it owns)."""
-
-    number: int
-    index: np.ndarray
-    support: np.ndarray
-    scored: np.ndarray
-
-
-@dataclass(frozen=True)
-class MarkerGap:
-    """Frames where ``marker`` is not seen: from its last frame seen before
-    (``start``, s; the recording's start if none) to its first frame seen after
-    (``stop``; the recording's end if none)."""
-
-    marker: str
-    start: float
-    stop: float
-
-    @property
-    def duration(self) -> float:
-        return self.stop - self.start
-
-
-def marker_gaps(markers: MarkerData, names) -> list[MarkerGap]:
-    """Every gap of the markers ``names`` present in ``markers``."""
-    gaps = []
-    t = markers.time
-    for name in dict.fromkeys(n for n in names if n and n in markers.positions):
-        seen = np.isfinite(markers.positions[name]).all(axis=1)
-        for start, stop in _runs(~seen):
-            gaps.append(MarkerGap(name, float(t[start - 1] if start > 0 else t[0]),
-                                  float(t[stop] if stop < len(t) else t[-1])))
-    return gaps
-
-
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
-    """[start, stop) of every run of True."""
-    padded = np.concatenate([[False], mask, [False]]).astype(int)
-    edges = np.flatnonzero(np.diff(padded))
-    return list(zip(edges[::2], edges[1::2]))
-
-
-def _longest_run(mask: np.ndarray) -> np.ndarray:
-    runs = _runs(mask)
-    if not runs:
-        return np.zeros(0, dtype=int)
-    start, stop = max(runs, key=lambda r: r[1] - r[0])
-    return np.arange(start, stop)
-
-
 def plate_columns(mot_path, settings: LabSettings) -> tuple[PlateColumns, ...]:
     """The plates of a trial: from ``settings.plates`` or else the OpenSim ``_grf.xml``
     next to the ``.mot`` (same name, ``.xml``), bodies mapped by ``settings.body_to_foot``."""
@@ -362,42 +238,6 @@ def plate_columns(mot_path, settings: LabSettings) -> tuple[PlateColumns, ...]:
         plates.append(PlateColumns(ef.force_identifier, ef.point_identifier,
                                    ef.torque_identifier, settings.body_to_foot[ef.body]))
     return tuple(plates)
-
-
-def _plate_wrenches(table, plates, frame, source="") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(P, T, 3) forces, CoPs and free moments of the plates, grfdist frame."""
-    def block(prefix: str, i: int, key: str) -> np.ndarray:
-        cols = [prefix + a for a in "xyz"]
-        missing = [c for c in cols if c not in table.columns]
-        if missing:
-            raise TrialError(f"{source or '.mot'}: no column(s) {missing} (plate {i} {key} "
-                             f"{prefix!r}, data.settings.plates); its columns are "
-                             f"{list(table.columns)}")
-        return to_z_up(table[cols].to_numpy(), frame)
-    forces = np.stack([block(p.force, i, "force") for i, p in enumerate(plates)])
-    cops = np.stack([block(p.point, i, "point") for i, p in enumerate(plates)])
-    torques = np.stack([block(p.torque, i, "torque") for i, p in enumerate(plates)])
-    return forces, cops, torques
-
-
-def _marker(markers: MarkerData, name: str | None, frame, scale: float, times: np.ndarray,
-            notes: list) -> np.ndarray | None:
-    """A marker at ``times`` (cubic spline through its frames), or None when absent."""
-    if name is None:
-        return None
-    if name not in markers.positions:
-        notes.append(f"marker {name} is not in the file")
-        warnings.warn(f"marker {name} is not in the marker file; using a fallback",
-                      UserWarning, stacklevel=3)
-        return None
-    xyz = to_z_up(markers.positions[name], frame, scale)
-    seen = np.isfinite(xyz).all(axis=1)
-    if seen.sum() < 4:
-        notes.append(f"marker {name} has fewer than 4 frames")
-        warnings.warn(f"marker {name} is seen in fewer than 4 frames; using a fallback",
-                      UserWarning, stacklevel=3)
-        return None
-    return CubicSpline(markers.time[seen], xyz[seen])(times)
 
 
 #: default name of a trial's force file, from its marker file's stem
@@ -439,29 +279,11 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
     if any(n != 1 for n in counts.values()):
         raise TrialError(f"{mot_path}: each foot needs exactly one plate (force channel); the "
                          f"plates give {counts} (data.settings.plates or the _grf.xml)")
-    forces, cops, torques = _plate_wrenches(table, plates, settings.frame, mot_path)
+    forces, cops, torques = plate_wrenches(table, plates, settings.frame, mot_path, TrialError)
     return build_trial(trc_path.stem, subject or trc_path.parent.name, markers, settings.frame,
                        table["time"].to_numpy(), forces, cops, torques,
                        [p.foot for p in plates], settings=settings, mass=mass,
                        threshold=threshold, gravity=gravity)
-
-
-def _check_markers(name: str, markers: MarkerData, settings: LabSettings) -> None:
-    """Each foot's heel (or lateral malleolus) and one forefoot marker must be in the
-    file; the error names the setting and lists the file's markers."""
-    have = set(markers.positions)
-    source = markers.source or name
-    for foot, roles in settings.feet.items():
-        named = roles.as_dict()
-        needs = [("heel", "lateral_malleolus"), ("second_met", "first_met", "fifth_met", "toe")]
-        for group in needs:
-            if not any(named[r] and named[r] in have for r in group):
-                given = {r: named[r] for r in group if named[r]}
-                raise TrialError(
-                    f"{source}: foot {foot}: none of the markers "
-                    + (", ".join(f"data.settings.feet.{foot}.{r} = {m!r}" for r, m in given.items())
-                       or f"for {'/'.join(group)} (none set in data.settings.feet.{foot})")
-                    + f" is in the file; its markers are {sorted(have)}")
 
 
 def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plate_time,
@@ -472,51 +294,20 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
     ``marker_frame`` (see :mod:`.frames`) and units; plates in grfdist's frame, each
     (P, T, 3): reaction ``forces`` [N], ``cops`` [m], free moments ``torques`` [N m]
     at the CoPs, sampled at ``plate_time`` [s]; ``plate_feet`` the foot of each plate."""
-    forces, cops, torques = (np.asarray(a, dtype=float) for a in (forces, cops, torques))
-    for label, arr in (("forces", forces), ("cops", cops), ("torques", torques)):
-        if not np.isfinite(arr).all():
-            p, t = np.argwhere(~np.isfinite(arr).all(axis=-1))[0]
-            raise TrialError(f"{name}: plate {p} {label} are not finite at sample {t}")
+    time, forces, cops, torques = within_markers(name, plate_time, forces, cops, torques, markers.time,
+                                                 TrialError)
     frame = marker_frame
-    t_all = np.asarray(plate_time, dtype=float)
-    keep = (t_all >= markers.time[0] - 1e-9) & (t_all <= markers.time[-1] + 1e-9)
-    if keep.sum() < 2:
-        raise TrialError(f"{name}: no plate sample inside the marker time span "
-                         f"[{markers.time[0]}, {markers.time[-1]}] s")
-    time = t_all[keep]
-    forces, cops, torques = forces[:, keep], cops[:, keep], torques[:, keep]
-
-    demand_force = forces.sum(axis=0)
-    demand_moment = (np.cross(cops, forces) + torques).sum(axis=0)
-
+    demand_force, demand_moment = demand_wrench(forces, cops, torques)
     feet = tuple(settings.feet)
-    foot_forces = np.zeros((len(time), len(feet), 3))
-    foot_moment = np.zeros((len(time), len(feet), 3))
-    plate_z = np.zeros((len(time), len(feet)))
-    for i, foot in enumerate(plate_feet):
-        if foot not in feet:
-            raise TrialError(f"{name}: plate {i} is under foot {foot!r}, not one of {feet}")
-        k = feet.index(foot)
-        foot_forces[:, k] += forces[i]
-        foot_moment[:, k] += np.cross(cops[i], forces[i]) + torques[i]
-        plate_z[:, k] = np.where(forces[i, :, 2] > 1.0, cops[i, :, 2], plate_z[:, k])
-    loaded = foot_forces[..., 2] > 1.0
-    foot_cops = np.full_like(foot_forces, np.nan)
-    free = np.full(foot_forces.shape[:2], np.nan)
-    for k in range(len(feet)):
-        on = loaded[:, k]
-        p = line_of_action_point(foot_forces[on, k], foot_moment[on, k], plate_z[on, k])
-        foot_cops[on, k] = p
-        free[on, k] = foot_moment[on, k, 2] - (p[:, 0] * foot_forces[on, k, 1]
-                                               - p[:, 1] * foot_forces[on, k, 0])
+    measured = measured_feet(name, forces, cops, torques, plate_feet, feet, TrialError)
 
     notes: list[str] = []
-    _check_markers(name, markers, settings)
+    check_foot_markers(name, markers, settings, TrialError)
     scale = markers.scale_to_metres()
     geometry: dict[str, FootGeometry] = {}
     frame_markers = {}
     low, high = settings.foot_length_range
-    sampled_feet = {foot_name: {role: _marker(markers, marker, frame, scale, time, notes)
+    sampled_feet = {foot_name: {role: sample_marker(markers, marker, frame, scale, time, notes)
                                 for role, marker in roles.as_dict().items()}
                     for foot_name, roles in settings.feet.items()}
     for foot_name, roles in settings.feet.items():
@@ -539,9 +330,25 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
                 f"marker units (read as {markers.units!r}; data.settings.marker_units "
                 "overrides the file) and data.settings.feet")
         # events work at the marker frames (their own spline), not at the plate rate
-        heel_frames = _marker(markers, roles.heel, frame, scale, markers.time, [])
-        fore_frames = _event_forefoot(roles.as_dict(), markers, frame, scale)
+        heel_frames = sample_marker(markers, roles.heel, frame, scale, markers.time, [])
+        fore_frames = event_forefoot(roles.as_dict(), markers, frame, scale, TrialError)
         frame_markers[foot_name] = (heel_frames, fore_frames)
+    events, direction, belt = _gait_events(name, markers, frame, scale, frame_markers, settings, notes)
+    used = [m for roles in settings.feet.values() for m in roles.as_dict().values()]
+    gaps = marker_gaps(markers, used + list(settings.pelvis_markers))
+
+    return Trial(name=name, subject=subject, time=time, force=demand_force,
+                 moment=demand_moment, measured=measured,
+                 geometry=geometry, events=events, mass=mass, feet=feet, threshold=threshold,
+                 gravity=gravity, notes=notes, gaps=gaps, direction=direction, belt_speed=belt)
+
+
+def _gait_events(name: str, markers: MarkerData, frame, scale: float, frame_markers: dict,
+                 settings: LabSettings, notes: list) -> tuple[list, np.ndarray, float]:
+    """(events, walking direction (3,), belt speed [m/s]) from the feet's heel and
+    forefoot points at the marker frames (``frame_markers``: foot -> (heel, forefoot),
+    (F, 3) m) and the pelvis (mean of ``settings.pelvis_markers``); on a treadmill the
+    markers are moved by the belt's travel first. Warnings go to ``notes`` too."""
     pelvis_parts = [to_z_up(markers.positions[m], frame, scale) for m in settings.pelvis_markers
                     if m in markers.positions]
     pelvis = np.nanmean(pelvis_parts, axis=0) if pelvis_parts else None
@@ -555,7 +362,7 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
             raise TrialError(f"{markers.source or name}: {exc}") from None
     for w in caught:
         notes.append(str(w.message))
-        warnings.warn(f"{name}: {w.message}", UserWarning, stacklevel=2)
+        warnings.warn(f"{name}: {w.message}", UserWarning, stacklevel=3)
     if belt > 0:
         shift = belt_shift(markers.time, direction, belt)
         frame_markers = {k: (h + shift, f + shift) for k, (h, f) in frame_markers.items()}
@@ -566,31 +373,7 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
                            heel_strike=settings.heel_strike_method,
                            toe_off=settings.toe_off_method,
                            heel_speed=settings.heel_strike_speed, direction=direction)
-    used = [m for roles in settings.feet.values() for m in roles.as_dict().values()]
-    gaps = marker_gaps(markers, used + list(settings.pelvis_markers))
-
-    return Trial(name=name, subject=subject, time=time, force=demand_force,
-                 moment=demand_moment, measured=MeasuredFeet(foot_forces, foot_cops, free),
-                 geometry=geometry, events=events, mass=mass, feet=feet, threshold=threshold,
-                 gravity=gravity, notes=notes, gaps=gaps, direction=direction, belt_speed=belt)
-
-
-def _event_forefoot(roles: dict, markers: MarkerData, frame, scale: float) -> np.ndarray:
-    """(T, 3) the forefoot point the events use, at the marker frames: the first
-    present of the second metatarsal head, the toe tip, the mean of the first and
-    fifth heads, the first head, the fifth head (the lateral forefoot leaves the
-    ground first at push-off, so the fifth alone gives early toe offs)."""
-    def get(role):
-        name = roles.get(role)
-        if not name or name not in markers.positions:
-            return None
-        return _marker(markers, name, frame, scale, markers.time, [])
-    for pick in (("second_met",), ("toe",), ("first_met", "fifth_met"), ("first_met",), ("fifth_met",)):
-        points = [get(role) for role in pick]
-        if all(p is not None for p in points):
-            return np.mean(points, axis=0)
-    raise TrialError(f"{markers.source}: no forefoot marker (second_met, toe, first_met, "
-                     "fifth_met) in the file")
+    return events, direction, belt
 
 
 def trial_condition(name: str) -> str:
