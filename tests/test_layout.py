@@ -1,9 +1,11 @@
 """The package's layout: no import cycle anywhere in src/ (module-level and
 function-level imports alike), the experiment layer above the core, no runtime module
-importing the study code (:mod:`grfdist.studies`), the renamed seed
-strategy with its old name as an alias, and the default experiment as package data."""
+importing the study code (:mod:`grfdist.studies`), no module over 400 lines and no
+function over 80, the renamed seed strategy with its old name as an alias, and the
+default experiment as package data."""
 
 import ast
+import textwrap
 import warnings
 from pathlib import Path
 
@@ -130,6 +132,72 @@ def test_the_study_check_sees_an_import_of_the_studies():
     graph = {"grfdist.metrics": {"grfdist.studies.fitting"}, "grfdist.studies.fitting": set(),
              "grfdist.studies.transfer": {"grfdist.studies.fitting"}}
     assert _study_importers(graph) == {"grfdist.metrics": ["grfdist.studies.fitting"]}
+
+
+MAX_MODULE_LINES = 400
+MAX_FUNCTION_LINES = 80
+
+
+def _sizes(source: str) -> tuple[int, list[tuple[str, int]]]:
+    """(lines of the module, [(qualified name, lines)] of every function and method):
+    a function's lines are ``end_lineno - lineno + 1`` (from its ``def``, decorators
+    left out); a nested function counts on its own (and inside its parent's lines)."""
+    found = []
+
+    def visit(node, prefix):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                found.append((prefix + child.name, child.end_lineno - child.lineno + 1))
+                visit(child, f"{prefix}{child.name}.")
+            elif isinstance(child, ast.ClassDef):
+                visit(child, f"{prefix}{child.name}.")
+            else:
+                visit(child, prefix)
+
+    visit(ast.parse(source), "")
+    return len(source.splitlines()), found
+
+
+def _oversized(paths, root: Path) -> list[str]:
+    """One line per module over :data:`MAX_MODULE_LINES` and function over
+    :data:`MAX_FUNCTION_LINES` among ``paths``, with its length."""
+    out = []
+    for path in paths:
+        lines, functions = _sizes(path.read_text())
+        name = path.relative_to(root).as_posix()
+        if lines > MAX_MODULE_LINES:
+            out.append(f"{name}: {lines} lines")
+        out += [f"{name}: {function}() {n} lines" for function, n in functions if n > MAX_FUNCTION_LINES]
+    return out
+
+
+def test_no_module_over_400_lines_and_no_function_over_80():
+    offenders = _oversized(sorted(SRC.rglob("*.py")), SRC.parent)
+    assert offenders == [], (f"over the layout limits ({MAX_MODULE_LINES} lines a module, "
+                             f"{MAX_FUNCTION_LINES} a function):\n" + "\n".join(offenders))
+
+
+def test_the_size_measure_counts_lines_of_modules_and_functions(tmp_path):
+    source = textwrap.dedent("""\
+        def outer():
+            def inner():
+                return 1
+            return inner
+
+
+        class A:
+            @property
+            def method(self):
+                x = 1
+                return x
+        """)
+    assert _sizes(source) == (11, [("outer", 4), ("outer.inner", 2), ("A.method", 3)])
+    body = "".join(f"    x{i} = {i}\n" for i in range(MAX_FUNCTION_LINES - 1))
+    (tmp_path / "long_function.py").write_text("def f():\n" + body)  # 80 lines: within
+    (tmp_path / "too_long.py").write_text("def g():\n" + body + "    return 0\n"
+                                          + "\n" * (MAX_MODULE_LINES - MAX_FUNCTION_LINES))
+    assert _oversized(sorted(tmp_path.glob("*.py")), tmp_path) == [
+        "too_long.py: 401 lines", "too_long.py: g() 81 lines"]
 
 
 def test_the_renamed_seed_strategy_is_listed_and_the_old_name_warns_once():
