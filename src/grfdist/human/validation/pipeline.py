@@ -18,7 +18,7 @@ from ...comparison import solve_each, strategy_entries
 from ...metrics import DEFAULT_LOAD_SHARE
 from .cases import PreparedTrial, load_cases
 from .rows import _condition, failed_rows, score_rows, summarise
-from .specs import Exclusion, ValidationError
+from .specs import ValidationError
 
 __all__ = ["ValidationResult", "case_keys", "evaluate", "event_errors", "validate"]
 
