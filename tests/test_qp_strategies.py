@@ -9,7 +9,7 @@ from grfdist.sole import cop_margin, friction_demand
 from grfdist.demo_problems import double_support_transfer
 from grfdist.metrics import summary
 from grfdist.qp import UnknownSolverError, installed_solvers
-from grfdist.qp import backends
+from grfdist.qp import backends, sessions
 
 QP_STRATEGIES = ("min_norm", "cop_in_foot", "min_friction")
 MASS, G = 60.0, 9.81
@@ -297,7 +297,7 @@ def test_min_friction_flags_demand_above_the_coefficient():
 def test_solver_error_on_one_sample_falls_back(monkeypatch):
     problem = double_support_transfer(n_samples=21)
     calls = {"n": 0}
-    original = backends._QpsolversSession.solve
+    original = sessions._QpsolversSession.solve
 
     def flaky(self, *args, **kwargs):
         calls["n"] += 1
@@ -305,7 +305,7 @@ def test_solver_error_on_one_sample_falls_back(monkeypatch):
             raise RuntimeError("simulated solver crash")
         return original(self, *args, **kwargs)
 
-    monkeypatch.setattr(backends._QpsolversSession, "solve", flaky)
+    monkeypatch.setattr(sessions._QpsolversSession, "solve", flaky)
     sol = grfdist.solve(problem, "min_norm", solver="daqp")  # the per-sample path
     assert sol.status[7] == Status.FALLBACK
     assert (np.delete(sol.status, 7) == Status.OK).all()
@@ -321,8 +321,8 @@ def test_double_solver_failure_uses_pseudo_inverse(monkeypatch):
     def broken(self, *args, **kwargs):
         raise RuntimeError("simulated solver crash")
 
-    monkeypatch.setattr(backends._QpsolversSession, "solve", broken)
-    monkeypatch.setattr(backends._QpsolversSession, "solve_least_violation", broken)
+    monkeypatch.setattr(sessions._QpsolversSession, "solve", broken)
+    monkeypatch.setattr(sessions._QpsolversSession, "solve_least_violation", broken)
     sol = grfdist.solve(problem, "cop_in_foot", solver="daqp")
     assert (sol.status == Status.FALLBACK).all()
     pinv = grfdist.solve(problem, "pseudo_inverse")

@@ -43,7 +43,7 @@ WHERE = {
     "ScheduleError": "support_phases",
     "SegmentError": "human.body.segments",
     "SettingsError": "human.recordings.settings",
-    "SolverFailure": "qp.backends",
+    "SolverFailure": "qp.sessions",
     "StrategyError": "strategy",
     "SynchronyError": "human.body.synchrony",
     "TrialError": "human.validation.trial",
