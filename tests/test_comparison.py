@@ -30,8 +30,9 @@ def test_entries_keep_labels_and_default_to_the_parameters():
         strategy_entries("min_norm")
 
 
-def test_a_failure_or_a_plug_ins_system_exit_is_isolated_and_labels_are_kept():
-    grfdist.register(_Exits)
+def test_a_failure_or_a_plug_ins_system_exit_is_isolated_and_labels_are_kept(monkeypatch):
+    from grfdist import registry
+    monkeypatch.setitem(registry._REGISTRY, _Exits.name, _Exits)  # gone after the test
     problem = double_support_transfer(11)
     solved = solve_each(problem, [StrategyEntry("exits", "_exits_in_solve", {}),
                                   StrategyEntry("a", "pseudo_inverse", {}),
