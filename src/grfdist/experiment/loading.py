@@ -9,10 +9,12 @@ number is expected (pydantic would read ``true`` as 1) is an error."""
 
 from __future__ import annotations
 
+import collections.abc
 import copy
 import reprlib
 import dataclasses
 import difflib
+import types
 import typing
 from pathlib import Path
 from typing import Any
@@ -316,6 +318,19 @@ def _nodes_in(annotation) -> list:
     return [node for arg in args for node in _nodes_in(arg)]
 
 
+def _is_mapping(annotation) -> bool:
+    """Whether ``annotation`` is a dict / Mapping (through Annotated / Optional)."""
+    origin = typing.get_origin(annotation)
+    if origin in (dict, collections.abc.Mapping):
+        return True
+    args = typing.get_args(annotation)
+    if origin is typing.Annotated:
+        return _is_mapping(args[0])
+    if origin in (typing.Union, types.UnionType):
+        return any(_is_mapping(a) for a in args)
+    return False
+
+
 def _is_number_type(annotation) -> bool:
     """Whether ``annotation`` is int or float (through Annotated / Optional)."""
     if annotation in (int, float):
@@ -360,19 +375,25 @@ def _walk(model: type[BaseModel], loc: tuple) -> tuple[list[str], list[str]]:
     (union tags such as a motion ``source`` and pydantic's branch labels dropped)."""
     candidates = [model]
     shown: list[str] = []
+    keyed = False  # the previous part was a mapping field: this part is one of its keys
     for part in loc:
         if isinstance(part, int):
             shown.append(str(part))
+            continue
+        if keyed and not _is_branch_label(part):
+            shown.append(str(part))
+            keyed = False
             continue
         tagged = [m for m in candidates if _tag_of(m) == part]
         if tagged:
             candidates = tagged
             continue
-        deeper = [sub for m in candidates for name, ann in _field_types(m).items() if name == part
-                  for sub in _nodes_in(ann)]
+        annotations = [ann for m in candidates for name, ann in _field_types(m).items() if name == part]
+        deeper = [sub for ann in annotations for sub in _nodes_in(ann)]
         if _is_branch_label(part):
             continue
         shown.append(part)
+        keyed = any(_is_mapping(ann) for ann in annotations)
         candidates = deeper or [None]
     fields: list[str] = []
     for m in candidates:
