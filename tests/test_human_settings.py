@@ -118,7 +118,7 @@ def test_other_lab_trial_loads_with_settings_only(other_lab_trial):
 def test_unknown_settings_keys_and_roles_are_named():
     with pytest.raises(SettingsError, match="markers_of_feet"):
         LabSettings.from_dict({"markers_of_feet": {}})
-    with pytest.raises(SettingsError, match="roles"):
+    with pytest.raises(SettingsError, match="'feet.R.hell'; did you mean 'heel'"):
         LabSettings.from_dict({"feet": {"R": {"hell": "R.Heel"}, "L": {"heel": "L.Heel"}}})
     with pytest.raises(SettingsError, match="foot 'X'"):
         LabSettings.from_dict({"plates": [{"force": "a", "point": "b", "torque": "c", "foot": "X"}]})

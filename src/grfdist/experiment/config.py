@@ -21,6 +21,7 @@ from pydantic import BaseModel, ConfigDict, Field, NonNegativeFloat, PositiveFlo
     field_validator, model_validator
 from pydantic.fields import FieldInfo
 
+from ..human.recordings.settings import LabSettings
 from ..metrics import DEFAULT_LOAD_SHARE
 from .loading import ConfigError, RawConfig, apply_overrides, read_yaml_lines, validate
 from ..sole import AdmissibilityTolerance
@@ -194,7 +195,9 @@ class RecordedData(Strict):
     masses: dict[str, PositiveFloat] = Field(default_factory=dict, description="subject -> kg")
     anthropometrics: Anthropometrics | None = None
     citation: str | None = Field(None, description="the data's citation, written into the outputs")
-    settings: dict[str, Any] = Field(default_factory=dict)
+    settings: LabSettings = Field(
+        default_factory=LabSettings, description="the laboratory's names and checks over a "
+        "preset (preset: schreiber2019, the default), validated once (LabSettings)")
     demand: Literal["plates", "markers"] = Field(
         "plates", description="total wrench from the plates, or from the markers' body-segment "
         "model (grfdist.human.body.segments; the plates then give only the scores)")
@@ -205,19 +208,15 @@ class RecordedData(Strict):
         return {str(k): v for k, v in value.items()} if isinstance(value, dict) else value
 
     @model_validator(mode="after")
-    def _settings_are_valid(self):
-        self.lab_settings()
+    def _forces_pattern(self):
         if "{stem}" not in self.forces and "{subject}" not in self.forces:
             raise ValueError(f"forces {self.forces!r} must contain {{stem}} (the marker file's "
                              "name without suffix), e.g. '{stem}_grf.mot'")
         return self
 
-    def lab_settings(self):
-        from ..human.recordings.settings import LabSettings, SettingsError
-        try:
-            return LabSettings.from_dict(self.settings)
-        except SettingsError as exc:
-            raise ValueError(f"settings: {exc}") from None
+    def lab_settings(self) -> LabSettings:
+        """The validated settings (the same object on every call)."""
+        return self.settings
 
     def folder(self) -> Path:
         from ..human.validation.pipeline import default_data_dir

@@ -2,25 +2,42 @@
 
 Every name that differs between laboratories lives here: the marker of each foot
 landmark, the ``.mot`` column identifiers of each force plate, which plate carries
-which foot, the axes of the laboratory frame and the marker units. The defaults
-describe the OpenSim conversion of Schreiber & Moissenet (2019, Sci. Data 6:111);
-:meth:`LabSettings.from_dict` builds the object from plain data (for example a YAML
-mapping), so a recording from another laboratory loads without code changes.
+which foot, the axes of the laboratory frame and the marker units. A laboratory's
+names come from a preset, a YAML file shipped in ``presets/`` (the default,
+``schreiber2019``, describes the OpenSim conversion of Schreiber & Moissenet, 2019,
+Sci. Data 6:111); the values given override the preset's. :class:`LabSettings` is a
+pydantic model: ``data.settings`` of a configuration is validated into it (each field
+typed and bounded, unknown keys refused), and :meth:`LabSettings.from_dict` builds it
+from plain data, so a recording from another laboratory loads without code changes.
+All times are in seconds.
 """
 
 from __future__ import annotations
 
+import copy
+import difflib
+import functools
 import math
-from dataclasses import dataclass, field, fields, replace
-from typing import Any, Mapping
+from pathlib import Path
+from typing import Any, Literal, Mapping
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic.dataclasses import dataclass
 
 from ..body.events import EVENT_METHODS
+from .lab_frames import frame_matrix
 
-__all__ = ["BODY_SIDE_ROLES", "BODY_TRUNK_ROLES", "FootMarkers", "LabSettings", "PlateColumns",
-           "SettingsError", "WALKING_DIRECTIONS"]
+__all__ = ["BODY_SIDE_ROLES", "BODY_TRUNK_ROLES", "DEFAULT_PRESET", "FootMarkers", "LabSettings",
+           "PlateColumns", "SettingsError", "WALKING_DIRECTIONS", "preset_names", "read_preset"]
 
 #: values of :attr:`LabSettings.walking_direction` (axes of grfdist's z-up frame)
 WALKING_DIRECTIONS = ("auto", "+x", "-x", "+y", "-y")
+
+#: the folder of the shipped laboratory presets (package data)
+PRESETS_DIR = Path(__file__).resolve().parent / "presets"
+#: the preset of settings that name none (the shared data's laboratory)
+DEFAULT_PRESET = "schreiber2019"
 
 
 class SettingsError(ValueError):
@@ -31,8 +48,10 @@ class SettingsError(ValueError):
 FOOT_ROLES = ("heel", "first_met", "second_met", "fifth_met", "toe",
               "lateral_malleolus", "medial_malleolus")
 
+_FORBID = ConfigDict(extra="forbid")
 
-@dataclass(frozen=True)
+
+@dataclass(frozen=True, config=_FORBID)
 class FootMarkers:
     """Marker names of one foot's landmarks (None where the laboratory has none).
 
@@ -60,7 +79,7 @@ class FootMarkers:
         return {role: getattr(self, role) for role in FOOT_ROLES}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, config=_FORBID)
 class PlateColumns:
     """``.mot`` column identifiers of one plate: force ``<force>x|y|z`` [N], centre of
     pressure ``<point>x|y|z`` [m], moment ``<torque>x|y|z`` [N m] (OpenSim stores the
@@ -73,12 +92,6 @@ class PlateColumns:
     foot: str
 
 
-def _schreiber_foot(side: str) -> FootMarkers:
-    return FootMarkers.with_prefix(f"{side}_", heel="FCC", first_met="FM1", second_met="FM2",
-                                   fifth_met="FM5", lateral_malleolus="FAL",
-                                   medial_malleolus="TAM")
-
-
 #: landmark roles of the body-segment model (:mod:`grfdist.human.body.segments`): the trunk's
 #: ``c7`` (7th cervical spinous process) and ``jugular_notch`` (suprasternal notch) ...
 BODY_TRUNK_ROLES = ("c7", "jugular_notch")
@@ -89,34 +102,121 @@ BODY_SIDE_ROLES = ("asis", "psis", "acromion", "elbow_lateral", "elbow_medial", 
                    "wrist_ulnar", "mc2", "mc5", "knee_lateral", "knee_medial", "ankle_lateral",
                    "ankle_medial", "heel", "mt1", "mt5")
 
+_BODY_PARTS = {"trunk": BODY_TRUNK_ROLES, "left": BODY_SIDE_ROLES, "right": BODY_SIDE_ROLES}
 
-def _schreiber_body() -> dict:
-    def side(p: str) -> dict:
-        return {"asis": p + "IAS", "psis": p + "IPS", "acromion": p + "SAE",
-                "elbow_lateral": p + "HLE", "elbow_medial": p + "HME", "wrist_radial": p + "RSP",
-                "wrist_ulnar": p + "UHE", "mc2": p + "HM2", "mc5": p + "HM5",
-                "knee_lateral": p + "FLE", "knee_medial": p + "FME", "ankle_lateral": p + "FAL",
-                "ankle_medial": p + "TAM", "heel": p + "FCC", "mt1": p + "FM1", "mt5": p + "FM5"}
-    return {"trunk": {"c7": "CV7", "jugular_notch": "SJN"}, "left": side("L_"), "right": side("R_")}
+
+def _did_you_mean(word, choices) -> str:
+    close = difflib.get_close_matches(str(word), list(choices), n=1, cutoff=0.5)
+    return f"; did you mean {close[0]!r}?" if close else ""
 
 
 def _check_body_markers(body: Mapping) -> None:
-    expected = {"trunk": BODY_TRUNK_ROLES, "left": BODY_SIDE_ROLES, "right": BODY_SIDE_ROLES}
-    unknown = sorted(set(body) - set(expected))
-    if unknown:
-        raise SettingsError(f"body_markers: unknown part(s) {unknown}; parts: {sorted(expected)}")
-    for part, roles in expected.items():
-        names = body.get(part, {})
-        if not isinstance(names, Mapping):
-            raise SettingsError(f"body_markers[{part!r}] must map roles to marker names")
-        bad = sorted(set(names) - set(roles))
-        if bad:
-            raise SettingsError(f"body_markers[{part!r}]: unknown role(s) {bad}; roles: {roles}")
+    for part in body:
+        if part not in _BODY_PARTS:
+            raise ValueError(f"unknown part {part!r}{_did_you_mean(part, _BODY_PARTS)} "
+                             f"(parts: {', '.join(_BODY_PARTS)})")
+    for part, roles in _BODY_PARTS.items():
+        for role in body.get(part, {}):
+            if role not in roles:
+                raise ValueError(f"{part}: unknown role {role!r}{_did_you_mean(role, roles)} "
+                                 f"(roles: {', '.join(roles)})")
 
 
-@dataclass(frozen=True)
-class LabSettings:
-    """How to read one laboratory's trials.
+def preset_names() -> tuple[str, ...]:
+    """Names of the shipped laboratory presets (``presets/<name>.yaml``)."""
+    return tuple(sorted(path.stem for path in PRESETS_DIR.glob("*.yaml")))
+
+
+@functools.lru_cache(maxsize=None)
+def _preset(name: str) -> dict:
+    path = PRESETS_DIR / f"{name}.yaml"
+    values = yaml.safe_load(path.read_text(encoding="utf-8"))
+    if not isinstance(values, dict) or "preset" in values:
+        raise SettingsError(f"{path}: a preset is a mapping of settings keys other than 'preset'")
+    return values
+
+
+def read_preset(name: str) -> dict:
+    """The values of the shipped preset ``name`` as plain data (a fresh copy)."""
+    if name not in preset_names():
+        raise SettingsError(f"preset {name!r}: {_unknown_preset(name)}")
+    return copy.deepcopy(_preset(name))
+
+
+def _unknown_preset(name) -> str:
+    shipped = preset_names()
+    return f"not a shipped preset{_did_you_mean(name, shipped)} (presets: {', '.join(shipped)})"
+
+
+def _over_preset(values: Mapping[str, Any]) -> dict:
+    """``values`` over the preset they name: each key given replaces the preset's, but
+    ``body_markers`` replaces it role by role. An unknown preset name fills in the
+    default one, so that the name alone is reported."""
+    values = dict(values)
+    name = values.get("preset", DEFAULT_PRESET)
+    if name is None:
+        return values
+    base = read_preset(name if isinstance(name, str) and name in preset_names() else DEFAULT_PRESET)
+    merged = {**base, **values}
+    given, preset_body = values.get("body_markers"), base.get("body_markers")
+    if isinstance(given, Mapping) and isinstance(preset_body, Mapping):
+        body = {part: dict(roles) for part, roles in preset_body.items()}
+        for part, roles in given.items():
+            if isinstance(roles, Mapping) and isinstance(body.get(part), dict):
+                body[part].update(roles)
+            else:
+                body[part] = roles  # not a mapping of roles: its validation says so
+        merged["body_markers"] = body
+    return merged
+
+
+def _is_branch(part) -> bool:
+    """pydantic's names of union branches and validators in an error location."""
+    return isinstance(part, str) and (part.startswith(("literal[", "function-"))
+                                      or part in ("float", "int", "str", "bool"))
+
+
+def _one_line(exc: ValidationError) -> str:
+    """The first error of a LabSettings validation as one line naming the field."""
+    errors = exc.errors()
+    err = errors[0]
+    loc = ".".join(str(p) for p in err["loc"] if not _is_branch(p)) or "settings"
+    more = f" (+{len(errors) - 1} more)" if len(errors) > 1 else ""
+    if err["type"] in ("extra_forbidden", "unexpected_keyword_argument"):
+        known = {"feet": FOOT_ROLES, "plates": PlateColumns.__dataclass_fields__}.get(
+            err["loc"][0], ()) if len(err["loc"]) > 1 else LabSettings.model_fields
+        return (f"unknown settings key {loc!r}{_did_you_mean(err['loc'][-1], known)}{more} "
+                f"(valid keys here: {', '.join(known)})")
+    if err["type"] == "missing":
+        return f"missing settings key {loc!r}{more}"
+    got = err.get("input")
+    message = err["msg"].removeprefix("Value error, ")
+    said = isinstance(got, str) and repr(got) in message
+    shown = "" if isinstance(got, (dict, list, tuple)) or said else f" (got {got!r})"
+    return f"{loc}: {message}{shown}{more}"
+
+
+
+
+class _OneLineErrors(type(BaseModel)):
+    """Constructing ``LabSettings(...)`` in code raises :class:`SettingsError` (one line
+    naming the field); validation inside a configuration keeps pydantic's located
+    errors (it does not pass through here)."""
+
+    def __call__(cls, *args, **kwargs):
+        try:
+            return super().__call__(*args, **kwargs)
+        except ValidationError as exc:
+            raise SettingsError(_one_line(exc)) from None
+
+
+class LabSettings(BaseModel, metaclass=_OneLineErrors):
+    """How to read one laboratory's trials (``data.settings`` of a configuration).
+
+    - ``preset``: the shipped laboratory preset (:func:`preset_names`, YAML files in
+      ``presets/``) whose values fill every field not given; default
+      :data:`DEFAULT_PRESET`. None: no preset, every laboratory-specific field (feet,
+      frame, c3d_frame, pelvis_markers, body_markers) must be given.
 
     - ``feet``: foot name -> :class:`FootMarkers`; the names become the Problem's
       contact names (order kept).
@@ -165,8 +265,8 @@ class LabSettings:
     - ``body_markers``: the body-segment model's landmarks (``data.demand: markers``,
       :mod:`grfdist.human.body.segments`): ``{"trunk": {role: marker}, "left": {...},
       "right": {...}}`` with the roles :data:`BODY_TRUNK_ROLES` and
-      :data:`BODY_SIDE_ROLES`. In :meth:`from_dict` the roles given replace this
-      dataset's defaults one by one; a role set to None is not recorded.
+      :data:`BODY_SIDE_ROLES`. The roles given replace the preset's one by one; a
+      role set to None is not recorded.
     - ``marker_cutoff``: cut-off [Hz] of the zero-lag Butterworth low-pass applied to
       the markers before the segment model differentiates them (default 6 Hz).
     - ``marker_lead``: time [s] by which the marker recording leads the plates'
@@ -185,128 +285,159 @@ class LabSettings:
       a trial whose subject has no other trial with a lead is excluded with the reason.
     """
 
-    feet: Mapping[str, FootMarkers] = field(default_factory=lambda: {
-        "L": _schreiber_foot("L"), "R": _schreiber_foot("R")})
-    plates: tuple[PlateColumns, ...] | None = None
-    body_to_foot: Mapping[str, str] = field(default_factory=lambda: {"calcn_l": "L", "calcn_r": "R"})
-    frame: tuple[str, str, str] = ("x", "-z", "y")
-    c3d_frame: tuple[str, str, str] = ("-x", "-y", "z")
-    marker_units: str | None = None
-    walking_direction: str = "auto"
-    treadmill: Mapping[str, Any] | None = None
-    max_marker_gap: float = 0.1
-    foot_length_range: tuple[float, float] = (0.1, 0.4)
-    mass_tolerance: float = 0.25
-    pelvis_markers: tuple[str, ...] = ("L_IAS", "R_IAS", "L_IPS", "R_IPS")
-    ground_height: float = 0.0
-    toe_extension: float = 0.35
-    heel_strike_method: str = "zeni"
-    toe_off_method: str = "acceleration"
-    heel_strike_speed: float | None = None
-    body_markers: Mapping[str, Mapping[str, str | None]] = field(default_factory=_schreiber_body)
-    marker_cutoff: float = 6.0
-    marker_lead: float | str = 0.0
-    marker_lead_bound: float = 0.05
-    marker_lead_min_correlation: float = 0.9
+    model_config = ConfigDict(extra="forbid", frozen=True)
 
-    def __post_init__(self):
-        if len(self.feet) != 2:
-            raise SettingsError(f"feet must name exactly two feet, got {list(self.feet)}")
-        for name, markers in self.feet.items():
-            if not isinstance(markers, FootMarkers):
-                raise SettingsError(f"feet[{name!r}] must be FootMarkers, got {type(markers).__name__}")
+    preset: str | None = DEFAULT_PRESET
+    feet: dict[str, FootMarkers]
+    plates: tuple[PlateColumns, ...] | None = None
+    body_to_foot: dict[str, str] = Field(default_factory=dict)
+    frame: tuple[str, str, str]
+    c3d_frame: tuple[str, str, str]
+    marker_units: str | None = None
+    walking_direction: Literal[WALKING_DIRECTIONS] = "auto"
+    treadmill: dict[str, Any] | None = None
+    max_marker_gap: float = Field(0.1, ge=0.0)  # s (inf: no limit)
+    foot_length_range: tuple[float, float] = (0.1, 0.4)  # m
+    mass_tolerance: float = Field(0.25, gt=0.0, le=1.0)
+    pelvis_markers: tuple[str, ...]
+    ground_height: float = Field(0.0, allow_inf_nan=False)  # m
+    toe_extension: float = Field(0.35, ge=0.0, le=1.0)
+    heel_strike_method: Literal[EVENT_METHODS] = "zeni"
+    toe_off_method: Literal[EVENT_METHODS] = "acceleration"
+    heel_strike_speed: float | None = Field(None, gt=0.0, allow_inf_nan=False)  # m/s
+    body_markers: dict[str, dict[str, str | None]]
+    marker_cutoff: float = Field(6.0, gt=0.0, allow_inf_nan=False)  # Hz
+    marker_lead: float | Literal["auto", "subject"] = 0.0  # s
+    marker_lead_bound: float = Field(0.05, ge=0.001, le=1.0)  # s
+    marker_lead_min_correlation: float = Field(0.9, ge=-1.0, le=1.0)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _fill_from_preset(cls, values):
+        return _over_preset(values) if isinstance(values, Mapping) else values
+
+    @field_validator("max_marker_gap", "mass_tolerance", "ground_height", "toe_extension",
+                     "heel_strike_speed", "marker_cutoff", "marker_lead_bound",
+                     "marker_lead_min_correlation", mode="before")
+    @classmethod
+    def _not_a_boolean(cls, value):
+        if isinstance(value, bool):
+            raise ValueError("expected a number, got a boolean")
+        return value
+
+    @field_validator("preset")
+    @classmethod
+    def _shipped(cls, name):
+        if name is not None and name not in preset_names():
+            raise ValueError(_unknown_preset(name))
+        return name
+
+    @field_validator("feet")
+    @classmethod
+    def _two_feet(cls, feet):
+        if len(feet) != 2:
+            raise ValueError(f"must name exactly two feet, got {list(feet)}")
+        for name, markers in feet.items():
             if markers.heel is None and markers.lateral_malleolus is None:
-                raise SettingsError(f"feet[{name!r}] needs at least a heel or an ankle marker")
+                raise ValueError(f"foot {name!r} needs at least a heel or an ankle "
+                                 "(lateral_malleolus) marker")
+        return feet
+
+    @field_validator("frame", "c3d_frame", mode="before")
+    @classmethod
+    def _three_axes(cls, axes):
+        if isinstance(axes, (list, tuple)) and len(axes) != 3:
+            raise ValueError(f"must name three axes such as [x, -z, y], got {len(axes)}")
+        return axes
+
+    @field_validator("frame", "c3d_frame")
+    @classmethod
+    def _a_rotation(cls, axes):
+        try:
+            frame_matrix(axes)
+        except ValueError as exc:
+            raise ValueError(str(exc)) from None
+        return axes
+
+    @field_validator("marker_units")
+    @classmethod
+    def _a_length_unit(cls, units):
+        if units is not None and units.lower() not in ("mm", "cm", "m"):
+            raise ValueError("must be mm, cm, m or null (the file's)")
+        return units
+
+    @field_validator("treadmill")
+    @classmethod
+    def _a_belt(cls, treadmill):
+        if treadmill is None:
+            return None
+        unknown = [key for key in treadmill if key != "belt_speed"]
+        if unknown:
+            raise ValueError(f"unknown key {unknown[0]!r}{_did_you_mean(unknown[0], ['belt_speed'])}; "
+                             "treadmill is null or {belt_speed: auto} / {belt_speed: <m/s>}")
+        if "belt_speed" not in treadmill:
+            raise ValueError("treadmill needs belt_speed: auto or a speed [m/s]")
+        speed = treadmill["belt_speed"]
+        is_speed = (isinstance(speed, (int, float)) and not isinstance(speed, bool)
+                    and math.isfinite(speed) and speed > 0)
+        if not (speed == "auto" or is_speed):
+            raise ValueError(f"treadmill.belt_speed must be 'auto' or a positive speed [m/s], "
+                             f"got {speed!r}")
+        return treadmill
+
+    @field_validator("foot_length_range")
+    @classmethod
+    def _increasing_lengths(cls, lengths):
+        low, high = lengths
+        if not (math.isfinite(high) and 0 < low < high):
+            raise ValueError("must be [low, high] m with 0 < low < high")
+        return lengths
+
+    @field_validator("body_markers")
+    @classmethod
+    def _known_roles(cls, body):
+        _check_body_markers(body)
+        return body
+
+    @field_validator("marker_lead", mode="before")
+    @classmethod
+    def _a_lead(cls, lead):
+        is_time = (isinstance(lead, (int, float)) and not isinstance(lead, bool)
+                   and math.isfinite(lead))
+        if not (is_time or lead in ("auto", "subject")):
+            raise ValueError("must be a finite time [s], 'auto' or 'subject'")
+        return lead
+
+    @model_validator(mode="after")
+    def _consistent(self):
         if self.plates is not None:
             for plate in self.plates:
                 if plate.foot not in self.feet:
-                    raise SettingsError(f"plates: foot {plate.foot!r} of plate {plate.force!r} is "
-                                        f"not one of feet {list(self.feet)}")
-        for key in ("heel_strike_method", "toe_off_method"):
-            if getattr(self, key) not in EVENT_METHODS:
-                raise SettingsError(f"{key} must be one of {EVENT_METHODS}, "
-                                    f"got {getattr(self, key)!r}")
-        if self.heel_strike_speed is not None:
-            if self.heel_strike_method != "zeni":
-                raise SettingsError("heel_strike_speed refines the 'zeni' heel strike only; "
-                                    f"heel_strike_method is {self.heel_strike_method!r}")
-            if not self.heel_strike_speed > 0:
-                raise SettingsError(f"heel_strike_speed must be a positive speed [m/s] or "
-                                    f"None, got {self.heel_strike_speed}")
-        if self.marker_units is not None and str(self.marker_units).lower() not in ("mm", "cm", "m"):
-            raise SettingsError(f"marker_units must be mm, cm, m or None (the file's), "
-                                f"got {self.marker_units!r}")
-        if self.walking_direction not in WALKING_DIRECTIONS:
-            raise SettingsError(f"walking_direction must be one of {WALKING_DIRECTIONS}, "
-                                f"got {self.walking_direction!r}")
-        if self.treadmill is not None:
-            if not isinstance(self.treadmill, Mapping) or set(self.treadmill) != {"belt_speed"}:
-                raise SettingsError("treadmill must be null or {belt_speed: auto} / "
-                                    f"{{belt_speed: <m/s>}}, got {self.treadmill!r}")
-            speed = self.treadmill["belt_speed"]
-            if speed != "auto" and not (isinstance(speed, (int, float)) and speed > 0):
-                raise SettingsError(f"treadmill.belt_speed must be 'auto' or a positive speed "
-                                    f"[m/s], got {speed!r}")
-        if not self.max_marker_gap >= 0:
-            raise SettingsError(f"max_marker_gap must be >= 0 s, got {self.max_marker_gap}")
-        low, high = self.foot_length_range
-        if not 0 < low < high:
-            raise SettingsError(f"foot_length_range must be [low, high] m with 0 < low < high, "
-                                f"got {self.foot_length_range}")
-        if not 0 < self.mass_tolerance:
-            raise SettingsError(f"mass_tolerance must be a positive fraction, got {self.mass_tolerance}")
-        _check_body_markers(self.body_markers)
-        lead = self.marker_lead
-        is_time = isinstance(lead, (int, float)) and not isinstance(lead, bool) and math.isfinite(lead)
-        if not (is_time or lead in ("auto", "subject")):
-            raise SettingsError(f"marker_lead must be a finite time [s], 'auto' or 'subject', "
-                                f"got {lead!r}")
-        bound = self.marker_lead_bound
-        if not (isinstance(bound, (int, float)) and math.isfinite(bound) and 0.001 <= bound <= 1.0):
-            raise SettingsError(f"marker_lead_bound must be a time in [0.001, 1] s, got {bound!r}")
-        if is_time and abs(lead) > bound:
-            raise SettingsError(f"marker_lead {lead!r} s lies beyond +-marker_lead_bound {bound} s; "
-                                "raise marker_lead_bound if the clocks truly differ by that much")
-        r_min = self.marker_lead_min_correlation
-        if not (isinstance(r_min, (int, float)) and -1.0 <= r_min <= 1.0):
-            raise SettingsError(f"marker_lead_min_correlation must be a correlation in [-1, 1], "
-                                f"got {r_min!r}")
-        if not self.marker_cutoff > 0:
-            raise SettingsError(f"marker_cutoff must be a positive frequency [Hz], got {self.marker_cutoff}")
-        if not 0.0 <= self.toe_extension <= 1.0:
-            raise SettingsError(f"toe_extension must be a fraction in [0, 1], got {self.toe_extension}")
+                    raise ValueError(f"plates: foot {plate.foot!r} of plate {plate.force!r} is "
+                                     f"not one of feet {list(self.feet)}")
+        if self.heel_strike_speed is not None and self.heel_strike_method != "zeni":
+            raise ValueError("heel_strike_speed refines the 'zeni' heel strike only; "
+                             f"heel_strike_method is {self.heel_strike_method!r}")
+        lead, bound = self.marker_lead, self.marker_lead_bound
+        if not isinstance(lead, str) and abs(lead) > bound:
+            raise ValueError(f"marker_lead {lead!r} s lies beyond +-marker_lead_bound {bound} s; "
+                             "raise marker_lead_bound if the clocks truly differ by that much")
+        return self
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> "LabSettings":
-        """Settings from plain data: ``feet`` maps names to role -> marker dicts,
-        ``plates`` is a list of dicts with keys force, point, torque, foot; other keys
-        are the dataclass fields. Missing keys keep this dataset's defaults."""
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(data) - known)
-        if unknown:
-            raise SettingsError(f"unknown settings key(s) {unknown}; known: {sorted(known)}")
-        kwargs: dict[str, Any] = {}
-        for key, value in data.items():
-            if key == "feet":
-                try:
-                    value = {str(k): FootMarkers(**dict(v)) for k, v in value.items()}
-                except TypeError as exc:
-                    raise SettingsError(f"feet: {exc}; roles: {FOOT_ROLES}") from None
-            elif key == "plates" and value is not None:
-                try:
-                    value = tuple(PlateColumns(**dict(p)) for p in value)
-                except TypeError as exc:
-                    raise SettingsError(f"plates: {exc}") from None
-            elif key == "body_markers":
-                if not isinstance(value, Mapping):
-                    raise SettingsError("body_markers must map 'trunk', 'left', 'right' to roles")
-                default = _schreiber_body()
-                _check_body_markers(value)
-                value = {part: {**default[part], **dict(value.get(part) or {})} for part in default}
-            elif key in ("frame", "c3d_frame", "pelvis_markers", "foot_length_range"):
-                value = tuple(value)
-            kwargs[key] = value
-        return cls(**kwargs)
+        """Settings from plain data (for example a YAML mapping): ``feet`` maps names to
+        role -> marker dicts, ``plates`` is a list of dicts with keys force, point,
+        torque, foot; other keys are the fields. Missing keys keep the preset's values
+        (``preset``, default :data:`DEFAULT_PRESET`), then the fields' defaults."""
+        if not isinstance(data, Mapping):
+            raise SettingsError(f"settings must be a mapping of keys, got {type(data).__name__}")
+        try:
+            return cls.model_validate(dict(data))
+        except ValidationError as exc:
+            raise SettingsError(_one_line(exc)) from None
 
     def replace(self, **changes) -> "LabSettings":
-        return replace(self, **changes)
+        """A validated copy with ``changes``."""
+        return type(self)(**{**{name: getattr(self, name) for name in type(self).model_fields},
+                             **changes})
