@@ -63,3 +63,51 @@ def test_overrides_do_not_modify_the_input():
     data = {"name": "t", "motion": {"source": "generator"}}
     apply_overrides(data, ["motion.dt=0.01"])
     assert data == {"name": "t", "motion": {"source": "generator"}}
+
+
+DATA = {"name": "t", "data": {"dir": "."}}
+
+
+def test_data_settings_are_built_once_and_lab_settings_returns_that_object(monkeypatch):
+    from grfdist.human.recordings import settings as module
+    built = []
+    real = module._over_preset
+    monkeypatch.setattr(module, "_over_preset", lambda values: built.append(1) or real(values))
+    cfg, _ = load_config(DATA, ["data.settings={marker_lead: auto, marker_cutoff: 12}"])
+    assert len(built) == 1
+    settings = cfg.data.lab_settings()
+    assert settings is cfg.data.settings is cfg.data.lab_settings()
+    assert isinstance(settings, module.LabSettings) and len(built) == 1
+    assert (settings.marker_lead, settings.marker_cutoff) == ("auto", 12.0)
+    assert settings.feet["L"].heel == "L_FCC"  # the default preset fills the rest
+
+
+def test_data_settings_default_to_the_default_preset_and_survive_a_round_trip():
+    import yaml
+    from grfdist.experiment.config import config_yaml
+    from grfdist.human.recordings.settings import LabSettings
+    cfg, _ = load_config(DATA)
+    assert cfg.data.settings == LabSettings() and cfg.data.settings.preset == "schreiber2019"
+    cfg, _ = load_config(DATA, ["data.settings={frame: [y, -x, z], body_markers: {left: {mc2: null}}}"])
+    assert load_config(cfg)[0].data.settings == cfg.data.settings
+    again, _ = load_config(yaml.safe_load(config_yaml(cfg)))  # the resolved config of a run
+    assert again.data.settings == cfg.data.settings
+    assert again.data.settings.frame == ("y", "-x", "z")
+    assert again.data.settings.body_markers["left"]["mc2"] is None
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["data.settings.preset=elsewhere"], r"data.settings.preset: Value error, not a shipped preset "
+                                         r"\(presets: .*schreiber2019"),
+    (["data.settings.marker_cutof=15"], r"unknown key 'data.settings.marker_cutof'; did you mean 'marker_cutoff'\?"),
+    (["data.settings.feet=[L, R]"], r"data.settings.feet: Input should be a valid dictionary"),
+    (["data.settings.marker_cutoff=abc"], r"data.settings.marker_cutoff: Input should be a valid number"),
+    (["data.settings.max_marker_gap=abc"], r"data.settings.max_marker_gap: Input should be a valid number"),
+    (["data.settings.pelvis_markers=L_IAS"], r"data.settings.pelvis_markers: Input should be a valid tuple"),
+    (["data.settings.marker_lead=[0.01]"], r"data.settings.marker_lead: Value error, must be a finite time"),
+    (["data.settings.feet.R.first_mt=R_FM1"], r"unknown key 'data.settings.feet.R.first_mt'; did you mean 'first_met'\?"),
+])
+def test_bad_data_settings_name_the_key(overrides, message):
+    with pytest.raises(ConfigError, match=message) as caught:
+        load_config(DATA, overrides)
+    assert "\n" not in str(caught.value)
