@@ -1,5 +1,6 @@
 """A wheel built from the repository runs the default experiment from outside the
-source tree (the default config and the strategies' entry points travel in the wheel)."""
+source tree (the default config, the laboratory presets and the strategies' entry points
+travel in the wheel)."""
 
 import os
 import subprocess
@@ -23,10 +24,11 @@ def wheel(tmp_path_factory) -> Path:
     return path
 
 
-def test_the_wheel_holds_the_default_config_and_the_strategy_entry_points(wheel):
+def test_the_wheel_holds_the_default_config_the_lab_presets_and_the_strategy_entry_points(wheel):
     with zipfile.ZipFile(wheel) as archive:
         names = archive.namelist()
         assert "grfdist/experiment/default.yaml" in names
+        assert "grfdist/human/recordings/presets/schreiber2019.yaml" in names  # the default lab preset
         (entry_points,) = [n for n in names if n.endswith(".dist-info/entry_points.txt")]
         text = archive.read(entry_points).decode()
     assert "[grfdist.strategies]" in text
