@@ -196,8 +196,6 @@ def _one_line(exc: ValidationError) -> str:
     return f"{loc}: {message}{shown}{more}"
 
 
-
-
 class _OneLineErrors(type(BaseModel)):
     """Constructing ``LabSettings(...)`` in code raises :class:`SettingsError` (one line
     naming the field); validation inside a configuration keeps pydantic's located
@@ -216,8 +214,8 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
     - ``preset``: the shipped laboratory preset (:func:`preset_names`, YAML files in
       ``presets/``) whose values fill every field not given; default
       :data:`DEFAULT_PRESET`. None: no preset, every laboratory-specific field (feet,
-      frame, c3d_frame, pelvis_markers, body_markers) must be given.
-
+      frame, c3d_frame, pelvis_markers, body_markers: they have no defaults here)
+      must be given.
     - ``feet``: foot name -> :class:`FootMarkers`; the names become the Problem's
       contact names (order kept).
     - ``plates``: the plates' columns and feet; ``None`` reads them from the trial's
