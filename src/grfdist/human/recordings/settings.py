@@ -180,7 +180,7 @@ def _one_line(exc: ValidationError) -> str:
     """The first error of a LabSettings validation as one line naming the field."""
     errors = exc.errors()
     err = errors[0]
-    loc = ".".join(str(p) for p in err["loc"] if not _is_branch(p)) or "settings"
+    loc = ".".join(str(p) for p in err["loc"] if not _is_branch(p))
     more = f" (+{len(errors) - 1} more)" if len(errors) > 1 else ""
     if err["type"] in ("extra_forbidden", "unexpected_keyword_argument"):
         known = {"feet": FOOT_ROLES, "plates": PlateColumns.__dataclass_fields__}.get(
@@ -193,7 +193,7 @@ def _one_line(exc: ValidationError) -> str:
     message = err["msg"].removeprefix("Value error, ")
     said = isinstance(got, str) and repr(got) in message
     shown = "" if isinstance(got, (dict, list, tuple)) or said else f" (got {got!r})"
-    return f"{loc}: {message}{shown}{more}"
+    return f"{loc + ': ' if loc else ''}{message}{shown}{more}"
 
 
 class _OneLineErrors(type(BaseModel)):
