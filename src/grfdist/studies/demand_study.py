@@ -65,8 +65,8 @@ def cutoff_effect(data, cutoffs, strategies=None, settings: LabSettings | None =
     """Per cut-off [Hz]: the total's scores and the best strategy's per-foot scores."""
     settings = settings or LabSettings()
     return pd.DataFrame([
-        {"cutoff_hz": c, **_best_row(_summary(data, strategies, dataclasses.replace(
-            settings, marker_cutoff=c), "markers").summary)} for c in cutoffs])
+        {"cutoff_hz": c, **_best_row(_summary(data, strategies, settings.replace(
+            marker_cutoff=c), "markers").summary)} for c in cutoffs])
 
 
 def lead_scores(data, leads, strategies=None, settings: LabSettings | None = None,
@@ -84,7 +84,7 @@ def _vertical_rows(data, strategies, settings: LabSettings, setting: str, values
     ``setting`` set to each of ``values``, that value in ``column``."""
     tables = []
     for value in values:
-        rows = _summary(data, strategies, dataclasses.replace(settings, **{setting: value}),
+        rows = _summary(data, strategies, settings.replace(**{setting: value}),
                         "markers", trials).validation
         tables.append(rows[rows.component == "vertical"].assign(**{column: value}))
     return pd.concat(tables, ignore_index=True)
@@ -140,11 +140,12 @@ def clock_comparison(data, leads, strategies=None, settings: LabSettings | None 
               "held-out fixed lead": _held_out_rows(rows, criterion)}
     for clock in ("subject", "auto"):  # a trial the clock cannot calibrate scores NaN
         excluded = []
-        prepared = prepare(data, settings=dataclasses.replace(settings, marker_lead=clock),
+        prepared = prepare(data, settings=settings.replace(marker_lead=clock),
                            demand="markers", trials=trials, excluded=excluded)
         table = evaluate(prepared, strategies, excluded=excluded).validation
+        lead = {item.trial.name: item.marker_lead for item in prepared}  # s, as used
         clocks[clock] = table[table.component == "vertical"].assign(
-            lead=lambda t: t["marker_lead_ms"] / 1000.0)
+            lead=lambda t: t["trial"].map(lead).astype(float))
     scores, per_trial = [], {}
     for clock, table in clocks.items():
         for strategy, group in table.groupby("strategy", sort=False):
