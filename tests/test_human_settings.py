@@ -12,6 +12,7 @@ import pytest
 
 from grfdist import equilibrium_residual, solve
 from grfdist.human import LabSettings, load_trial
+from grfdist.human.validation.pipeline import default_data_dir
 from grfdist.human.recordings.settings import DEFAULT_PRESET, SettingsError, preset_names, read_preset
 
 MASS = 70.0
@@ -141,8 +142,8 @@ def test_event_methods_are_settings_and_bad_ones_are_named():
 
 # --- the default preset, written out from the shared data's own marker names -------------
 
-SHARED = Path(__file__).resolve().parents[2] / "shared" / "gait" / "schreiber2019"
-SHARED = SHARED if SHARED.is_dir() else Path("/work/shared/gait/schreiber2019")
+DATA = default_data_dir()
+SHARED = Path("nowhere") if DATA is None else DATA / "schreiber2019"
 
 
 def _side(p: str) -> dict:
