@@ -71,8 +71,8 @@ DATA = {"name": "t", "data": {"dir": "."}}
 def test_data_settings_are_built_once_and_lab_settings_returns_that_object(monkeypatch):
     from grfdist.human.recordings import settings as module
     built = []
-    real = module._over_preset
-    monkeypatch.setattr(module, "_over_preset", lambda values: built.append(1) or real(values))
+    real = module.over_preset
+    monkeypatch.setattr(module, "over_preset", lambda values: built.append(1) or real(values))
     cfg, _ = load_config(DATA, ["data.settings={marker_lead: auto, marker_cutoff: 12}"])
     assert len(built) == 1
     settings = cfg.data.lab_settings()

@@ -13,7 +13,7 @@ import pytest
 from grfdist import equilibrium_residual, solve
 from grfdist.human import LabSettings, load_trial
 from grfdist.human.recordings.settings import DEFAULT_PRESET, SettingsError, preset_names, read_preset
-from grfdist.human.validation.pipeline import default_data_dir
+from grfdist.human.validation import default_data_dir
 
 MASS = 70.0
 HEEL_R, HEEL_L = 0.0, 0.6  # heel positions along X [m]

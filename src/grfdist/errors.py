@@ -42,7 +42,7 @@ WHERE = {
     "RunError": "experiment.results",
     "ScheduleError": "support_phases",
     "SegmentError": "human.body.segments",
-    "SettingsError": "human.recordings.settings",
+    "SettingsError": "human.recordings.lab_presets",
     "SolverFailure": "qp.sessions",
     "StrategyError": "strategy",
     "SynchronyError": "human.body.synchrony",

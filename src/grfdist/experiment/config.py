@@ -23,7 +23,8 @@ from pydantic.fields import FieldInfo
 
 from ..human.recordings.settings import LabSettings
 from ..metrics import DEFAULT_LOAD_SHARE
-from .loading import ConfigError, RawConfig, apply_overrides, read_yaml_lines, validate
+from .config_errors import validate
+from .loading import ConfigError, RawConfig, apply_overrides, read_yaml_lines
 from ..sole import AdmissibilityTolerance
 from .sources import ContactsConfig, RobotConfig, motion_config_type, on_new_source
 

@@ -29,7 +29,8 @@ import pandas as pd
 from ..metrics import SUMMARY_COLUMNS
 from .config import ExperimentConfig
 from .guards import check_memory, estimate_memory
-from .loading import ConfigError, line_of, set_dotted, validate
+from .config_errors import line_of, validate
+from .loading import ConfigError, set_dotted
 from .output import (check_target, environment_versions, git_commit, read_manifest,
                      result_kind, write_atomic, write_manifest)
 from .results import Result, RunError, progress_bar

@@ -14,36 +14,22 @@ All times are in seconds.
 
 from __future__ import annotations
 
-import copy
-import difflib
-import functools
 import math
-from pathlib import Path
 from typing import Any, Literal, Mapping
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 from pydantic.dataclasses import dataclass
 
 from ..body.events import EVENT_METHODS
-from ...errors import GrfdistError
 from .lab_frames import frame_matrix
+from .lab_presets import DEFAULT_PRESET, SettingsError, did_you_mean, over_preset, preset_names, \
+    read_preset, unknown_preset
 
 __all__ = ["BODY_SIDE_ROLES", "BODY_TRUNK_ROLES", "DEFAULT_PRESET", "FootMarkers", "LabSettings",
            "PlateColumns", "SettingsError", "WALKING_DIRECTIONS", "preset_names", "read_preset"]
 
 #: values of :attr:`LabSettings.walking_direction` (axes of grfdist's z-up frame)
 WALKING_DIRECTIONS = ("auto", "+x", "-x", "+y", "-y")
-
-#: the folder of the shipped laboratory presets (package data)
-PRESETS_DIR = Path(__file__).resolve().parent / "presets"
-#: the preset of settings that name none (the shared data's laboratory)
-DEFAULT_PRESET = "schreiber2019"
-
-
-class SettingsError(GrfdistError, ValueError):
-    """Invalid laboratory settings; the message names the field."""
-
 
 #: foot landmark roles a FootMarkers entry may name (None: not recorded)
 FOOT_ROLES = ("heel", "first_met", "second_met", "fifth_met", "toe",
@@ -106,69 +92,16 @@ BODY_SIDE_ROLES = ("asis", "psis", "acromion", "elbow_lateral", "elbow_medial", 
 _BODY_PARTS = {"trunk": BODY_TRUNK_ROLES, "left": BODY_SIDE_ROLES, "right": BODY_SIDE_ROLES}
 
 
-def _did_you_mean(word, choices) -> str:
-    close = difflib.get_close_matches(str(word), list(choices), n=1, cutoff=0.5)
-    return f"; did you mean {close[0]!r}?" if close else ""
-
-
 def _check_body_markers(body: Mapping) -> None:
     for part in body:
         if part not in _BODY_PARTS:
-            raise ValueError(f"unknown part {part!r}{_did_you_mean(part, _BODY_PARTS)} "
+            raise ValueError(f"unknown part {part!r}{did_you_mean(part, _BODY_PARTS)} "
                              f"(parts: {', '.join(_BODY_PARTS)})")
     for part, roles in _BODY_PARTS.items():
         for role in body.get(part, {}):
             if role not in roles:
-                raise ValueError(f"{part}: unknown role {role!r}{_did_you_mean(role, roles)} "
+                raise ValueError(f"{part}: unknown role {role!r}{did_you_mean(role, roles)} "
                                  f"(roles: {', '.join(roles)})")
-
-
-def preset_names() -> tuple[str, ...]:
-    """Names of the shipped laboratory presets (``presets/<name>.yaml``)."""
-    return tuple(sorted(path.stem for path in PRESETS_DIR.glob("*.yaml")))
-
-
-@functools.lru_cache(maxsize=None)
-def _preset(name: str) -> dict:
-    path = PRESETS_DIR / f"{name}.yaml"
-    values = yaml.safe_load(path.read_text(encoding="utf-8"))
-    if not isinstance(values, dict) or "preset" in values:
-        raise SettingsError(f"{path}: a preset is a mapping of settings keys other than 'preset'")
-    return values
-
-
-def read_preset(name: str) -> dict:
-    """The values of the shipped preset ``name`` as plain data (a fresh copy)."""
-    if name not in preset_names():
-        raise SettingsError(f"preset {name!r}: {_unknown_preset(name)}")
-    return copy.deepcopy(_preset(name))
-
-
-def _unknown_preset(name) -> str:
-    shipped = preset_names()
-    return f"not a shipped preset{_did_you_mean(name, shipped)} (presets: {', '.join(shipped)})"
-
-
-def _over_preset(values: Mapping[str, Any]) -> dict:
-    """``values`` over the preset they name: each key given replaces the preset's, but
-    ``body_markers`` replaces it role by role. An unknown preset name fills in the
-    default one, so that the name alone is reported."""
-    values = dict(values)
-    name = values.get("preset", DEFAULT_PRESET)
-    if name is None:
-        return values
-    base = read_preset(name if isinstance(name, str) and name in preset_names() else DEFAULT_PRESET)
-    merged = {**base, **values}
-    given, preset_body = values.get("body_markers"), base.get("body_markers")
-    if isinstance(given, Mapping) and isinstance(preset_body, Mapping):
-        body = {part: dict(roles) for part, roles in preset_body.items()}
-        for part, roles in given.items():
-            if isinstance(roles, Mapping) and isinstance(body.get(part), dict):
-                body[part].update(roles)
-            else:
-                body[part] = roles  # not a mapping of roles: its validation says so
-        merged["body_markers"] = body
-    return merged
 
 
 def _is_branch(part) -> bool:
@@ -186,7 +119,7 @@ def _one_line(exc: ValidationError) -> str:
     if err["type"] in ("extra_forbidden", "unexpected_keyword_argument"):
         known = {"feet": FOOT_ROLES, "plates": PlateColumns.__dataclass_fields__}.get(
             err["loc"][0], ()) if len(err["loc"]) > 1 else LabSettings.model_fields
-        return (f"unknown settings key {loc!r}{_did_you_mean(err['loc'][-1], known)}{more} "
+        return (f"unknown settings key {loc!r}{did_you_mean(err['loc'][-1], known)}{more} "
                 f"(valid keys here: {', '.join(known)})")
     if err["type"] == "missing":
         return f"missing settings key {loc!r}{more}"
@@ -313,7 +246,7 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
     @model_validator(mode="before")
     @classmethod
     def _fill_from_preset(cls, values):
-        return _over_preset(values) if isinstance(values, Mapping) else values
+        return over_preset(values) if isinstance(values, Mapping) else values
 
     @field_validator("max_marker_gap", "mass_tolerance", "ground_height", "toe_extension",
                      "heel_strike_speed", "marker_cutoff", "marker_lead_bound",
@@ -328,7 +261,7 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
     @classmethod
     def _shipped(cls, name):
         if name is not None and name not in preset_names():
-            raise ValueError(_unknown_preset(name))
+            raise ValueError(unknown_preset(name))
         return name
 
     @field_validator("feet")
@@ -372,7 +305,7 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
             return None
         unknown = [key for key in treadmill if key != "belt_speed"]
         if unknown:
-            raise ValueError(f"unknown key {unknown[0]!r}{_did_you_mean(unknown[0], ['belt_speed'])}; "
+            raise ValueError(f"unknown key {unknown[0]!r}{did_you_mean(unknown[0], ['belt_speed'])}; "
                              "treadmill is null or {belt_speed: auto} / {belt_speed: <m/s>}")
         if "belt_speed" not in treadmill:
             raise ValueError("treadmill needs belt_speed: auto or a speed [m/s]")
