@@ -4,10 +4,13 @@ median of several runs is the number to compare; the target is <= 0.5 s).
 
     .venv/bin/python experiments/bench_startup.py [--runs 5] [--gait-data DIR]
 
-`inspect` reads the trial folder DIR (default $GRFDIST_GAIT_DATA, else
-/work/shared/gait/schreiber2019); it is skipped when the folder is missing.
+`inspect` reads the trial folder DIR (default schreiber2019/ of the gait data folder,
+$GRFDIST_GAIT_DATA or else /work/shared/gait); it is skipped when the folder is missing.
 The commands run with this interpreter and the package this script finds next
-to it (src/ of the same tree) before any installed one.
+to it (src/ of the same tree) before any installed one. As after an installation,
+the bytecode is cached (in a temporary PYTHONPYCACHEPREFIX, written by one unmeasured
+run of each command), so PYTHONDONTWRITEBYTECODE does not turn the timings into
+compile times; --no-bytecode measures with every module compiled afresh instead.
 """
 
 from __future__ import annotations
@@ -17,11 +20,12 @@ import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_GAIT = "/work/shared/gait/schreiber2019"
+DEFAULT_GAIT = Path(os.environ.get("GRFDIST_GAIT_DATA") or "/work/shared/gait") / "schreiber2019"
 
 
 def commands(gait_data: Path | None) -> list[tuple[str, list[str]]]:
@@ -33,16 +37,14 @@ def commands(gait_data: Path | None) -> list[tuple[str, list[str]]]:
     return cases
 
 
-def time_command(argv: list[str], runs: int) -> list[float]:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT / "src"), env.get("PYTHONPATH")) if p)
-    env.pop("PYTHONSTARTUP", None)
+def time_command(argv: list[str], runs: int, env: dict, warm_up: bool) -> list[float]:
     times = []
-    for _ in range(runs):
+    for run in range(runs + warm_up):
         start = time.perf_counter()
         done = subprocess.run([sys.executable, "-m", "grfdist", *argv], cwd=ROOT, env=env,
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-        times.append(time.perf_counter() - start)
+        if run >= warm_up:
+            times.append(time.perf_counter() - start)
         if done.returncode != 0:
             raise SystemExit(f"grfdist {' '.join(argv)} exited with {done.returncode}: "
                              f"{done.stderr.strip().splitlines()[-1:]}")
@@ -52,19 +54,33 @@ def time_command(argv: list[str], runs: int) -> list[float]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=5, help="fresh interpreters per command")
-    parser.add_argument("--gait-data", default=os.environ.get("GRFDIST_GAIT_DATA", DEFAULT_GAIT),
+    parser.add_argument("--gait-data", default=str(DEFAULT_GAIT),
                         help="trial folder for `inspect`")
+    parser.add_argument("--no-bytecode", action="store_true",
+                        help="no cached bytecode: each run compiles every module")
     args = parser.parse_args()
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT / "src"), env.get("PYTHONPATH")) if p)
+    env.pop("PYTHONSTARTUP", None)
+    cache = tempfile.TemporaryDirectory(prefix="grfdist-bytecode-")
+    if args.no_bytecode:
+        env["PYTHONDONTWRITEBYTECODE"] = "1"
+        env["PYTHONPYCACHEPREFIX"] = cache.name  # empty and never written: nothing cached
+    else:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = cache.name
     gait = Path(args.gait_data)
     if not gait.exists():
         print(f"(no {gait}: `inspect` skipped)")
         gait = None
     rows = []
     for label, argv in commands(gait):
-        times = time_command(argv, args.runs)
+        times = time_command(argv, args.runs, env, warm_up=not args.no_bytecode)
         rows.append((label, statistics.median(times), max(times)))
     width = max(len("command"), *(len(r[0]) for r in rows))
-    print(f"{'command':<{width}}  median [s]  max [s]   (N = {args.runs})")
+    cache.cleanup()
+    kind = "no cached bytecode" if args.no_bytecode else "bytecode cached"
+    print(f"{'command':<{width}}  median [s]  max [s]   (N = {args.runs}, {kind})")
     for label, median, worst in rows:
         print(f"{label:<{width}}  {median:10.2f}  {worst:7.2f}")
     return 0

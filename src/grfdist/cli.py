@@ -14,8 +14,6 @@ import logging
 import signal
 import sys
 
-import pandas as pd
-
 from . import __version__
 
 log = logging.getLogger("grfdist")
@@ -62,9 +60,20 @@ def _strategies(_args) -> int:
         frames = "flat coplanar" if cls.assumes_flat_coplanar else "any"
         rows.append({"name": name, "summary": cls.summary, "contacts": contacts, "frames": frames,
                      "parameters": params})
-    with pd.option_context("display.width", 250, "display.max_colwidth", 120):
-        print(pd.DataFrame(rows).to_string(index=False))
+    print(_text_table(rows))
     return 0
+
+
+def _text_table(rows: list[dict]) -> str:
+    """Rows of equal keys as right-aligned text columns under their keys (no pandas: it
+    would be most of the command's start-up)."""
+    if not rows:
+        return ""
+    keys = list(rows[0])
+    widths = {k: max(len(k), *(len(str(r[k])) for r in rows)) for k in keys}
+    lines = [" ".join(k.rjust(widths[k]) for k in keys)]
+    lines += [" ".join(str(r[k]).rjust(widths[k]) for k in keys) for r in rows]
+    return "\n".join(lines)
 
 
 def _inspect(args) -> int:
@@ -107,12 +116,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)  # before the imports below: --help needs none of them
     from .experiment.loading import ConfigError
     from .problem import ProblemError
     from .experiment.results import RunError
     from .strategy import StrategyError
 
-    args = build_parser().parse_args(argv)
     quiet = getattr(args, "quiet", False)
     logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING if quiet else logging.INFO,
                         format="%(levelname)s %(name)s: %(message)s")

@@ -30,14 +30,18 @@ in the sampling interval, instead of depending on where the samples fall around 
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
 
 from .sole import AdmissibilityTolerance, admissibility, cop_from_centre_wrench, cop_margin, \
     friction_demand, normal_force, sole_normals
 from .equilibrium import equilibrium_residual
 from .problem import Problem
 from .solution import Solution, Status
+
+if TYPE_CHECKING:  # imported where a table is made: it is slow to import
+    import pandas as pd
 
 __all__ = ["DEFAULT_LOAD_SHARE", "NEAR_ZERO", "SUMMARY_COLUMNS", "contact_metrics", "crossing_wrenches",
            "loaded_contacts", "peak_demand_normal_force", "summary", "summary_table"]
@@ -178,6 +182,7 @@ def contact_metrics(problem: Problem, solution: Solution,
         "force_residual": np.repeat(np.linalg.norm(residual[:, :3], axis=1), n),
         "moment_residual": np.repeat(np.linalg.norm(residual[:, 3:], axis=1), n),
     }
+    import pandas as pd
     return pd.DataFrame(columns)
 
 
@@ -236,5 +241,6 @@ def summary_table(problem: Problem, solutions: list[Solution],
                   tol: AdmissibilityTolerance = AdmissibilityTolerance(),
                   load_share: float = DEFAULT_LOAD_SHARE) -> pd.DataFrame:
     """One summary row per solution."""
+    import pandas as pd
     return pd.DataFrame([summary(problem, s, tol, load_share) for s in solutions],
                         columns=list(SUMMARY_COLUMNS))

@@ -8,14 +8,31 @@ It sits on top of the numpy core (:mod:`grfdist.problem`, the strategies, the me
 and nothing below imports it.
 """
 
-from .config import DEFAULT_CONFIG, ExperimentConfig, config_yaml, load_config
-from .loading import ConfigError
-from .results import Result, RunError
-from .runner import run_experiment
+from importlib import import_module
+
 from .sources import MotionSource, load_motion_source_plugins, register_motion_source
+
+# the rest is loaded on first use: the runner brings matplotlib, pandas and the solvers,
+# which ``grfdist check`` and ``grfdist strategies`` do not need
+_LAZY = {"DEFAULT_CONFIG": "config", "ExperimentConfig": "config", "config_yaml": "config",
+         "load_config": "config", "ConfigError": "loading", "Result": "results", "RunError": "results",
+         "run_experiment": "runner"}
 
 __all__ = ["ConfigError", "DEFAULT_CONFIG", "ExperimentConfig", "MotionSource", "Result", "RunError",
            "config_yaml", "load_config", "register_motion_source", "run_experiment"]
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
+
 
 # published motion sources join the config model here, once the whole experiment layer is
 # importable (a plug-in may import it)

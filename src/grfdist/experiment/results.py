@@ -5,12 +5,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
-
-import pandas as pd
+from typing import TYPE_CHECKING, Any
 
 from ..problem import Problem
 from ..solution import Solution
+
+if TYPE_CHECKING:  # pandas is imported where a table is read: it is slow to import
+    import pandas as pd
 
 __all__ = ["Result", "RunError", "progress_bar"]
 
@@ -48,6 +49,7 @@ class Result:
 def _read_samples(result: Result) -> pd.DataFrame | None:
     """The in-memory table, else the one in ``samples_file``, else None."""
     if result._samples is None and result.samples_file is not None:
+        import pandas as pd
         return pd.read_parquet(result.samples_file)
     return result._samples
 

@@ -41,8 +41,7 @@ import sys
 import threading
 import time
 from pathlib import Path
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from ..metrics import SUMMARY_COLUMNS
 from .config import ExperimentConfig
@@ -52,8 +51,9 @@ from .output import (check_target, environment_versions, git_commit, read_manife
                      result_kind, write_atomic, write_manifest)
 from .results import Result, RunError, progress_bar
 from .dask_cluster import connect, scheduler_address
-from .single import run_single
-from .tables import RUN_COLUMNS, markdown_table
+
+if TYPE_CHECKING:  # pandas, and the single run's solvers and figures, are imported where used
+    import pandas as pd
 
 __all__ = ["blas_threads", "chunk_sizes", "config_hash", "run_sweep", "sweep_points"]
 
@@ -117,6 +117,7 @@ def point_done(folder: Path, cfg: ExperimentConfig) -> bool:
 
 def _run_point(config_json: str, folder: str) -> str:
     """Worker: run one point's config into ``folder`` (importable by pool workers)."""
+    from .single import run_single
     cfg = ExperimentConfig.model_validate_json(config_json)
     run_single(cfg, out_dir=Path(folder), write=True, progress=False)
     return folder
@@ -154,6 +155,9 @@ def run_sweep(cfg: ExperimentConfig, raw: dict, *, out_dir=None, write: bool = T
               progress: bool = False, dask_address: str | None = None):
     """Run every point of ``cfg.sweep`` and aggregate the summaries. ``dask_address``
     (a dask sweep): the scheduler, before ``$GRFDIST_DASK_ADDRESS`` and ``sweep.address``."""
+    import pandas as pd
+
+    from .tables import RUN_COLUMNS, markdown_table
     start = time.perf_counter()
     out = check_target(out_dir if out_dir is not None else cfg.output_dir(), "sweep")
     points = sweep_points(cfg, raw)
@@ -213,6 +217,7 @@ def run_sweep(cfg: ExperimentConfig, raw: dict, *, out_dir=None, write: bool = T
 
 def _point_summary(folder: Path) -> pd.DataFrame:
     """The summary table of a finished point; an unreadable one is one line naming it."""
+    import pandas as pd
     path = folder / "summary.csv"
     try:
         frame = pd.read_csv(path)

@@ -8,15 +8,23 @@ Data of the default settings: Schreiber & Moissenet (2019), Scientific Data 6:11
 doi:10.1038/s41597-019-0124-4 (OpenSim conversion, one force plate per foot).
 """
 
-from .body.events import GaitEvent, detect_events, support_from_events
-from .body.feet import FootGeometry, foot_geometry
-from .recordings.lab_frames import frame_matrix, to_z_up
-from .recordings.readers import read_external_loads, read_mot, read_trc
-from .recordings.settings import FootMarkers, LabSettings, PlateColumns
-from .validation.pipeline import (CITATION, Exclusion, TrialSpec, ValidationError, ValidationResult,
-                                  default_data_dir, evaluate, prepare, validate)
-from .validation.scoring import pearson_r, rmse, score_split
-from .validation.trial import MeasuredFeet, Trial, build_trial, load_trial
+from importlib import import_module
+
+# loaded on first use, so that ``grfdist inspect`` (the readers) does not import the
+# validation pipeline with pandas and scipy
+_LAZY = {
+    "GaitEvent": "body.events", "detect_events": "body.events", "support_from_events": "body.events",
+    "FootGeometry": "body.feet", "foot_geometry": "body.feet",
+    "frame_matrix": "recordings.lab_frames", "to_z_up": "recordings.lab_frames",
+    "read_external_loads": "recordings.readers", "read_mot": "recordings.readers",
+    "read_trc": "recordings.readers",
+    "FootMarkers": "recordings.settings", "LabSettings": "recordings.settings",
+    "PlateColumns": "recordings.settings",
+    **dict.fromkeys(["CITATION", "Exclusion", "TrialSpec", "ValidationError", "ValidationResult",
+                     "default_data_dir", "evaluate", "prepare", "validate"], "validation.pipeline"),
+    "pearson_r": "validation.scoring", "rmse": "validation.scoring", "score_split": "validation.scoring",
+    **dict.fromkeys(["MeasuredFeet", "Trial", "build_trial", "load_trial"], "validation.trial"),
+}
 
 __all__ = [
     "CITATION", "Exclusion", "FootGeometry", "FootMarkers", "GaitEvent", "LabSettings", "MeasuredFeet",
@@ -25,3 +33,15 @@ __all__ = [
     "prepare", "read_external_loads", "read_mot", "read_trc", "rmse", "score_split",
     "support_from_events", "to_z_up", "TrialSpec", "validate", "ValidationError",
 ]
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

@@ -33,9 +33,12 @@ when standing with straight legs.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
+
+if TYPE_CHECKING:  # imported in the functions that use it: it is slow to import
+    import pinocchio as pin
 
 from .robot import RobotModel, RobotModelError, soles_on_ground
 
@@ -123,11 +126,13 @@ class BipedParameters:
 
 
 def _box(mass: float, size, centre) -> pin.Inertia:
+    import pinocchio as pin
     inertia = pin.Inertia.FromBox(mass, *size)
     return pin.Inertia(mass, np.asarray(centre, dtype=float), inertia.inertia)
 
 
 def _translation(x: float, y: float, z: float) -> pin.SE3:
+    import pinocchio as pin
     return pin.SE3(np.eye(3), np.array([x, y, z]))
 
 
@@ -140,6 +145,7 @@ def build_biped(parameters: BipedParameters | dict | None = None) -> RobotModel:
     ankle pitch -1.2..1.2, ankle roll +-0.6. The reference configuration bends the
     knees by ``knee_bend`` with the soles on z = 0 below the hips.
     """
+    import pinocchio as pin
     if parameters is None:
         parameters = BipedParameters()
     elif isinstance(parameters, dict):

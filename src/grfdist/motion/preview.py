@@ -67,8 +67,6 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from scipy.linalg import matrix_balance, schur, solve_discrete_are
-from scipy.signal import fftconvolve, lfilter
 
 __all__ = ["CartTableTrajectory", "PreviewGains", "cart_table_model", "closed_loop_matrix", "closed_loop_schur",
            "preview_gains", "track_zmp"]
@@ -137,6 +135,7 @@ def preview_gains(dt: float, com_height: float, gravity: float = 9.81, *,
     qt = np.zeros((4, 4))
     qt[0, 0] = error_weight
     r = np.array([[input_weight]])
+    from scipy.linalg import solve_discrete_are
     p = solve_discrete_are(at, bt, qt, r)
     inv = 1.0 / (input_weight + (bt.T @ p @ bt).item())
     k = inv * (bt.T @ p @ at)[0]  # [G_i, G_x]
@@ -194,6 +193,7 @@ def closed_loop_schur(gains: PreviewGains):
     ``M`` (:func:`scipy.linalg.matrix_balance`, powers of two, so exact), ``Q`` unitary
     and ``T`` upper triangular (complex Schur form, :func:`scipy.linalg.schur`); the
     diagonal of ``T`` holds the closed-loop poles."""
+    from scipy.linalg import matrix_balance, schur
     balanced, (scale, _) = matrix_balance(closed_loop_matrix(gains), permute=False, separate=True)
     triangular, unitary = schur(balanced, output="complex")
     return triangular, unitary, scale
@@ -208,6 +208,7 @@ def _preview_feed_forward(ref, gains: PreviewGains) -> np.ndarray:
     tail_sums = np.cumsum(gains.preview[::-1])[::-1]  # H(1 .. N_L)
     increments = np.zeros((n - 1 + n_preview, dim))
     increments[: n - 1] = np.diff(ref, axis=0)  # dp_ref,(1 .. T-1), then zeros
+    from scipy.signal import fftconvolve
     return fftconvolve(increments, tail_sums[::-1, None], mode="valid", axes=0)
 
 
@@ -229,6 +230,7 @@ def _closed_loop_by_schur(ref, feed_forward, imbalance, start, gains, triangular
     solved from the last mode up, with ``g = Q^H S^-1 w`` and
     ``w_k = -(1, 0, 0, 0) dp_ref,(k+1) - (B, 0) (f~_k + δ p_ref,k)``; the initial state
     is each filter's first input (``y(0) = Q^H S^-1 z_0``)."""
+    from scipy.signal import lfilter
     n, dim = ref.shape
     push = (feed_forward + imbalance * ref).T  # f~_k + δ p_ref,k (D, T)
     inputs = np.zeros((2, dim, n))  # (dp_ref,(k+1), f~_k + δ p_ref,k) at k + 1

@@ -15,10 +15,12 @@ from __future__ import annotations
 import importlib.metadata
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
-import pinocchio as pin
+
+if TYPE_CHECKING:  # imported in the functions that use it: it is slow to import
+    import pinocchio as pin
 
 __all__ = ["RobotModel", "RobotModelError", "RobotUnavailable", "load_talos", "load_urdf",
            "soles_on_ground", "talos_available"]
@@ -73,6 +75,7 @@ class RobotModel:
     @property
     def mass(self) -> float:
         """Total mass [kg] (sum of the body masses)."""
+        import pinocchio as pin
         return float(pin.computeTotalMass(self.model))
 
     @property
@@ -85,6 +88,7 @@ class RobotModel:
 
     def frame_placements(self, q) -> dict[str, pin.SE3]:
         """World placements of the foot and trunk frames at configuration ``q``."""
+        import pinocchio as pin
         data = self.model.createData()
         pin.framesForwardKinematics(self.model, data, np.asarray(q, dtype=float))
         return {name: data.oMf[self.model.getFrameId(name)].copy()
@@ -93,6 +97,7 @@ class RobotModel:
     def sole_rotations(self, qs) -> np.ndarray:
         """(T, N, 3, 3) rotations (world from sole) of the foot frames at the
         configurations ``qs`` (T, nq), in the order of ``names``."""
+        import pinocchio as pin
         data = self.model.createData()
         ids = self.foot_frame_ids
         out = np.empty((len(qs), len(ids), 3, 3))
@@ -104,6 +109,7 @@ class RobotModel:
 
     def center_of_mass(self, q) -> np.ndarray:
         """(3,) CoM [m] at configuration ``q``."""
+        import pinocchio as pin
         data = self.model.createData()
         return np.array(pin.centerOfMass(self.model, data, np.asarray(q, dtype=float)))
 
@@ -111,6 +117,7 @@ class RobotModel:
 def soles_on_ground(model: pin.Model, q, foot_frames: Sequence[str]) -> np.ndarray:
     """``q`` with the free-flyer raised or lowered so that the mean height of the
     sole frames is 0 m."""
+    import pinocchio as pin
     q = np.array(q, dtype=float)
     data = model.createData()
     pin.framesForwardKinematics(model, data, q)
@@ -129,6 +136,7 @@ def load_urdf(path, *, foot_frames: Sequence[str], trunk_frame: str,
     or pinocchio's neutral configuration; the free-flyer height is then set so that
     the sole frames' mean height is 0. Only kinematics and inertias are read (no meshes).
     """
+    import pinocchio as pin
     path = Path(path)
     if not path.is_file():
         raise RobotModelError(f"URDF file not found: {path}")

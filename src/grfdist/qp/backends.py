@@ -50,7 +50,6 @@ from functools import lru_cache, partial
 from typing import Callable
 
 import numpy as np
-import scipy.sparse as sp
 
 from ..strategy import StrategyError
 
@@ -271,6 +270,7 @@ class _QpsolversSession(DenseSession):
 
     def solve_qp(self, P, q, G, h, initvals=None):
         if self.sparse:
+            import scipy.sparse as sp
             P, G = sp.csc_matrix(P), sp.csc_matrix(G)
         if not self.warm_start:
             initvals = None

@@ -51,8 +51,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
-from scipy.signal import butter, filtfilt
 
 __all__ = ["EVENT_METHODS", "GaitEvent", "detect_events", "support_from_events"]
 
@@ -81,6 +79,7 @@ def _lowpass(time: np.ndarray, xyz: np.ndarray, cutoff: float) -> np.ndarray:
                          f"markers at {rate:g} Hz")
     if len(time) < 10:
         raise ValueError(f"markers: {len(time)} frames are too few to filter (need 10)")
+    from scipy.signal import butter, filtfilt
     b, a = butter(2, cutoff / (rate / 2))
     return filtfilt(b, a, xyz, axis=0)
 
@@ -116,6 +115,7 @@ def detect_events(time: np.ndarray, feet: dict, pelvis: np.ndarray | None, *,
             raise ValueError(f"{label} method must be one of {EVENT_METHODS}, got {method!r}")
     if heel_speed is not None and heel_strike != "zeni":
         raise ValueError(f"heel_speed refines the 'zeni' heel strike only, not {heel_strike!r}")
+    from scipy.interpolate import CubicSpline
     time = np.asarray(time, dtype=float)
     fine = np.arange(time[0], time[-1] + 0.5 * step, step)
     fine = fine[fine <= time[-1]]

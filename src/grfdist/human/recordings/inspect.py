@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .readers import UNIT_TO_METRES, ReaderError, read_external_loads, read_mot, read_trc
+from .readers import UNIT_TO_METRES, ReaderError, read_external_loads, read_mot_arrays, read_trc
 from .settings import FOOT_ROLES, LabSettings
 from ..body.treadmill import MIN_PELVIS_TRAVEL
 
@@ -176,9 +176,24 @@ def _describe_markers(path: Path, out: list[str]) -> dict:
     return info
 
 
+class _Columns:
+    """The columns of a storage file by label: ``table["a"]`` (T,), ``table[["a", "b"]]``
+    (T, 2) (a DataFrame's indexing without pandas, which is most of a start-up)."""
+
+    def __init__(self, labels: list[str], values: np.ndarray):
+        self.columns = list(labels)
+        self._index = {label: i for i, label in enumerate(labels)}
+        self._values = values
+
+    def __getitem__(self, key):
+        if isinstance(key, str):
+            return self._values[:, self._index[key]]
+        return self._values[:, [self._index[k] for k in key]]
+
+
 def _describe_forces(path: Path, out: list[str], markers: dict | None) -> dict:
-    table = read_mot(path)
-    time = table["time"].to_numpy()
+    table = _Columns(*read_mot_arrays(path))
+    time = table["time"]
     rate = 1.0 / float(np.median(np.diff(time))) if time.size > 1 else float("nan")
     out.append(f"{path}: forces, {rate:g} Hz, {time.size} samples, {time[-1] - time[0]:.2f} s")
     plates = plate_groups(table.columns)
@@ -193,7 +208,7 @@ def _describe_forces(path: Path, out: list[str], markers: dict | None) -> dict:
             out.append(f"  {exc}")
     vertical_axes = set()
     for plate in plates:
-        f = table[[plate.force + a for a in "xyz"]].to_numpy()
+        f = table[[plate.force + a for a in "xyz"]]
         axis = int(np.argmax(np.abs(f).mean(axis=0)))
         vertical_axes.add("xyz"[axis])
         fz = np.abs(f[:, axis])
@@ -220,8 +235,8 @@ def _describe_forces(path: Path, out: list[str], markers: dict | None) -> dict:
 def _nearest_foot(table, plate: Plate, loaded, info) -> tuple[str | None, str]:
     markers = info["markers"]
     scale = UNIT_TO_METRES.get((info["units"] or markers.units).lower(), 1e-3)
-    cop = table[[plate.point + a for a in "xyz"]].to_numpy()[loaded]
-    t = table["time"].to_numpy()[loaded]
+    cop = table[[plate.point + a for a in "xyz"]][loaded]
+    t = table["time"][loaded]
     distances = {}
     for side, roles in info["feet"].items():
         names = [roles[r] for r in ("heel", "second_met", "toe", "fifth_met", "first_met") if r in roles]

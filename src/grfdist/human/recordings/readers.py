@@ -13,9 +13,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
-__all__ = ["MarkerData", "ReaderError", "read_external_loads", "read_mot", "read_trc"]
+__all__ = ["MarkerData", "ReaderError", "read_external_loads", "read_mot", "read_mot_arrays", "read_trc"]
 
 #: trc length units and their size in metres
 UNIT_TO_METRES = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
@@ -53,13 +52,22 @@ def _row_cells(path, number: int, line: str, expected: int, what: str,
                       f"{expected} ({what}); a row must match its header")
 
 
-def read_mot(path) -> pd.DataFrame:
-    """An OpenSim storage file (``.mot``/``.sto``) as a DataFrame, one column per label.
+def read_mot(path) -> "pandas.DataFrame":
+    """An OpenSim storage file (``.mot``/``.sto``) as a DataFrame, one column per label
+    (:func:`read_mot_arrays` gives the labels and values without pandas).
 
     Format: header lines up to a line ``endheader``, then one line of column labels
     (tabs or spaces; the first is ``time``), then rows of numbers, each with exactly
     one value per label (checked row by row: errors name the file and the line).
     """
+    import pandas as pd
+    labels, values = read_mot_arrays(path)
+    return pd.DataFrame(values, columns=labels)
+
+
+def read_mot_arrays(path) -> tuple[list[str], np.ndarray]:
+    """The column labels and the (rows, labels) values of an OpenSim storage file, read
+    and checked as by :func:`read_mot`."""
     path = Path(path)
     try:
         lines = path.read_text().splitlines()
@@ -95,7 +103,7 @@ def read_mot(path) -> pd.DataFrame:
     if not np.isfinite(values).all():
         r, c = np.argwhere(~np.isfinite(values))[0]
         raise ReaderError(f"{path}: line {rows[r][0]}: non-finite value in column {labels[c]!r}")
-    return pd.DataFrame(values, columns=labels)
+    return labels, values
 
 
 def _is_number(text: str) -> bool:
