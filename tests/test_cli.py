@@ -52,6 +52,22 @@ def test_run_writes_every_output(small_config, tmp_path):
     assert "## Summary" in report and "figures/normal_forces.png" in report
 
 
+def test_run_prints_a_short_table_and_the_folder(small_config, tmp_path):
+    out = tmp_path / "out"
+    done = grfdist("run", str(small_config), "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert max(len(line) for line in lines) <= 100
+    assert lines[0].split()[:3] == ["strategy", "status", "admissible"]
+    assert [line.split()[:2] for line in lines[2:4]] == [["zielinska_trojnacki", "solved"],
+                                                         ["pinv_light_moments", "solved"]]
+    assert lines[4].startswith(f"results in {out}/ (") and len(lines) == 5
+    summary = pd.read_csv(out / "summary.csv")
+    assert float(lines[2].split()[2]) == pytest.approx(summary["admissible_fraction"].iloc[0], abs=5e-4)
+    # the full table, every column with its unit, is still the folder's
+    assert "max_force_residual" in (out / "summary.md").read_text()
+
+
 def test_set_overrides_reach_the_run(small_config, tmp_path):
     out = tmp_path / "out"
     done = grfdist("run", str(small_config), "--out", str(out), "--quiet",

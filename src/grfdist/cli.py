@@ -24,9 +24,9 @@ def _run(args) -> int:
     result = run_experiment(args.config, overrides=args.set or [], out_dir=args.out,
                             progress=not args.quiet and sys.stderr.isatty(),
                             dask_address=args.dask_address)
-    if not args.quiet:
-        table = result.out_dir / ("validation_summary.md" if result.config.data else "summary.md")
-        print(table.read_text(), end="")
+    if not args.quiet:  # a few columns in 100 characters; every column is in the folder's tables
+        from .experiment.terminal import result_table
+        print(result_table(result))
         print(f"results in {result.out_dir}/ ({result.timings.get('total', 0.0):.1f} s)")
     if result.failed:
         which = ", ".join(repr(k) for k in result.failed)
