@@ -116,23 +116,13 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)  # before the imports below: --help needs none of them
-    from .experiment.loading import ConfigError
-    from .problem import ProblemError
-    from .experiment.results import RunError
-    from .strategy import StrategyError
-
+    args = build_parser().parse_args(argv)
     quiet = getattr(args, "quiet", False)
     logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING if quiet else logging.INFO,
                         format="%(levelname)s %(name)s: %(message)s")
     previous = _exit_on_sigterm()
     try:
         return args.func(args)
-    except (ConfigError, RunError, ProblemError, StrategyError) as exc:
-        if args.debug:
-            raise
-        print(f"grfdist: error: {_one_line(exc)}", file=sys.stderr)
-        return 2 if isinstance(exc, ConfigError) else 1
     except MemoryError as exc:
         if args.debug:
             raise
@@ -148,6 +138,11 @@ def main(argv: list[str] | None = None) -> int:
         if exc.code == 128 + signal.SIGTERM:  # from _exit_on_sigterm
             print("grfdist: terminated", file=sys.stderr)
         raise
+    except _expected_errors() as exc:  # evaluated only when an Exception was raised
+        if args.debug:
+            raise
+        print(f"grfdist: error: {_one_line(exc)}", file=sys.stderr)
+        return 2 if isinstance(exc, _expected_errors()[0]) else 1
     except Exception as exc:  # a bug: still one line, the traceback with --debug
         if args.debug:
             raise
@@ -157,6 +152,16 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+def _expected_errors() -> tuple[type[Exception], ...]:
+    """The errors of bad input, one line each (ConfigError first). Imported when one is
+    being handled: the experiment layer is not needed by ``strategies`` or ``inspect``."""
+    from .experiment.loading import ConfigError
+    from .experiment.results import RunError
+    from .problem import ProblemError
+    from .strategy import StrategyError
+    return ConfigError, RunError, ProblemError, StrategyError
 
 
 def _one_line(exc: BaseException) -> str:

@@ -29,6 +29,18 @@ def _data_lines(lines: list[str], first: int) -> list[tuple[int, str]]:
     return [(i + 1, line) for i, line in enumerate(lines[first:], start=first) if line.strip()]
 
 
+def _plain_cells(line: str, expected: int, allow_empty: bool) -> list[str] | None:
+    """The cells of a row whose whitespace-separated words are exactly its ``expected``
+    cells (what :func:`_row_cells` returns for it, found without looking at each cell);
+    None when the row needs that closer look (gaps, padding, a count that is off)."""
+    words = line.split()
+    if len(words) != expected:
+        return None
+    if allow_empty and "\t" in line and (" " in line or line.rstrip("\t").count("\t") != expected - 1):
+        return None  # a tab-separated row may hold an empty cell that whitespace hides
+    return words
+
+
 def _row_cells(path, number: int, line: str, expected: int, what: str,
                allow_empty: bool) -> list[str]:
     """The ``expected`` cells of one data row. Tab-separated cells are kept in place
@@ -93,9 +105,10 @@ def read_mot_arrays(path) -> tuple[list[str], np.ndarray]:
     what = f"{len(labels)} columns labelled on line {end + 2}"
     values = np.empty((len(rows), len(labels)))
     for r, (number, line) in enumerate(rows):
-        cells = _row_cells(path, number, line, len(labels), what, allow_empty=False)
+        cells = _plain_cells(line, len(labels), False) or \
+            _row_cells(path, number, line, len(labels), what, allow_empty=False)
         try:
-            values[r] = [float(c) for c in cells]
+            values[r] = list(map(float, cells))
         except ValueError:
             bad = next(i for i, c in enumerate(cells) if not _is_number(c))
             raise ReaderError(f"{path}: line {number}: {cells[bad].strip()!r} in column "
@@ -203,9 +216,13 @@ def read_trc(path, default_units: str = "mm", units: str | None = None) -> Marke
     what = f"Frame#, Time and X Y Z of the {len(names)} markers named on line 4"
     rows = []
     for number, line in _data_lines(lines, 5):
-        row = _row_cells(path, number, line, expected, what, allow_empty=True)
+        row = _plain_cells(line, expected, True) or \
+            _row_cells(path, number, line, expected, what, allow_empty=True)
         try:
-            rows.append([float(c) if c.strip() else math.nan for c in row[1:]])
+            try:
+                rows.append(list(map(float, row[1:])))
+            except ValueError:  # an empty cell (a gap), or not a number
+                rows.append([float(c) if c.strip() else math.nan for c in row[1:]])
         except ValueError:
             bad = next(i for i, c in enumerate(row[1:]) if c.strip() and not _is_number(c))
             label = "Time" if bad == 0 else names[(bad - 1) // 3]
