@@ -145,3 +145,8 @@ def test_narrow_tables_leave_out_the_last_columns_never_the_label():
 ])
 def test_format_number(value, text):
     assert format_number(value) == text
+
+
+def test_a_summary_without_rows_prints_the_headers():
+    lines = run_table(pd.DataFrame(columns=["strategy", "status"])).splitlines()
+    assert len(lines) == 2 and lines[0].startswith("strategy  status")

@@ -149,11 +149,12 @@ def _cut(text: str, width: int) -> str:
 
 
 def table(rows: Iterable[dict], columns: Iterable[Column], width: int = WIDTH) -> str:
-    """``rows`` under ``columns`` (those whose key some row has), two header lines (name,
+    """``rows`` under ``columns`` (those whose key some row has; all when there is no
+    row, only the headers then), two header lines (name,
     unit) and one line per row, none longer than ``width``: text columns are cut to
     their share first (to :data:`MIN_LABEL`), then the last columns left out."""
     rows = list(rows)
-    columns = [c for c in columns if any(c.key in r for r in rows)]
+    columns = [c for c in columns if not rows or any(c.key in r for r in rows)]
     cells = {c: [c.cell(r) for r in rows] for c in columns}
 
     def natural(c: Column) -> int:
