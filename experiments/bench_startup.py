@@ -5,7 +5,9 @@ median of several runs is the number to compare; the target is <= 0.5 s).
     .venv/bin/python experiments/bench_startup.py [--runs 5] [--gait-data DIR]
 
 `inspect` reads the trial folder DIR (default schreiber2019/ of the gait data folder,
-$GRFDIST_GAIT_DATA or else /work/shared/gait); it is skipped when the folder is missing.
+$GRFDIST_GAIT_DATA or else /work/shared/gait), then its first subject's folder alone
+(reading the whole folder's files is a good part of its time); it is skipped when the
+folder is missing.
 The commands run with this interpreter and the package this script finds next
 to it (src/ of the same tree) before any installed one. As after an installation,
 the bytecode is cached (in a temporary PYTHONPYCACHEPREFIX, written by one unmeasured
@@ -34,6 +36,10 @@ def commands(gait_data: Path | None) -> list[tuple[str, list[str]]]:
              ("check configs/default.yaml", ["check", str(ROOT / "configs" / "default.yaml")])]
     if gait_data is not None:
         cases.append((f"inspect {gait_data.name}", ["inspect", str(gait_data)]))
+        # one subject's folder: less reading, so closer to the start-up alone
+        subject = next((d for d in sorted(gait_data.iterdir()) if d.is_dir()), None)
+        if subject is not None:
+            cases.append((f"inspect {gait_data.name}/{subject.name}", ["inspect", str(subject)]))
     return cases
 
 
