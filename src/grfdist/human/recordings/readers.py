@@ -11,8 +11,12 @@ import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:  # imported by read_mot only: it is slow to import
+    import pandas as pd
 
 __all__ = ["MarkerData", "ReaderError", "read_external_loads", "read_mot", "read_mot_arrays", "read_trc"]
 
@@ -64,7 +68,7 @@ def _row_cells(path, number: int, line: str, expected: int, what: str,
                       f"{expected} ({what}); a row must match its header")
 
 
-def read_mot(path) -> "pandas.DataFrame":
+def read_mot(path) -> pd.DataFrame:
     """An OpenSim storage file (``.mot``/``.sto``) as a DataFrame, one column per label
     (:func:`read_mot_arrays` gives the labels and values without pandas).
 
