@@ -14,8 +14,6 @@ import logging
 import signal
 import sys
 
-import pandas as pd
-
 from . import __version__
 
 log = logging.getLogger("grfdist")
@@ -26,9 +24,9 @@ def _run(args) -> int:
     result = run_experiment(args.config, overrides=args.set or [], out_dir=args.out,
                             progress=not args.quiet and sys.stderr.isatty(),
                             dask_address=args.dask_address)
-    if not args.quiet:
-        table = result.out_dir / ("validation_summary.md" if result.config.data else "summary.md")
-        print(table.read_text(), end="")
+    if not args.quiet:  # a few columns in 100 characters; every column is in the folder's tables
+        from .experiment.terminal import result_table
+        print(result_table(result))
         print(f"results in {result.out_dir}/ ({result.timings.get('total', 0.0):.1f} s)")
     if result.failed:
         which = ", ".join(repr(k) for k in result.failed)
@@ -62,9 +60,20 @@ def _strategies(_args) -> int:
         frames = "flat coplanar" if cls.assumes_flat_coplanar else "any"
         rows.append({"name": name, "summary": cls.summary, "contacts": contacts, "frames": frames,
                      "parameters": params})
-    with pd.option_context("display.width", 250, "display.max_colwidth", 120):
-        print(pd.DataFrame(rows).to_string(index=False))
+    print(_text_table(rows))
     return 0
+
+
+def _text_table(rows: list[dict]) -> str:
+    """Rows of equal keys as right-aligned text columns under their keys (no pandas: it
+    would be most of the command's start-up)."""
+    if not rows:
+        return ""
+    keys = list(rows[0])
+    widths = {k: max(len(k), *(len(str(r[k])) for r in rows)) for k in keys}
+    lines = [" ".join(k.rjust(widths[k]) for k in keys)]
+    lines += [" ".join(str(r[k]).rjust(widths[k]) for k in keys) for r in rows]
+    return "\n".join(lines)
 
 
 def _inspect(args) -> int:
@@ -107,11 +116,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .experiment.loading import ConfigError
-    from .problem import ProblemError
-    from .experiment.results import RunError
-    from .strategy import StrategyError
-
     args = build_parser().parse_args(argv)
     quiet = getattr(args, "quiet", False)
     logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING if quiet else logging.INFO,
@@ -119,11 +123,6 @@ def main(argv: list[str] | None = None) -> int:
     previous = _exit_on_sigterm()
     try:
         return args.func(args)
-    except (ConfigError, RunError, ProblemError, StrategyError) as exc:
-        if args.debug:
-            raise
-        print(f"grfdist: error: {_one_line(exc)}", file=sys.stderr)
-        return 2 if isinstance(exc, ConfigError) else 1
     except MemoryError as exc:
         if args.debug:
             raise
@@ -139,6 +138,11 @@ def main(argv: list[str] | None = None) -> int:
         if exc.code == 128 + signal.SIGTERM:  # from _exit_on_sigterm
             print("grfdist: terminated", file=sys.stderr)
         raise
+    except _expected_errors() as exc:  # evaluated only when an Exception was raised
+        if args.debug:
+            raise
+        print(f"grfdist: error: {_one_line(exc)}", file=sys.stderr)
+        return 2 if isinstance(exc, _expected_errors()[0]) else 1
     except Exception as exc:  # a bug: still one line, the traceback with --debug
         if args.debug:
             raise
@@ -148,6 +152,16 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+def _expected_errors() -> tuple[type[Exception], ...]:
+    """The errors of bad input, one line each (ConfigError first). Imported when one is
+    being handled: the experiment layer is not needed by ``strategies`` or ``inspect``."""
+    from .experiment.loading import ConfigError
+    from .experiment.results import RunError
+    from .problem import ProblemError
+    from .strategy import StrategyError
+    return ConfigError, RunError, ProblemError, StrategyError
 
 
 def _one_line(exc: BaseException) -> str:

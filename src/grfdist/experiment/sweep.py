@@ -23,8 +23,7 @@ import json
 import logging
 import time
 from pathlib import Path
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from ..metrics import SUMMARY_COLUMNS
 from .config import ExperimentConfig
@@ -37,7 +36,9 @@ from .results import Result, RunError, progress_bar
 from .dask_cluster import connect, scheduler_address
 from .sweep_executors import (_finished_points, _run_on_dask, _run_on_pool, _run_point,  # noqa: F401
                               _SharedBlas, _threads_per_host, blas_threads, chunk_sizes)
-from .tables import RUN_COLUMNS, markdown_table
+
+if TYPE_CHECKING:  # pandas, and the single run's solvers and figures, are imported where used
+    import pandas as pd
 
 __all__ = ["blas_threads", "chunk_sizes", "config_hash", "run_sweep", "sweep_points"]
 
@@ -103,6 +104,9 @@ def run_sweep(cfg: ExperimentConfig, raw: dict, *, out_dir=None, write: bool = T
               progress: bool = False, dask_address: str | None = None):
     """Run every point of ``cfg.sweep`` and aggregate the summaries. ``dask_address``
     (a dask sweep): the scheduler, before ``$GRFDIST_DASK_ADDRESS`` and ``sweep.address``."""
+    import pandas as pd
+
+    from .tables import RUN_COLUMNS, markdown_table
     start = time.perf_counter()
     out = check_target(out_dir if out_dir is not None else cfg.output_dir(), "sweep")
     points = sweep_points(cfg, raw)
@@ -162,6 +166,7 @@ def run_sweep(cfg: ExperimentConfig, raw: dict, *, out_dir=None, write: bool = T
 
 def _point_summary(folder: Path) -> pd.DataFrame:
     """The summary table of a finished point; an unreadable one is one line naming it."""
+    import pandas as pd
     path = folder / "summary.csv"
     try:
         frame = pd.read_csv(path)

@@ -32,13 +32,13 @@ from pathlib import Path
 from .config import ExperimentConfig
 from .output import remove_active_staging
 from .results import RunError, progress_bar
-from .single import run_single
 
 __all__ = ["blas_threads", "chunk_sizes"]
 
 
 def _run_point(config_json: str, folder: str) -> str:
     """Worker: run one point's config into ``folder`` (importable by pool workers)."""
+    from .single import run_single
     cfg = ExperimentConfig.model_validate_json(config_json)
     run_single(cfg, out_dir=Path(folder), write=True, progress=False)
     return folder

@@ -14,15 +14,17 @@ from __future__ import annotations
 
 import importlib.metadata
 from pathlib import Path
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
-import pinocchio as pin
 from pydantic import Field, model_validator
 
 from ._params import FloatArray, parameters
 
 from ..errors import GrfdistError
+
+if TYPE_CHECKING:  # imported in the functions that use it: it is slow to import
+    import pinocchio as pin
 
 __all__ = ["RobotModel", "RobotModelError", "RobotUnavailable", "load_talos", "load_urdf",
            "soles_on_ground", "talos_available"]
@@ -83,6 +85,7 @@ class RobotModel:
     @property
     def mass(self) -> float:
         """Total mass [kg] (sum of the body masses)."""
+        import pinocchio as pin
         return float(pin.computeTotalMass(self.model))
 
     @property
@@ -95,6 +98,7 @@ class RobotModel:
 
     def frame_placements(self, q) -> dict[str, pin.SE3]:
         """World placements of the foot and trunk frames at configuration ``q``."""
+        import pinocchio as pin
         data = self.model.createData()
         pin.framesForwardKinematics(self.model, data, np.asarray(q, dtype=float))
         return {name: data.oMf[self.model.getFrameId(name)].copy()
@@ -103,6 +107,7 @@ class RobotModel:
     def sole_rotations(self, qs) -> np.ndarray:
         """(T, N, 3, 3) rotations (world from sole) of the foot frames at the
         configurations ``qs`` (T, nq), in the order of ``names``."""
+        import pinocchio as pin
         data = self.model.createData()
         ids = self.foot_frame_ids
         out = np.empty((len(qs), len(ids), 3, 3))
@@ -114,6 +119,7 @@ class RobotModel:
 
     def center_of_mass(self, q) -> np.ndarray:
         """(3,) CoM [m] at configuration ``q``."""
+        import pinocchio as pin
         data = self.model.createData()
         return np.array(pin.centerOfMass(self.model, data, np.asarray(q, dtype=float)))
 
@@ -121,6 +127,7 @@ class RobotModel:
 def soles_on_ground(model: pin.Model, q, foot_frames: Sequence[str]) -> np.ndarray:
     """``q`` with the free-flyer raised or lowered so that the mean height of the
     sole frames is 0 m."""
+    import pinocchio as pin
     q = np.array(q, dtype=float)
     data = model.createData()
     pin.framesForwardKinematics(model, data, q)
@@ -139,6 +146,7 @@ def load_urdf(path, *, foot_frames: Sequence[str], trunk_frame: str,
     or pinocchio's neutral configuration; the free-flyer height is then set so that
     the sole frames' mean height is 0. Only kinematics and inertias are read (no meshes).
     """
+    import pinocchio as pin
     path = Path(path)
     if not path.is_file():
         raise RobotModelError(f"URDF file not found: {path}")

@@ -11,13 +11,16 @@ import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ...errors import GrfdistError
 
-__all__ = ["MarkerData", "ReaderError", "read_external_loads", "read_mot", "read_trc"]
+if TYPE_CHECKING:  # imported by read_mot only: it is slow to import
+    import pandas as pd
+
+__all__ = ["MarkerData", "ReaderError", "read_external_loads", "read_mot", "read_mot_arrays", "read_trc"]
 
 #: trc length units and their size in metres
 UNIT_TO_METRES = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
@@ -30,6 +33,18 @@ class ReaderError(GrfdistError, ValueError):
 def _data_lines(lines: list[str], first: int) -> list[tuple[int, str]]:
     """(1-based line number, text) of the non-blank lines from index ``first`` on."""
     return [(i + 1, line) for i, line in enumerate(lines[first:], start=first) if line.strip()]
+
+
+def _plain_cells(line: str, expected: int, allow_empty: bool) -> list[str] | None:
+    """The cells of a row whose whitespace-separated words are exactly its ``expected``
+    cells (what :func:`_row_cells` returns for it, found without looking at each cell);
+    None when the row needs that closer look (gaps, padding, a count that is off)."""
+    words = line.split()
+    if len(words) != expected:
+        return None
+    if allow_empty and "\t" in line and (" " in line or line.rstrip("\t").count("\t") != expected - 1):
+        return None  # a tab-separated row may hold an empty cell that whitespace hides
+    return words
 
 
 def _row_cells(path, number: int, line: str, expected: int, what: str,
@@ -56,12 +71,21 @@ def _row_cells(path, number: int, line: str, expected: int, what: str,
 
 
 def read_mot(path) -> pd.DataFrame:
-    """An OpenSim storage file (``.mot``/``.sto``) as a DataFrame, one column per label.
+    """An OpenSim storage file (``.mot``/``.sto``) as a DataFrame, one column per label
+    (:func:`read_mot_arrays` gives the labels and values without pandas).
 
     Format: header lines up to a line ``endheader``, then one line of column labels
     (tabs or spaces; the first is ``time``), then rows of numbers, each with exactly
     one value per label (checked row by row: errors name the file and the line).
     """
+    import pandas as pd
+    labels, values = read_mot_arrays(path)
+    return pd.DataFrame(values, columns=labels)
+
+
+def read_mot_arrays(path) -> tuple[list[str], np.ndarray]:
+    """The column labels and the (rows, labels) values of an OpenSim storage file, read
+    and checked as by :func:`read_mot`."""
     path = Path(path)
     try:
         lines = path.read_text().splitlines()
@@ -87,9 +111,10 @@ def read_mot(path) -> pd.DataFrame:
     what = f"{len(labels)} columns labelled on line {end + 2}"
     values = np.empty((len(rows), len(labels)))
     for r, (number, line) in enumerate(rows):
-        cells = _row_cells(path, number, line, len(labels), what, allow_empty=False)
+        cells = _plain_cells(line, len(labels), False) or \
+            _row_cells(path, number, line, len(labels), what, allow_empty=False)
         try:
-            values[r] = [float(c) for c in cells]
+            values[r] = list(map(float, cells))
         except ValueError:
             bad = next(i for i, c in enumerate(cells) if not _is_number(c))
             raise ReaderError(f"{path}: line {number}: {cells[bad].strip()!r} in column "
@@ -97,7 +122,7 @@ def read_mot(path) -> pd.DataFrame:
     if not np.isfinite(values).all():
         r, c = np.argwhere(~np.isfinite(values))[0]
         raise ReaderError(f"{path}: line {rows[r][0]}: non-finite value in column {labels[c]!r}")
-    return pd.DataFrame(values, columns=labels)
+    return labels, values
 
 
 def _is_number(text: str) -> bool:
@@ -197,9 +222,13 @@ def read_trc(path, default_units: str = "mm", units: str | None = None) -> Marke
     what = f"Frame#, Time and X Y Z of the {len(names)} markers named on line 4"
     rows = []
     for number, line in _data_lines(lines, 5):
-        row = _row_cells(path, number, line, expected, what, allow_empty=True)
+        row = _plain_cells(line, expected, True) or \
+            _row_cells(path, number, line, expected, what, allow_empty=True)
         try:
-            rows.append([float(c) if c.strip() else math.nan for c in row[1:]])
+            try:
+                rows.append(list(map(float, row[1:])))
+            except ValueError:  # an empty cell (a gap), or not a number
+                rows.append([float(c) if c.strip() else math.nan for c in row[1:]])
         except ValueError:
             bad = next(i for i, c in enumerate(row[1:]) if c.strip() and not _is_number(c))
             label = "Time" if bad == 0 else names[(bad - 1) // 3]
