@@ -35,7 +35,7 @@ def test_mkdocs_build_is_strict_clean(tmp_path):
     for name in ("Problem", "Solution", "Status", "Strategy", "SolvedArrays", "solve", "get_strategy",
                  "register", "available_strategies", "equilibrium_residual", "admissibility",
                  "equivalent_cop", "friction_demand", "cop_margin", "run_experiment"):
-        assert re.search(rf'id="grfdist(\.experiment)?\.{name}"', api), name
+        assert re.search(rf'id="grfdist(\.experiment\.runner)?\.{name}"', api), name
 
 
 def test_every_page_is_in_the_nav():

@@ -71,11 +71,11 @@ def test_inspect_of_nothing_is_an_error(tmp_path, capsys):
     assert "no .trc" in capsys.readouterr().err
 
 
-def test_the_readme_mappings_are_valid_configurations():
+def test_the_documented_mappings_are_valid_configurations():
     import re
     from pathlib import Path
-    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
-    section = text.split("## Your own lab's recordings")[1].split("\n## ")[0]
+    text = (Path(__file__).resolve().parents[1] / "docs" / "gait-lab.md").read_text()
+    section = text.split("## Your own laboratory's recordings")[1].split("\n## ")[0]
     blocks = re.findall(r"```yaml\n(.*?)```", section, re.S)
     assert len(blocks) == 2
     for block in blocks:

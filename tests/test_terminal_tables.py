@@ -12,7 +12,7 @@ import pytest
 import grfdist
 from grfdist.experiment.terminal import (RUN_TABLE, VALIDATION_TABLE, WIDTH, Column, format_number,
                                          run_table, sweep_table, table, validation_table)
-from grfdist.human.validation.pipeline import (EXTRA_SUMMARY_COLUMNS, SUMMARY_COLUMNS,
+from grfdist.human.validation.rows import (EXTRA_SUMMARY_COLUMNS, SUMMARY_COLUMNS,
                                                TOTAL_SUMMARY_COLUMNS)
 
 

@@ -60,6 +60,7 @@ class RobotModel:
 
     @model_validator(mode="after")
     def _frames_and_configuration(self):
+        import pinocchio as pin
         model = self.model
         if not isinstance(model, pin.Model):
             raise RobotModelError(f"{self.label}: model must be a pinocchio.Model, "
