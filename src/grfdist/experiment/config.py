@@ -24,6 +24,7 @@ from pydantic.fields import FieldInfo
 from ..human.recordings.settings import LabSettings
 from ..metrics import DEFAULT_LOAD_SHARE
 from .config_errors import validate
+from .inverse_dynamics_config import InverseDynamicsConfig
 from .loading import ConfigError, RawConfig, apply_overrides, read_yaml_lines
 from ..sole import AdmissibilityTolerance
 from .sources import ContactsConfig, RobotConfig, motion_config_type, on_new_source
@@ -202,6 +203,9 @@ class RecordedData(Strict):
     demand: Literal["plates", "markers"] = Field(
         "plates", description="total wrench from the plates, or from the markers' body-segment "
         "model (grfdist.human.body.segments; the plates then give only the scores)")
+    inverse_dynamics: InverseDynamicsConfig | None = Field(
+        None, description="OpenSim's inverse dynamics per trial with the measured and the "
+        "predicted loads, strategies compared on joint moments (the opensim extra)")
 
     @field_validator("masses", mode="before")
     @classmethod

@@ -25,7 +25,8 @@ import numpy as np
 
 from ..human.recordings.lab_frames import frame_matrix
 
-__all__ = ["OPENSIM_FRAME", "column_prefix", "file_stem", "write_external_loads", "write_mot", "write_split"]
+__all__ = ["OPENSIM_FRAME", "column_prefix", "file_stem", "write_external_loads", "write_loads", "write_mot",
+           "write_split"]
 
 #: OpenSim's ground frame (X forward, Y up, Z right) as a frame spec
 OPENSIM_FRAME = ("x", "-z", "y")
@@ -96,32 +97,38 @@ def write_split(folder, stem: str, problem, solution, bodies: dict, frame=OPENSI
     """Write ``<stem>.mot`` and ``<stem>.xml`` into ``folder`` for ``solution`` of
     ``problem``; ``bodies`` maps each contact name to its OpenSim body. Returns the
     two paths."""
+    cops = np.where(np.isfinite(solution.cops), solution.cops, problem.contact_positions)
+    return write_loads(folder, stem, problem.time, problem.names, np.nan_to_num(solution.forces),
+                       cops, np.nan_to_num(solution.moments), bodies, frame)
+
+
+def write_loads(folder, stem: str, time, names, forces, points, torques, bodies: dict,
+                frame=OPENSIM_FRAME) -> tuple[Path, Path]:
+    """Write ``<stem>.mot`` / ``<stem>.xml`` into ``folder`` for per-contact loads in
+    grfdist's frame: ``forces``, ``points``, ``torques`` (T, N, 3) of the contacts
+    ``names`` at ``time`` (T,); ``bodies`` maps each contact name to its OpenSim body.
+    Returns the two paths."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    missing = [n for n in problem.names if n not in bodies]
+    missing = [n for n in names if n not in bodies]
     if missing:
         raise ValueError(f"output.opensim_bodies has no body for contact(s) {missing}; "
                          f"it maps {dict(bodies)}")
-    prefixes = [column_prefix(bodies[c], c) for c in problem.names]
+    prefixes = [column_prefix(bodies[c], c) for c in names]
     if len(set(prefixes)) != len(prefixes):
         raise ValueError(f"output.opensim_bodies {dict(bodies)} gives two contacts the same "
                          f"column prefix {prefixes}")
     to_lab = frame_matrix(frame).T  # v_lab = R^T v_grfdist
     columns: dict = {}
-    forces = []
-    for k, contact in enumerate(problem.names):
-        body, prefix = bodies[contact], prefixes[k]
-        force = np.nan_to_num(solution.forces[:, k]) @ to_lab.T
-        cop = np.where(np.isfinite(solution.cops[:, k]), solution.cops[:, k],
-                       problem.contact_positions[:, k]) @ to_lab.T
-        torque = np.nan_to_num(solution.moments[:, k]) @ to_lab.T
-        for axis, i in zip("xyz", range(3)):
-            columns[f"{prefix}ground_force_v{axis}"] = force[:, i]
-        for axis, i in zip("xyz", range(3)):
-            columns[f"{prefix}ground_force_p{axis}"] = cop[:, i]
-        for axis, i in zip("xyz", range(3)):
-            columns[f"{prefix}ground_torque_{axis}"] = torque[:, i]
-        forces.append((f"{prefix}foot", body, prefix))
-    mot = write_mot(folder / f"{stem}.mot", problem.time, columns)
-    xml = write_external_loads(folder / f"{stem}.xml", mot.name, forces)
+    items = []
+    for k, contact in enumerate(names):
+        prefix = prefixes[k]
+        for label, values in (("ground_force_v", forces), ("ground_force_p", points),
+                              ("ground_torque_", torques)):
+            lab = np.asarray(values, float)[:, k] @ to_lab.T
+            for i, axis in enumerate("xyz"):
+                columns[f"{prefix}{label}{axis}"] = lab[:, i]
+        items.append((f"{prefix}foot", bodies[contact], prefix))
+    mot = write_mot(folder / f"{stem}.mot", time, columns)
+    xml = write_external_loads(folder / f"{stem}.xml", mot.name, items)
     return mot, xml

@@ -124,6 +124,8 @@ def run_validation(cfg: ExperimentConfig, *, out_dir=None, write=True) -> Result
     if write:  # refuse a target it may not write before scoring
         out_dir = check_target(out_dir if out_dir is not None else cfg.output_dir(), "validation")
     folder, prepared = _cases(cfg)
+    if cfg.data.inverse_dynamics is not None:
+        _check_inverse_dynamics(cfg, prepared.cases, folder)
     tol, load_share = cfg.metrics.tolerance(), cfg.metrics.load_share
     outcome = evaluate(prepared.cases, config_entries(cfg), prepared.excluded, keep_solutions=True,
                        load_share=load_share)
@@ -173,8 +175,9 @@ def _write(result: Result, folder: Path, start: float) -> None:
                 dictionary=("strategy", "contact", "status", "trial", "subject"))
             result.timings["samples"] = time.perf_counter() - t0
         if cfg.output.opensim:
-            _write_opensim(outcome, staging / "opensim", cfg.output.opensim_bodies,
-                           cfg.data.lab_settings().frame)
+            _write_opensim(cfg, outcome, staging / "opensim")
+        if cfg.data.inverse_dynamics is not None:
+            _joint_moments(result, folder, staging)
         versions = environment_versions()
         result.timings["total"] = time.perf_counter() - start
         (staging / "report.md").write_text(_report(result, folder, metrics_md, versions))
@@ -199,6 +202,9 @@ def _report(result: Result, folder: Path, metrics_md: str, versions: dict) -> st
               if len(outcome.summary) else "", None),
               "## Metrics (pooled over the windows; per window in `summary_windows.csv`)", "",
               metrics_md, loaded_text(cfg.metrics.load_share), ""]
+    if result.joint_moments is not None:
+        from .joint_moments import summary_markdown
+        lines += [summary_markdown(result.joint_moments).replace("# Joint", "## Joint", 1)]
     for title, items in (("Failed strategies", [f"`{k}`: {v}" for k, v in result.failed.items()]),
                          ("Excluded", [e.message() for e in outcome.excluded]),
                          ("Notes", outcome.notes)):
@@ -209,13 +215,44 @@ def _report(result: Result, folder: Path, metrics_md: str, versions: dict) -> st
     return "\n".join(lines) + "\n"
 
 
-def _write_opensim(outcome: ValidationResult, folder: Path, bodies: dict, frame) -> None:
-    """Each (window, strategy) split as ``<trial>_<strategy>.mot`` / ``.xml`` in the
-    trial's laboratory frame (:mod:`.opensim`; ``<trial>_ds<k>`` when the trial has
-    several windows)."""
-    from .opensim import file_stem, write_split
-    for (trial, label), (problem, solution) in outcome.solutions.items():
-        write_split(folder, file_stem(trial, label), problem, solution, bodies, frame)
+def _write_opensim(cfg: ExperimentConfig, outcome: ValidationResult, folder: Path) -> None:
+    """Each strategy's loads over each whole trial, and the measured ones, as
+    ``<trial>_<strategy>.mot`` / ``.xml`` (:func:`.joint_moments.write_trial_loads`)."""
+    from .joint_moments import write_trial_loads
+    settings = cfg.data.lab_settings()
+    _, notes = write_trial_loads(outcome, folder, config_entries(cfg), cfg.output.opensim_bodies,
+                                 settings.frame, settings.ground_height, cfg.data.margin)
+    outcome.notes += notes
+
+
+def _check_inverse_dynamics(cfg: ExperimentConfig, cases, folder: Path) -> None:
+    """The opensim extra and every trial's model and coordinates, before any scoring."""
+    from .joint_moments import check_inputs
+    try:
+        check_inputs(cfg, cases, folder)
+    except (ImportError, OSError) as exc:
+        raise RunError(f"data.inverse_dynamics: {exc}") from None
+
+
+def _joint_moments(result: Result, folder: Path, staging: Path) -> None:
+    """OpenSim's inverse dynamics of every trial for each demand source compared
+    (:mod:`.joint_moments`); ``result.joint_moments`` the summary."""
+    from .joint_moments import demand_outcomes, run_joint_moments
+    cfg = result.config
+    t0 = time.perf_counter()
+
+    def solve(demand: str) -> ValidationResult:
+        other = cfg.model_copy(update={"data": cfg.data.model_copy(update={"demand": demand})})
+        _, prepared = _cases(other)
+        return evaluate(prepared.cases, config_entries(cfg), prepared.excluded, keep_solutions=True,
+                        load_share=cfg.metrics.load_share)
+
+    outcomes = demand_outcomes(cfg, result.outcome, solve)
+    _, summary, notes = run_joint_moments(cfg, outcomes, folder, staging, config_entries(cfg),
+                                          cfg.output.figures)
+    result.joint_moments = summary
+    result.outcome.notes += notes
+    result.timings["inverse_dynamics"] = time.perf_counter() - t0
 
 
 def _markdown(summary: pd.DataFrame, support: str, citation: str | None = None) -> str:

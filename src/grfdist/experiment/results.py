@@ -52,6 +52,8 @@ class Result:
     # recorded runs: the metrics' summary (``summary`` is then the validation summary),
     # the metrics per window, the validation rows and the whole validation outcome
     metrics: pd.DataFrame | None = field(default=None, repr=False)
+    # recorded runs with data.inverse_dynamics: the joint-moment summary
+    joint_moments: pd.DataFrame | None = field(default=None, repr=False)
     windows: pd.DataFrame | None = field(default=None, repr=False)
     validation: pd.DataFrame | None = field(default=None, repr=False)
     outcome: Any = field(default=None, repr=False)  # grfdist.human.validation.ValidationResult

@@ -62,6 +62,7 @@ class PreparedTrial:
     scored: np.ndarray | None = None
     demand: str = "plates"
     marker_lead: float | None = None
+    body: object = None
 
     @property
     def scored_mask(self) -> np.ndarray:
@@ -250,7 +251,7 @@ def _cases(loaded: _Loaded, support: str, margin: float, demand: str, lead: floa
             continue
         out.cases.append(PreparedTrial(loaded.trial, problem, window.index, support, margin,
                                        window.number, window.scored, demand,
-                                       None if demand == "plates" else float(lead)))
+                                       None if demand == "plates" else float(lead), body))
 
 
 def load_cases(data_dir, oracle: bool = False, *, settings: LabSettings | None = None,

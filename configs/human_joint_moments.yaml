@@ -1,0 +1,46 @@
+# Strategies compared on joint moments: OpenSim's inverse dynamics of each trial with the
+# plates' measured loads and with each strategy's whole-trial loads, for both demand sources.
+# Data: Schreiber C. & Moissenet F. (2019), Scientific Data 6:111, doi:10.1038/s41597-019-0124-4.
+#   pip install -e '.[opensim]'
+#   grfdist run configs/human_joint_moments.yaml --set data.dir=../shared/gait/schreiber2019
+# The run's own tables (validation, summary, samples) use data.demand (plates); the joint
+# moments are compared for both sources: inverse_dynamics.demands loads and solves the
+# markers' demand too, with the markers' chain of configs/human_markers.yaml (marker_lead:
+# subject, 15 Hz low-pass; those settings do not touch the plates' demand).
+# Patterns relative to data.dir: {subject} the subject's folder, {stem} the marker file
+# without its suffix (relative to data.dir, so 2014001/2014001_C4_05).
+name: human_joint_moments
+description: >
+  Twelve trials of six subjects (preferred and fast speed); ankle, knee and hip sagittal
+  moments from OpenSim's inverse dynamics with each strategy's loads against those with the
+  measured loads, RMSE in N m/kg over the measured double support and each leg's stance,
+  demand from the plates and from the markers.
+data:
+  dir: null          # null: $GRFDIST_GAIT_DATA or ../shared/gait
+  demand: plates
+  settings:
+    marker_lead: subject
+    marker_cutoff: 15.0
+  inverse_dynamics:
+    model: "{subject}/{subject}_scaledModelAdjusted.osim"
+    coordinates: "{stem}_ik.mot"
+    lowpass_hz: 6.0
+    demands: [plates, markers]
+  citation: >-
+    Schreiber C. & Moissenet F. (2019). A multimodal dataset of human gait at different
+    walking speeds established on injury-free adult participants. Scientific Data 6:111,
+    doi:10.1038/s41597-019-0124-4.
+output:
+  opensim: true
+strategies:
+  - name: rocker_lever
+  - name: rocker_lever
+    label: rocker_lever_phase
+    params: {phase_weight: 0.3, phase_start: 0.35, phase_end: 0.9}
+  - name: kajita_ratio
+  - name: pseudo_inverse
+  - name: min_norm
+  - name: min_friction
+  - name: cop_in_foot
+  - name: smooth_transition
+  - name: zielinska_trojnacki

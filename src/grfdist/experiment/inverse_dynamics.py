@@ -1,0 +1,126 @@
+"""OpenSim's inverse dynamics on the measured and the predicted loads of a recorded trial
+(the ``opensim`` extra: ``pip install -e '.[opensim]'``; OpenSim is imported only here,
+and only when a run asks for ``data.inverse_dynamics``).
+
+For each trial, :func:`inverse_dynamics` runs OpenSim's InverseDynamicsTool with the
+subject's scaled model and the trial's coordinates (``data.inverse_dynamics.model`` /
+``.coordinates``, patterns of ``{subject}`` and ``{stem}`` relative to ``data.dir``), the
+coordinates low-passed at ``lowpass_hz``, over the coordinates' whole time range, once
+with the plates' measured loads and once with each strategy's whole-trial loads
+(:mod:`.trial_loads`). Loads that do not cover the coordinates' range are refused
+(OpenSim would extrapolate them): :func:`check_coverage`.
+
+Joint moments compared (:data:`JOINTS`): the sagittal ankle, knee and hip moments of both
+legs, ``ankle_angle_<side>_moment``, ``knee_angle_<side>_moment`` and
+``hip_flexion_<side>_moment`` of the generalised forces. Phases: ``double_support`` (both
+plates above ``data.threshold``) and ``stance`` (the leg's own plate above it), at the
+coordinates' samples. Per (trial, strategy, demand, joint, phase): RMSE [N m/kg] of the
+predicted-loads moment against the measured-loads moment, Pearson r, and the peak
+absolute error [N m/kg].
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["INSTALL_HINT", "JOINTS", "check_coverage", "compare", "inverse_dynamics", "require_opensim"]
+
+INSTALL_HINT = "OpenSim is not installed: pip install -e '.[opensim]' (the opensim extra)"
+
+#: the sagittal joint moments compared, per side
+JOINTS = {side: (f"ankle_angle_{side}_moment", f"knee_angle_{side}_moment",
+                 f"hip_flexion_{side}_moment") for side in ("r", "l")}
+PHASES = ("double_support", "stance")
+
+
+def require_opensim():
+    """The ``opensim`` module, or an ImportError whose message says how to install it."""
+    try:
+        import opensim
+    except ImportError:
+        raise ImportError(INSTALL_HINT) from None
+    opensim.Logger.setLevelString("error")  # its per-file info lines, and the missing meshes
+    return opensim
+
+
+def coordinates_range(path) -> tuple[float, float]:
+    """(first, last) time [s] of a coordinates (.mot) file."""
+    from ..human.recordings.readers import read_mot
+
+    time = read_mot(path)["time"].to_numpy()
+    return float(time[0]), float(time[-1])
+
+
+def check_coverage(load_time, span: tuple[float, float], what: str) -> str | None:
+    """None when ``load_time`` covers ``span``, else the one-line reason."""
+    t0, t1 = float(load_time[0]), float(load_time[-1])
+    if t0 <= span[0] + 1e-9 and t1 >= span[1] - 1e-9:
+        return None
+    return (f"{what}: the loads cover {t0:.3f}-{t1:.3f} s, not the coordinates' "
+            f"{span[0]:.3f}-{span[1]:.3f} s; no inverse dynamics (OpenSim would extrapolate them)")
+
+
+def inverse_dynamics(model, coordinates, loads_xml, out_dir, name: str, lowpass_hz: float,
+                     span: tuple[float, float] | None = None) -> pd.DataFrame:
+    """OpenSim's InverseDynamicsTool on ``model`` (.osim), ``coordinates`` (.mot) and the
+    ExternalLoads ``loads_xml``, muscles excluded, over ``span`` (default: the
+    coordinates' range); the generalised forces (``<out_dir>/<name>.sto``) as a table."""
+    from ..human.recordings.readers import read_mot
+
+    osim = require_opensim()
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    span = span or coordinates_range(coordinates)
+    tool = osim.InverseDynamicsTool()
+    body_model = osim.Model(str(model))  # kept alive while the tool runs
+    tool.setModel(body_model)
+    tool.setCoordinatesFileName(str(coordinates))
+    tool.setExternalLoadsFileName(str(loads_xml))
+    tool.setLowpassCutoffFrequency(float(lowpass_hz))
+    tool.setStartTime(span[0])
+    tool.setEndTime(span[1])
+    excluded = osim.ArrayStr()
+    excluded.append("Muscles")
+    tool.setExcludedForces(excluded)
+    tool.setResultsDir(str(out_dir))
+    tool.setOutputGenForceFileName(f"{name}.sto")
+    if not tool.run():
+        raise RuntimeError(f"OpenSim's inverse dynamics failed on {loads_xml}")
+    return read_mot(out_dir / f"{name}.sto")
+
+
+def phase_masks(trial, time) -> dict:
+    """Per side, the (phase -> mask) at ``time`` (see the module docstring)."""
+    loaded = trial.plate_loaded
+    at = np.clip(np.searchsorted(trial.time, time), 0, trial.time.size - 1)
+    double = loaded.all(axis=1)[at]
+    side_of = {foot: ("r" if foot.lower().startswith("r") else "l") for foot in trial.feet}
+    masks = {}
+    for k, foot in enumerate(trial.feet):
+        masks[side_of[foot]] = {"double_support": double, "stance": loaded[at, k]}
+    return masks
+
+
+def compare(reference: pd.DataFrame, predicted: pd.DataFrame, trial, mass: float) -> list[dict]:
+    """Rows (joint, phase, rmse_nm_kg, r, peak_error_nm_kg, samples) of the predicted
+    joint moments against the reference ones (same time samples)."""
+    time = reference["time"].to_numpy()
+    masks = phase_masks(trial, time)
+    rows = []
+    for side, joints in JOINTS.items():
+        for joint in joints:
+            ref = reference[joint].to_numpy() / mass
+            pred = np.interp(time, predicted["time"].to_numpy(), predicted[joint].to_numpy()) / mass
+            for phase in PHASES:
+                mask = masks.get(side, {}).get(phase, np.zeros(time.size, bool))
+                err = pred[mask] - ref[mask]
+                r = (float(np.corrcoef(pred[mask], ref[mask])[0, 1])
+                     if mask.sum() > 2 and np.std(ref[mask]) > 0 and np.std(pred[mask]) > 0 else np.nan)
+                rows.append({"joint": joint.removesuffix("_moment"), "phase": phase,
+                             "rmse_nm_kg": float(np.sqrt(np.mean(err ** 2))) if err.size else np.nan,
+                             "r": r, "peak_error_nm_kg": float(np.abs(err).max()) if err.size else np.nan,
+                             "samples": int(mask.sum())})
+    return rows

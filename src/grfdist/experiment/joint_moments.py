@@ -1,0 +1,208 @@
+"""A recorded run's whole-trial OpenSim loads and, with ``data.inverse_dynamics``, the
+strategies compared on joint moments (OpenSim's inverse dynamics: :mod:`.inverse_dynamics`).
+
+Files (in the run's folder):
+
+- ``opensim/<trial>_<strategy>.mot`` / ``.xml`` (``output.opensim``): each strategy's
+  loads over the whole trial (:mod:`.trial_loads`), and ``<trial>_measured`` the plates'
+  loads written the same way; OpenSim's ground frame, points on the ground plane;
+- ``inverse_dynamics/<demand>/``: the loads of each demand source and OpenSim's
+  generalised forces ``<trial>_<strategy>_id.sto`` (``<trial>_measured_id.sto`` with the
+  plates' loads);
+- ``joint_moments.csv``: per trial, strategy, demand, joint and phase the RMSE
+  [N m/kg], r and peak error of the moment against the one with the measured loads;
+- ``joint_moments_summary.csv`` / ``.md``: per strategy and demand source,
+  ``sagittal_rmse_nm_kg_double_support`` and ``sagittal_rmse_nm_kg_stance``, the mean
+  over the trials of the mean over ankle, knee and hip of both legs of the sagittal
+  moment RMSE; ranked by ``sagittal_rmse_nm_kg_double_support`` within each demand;
+- ``<trial>_<demand>_joint_moments.png``: those moments over the trial, measured loads
+  against each strategy's.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .opensim import file_stem, write_loads
+from .trial_loads import measured_loads, predicted_loads
+
+__all__ = ["RANK_METRIC", "joint_moment_summary", "resolve_files", "run_joint_moments",
+           "write_trial_loads"]
+
+log = logging.getLogger("grfdist")
+
+#: the column the joint-moment summary ranks by
+RANK_METRIC = "sagittal_rmse_nm_kg_double_support"
+
+
+def by_trial(outcome) -> dict:
+    """trial name -> (cases, solutions keyed (case number in the list, label))."""
+    from ..human.validation import case_keys
+
+    grouped: dict = {}
+    for case, key in zip(outcome.cases, case_keys(outcome.cases)):
+        cases, solutions = grouped.setdefault(case.trial.name, ([], {}))
+        for (k, label), pair in outcome.solutions.items():
+            if k == key:
+                solutions[(len(cases), label)] = pair
+        cases.append(case)
+    return grouped
+
+
+def write_trial_loads(outcome, folder: Path, entries, bodies: dict, frame, height: float,
+                      margin: float = 0.0) -> tuple[dict, list[str]]:
+    """Each trial's loads per strategy and measured as ``<trial>_<label>.mot`` / ``.xml``
+    in ``folder``; returns (trial -> label -> (xml, loads), notes)."""
+    files: dict = {}
+    notes: list[str] = []
+    for name, (cases, solutions) in by_trial(outcome).items():
+        trial = cases[0].trial
+        made = {"measured": measured_loads(trial, height)}
+        for entry in entries:
+            if any(label == entry[0] for _, label in solutions):
+                made[entry[0]], more = predicted_loads(cases, solutions, entry, height, margin)
+                notes += more
+        files[name] = {}
+        for label, loads in made.items():
+            _, xml = write_loads(folder, file_stem(name, label), loads.time, loads.names,
+                                 loads.forces, loads.points, loads.torques, bodies, frame)
+            files[name][label] = (xml, loads)
+    return files, notes
+
+
+def resolve_files(spec, folder: Path, trial) -> tuple[Path, Path]:
+    """(model, coordinates) of a trial from the ``data.inverse_dynamics`` patterns;
+    FileNotFoundError naming the file and the pattern when one is missing."""
+    fill = {"subject": trial.subject, "stem": _stem(folder, trial)}
+    found = []
+    for key in ("model", "coordinates"):
+        pattern = getattr(spec, key)
+        path = folder / pattern.format(**fill)
+        if not path.is_file():
+            raise FileNotFoundError(f"data.inverse_dynamics.{key} {pattern!r}: {path} does not "
+                                    f"exist (trial {trial.name})")
+        found.append(path)
+    return found[0], found[1]
+
+
+def _stem(folder: Path, trial) -> str:
+    """The trial's marker file relative to ``folder``, without its suffix."""
+    found = sorted(p for p in folder.rglob(f"{trial.name}.*") if p.suffix.lower() in (".trc", ".c3d"))
+    if found:
+        return found[0].relative_to(folder).with_suffix("").as_posix()
+    return f"{trial.subject}/{trial.name}" if (folder / trial.subject).is_dir() else trial.name
+
+
+def _trial_moments(name, files, spec, folder, out: Path, reference_cache: dict, demand: str):
+    """(rows, moments by label, notes) of one trial's strategies against its measured loads."""
+    from .inverse_dynamics import check_coverage, compare, coordinates_range, inverse_dynamics
+
+    trial = reference_cache["trials"][name]
+    model, coords = resolve_files(spec, folder, trial)
+    span = coordinates_range(coords)
+    rows, moments, notes = [], {}, []
+    for label, (xml, loads) in files.items():
+        reason = check_coverage(loads.time, span, f"{name} {label}")
+        if reason:
+            notes.append(reason)
+            continue
+        if label == "measured" and name in reference_cache:
+            moments[label] = reference_cache[name]
+            continue
+        moments[label] = inverse_dynamics(model, coords, xml, out, f"{file_stem(name, label)}_id",
+                                          spec.lowpass_hz, span)
+        if label == "measured":
+            reference_cache[name] = moments[label]
+    if "measured" not in moments:
+        return rows, moments, notes
+    for label, table in moments.items():
+        if label != "measured":
+            rows += [{"trial": name, "strategy": label, "demand": demand, **row}
+                     for row in compare(moments["measured"], table, trial, trial.mass)]
+    return rows, moments, notes
+
+
+def run_joint_moments(cfg, outcomes: dict, folder: Path, staging: Path, entries, figures=True
+                      ) -> tuple[pd.DataFrame, pd.DataFrame, list[str]]:
+    """Joint moments of every trial of every demand's outcome (``outcomes``: demand ->
+    ValidationResult); writes the files of the module docstring into ``staging``."""
+    spec = cfg.data.inverse_dynamics
+    settings = cfg.data.lab_settings()
+    cache: dict = {"trials": {}}
+    rows, notes = [], []
+    for demand, outcome in outcomes.items():
+        where = staging / "inverse_dynamics" / demand
+        files, more = write_trial_loads(outcome, where, entries, cfg.output.opensim_bodies,
+                                        settings.frame, settings.ground_height, cfg.data.margin)
+        notes += more
+        for case in outcome.cases:
+            cache["trials"][case.trial.name] = case.trial
+        for name, trial_files in files.items():
+            found, moments, more = _trial_moments(name, trial_files, spec, folder, where, cache, demand)
+            rows += found
+            notes += more
+            if figures and len(moments) > 1:
+                from .joint_figures import joint_moment_figure
+                joint_moment_figure(name, demand, moments, cache["trials"][name].mass,
+                                    staging / f"{name}_{demand}_joint_moments.png", cfg.data.citation)
+    table = pd.DataFrame(rows, columns=["trial", "strategy", "demand", "joint", "phase", "rmse_nm_kg",
+                                        "r", "peak_error_nm_kg", "samples"])
+    summary = joint_moment_summary(table)
+    table.to_csv(staging / "joint_moments.csv", index=False)
+    summary.to_csv(staging / "joint_moments_summary.csv", index=False)
+    (staging / "joint_moments_summary.md").write_text(summary_markdown(summary))
+    for note in notes:
+        log.warning("%s", note)
+    return table, summary, notes
+
+
+def joint_moment_summary(table: pd.DataFrame) -> pd.DataFrame:
+    """A row per (strategy, demand): the mean over trials of the mean over the six
+    sagittal joint moments' RMSE, per phase, and the trials it holds; ranked by
+    :data:`RANK_METRIC` within each demand."""
+    columns = ["strategy", "demand", RANK_METRIC, "sagittal_rmse_nm_kg_stance", "trials"]
+    if table.empty:
+        return pd.DataFrame(columns=columns)
+    per_trial = table.groupby(["strategy", "demand", "trial", "phase"], sort=False)["rmse_nm_kg"].mean()
+    wide = per_trial.unstack("phase").groupby(["strategy", "demand"], sort=False)
+    summary = wide.mean().rename(columns=lambda p: f"sagittal_rmse_nm_kg_{p}").reset_index()
+    summary["trials"] = wide.size().to_numpy()
+    summary = summary.reindex(columns=columns)
+    return summary.sort_values(["demand", RANK_METRIC], kind="stable").reset_index(drop=True)
+
+
+def summary_markdown(summary: pd.DataFrame) -> str:
+    """joint_moments_summary.md: the table per demand source, its metric named."""
+    from .tables import markdown_table
+
+    lines = ["# Joint moments: predicted against measured loads (OpenSim inverse dynamics)", "",
+             f"Ranked by `{RANK_METRIC}` within each demand source: the mean over trials of the "
+             "mean over the ankle, knee and hip sagittal moments of both legs of the RMSE "
+             "[N m/kg] against the moments with the plates' measured loads, over the measured "
+             "double support; `sagittal_rmse_nm_kg_stance` over each leg's plate-loaded stance.", ""]
+    for demand, part in summary.groupby("demand", sort=False):
+        lines += [f"## Demand from the {demand}", "",
+                  markdown_table(part.round(4).reset_index(drop=True)), ""]
+    return "\n".join(lines) + "\n"
+
+
+def check_inputs(cfg, cases, folder: Path) -> None:
+    """Before a run with ``data.inverse_dynamics`` scores anything: OpenSim importable
+    (ImportError naming the extra) and every trial's model and coordinates there
+    (FileNotFoundError naming the file)."""
+    from .inverse_dynamics import require_opensim
+
+    require_opensim()
+    for case in cases:
+        resolve_files(cfg.data.inverse_dynamics, folder, case.trial)
+
+
+def demand_outcomes(cfg, outcome, solve_demand) -> dict:
+    """demand -> outcome for ``data.inverse_dynamics.demands`` (None: ``data.demand``);
+    ``solve_demand(demand)`` gives the outcome of a demand other than the run's own."""
+    demands = cfg.data.inverse_dynamics.demands or [cfg.data.demand]
+    return {d: outcome if d == cfg.data.demand else solve_demand(d) for d in demands}
