@@ -1,0 +1,117 @@
+"""OpenSim itself on one shared trial (the ``opensim`` extra): the whole-trial loads a
+recorded run writes cover the inverse kinematics' range, read back (grfdist's reader and
+OpenSim's TimeSeriesTable) equal to the predicted forces, and the measured loads through
+grfdist's path give OpenSim's own inverse dynamics with the laboratory's GRF file."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from grfdist.experiment import config as config_module
+from grfdist.experiment.results import RunError
+
+from recorded_files import SHARED
+
+pytestmark = pytest.mark.skipif(SHARED is None or not SHARED.is_dir(), reason="no shared gait data")
+
+TRIAL = "2014001_C4_05"
+SUBJECT = "2014001"
+ID = {"model": "{subject}/{subject}_scaledModelAdjusted.osim", "coordinates": "{stem}_ik.mot"}
+
+
+def _config(tmp_path, **inverse):
+    raw = {"name": "joint_moments_test", "data": {
+        "dir": str(SHARED), "trials": [f"{SUBJECT}/{TRIAL}.trc"],
+        "inverse_dynamics": {**ID, **inverse}},
+        "strategies": [{"name": "rocker_lever"}, {"name": "kajita_ratio"}],
+        "output": {"dir": str(tmp_path / "run"), "opensim": True, "figures": False, "samples": False}}
+    return config_module.load_config(raw)[0]
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    pytest.importorskip("opensim")
+    from grfdist.experiment.recorded import run_validation
+    return run_validation(_config(tmp_path_factory.mktemp("jm")))
+
+
+def test_measured_loads_give_opensims_own_inverse_dynamics(run, tmp_path):
+    from grfdist.experiment.inverse_dynamics import inverse_dynamics
+    from grfdist.human.recordings.readers import read_mot
+
+    base = SHARED / SUBJECT
+    own = inverse_dynamics(base / f"{SUBJECT}_scaledModelAdjusted.osim", base / f"{TRIAL}_ik.mot",
+                           base / f"{TRIAL}_grf.xml", tmp_path, "lab", 6.0)
+    ours = read_mot(run.out_dir / "inverse_dynamics" / "plates" / f"{TRIAL}_measured_id.sto")
+    assert np.array_equal(own["time"], ours["time"])
+    moments = [c for c in own.columns if c.endswith("_moment")]
+    assert max(np.abs(own[c] - ours[c]).max() for c in moments) < 1e-5  # N m
+
+
+def test_the_whole_trial_files_cover_the_inverse_kinematics(run):
+    from grfdist.experiment.inverse_dynamics import check_coverage, coordinates_range
+    from grfdist.experiment.trial_loads import read_loads
+
+    span = coordinates_range(SHARED / SUBJECT / f"{TRIAL}_ik.mot")
+    frame = run.config.data.lab_settings().frame
+    for label in ("measured", "rocker_lever", "kajita_ratio"):
+        loads = read_loads(run.out_dir / "opensim" / f"{TRIAL}_{label}.xml", frame)
+        assert check_coverage(loads.time, span, label) is None
+        assert np.allclose(loads.points[..., 2], run.config.data.lab_settings().ground_height)
+    assert "short" in check_coverage(np.array([0.2, 0.3]), span, "short")
+
+
+def test_the_files_read_back_equal_the_predicted_forces(run):
+    import opensim
+
+    from grfdist.experiment.joint_moments import by_trial
+    from grfdist.experiment.trial_loads import predicted_loads, read_loads
+
+    cfg = run.config
+    settings = cfg.data.lab_settings()
+    cases, solutions = by_trial(run.outcome)[TRIAL]
+    loads, _ = predicted_loads(cases, solutions, ("rocker_lever", "rocker_lever", {}), settings.ground_height)
+    xml = run.out_dir / "opensim" / f"{TRIAL}_rocker_lever.xml"
+    back = read_loads(xml, settings.frame)
+    assert np.abs(back.forces - loads.forces).max() < 1e-6
+    table = opensim.TimeSeriesTable(str(xml.with_suffix(".mot")))
+    side = {"R": "r", "L": "l"}
+    for k, foot in enumerate(loads.names):
+        fy = table.getDependentColumn(f"{side[foot]}_ground_force_vy").to_numpy()
+        assert np.abs(fy - loads.forces[:, k, 2]).max() < 1e-6  # OpenSim's Y up is grfdist's z
+    # in double support the window's split, in single stance the whole demand
+    trial = cases[0].trial
+    assert np.abs(loads.forces.sum(axis=1) - trial.force)[trial.kinematic_support().any(axis=1)].max() < 1e-6
+
+
+def test_the_joint_moment_tables(run):
+    table = pd.read_csv(run.out_dir / "joint_moments.csv")
+    assert set(table.phase) == {"double_support", "stance"} and set(table.demand) == {"plates"}
+    assert set(table.strategy) == {"rocker_lever", "kajita_ratio"}
+    summary = pd.read_csv(run.out_dir / "joint_moments_summary.csv")
+    assert {"sagittal_rmse_nm_kg_double_support", "sagittal_rmse_nm_kg_stance", "demand"} <= set(summary)
+    assert "Ranked by `sagittal_rmse_nm_kg_double_support`" in (
+        run.out_dir / "joint_moments_summary.md").read_text()
+
+
+def test_a_missing_model_is_named(tmp_path):
+    pytest.importorskip("opensim")
+    from grfdist.experiment.recorded import run_validation
+    with pytest.raises(RunError, match="no_such_model.osim"):
+        run_validation(_config(tmp_path, model="{subject}/no_such_model.osim"))
+
+
+def test_a_pattern_fills_only_subject_and_stem(tmp_path):
+    with pytest.raises(Exception, match="only \\{subject\\} and \\{stem\\}"):
+        _config(tmp_path, coordinates="{trial}_ik.mot")
+
+
+def test_without_opensim_the_run_says_how_to_install_it(tmp_path, monkeypatch):
+    import sys
+
+    from grfdist.experiment.recorded import run_validation
+    monkeypatch.setitem(sys.modules, "opensim", None)
+    with pytest.raises(RunError, match=r"pip install -e '\.\[opensim\]'"):
+        run_validation(_config(tmp_path))
