@@ -51,7 +51,8 @@ def test_a_markers_run_keeps_exclusions_windows_and_opensim_files(tmp_path):
     assert list(excluded.trial) == ["lonely"] and "no force file" in excluded.reason[0]
     manifest = json.loads((out / "manifest.json").read_text())
     assert sorted(p.name for p in (out / "opensim").iterdir()) == [
-        f"{TRIAL}_{s}.{e}" for s in ("min_norm", "rocker_lever") for e in ("mot", "xml")]
+        f"{TRIAL}_{s}.{e}" for s in ("measured", "min_norm", "rocker_lever")
+        for e in ("mot", "xml")]
     assert {"validation_excluded.csv", f"opensim/{TRIAL}_rocker_lever.mot"} <= set(manifest["files"])
     assert "Data: Lab 2026" in (out / "validation_summary.md").read_text()
     # the folder is grfdist's own validation result: a second run replaces it

@@ -21,6 +21,9 @@ absolute error [N m/kg].
 
 from __future__ import annotations
 
+import os
+import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -87,9 +90,26 @@ def inverse_dynamics(model, coordinates, loads_xml, out_dir, name: str, lowpass_
     tool.setExcludedForces(excluded)
     tool.setResultsDir(str(out_dir))
     tool.setOutputGenForceFileName(f"{name}.sto")
-    if not tool.run():
+    with _quiet_stdout():
+        ran = tool.run()
+    if not ran:
         raise RuntimeError(f"OpenSim's inverse dynamics failed on {loads_xml}")
     return read_mot(out_dir / f"{name}.sto")
+
+
+@contextmanager
+def _quiet_stdout():
+    """OpenSim's model summary (printed on the C++ side's standard output) kept out of
+    the run's output."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 def phase_masks(trial, time) -> dict:
