@@ -139,6 +139,7 @@ def test_a_generated_gait_run_writes_opensim_files(tmp_path):
     time, loads = _read_back(result.out_dir / "opensim" / "kajita_ratio.mot",
                              result.out_dir / "opensim" / "kajita_ratio.xml")
     solution = next(s for s in result.solutions if s.strategy == "kajita_ratio")
+    np.testing.assert_allclose(time, result.problem.time, atol=1e-9)  # the whole motion
     total = sum(f for f, _, _ in loads.values())
     np.testing.assert_allclose(total, solution.forces.sum(axis=1), atol=1e-6)
 
