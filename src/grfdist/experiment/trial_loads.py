@@ -12,13 +12,13 @@ A trial's loads cover every plate sample inside the marker range (:attr:`Trial.t
 - a foot in swing (or both feet while the demand's vertical force is under 1 N): zero
   force and torque, its point the sole centre.
 
-Every point is moved to the ground plane along its force's line of action (the torque
-about it then stays the same); where the force is nearly horizontal the point is dropped
-to the plane and the torque carries the shift, ``tau' = tau + (p - p') x f``.
+Every point is dropped to the ground plane, the torque taken about the new point, the
+same load: ``tau' = tau + (p - p') x f`` (no change for a point already on the plane,
+as the plates' CoPs and the strategies' CoPs on a sole at the ground height are).
 
 The demand is the one of the cases: the plates' sum, or the markers' body-segment model
-(:attr:`PreparedTrial.body`). The measured loads are the plates' per-foot wrenches, their
-CoPs (on the plate surface) moved to the same plane.
+(:attr:`PreparedTrial.body`). The measured loads are the plates' per-foot wrenches at
+their CoPs (on the plate surface), brought to the same plane.
 
 Frame: arrays are in grfdist's frame (z up); :func:`grfdist.experiment.opensim.write_loads`
 writes them in the trial's laboratory frame, which for OpenSim files is OpenSim's ground
@@ -52,15 +52,11 @@ class TrialLoads:
 
 
 def _on_plane(forces, points, torques, height: float):
-    """Points moved to ``z = height`` along the force's line (torque unchanged) where the
-    force has a vertical part, else dropped to the plane with the torque shifted."""
-    fz = forces[..., 2]
-    steep = np.abs(fz) > 1e-9
-    shift = np.where(steep, (height - points[..., 2]) / np.where(steep, fz, 1.0), 0.0)
-    moved = points + forces * shift[..., None]
+    """Points dropped to ``z = height`` with the torque about the new point, the same
+    load: ``tau' = tau + (p - p') x f`` (zero change for a point already on the plane)."""
+    moved = points.copy()
     moved[..., 2] = height
-    torques = torques + np.cross(points - moved, forces)
-    return moved, torques
+    return moved, torques + np.cross(points - moved, forces)
 
 
 def trial_demand(case) -> tuple[np.ndarray, np.ndarray]:
