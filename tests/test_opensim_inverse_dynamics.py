@@ -81,6 +81,10 @@ def test_the_files_read_back_equal_the_predicted_forces(run):
     for k, foot in enumerate(loads.names):
         fy = table.getDependentColumn(f"{side[foot]}_ground_force_vy").to_numpy()
         assert np.abs(fy - loads.forces[:, k, 2]).max() < 1e-6  # OpenSim's Y up is grfdist's z
+    storage, column = opensim.Storage(str(xml.with_suffix(".mot"))), opensim.ArrayDouble()
+    storage.getDataColumn("r_ground_force_vy", column)
+    fy = np.array([column.get(i) for i in range(column.getSize())])
+    assert np.abs(fy - loads.forces[:, list(loads.names).index("R"), 2]).max() < 1e-6
     # in double support the window's split, in single stance the whole demand
     trial = cases[0].trial
     assert np.abs(loads.forces.sum(axis=1) - trial.force)[trial.kinematic_support().any(axis=1)].max() < 1e-6
