@@ -46,6 +46,7 @@ def require_opensim():
     except ImportError:
         raise ImportError(INSTALL_HINT) from None
     opensim.Logger.setLevelString("error")  # its per-file info lines, and the missing meshes
+    opensim.Logger.removeFileSink()  # no opensim.log written into the working folder
     return opensim
 
 
