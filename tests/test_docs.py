@@ -98,3 +98,49 @@ def test_the_changelog_has_an_unreleased_section_with_the_renamed_modules():
     for old, new in (("grfdist.frames", "grfdist.rotations"), ("grfdist.schedule", "grfdist.support_phases"),
                      ("grfdist.examples", "grfdist.demo_problems")):
         assert re.search(rf"`{re.escape(old)}`\s*\|\s*`{re.escape(new)}`", text), old
+
+
+#: the public functions whose docstrings carry numpy-style Parameters / Returns sections
+DOCUMENTED_API = ["grfdist.solve", "grfdist.get_strategy", "grfdist.register",
+                  "grfdist.available_strategies", "grfdist.strategy_class",
+                  "grfdist.equilibrium_residual", "grfdist.Problem.from_arrays",
+                  "grfdist.Problem.from_wrench", "grfdist.experiment.runner.run_experiment"]
+
+
+def _resolve(dotted: str):
+    import importlib
+    parts = dotted.split(".")
+    for cut in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module(".".join(parts[:cut]))
+        except ImportError:
+            continue
+        for name in parts[cut:]:
+            obj = getattr(obj, name)
+        return obj
+    raise ImportError(dotted)
+
+
+def _sections(doc: str) -> set[str]:
+    """Names of the numpy-style sections (a title line underlined with dashes)."""
+    lines = [line.strip() for line in (doc or "").splitlines()]
+    return {a for a, b in zip(lines, lines[1:]) if b and set(b) == {"-"} and len(b) == len(a)}
+
+
+def test_the_section_reader_sees_numpy_sections():
+    assert _sections("Text.\n\n    Parameters\n    ----------\n    x : int\n\n    Returns\n    -------\n")\
+        == {"Parameters", "Returns"}
+    assert _sections("Parameters: none, in prose.") == set()
+
+
+def test_the_public_api_documents_parameters_and_returns():
+    import inspect
+    missing = {}
+    for name in DOCUMENTED_API:
+        function = _resolve(name)
+        wanted = {"Returns"}
+        if [p for p in inspect.signature(function).parameters if p not in ("self", "cls")]:
+            wanted.add("Parameters")  # a function without arguments needs none
+        if wanted - _sections(function.__doc__):
+            missing[name] = sorted(wanted - _sections(function.__doc__))
+    assert missing == {}

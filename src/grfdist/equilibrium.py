@@ -83,7 +83,23 @@ def _block_residual(forces, cops, moments, points, F, M) -> np.ndarray:
 
 
 def equilibrium_residual(problem: Problem, solution: Solution) -> np.ndarray:
-    """(T, 6) residual: columns 0-2 force [N], columns 3-5 moment about the origin [N m]."""
+    """The equilibrium residual of a split, computed from the definition only.
+
+    ``r_F = sum_k f_k - F`` [N] and ``r_M = sum_k (p_k x f_k + tau_k) - M_O`` [N m], the
+    moments about the world origin.
+
+    Parameters
+    ----------
+    problem : Problem
+        The demand ``F``, ``M_O`` of each sample.
+    solution : Solution
+        Forces ``f_k``, points ``p_k`` and free moments ``tau_k`` (T, N, 3).
+
+    Returns
+    -------
+    numpy.ndarray
+        (T, 6): columns 0-2 the force residual [N], columns 3-5 the moment residual [N m].
+    """
     return residual_about(problem, solution.forces, solution.cops, solution.moments,
                           np.zeros((problem.n_samples, 3)))
 

@@ -97,16 +97,49 @@ class Problem:
     ) -> "Problem":
         """Problem from a CoM motion: ``F = m (c'' - g)``, ``M_O = c x F + Ldot_G``.
 
-        Shapes: ``com``, ``com_acc``, ``angmom_rate`` (T, 3); ``contact_positions``
-        (T, N, 3); ``support`` and ``contact_yaw`` (T, N); ``contact_rotation``
-        (T, N, 3, 3) or (N, 3, 3); ``half_length``, ``half_width``, ``friction`` (N,) or
-        scalars; ``ankle_offset`` (N, 3) in the sole frame.
         Contact frames: ``contact_rotation`` (world from sole, :mod:`grfdist.rotations`;
-        each matrix must be a rotation within ``frames.ROTATION_TOLERANCE``), or
+        each matrix must be a rotation within ``rotations.ROTATION_TOLERANCE``), or
         ``contact_yaw`` for horizontal soles (``R = Rz(yaw)``), or neither (yaw 0). Both
         together are accepted only when they describe the same horizontal soles.
-        ``angmom_rate=None`` means Ldot_G = 0 (point mass / non-rotating trunk).
-        ``time=None`` numbers the samples 0, 1, 2, ... (seconds).
+
+        Parameters
+        ----------
+        mass : float
+            Body mass m [kg].
+        com, com_acc : array_like
+            (T, 3) centre of mass c [m] and its acceleration c'' [m/s^2].
+        contact_positions : array_like
+            (T, N, 3) sole centres [m].
+        support : array_like of bool
+            (T, N) which contacts support at each sample.
+        half_length, half_width : float or array_like
+            (N,) or scalars: the sole rectangle's half sizes [m].
+        friction : float or array_like
+            (N,) or scalar friction coefficients.
+        angmom_rate : array_like, optional
+            (T, 3) Ldot_G [N m]; None means 0 (point mass / non-rotating trunk).
+        contact_yaw : array_like, optional
+            (T, N) yaw of horizontal soles [rad].
+        contact_rotation : array_like, optional
+            (T, N, 3, 3) or (N, 3, 3) world-from-sole rotations.
+        ankle_offset : array_like, optional
+            (N, 3) ankle point in the sole frame [m].
+        gravity : float
+            g [m/s^2], along -z.
+        names : sequence of str, optional
+            Contact names (default ``c0``, ``c1``, ...).
+        time : array_like, optional
+            (T,) sample times [s]; None numbers the samples 0, 1, 2, ...
+
+        Returns
+        -------
+        Problem
+
+        Raises
+        ------
+        ProblemError
+            A shape, a non-finite value, a non-positive size or mass, or a matrix that
+            is not a rotation; the message names the argument (and sample, contact).
         """
         try:
             mass = float(mass)
@@ -153,11 +186,27 @@ class Problem:
         time=None,
         mass: float | None = None,
     ) -> "Problem":
-        """Problem from a total contact wrench: ``force`` (T, 3) N and ``moment``
-        (T, 3) N m about the world origin (for example the sum of force plates).
+        """Problem from a total contact wrench (for example the sum of force plates).
 
-        ``mass`` [kg] is optional and used only to express results in body weight.
-        Contact frames (``contact_rotation``, ``contact_yaw``) as in :meth:`from_arrays`.
+        Parameters
+        ----------
+        force : array_like
+            (T, 3) total contact force F [N].
+        moment : array_like
+            (T, 3) its moment M_O about the world origin [N m].
+        contact_positions, support, half_length, half_width, friction, contact_yaw, contact_rotation, ankle_offset, gravity, names, time
+            As in :meth:`from_arrays`.
+        mass : float, optional
+            Body mass [kg], used only to express results in body weight.
+
+        Returns
+        -------
+        Problem
+
+        Raises
+        ------
+        ProblemError
+            As in :meth:`from_arrays`.
         """
         if mass is not None:
             try:

@@ -37,7 +37,25 @@ _warned_aliases = STRATEGIES.warned_aliases
 
 
 def register(cls: type[Strategy]) -> type[Strategy]:
-    """Class decorator: add a Strategy subclass to the registry under ``cls.name``."""
+    """Class decorator: add a Strategy subclass to the registry under ``cls.name``.
+
+    Parameters
+    ----------
+    cls : type[Strategy]
+        The strategy class; its ``name`` is the registry name, its ``aliases`` old names.
+
+    Returns
+    -------
+    type[Strategy]
+        ``cls`` itself, so the decorator leaves the class unchanged.
+
+    Raises
+    ------
+    TypeError
+        ``cls`` is not a Strategy subclass or has no ``name``.
+    StrategyError
+        The name is taken by another class.
+    """
     if not (inspect.isclass(cls) and issubclass(cls, Strategy)):
         raise TypeError(f"only Strategy subclasses can be registered, got {cls!r}")
     if not cls.name:
@@ -49,18 +67,58 @@ def register(cls: type[Strategy]) -> type[Strategy]:
 
 
 def available_strategies() -> list[str]:
-    """Names of all registered strategies, sorted."""
+    """Names of all registered strategies, sorted.
+
+    Returns
+    -------
+    list[str]
+        The built-in strategies and the plug-ins of the ``grfdist.strategies``
+        entry-point group.
+    """
     return STRATEGIES.names()
 
 
 def strategy_class(name: str) -> type[Strategy]:
-    """The registered class of ``name``; an unknown name lists the known ones."""
+    """The registered class of ``name`` (an old name in a class's ``aliases`` warns once).
+
+    Parameters
+    ----------
+    name : str
+        A registry name, e.g. ``"min_norm"``.
+
+    Returns
+    -------
+    type[Strategy]
+
+    Raises
+    ------
+    StrategyError
+        An unknown name; the message suggests the closest and lists the known ones.
+    """
     return STRATEGIES.lookup(name, stacklevel=3)
 
 
 def get_strategy(name: str, **params) -> Strategy:
-    """An instance of strategy ``name`` with ``params``; unknown parameters are an
-    error that lists the strategy's parameters."""
+    """An instance of strategy ``name`` with ``params``.
+
+    Parameters
+    ----------
+    name : str
+        A registry name (see :func:`available_strategies`).
+    **params
+        The strategy's keyword parameters (``grfdist strategies`` lists them with their
+        defaults), checked against their annotations.
+
+    Returns
+    -------
+    Strategy
+
+    Raises
+    ------
+    StrategyError
+        An unknown name, an unknown parameter (the message lists the strategy's
+        parameters) or a value the strategy rejects.
+    """
     cls = strategy_class(name)
     allowed = cls.parameters()
     unknown = sorted(set(params) - set(allowed))
@@ -77,7 +135,29 @@ def get_strategy(name: str, **params) -> Strategy:
 
 
 def solve(problem: Problem, strategy: str | Strategy, **params) -> Solution:
-    """Solve ``problem`` with ``strategy`` (a registered name, or an instance)."""
+    """Solve ``problem`` with ``strategy``.
+
+    Parameters
+    ----------
+    problem : Problem
+        The trajectory (:meth:`Problem.from_arrays`, :meth:`Problem.from_wrench`).
+    strategy : str or Strategy
+        A registered name, or an instance (then no ``params``).
+    **params
+        Parameters of a strategy given by name.
+
+    Returns
+    -------
+    Solution
+        Forces, CoPs and free moments (T, N, 3), per-sample status, timing.
+
+    Raises
+    ------
+    ProblemError
+        ``problem`` is not a Problem.
+    StrategyError
+        An unknown strategy or parameter, or parameters given with an instance.
+    """
     if not isinstance(problem, Problem):
         raise ProblemError(f"solve() needs a grfdist Problem (Problem.from_arrays or "
                            f"Problem.from_wrench), got {type(problem).__name__}")

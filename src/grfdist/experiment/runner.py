@@ -19,14 +19,41 @@ __all__ = ["run_experiment"]
 
 def run_experiment(config=None, *, overrides=(), out_dir: str | Path | None = None,
                    write: bool = True, progress: bool = False, dask_address: str | None = None) -> Result:
-    """Run an experiment. ``config``: a YAML path (None: the packaged default
-    experiment, :data:`grfdist.experiment.config.DEFAULT_CONFIG`), a mapping or an
-    :class:`~grfdist.experiment.config.ExperimentConfig`; ``overrides``: ``KEY=VALUE``
-    strings; ``out_dir`` replaces ``output.dir`` (a result folder: see
-    :mod:`grfdist.experiment.output` for what may be written); ``write=False`` keeps
-    everything in memory; ``dask_address``: the scheduler of a dask sweep, the only way
-    besides ``$GRFDIST_DASK_ADDRESS`` to name a remote one (see
-    :mod:`grfdist.experiment.dask_cluster`)."""
+    """Run an experiment: a generated motion, a sweep over its points, or a validation
+    over recorded trials, as the config describes.
+
+    Parameters
+    ----------
+    config : str, Path, dict, ExperimentConfig or None
+        A YAML path (None: the packaged default experiment,
+        :data:`grfdist.experiment.config.DEFAULT_CONFIG`), a mapping or a validated config.
+    overrides : list of str
+        ``KEY=VALUE`` strings with dotted keys, e.g. ``["robot.mass=5"]``.
+    out_dir : str or Path, optional
+        Replaces ``output.dir`` (a result folder: see :mod:`grfdist.experiment.output`
+        for what may be written).
+    write : bool
+        False keeps everything in memory and writes nothing.
+    progress : bool
+        Show progress bars.
+    dask_address : str, optional
+        The scheduler of a dask sweep, the only way besides ``$GRFDIST_DASK_ADDRESS`` to
+        name a remote one (see :mod:`grfdist.experiment.dask_cluster`).
+
+    Returns
+    -------
+    Result
+        Summary, per-sample table, solutions, timings; for recorded runs also the
+        validation rows and the metrics per window (see :class:`~.results.Result`).
+
+    Raises
+    ------
+    ConfigError
+        The config or an override is invalid (one line naming the key).
+    RunError
+        The run cannot proceed (a folder it may not write, a motion that fails, no
+        strategy solved, no trial scored).
+    """
     cfg, raw = load_config(config, overrides)
     if out_dir is not None:
         out_dir = resolve_target(out_dir)
