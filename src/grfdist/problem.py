@@ -108,28 +108,18 @@ class Problem:
             Body mass m [kg].
         com, com_acc : array_like
             (T, 3) centre of mass c [m] and its acceleration c'' [m/s^2].
-        contact_positions : array_like
-            (T, N, 3) sole centres [m].
-        support : array_like of bool
-            (T, N) which contacts support at each sample.
-        half_length, half_width : float or array_like
-            (N,) or scalars: the sole rectangle's half sizes [m].
-        friction : float or array_like
-            (N,) or scalar friction coefficients.
+        contact_positions, support : array_like
+            (T, N, 3) sole centres [m]; (T, N) bool, the supporting contacts.
+        half_length, half_width, friction : float or array_like
+            (N,) or scalars: the sole's half sizes [m] and friction coefficients.
         angmom_rate : array_like, optional
             (T, 3) Ldot_G [N m]; None means 0 (point mass / non-rotating trunk).
-        contact_yaw : array_like, optional
-            (T, N) yaw of horizontal soles [rad].
-        contact_rotation : array_like, optional
-            (T, N, 3, 3) or (N, 3, 3) world-from-sole rotations.
+        contact_yaw, contact_rotation : array_like, optional
+            (T, N) yaw of horizontal soles [rad]; (T, N, 3, 3) or (N, 3, 3) rotations.
         ankle_offset : array_like, optional
             (N, 3) ankle point in the sole frame [m].
-        gravity : float
-            g [m/s^2], along -z.
-        names : sequence of str, optional
-            Contact names (default ``c0``, ``c1``, ...).
-        time : array_like, optional
-            (T,) sample times [s]; None numbers the samples 0, 1, 2, ...
+        gravity, names, time : optional
+            g [m/s^2] along -z; contact names; (T,) sample times [s] (None: 0, 1, ...).
 
         Returns
         -------
