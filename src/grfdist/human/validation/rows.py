@@ -12,10 +12,11 @@ import pandas as pd
 from ...equilibrium import equilibrium_residual
 from ...metrics import DEFAULT_LOAD_SHARE
 from ...solution import Status
-from .scoring import COMPONENTS, score_split, score_total
+from .scoring import COMPONENTS, score_cycle, score_split, score_total
 from .trial import Trial, trial_condition
 
-__all__ = ["EXTRA_SUMMARY_COLUMNS", "SUMMARY_COLUMNS", "TOTAL_SCORES", "TOTAL_SUMMARY_COLUMNS",
+__all__ = ["CYCLE_SUMMARY_COLUMNS", "EXTRA_SUMMARY_COLUMNS", "SUMMARY_COLUMNS",
+           "TOTAL_SCORES", "TOTAL_SUMMARY_COLUMNS",
            "failed_rows", "score_rows", "summarise"]
 
 SUMMARY_COLUMNS = ["strategy", "trials", "vertical_rmse_bw_mean", "vertical_rmse_bw_max",
@@ -28,6 +29,9 @@ EXTRA_SUMMARY_COLUMNS = ["support", "windows", "vertical_rmse_bw_median", "ap_rm
 #: scores of the predicted total over the Problem's window and where the demand came from
 TOTAL_SUMMARY_COLUMNS = ["demand", "total_vertical_rmse_bw_mean", "total_ap_rmse_bw_mean",
                          "total_ml_rmse_bw_mean", "zmp_error_mm_mean"]
+#: whole-cycle scores: per-foot RMSE over the window's plate-covered stance (:func:`.scoring.score_cycle`)
+CYCLE_SUMMARY_COLUMNS = ["cycle_vertical_rmse_bw_mean", "cycle_ap_rmse_bw_mean",
+                         "cycle_ml_rmse_bw_mean"]
 TOTAL_SCORES = ["total_vertical_rmse_bw", "total_ap_rmse_bw", "total_ml_rmse_bw", "zmp_error_mm"]
 
 
@@ -67,14 +71,20 @@ def score_rows(case, label: str, solution, load_share: float = DEFAULT_LOAD_SHAR
             "max_force_residual": float(np.abs(residual[:, :3]).max()),
             "max_moment_residual": float(np.abs(residual[:, 3:]).max()),
             "non_ok_samples": int((solution.status[window] != Status.OK).sum()), "error": ""}
+    stance = trial.plate_loaded[idx].any(axis=1)  # the window's plate-covered stance
+    cycle = score_cycle(solution.forces[stance], meas.forces[idx][stance],
+                        problem.heading_yaw[stance], trial.mass * trial.gravity)
     rows = []
     for comp in COMPONENTS:
         row = dict(base, component=comp, unit="% BW",
                    value=float(np.mean([s.rmse_bw[comp] for s in scores])),
-                   r=float(np.mean([s.r[comp] for s in scores])))
-        for foot, s in zip(trial.feet, scores):
+                   r=float(np.mean([s.r[comp] for s in scores])),
+                   cycle_value=float(np.mean([c[comp] for c in cycle])),
+                   cycle_samples=int(stance.sum()))
+        for foot, s, c in zip(trial.feet, scores, cycle):
             row[f"value_{foot}"] = s.rmse_bw[comp]
             row[f"r_{foot}"] = s.r[comp]
+            row[f"cycle_value_{foot}"] = c[comp]
         rows.append(row)
     for comp, unit, attr in (("cop", "mm", "cop_error_mm"), ("free_moment", "N m", "free_moment_rmse")):
         row = dict(base, component=comp, unit=unit,
@@ -100,7 +110,8 @@ def summarise(validation: pd.DataFrame) -> pd.DataFrame:
     """One row per strategy: mean / median / max over the scored windows (one per
     trial on the shared data); ``trials`` counts the trials, ``windows`` the windows,
     ``failed_trials`` the trials with no score (failed or excluded) (columns
-    :data:`SUMMARY_COLUMNS`, :data:`EXTRA_SUMMARY_COLUMNS`, :data:`TOTAL_SUMMARY_COLUMNS`)."""
+    :data:`SUMMARY_COLUMNS`, :data:`EXTRA_SUMMARY_COLUMNS`, :data:`TOTAL_SUMMARY_COLUMNS`,
+    :data:`CYCLE_SUMMARY_COLUMNS`)."""
     rows = []
     for label, group in validation.groupby("strategy", sort=False):
         by = {c: g.set_index("trial") for c, g in group.groupby("component")}
@@ -124,11 +135,13 @@ def summarise(validation: pd.DataFrame) -> pd.DataFrame:
                    max_moment_residual=by["vertical"].get("max_moment_residual", pd.Series()).max(),
                    non_ok_samples=by["vertical"].get("non_ok_samples", pd.Series()).sum())
         row["demand"] = group["demand"].iloc[0] if "demand" in group else "plates"
+        for comp in COMPONENTS:
+            row[f"cycle_{comp}_rmse_bw_mean"] = by[comp].get("cycle_value", pd.Series(dtype=float)).mean()
         for key in TOTAL_SCORES:
             row[key + "_mean"] = by["vertical"].get(key, pd.Series(dtype=float)).mean()
         rows.append(row)
     table = pd.DataFrame(rows)
-    columns = SUMMARY_COLUMNS + EXTRA_SUMMARY_COLUMNS + TOTAL_SUMMARY_COLUMNS
+    columns = SUMMARY_COLUMNS + EXTRA_SUMMARY_COLUMNS + TOTAL_SUMMARY_COLUMNS + CYCLE_SUMMARY_COLUMNS
     if table.empty:
         return pd.DataFrame(columns=columns)
     return table[columns].sort_values(

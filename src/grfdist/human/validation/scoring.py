@@ -23,6 +23,19 @@ the whole ground reaction): RMSE of the predicted total force against the plates
 sum per component [% BW], and the mean horizontal distance [mm] between the
 predicted wrench's ZMP and the plates' combined CoP on the same plane (both the point
 of that plane about which the wrench has no horizontal moment).
+
+Whole-cycle scores (:func:`score_cycle`, the quantity the literature reports for
+bilateral decompositions of a measured total): over the plate-covered stance of both
+feet in the Problem's window, the samples where at least one foot's plate carries more
+than the threshold (single support included: there the split is trivial, the supported
+foot carries the whole demand, and a foot predicted loaded while its plate reads
+nothing, or the reverse, is an error), per foot and component
+``cycle_rmse_bw = 100 sqrt(mean_t (f_pred - f_meas)^2) / (m g)``; the validation
+rows give it as ``cycle_value`` (mean over the two feet) and ``cycle_value_<foot>``,
+the summary as ``cycle_<component>_rmse_bw_mean`` (mean over windows). A mean over
+samples, like every score here: independent of the sampling interval. A window runs
+over one double support with the single supports next to it (:mod:`.windows`), so the
+cycle score covers the stance that the plates see around that double support.
 """
 
 from __future__ import annotations
@@ -34,7 +47,7 @@ import numpy as np
 from ...metrics import DEFAULT_LOAD_SHARE
 from ...problem import line_of_action_point
 
-__all__ = ["COMPONENTS", "FootScores", "pearson_r", "rmse", "score_split", "score_total"]
+__all__ = ["COMPONENTS", "FootScores", "pearson_r", "rmse", "score_cycle", "score_split", "score_total"]
 
 COMPONENTS = ("vertical", "ap", "ml")
 
@@ -119,4 +132,19 @@ def score_total(pred_force, pred_moment, meas_force, meas_moment, heading, weigh
     zmp_meas = line_of_action_point(meas_force, np.asarray(meas_moment, float), height)
     out["zmp_error_mm"] = float(1000.0 * np.mean(np.linalg.norm(zmp_pred[:, :2] - zmp_meas[:, :2],
                                                                 axis=1)))
+    return out
+
+
+def score_cycle(pred_forces, meas_forces, heading, weight: float) -> list[dict]:
+    """Per foot, ``{component: RMSE [% BW]}`` over the given samples (the plate-covered
+    stance of the window: see the module docstring); forces (S, N, 3) [N], ``heading``
+    (S,) rad, ``weight`` m g [N]."""
+    if not weight > 0:
+        raise ValueError(f"weight must be a positive body weight in N, got {weight}")
+    pred_forces, meas_forces = np.asarray(pred_forces, float), np.asarray(meas_forces, float)
+    out = []
+    for k in range(pred_forces.shape[1]):
+        p = _components(pred_forces[:, k], heading)
+        m = _components(meas_forces[:, k], heading)
+        out.append({c: 100.0 * rmse(p[c], m[c]) / weight for c in COMPONENTS})
     return out
