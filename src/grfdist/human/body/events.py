@@ -41,6 +41,11 @@ Marshall 24 +- 8 ms after the release (range +5 .. +41 ms), the only one always 
 each leave-one-subject-out fold by the training subjects' score picks this pair in
 every fold.
 
+Only the dominant Zeni extremum within ``ZENI_SEPARATION`` (0.15 s) on either side is
+an event: marker noise splits one step's extremum into a cluster of local ones (2 mm of
+noise left 3 of the 12 shared trials without a double support); a clean signal has one
+extremum per step, and its events are unchanged.
+
 Without pelvis markers the mean of the two heels stands in for ``P``.
 The support of a foot is the set of samples between one of its heel strikes and the
 next toe off; before the first event it is in support iff that event is a toe off.
@@ -73,6 +78,19 @@ def _local_extrema(values: np.ndarray, maxima: bool) -> np.ndarray:
     return np.flatnonzero(inner) + 1
 
 
+def _dominant_extrema(values: np.ndarray, maxima: bool, half_window: int) -> np.ndarray:
+    """The local extrema of ``values`` that are also the extreme of the ``half_window``
+    samples on either side (the first of equal ones): marker noise splits one step's
+    extremum into a cluster of local ones, of which only the dominant is an event."""
+    v = values if maxima else -values
+    out = []
+    for i in _local_extrema(values, maxima):
+        lo, hi = max(i - half_window, 0), min(i + half_window + 1, v.size)
+        if v[i] >= v[lo:hi].max() and not (out and i - out[-1] <= half_window and v[out[-1]] >= v[i]):
+            out.append(int(i))
+    return np.asarray(out, dtype=int)
+
+
 def _lowpass(time: np.ndarray, xyz: np.ndarray, cutoff: float) -> np.ndarray:
     """Zero-lag 2nd-order Butterworth low-pass of (T, 3) samples at ``cutoff`` Hz."""
     rate = 1.0 / float(np.median(np.diff(time)))
@@ -83,6 +101,10 @@ def _lowpass(time: np.ndarray, xyz: np.ndarray, cutoff: float) -> np.ndarray:
         raise ValueError(f"markers: {len(time)} frames are too few to filter (need 10)")
     b, a = butter(2, cutoff / (rate / 2))
     return filtfilt(b, a, xyz, axis=0)
+
+
+#: Zeni candidates of one foot closer than this [s] to a larger one are not events
+ZENI_SEPARATION = 0.15
 
 
 def _nearest_extremum(fine: np.ndarray, signal: np.ndarray, maxima: bool, anchor: int,
@@ -136,8 +158,8 @@ def detect_events(time: np.ndarray, feet: dict, pelvis: np.ndarray | None, *,
     for name, (heel_xyz, fore_xyz) in feet.items():
         heel_rel = (heels[name](fine)[:, :2] - centre[:, :2]) @ direction
         fore_rel = (fores[name](fine)[:, :2] - centre[:, :2]) @ direction
-        strikes = _local_extrema(heel_rel, maxima=True)
-        offs = _local_extrema(fore_rel, maxima=False)
+        strikes = _dominant_extrema(heel_rel, True, int(round(ZENI_SEPARATION / step)))
+        offs = _dominant_extrema(fore_rel, False, int(round(ZENI_SEPARATION / step)))
         if heel_speed is not None:
             speed = np.linalg.norm(heels[name](fine, 1)[:, :2], axis=1)
             strikes = [_first_below(fine, speed, i, heel_speed, max_delay) for i in strikes]
