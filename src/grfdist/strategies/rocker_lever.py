@@ -169,14 +169,9 @@ class RockerLever(Strategy):
         lead = np.argmax(forward, axis=1)
         trail = 1 - lead
         rows = np.arange(idx.size)
-        u_l, u_t = u[rows, lead], u[rows, trail]
-        len_l, len_t = length[lead], length[trail]
-        p_t = rear[rows, trail] + (self.trailing_cop * len_t)[:, None] * u_t
-        p_l0 = rear[rows, lead] + (self.leading_cop_start * len_l)[:, None] * u_l
-        gain = (self.leading_cop_gain * len_l)[:, None] * u_l  # p_L(s) = p_l0 + s gain
-
         z_soles = centres[..., 2]
         zmp = line_of_action_point(F, M, z_soles.mean(axis=1))[:, :2]
+        p_t, p_l0, gain = self._priors(problem, idx, rear, u, length, lead, h)
         a = (gain * h).sum(axis=1)
         b = ((p_l0 - p_t) * h).sum(axis=1)
         c = -((zmp - p_t) * h).sum(axis=1)
@@ -216,6 +211,21 @@ class RockerLever(Strategy):
         moments = np.zeros_like(forces)
         moments[..., 2] = shares * yaw_left[:, None]
         return forces, cops, moments, clamped
+
+
+    def _priors(self, problem: Problem, idx: np.ndarray, rear, u, length, lead, h):
+        """(p_T, p_L(0), gain) (D, 2) of the double-support samples ``idx``: the priors
+        at fractions of sole length from the rear edges ``rear`` along the long axes ``u``
+        (``lead`` the leading foot per sample, ``h`` the heading); ``p_L(s) = p_L(0) + s
+        gain``."""
+        rows = np.arange(idx.size)
+        trail = 1 - lead
+        u_l, u_t = u[rows, lead], u[rows, trail]
+        len_l, len_t = length[lead], length[trail]
+        p_t = rear[rows, trail] + (self.trailing_cop * len_t)[:, None] * u_t
+        p_l0 = rear[rows, lead] + (self.leading_cop_start * len_l)[:, None] * u_l
+        gain = (self.leading_cop_gain * len_l)[:, None] * u_l  # p_L(s) = p_l0 + s gain
+        return p_t, p_l0, gain
 
 
 def _keep_in_soles(cops, shares, centres, u, half_length, half_width) -> np.ndarray:

@@ -1,0 +1,151 @@
+"""Anchored rocker: :mod:`.rocker_lever` with CoP priors taken from the demand itself,
+so that no parameter names a point of one laboratory's marker placement.
+
+Around a double support the demand's own ZMP says where each foot presses: in the
+single support just before it, the ZMP *is* the trailing foot's CoP (rolling over its
+forefoot), and in the single support just after it, the leading foot's (just landed,
+rolling over its heel). Per run of double-support samples ``[t_a, t_b]`` with single
+support on both sides, with ``A`` the ZMP at the last single-support sample before it
+(time ``t_A``), ``B`` at the first one after it (time ``t_B``), and ``v_A``, ``v_B``
+the ZMP's horizontal velocities over the ``speed_window`` of single support before and
+after (least-squares slopes, zero with fewer than two samples), the priors are
+
+    trailing  p_T(t) = A + (w_T + k_T (v_A - w_T)) (t - t_A),
+    leading   p_L(t) = B - (w_L + k_L (v_B - w_L)) (t_B - t),
+
+with ``w_T = w_L = w`` the ground's velocity under the feet (the median over the
+Problem's support samples of the soles' horizontal velocity from the markers: zero on
+the ground, the belt's on a treadmill) and ``k_T`` = ``trailing_speed_gain``,
+``k_L`` = ``leading_speed_gain`` the share of the single-support CoP speed relative to
+the sole that carries on into double support (the trailing foot's forefoot rocker, the
+leading foot's heel rocker); and the leading share is the
+lever between them, ``s = (z - p_T) . d / |d|^2`` with ``d = p_L - p_T`` (rocker_lever's
+quadratic with no gain, along the heading), clamped to [0, 1]; CoPs, forces, the
+virtual pivot and the exact moment closure are rocker_lever's.
+
+What this buys: the priors move with the foot's real rockers whatever the markers say
+about the sole (a heel marker placed off, a toe marker over the heads, no metatarsal
+markers, a treadmill's moving soles), and kinematic events that come early (heel
+strike) or late (toe off) cost nothing: between the kinematic and the real event the
+ZMP keeps moving with the single-support foot, and the share stays near 0 (or 1).
+The soles from the markers are still used to tell the leading foot, to keep CoPs in
+their rectangles and for single support. A double support without single support on
+both sides within the Problem (cut by its ends) falls back to rocker_lever's
+sole-fraction priors (``trailing_cop``, ``leading_cop_start``, ``leading_cop_gain``),
+marked in ``extras["anchored"]`` (False there). Real time stamps are needed.
+
+Defaults ``k_T = 0``, ``k_L = 1``, ``speed_window`` 0.03 s: the grid fit
+(:func:`grfdist.studies.foreign_lab.fit_anchored`) to the 12 shared trials of Schreiber
+& Moissenet (2019) with kinematic events and the plates' demand (held out by subject in
+``docs/studies.md``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .rocker_lever import RockerLever
+from ..problem import Problem, line_of_action_point
+from ..registry import register
+from ..strategy import StrategyError
+
+__all__ = ["RockerAnchored"]
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    padded = np.concatenate([[False], mask, [False]]).astype(int)
+    edges = np.flatnonzero(np.diff(padded))
+    return list(zip(edges[::2], edges[1::2]))
+
+
+def _anchored_runs(problem: Problem) -> list[tuple[int, int]]:
+    """[start, stop) of the double-support runs with single support on both sides."""
+    single = problem.n_support == 1
+    return [(a, b) for a, b in _runs(problem.n_support == 2)
+            if a > 0 and b < problem.n_samples and single[a - 1] and single[b]]
+
+
+def _ground_velocity(problem: Problem) -> np.ndarray:
+    """(2,) the velocity of the ground under the feet: the median, over every sample
+    of support of either foot, of the sole's horizontal velocity (finite differences of
+    the sole centres): zero on the ground, the belt's on a treadmill (a foot in stance
+    travels with its belt; its rockers move it only briefly)."""
+    time = np.asarray(problem.time, float)
+    if time.size < 2:
+        return np.zeros(2)
+    velocity = np.diff(problem.contact_positions[..., :2], axis=0) / np.diff(time)[:, None, None]
+    both = problem.support[1:] & problem.support[:-1]
+    samples = velocity[both]
+    return np.median(samples, axis=0) if samples.size else np.zeros(2)
+
+
+def _slope(time: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """(2,) least-squares velocity of ``points`` (K, 2) over ``time`` (K,); zero for K < 2."""
+    if time.size < 2 or np.ptp(time) <= 0:
+        return np.zeros(2)
+    dt = time - time.mean()
+    return (dt[:, None] * (points - points.mean(axis=0))).sum(axis=0) / (dt * dt).sum()
+
+
+@register
+class RockerAnchored(RockerLever):
+    name = "rocker_anchored"
+    summary = ("ZMP lever between CoP priors anchored on the demand's ZMP in the single "
+               "supports around each double support, moved by their rockers")
+
+    def __init__(self, *, trailing_speed_gain: float = 0.0, leading_speed_gain: float = 1.0,
+                 speed_window: float = 0.03, **rocker):
+        super().__init__(**rocker)
+        for label, value in (("trailing_speed_gain", trailing_speed_gain),
+                             ("leading_speed_gain", leading_speed_gain)):
+            if not 0.0 <= value <= 2.0:
+                raise StrategyError(f"rocker_anchored: {label} must be in [0, 2], got {value}")
+        if not speed_window >= 0:
+            raise StrategyError(f"rocker_anchored: speed_window must be >= 0 s, got {speed_window}")
+        self.trailing_speed_gain = float(trailing_speed_gain)
+        self.leading_speed_gain = float(leading_speed_gain)
+        self.speed_window = float(speed_window)
+
+    def _single_before(self, single: np.ndarray, time: np.ndarray, start: int) -> np.ndarray:
+        k = start
+        while k > 0 and single[k - 1] and time[k - 1] >= time[start - 1] - self.speed_window:
+            k -= 1
+        return np.arange(k, start)
+
+    def _single_after(self, single: np.ndarray, time: np.ndarray, stop: int) -> np.ndarray:
+        k, n = stop, single.size
+        while k < n and single[k] and time[k] <= time[stop] + self.speed_window:
+            k += 1
+        return np.arange(stop, k)
+
+    def _priors(self, problem: Problem, idx: np.ndarray, rear, u, length, lead, h):
+        p_t, p_l0, gain = super()._priors(problem, idx, rear, u, length, lead, h)
+        time = np.asarray(problem.time, float)
+        heights = problem.contact_positions[..., 2].mean(axis=1)
+        zmp = line_of_action_point(problem.force, problem.moment, heights)[:, :2]
+        ground = _ground_velocity(problem)
+        single = problem.n_support == 1
+        row = np.full(problem.n_samples, -1)
+        row[idx] = np.arange(idx.size)
+        for start, stop in _anchored_runs(problem):
+            before = self._single_before(single, time, start)
+            after = self._single_after(single, time, stop)
+            t = time[start:stop]
+            rows = row[start:stop]
+            a, b = zmp[start - 1], zmp[stop]
+            v_a = _slope(time[before], zmp[before])
+            v_b = _slope(time[after], zmp[after])
+            w_t = w_l = ground
+            k_t, k_l = self.trailing_speed_gain, self.leading_speed_gain
+            p_t[rows] = a + (w_t + k_t * (v_a - w_t)) * (t - time[start - 1])[:, None]
+            p_l0[rows] = b - (w_l + k_l * (v_b - w_l)) * (time[stop] - t)[:, None]
+            gain[rows] = 0.0
+        return p_t, p_l0, gain
+
+    def _solve(self, problem: Problem):
+        solved = super()._solve(problem)
+        anchored = np.zeros(problem.n_samples, dtype=bool)
+        for start, stop in _anchored_runs(problem):
+            anchored[start:stop] = True
+        solved.extras["anchored"] = anchored
+        return solved
