@@ -8,9 +8,11 @@ out by subject.
                                       [--no-fit] [--strategies rocker_lever min_norm ...]
 
 Library code: ``grfdist.studies.foreign_lab`` (the variants: ``VARIANTS``). With the
-fit (default) ``rocker_lever (fitted)`` has its CoP priors fitted on five subjects'
+fits (default) ``rocker_lever (fitted)`` has its CoP priors fitted on five subjects'
 unmodified trials (``grfdist.studies.fitting.fit_rocker``) and scores the sixth's
-variant trials; the other strategies run with their shipped parameters. Writes
+variant trials, ``rocker_anchored (fitted)`` likewise its rocker gains
+(``grfdist.studies.foreign_lab.fit_anchored``); the other strategies run with their
+shipped parameters. Writes
 ``sensitivity.csv`` (one row per variant and strategy, and the events' row per
 variant) and prints the tables: vertical RMSE [% BW] over the measured double support
 and over the cycle, events' mean errors [ms].
@@ -31,21 +33,22 @@ import pandas as pd
 
 from grfdist.human.validation import CITATION, default_data_dir, read_masses
 from grfdist.studies.fitting import fit_rocker
-from grfdist.studies.foreign_lab import STRATEGIES, pivot, sensitivity
+from grfdist.studies.foreign_lab import STRATEGIES, fit_anchored, pivot, sensitivity
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--data", type=Path, default=default_data_dir())
     parser.add_argument("--out", type=Path, default=Path("results/foreign_lab"))
-    parser.add_argument("--no-fit", action="store_true", help="no held-out fit of rocker_lever")
+    parser.add_argument("--no-fit", action="store_true", help="no held-out fits")
     parser.add_argument("--strategies", nargs="+", default=STRATEGIES)
     args = parser.parse_args(argv)
     if args.data is None:
         parser.error("--data: the schreiber2019 folder")
     args.out.mkdir(parents=True, exist_ok=True)
     pd.set_option("display.width", 250)
-    fits = None if args.no_fit else {"rocker_lever (fitted)": ("rocker_lever", fit_rocker)}
+    fits = None if args.no_fit else {"rocker_lever (fitted)": ("rocker_lever", fit_rocker),
+                                     "rocker_anchored (fitted)": ("rocker_anchored", fit_anchored)}
     with warnings.catch_warnings(), tempfile.TemporaryDirectory() as tmp:
         warnings.simplefilter("ignore")
         table = sensitivity(args.data, Path(tmp), read_masses(args.data), args.strategies, fits,

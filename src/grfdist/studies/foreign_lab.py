@@ -32,13 +32,15 @@ import numpy as np
 import pandas as pd
 from scipy.signal import butter, filtfilt
 
+from ..strategies import rocker_anchored as _registered  # noqa: F401  (its entry point, in-process)
 from ..human.recordings.readers import read_trc
 from ..human.recordings.settings import FootMarkers, LabSettings
 from ..human.recordings.writers import write_trc
 from ..human.validation import evaluate, event_errors, load_cases
 from .transfer import TOE, copy_trials
 
-__all__ = ["FOOT", "STRATEGIES", "VARIANTS", "Variant", "fold_params", "make_variant",
+__all__ = ["ANCHOR_GRID", "FOOT", "STRATEGIES", "VARIANTS", "Variant", "fit_anchored", "fold_params",
+           "make_variant",
            "sensitivity", "variant_cases"]
 
 #: foot markers of the shared lab (suffixes after ``L_`` / ``R_``)
@@ -46,7 +48,7 @@ FOOT = ("FCC", "FM1", "FM2", "FM5", TOE)
 METATARSALS = ("FM1", "FM2", "FM5")
 FULL = dict(heel="FCC", first_met="FM1", second_met="FM2", fifth_met="FM5",
             lateral_malleolus="FAL", medial_malleolus="TAM")
-STRATEGIES = ["rocker_lever", "pseudo_inverse", "min_norm", "min_friction", "kajita_ratio",
+STRATEGIES = ["rocker_anchored", "rocker_lever", "pseudo_inverse", "min_norm", "min_friction", "kajita_ratio",
               "cop_in_foot", "smooth_transition", "zielinska_trojnacki"]
 
 
@@ -212,6 +214,23 @@ def variant_cases(data: Path, tmp: Path, variant: Variant, masses: dict):
     slug = "".join(ch if ch.isalnum() else "_" for ch in variant.name)
     folder = make_variant(base, variant, tmp / f"variant_{slug}")
     return load_cases(folder, settings=variant.settings(), masses=masses)
+
+
+#: the grid of :func:`fit_anchored` (rocker_anchored's parameters)
+ANCHOR_GRID = {"trailing_speed_gain": (0.0, 0.2, 0.5), "leading_speed_gain": (0.5, 0.8, 1.0, 1.3),
+               "speed_window": (0.03, 0.05)}
+
+
+def fit_anchored(cases: list, grid: dict | None = None) -> dict:
+    """rocker_anchored's parameters of least mean vertical RMSE over ``cases`` (the
+    measured double support) on the points of ``grid`` (default :data:`ANCHOR_GRID`)."""
+    import itertools
+    grid = ANCHOR_GRID if grid is None else grid
+    points = [dict(zip(grid, values)) for values in itertools.product(*grid.values())]
+    entries = [("rocker_anchored", point, f"point {k}") for k, point in enumerate(points)]
+    rows = evaluate(cases, entries).validation
+    mean = rows[rows.component == "vertical"].groupby("strategy")["value"].mean()
+    return points[int(mean.idxmin().split()[1])]
 
 
 def fold_params(cases: list, fit: Callable) -> dict:
