@@ -57,13 +57,15 @@ def test_share_from_the_demand_whatever_the_soles(centres, belt):
     predicted = solution.forces[:, 0, 2] / 700.0
     double = problem.n_support == 2
     assert np.abs(predicted[double] - share[double]).max() < 0.02
-    assert solution.extras["anchored"][double].all()
+    assert (solution.extras["anchored"][double] == 3).all()
 
 
 def test_cut_double_support_falls_back_to_rocker_lever():
     problem, _ = walk([[0.6, 0.1, 0.0], [0.0, -0.1, 0.0]])
-    cut = problem.select(np.arange(10, 40))  # starts in double support
-    anchored = get_strategy("rocker_anchored").solve(cut)
-    lever = get_strategy("rocker_lever").solve(cut)
+    inside = problem.select(np.arange(12, 28))  # double support only: no anchor
+    anchored = get_strategy("rocker_anchored").solve(inside)
     assert not anchored.extras["anchored"].any()
-    np.testing.assert_allclose(anchored.forces, lever.forces)
+    np.testing.assert_allclose(anchored.forces, get_strategy("rocker_lever").solve(inside).forces)
+    cut = problem.select(np.arange(10, 40))  # starts in double support: the leading anchor only
+    codes = get_strategy("rocker_anchored").solve(cut).extras["anchored"]
+    assert set(codes[cut.n_support == 2]) == {2}

@@ -30,9 +30,11 @@ strike) or late (toe off) cost nothing: between the kinematic and the real event
 ZMP keeps moving with the single-support foot, and the share stays near 0 (or 1).
 The soles from the markers are still used to tell the leading foot, to keep CoPs in
 their rectangles and for single support. A double support without single support on
-both sides within the Problem (cut by its ends) falls back to rocker_lever's
-sole-fraction priors (``trailing_cop``, ``leading_cop_start``, ``leading_cop_gain``),
-marked in ``extras["anchored"]`` (False there). Real time stamps are needed.
+one side within the Problem (cut by its ends) keeps rocker_lever's sole-fraction prior
+(``trailing_cop``, or ``leading_cop_start`` and ``leading_cop_gain``) for the foot whose
+single support is missing; ``extras["anchored"]`` codes each sample: 1 the trailing prior
+anchored, 2 the leading one, 3 both, 0 neither (rocker_lever's priors). Real time stamps
+are needed.
 
 Defaults ``k_T = 0``, ``k_L = 1``, ``speed_window`` 0.03 s: the grid fit
 (:func:`grfdist.studies.foreign_lab.fit_anchored`) to the 12 shared trials of Schreiber
@@ -58,11 +60,16 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(edges[::2], edges[1::2]))
 
 
-def _anchored_runs(problem: Problem) -> list[tuple[int, int]]:
-    """[start, stop) of the double-support runs with single support on both sides."""
+def _anchored_runs(problem: Problem) -> list[tuple[int, int, bool, bool]]:
+    """(start, stop, before, after) of the double-support runs [start, stop) with single
+    support just before (``before``) or just after (``after``) them, at least one."""
     single = problem.n_support == 1
-    return [(a, b) for a, b in _runs(problem.n_support == 2)
-            if a > 0 and b < problem.n_samples and single[a - 1] and single[b]]
+    out = []
+    for a, b in _runs(problem.n_support == 2):
+        before, after = bool(a > 0 and single[a - 1]), bool(b < problem.n_samples and single[b])
+        if before or after:
+            out.append((a, b, before, after))
+    return out
 
 
 def _ground_velocity(problem: Problem) -> np.ndarray:
@@ -127,25 +134,25 @@ class RockerAnchored(RockerLever):
         single = problem.n_support == 1
         row = np.full(problem.n_samples, -1)
         row[idx] = np.arange(idx.size)
-        for start, stop in _anchored_runs(problem):
-            before = self._single_before(single, time, start)
-            after = self._single_after(single, time, stop)
+        k_t, k_l = self.trailing_speed_gain, self.leading_speed_gain
+        for start, stop, has_before, has_after in _anchored_runs(problem):
             t = time[start:stop]
             rows = row[start:stop]
-            a, b = zmp[start - 1], zmp[stop]
-            v_a = _slope(time[before], zmp[before])
-            v_b = _slope(time[after], zmp[after])
-            w_t = w_l = ground
-            k_t, k_l = self.trailing_speed_gain, self.leading_speed_gain
-            p_t[rows] = a + (w_t + k_t * (v_a - w_t)) * (t - time[start - 1])[:, None]
-            p_l0[rows] = b - (w_l + k_l * (v_b - w_l)) * (time[stop] - t)[:, None]
-            gain[rows] = 0.0
+            if has_before:
+                before = self._single_before(single, time, start)
+                v_a = _slope(time[before], zmp[before])
+                p_t[rows] = zmp[start - 1] + (ground + k_t * (v_a - ground)) * (t - time[start - 1])[:, None]
+            if has_after:
+                after = self._single_after(single, time, stop)
+                v_b = _slope(time[after], zmp[after])
+                p_l0[rows] = zmp[stop] - (ground + k_l * (v_b - ground)) * (time[stop] - t)[:, None]
+                gain[rows] = 0.0
         return p_t, p_l0, gain
 
     def _solve(self, problem: Problem):
         solved = super()._solve(problem)
-        anchored = np.zeros(problem.n_samples, dtype=bool)
-        for start, stop in _anchored_runs(problem):
-            anchored[start:stop] = True
+        anchored = np.zeros(problem.n_samples, dtype=np.int8)
+        for start, stop, before, after in _anchored_runs(problem):
+            anchored[start:stop] = int(before) + 2 * int(after)
         solved.extras["anchored"] = anchored
         return solved
