@@ -34,7 +34,13 @@ one side within the Problem (cut by its ends) keeps rocker_lever's sole-fraction
 (``trailing_cop``, or ``leading_cop_start`` and ``leading_cop_gain``) for the foot whose
 single support is missing; ``extras["anchored"]`` codes each sample: 1 the trailing prior
 anchored, 2 the leading one, 3 both, 0 neither (rocker_lever's priors). Real time stamps
-are needed.
+are needed. rocker_lever's phase prior is not offered: the anchors already carry the
+timing.
+
+Demand: the rule reads the ZMP of a measured total (a lab's plates, a robot's force
+sensors). A ZMP blurred by a model of the body's motion (``data.demand: markers``)
+misplaces the anchors: on the shared trials it scores 22.7 % BW against
+rocker_lever's 9.6 (6.2 with its phase prior), so there rocker_lever stays the rule.
 
 Defaults ``k_T = 0``, ``k_L = 1``, ``speed_window`` 0.03 s: the grid fit
 (:func:`grfdist.studies.foreign_lab.fit_anchored`) to the 12 shared trials of Schreiber
@@ -101,8 +107,12 @@ class RockerAnchored(RockerLever):
                "supports around each double support, moved by their rockers")
 
     def __init__(self, *, trailing_speed_gain: float = 0.0, leading_speed_gain: float = 1.0,
-                 speed_window: float = 0.03, **rocker):
-        super().__init__(**rocker)
+                 speed_window: float = 0.03, trailing_cop: float = 0.68,
+                 leading_cop_start: float = 0.15, leading_cop_gain: float = 0.11,
+                 pivot_height: float = 1.4, min_separation: float = 1e-3):
+        super().__init__(trailing_cop=trailing_cop, leading_cop_start=leading_cop_start,
+                         leading_cop_gain=leading_cop_gain, pivot_height=pivot_height,
+                         min_separation=min_separation)
         for label, value in (("trailing_speed_gain", trailing_speed_gain),
                              ("leading_speed_gain", leading_speed_gain)):
             if not 0.0 <= value <= 2.0:
