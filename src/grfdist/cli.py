@@ -4,6 +4,7 @@
     grfdist check CONFIG [--set KEY=VALUE ...]
     grfdist strategies
     grfdist inspect PATH...
+    grfdist calibrate CONFIG --strategy NAME [--out params.yaml]
     grfdist --version
 """
 
@@ -103,6 +104,8 @@ def build_parser() -> argparse.ArgumentParser:
     inspect = sub.add_parser("inspect", help="describe marker and force files and suggest a data: section")
     inspect.add_argument("paths", nargs="+", metavar="PATH", help="a .trc, .mot or .sto file, or a folder")
     inspect.set_defaults(func=_inspect)
+    from .experiment.calibrate import add_parser as add_calibrate
+    add_calibrate(sub)
     return parser
 
 

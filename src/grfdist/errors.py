@@ -25,6 +25,7 @@ class GrfdistError(Exception):
 
 #: every grfdist error by name -> the module (under ``grfdist.``) that defines it
 WHERE = {
+    "CalibrationError": "experiment.params_file",
     "ConfigError": "experiment.loading",
     "ContractViolation": "testing",
     "DirectionError": "human.body.treadmill",

@@ -45,6 +45,15 @@ class StrategyEntry(Strict):
     name: str
     label: str | None = None
     params: dict[str, Any] = Field(default_factory=dict)
+    #: a parameter file of ``grfdist calibrate`` (:mod:`.params_file`); ``params`` override it
+    params_file: str | None = None
+
+    @model_validator(mode="after")
+    def _read_params_file(self):
+        if self.params_file is not None:
+            from .params_file import read_params_file
+            self.params = {**read_params_file(self.params_file, self.name), **self.params}
+        return self
 
     @model_validator(mode="after")
     def _known_to_the_registry(self):

@@ -105,6 +105,9 @@ class RockerAnchored(RockerLever):
     name = "rocker_anchored"
     summary = ("ZMP lever between CoP priors anchored on the demand's ZMP in the single "
                "supports around each double support, moved by their rockers")
+    #: the parameters ``grfdist calibrate`` may fit, with their ranges
+    fit = {"trailing_speed_gain": (0.0, 1.0), "leading_speed_gain": (0.0, 2.0),
+           "speed_window": (0.01, 0.1)}
 
     def __init__(self, *, trailing_speed_gain: float = 0.0, leading_speed_gain: float = 1.0,
                  speed_window: float = 0.03, trailing_cop: float = 0.68,

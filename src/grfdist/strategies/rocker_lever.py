@@ -105,6 +105,9 @@ class RockerLever(Strategy):
                "leading heel), forces through a virtual pivot")
     max_contacts = 2
     assumes_flat_coplanar = True
+    #: the parameters ``grfdist calibrate`` may fit, with their ranges
+    fit = {"trailing_cop": (0.5, 0.85), "leading_cop_start": (0.0, 0.35),
+           "leading_cop_gain": (0.0, 0.3)}
 
     def __init__(self, *, trailing_cop: float = 0.68, leading_cop_start: float = 0.15,
                  leading_cop_gain: float = 0.11, pivot_height: float = 1.4,
