@@ -39,6 +39,7 @@ SOURCES = {
     "kajita_ratio": "Kajita et al., IROS 2010 (as in hrpsys-base)",
     "smooth_transition": "Ren, Jones & Howard, J Biomech 2008 (as in OpenSimRT)",
     "rocker_lever": "grfdist: foot-rocker CoP priors fitted to Schreiber & Moissenet 2019",
+    "rocker_anchored": "grfdist: rocker_lever with CoP priors anchored on the demand's ZMP around each double support",
     "min_norm": "weighted minimum norm on the contact wrench cone (Caron, Pham & Nakamura, ICRA 2015)",
     "cop_in_foot": "mc_rtc's LIPM stabilizer (ankle torques, pressure ratio)",
     "min_friction": "least max friction demand, eq. (16): exact, bisection over second-order cones",
@@ -48,6 +49,7 @@ SOURCES = {
 NEEDS = {
     "smooth_transition": "gait events and real time stamps",
     "rocker_lever": "forward walking; gait events for the phase prior",
+    "rocker_anchored": "forward walking; real time stamps",
 }
 
 
