@@ -11,6 +11,7 @@ from .sole import admissibility, cop_margin, equivalent_cop, friction_demand
 from .equilibrium import centroidal_residual, equilibrium_residual
 from .errors import GrfdistError
 from .problem import Problem, ProblemError
+from .online import Distributor, DistributorError, Step
 from .registry import available_strategies, get_strategy, register, solve, strategy_class
 from .solution import Solution, Status
 from .strategy import SolvedArrays, Strategy, StrategyError
@@ -22,7 +23,7 @@ except PackageNotFoundError:  # running from a source tree without installation
     __version__ = "0.0.0+unknown"
 
 __all__ = [
-    "GrfdistError", "Problem", "ProblemError", "Result", "RunError", "Solution", "SolvedArrays", "Status", "Strategy", "StrategyError",
+    "Distributor", "DistributorError", "GrfdistError", "Problem", "ProblemError", "Result", "RunError", "Solution", "SolvedArrays", "Status", "Step", "Strategy", "StrategyError",
     "admissibility", "available_strategies", "centroidal_residual", "cop_margin",
     "equilibrium_residual", "equivalent_cop",
     "friction_demand", "get_strategy", "register", "run_experiment", "solve", "strategy_class",

@@ -28,6 +28,7 @@ WHERE = {
     "ConfigError": "experiment.loading",
     "ContractViolation": "testing",
     "DirectionError": "human.body.treadmill",
+    "DistributorError": "online",
     "FootGeometryError": "human.body.feet",
     "FrameError": "human.recordings.lab_frames",
     "IKError": "motion.ik",

@@ -1,0 +1,231 @@
+"""Compiled per-sample pieces shared by the kernels: input checks, contact frames, the
+CoP of a centre wrench, admissibility and the contract of :meth:`grfdist.Strategy.solve`.
+
+Each function is the one-sample transcription of the batched numpy function it names
+(same formulas in the same order, so the answers agree to rounding). Arrays: ``pos``
+(N, 3) sole centres, ``sup`` (N,) support, ``R`` (N, 3, 3) world from sole, ``nrm``
+(N, 3) sole normals; ``flat`` says every sole is horizontal (the yaw-only formulas).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+#: return codes of a kernel below zero: -1 .. -6 a non-finite argument (in the order of
+#: Distributor.step), DECLINE a sample the kernel leaves to the generic path
+DECLINE = -100
+OK, INADMISSIBLE, UNBALANCED = 0, 1, 6
+ROTATION_TOLERANCE = 1e-6
+HORIZONTAL_TOLERANCE = 1e-9
+
+
+@njit(cache=True)
+def _finite(a) -> bool:
+    for x in a.ravel():
+        if not math.isfinite(x):
+            return False
+    return True
+
+
+@njit(cache=True)
+def check_inputs(com, acc, pos, L, R) -> int:
+    """0, or ``-(i + 1)`` for the first non-finite argument i of Distributor.step."""
+    if not _finite(com):
+        return -1
+    if not _finite(acc):
+        return -2
+    if not _finite(pos):
+        return -3
+    if not _finite(L):
+        return -5
+    if not _finite(R):
+        return -6
+    return 0
+
+
+@njit(cache=True)
+def frames(R, nrm) -> int:
+    """Normals of ``R`` into ``nrm``; 1 when every sole is exactly horizontal (the
+    canonical ``Rz(yaw)``), 0 when some sole is tilted, DECLINE for a matrix that is not
+    a rotation or one horizontal only within the tolerance (the generic path checks and
+    canonicalises those)."""
+    n = R.shape[0]
+    flat = 1
+    for k in range(n):
+        for i in range(3):
+            for j in range(3):
+                g = R[k, 0, i] * R[k, 0, j] + R[k, 1, i] * R[k, 1, j] + R[k, 2, i] * R[k, 2, j]
+                if abs(g - (1.0 if i == j else 0.0)) > ROTATION_TOLERANCE:
+                    return DECLINE
+        if abs(np.linalg.det(R[k]) - 1.0) > ROTATION_TOLERANCE:
+            return DECLINE
+        for i in range(3):
+            nrm[k, i] = R[k, i, 2]
+        tilt = max(abs(R[k, 0, 2]), abs(R[k, 1, 2]))
+        if tilt > HORIZONTAL_TOLERANCE:
+            flat = 0
+        elif not (R[k, 2, 2] == 1.0 and R[k, 2, 0] == 0.0 and R[k, 2, 1] == 0.0
+                  and R[k, 0, 2] == 0.0 and R[k, 1, 2] == 0.0):
+            return DECLINE
+    return flat
+
+
+@njit(cache=True)
+def demand(mass, g, com, acc, L, F, M) -> None:
+    """``F = m (c'' - g)`` and ``M_O = c x F + Ldot_G`` into ``F``, ``M``."""
+    F[0] = mass * (acc[0] - 0.0)
+    F[1] = mass * (acc[1] - 0.0)
+    F[2] = mass * (acc[2] - (-g))
+    M[0] = com[1] * F[2] - com[2] * F[1] + L[0]
+    M[1] = com[2] * F[0] - com[0] * F[2] + L[1]
+    M[2] = com[0] * F[1] - com[1] * F[0] + L[2]
+
+
+@njit(cache=True)
+def cop_from_centre(pos, f, tau, min_normal, nrm, flat, cops, free) -> None:
+    """:func:`grfdist.sole.cop_from_centre_wrench` of every contact."""
+    for k in range(pos.shape[0]):
+        fn = f[k, 2] if flat else f[k, 0] * nrm[k, 0] + f[k, 1] * nrm[k, 1] + f[k, 2] * nrm[k, 2]
+        for i in range(3):
+            cops[k, i] = pos[k, i]
+            free[k, i] = tau[k, i]
+        if not fn > min_normal:
+            continue
+        if flat:
+            rx, ry = -tau[k, 1] / fn, tau[k, 0] / fn
+            cops[k, 0] += rx
+            cops[k, 1] += ry
+            free[k, 0] = 0.0
+            free[k, 1] = 0.0
+            free[k, 2] = tau[k, 2] - (rx * f[k, 1] - ry * f[k, 0])
+        else:
+            n0, n1, n2 = nrm[k, 0], nrm[k, 1], nrm[k, 2]
+            cops[k, 0] += (n1 * tau[k, 2] - n2 * tau[k, 1]) / fn
+            cops[k, 1] += (n2 * tau[k, 0] - n0 * tau[k, 2]) / fn
+            cops[k, 2] += (n0 * tau[k, 1] - n1 * tau[k, 0]) / fn
+            twist = (tau[k, 0] * f[k, 0] + tau[k, 1] * f[k, 1] + tau[k, 2] * f[k, 2]) / fn
+            for i in range(3):
+                free[k, i] = twist * nrm[k, i]
+
+
+@njit(cache=True)
+def _normal_tangential(f, nrm, flat, k):
+    if flat:
+        return f[k, 2], math.hypot(f[k, 0], f[k, 1])
+    fn = f[k, 0] * nrm[k, 0] + f[k, 1] * nrm[k, 1] + f[k, 2] * nrm[k, 2]
+    t0, t1, t2 = f[k, 0] - fn * nrm[k, 0], f[k, 1] - fn * nrm[k, 1], f[k, 2] - fn * nrm[k, 2]
+    return fn, math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+
+
+@njit(cache=True)
+def _margin(pos, R, flat, hl, hw, p, k) -> float:
+    """:func:`grfdist.sole.cop_margin` of contact k's CoP ``p[k]``."""
+    if flat:
+        dx, dy = p[k, 0] - pos[k, 0], p[k, 1] - pos[k, 1]
+        c, s = R[k, 0, 0], R[k, 1, 0]
+        u, v = c * dx + s * dy, -s * dx + c * dy
+    else:
+        d0, d1, d2 = p[k, 0] - pos[k, 0], p[k, 1] - pos[k, 1], p[k, 2] - pos[k, 2]
+        u = R[k, 0, 0] * d0 + R[k, 1, 0] * d1 + R[k, 2, 0] * d2
+        v = R[k, 0, 1] * d0 + R[k, 1, 1] * d1 + R[k, 2, 1] * d2
+    du, dv = abs(u) - hl[k], abs(v) - hw[k]
+    if du <= 0 and dv <= 0:
+        return min(-du, -dv)
+    return -math.hypot(max(du, 0.0), max(dv, 0.0))
+
+
+@njit(cache=True)
+def admissible(pos, sup, R, nrm, flat, hl, hw, mu, f, p) -> bool:
+    """:func:`grfdist.sole.admissibility` of the sample (default tolerances)."""
+    for k in range(pos.shape[0]):
+        if not sup[k]:
+            continue
+        fn, ft = _normal_tangential(f, nrm, flat, k)
+        if not fn >= -1e-6:
+            return False
+        margin = _margin(pos, R, flat, hl, hw, p, k)
+        if not (margin >= -1e-6 or -margin * abs(fn) <= 1e-6):
+            return False
+        if not ft <= mu[k] * (1.0 + 1e-6) * abs(fn) + 1e-6:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _size(pos, com) -> float:
+    """:func:`grfdist.equilibrium.trajectory_size` of one sample."""
+    total = 0.0
+    for i in range(3):
+        low, high = pos[0, i], pos[0, i]
+        for k in range(pos.shape[0]):
+            low, high = min(low, pos[k, i]), max(high, pos[k, i])
+        low, high = min(low, com[i]), max(high, com[i])
+        total += (high - low) * (high - low)
+    return max(1.0, math.sqrt(total))
+
+
+@njit(cache=True)
+def _equivalent_cop(f, p, m, pos, nrm, flat, k) -> None:
+    """:func:`grfdist.sole.equivalent_cop` of pressing contact k, in place."""
+    if flat:
+        if m[k, 0] != 0 or m[k, 1] != 0:
+            dx, dy = -m[k, 1] / f[k, 2], m[k, 0] / f[k, 2]
+            p[k, 0] += dx
+            p[k, 1] += dy
+            m[k, 2] = m[k, 2] - (dx * f[k, 1] - dy * f[k, 0])
+            m[k, 0] = 0.0
+            m[k, 1] = 0.0
+        return
+    n0, n1, n2 = nrm[k, 0], nrm[k, 1], nrm[k, 2]
+    fn = f[k, 0] * n0 + f[k, 1] * n1 + f[k, 2] * n2
+    lift = (pos[k, 0] - p[k, 0]) * n0 + (pos[k, 1] - p[k, 1]) * n1 + (pos[k, 2] - p[k, 2]) * n2
+    s0 = ((n1 * m[k, 2] - n2 * m[k, 1]) + lift * f[k, 0]) / fn
+    s1 = ((n2 * m[k, 0] - n0 * m[k, 2]) + lift * f[k, 1]) / fn
+    s2 = ((n0 * m[k, 1] - n1 * m[k, 0]) + lift * f[k, 2]) / fn
+    twist = (m[k, 0] * f[k, 0] + m[k, 1] * f[k, 1] + m[k, 2] * f[k, 2]) / fn
+    p[k, 0] += s0
+    p[k, 1] += s1
+    p[k, 2] += s2
+    for i in range(3):
+        m[k, i] = twist * nrm[k, i]
+
+
+@njit(cache=True)
+def hold_to_contract(status, weight, F, M, com, pos, sup, nrm, flat, f, p, m) -> int:
+    """The equivalent CoPs and the equilibrium verdict of :mod:`grfdist.strategy` for a
+    sample with a known mass (tolerances 1e-6 W and 1e-6 W L about the CoM); returns the
+    new status."""
+    tol_f = 1e-6 * weight
+    tol_m = 1e-6 * weight * _size(pos, com)
+    for k in range(pos.shape[0]):
+        if not sup[k]:
+            continue
+        fn = f[k, 2] if flat else f[k, 0] * nrm[k, 0] + f[k, 1] * nrm[k, 1] + f[k, 2] * nrm[k, 2]
+        if fn > tol_f:
+            _equivalent_cop(f, p, m, pos, nrm, flat, k)
+            continue
+        if flat:
+            in_plane = math.hypot(m[k, 0], m[k, 1])
+        else:
+            tn = m[k, 0] * nrm[k, 0] + m[k, 1] * nrm[k, 1] + m[k, 2] * nrm[k, 2]
+            a0, a1, a2 = m[k, 0] - tn * nrm[k, 0], m[k, 1] - tn * nrm[k, 1], m[k, 2] - tn * nrm[k, 2]
+            in_plane = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+        if in_plane > tol_m and status == OK:
+            status = INADMISSIBLE
+    sx = sy = sz = mx = my = mz = 0.0
+    for k in range(pos.shape[0]):
+        lx, ly, lz = p[k, 0] - com[0], p[k, 1] - com[1], p[k, 2] - com[2]
+        sx, sy, sz = sx + f[k, 0], sy + f[k, 1], sz + f[k, 2]
+        mx = mx + (ly * f[k, 2] - lz * f[k, 1] + m[k, 0])
+        my = my + (lz * f[k, 0] - lx * f[k, 2] + m[k, 1])
+        mz = mz + (lx * f[k, 1] - ly * f[k, 0] + m[k, 2])
+    r0, r1, r2 = sx - F[0], sy - F[1], sz - F[2]
+    r3 = mx - (M[0] - (com[1] * F[2] - com[2] * F[1]))
+    r4 = my - (M[1] - (com[2] * F[0] - com[0] * F[2]))
+    r5 = mz - (M[2] - (com[0] * F[1] - com[1] * F[0]))
+    if math.sqrt(r0 * r0 + r1 * r1 + r2 * r2) > tol_f or math.sqrt(r3 * r3 + r4 * r4 + r5 * r5) > tol_m:
+        status = UNBALANCED
+    return status

@@ -1,0 +1,83 @@
+"""Compiled per-sample ``pseudo_inverse``: the weighted minimum-norm split of
+:func:`grfdist.least_norm.least_norm_wrenches`, its CoPs, ``mark_inadmissible`` and the
+contract of :meth:`grfdist.Strategy.solve`, on one sample's arrays."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .contract import DECLINE, OK, INADMISSIBLE, admissible, check_inputs, cop_from_centre, demand, frames, \
+    hold_to_contract
+
+
+@njit(cache=True)
+def least_norm(F, M, pos, sup, wf, wm, f, tau) -> None:
+    """Minimum-norm centre wrenches ``f``, ``tau`` (N, 3) of the sample (zero on swing)."""
+    n_contacts = pos.shape[0]
+    n = 0.0
+    o = np.zeros(3)
+    for k in range(n_contacts):
+        if sup[k]:
+            n += 1.0
+            for i in range(3):
+                o[i] += pos[k, i]
+    for i in range(3):
+        o[i] /= n
+    r = np.zeros((n_contacts, 3))
+    K = np.zeros((3, 3))
+    r2 = 0.0
+    for k in range(n_contacts):
+        if sup[k]:
+            for i in range(3):
+                r[k, i] = pos[k, i] - o[i]
+            r2 += r[k, 0] * r[k, 0] + r[k, 1] * r[k, 1] + r[k, 2] * r[k, 2]
+    for i in range(3):
+        for j in range(3):
+            rr = 0.0
+            for k in range(n_contacts):
+                rr += r[k, i] * r[k, j]
+            K[i, j] = ((n / wm) if i == j else 0.0) + (((r2 if i == j else 0.0) - rr) / wf)
+    rhs = np.empty(3)
+    rhs[0] = M[0] - (o[1] * F[2] - o[2] * F[1])
+    rhs[1] = M[1] - (o[2] * F[0] - o[0] * F[2])
+    rhs[2] = M[2] - (o[0] * F[1] - o[1] * F[0])
+    lam = np.linalg.solve(K, rhs)
+    for k in range(n_contacts):
+        if not sup[k]:
+            for i in range(3):
+                f[k, i] = 0.0
+                tau[k, i] = 0.0
+            continue
+        f[k, 0] = F[0] / n + (lam[1] * r[k, 2] - lam[2] * r[k, 1]) / wf
+        f[k, 1] = F[1] / n + (lam[2] * r[k, 0] - lam[0] * r[k, 2]) / wf
+        f[k, 2] = F[2] / n + (lam[0] * r[k, 1] - lam[1] * r[k, 0]) / wf
+        for i in range(3):
+            tau[k, i] = lam[i] / wm
+
+
+@njit(cache=True)
+def pseudo_inverse_sample(com, acc, pos, sup, L, R, mass, g, hl, hw, mu, wf, wm, f, p, m) -> int:
+    """Status of the sample (forces, CoPs, free moments into ``f``, ``p``, ``m``), or a
+    negative code (:mod:`.contract`)."""
+    code = check_inputs(com, acc, pos, L, R)
+    if code < 0:
+        return code
+    n_contacts = pos.shape[0]
+    nrm = np.empty((n_contacts, 3))
+    flat = frames(R, nrm)
+    F, M = np.empty(3), np.empty(3)
+    demand(mass, g, com, acc, L, F, M)
+    if flat < 0 or not F[2] > 0 or not sup.any():
+        return DECLINE
+    tau = np.empty((n_contacts, 3))
+    least_norm(F, M, pos, sup, wf, wm, f, tau)
+    cop_from_centre(pos, f, tau, 1e-9, nrm, flat == 1, p, m)
+    status = OK
+    if not admissible(pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p):
+        status = INADMISSIBLE
+    for k in range(n_contacts):
+        for i in range(3):
+            if not (np.isfinite(f[k, i]) and np.isfinite(p[k, i]) and np.isfinite(m[k, i])):
+                return DECLINE
+    return hold_to_contract(status, mass * g, F, M, com, pos, sup, nrm, flat == 1, f, p, m)

@@ -1,0 +1,201 @@
+"""One split per control tick: :class:`Distributor`, the online interface of a strategy.
+
+A controller asks for one split per tick, 500-1000 times a second. A
+:class:`Distributor` is built once per robot and strategy (mass, sole sizes, friction,
+number of contacts, the strategy's parameters); its :meth:`Distributor.step` takes the
+arrays of one sample and returns that sample's forces, CoPs, free moments and status,
+the same numbers :meth:`grfdist.Strategy.solve` gives for a one-sample
+:class:`~grfdist.Problem` built by :meth:`~grfdist.Problem.from_arrays` from the same
+arrays (to 1e-9; the contract of :mod:`grfdist.strategy` included).
+
+Two paths:
+
+- strategies with a compiled per-sample kernel (:mod:`grfdist.kernels`) run it on
+  buffers allocated when the Distributor is built; the kernel is compiled (numba, cached
+  on disk) when the Distributor is built, never at ``import grfdist``;
+- every other strategy, plug-ins included, takes the generic path: a one-sample Problem
+  assembled from the Distributor's checked arrays and ``Strategy.solve``.
+
+Input checks cost microseconds: shapes in Python, finiteness inside the kernel (or by
+one ``np.isfinite`` per argument on the generic path); a bad argument is a
+:class:`DistributorError` that names it.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from .errors import GrfdistError
+from .problem import Problem
+from .problem_arrays import sole_frames
+from .registry import get_strategy
+from .strategy import Strategy
+
+__all__ = ["Distributor", "DistributorError", "Step"]
+
+_ARGUMENTS = ("com", "com_acc", "contact_positions", "support", "angmom_rate", "contact_rotation")
+
+
+class DistributorError(GrfdistError, ValueError):
+    """A Distributor cannot be built, or a step's input is invalid (the message names
+    the argument)."""
+
+
+class Step(NamedTuple):
+    """One tick's split: ``forces``, ``cops``, ``moments`` (N, 3) [N, m, N m] and the
+    :class:`~grfdist.Status` code ``status``. The arrays are the Distributor's own
+    buffers, overwritten by its next step: copy them to keep them."""
+
+    forces: np.ndarray
+    cops: np.ndarray
+    moments: np.ndarray
+    status: int
+
+
+def _array(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
+    """``value`` as a float array of ``shape``; a DistributorError naming ``name``
+    otherwise (finiteness is checked by the caller)."""
+    if type(value) is not np.ndarray or value.dtype != np.float64:
+        try:
+            value = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise DistributorError(f"{name} must be numbers with shape {shape}, got {value!r}") from None
+    if value.shape != shape:
+        raise DistributorError(f"{name} must have shape {shape}, got {value.shape}")
+    return value
+
+
+def _support(value, n: int) -> np.ndarray:
+    if type(value) is not np.ndarray or value.dtype != np.bool_:
+        try:
+            raw = np.asarray(value)
+        except (TypeError, ValueError):
+            raise DistributorError(f"support must be {n} booleans, got {value!r}") from None
+        if raw.dtype != np.bool_:
+            if raw.dtype.kind not in "iuf" or not np.isin(raw, (0, 1)).all():
+                raise DistributorError(f"support must be booleans (or 0/1), got {value!r}")
+            raw = raw.astype(bool)
+        value = raw
+    if value.shape != (n,):
+        raise DistributorError(f"support must have shape {(n,)}, got {value.shape}")
+    return value
+
+
+class Distributor:
+    """The split of one sample at a time by ``strategy`` (a registry name with its
+    ``params``, or a built :class:`~grfdist.Strategy`) for a robot of ``mass`` [kg] with
+    ``n_contacts`` rectangular soles (``half_length``, ``half_width`` [m] and
+    ``friction``, scalars or one value per contact), ``gravity`` [m/s^2] and
+    ``ankle_offset`` (N, 3) [m] in the sole frame as in :meth:`Problem.from_arrays`."""
+
+    def __init__(self, strategy, *, mass: float, half_length, half_width, friction, n_contacts: int,
+                 gravity: float = 9.81, ankle_offset=None, names=None, **params):
+        if isinstance(strategy, Strategy):
+            if params:
+                raise DistributorError("give the parameters either to the strategy or to the "
+                                       f"Distributor, not both (got {sorted(params)})")
+            self.strategy = strategy
+        else:
+            self.strategy = get_strategy(strategy, **params)
+        if not isinstance(n_contacts, (int, np.integer)) or n_contacts < 1:
+            raise DistributorError(f"n_contacts must be a positive integer, got {n_contacts!r}")
+        n = self.n_contacts = int(n_contacts)
+        if not self.strategy.supports(n):
+            raise DistributorError(f"strategy {self.strategy.name!r} handles at most "
+                                   f"{self.strategy.max_contacts} contacts, not {n}")
+        # a one-sample Problem checks the robot's constants once, with the usual messages
+        template = Problem.from_arrays(
+            mass=mass, com=np.zeros((1, 3)), com_acc=np.zeros((1, 3)),
+            contact_positions=np.zeros((1, n, 3)), support=np.ones((1, n), bool),
+            half_length=half_length, half_width=half_width, friction=friction,
+            ankle_offset=ankle_offset, gravity=gravity, names=names)
+        self._template = template
+        self.mass, self.gravity = template.mass, template.gravity
+        self._g_vec = np.array([0.0, 0.0, -self.gravity])
+        self._identity = np.broadcast_to(np.eye(3), (1, n, 3, 3))
+        self._zero_yaw = np.zeros((1, n))
+        self._zero_yaw.setflags(write=False)
+        self._time = np.zeros(1)
+        self._time.setflags(write=False)
+        self.forces, self.cops, self.moments = (np.zeros((n, 3)) for _ in range(3))
+        self._kernel = None
+        from .kernels import sample_kernel  # compiled on first use (numba)
+        self._kernel = sample_kernel(self.strategy, template)
+
+    @property
+    def compiled(self) -> bool:
+        """Whether :meth:`step` runs a compiled per-sample kernel (else the generic path)."""
+        return self._kernel is not None
+
+    def step(self, com, com_acc, contact_positions, support, angmom_rate=None,
+             contact_rotation=None) -> Step:
+        """The split of one sample: ``com``, ``com_acc``, ``angmom_rate`` (3,) [m, m/s^2,
+        N m] (``None``: Ldot_G = 0), ``contact_positions`` (N, 3) [m], ``support`` (N,)
+        booleans and ``contact_rotation`` (N, 3, 3) world from sole (``None``: horizontal
+        soles, yaw 0). Returns a :class:`Step`."""
+        n = self.n_contacts
+        com = _array("com", com, (3,))
+        com_acc = _array("com_acc", com_acc, (3,))
+        positions = _array("contact_positions", contact_positions, (n, 3))
+        support = _support(support, n)
+        if angmom_rate is not None:
+            angmom_rate = _array("angmom_rate", angmom_rate, (3,))
+        if contact_rotation is not None:
+            contact_rotation = _array("contact_rotation", contact_rotation, (n, 3, 3))
+        if self._kernel is not None:
+            status = self._kernel(com, com_acc, positions, support, angmom_rate, contact_rotation,
+                                  self.forces, self.cops, self.moments)
+            if status >= 0:
+                return Step(self.forces, self.cops, self.moments, status)
+            if status < -len(_ARGUMENTS):  # the kernel declined the sample
+                return self._generic(com, com_acc, positions, support, angmom_rate, contact_rotation)
+            raise DistributorError(f"{_ARGUMENTS[-status - 1]} must be finite")
+        for name, arr in (("com", com), ("com_acc", com_acc), ("contact_positions", positions),
+                          ("angmom_rate", angmom_rate), ("contact_rotation", contact_rotation)):
+            if arr is not None and not np.isfinite(arr).all():
+                raise DistributorError(f"{name} must be finite")
+        return self._generic(com, com_acc, positions, support, angmom_rate, contact_rotation)
+
+    def problem(self, com, com_acc, contact_positions, support, angmom_rate=None,
+                contact_rotation=None) -> Problem:
+        """The one-sample :class:`~grfdist.Problem` of a step's arguments (checked
+        arrays): what the generic path solves."""
+        n = self.n_contacts
+        if not support.any():
+            raise DistributorError("support: no supporting contact; at least one contact "
+                                   "must be on the ground")
+        force = self.mass * (com_acc[None] - self._g_vec)
+        if not force[0, 2] > 0:
+            raise DistributorError(f"com_acc: the demand's normal component must be positive, got "
+                                   f"F_z = {force[0, 2]:.6g} N; unilateral contacts cannot pull")
+        angmom = np.zeros((1, 3)) if angmom_rate is None else np.array(angmom_rate[None])
+        com2 = np.array(com[None])
+        moment = np.cross(com2, force) + angmom
+        if contact_rotation is None:
+            rotation, yaw, horizontal = self._identity, self._zero_yaw, True
+        else:
+            rotation, yaw, horizontal = sole_frames(contact_rotation[None], None, 1, n, DistributorError)
+            rotation.setflags(write=False)
+        t = self._template
+        support2 = np.array(support[None])
+        support2.setflags(write=False)
+        return Problem(time=self._time, force=force, moment=moment,
+                       contact_positions=np.array(contact_positions[None]), support=support2,
+                       half_length=t.half_length, half_width=t.half_width, contact_yaw=yaw,
+                       friction=t.friction, ankle_offset=t.ankle_offset, names=t.names,
+                       gravity=self.gravity, mass=self.mass, com=com2, com_acc=np.array(com_acc[None]),
+                       angmom_rate=angmom, contact_rotation=rotation, horizontal_soles=horizontal)
+
+    def _generic(self, com, com_acc, positions, support, angmom_rate, contact_rotation) -> Step:
+        problem = self.problem(com, com_acc, positions, support, angmom_rate, contact_rotation)
+        solution = self.strategy.solve(problem)
+        self.forces[:] = solution.forces[0]
+        self.cops[:] = solution.cops[0]
+        self.moments[:] = solution.moments[0]
+        return Step(self.forces, self.cops, self.moments, int(solution.status[0]))
+
+    def __repr__(self) -> str:
+        path = "compiled" if self.compiled else "generic"
+        return f"Distributor({self.strategy!r}, n_contacts={self.n_contacts}, {path})"
