@@ -1,0 +1,120 @@
+"""The online interface: Distributor.step against Strategy.solve on the same sample."""
+
+import numpy as np
+import pytest
+
+import grfdist
+from grfdist import Distributor, DistributorError, GrfdistError, Problem
+
+ROBOT = dict(mass=60.0, half_length=0.1, half_width=0.05, friction=0.8)
+BUILT_IN = ["pseudo_inverse", "zielinska_trojnacki", "kajita_ratio", "smooth_transition",
+            "rocker_lever", "min_norm", "cop_in_foot", "min_friction"]
+
+
+def _rotation(rng, tilt):
+    from scipy.spatial.transform import Rotation
+    return Rotation.from_rotvec([rng.normal(0, tilt), rng.normal(0, tilt), rng.uniform(-1, 1)]).as_matrix()
+
+
+def _sample(rng, n=2, tilted=False, single=False):
+    com = np.array([rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), 0.8])
+    acc = rng.normal(0, 1, 3)
+    pos = np.array([[rng.uniform(-0.1, 0.1), 0.1 * (1 - 2 * k) + rng.uniform(-0.02, 0.02),
+                     rng.uniform(0, 0.02) if tilted else 0.0] for k in range(n)])
+    support = np.ones(n, bool)
+    if single:
+        support[rng.integers(n)] = False
+    rotation = np.array([_rotation(rng, 0.1) for _ in range(n)]) if tilted else None
+    return com, acc, pos, support, rng.normal(0, 2, 3), rotation
+
+
+def _reference(strategy, com, acc, pos, support, angmom, rotation):
+    problem = Problem.from_arrays(
+        com=com[None], com_acc=acc[None], contact_positions=pos[None], support=support[None],
+        angmom_rate=angmom[None], contact_rotation=None if rotation is None else rotation[None], **ROBOT)
+    return strategy.solve(problem)
+
+
+@pytest.mark.parametrize("name", BUILT_IN)
+def test_a_step_is_the_strategy_on_a_one_sample_problem(name):
+    rng = np.random.default_rng(sum(map(ord, name)))
+    dist = Distributor(name, n_contacts=2, **ROBOT)
+    for tilted in (False, True):
+        for single in (False, True):
+            for _ in range(3):
+                args = _sample(rng, 2, tilted, single)
+                step = dist.step(*args)
+                ref = _reference(dist.strategy, *args)
+                assert step.status == ref.status[0]
+                np.testing.assert_allclose(step.forces, ref.forces[0], rtol=0, atol=1e-9)
+                np.testing.assert_allclose(step.cops, ref.cops[0], rtol=0, atol=1e-9)
+                np.testing.assert_allclose(step.moments, ref.moments[0], rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["pseudo_inverse", "min_norm"])
+def test_three_contacts_and_the_default_arguments(name):
+    rng = np.random.default_rng(3)
+    dist = Distributor(name, n_contacts=3, **ROBOT)
+    com, acc, pos, support, _, _ = _sample(rng, 3)
+    step = dist.step(com, acc, pos, support)
+    ref = _reference(dist.strategy, com, acc, pos, support, np.zeros(3), None)
+    assert step.status == ref.status[0]
+    np.testing.assert_allclose(step.forces, ref.forces[0], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(step.cops, ref.cops[0], rtol=0, atol=1e-9)
+
+
+def test_the_closed_form_kernel_is_compiled_and_the_parameters_reach_it():
+    dist = Distributor("pseudo_inverse", n_contacts=2, moment_weight=10.0, **ROBOT)
+    assert dist.compiled and dist.strategy.moment_weight == 10.0
+    args = _sample(np.random.default_rng(5))
+    np.testing.assert_allclose(dist.step(*args).forces, _reference(dist.strategy, *args).forces[0],
+                               rtol=0, atol=1e-9)
+
+
+def test_a_kernel_hands_frames_within_the_tolerance_to_the_generic_path():
+    dist = Distributor("pseudo_inverse", n_contacts=2, **ROBOT)
+    com, acc, pos, support, angmom, _ = _sample(np.random.default_rng(6))
+    rotation = np.broadcast_to(np.eye(3), (2, 3, 3)).copy()
+    rotation[:, 0, 2], rotation[:, 2, 0] = 1e-12, -1e-12  # horizontal within 1e-9
+    step = dist.step(com, acc, pos, support, angmom, rotation)
+    ref = _reference(dist.strategy, com, acc, pos, support, angmom, rotation)
+    np.testing.assert_allclose(step.forces, ref.forces[0], rtol=0, atol=1e-9)
+    assert step.status == ref.status[0]
+
+
+@pytest.mark.parametrize("name", ["pseudo_inverse", "kajita_ratio"])
+def test_bad_inputs_name_the_argument(name):
+    dist = Distributor(name, n_contacts=2, **ROBOT)
+    com, acc, pos, support, angmom, _ = _sample(np.random.default_rng(7))
+    with pytest.raises(DistributorError, match="contact_positions must have shape"):
+        dist.step(com, acc, pos[:1], support)
+    with pytest.raises(DistributorError, match="com_acc must be finite"):
+        dist.step(com, np.array([0.0, np.nan, 0.0]), pos, support)
+    with pytest.raises(DistributorError, match="angmom_rate must be finite"):
+        dist.step(com, acc, pos, support, np.array([np.inf, 0, 0]))
+    with pytest.raises(DistributorError, match="support must"):
+        dist.step(com, acc, pos, [2, 0])
+    with pytest.raises(DistributorError, match="no supporting contact"):
+        dist.step(com, acc, pos, [False, False])
+    with pytest.raises(DistributorError, match="normal component"):
+        dist.step(com, np.array([0, 0, -20.0]), pos, support)
+    with pytest.raises(GrfdistError, match="contact_rotation"):
+        dist.step(com, acc, pos, support, None, np.full((2, 3, 3), 2.0))
+
+
+def test_the_robot_is_checked_when_the_distributor_is_built():
+    with pytest.raises(GrfdistError, match="mass"):
+        Distributor("pseudo_inverse", n_contacts=2, **{**ROBOT, "mass": -1})
+    with pytest.raises(DistributorError, match="at most 2 contacts"):
+        Distributor("kajita_ratio", n_contacts=3, **ROBOT)
+    with pytest.raises(GrfdistError, match="no parameter"):
+        Distributor("pseudo_inverse", n_contacts=2, weight=3, **ROBOT)
+
+
+def test_import_grfdist_does_not_import_numba():
+    import subprocess
+    import sys
+    code = "import grfdist, sys; print('numba' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+    assert grfdist.Distributor is Distributor
