@@ -118,3 +118,16 @@ def test_import_grfdist_does_not_import_numba():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
     assert grfdist.Distributor is Distributor
+
+
+def test_the_compiled_batched_kernel_gives_the_numpy_path_answers():
+    from grfdist.demo_problems import random_double_support
+    from grfdist.kernels import solve_batched
+    problem = random_double_support(200, seed=4)
+    strategy = grfdist.get_strategy("pseudo_inverse")
+    forces, cops, moments, status = solve_batched(strategy, problem)
+    ref = strategy.solve(problem)
+    for got, want in ((forces, ref.forces), (cops, ref.cops), (moments, ref.moments)):
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(status, ref.status)
+    assert solve_batched(grfdist.get_strategy("min_norm"), problem) is None

@@ -54,10 +54,13 @@ class Step(NamedTuple):
     status: int
 
 
+_FLOAT, _BOOL, _VECTOR = np.dtype(float), np.dtype(bool), (3,)
+
+
 def _array(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
     """``value`` as a float array of ``shape``; a DistributorError naming ``name``
     otherwise (finiteness is checked by the caller)."""
-    if type(value) is not np.ndarray or value.dtype != np.float64:
+    if type(value) is not np.ndarray or value.dtype is not _FLOAT:
         try:
             value = np.asarray(value, dtype=float)
         except (TypeError, ValueError):
@@ -68,7 +71,7 @@ def _array(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
 
 
 def _support(value, n: int) -> np.ndarray:
-    if type(value) is not np.ndarray or value.dtype != np.bool_:
+    if type(value) is not np.ndarray or value.dtype is not _BOOL:
         try:
             raw = np.asarray(value)
         except (TypeError, ValueError):
@@ -119,10 +122,15 @@ class Distributor:
         self._zero_yaw.setflags(write=False)
         self._time = np.zeros(1)
         self._time.setflags(write=False)
-        self.forces, self.cops, self.moments = (np.zeros((n, 3)) for _ in range(3))
-        self._kernel = None
+        self._out = np.zeros((3, n, 3))
+        self.forces, self.cops, self.moments = self._out
+        self._zero = np.zeros(3)
+        self._zero.setflags(write=False)
+        self._eye = np.ascontiguousarray(self._identity[0])
+        self._eye.setflags(write=False)
+        self._points, self._mask = (n, 3), (n,)
         from .kernels import sample_kernel  # compiled on first use (numba)
-        self._kernel = sample_kernel(self.strategy, template)
+        self._kernel, self._const = sample_kernel(self.strategy, template) or (None, None)
 
     @property
     def compiled(self) -> bool:
@@ -136,17 +144,24 @@ class Distributor:
         booleans and ``contact_rotation`` (N, 3, 3) world from sole (``None``: horizontal
         soles, yaw 0). Returns a :class:`Step`."""
         n = self.n_contacts
-        com = _array("com", com, (3,))
-        com_acc = _array("com_acc", com_acc, (3,))
-        positions = _array("contact_positions", contact_positions, (n, 3))
-        support = _support(support, n)
+        if type(com) is not np.ndarray or com.dtype is not _FLOAT or com.shape != _VECTOR:
+            com = _array("com", com, _VECTOR)
+        if type(com_acc) is not np.ndarray or com_acc.dtype is not _FLOAT or com_acc.shape != _VECTOR:
+            com_acc = _array("com_acc", com_acc, _VECTOR)
+        positions = contact_positions
+        if type(positions) is not np.ndarray or positions.dtype is not _FLOAT or positions.shape != self._points:
+            positions = _array("contact_positions", positions, (n, 3))
+        if type(support) is not np.ndarray or support.dtype is not _BOOL or support.shape != self._mask:
+            support = _support(support, n)
         if angmom_rate is not None:
-            angmom_rate = _array("angmom_rate", angmom_rate, (3,))
+            angmom_rate = _array("angmom_rate", angmom_rate, _VECTOR)
         if contact_rotation is not None:
             contact_rotation = _array("contact_rotation", contact_rotation, (n, 3, 3))
         if self._kernel is not None:
-            status = self._kernel(com, com_acc, positions, support, angmom_rate, contact_rotation,
-                                  self.forces, self.cops, self.moments)
+            status = self._kernel(com, com_acc, positions, support,
+                                  self._zero if angmom_rate is None else angmom_rate,
+                                  self._eye if contact_rotation is None else contact_rotation,
+                                  self._const, self._out)
             if status >= 0:
                 return Step(self.forces, self.cops, self.moments, status)
             if status < -len(_ARGUMENTS):  # the kernel declined the sample

@@ -1,19 +1,19 @@
 """Compiled (numba) per-sample kernels behind :class:`grfdist.Distributor`.
 
-numba is imported here, and this package only when a Distributor is built, so
-``import grfdist`` does not pay for it. :func:`sample_kernel` returns the step function
-of a strategy that has a kernel, else None (the Distributor's generic path). Every kernel
-is the one-sample transcription of its strategy and of the contract of
-:meth:`grfdist.Strategy.solve`; a sample it does not handle (a frame to check or
-canonicalise, an input the Problem rejects) returns a negative code and is solved by the
-generic path, which raises the usual errors.
+numba is imported here, and this package only when a Distributor is built (or
+:func:`solve_batched` is called), so ``import grfdist`` does not pay for it.
+:func:`sample_kernel` returns the step function of a strategy that has a kernel, else
+None (the Distributor's generic path). Every kernel is the one-sample transcription of
+its strategy and of the contract of :meth:`grfdist.Strategy.solve`; a sample it does not
+handle (a frame to check or canonicalise, an input the Problem rejects) returns a
+negative code and is solved by the generic path, which raises the usual errors.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["compiled_strategies", "sample_kernel"]
+__all__ = ["compiled_strategies", "sample_kernel", "solve_batched"]
 
 
 def compiled_strategies() -> tuple[str, ...]:
@@ -21,25 +21,51 @@ def compiled_strategies() -> tuple[str, ...]:
     return ("pseudo_inverse",)
 
 
-def sample_kernel(strategy, template):
-    """The step function ``(com, com_acc, positions, support, angmom_rate | None,
-    contact_rotation | None, forces, cops, moments) -> code`` of ``strategy`` for the
-    robot of the one-sample Problem ``template``, compiled now; None when the strategy
-    has no kernel (its class must be the built-in one: a subclass may change the rule)."""
+def _constants(strategy, problem, size: float) -> np.ndarray | None:
+    """The kernel's constants of ``strategy`` on the robot of ``problem``, or None when
+    the strategy has no kernel (its class must be the built-in one: a subclass may
+    change the rule)."""
     from ..strategies.pseudo_inverse import PseudoInverse
     if type(strategy) is not PseudoInverse:
         return None
+    return np.concatenate([[problem.mass, problem.gravity, strategy.force_weight, strategy.moment_weight,
+                            size], problem.half_length, problem.half_width, problem.friction])
+
+
+def sample_kernel(strategy, template):
+    """``(kernel, constants)`` of ``strategy`` for the robot of the one-sample Problem
+    ``template``, compiled (or loaded from numba's cache) now: ``kernel(com, com_acc,
+    positions, support, angmom_rate, contact_rotation, constants, out (3, N, 3)) ->
+    code``; None when the strategy has no kernel."""
+    const = _constants(strategy, template, 0.0)
+    if const is None:
+        return None
     from .least_norm import pseudo_inverse_sample
     n = template.n_contacts
-    zero, identity = np.zeros(3), np.ascontiguousarray(np.broadcast_to(np.eye(3), (n, 3, 3)))
-    const = (float(template.mass), float(template.gravity), np.ascontiguousarray(template.half_length),
-             np.ascontiguousarray(template.half_width), np.ascontiguousarray(template.friction),
-             strategy.force_weight, strategy.moment_weight)
+    pseudo_inverse_sample(np.zeros(3), np.zeros(3), np.zeros((n, 3)), np.ones(n, bool), np.zeros(3),
+                          np.ascontiguousarray(np.broadcast_to(np.eye(3), (n, 3, 3))), const,
+                          np.empty((3, n, 3)))  # compile
+    return pseudo_inverse_sample, const
 
-    def step(com, acc, pos, sup, L, R, f, p, m):
-        return pseudo_inverse_sample(com, acc, pos, sup, zero if L is None else L,
-                                     identity if R is None else R, *const, f, p, m)
 
-    step(np.zeros(3), np.zeros(3), np.zeros((n, 3)), np.ones(n, bool), None, None,
-         np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3)))  # compile (or load the cache)
-    return step
+def solve_batched(strategy, problem):
+    """``(forces, cops, moments, status)`` of every sample of ``problem`` (built by
+    :meth:`~grfdist.Problem.from_arrays`) by the compiled kernel of ``strategy`` in one
+    compiled loop; samples the kernel declines are solved by ``Strategy.solve`` on their
+    own. None when the strategy has no kernel or the problem no CoM motion."""
+    from ..equilibrium import trajectory_size
+    const = None if problem.com is None else _constants(strategy, problem, trajectory_size(problem))
+    if const is None:
+        return None
+    from .least_norm import pseudo_inverse_batch
+    out = np.empty((problem.n_samples, 3) + problem.contact_positions.shape[1:])
+    codes = np.empty(problem.n_samples, np.int64)
+    pseudo_inverse_batch(problem.com, problem.com_acc, problem.contact_positions, problem.support,
+                         problem.angmom_rate, problem.contact_rotation, const, out, codes)
+    forces, cops, moments = out[:, 0], out[:, 1], out[:, 2]
+    left = np.flatnonzero(codes < 0)
+    if left.size:
+        rest = strategy.solve(problem.select(left))
+        forces[left], cops[left], moments[left] = rest.forces, rest.cops, rest.moments
+        codes[left] = rest.status
+    return forces, cops, moments, codes.astype(np.int8)

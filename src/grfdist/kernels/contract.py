@@ -23,7 +23,7 @@ HORIZONTAL_TOLERANCE = 1e-9
 
 
 @njit(cache=True)
-def _finite(a) -> bool:
+def finite(a) -> bool:
     for x in a.ravel():
         if not math.isfinite(x):
             return False
@@ -33,17 +33,44 @@ def _finite(a) -> bool:
 @njit(cache=True)
 def check_inputs(com, acc, pos, L, R) -> int:
     """0, or ``-(i + 1)`` for the first non-finite argument i of Distributor.step."""
-    if not _finite(com):
+    if not finite(com):
         return -1
-    if not _finite(acc):
+    if not finite(acc):
         return -2
-    if not _finite(pos):
+    if not finite(pos):
         return -3
-    if not _finite(L):
+    if not finite(L):
         return -5
-    if not _finite(R):
+    if not finite(R):
         return -6
     return 0
+
+
+@njit(cache=True)
+def solve3(A, b):
+    """``A^-1 b`` of a 3 x 3 system by LU with partial pivoting (as LAPACK's dgesv)."""
+    a = A.copy()
+    x = b.copy()
+    for j in range(3):
+        piv = j
+        for i in range(j + 1, 3):
+            if abs(a[i, j]) > abs(a[piv, j]):
+                piv = i
+        if piv != j:
+            for col in range(3):
+                a[j, col], a[piv, col] = a[piv, col], a[j, col]
+            x[j], x[piv] = x[piv], x[j]
+        for i in range(j + 1, 3):
+            factor = a[i, j] / a[j, j]
+            a[i, j] = factor
+            for col in range(j + 1, 3):
+                a[i, col] -= factor * a[j, col]
+            x[i] -= factor * x[j]
+    for j in range(2, -1, -1):
+        for col in range(j + 1, 3):
+            x[j] -= a[j, col] * x[col]
+        x[j] /= a[j, j]
+    return x
 
 
 @njit(cache=True)
@@ -194,12 +221,12 @@ def _equivalent_cop(f, p, m, pos, nrm, flat, k) -> None:
 
 
 @njit(cache=True)
-def hold_to_contract(status, weight, F, M, com, pos, sup, nrm, flat, f, p, m) -> int:
+def hold_to_contract(status, weight, size, F, M, com, pos, sup, nrm, flat, f, p, m) -> int:
     """The equivalent CoPs and the equilibrium verdict of :mod:`grfdist.strategy` for a
-    sample with a known mass (tolerances 1e-6 W and 1e-6 W L about the CoM); returns the
-    new status."""
+    sample with a known mass (tolerances 1e-6 W and 1e-6 W L about the CoM, L = ``size``
+    [m], the trajectory's; the sample's own when ``size`` <= 0); returns the new status."""
     tol_f = 1e-6 * weight
-    tol_m = 1e-6 * weight * _size(pos, com)
+    tol_m = 1e-6 * weight * (size if size > 0 else _size(pos, com))
     for k in range(pos.shape[0]):
         if not sup[k]:
             continue

@@ -7,8 +7,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .contract import DECLINE, OK, INADMISSIBLE, admissible, check_inputs, cop_from_centre, demand, frames, \
-    hold_to_contract
+from .contract import DECLINE, OK, INADMISSIBLE, admissible, check_inputs, cop_from_centre, demand, finite, \
+    frames, hold_to_contract, solve3
 
 
 @njit(cache=True)
@@ -42,7 +42,7 @@ def least_norm(F, M, pos, sup, wf, wm, f, tau) -> None:
     rhs[0] = M[0] - (o[1] * F[2] - o[2] * F[1])
     rhs[1] = M[1] - (o[2] * F[0] - o[0] * F[2])
     rhs[2] = M[2] - (o[0] * F[1] - o[1] * F[0])
-    lam = np.linalg.solve(K, rhs)
+    lam = solve3(K, rhs)
     for k in range(n_contacts):
         if not sup[k]:
             for i in range(3):
@@ -57,13 +57,18 @@ def least_norm(F, M, pos, sup, wf, wm, f, tau) -> None:
 
 
 @njit(cache=True)
-def pseudo_inverse_sample(com, acc, pos, sup, L, R, mass, g, hl, hw, mu, wf, wm, f, p, m) -> int:
-    """Status of the sample (forces, CoPs, free moments into ``f``, ``p``, ``m``), or a
-    negative code (:mod:`.contract`)."""
+def pseudo_inverse_sample(com, acc, pos, sup, L, R, c, out) -> int:
+    """Status of the sample, or a negative code (:mod:`.contract`). ``c``: the constants
+    ``(mass, gravity, force_weight, moment_weight, size, half_length (N), half_width (N),
+    friction (N))`` (``size`` as in :func:`.contract.hold_to_contract`); ``out`` (3, N, 3)
+    receives the forces, CoPs and free moments."""
     code = check_inputs(com, acc, pos, L, R)
     if code < 0:
         return code
     n_contacts = pos.shape[0]
+    mass, g, wf, wm, size = c[0], c[1], c[2], c[3], c[4]
+    hl, hw, mu = c[5:5 + n_contacts], c[5 + n_contacts:5 + 2 * n_contacts], c[5 + 2 * n_contacts:]
+    f, p, m = out[0], out[1], out[2]
     nrm = np.empty((n_contacts, 3))
     flat = frames(R, nrm)
     F, M = np.empty(3), np.empty(3)
@@ -76,8 +81,14 @@ def pseudo_inverse_sample(com, acc, pos, sup, L, R, mass, g, hl, hw, mu, wf, wm,
     status = OK
     if not admissible(pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p):
         status = INADMISSIBLE
-    for k in range(n_contacts):
-        for i in range(3):
-            if not (np.isfinite(f[k, i]) and np.isfinite(p[k, i]) and np.isfinite(m[k, i])):
-                return DECLINE
-    return hold_to_contract(status, mass * g, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
+    if not finite(out):
+        return DECLINE
+    return hold_to_contract(status, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
+
+
+@njit(cache=True)
+def pseudo_inverse_batch(com, acc, pos, sup, L, R, c, out, status) -> None:
+    """:func:`pseudo_inverse_sample` of every sample t of (T, ...) arrays (``out`` (T, 3,
+    N, 3)); ``status`` (T,) gets each sample's code (negative: left to the numpy path)."""
+    for t in range(com.shape[0]):
+        status[t] = pseudo_inverse_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t])
