@@ -12,6 +12,7 @@ nav:
   - Getting started:
       - Robots and generated gaits: robots.md
       - A gait lab's recordings: gait-lab.md
+      - Control loops, one split per tick: control-loops.md
   - Strategies: strategies.md
   - Metrics and judging rules: metrics.md
   - Runs and outputs: outputs.md
