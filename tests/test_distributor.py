@@ -6,7 +6,8 @@ import pytest
 import grfdist
 from grfdist import Distributor, DistributorError, GrfdistError, Problem
 
-ROBOT = dict(mass=60.0, half_length=0.1, half_width=0.05, friction=0.8)
+ROBOT = dict(mass=60.0, half_length=0.1, half_width=0.05, friction=0.8,
+             ankle_offset=[[0.01, 0.0, 0.05], [0.01, 0.0, 0.05]])
 BUILT_IN = ["pseudo_inverse", "zielinska_trojnacki", "kajita_ratio", "smooth_transition",
             "rocker_lever", "min_norm", "cop_in_foot", "min_friction"]
 
@@ -28,10 +29,10 @@ def _sample(rng, n=2, tilted=False, single=False):
     return com, acc, pos, support, rng.normal(0, 2, 3), rotation
 
 
-def _reference(strategy, com, acc, pos, support, angmom, rotation):
+def _reference(strategy, com, acc, pos, support, angmom, rotation, robot=ROBOT):
     problem = Problem.from_arrays(
         com=com[None], com_acc=acc[None], contact_positions=pos[None], support=support[None],
-        angmom_rate=angmom[None], contact_rotation=None if rotation is None else rotation[None], **ROBOT)
+        angmom_rate=angmom[None], contact_rotation=None if rotation is None else rotation[None], **robot)
     return strategy.solve(problem)
 
 
@@ -51,19 +52,38 @@ def test_a_step_is_the_strategy_on_a_one_sample_problem(name):
                 np.testing.assert_allclose(step.moments, ref.moments[0], rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("name", ["pseudo_inverse", "kajita_ratio"])
+def test_touching_soles_and_a_foot_that_carries_nothing(name):
+    dist = Distributor(name, n_contacts=2, **ROBOT)
+    com, acc, pos, support, angmom, _ = _sample(np.random.default_rng(8))
+    pos[1] = pos[0] + [0.05, 0.02, 0.0]  # overlapping soles: kajita_ratio is singular
+    far = pos.copy()
+    far[1] = pos[0] + [0.0, -2.0, 0.0]  # the ZMP beyond sole 0: sole 1 carries nothing
+    for args in ((com, acc, pos, support, angmom, None), (com, acc, far, support, np.zeros(3), None)):
+        step = dist.step(*args)
+        ref = _reference(dist.strategy, *args)
+        assert step.status == ref.status[0]
+        np.testing.assert_allclose(step.forces, ref.forces[0], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(step.cops, ref.cops[0], rtol=0, atol=1e-9)
+        np.testing.assert_allclose(step.moments, ref.moments[0], rtol=0, atol=1e-9)
+
+
 @pytest.mark.parametrize("name", ["pseudo_inverse", "min_norm"])
 def test_three_contacts_and_the_default_arguments(name):
     rng = np.random.default_rng(3)
-    dist = Distributor(name, n_contacts=3, **ROBOT)
+    robot = {**ROBOT, "ankle_offset": None}
+    dist = Distributor(name, n_contacts=3, **robot)
     com, acc, pos, support, _, _ = _sample(rng, 3)
     step = dist.step(com, acc, pos, support)
-    ref = _reference(dist.strategy, com, acc, pos, support, np.zeros(3), None)
+    ref = _reference(dist.strategy, com, acc, pos, support, np.zeros(3), None, robot)
     assert step.status == ref.status[0]
     np.testing.assert_allclose(step.forces, ref.forces[0], rtol=0, atol=1e-9)
     np.testing.assert_allclose(step.cops, ref.cops[0], rtol=0, atol=1e-9)
 
 
-def test_the_closed_form_kernel_is_compiled_and_the_parameters_reach_it():
+def test_the_closed_form_kernels_are_compiled_and_the_parameters_reach_them():
+    assert Distributor("kajita_ratio", n_contacts=2, **ROBOT).compiled
+    assert not Distributor("min_norm", n_contacts=2, **ROBOT).compiled
     dist = Distributor("pseudo_inverse", n_contacts=2, moment_weight=10.0, **ROBOT)
     assert dist.compiled and dist.strategy.moment_weight == 10.0
     args = _sample(np.random.default_rng(5))
@@ -124,10 +144,11 @@ def test_the_compiled_batched_kernel_gives_the_numpy_path_answers():
     from grfdist.demo_problems import random_double_support
     from grfdist.kernels import solve_batched
     problem = random_double_support(200, seed=4)
-    strategy = grfdist.get_strategy("pseudo_inverse")
-    forces, cops, moments, status = solve_batched(strategy, problem)
-    ref = strategy.solve(problem)
-    for got, want in ((forces, ref.forces), (cops, ref.cops), (moments, ref.moments)):
-        np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
-    np.testing.assert_array_equal(status, ref.status)
+    for name in ("pseudo_inverse", "kajita_ratio"):
+        strategy = grfdist.get_strategy(name)
+        forces, cops, moments, status = solve_batched(strategy, problem)
+        ref = strategy.solve(problem)
+        for got, want in ((forces, ref.forces), (cops, ref.cops), (moments, ref.moments)):
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+        np.testing.assert_array_equal(status, ref.status)
     assert solve_batched(grfdist.get_strategy("min_norm"), problem) is None

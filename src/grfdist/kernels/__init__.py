@@ -18,18 +18,28 @@ __all__ = ["compiled_strategies", "sample_kernel", "solve_batched"]
 
 def compiled_strategies() -> tuple[str, ...]:
     """Names of the strategies with a compiled per-sample kernel."""
-    return ("pseudo_inverse",)
+    return ("pseudo_inverse", "kajita_ratio")
 
 
-def _constants(strategy, problem, size: float) -> np.ndarray | None:
-    """The kernel's constants of ``strategy`` on the robot of ``problem``, or None when
-    the strategy has no kernel (its class must be the built-in one: a subclass may
-    change the rule)."""
+def _kernel(strategy, problem, size: float, batch: bool = False):
+    """``(kernel, constants)`` of ``strategy`` on the robot of ``problem`` (the
+    per-sample kernel, or the batched one), or None when the strategy has no kernel (its
+    class must be the built-in one: a subclass may change the rule)."""
+    from ..strategies.kajita_ratio import KajitaRatio
     from ..strategies.pseudo_inverse import PseudoInverse
-    if type(strategy) is not PseudoInverse:
+    sole = [problem.half_length, problem.half_width, problem.friction]
+    if type(strategy) is PseudoInverse:
+        from . import least_norm
+        head = [problem.mass, problem.gravity, strategy.force_weight, strategy.moment_weight, size]
+        kernel = least_norm.pseudo_inverse_batch if batch else least_norm.pseudo_inverse_sample
+    elif type(strategy) is KajitaRatio and problem.n_contacts == 2:
+        from . import kajita
+        head = [problem.mass, problem.gravity, strategy.min_separation, size]
+        sole.append(problem.ankle_offset.ravel())
+        kernel = kajita.kajita_batch if batch else kajita.kajita_sample
+    else:
         return None
-    return np.concatenate([[problem.mass, problem.gravity, strategy.force_weight, strategy.moment_weight,
-                            size], problem.half_length, problem.half_width, problem.friction])
+    return kernel, np.concatenate([np.asarray(head, dtype=float), *sole])
 
 
 def sample_kernel(strategy, template):
@@ -37,15 +47,14 @@ def sample_kernel(strategy, template):
     ``template``, compiled (or loaded from numba's cache) now: ``kernel(com, com_acc,
     positions, support, angmom_rate, contact_rotation, constants, out (3, N, 3)) ->
     code``; None when the strategy has no kernel."""
-    const = _constants(strategy, template, 0.0)
-    if const is None:
+    found = _kernel(strategy, template, 0.0)
+    if found is None:
         return None
-    from .least_norm import pseudo_inverse_sample
+    kernel, const = found
     n = template.n_contacts
-    pseudo_inverse_sample(np.zeros(3), np.zeros(3), np.zeros((n, 3)), np.ones(n, bool), np.zeros(3),
-                          np.ascontiguousarray(np.broadcast_to(np.eye(3), (n, 3, 3))), const,
-                          np.empty((3, n, 3)))  # compile
-    return pseudo_inverse_sample, const
+    kernel(np.zeros(3), np.zeros(3), np.zeros((n, 3)), np.ones(n, bool), np.zeros(3),
+           np.ascontiguousarray(np.broadcast_to(np.eye(3), (n, 3, 3))), const, np.empty((3, n, 3)))  # compile
+    return kernel, const
 
 
 def solve_batched(strategy, problem):
@@ -54,13 +63,13 @@ def solve_batched(strategy, problem):
     compiled loop; samples the kernel declines are solved by ``Strategy.solve`` on their
     own. None when the strategy has no kernel or the problem no CoM motion."""
     from ..equilibrium import trajectory_size
-    const = None if problem.com is None else _constants(strategy, problem, trajectory_size(problem))
-    if const is None:
+    found = None if problem.com is None else _kernel(strategy, problem, trajectory_size(problem), batch=True)
+    if found is None:
         return None
-    from .least_norm import pseudo_inverse_batch
+    kernel, const = found
     out = np.empty((problem.n_samples, 3) + problem.contact_positions.shape[1:])
     codes = np.empty(problem.n_samples, np.int64)
-    pseudo_inverse_batch(problem.com, problem.com_acc, problem.contact_positions, problem.support,
+    kernel(problem.com, problem.com_acc, problem.contact_positions, problem.support,
                          problem.angmom_rate, problem.contact_rotation, const, out, codes)
     forces, cops, moments = out[:, 0], out[:, 1], out[:, 2]
     left = np.flatnonzero(codes < 0)

@@ -17,7 +17,7 @@ from numba import njit
 #: return codes of a kernel below zero: -1 .. -6 a non-finite argument (in the order of
 #: Distributor.step), DECLINE a sample the kernel leaves to the generic path
 DECLINE = -100
-OK, INADMISSIBLE, UNBALANCED = 0, 1, 6
+OK, INADMISSIBLE, SINGULAR, FALLBACK, UNBALANCED = 0, 1, 2, 4, 6  # grfdist.Status codes
 ROTATION_TOLERANCE = 1e-6
 HORIZONTAL_TOLERANCE = 1e-9
 

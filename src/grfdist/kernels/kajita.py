@@ -1,0 +1,199 @@
+"""Compiled per-sample ``kajita_ratio`` (:mod:`grfdist.strategies.kajita_ratio`): the
+closest points of the two soles, the ratio, the ankle wrenches written as CoPs,
+``mark_inadmissible``, the least-norm substitute of double support on a tilted sole and
+the contract of :meth:`grfdist.Strategy.solve`, on one sample's arrays."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .contract import (DECLINE, FALLBACK, HORIZONTAL_TOLERANCE, INADMISSIBLE, OK, SINGULAR, admissible,
+                       check_inputs, cop_from_centre, demand, finite, frames, hold_to_contract)
+from .least_norm import least_norm
+
+_SIGNS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
+
+
+@njit(cache=True)
+def _corners(pos, R, hl, hw, k):
+    """(4, 2) horizontal corners of sole k (:func:`grfdist.sole.sole_corners`)."""
+    out = np.empty((4, 2))
+    for v in range(4):
+        u, w = _SIGNS[v, 0] * hl[k], _SIGNS[v, 1] * hw[k]
+        out[v, 0] = pos[k, 0] + (u * R[k, 0, 0] + w * R[k, 0, 1])
+        out[v, 1] = pos[k, 1] + (u * R[k, 1, 0] + w * R[k, 1, 1])
+    return out
+
+
+@njit(cache=True)
+def _nearest(vertices, poly, best, pa, pb, vertex_first):
+    """Vertex-edge pairs of :func:`grfdist.strategies.kajita_ratio.closest_points`, in
+    its order; updates ``best`` [0] (squared distance) and the points."""
+    for v in range(4):
+        for e in range(4):
+            e1 = (e + 1) % 4
+            ex, ey = poly[e1, 0] - poly[e, 0], poly[e1, 1] - poly[e, 1]
+            rx, ry = vertices[v, 0] - poly[e, 0], vertices[v, 1] - poly[e, 1]
+            length2 = ex * ex + ey * ey
+            u = min(max((rx * ex + ry * ey) / (length2 if length2 > 0 else 1.0), 0.0), 1.0)
+            fx, fy = poly[e, 0] + u * ex, poly[e, 1] + u * ey
+            gx, gy = vertices[v, 0] - fx, vertices[v, 1] - fy
+            d2 = gx * gx + gy * gy
+            if d2 < best[0]:
+                best[0] = d2
+                if vertex_first:
+                    pa[0], pa[1], pb[0], pb[1] = vertices[v, 0], vertices[v, 1], fx, fy
+                else:
+                    pa[0], pa[1], pb[0], pb[1] = fx, fy, vertices[v, 0], vertices[v, 1]
+
+
+@njit(cache=True)
+def _overlapping(a, b) -> bool:
+    """Separating-axis test of two convex quadrilaterals."""
+    for poly in (a, b):
+        for e in range(4):
+            e1 = (e + 1) % 4
+            nx, ny = -(poly[e1, 1] - poly[e, 1]), poly[e1, 0] - poly[e, 0]
+            amin = bmin = np.inf
+            amax = bmax = -np.inf
+            for v in range(4):
+                pa = nx * a[v, 0] + ny * a[v, 1]
+                pb = nx * b[v, 0] + ny * b[v, 1]
+                amin, amax = min(amin, pa), max(amax, pa)
+                bmin, bmax = min(bmin, pb), max(bmax, pb)
+            if amin > bmax or bmin > amax:
+                return False
+    return True
+
+
+@njit(cache=True)
+def _share(a1x, a1y, a2x, a2y, px, py) -> float:
+    """:func:`grfdist.strategies.closed_form.segment_share` of one point."""
+    ux, uy = a1x - a2x, a1y - a2y
+    length2 = ux * ux + uy * uy
+    if not length2 > 0:
+        return 0.5
+    return min(max(((px - a2x) * ux + (py - a2y) * uy) / length2, 0.0), 1.0)
+
+
+@njit(cache=True)
+def _alpha(F, M, pos, R, hl, hw, min_sep):
+    """``(alpha, touching)`` of a double-support sample."""
+    a, b = _corners(pos, R, hl, hw, 0), _corners(pos, R, hl, hw, 1)
+    best, c0, c1 = np.array([np.inf]), np.empty(2), np.empty(2)
+    _nearest(a, b, best, c0, c1, True)
+    _nearest(b, a, best, c0, c1, False)
+    distance = 0.0 if _overlapping(a, b) else math.sqrt(best[0])
+    z = (pos[0, 2] + pos[1, 2]) / 2.0
+    zx, zy = (z * F[0] - M[1]) / F[2], (M[0] + z * F[1]) / F[2]
+    if distance < min_sep:
+        return _share(pos[1, 0], pos[1, 1], pos[0, 0], pos[0, 1], zx, zy), True
+    return _share(c1[0], c1[1], c0[0], c0[1], zx, zy), False
+
+
+@njit(cache=True)
+def _ankle_split(F, M, pos, R, nrm, flat, sup, shares, offset, f, p, m) -> bool:
+    """Forces ``s_k F``, ankle moments ``s_k tau_0`` written as CoPs and free moments
+    (:func:`grfdist.strategies.closed_form.cops_from_ankle_wrenches`); True where a
+    supporting contact keeps an in-plane free moment (status ``singular``)."""
+    n = pos.shape[0]
+    ankle = np.empty((n, 3))
+    for k in range(n):
+        for i in range(3):
+            f[k, i] = shares[k] * F[i]
+        ox, oy, oz = offset[k, 0], offset[k, 1], offset[k, 2]
+        if flat:
+            c, s = R[k, 0, 0], R[k, 1, 0]
+            ankle[k, 0], ankle[k, 1], ankle[k, 2] = pos[k, 0] + (c * ox - s * oy), pos[k, 1] + (s * ox + c * oy), \
+                pos[k, 2] + oz
+        else:
+            for i in range(3):
+                ankle[k, i] = pos[k, i] + (R[k, i, 0] * ox + R[k, i, 1] * oy + R[k, i, 2] * oz)
+    t0 = np.empty(3)
+    for i in range(3):
+        t0[i] = 0.0
+    for k in range(n):
+        t0[0] += ankle[k, 1] * f[k, 2] - ankle[k, 2] * f[k, 1]
+        t0[1] += ankle[k, 2] * f[k, 0] - ankle[k, 0] * f[k, 2]
+        t0[2] += ankle[k, 0] * f[k, 1] - ankle[k, 1] * f[k, 0]
+    centre = np.zeros((n, 3))
+    for k in range(n):
+        if not sup[k]:
+            for i in range(3):
+                f[k, i] = 0.0
+            continue
+        lx, ly, lz = ankle[k, 0] - pos[k, 0], ankle[k, 1] - pos[k, 1], ankle[k, 2] - pos[k, 2]
+        centre[k, 0] = shares[k] * (M[0] - t0[0]) + (ly * f[k, 2] - lz * f[k, 1])
+        centre[k, 1] = shares[k] * (M[1] - t0[1]) + (lz * f[k, 0] - lx * f[k, 2])
+        centre[k, 2] = shares[k] * (M[2] - t0[2]) + (lx * f[k, 1] - ly * f[k, 0])
+    threshold = 1e-9 * F[2]
+    cop_from_centre(pos, f, centre, threshold, nrm, flat, p, m)
+    for k in range(n):
+        if not sup[k]:
+            continue
+        if flat:
+            if m[k, 0] != 0 or m[k, 1] != 0:
+                return True
+            continue
+        fn = f[k, 0] * nrm[k, 0] + f[k, 1] * nrm[k, 1] + f[k, 2] * nrm[k, 2]
+        cn = centre[k, 0] * nrm[k, 0] + centre[k, 1] * nrm[k, 1] + centre[k, 2] * nrm[k, 2]
+        if fn <= threshold:
+            for i in range(3):
+                if centre[k, i] - cn * nrm[k, i] != 0:
+                    return True
+    return False
+
+
+@njit(cache=True)
+def kajita_sample(com, acc, pos, sup, L, R, c, out) -> int:
+    """Status of a two-contact sample, or a negative code (:mod:`.contract`). ``c``: the
+    constants ``(mass, gravity, min_separation, size, half_length (2), half_width (2),
+    friction (2), ankle_offset (2 x 3))``; ``out`` (3, 2, 3): forces, CoPs, free moments."""
+    code = check_inputs(com, acc, pos, L, R)
+    if code < 0:
+        return code
+    mass, g, min_sep, size = c[0], c[1], c[2], c[3]
+    hl, hw, mu, offset = c[4:6], c[6:8], c[8:10], c[10:16].reshape((2, 3))
+    f, p, m = out[0], out[1], out[2]
+    nrm = np.empty((2, 3))
+    flat = frames(R, nrm)
+    F, M = np.empty(3), np.empty(3)
+    demand(mass, g, com, acc, L, F, M)
+    if flat < 0 or not F[2] > 0 or not sup.any():
+        return DECLINE
+    status = OK
+    tilted_support = False
+    for k in range(2):
+        if sup[k] and max(abs(R[k, 0, 2]), abs(R[k, 1, 2])) > HORIZONTAL_TOLERANCE:
+            tilted_support = True
+    if sup[0] and sup[1] and tilted_support:  # outside the rule: the least-norm substitute
+        tau = np.empty((2, 3))
+        least_norm(F, M, pos, sup, 1.0, 100.0, f, tau)
+        cop_from_centre(pos, f, tau, 1e-9, nrm, False, p, m)
+        status = FALLBACK
+    else:
+        shares = np.empty(2)
+        for k in range(2):
+            shares[k] = 1.0 if sup[k] else 0.0
+        if sup[0] and sup[1]:
+            alpha, touching = _alpha(F, M, pos, R, hl, hw, min_sep)
+            shares[0], shares[1] = 1.0 - alpha, alpha
+            if touching:
+                status = SINGULAR
+        if _ankle_split(F, M, pos, R, nrm, flat == 1, sup, shares, offset, f, p, m):
+            status = SINGULAR
+        if status == OK and not admissible(pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p):
+            status = INADMISSIBLE
+    if not finite(out):
+        return DECLINE
+    return hold_to_contract(status, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
+
+
+@njit(cache=True)
+def kajita_batch(com, acc, pos, sup, L, R, c, out, status) -> None:
+    """:func:`kajita_sample` of every sample t of (T, ...) arrays."""
+    for t in range(com.shape[0]):
+        status[t] = kajita_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t])
