@@ -52,9 +52,14 @@ def test_a_step_is_the_strategy_on_a_one_sample_problem(name):
                 np.testing.assert_allclose(step.moments, ref.moments[0], rtol=0, atol=1e-9)
 
 
-@pytest.mark.parametrize("name", ["pseudo_inverse", "kajita_ratio"])
-def test_touching_soles_and_a_foot_that_carries_nothing(name):
-    dist = Distributor(name, n_contacts=2, **ROBOT)
+COMPILED = [("pseudo_inverse", {}), ("kajita_ratio", {}), ("zielinska_trojnacki", {}),
+            ("zielinska_trojnacki", {"yaw_moment": True})]
+
+
+@pytest.mark.parametrize("name, params", COMPILED)
+def test_touching_soles_and_a_foot_that_carries_nothing(name, params):
+    dist = Distributor(name, n_contacts=2, **ROBOT, **params)
+    assert dist.compiled
     com, acc, pos, support, angmom, _ = _sample(np.random.default_rng(8))
     pos[1] = pos[0] + [0.05, 0.02, 0.0]  # overlapping soles: kajita_ratio is singular
     far = pos.copy()
@@ -81,8 +86,21 @@ def test_three_contacts_and_the_default_arguments(name):
     np.testing.assert_allclose(step.cops, ref.cops[0], rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize("name, params", COMPILED)
+def test_random_samples_through_the_kernels_with_their_parameters(name, params):
+    rng = np.random.default_rng(11)
+    dist = Distributor(name, n_contacts=2, **ROBOT, **params)
+    for tilted in (False, True):
+        for single in (False, True):
+            args = _sample(rng, 2, tilted, single)
+            step = dist.step(*args)
+            ref = _reference(dist.strategy, *args)
+            assert step.status == ref.status[0]
+            for got, want in zip(step[:3], (ref.forces[0], ref.cops[0], ref.moments[0])):
+                np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
+
+
 def test_the_closed_form_kernels_are_compiled_and_the_parameters_reach_them():
-    assert Distributor("kajita_ratio", n_contacts=2, **ROBOT).compiled
     assert not Distributor("min_norm", n_contacts=2, **ROBOT).compiled
     dist = Distributor("pseudo_inverse", n_contacts=2, moment_weight=10.0, **ROBOT)
     assert dist.compiled and dist.strategy.moment_weight == 10.0
@@ -144,8 +162,8 @@ def test_the_compiled_batched_kernel_gives_the_numpy_path_answers():
     from grfdist.demo_problems import random_double_support
     from grfdist.kernels import solve_batched
     problem = random_double_support(200, seed=4)
-    for name in ("pseudo_inverse", "kajita_ratio"):
-        strategy = grfdist.get_strategy(name)
+    for name, params in COMPILED:
+        strategy = grfdist.get_strategy(name, **params)
         forces, cops, moments, status = solve_batched(strategy, problem)
         ref = strategy.solve(problem)
         for got, want in ((forces, ref.forces), (cops, ref.cops), (moments, ref.moments)):

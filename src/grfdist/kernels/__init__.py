@@ -18,7 +18,7 @@ __all__ = ["compiled_strategies", "sample_kernel", "solve_batched"]
 
 def compiled_strategies() -> tuple[str, ...]:
     """Names of the strategies with a compiled per-sample kernel."""
-    return ("pseudo_inverse", "kajita_ratio")
+    return ("pseudo_inverse", "kajita_ratio", "zielinska_trojnacki")
 
 
 def _kernel(strategy, problem, size: float, batch: bool = False):
@@ -27,6 +27,7 @@ def _kernel(strategy, problem, size: float, batch: bool = False):
     class must be the built-in one: a subclass may change the rule)."""
     from ..strategies.kajita_ratio import KajitaRatio
     from ..strategies.pseudo_inverse import PseudoInverse
+    from ..strategies.zielinska_trojnacki import ZielinskaTrojnacki
     sole = [problem.half_length, problem.half_width, problem.friction]
     if type(strategy) is PseudoInverse:
         from . import least_norm
@@ -37,6 +38,12 @@ def _kernel(strategy, problem, size: float, batch: bool = False):
         head = [problem.mass, problem.gravity, strategy.min_separation, size]
         sole.append(problem.ankle_offset.ravel())
         kernel = kajita.kajita_batch if batch else kajita.kajita_sample
+    elif type(strategy) is ZielinskaTrojnacki and problem.n_contacts == 2:
+        from . import zielinska
+        head = [problem.mass, problem.gravity, float(strategy.yaw_moment), strategy.min_lateral_separation,
+                strategy.min_share, size]
+        sole.append(problem.ankle_offset.ravel())
+        kernel = zielinska.zielinska_batch if batch else zielinska.zielinska_sample
     else:
         return None
     return kernel, np.concatenate([np.asarray(head, dtype=float), *sole])

@@ -70,7 +70,7 @@ def _overlapping(a, b) -> bool:
 
 
 @njit(cache=True)
-def _share(a1x, a1y, a2x, a2y, px, py) -> float:
+def segment_share(a1x, a1y, a2x, a2y, px, py) -> float:
     """:func:`grfdist.strategies.closed_form.segment_share` of one point."""
     ux, uy = a1x - a2x, a1y - a2y
     length2 = ux * ux + uy * uy
@@ -90,20 +90,16 @@ def _alpha(F, M, pos, R, hl, hw, min_sep):
     z = (pos[0, 2] + pos[1, 2]) / 2.0
     zx, zy = (z * F[0] - M[1]) / F[2], (M[0] + z * F[1]) / F[2]
     if distance < min_sep:
-        return _share(pos[1, 0], pos[1, 1], pos[0, 0], pos[0, 1], zx, zy), True
-    return _share(c1[0], c1[1], c0[0], c0[1], zx, zy), False
+        return segment_share(pos[1, 0], pos[1, 1], pos[0, 0], pos[0, 1], zx, zy), True
+    return segment_share(c1[0], c1[1], c0[0], c0[1], zx, zy), False
 
 
 @njit(cache=True)
-def _ankle_split(F, M, pos, R, nrm, flat, sup, shares, offset, f, p, m) -> bool:
-    """Forces ``s_k F``, ankle moments ``s_k tau_0`` written as CoPs and free moments
-    (:func:`grfdist.strategies.closed_form.cops_from_ankle_wrenches`); True where a
-    supporting contact keeps an in-plane free moment (status ``singular``)."""
+def ankle_points(pos, R, flat, offset):
+    """(N, 3) ankle points ``o_k + R_k offset_k`` (:attr:`grfdist.Problem.ankle_points`)."""
     n = pos.shape[0]
     ankle = np.empty((n, 3))
     for k in range(n):
-        for i in range(3):
-            f[k, i] = shares[k] * F[i]
         ox, oy, oz = offset[k, 0], offset[k, 1], offset[k, 2]
         if flat:
             c, s = R[k, 0, 0], R[k, 1, 0]
@@ -112,6 +108,19 @@ def _ankle_split(F, M, pos, R, nrm, flat, sup, shares, offset, f, p, m) -> bool:
         else:
             for i in range(3):
                 ankle[k, i] = pos[k, i] + (R[k, i, 0] * ox + R[k, i, 1] * oy + R[k, i, 2] * oz)
+    return ankle
+
+
+@njit(cache=True)
+def _ankle_split(F, M, pos, R, nrm, flat, sup, shares, offset, f, p, m) -> bool:
+    """Forces ``s_k F``, ankle moments ``s_k tau_0`` written as CoPs and free moments
+    (:func:`grfdist.strategies.closed_form.cops_from_ankle_wrenches`); True where a
+    supporting contact keeps an in-plane free moment (status ``singular``)."""
+    n = pos.shape[0]
+    ankle = ankle_points(pos, R, flat, offset)
+    for k in range(n):
+        for i in range(3):
+            f[k, i] = shares[k] * F[i]
     t0 = np.empty(3)
     for i in range(3):
         t0[i] = 0.0
