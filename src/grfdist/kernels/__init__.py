@@ -18,14 +18,16 @@ __all__ = ["compiled_strategies", "sample_kernel", "solve_batched"]
 
 def compiled_strategies() -> tuple[str, ...]:
     """Names of the strategies with a compiled per-sample kernel."""
-    return ("pseudo_inverse", "kajita_ratio", "zielinska_trojnacki")
+    return ("pseudo_inverse", "kajita_ratio", "zielinska_trojnacki", "min_norm")
 
 
 def _kernel(strategy, problem, size: float, batch: bool = False):
     """``(kernel, constants)`` of ``strategy`` on the robot of ``problem`` (the
     per-sample kernel, or the batched one), or None when the strategy has no kernel (its
     class must be the built-in one: a subclass may change the rule)."""
+    from ..qp import DEFAULT_SOLVER
     from ..strategies.kajita_ratio import KajitaRatio
+    from ..strategies.min_norm import MinNorm
     from ..strategies.pseudo_inverse import PseudoInverse
     from ..strategies.zielinska_trojnacki import ZielinskaTrojnacki
     sole = [problem.half_length, problem.half_width, problem.friction]
@@ -33,6 +35,11 @@ def _kernel(strategy, problem, size: float, batch: bool = False):
         from . import least_norm
         head = [problem.mass, problem.gravity, strategy.force_weight, strategy.moment_weight, size]
         kernel = least_norm.pseudo_inverse_batch if batch else least_norm.pseudo_inverse_sample
+    elif type(strategy) is MinNorm and strategy.solver == DEFAULT_SOLVER:
+        from . import least_norm
+        head = [problem.mass, problem.gravity, strategy.force_weight, strategy.moment_weight, size,
+                strategy.min_normal_force]
+        kernel = least_norm.min_norm_batch if batch else least_norm.min_norm_sample
     elif type(strategy) is KajitaRatio and problem.n_contacts == 2:
         from . import kajita
         head = [problem.mass, problem.gravity, strategy.min_separation, size]

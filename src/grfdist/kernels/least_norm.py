@@ -1,8 +1,12 @@
 """Compiled per-sample ``pseudo_inverse``: the weighted minimum-norm split of
 :func:`grfdist.least_norm.least_norm_wrenches`, its CoPs, ``mark_inadmissible`` and the
-contract of :meth:`grfdist.Strategy.solve`, on one sample's arrays."""
+contract of :meth:`grfdist.Strategy.solve`, on one sample's arrays; and ``min_norm`` on
+the samples where that split lies inside the contact wrench cone (no inequality active:
+the QP's optimum), the others being left to its active-set path."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numba import njit
@@ -92,3 +96,66 @@ def pseudo_inverse_batch(com, acc, pos, sup, L, R, c, out, status) -> None:
     N, 3)); ``status`` (T,) gets each sample's code (negative: left to the numpy path)."""
     for t in range(com.shape[0]):
         status[t] = pseudo_inverse_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t])
+
+
+@njit(cache=True)
+def _inside_cone(f, tau, R, sup, mu, hl, hw, min_normal, margin) -> bool:
+    """Whether every supporting contact's sole-frame centre wrench meets the 16 rows of
+    :func:`grfdist.wrench_cone.sole_wrench_cone` (inner pyramid ``mu / sqrt(2)``) and
+    ``f_z >= min_normal`` with ``margin`` [N] to spare."""
+    for k in range(f.shape[0]):
+        if not sup[k]:
+            continue
+        w = np.empty(6)
+        for i in range(3):
+            w[i] = R[k, 0, i] * f[k, 0] + R[k, 1, i] * f[k, 1] + R[k, 2, i] * f[k, 2]
+            w[3 + i] = R[k, 0, i] * tau[k, 0] + R[k, 1, i] * tau[k, 1] + R[k, 2, i] * tau[k, 2]
+        m, x, y = mu[k] / math.sqrt(2.0), hl[k], hw[k]
+        worst = max(abs(w[0]) - m * w[2], abs(w[1]) - m * w[2], abs(w[3]) - y * w[2], abs(w[4]) - x * w[2],
+                    min_normal - w[2])
+        for side in (-1.0, 1.0):
+            for s1 in (1.0, -1.0):
+                for s2 in (1.0, -1.0):
+                    row = (s1 * y * w[0] + s2 * x * w[1] + s1 * side * m * w[3] + s2 * side * m * w[4]
+                           - m * (x + y) * w[2] + side * w[5])
+                    worst = max(worst, row)
+        if worst > -margin:
+            return False
+    return True
+
+
+@njit(cache=True)
+def min_norm_sample(com, acc, pos, sup, L, R, c, out) -> int:
+    """``min_norm`` where no inequality is active: the least-norm split when it lies
+    inside every contact's wrench cone with a margin (then it is the QP's unique optimum,
+    status ``ok``); DECLINE otherwise (the active-set path). ``c``: ``(mass, gravity,
+    force_weight, moment_weight, size, min_normal_force, half_length (N), half_width (N),
+    friction (N))``."""
+    code = check_inputs(com, acc, pos, L, R)
+    if code < 0:
+        return code
+    n_contacts = pos.shape[0]
+    mass, g, wf, wm, size, min_normal = c[0], c[1], c[2], c[3], c[4], c[5]
+    hl, hw, mu = c[6:6 + n_contacts], c[6 + n_contacts:6 + 2 * n_contacts], c[6 + 2 * n_contacts:]
+    f, p, m = out[0], out[1], out[2]
+    nrm = np.empty((n_contacts, 3))
+    flat = frames(R, nrm)
+    F, M = np.empty(3), np.empty(3)
+    demand(mass, g, com, acc, L, F, M)
+    if flat < 0 or not F[2] > 0 or not sup.any():
+        return DECLINE
+    tau = np.empty((n_contacts, 3))
+    least_norm(F, M, pos, sup, wf, wm, f, tau)
+    if not _inside_cone(f, tau, R, sup, mu, hl, hw, min_normal, 1e-9 * F[2]):
+        return DECLINE
+    cop_from_centre(pos, f, tau, 1e-9, nrm, flat == 1, p, m)
+    if not finite(out):
+        return DECLINE
+    return hold_to_contract(OK, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
+
+
+@njit(cache=True)
+def min_norm_batch(com, acc, pos, sup, L, R, c, out, status) -> None:
+    """:func:`min_norm_sample` of every sample t of (T, ...) arrays."""
+    for t in range(com.shape[0]):
+        status[t] = min_norm_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t])
