@@ -87,7 +87,10 @@ def frames(R, nrm) -> int:
                 g = R[k, 0, i] * R[k, 0, j] + R[k, 1, i] * R[k, 1, j] + R[k, 2, i] * R[k, 2, j]
                 if abs(g - (1.0 if i == j else 0.0)) > ROTATION_TOLERANCE:
                     return DECLINE
-        if abs(np.linalg.det(R[k]) - 1.0) > ROTATION_TOLERANCE:
+        det = (R[k, 0, 0] * (R[k, 1, 1] * R[k, 2, 2] - R[k, 1, 2] * R[k, 2, 1])
+               - R[k, 0, 1] * (R[k, 1, 0] * R[k, 2, 2] - R[k, 1, 2] * R[k, 2, 0])
+               + R[k, 0, 2] * (R[k, 1, 0] * R[k, 2, 1] - R[k, 1, 1] * R[k, 2, 0]))
+        if abs(det - 1.0) > ROTATION_TOLERANCE:
             return DECLINE
         for i in range(3):
             nrm[k, i] = R[k, i, 2]
