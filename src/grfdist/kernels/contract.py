@@ -24,7 +24,7 @@ HORIZONTAL_TOLERANCE = 1e-9
 
 @njit(cache=True)
 def finite(a) -> bool:
-    for x in a.ravel():
+    for x in a.flat:
         if not math.isfinite(x):
             return False
     return True
