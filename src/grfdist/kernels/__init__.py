@@ -36,10 +36,10 @@ def _kernel(strategy, problem, size: float, batch: bool = False):
         head = [problem.mass, problem.gravity, strategy.force_weight, strategy.moment_weight, size]
         kernel = least_norm.pseudo_inverse_batch if batch else least_norm.pseudo_inverse_sample
     elif type(strategy) is MinNorm and strategy.solver == DEFAULT_SOLVER:
-        from . import least_norm
+        from . import active_set
         head = [problem.mass, problem.gravity, strategy.force_weight, strategy.moment_weight, size,
                 strategy.min_normal_force]
-        kernel = least_norm.min_norm_batch if batch else least_norm.min_norm_sample
+        kernel = active_set.min_norm_active_batch if batch else active_set.min_norm_active_sample
     elif type(strategy) is KajitaRatio and problem.n_contacts == 2:
         from . import kajita
         head = [problem.mass, problem.gravity, strategy.min_separation, size]

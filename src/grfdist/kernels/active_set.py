@@ -1,0 +1,219 @@
+"""Compiled per-sample ``min_norm`` with active inequalities: a small dense active-set
+solve of the 6 n-variable QP of one sample (diagonal weights, equilibrium rows, the
+16-row cone of each sole and its minimum normal force, :mod:`grfdist.wrench_cone`).
+
+For an active set W the optimum of ``1/2 x^T P x`` under ``A x = b`` and the rows of W
+held at equality is ``x = P^-1 K^T nu`` with ``(K P^-1 K^T) nu = (b, h_W)``, ``K = (A; G_W)``.
+Rows are dropped while a multiplier of W has the wrong sign and the most violated row is
+added otherwise. An answer is accepted only where the KKT conditions hold (every row met
+to ``1e-9 F_z``, every multiplier of W of the right sign): with P positive definite that
+is the unique optimum, the answer of the batched path. Anything else (no convergence, a
+singular system, an infeasible sample) declines the sample to the generic path.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .contract import DECLINE, OK, check_inputs, cop_from_centre, demand, finite, frames, hold_to_contract
+from .least_norm import min_norm_sample
+
+MAX_ITERATIONS = 40
+
+
+@njit(cache=True)
+def _rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index) -> int:
+    """World-frame rows of the supporting contacts (their indices into ``index``):
+    ``G x <= h`` (17 per contact) and ``A x = b`` (equilibrium about the origin); returns
+    the number of supporting contacts."""
+    ns = 0
+    for k in range(pos.shape[0]):
+        if sup[k]:
+            index[ns] = k
+            ns += 1
+    G[:, :] = 0.0
+    h[:] = 0.0
+    A[:, :] = 0.0
+    U = np.zeros((17, 6))
+    for j in range(ns):
+        k = index[j]
+        m, x, y = mu[k] / math.sqrt(2.0), hl[k], hw[k]
+        U[:, :] = 0.0
+        for row, axis, sign in ((0, 0, 1.0), (1, 0, -1.0), (2, 1, 1.0), (3, 1, -1.0)):
+            U[row, axis], U[row, 2] = sign, -m
+        for row, axis, sign, size in ((4, 3, 1.0, y), (5, 3, -1.0, y), (6, 4, 1.0, x), (7, 4, -1.0, x)):
+            U[row, axis], U[row, 2] = sign, -size
+        row = 8
+        for side in (-1.0, 1.0):
+            for s1 in (1.0, -1.0):
+                for s2 in (1.0, -1.0):
+                    U[row, 0], U[row, 1], U[row, 2] = s1 * y, s2 * x, -m * (x + y)
+                    U[row, 3], U[row, 4], U[row, 5] = s1 * side * m, s2 * side * m, side
+                    row += 1
+        U[16, 2] = -1.0
+        h[17 * j + 16] = -min_normal
+        for r in range(17):  # world rows: U (R^T f, R^T tau)
+            for i in range(3):
+                gf = gt = 0.0
+                for a in range(3):
+                    gf += U[r, a] * R[k, i, a]
+                    gt += U[r, 3 + a] * R[k, i, a]
+                G[17 * j + r, 6 * j + i] = gf
+                G[17 * j + r, 6 * j + 3 + i] = gt
+        o = pos[k]
+        for i in range(3):
+            A[i, 6 * j + i] = 1.0
+            A[3 + i, 6 * j + 3 + i] = 1.0
+        # moment rows: o x f
+        A[3, 6 * j + 1], A[3, 6 * j + 2] = -o[2], o[1]
+        A[4, 6 * j + 0], A[4, 6 * j + 2] = o[2], -o[0]
+        A[5, 6 * j + 0], A[5, 6 * j + 1] = -o[1], o[0]
+    for i in range(3):
+        b[i], b[3 + i] = F[i], M[i]
+    return ns
+
+
+@njit(cache=True)
+def _solve(S, r) -> bool:
+    """``S^-1 r`` into ``r`` by LU with partial pivoting (S overwritten); False when a
+    pivot is negligible (a dependent active set)."""
+    n = r.shape[0]
+    scale = 0.0
+    for i in range(n):
+        scale = max(scale, abs(S[i, i]))
+    for j in range(n):
+        piv = j
+        for i in range(j + 1, n):
+            if abs(S[i, j]) > abs(S[piv, j]):
+                piv = i
+        if not abs(S[piv, j]) > 1e-12 * scale:
+            return False
+        if piv != j:
+            for col in range(n):
+                S[j, col], S[piv, col] = S[piv, col], S[j, col]
+            r[j], r[piv] = r[piv], r[j]
+        for i in range(j + 1, n):
+            factor = S[i, j] / S[j, j]
+            for col in range(j, n):
+                S[i, col] -= factor * S[j, col]
+            r[i] -= factor * r[j]
+    for j in range(n - 1, -1, -1):
+        for col in range(j + 1, n):
+            r[j] -= S[j, col] * r[col]
+        r[j] /= S[j, j]
+    return True
+
+
+@njit(cache=True)
+def _kkt(A, b, G, h, p_inv, active, n_active, nv, x, nu) -> bool:
+    """Optimum ``x`` and multipliers ``nu`` (6 + n_active) of the active set."""
+    e = 6 + n_active
+    K = np.empty((e, nv))
+    r = np.empty(e)
+    for i in range(6):
+        K[i, :nv] = A[i, :nv]
+        r[i] = b[i]
+    for a in range(n_active):
+        K[6 + a, :nv] = G[active[a], :nv]
+        r[6 + a] = h[active[a]]
+    S = np.empty((e, e))
+    for i in range(e):
+        for j in range(e):
+            acc = 0.0
+            for v in range(nv):
+                acc += K[i, v] * p_inv[v] * K[j, v]
+            S[i, j] = acc
+    if not _solve(S, r):
+        return False
+    for v in range(nv):
+        acc = 0.0
+        for i in range(e):
+            acc += K[i, v] * r[i]
+        x[v] = p_inv[v] * acc
+    nu[:e] = r
+    return True
+
+
+@njit(cache=True)
+def _active_set(A, b, G, h, p_inv, nv, n_rows, x, tol) -> bool:
+    """The QP's optimum into ``x``; False where it is not reached (see the module)."""
+    active = np.empty(n_rows, np.int64)
+    nu = np.empty(6 + n_rows)
+    n_active = 0
+    for _ in range(MAX_ITERATIONS):
+        if n_active > nv - 6 or not _kkt(A, b, G, h, p_inv, active, n_active, nv, x, nu):
+            return False
+        worst, drop = 0.0, -1
+        for a in range(n_active):  # nu of an active row is minus its (non-negative) multiplier
+            if nu[6 + a] > worst:
+                worst, drop = nu[6 + a], a
+        if drop >= 0 and worst > 1e-12 * (1.0 + np.abs(nu[:6 + n_active]).max()):
+            active[drop] = active[n_active - 1]
+            n_active -= 1
+            continue
+        violation, add = tol, -1
+        for row in range(n_rows):
+            g = -h[row]
+            for v in range(nv):
+                g += G[row, v] * x[v]
+            if g > violation:
+                violation, add = g, row
+        if add < 0:
+            return True
+        for a in range(n_active):
+            if active[a] == add:
+                return False
+        active[n_active] = add
+        n_active += 1
+    return False
+
+
+@njit(cache=True)
+def min_norm_active_sample(com, acc, pos, sup, L, R, c, out) -> int:
+    """``min_norm`` of one sample: the closed form where no inequality is active
+    (:func:`.least_norm.min_norm_sample`), else the active-set solve above; constants as
+    there."""
+    code = min_norm_sample(com, acc, pos, sup, L, R, c, out)
+    if code != DECLINE or check_inputs(com, acc, pos, L, R) < 0:
+        return code
+    n = pos.shape[0]
+    mass, g, wf, wm, size, min_normal = c[0], c[1], c[2], c[3], c[4], c[5]
+    hl, hw, mu = c[6:6 + n], c[6 + n:6 + 2 * n], c[6 + 2 * n:]
+    nrm = np.empty((n, 3))
+    flat = frames(R, nrm)
+    F, M = np.empty(3), np.empty(3)
+    demand(mass, g, com, acc, L, F, M)
+    if flat < 0 or not F[2] > 0 or not sup.any():
+        return DECLINE
+    G, h = np.empty((17 * n, 6 * n)), np.empty(17 * n)
+    A, b = np.empty((6, 6 * n)), np.empty(6)
+    index = np.empty(n, np.int64)
+    ns = _rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index)
+    nv = 6 * ns
+    p_inv = np.empty(nv)
+    for v in range(nv):
+        p_inv[v] = 1.0 / wf if v % 6 < 3 else 1.0 / wm
+    x = np.empty(nv)
+    if not _active_set(A, b, G, h, p_inv, nv, 17 * ns, x, 1e-9 * F[2]):
+        return DECLINE
+    f, p, m = out[0], out[1], out[2]
+    tau = np.zeros((n, 3))
+    f[:, :] = 0.0
+    for j in range(ns):
+        for i in range(3):
+            f[index[j], i] = x[6 * j + i]
+            tau[index[j], i] = x[6 * j + 3 + i]
+    cop_from_centre(pos, f, tau, 1e-9, nrm, flat == 1, p, m)
+    if not finite(out):
+        return DECLINE
+    return hold_to_contract(OK, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
+
+
+@njit(cache=True)
+def min_norm_active_batch(com, acc, pos, sup, L, R, c, out, status) -> None:
+    """:func:`min_norm_active_sample` of every sample t of (T, ...) arrays."""
+    for t in range(com.shape[0]):
+        status[t] = min_norm_active_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t])
