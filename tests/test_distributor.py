@@ -54,7 +54,8 @@ def test_a_step_is_the_strategy_on_a_one_sample_problem(name):
 
 COMPILED = [("pseudo_inverse", {}), ("kajita_ratio", {}), ("zielinska_trojnacki", {}),
             ("zielinska_trojnacki", {"yaw_moment": True}), ("min_norm", {}),
-            ("min_norm", {"min_normal_force": 100.0})]
+            ("min_norm", {"min_normal_force": 100.0}), ("cop_in_foot", {}),
+            ("cop_in_foot", {"min_normal_force": 50.0, "cop_margin": 0.01})]
 
 
 @pytest.mark.parametrize("name, params", COMPILED)
@@ -102,7 +103,7 @@ def test_random_samples_through_the_kernels_with_their_parameters(name, params):
 
 
 def test_the_closed_form_kernels_are_compiled_and_the_parameters_reach_them():
-    assert not Distributor("cop_in_foot", n_contacts=2, **ROBOT).compiled
+    assert not Distributor("cop_in_foot", n_contacts=2, net_wrench_weight=1e4, **ROBOT).compiled
     assert not Distributor("min_norm", n_contacts=2, solver="daqp", **ROBOT).compiled
     dist = Distributor("pseudo_inverse", n_contacts=2, moment_weight=10.0, **ROBOT)
     assert dist.compiled and dist.strategy.moment_weight == 10.0
@@ -171,4 +172,4 @@ def test_the_compiled_batched_kernel_gives_the_numpy_path_answers():
         for got, want in ((forces, ref.forces), (cops, ref.cops), (moments, ref.moments)):
             np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
         np.testing.assert_array_equal(status, ref.status)
-    assert solve_batched(grfdist.get_strategy("cop_in_foot"), problem) is None
+    assert solve_batched(grfdist.get_strategy("rocker_lever"), problem) is None

@@ -18,7 +18,7 @@ __all__ = ["compiled_strategies", "sample_kernel", "solve_batched"]
 
 def compiled_strategies() -> tuple[str, ...]:
     """Names of the strategies with a compiled per-sample kernel."""
-    return ("pseudo_inverse", "kajita_ratio", "zielinska_trojnacki", "min_norm")
+    return ("pseudo_inverse", "kajita_ratio", "zielinska_trojnacki", "min_norm", "cop_in_foot")
 
 
 def _kernel(strategy, problem, size: float, batch: bool = False):
@@ -26,6 +26,7 @@ def _kernel(strategy, problem, size: float, batch: bool = False):
     per-sample kernel, or the batched one), or None when the strategy has no kernel (its
     class must be the built-in one: a subclass may change the rule)."""
     from ..qp import DEFAULT_SOLVER
+    from ..strategies.cop_in_foot import CopInFoot
     from ..strategies.kajita_ratio import KajitaRatio
     from ..strategies.min_norm import MinNorm
     from ..strategies.pseudo_inverse import PseudoInverse
@@ -40,6 +41,13 @@ def _kernel(strategy, problem, size: float, batch: bool = False):
         head = [problem.mass, problem.gravity, strategy.force_weight, strategy.moment_weight, size,
                 strategy.min_normal_force]
         kernel = active_set.min_norm_active_batch if batch else active_set.min_norm_active_sample
+    elif (type(strategy) is CopInFoot and strategy.solver == DEFAULT_SOLVER and problem.n_contacts == 2
+          and strategy.net_wrench_weight is None):
+        from . import cop_in_foot
+        head = [problem.mass, problem.gravity, strategy.ankle_torque_weight, strategy.pressure_ratio_weight,
+                strategy.wrench_weight, size, strategy.min_normal_force, strategy.cop_margin]
+        sole.append(problem.ankle_offset.ravel())
+        kernel = cop_in_foot.cop_in_foot_batch if batch else cop_in_foot.cop_in_foot_sample
     elif type(strategy) is KajitaRatio and problem.n_contacts == 2:
         from . import kajita
         head = [problem.mass, problem.gravity, strategy.min_separation, size]

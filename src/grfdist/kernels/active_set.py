@@ -3,7 +3,8 @@ solve of the 6 n-variable QP of one sample (diagonal weights, equilibrium rows, 
 16-row cone of each sole and its minimum normal force, :mod:`grfdist.wrench_cone`).
 
 For an active set W the optimum of ``1/2 x^T P x`` under ``A x = b`` and the rows of W
-held at equality is ``x = P^-1 K^T nu`` with ``(K P^-1 K^T) nu = (b, h_W)``, ``K = (A; G_W)``.
+held at equality solves the KKT system ``[P K^T; K 0] (x, -nu) = (0, (b, h_W))``,
+``K = (A; G_W)`` (so ``P x = K^T nu``).
 Rows are dropped while a multiplier of W has the wrong sign and the most violated row is
 added otherwise. An answer is accepted only where the KKT conditions hold (every row met
 to ``1e-9 F_z``, every multiplier of W of the right sign): with P positive definite that
@@ -25,7 +26,7 @@ MAX_ITERATIONS = 40
 
 
 @njit(cache=True)
-def _rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index) -> int:
+def qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index) -> int:
     """World-frame rows of the supporting contacts (their indices into ``index``):
     ``G x <= h`` (17 per contact) and ``A x = b`` (equilibrium about the origin); returns
     the number of supporting contacts."""
@@ -77,7 +78,7 @@ def _rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index) -> int:
 
 
 @njit(cache=True)
-def _solve(S, r) -> bool:
+def lu_solve(S, r) -> bool:
     """``S^-1 r`` into ``r`` by LU with partial pivoting (S overwritten); False when a
     pivot is negligible (a dependent active set)."""
     n = r.shape[0]
@@ -108,43 +109,35 @@ def _solve(S, r) -> bool:
 
 
 @njit(cache=True)
-def _kkt(A, b, G, h, p_inv, active, n_active, nv, x, nu) -> bool:
-    """Optimum ``x`` and multipliers ``nu`` (6 + n_active) of the active set."""
+def _kkt(A, b, G, h, P, active, n_active, nv, x, nu) -> bool:
+    """Optimum ``x`` and multipliers ``nu`` (6 + n_active) of the active set, from the
+    KKT system ``[P K'; K 0] (x, -nu) = (0, r)`` (``P`` (nv, nv) the Hessian)."""
     e = 6 + n_active
-    K = np.empty((e, nv))
-    r = np.empty(e)
-    for i in range(6):
-        K[i, :nv] = A[i, :nv]
-        r[i] = b[i]
-    for a in range(n_active):
-        K[6 + a, :nv] = G[active[a], :nv]
-        r[6 + a] = h[active[a]]
-    S = np.empty((e, e))
+    S = np.zeros((nv + e, nv + e))
+    r = np.zeros(nv + e)
+    S[:nv, :nv] = P[:nv, :nv]
     for i in range(e):
-        for j in range(e):
-            acc = 0.0
-            for v in range(nv):
-                acc += K[i, v] * p_inv[v] * K[j, v]
-            S[i, j] = acc
-    if not _solve(S, r):
+        row = A[i] if i < 6 else G[active[i - 6]]
+        for v in range(nv):
+            S[nv + i, v] = row[v]
+            S[v, nv + i] = row[v]
+        r[nv + i] = b[i] if i < 6 else h[active[i - 6]]
+    if not lu_solve(S, r):
         return False
-    for v in range(nv):
-        acc = 0.0
-        for i in range(e):
-            acc += K[i, v] * r[i]
-        x[v] = p_inv[v] * acc
-    nu[:e] = r
+    x[:nv] = r[:nv]
+    for i in range(e):
+        nu[i] = -r[nv + i]
     return True
 
 
 @njit(cache=True)
-def _active_set(A, b, G, h, p_inv, nv, n_rows, x, tol) -> bool:
+def active_set(A, b, G, h, P, nv, n_rows, x, tol) -> bool:
     """The QP's optimum into ``x``; False where it is not reached (see the module)."""
     active = np.empty(n_rows, np.int64)
     nu = np.empty(6 + n_rows)
     n_active = 0
     for _ in range(MAX_ITERATIONS):
-        if n_active > nv - 6 or not _kkt(A, b, G, h, p_inv, active, n_active, nv, x, nu):
+        if n_active > nv - 6 or not _kkt(A, b, G, h, P, active, n_active, nv, x, nu):
             return False
         worst, drop = 0.0, -1
         for a in range(n_active):  # nu of an active row is minus its (non-negative) multiplier
@@ -191,14 +184,22 @@ def min_norm_active_sample(com, acc, pos, sup, L, R, c, out) -> int:
     G, h = np.empty((17 * n, 6 * n)), np.empty(17 * n)
     A, b = np.empty((6, 6 * n)), np.empty(6)
     index = np.empty(n, np.int64)
-    ns = _rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index)
+    ns = qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index)
     nv = 6 * ns
-    p_inv = np.empty(nv)
+    P = np.zeros((nv, nv))
     for v in range(nv):
-        p_inv[v] = 1.0 / wf if v % 6 < 3 else 1.0 / wm
+        P[v, v] = wf if v % 6 < 3 else wm
     x = np.empty(nv)
-    if not _active_set(A, b, G, h, p_inv, nv, 17 * ns, x, 1e-9 * F[2]):
+    if not active_set(A, b, G, h, P, nv, 17 * ns, x, 1e-9 * F[2]):
         return DECLINE
+    return write_wrenches(x, index, ns, pos, nrm, flat == 1, mass * g, size, F, M, com, sup, out)
+
+
+@njit(cache=True)
+def write_wrenches(x, index, ns, pos, nrm, flat, weight, size, F, M, com, sup, out) -> int:
+    """The QP's centre wrenches ``x`` as forces, CoPs and free moments in ``out``, held
+    to the contract; returns the status (``ok`` unless the contract says otherwise)."""
+    n = pos.shape[0]
     f, p, m = out[0], out[1], out[2]
     tau = np.zeros((n, 3))
     f[:, :] = 0.0
@@ -206,10 +207,10 @@ def min_norm_active_sample(com, acc, pos, sup, L, R, c, out) -> int:
         for i in range(3):
             f[index[j], i] = x[6 * j + i]
             tau[index[j], i] = x[6 * j + 3 + i]
-    cop_from_centre(pos, f, tau, 1e-9, nrm, flat == 1, p, m)
+    cop_from_centre(pos, f, tau, 1e-9, nrm, flat, p, m)
     if not finite(out):
         return DECLINE
-    return hold_to_contract(OK, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
+    return hold_to_contract(OK, weight, size, F, M, com, pos, sup, nrm, flat, f, p, m)
 
 
 @njit(cache=True)
