@@ -129,8 +129,9 @@ class Distributor:
         self._eye = np.ascontiguousarray(self._identity[0])
         self._eye.setflags(write=False)
         self._points, self._mask = (n, 3), (n,)
-        from .kernels import sample_kernel  # compiled on first use (numba)
+        from .kernels import STATE_SIZE, sample_kernel  # compiled on first use (numba)
         self._kernel, self._const = sample_kernel(self.strategy, template) or (None, None)
+        self._state = np.zeros(STATE_SIZE, np.int64)  # the QP kernels' warm start
 
     @property
     def compiled(self) -> bool:
@@ -161,7 +162,7 @@ class Distributor:
             status = self._kernel(com, com_acc, positions, support,
                                   self._zero if angmom_rate is None else angmom_rate,
                                   self._eye if contact_rotation is None else contact_rotation,
-                                  self._const, self._out)
+                                  self._const, self._out, self._state)
             if status >= 0:
                 return Step(self.forces, self.cops, self.moments, status)
             if status < -len(_ARGUMENTS):  # the kernel declined the sample

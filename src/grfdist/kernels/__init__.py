@@ -64,25 +64,32 @@ def _kernel(strategy, problem, size: float, batch: bool = False):
     return kernel, np.concatenate([np.asarray(head, dtype=float), *sole])
 
 
+#: length of a kernel's state (int64): the QP kernels' active set, their warm start
+STATE_SIZE = 64
+
+
 def sample_kernel(strategy, template):
     """``(kernel, constants)`` of ``strategy`` for the robot of the one-sample Problem
     ``template``, compiled (or loaded from numba's cache) now: ``kernel(com, com_acc,
-    positions, support, angmom_rate, contact_rotation, constants, out (3, N, 3)) ->
-    code``; None when the strategy has no kernel."""
+    positions, support, angmom_rate, contact_rotation, constants, out (3, N, 3), state)
+    -> code``, ``state`` (:data:`STATE_SIZE`,) int64 kept from call to call (the warm
+    start of the QP kernels; zeros at first); None when the strategy has no kernel."""
     found = _kernel(strategy, template, 0.0)
     if found is None:
         return None
     kernel, const = found
     n = template.n_contacts
     kernel(np.zeros(3), np.zeros(3), np.zeros((n, 3)), np.ones(n, bool), np.zeros(3),
-           np.ascontiguousarray(np.broadcast_to(np.eye(3), (n, 3, 3))), const, np.empty((3, n, 3)))  # compile
+           np.ascontiguousarray(np.broadcast_to(np.eye(3), (n, 3, 3))), const, np.empty((3, n, 3)),
+           np.zeros(STATE_SIZE, np.int64))  # compile
     return kernel, const
 
 
 def solve_batched(strategy, problem):
     """``(forces, cops, moments, status)`` of every sample of ``problem`` (built by
     :meth:`~grfdist.Problem.from_arrays`) by the compiled kernel of ``strategy`` in one
-    compiled loop; samples the kernel declines are solved by ``Strategy.solve`` on their
+    compiled loop (each QP sample warm-started from the previous one's active set);
+    samples the kernel declines are solved by ``Strategy.solve`` on their
     own. None when the strategy has no kernel or the problem no CoM motion."""
     from ..equilibrium import trajectory_size
     found = None if problem.com is None else _kernel(strategy, problem, trajectory_size(problem), batch=True)
@@ -92,7 +99,7 @@ def solve_batched(strategy, problem):
     out = np.empty((problem.n_samples, 3) + problem.contact_positions.shape[1:])
     codes = np.empty(problem.n_samples, np.int64)
     kernel(problem.com, problem.com_acc, problem.contact_positions, problem.support,
-                         problem.angmom_rate, problem.contact_rotation, const, out, codes)
+                         problem.angmom_rate, problem.contact_rotation, const, out, codes, np.zeros(STATE_SIZE, np.int64))
     forces, cops, moments = out[:, 0], out[:, 1], out[:, 2]
     left = np.flatnonzero(codes < 0)
     if left.size:

@@ -131,14 +131,13 @@ def _kkt(A, b, G, h, P, active, n_active, nv, x, nu) -> bool:
 
 
 @njit(cache=True)
-def active_set(A, b, G, h, P, nv, n_rows, x, tol) -> bool:
-    """The QP's optimum into ``x``; False where it is not reached (see the module)."""
-    active = np.empty(n_rows, np.int64)
+def _iterate(A, b, G, h, P, nv, n_rows, x, tol, active, n_active) -> int:
+    """Active-set steps from the rows ``active[:n_active]``: the final number of active
+    rows, or -1 where the optimum is not reached (see the module)."""
     nu = np.empty(6 + n_rows)
-    n_active = 0
     for _ in range(MAX_ITERATIONS):
         if n_active > nv - 6 or not _kkt(A, b, G, h, P, active, n_active, nv, x, nu):
-            return False
+            return -1
         worst, drop = 0.0, -1
         for a in range(n_active):  # nu of an active row is minus its (non-negative) multiplier
             if nu[6 + a] > worst:
@@ -155,21 +154,46 @@ def active_set(A, b, G, h, P, nv, n_rows, x, tol) -> bool:
             if g > violation:
                 violation, add = g, row
         if add < 0:
-            return True
+            return n_active
         for a in range(n_active):
             if active[a] == add:
-                return False
+                return -1
         active[n_active] = add
         n_active += 1
-    return False
+    return -1
 
 
 @njit(cache=True)
-def min_norm_active_sample(com, acc, pos, sup, L, R, c, out) -> int:
+def active_set(A, b, G, h, P, nv, n_rows, x, tol, state) -> bool:
+    """The QP's optimum into ``x``; False where it is not reached. ``state`` (int64,
+    ``state[0]`` rows then the rows) holds the active set of the previous solve: the
+    warm start, tried first; the cold start (no active row) follows if it fails. The
+    active set found is written back."""
+    active = np.empty(n_rows, np.int64)
+    warm = state[0]
+    if 0 < warm <= min(nv - 6, n_rows):
+        valid = True
+        for a in range(warm):
+            active[a] = state[1 + a]
+            valid = valid and 0 <= active[a] < n_rows
+        found = _iterate(A, b, G, h, P, nv, n_rows, x, tol, active, warm) if valid else -1
+        if found >= 0:
+            state[0] = found
+            state[1:1 + found] = active[:found]
+            return True
+    found = _iterate(A, b, G, h, P, nv, n_rows, x, tol, active, 0)
+    state[0] = max(found, 0)
+    if found > 0:
+        state[1:1 + found] = active[:found]
+    return found >= 0
+
+
+@njit(cache=True)
+def min_norm_active_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """``min_norm`` of one sample: the closed form where no inequality is active
     (:func:`.least_norm.min_norm_sample`), else the active-set solve above; constants as
     there."""
-    code = min_norm_sample(com, acc, pos, sup, L, R, c, out)
+    code = min_norm_sample(com, acc, pos, sup, L, R, c, out, state)
     if code != DECLINE or check_inputs(com, acc, pos, L, R) < 0:
         return code
     n = pos.shape[0]
@@ -190,7 +214,7 @@ def min_norm_active_sample(com, acc, pos, sup, L, R, c, out) -> int:
     for v in range(nv):
         P[v, v] = wf if v % 6 < 3 else wm
     x = np.empty(nv)
-    if not active_set(A, b, G, h, P, nv, 17 * ns, x, 1e-9 * F[2]):
+    if not active_set(A, b, G, h, P, nv, 17 * ns, x, 1e-9 * F[2], state):
         return DECLINE
     return write_wrenches(x, index, ns, pos, nrm, flat == 1, mass * g, size, F, M, com, sup, out)
 
@@ -214,7 +238,7 @@ def write_wrenches(x, index, ns, pos, nrm, flat, weight, size, F, M, com, sup, o
 
 
 @njit(cache=True)
-def min_norm_active_batch(com, acc, pos, sup, L, R, c, out, status) -> None:
+def min_norm_active_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
     """:func:`min_norm_active_sample` of every sample t of (T, ...) arrays."""
     for t in range(com.shape[0]):
-        status[t] = min_norm_active_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t])
+        status[t] = min_norm_active_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], state)

@@ -48,7 +48,7 @@ def _hessian(pos, R, ankle, index, ns, wa, wp, ww, F, M):
 
 
 @njit(cache=True)
-def cop_in_foot_sample(com, acc, pos, sup, L, R, c, out) -> int:
+def cop_in_foot_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """Status of a two-contact sample, or a negative code (:mod:`.contract`). ``c``: the
     constants ``(mass, gravity, ankle_torque_weight, pressure_ratio_weight, wrench_weight,
     size, min_normal_force, cop_margin, half_length (2), half_width (2), friction (2),
@@ -70,13 +70,13 @@ def cop_in_foot_sample(com, acc, pos, sup, L, R, c, out) -> int:
     ns = qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index)
     P = _hessian(pos, R, ankle_points(pos, R, flat == 1, offset), index, ns, wa, wp, ww, F, M)
     x = np.empty(6 * ns)
-    if not active_set(A, b, G, h, P, 6 * ns, 17 * ns, x, 1e-9 * F[2]):
+    if not active_set(A, b, G, h, P, 6 * ns, 17 * ns, x, 1e-9 * F[2], state):
         return DECLINE
     return write_wrenches(x, index, ns, pos, nrm, flat == 1, mass * g, size, F, M, com, sup, out)
 
 
 @njit(cache=True)
-def cop_in_foot_batch(com, acc, pos, sup, L, R, c, out, status) -> None:
+def cop_in_foot_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
     """:func:`cop_in_foot_sample` of every sample t of (T, ...) arrays."""
     for t in range(com.shape[0]):
-        status[t] = cop_in_foot_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t])
+        status[t] = cop_in_foot_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], state)

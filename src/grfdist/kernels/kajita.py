@@ -157,7 +157,7 @@ def _ankle_split(F, M, pos, R, nrm, flat, sup, shares, offset, f, p, m) -> bool:
 
 
 @njit(cache=True)
-def kajita_sample(com, acc, pos, sup, L, R, c, out) -> int:
+def kajita_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """Status of a two-contact sample, or a negative code (:mod:`.contract`). ``c``: the
     constants ``(mass, gravity, min_separation, size, half_length (2), half_width (2),
     friction (2), ankle_offset (2 x 3))``; ``out`` (3, 2, 3): forces, CoPs, free moments."""
@@ -202,7 +202,7 @@ def kajita_sample(com, acc, pos, sup, L, R, c, out) -> int:
 
 
 @njit(cache=True)
-def kajita_batch(com, acc, pos, sup, L, R, c, out, status) -> None:
+def kajita_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
     """:func:`kajita_sample` of every sample t of (T, ...) arrays."""
     for t in range(com.shape[0]):
-        status[t] = kajita_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t])
+        status[t] = kajita_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], state)

@@ -61,7 +61,7 @@ def least_norm(F, M, pos, sup, wf, wm, f, tau) -> None:
 
 
 @njit(cache=True)
-def pseudo_inverse_sample(com, acc, pos, sup, L, R, c, out) -> int:
+def pseudo_inverse_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """Status of the sample, or a negative code (:mod:`.contract`). ``c``: the constants
     ``(mass, gravity, force_weight, moment_weight, size, half_length (N), half_width (N),
     friction (N))`` (``size`` as in :func:`.contract.hold_to_contract`); ``out`` (3, N, 3)
@@ -91,11 +91,11 @@ def pseudo_inverse_sample(com, acc, pos, sup, L, R, c, out) -> int:
 
 
 @njit(cache=True)
-def pseudo_inverse_batch(com, acc, pos, sup, L, R, c, out, status) -> None:
+def pseudo_inverse_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
     """:func:`pseudo_inverse_sample` of every sample t of (T, ...) arrays (``out`` (T, 3,
     N, 3)); ``status`` (T,) gets each sample's code (negative: left to the numpy path)."""
     for t in range(com.shape[0]):
-        status[t] = pseudo_inverse_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t])
+        status[t] = pseudo_inverse_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], state)
 
 
 @njit(cache=True)
@@ -125,7 +125,7 @@ def _inside_cone(f, tau, R, sup, mu, hl, hw, min_normal, margin) -> bool:
 
 
 @njit(cache=True)
-def min_norm_sample(com, acc, pos, sup, L, R, c, out) -> int:
+def min_norm_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """``min_norm`` where no inequality is active: the least-norm split when it lies
     inside every contact's wrench cone with a margin (then it is the QP's unique optimum,
     status ``ok``); DECLINE otherwise (the active-set path). ``c``: ``(mass, gravity,
@@ -148,6 +148,7 @@ def min_norm_sample(com, acc, pos, sup, L, R, c, out) -> int:
     least_norm(F, M, pos, sup, wf, wm, f, tau)
     if not _inside_cone(f, tau, R, sup, mu, hl, hw, min_normal, 1e-9 * F[2]):
         return DECLINE
+    state[0] = 0  # no active row
     cop_from_centre(pos, f, tau, 1e-9, nrm, flat == 1, p, m)
     if not finite(out):
         return DECLINE
@@ -155,7 +156,7 @@ def min_norm_sample(com, acc, pos, sup, L, R, c, out) -> int:
 
 
 @njit(cache=True)
-def min_norm_batch(com, acc, pos, sup, L, R, c, out, status) -> None:
+def min_norm_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
     """:func:`min_norm_sample` of every sample t of (T, ...) arrays."""
     for t in range(com.shape[0]):
-        status[t] = min_norm_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t])
+        status[t] = min_norm_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], state)

@@ -66,7 +66,7 @@ def _double(F, M, pos, R, flat, offset, min_lat, min_share, f, p) -> bool:
 
 
 @njit(cache=True)
-def zielinska_sample(com, acc, pos, sup, L, R, c, out) -> int:
+def zielinska_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """Status of a two-contact sample, or a negative code (:mod:`.contract`). ``c``: the
     constants ``(mass, gravity, yaw_moment, min_lateral_separation, min_share, size,
     half_length (2), half_width (2), friction (2), ankle_offset (2 x 3))``; ``out`` (3, 2,
@@ -114,7 +114,7 @@ def zielinska_sample(com, acc, pos, sup, L, R, c, out) -> int:
 
 
 @njit(cache=True)
-def zielinska_batch(com, acc, pos, sup, L, R, c, out, status) -> None:
+def zielinska_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
     """:func:`zielinska_sample` of every sample t of (T, ...) arrays."""
     for t in range(com.shape[0]):
-        status[t] = zielinska_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t])
+        status[t] = zielinska_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], state)
