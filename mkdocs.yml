@@ -13,6 +13,7 @@ nav:
       - Robots and generated gaits: robots.md
       - A gait lab's recordings: gait-lab.md
       - "OpenSim: loads and joint moments": opensim.md
+      - Control loops, one split per tick: control-loops.md
   - Strategies: strategies.md
   - Metrics and judging rules: metrics.md
   - Runs and outputs: outputs.md

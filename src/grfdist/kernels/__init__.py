@@ -1,0 +1,109 @@
+"""Compiled (numba) per-sample kernels behind :class:`grfdist.Distributor`.
+
+numba is imported here, and this package only when a Distributor is built (or
+:func:`solve_batched` is called), so ``import grfdist`` does not pay for it.
+:func:`sample_kernel` returns the step function of a strategy that has a kernel, else
+None (the Distributor's generic path). Every kernel is the one-sample transcription of
+its strategy and of the contract of :meth:`grfdist.Strategy.solve`; a sample it does not
+handle (a frame to check or canonicalise, an input the Problem rejects) returns a
+negative code and is solved by the generic path, which raises the usual errors.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["compiled_strategies", "sample_kernel", "solve_batched"]
+
+
+def compiled_strategies() -> tuple[str, ...]:
+    """Names of the strategies with a compiled per-sample kernel."""
+    return ("pseudo_inverse", "kajita_ratio", "zielinska_trojnacki", "min_norm", "cop_in_foot")
+
+
+def _kernel(strategy, problem, size: float, batch: bool = False):
+    """``(kernel, constants)`` of ``strategy`` on the robot of ``problem`` (the
+    per-sample kernel, or the batched one), or None when the strategy has no kernel (its
+    class must be the built-in one: a subclass may change the rule)."""
+    from ..qp import DEFAULT_SOLVER
+    from ..strategies.cop_in_foot import CopInFoot
+    from ..strategies.kajita_ratio import KajitaRatio
+    from ..strategies.min_norm import MinNorm
+    from ..strategies.pseudo_inverse import PseudoInverse
+    from ..strategies.zielinska_trojnacki import ZielinskaTrojnacki
+    sole = [problem.half_length, problem.half_width, problem.friction]
+    if type(strategy) is PseudoInverse:
+        from . import least_norm
+        head = [problem.mass, problem.gravity, strategy.force_weight, strategy.moment_weight, size]
+        kernel = least_norm.pseudo_inverse_batch if batch else least_norm.pseudo_inverse_sample
+    elif type(strategy) is MinNorm and strategy.solver == DEFAULT_SOLVER:
+        from . import active_set
+        head = [problem.mass, problem.gravity, strategy.force_weight, strategy.moment_weight, size,
+                strategy.min_normal_force]
+        kernel = active_set.min_norm_active_batch if batch else active_set.min_norm_active_sample
+    elif (type(strategy) is CopInFoot and strategy.solver == DEFAULT_SOLVER and problem.n_contacts == 2
+          and strategy.net_wrench_weight is None):
+        from . import cop_in_foot
+        head = [problem.mass, problem.gravity, strategy.ankle_torque_weight, strategy.pressure_ratio_weight,
+                strategy.wrench_weight, size, strategy.min_normal_force, strategy.cop_margin]
+        sole.append(problem.ankle_offset.ravel())
+        kernel = cop_in_foot.cop_in_foot_batch if batch else cop_in_foot.cop_in_foot_sample
+    elif type(strategy) is KajitaRatio and problem.n_contacts == 2:
+        from . import kajita
+        head = [problem.mass, problem.gravity, strategy.min_separation, size]
+        sole.append(problem.ankle_offset.ravel())
+        kernel = kajita.kajita_batch if batch else kajita.kajita_sample
+    elif type(strategy) is ZielinskaTrojnacki and problem.n_contacts == 2:
+        from . import zielinska
+        head = [problem.mass, problem.gravity, float(strategy.yaw_moment), strategy.min_lateral_separation,
+                strategy.min_share, size]
+        sole.append(problem.ankle_offset.ravel())
+        kernel = zielinska.zielinska_batch if batch else zielinska.zielinska_sample
+    else:
+        return None
+    return kernel, np.concatenate([np.asarray(head, dtype=float), *sole])
+
+
+#: length of a kernel's state (int64): the QP kernels' active set, their warm start
+STATE_SIZE = 64
+
+
+def sample_kernel(strategy, template):
+    """``(kernel, constants)`` of ``strategy`` for the robot of the one-sample Problem
+    ``template``, compiled (or loaded from numba's cache) now: ``kernel(com, com_acc,
+    positions, support, angmom_rate, contact_rotation, constants, out (3, N, 3), state)
+    -> code``, ``state`` (:data:`STATE_SIZE`,) int64 kept from call to call (the warm
+    start of the QP kernels; zeros at first); None when the strategy has no kernel."""
+    found = _kernel(strategy, template, 0.0)
+    if found is None:
+        return None
+    kernel, const = found
+    n = template.n_contacts
+    kernel(np.zeros(3), np.zeros(3), np.zeros((n, 3)), np.ones(n, bool), np.zeros(3),
+           np.ascontiguousarray(np.broadcast_to(np.eye(3), (n, 3, 3))), const, np.empty((3, n, 3)),
+           np.zeros(STATE_SIZE, np.int64))  # compile
+    return kernel, const
+
+
+def solve_batched(strategy, problem):
+    """``(forces, cops, moments, status)`` of every sample of ``problem`` (built by
+    :meth:`~grfdist.Problem.from_arrays`) by the compiled kernel of ``strategy`` in one
+    compiled loop (each QP sample warm-started from the previous one's active set);
+    samples the kernel declines are solved by ``Strategy.solve`` on their
+    own. None when the strategy has no kernel or the problem no CoM motion."""
+    from ..equilibrium import trajectory_size
+    found = None if problem.com is None else _kernel(strategy, problem, trajectory_size(problem), batch=True)
+    if found is None:
+        return None
+    kernel, const = found
+    out = np.empty((problem.n_samples, 3) + problem.contact_positions.shape[1:])
+    codes = np.empty(problem.n_samples, np.int64)
+    kernel(problem.com, problem.com_acc, problem.contact_positions, problem.support,
+                         problem.angmom_rate, problem.contact_rotation, const, out, codes, np.zeros(STATE_SIZE, np.int64))
+    forces, cops, moments = out[:, 0], out[:, 1], out[:, 2]
+    left = np.flatnonzero(codes < 0)
+    if left.size:
+        rest = strategy.solve(problem.select(left))
+        forces[left], cops[left], moments[left] = rest.forces, rest.cops, rest.moments
+        codes[left] = rest.status
+    return forces, cops, moments, codes.astype(np.int8)
