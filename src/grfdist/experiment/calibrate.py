@@ -19,8 +19,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
+
+if TYPE_CHECKING:  # imported where a table is made: it is slow to import
+    import pandas as pd
 
 from .params_file import CalibrationError, read_params_file
 
@@ -88,6 +92,7 @@ def held_out(cases: list, name: str, ranges: dict | None = None, **search) -> pd
     """One row per subject: the parameters fitted on the other subjects, their mean
     vertical RMSE on the held-out subject's windows (``held_out_vertical``) and the
     shipped parameters' (``shipped_vertical``), and ``windows``."""
+    import pandas as pd
     subjects = sorted({c.trial.subject for c in cases})
     if len(subjects) < 2:
         raise CalibrationError(f"held-out calibration needs trials of two subjects or more, got {subjects}")
@@ -139,6 +144,8 @@ def main(args) -> int:
 
 
 def _main(args) -> int:
+    import pandas as pd
+
     from .config import load_config
     from .recorded import _cases
     cfg, _ = load_config(args.config, args.set or [])
