@@ -1,12 +1,10 @@
 """min_friction against an independent bisection on random coplanar, non-coplanar and
 three/four-foot samples.
 
-The reference is written here from the definitions only: per foot the wrench
-(f, tau) at the sole centre o_k, equilibrium ``sum f = F``, ``sum (o_k x f + tau) = M_O``
-(about the mean sole centre, to keep the numbers small), the CoP rows in each sole
-frame ``|tau_u| <= Y f_z``, ``|tau_v| <= X f_z`` and the exact circular cones
-``||(f_x, f_y)|| <= mu f_z``, solved by Clarabel's own interface (not cvxpy, which the
-strategy uses) and bisected on mu from 0.
+The reference is written here from the definitions only: per foot four corner forces at
+``o_k + Rz(yaw_k) (+-X, +-Y, 0)`` with exact circular cones ``||(g_x, g_y)|| <= mu g_z``,
+equilibrium ``sum g = F``, ``sum (c_i x g_i) = M_O`` (about the mean sole centre, to keep
+the numbers small), solved by Clarabel and bisected on mu from 0.
 """
 
 import numpy as np
@@ -70,60 +68,55 @@ def random_samples(rng, count, n_feet, height_spread, floor=0.0, pinch=None):
 
 
 def reference_mu(problem, rel_tol=1e-7, floor=0.0):
-    """Least max_k mu_k of the (single) sample by bisection on SOCP feasibility, with
-    ``f_z,k >= floor`` [N] when floor > 0."""
+    """Least mu of the (single) sample on the corner-cone sole model, by bisection on
+    SOCP feasibility, with ``f_z,k >= floor`` [N] when floor > 0: per foot four corner
+    forces (world frame, horizontal soles here) at ``o_k + Rz(yaw_k) (+-X, +-Y, 0)``, each
+    with ``||(g_x, g_y)|| <= mu g_z``; equilibrium about the mean sole centre."""
     pos = problem.contact_positions[0]
     yaw = problem.contact_yaw[0]
     n = pos.shape[0]
     scale = problem.force[0, 2]
     centre = pos.mean(axis=0)
-    r = pos - centre
-    a_eq = np.zeros((6, 6 * n))
-    for k in range(n):
-        rx, ry, rz = r[k]
-        a_eq[0:3, 6 * k:6 * k + 3] = np.eye(3)
-        a_eq[3:6, 6 * k:6 * k + 3] = [[0, -rz, ry], [rz, 0, -rx], [-ry, rx, 0]]  # r x f
-        a_eq[3:6, 6 * k + 3:6 * k + 6] = np.eye(3)
-    b_eq = np.concatenate([problem.force[0], problem.moment[0] - np.cross(centre, problem.force[0])])
-    rows = []
+    corners = []
     for k in range(n):
         c, s = np.cos(yaw[k]), np.sin(yaw[k])
-        for tau_row, half in (([c, s], Y), ([-s, c], X)):  # (tau_u, tau_v) = Rz(-yaw) tau_xy
-            for sign in (1.0, -1.0):
-                row = np.zeros(6 * n)
-                row[6 * k + 3:6 * k + 5] = sign * np.array(tau_row)
-                row[6 * k + 2] = -half
-                rows.append(row)
-        row = np.zeros(6 * n)
-        row[6 * k + 2] = -1.0
-        rows.append(row)  # -f_z <= -floor
-    g = np.array(rows)
-    g_rhs = np.tile(np.r_[np.zeros(4), -floor / scale], n)
-
-    m = 6 * n + 1  # the wrenches and a slack s added to every cone
+        for u, v in ((X, Y), (-X, Y), (-X, -Y), (X, -Y)):
+            corners.append(pos[k] - centre + [c * u - s * v, s * u + c * v, 0.0])
+    nc = len(corners)
+    a_eq = np.zeros((6, 3 * nc))
+    for i, (rx, ry, rz) in enumerate(corners):
+        a_eq[0:3, 3 * i:3 * i + 3] = np.eye(3)
+        a_eq[3:6, 3 * i:3 * i + 3] = [[0, -rz, ry], [rz, 0, -rx], [-ry, rx, 0]]  # r x g
+    b_eq = np.concatenate([problem.force[0], problem.moment[0] - np.cross(centre, problem.force[0])])
+    g = np.zeros((n, 3 * nc))
+    for k in range(n):
+        g[k, 3 * 4 * k + 2:3 * 4 * (k + 1):3] = -1.0  # -sum f_z <= -floor
+    g_rhs = np.full(n, -floor / scale)
+    m = 3 * nc + 1  # the corner forces and a slack s added to every cone
 
     def feasible(mu):
-        """min s  s.t.  ||f_t,k|| <= mu f_z,k + s, s >= 0, CoP rows, equilibrium:
+        """min s  s.t.  ||g_t,i|| <= mu g_z,i + s, s >= 0, floors, equilibrium:
         always solvable, and mu is feasible when the least slack vanishes."""
-        cone = np.zeros((3 * n, m))  # (mu f_z + s, f_x, f_y) in the second-order cone
-        for k in range(n):
-            cone[3 * k, 6 * k + 2], cone[3 * k, -1] = -mu, -1.0
-            cone[3 * k + 1, 6 * k] = -1.0
-            cone[3 * k + 2, 6 * k + 1] = -1.0
+        cone = np.zeros((3 * nc, m))  # (mu g_z + s, g_x, g_y) in the second-order cone
+        for i in range(nc):
+            cone[3 * i, 3 * i + 2], cone[3 * i, -1] = -mu, -1.0
+            cone[3 * i + 1, 3 * i] = -1.0
+            cone[3 * i + 2, 3 * i + 1] = -1.0
         slack = np.zeros((1, m))
         slack[0, -1] = -1.0
         a = sp.csc_matrix(np.vstack([np.pad(a_eq, ((0, 0), (0, 1))), np.pad(g, ((0, 0), (0, 1))),
                                      slack, cone]))
-        b = np.concatenate([b_eq / scale, g_rhs, np.zeros(1 + 3 * n)])
-        cones = [clarabel.ZeroConeT(6), clarabel.NonnegativeConeT(len(g) + 1)] + \
-            [clarabel.SecondOrderConeT(3)] * n
+        b = np.concatenate([b_eq / scale, g_rhs, np.zeros(1 + 3 * nc)])
+        cones = [clarabel.ZeroConeT(6), clarabel.NonnegativeConeT(n + 1)] + \
+            [clarabel.SecondOrderConeT(3)] * nc
         settings = clarabel.DefaultSettings()
         settings.verbose = False
+        settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = 1e-11
         q = np.zeros(m)
         q[-1] = 1.0
         result = clarabel.DefaultSolver(sp.csc_matrix((m, m)), q, a, b, cones, settings).solve()
         assert str(result.status) in ("Solved", "AlmostSolved"), result.status
-        return result.x[-1] <= 1e-9
+        return result.x[-1] <= 1e-10
 
     lo, hi = 0.0, 1.0
     while not feasible(hi):
@@ -180,25 +173,30 @@ def test_reported_mu_equals_an_independent_bisection(case):
         assert unloaded > 0  # the case of a foot left at rounding-level load does occur
 
 
-def test_a_failed_last_step_keeps_the_feasible_split(monkeypatch):
-    """When the least-norm solve at the bisection's end fails, the split found feasible
-    there is kept: it meets the constraints, so its mu is not below the minimum."""
-    from grfdist.strategies import min_friction
+def test_a_failed_least_norm_solve_widens_the_margin(monkeypatch):
+    """When the least-norm solve at the bisection's end fails, the cones are widened
+    (tenfold margin) and solved again: the split meets the constraints and the reported
+    mu, the one of the cones used, is still within 1e-4 of the minimum and not below it."""
+    from grfdist import corner_cones
 
-    real = min_friction._ConicFriction.least_norm
-    monkeypatch.setattr(min_friction._ConicFriction, "least_norm",
-                        lambda self, mu: real(self, mu) if mu is None else None)
+    real = corner_cones.LeastFriction.least_norm
+    calls = []
+
+    def failing_once(self, mu, index):
+        calls.append(mu.size)
+        if len(calls) == 1:
+            return np.zeros((index.size, 12 * self.n)), np.zeros(index.size, bool)
+        return real(self, mu, index)
+
+    monkeypatch.setattr(corner_cones.LeastFriction, "least_norm", failing_once)
     rng = np.random.default_rng(5)
-    checked = 0
-    for problem in random_samples(rng, 20, [2, 3], 0.3, floor=100.0):
+    for problem in random_samples(rng, 6, [2, 3], 0.3, floor=100.0):
+        calls.clear()
         sol = grfdist.solve(problem, "min_friction", min_normal_force=100.0)
         mu, ref = float(sol.extras["mu"][0]), reference_mu(problem, floor=100.0)
-        if mu <= sol.extras["mu_bound"][0] * (1 + 1e-9):
-            continue  # parallel split (step 1): the conic step did not run
-        checked += 1
+        assert len(calls) == 2
         assert_solution_meets_the_constraints(problem, sol)
         assert ref * (1 - 1e-6) <= mu <= ref * (1 + 1e-4)
-    assert checked >= 5
 
 
 def test_unloaded_share_must_be_a_fraction():

@@ -1,81 +1,58 @@
-"""Minimum friction demand: minimise the largest friction coefficient any foot needs.
+"""Minimum friction demand: the least friction coefficient a sample needs, on the exact
+model of a rectangular sole.
 
-Per sample, over the centre wrenches ``w_k = (f_k, tau_k)`` of the supporting contacts:
+A sole's wrench is the sum of four corner forces, each in its Coulomb cone
+``||g_t|| <= mu g_n`` (:mod:`grfdist.corner_cones`, DESIGN section 7). That set bounds the
+CoP (inside the sole) and the yaw moment by itself. Per sample:
 
-    minimise   max_k mu_k,   mu_k = ||(f_x,k, f_y,k)|| / f_z,k        (eq. 16)
-    subject to equilibrium, CoP inside each sole (|tau_x| <= Y f_z, |tau_y| <= X f_z in
-               the sole frame), f_z,k >= min_normal_force [N]; tau_z is free.
+    mu* = least mu such that the demand (F, M) is a sum of the supporting contacts'
+          corner-cone wrenches, with sum_j g_n,kj >= min_normal_force per contact.
 
-Exact solution in two steps:
+Algorithm: bisection on mu with the feasibility of a second-order-cone program (the
+least slack ``s`` with ``||g_t|| <= mu g_n + s`` at every corner is zero), all samples of
+one support pattern in block-diagonal Clarabel problems, each block its own mu, so a
+sample's answer does not depend on the others. On horizontal soles the bisection starts
+from the mediant bound ``|F_t| / F_z`` (every split needs at least that), else from 0;
+the upper end starts at ``max(1, 2 |F_t| / F_z)`` and doubles until feasible (up to
+:data:`MU_CAP`). It stops when ``hi - lo <= bisection_tol``.
 
-1. Lower bound. Since ``sum_k f_k = F`` and ``sum_k f_z,k = F_z``, any split has
-   ``||F_t|| <= sum_k ||f_t,k|| <= max_k mu_k F_z`` (mediant inequality), so
-   ``max_k mu_k >= mu_F = ||F_t|| / F_z``, with equality only if every ``f_k`` is
-   parallel to ``F``. Step 1 therefore solves the QP over parallel splits (``f_k``
-   along ``F``: 2 equality rows per contact, plus the component of the force
-   equation along F and the three moment equations) with the CoP rows; when it is
-   feasible its answer is optimal with ``max_k mu_k = mu_F``. On coplanar horizontal
-   feet with the ZMP in the support area this is the seed paper's rule
-   (``zielinska_trojnacki``), hence the same max mu.
-2. Otherwise (two or more feet): bisection on ``mu`` in ``[mu_F, mu_hi]`` with the
-   second-order-cone feasibility problem ``||f_t,k|| <= mu f_z,k`` (exact circular
-   cones) plus the CoP rows and equilibrium, to ``bisection_tol`` (absolute, on mu;
-   the answer is the least-norm split at the feasible end, or, should that last solve
-   fail, the split the bisection found feasible there, so the answer always meets the
-   constraints and its max mu is never below the optimum); ``mu_hi`` is the
-   friction demand of the CoP-only problem's answer (at most :data:`MU_CAP`; a sample
-   needing more gets status ``fallback``). If even that problem is
-   infeasible (ZMP outside the support area) the sample is ``infeasible`` and keeps
-   step 1's least-violation parallel split.
+Unique answer: the reported ``extras["mu"]`` is ``hi + MU_MARGIN`` (at most
+``bisection_tol + MU_MARGIN`` above the least mu, both 1e-7 and 5e-7 by default, and
+never below it), and the split is the one of least weighted norm
+``force_weight ||f_k||^2 + moment_weight ||tau_k||^2`` of the contact wrenches about their
+own sole centres with every corner in the cone of that mu. The margin keeps the set
+from shrinking to a point, so the choice is stable; the wrenches about the sole centres
+and the scaling by ``F_z`` and the largest sole size make it independent of where the
+world frame is.
 
-Many splits reach the optimum; the answer is the one of least weighted norm
-``force_weight ||f||^2 + moment_weight ||tau||^2`` (a tie-break that makes it unique).
+Single support runs the same test: the wrench is fixed, and mu* is the least mu for
+which it fits one sole's four corner cones (the friction of the force and of the yaw
+moment together), which is at least eq. (16) of the force.
 
-Unloaded contacts: an optimum often leaves a foot without load, which a solver returns
-as ``f_z`` of rounding size (~1e-9 N) with a tangential force of rounding size, whose
-ratio (16) is noise or inf. Before (16) and admissibility are evaluated, every
-supporting contact with ``f_z <= unloaded_share F_z`` (default 1e-9; with two or more
-feet down) hands its centre wrench to the sample's most loaded contact j,
-``f_j += f_k``, ``tau_j += tau_k + (o_k - o_j) x f_k``, and carries exactly zero. The
-sums of forces and moments are unchanged, so equilibrium still holds; the receiving
-foot changes by ~1e-9 of the load. This is done on the split itself, not only in the
-mu computation, so that eq. (16) of the returned forces (as any metric computes it)
-equals the reported mu. ``extras["unloaded"]`` (T, N) marks those contacts.
+Loaded contacts: ``extras["mu"]`` is the bisection's value, never a ratio of forces; a
+contact the optimum leaves with ``f_n <= unloaded_share F_z`` (with two or more
+contacts down) hands its wrench to the most loaded contact and carries exactly zero
+(``extras["unloaded"]`` (T, N)); the sums of forces and moments are unchanged.
+``extras["mu_bound"]`` is the lower end the bisection started from.
 
-The achieved ``max_k mu_k`` is ``extras["mu"]`` (T,): eq. (16) of the returned split
-where it meets the constraints; ``inf`` on ``infeasible`` samples (no split keeps the
-CoPs in the soles, whatever mu) and NaN on ``fallback`` samples (the split kept does
-not meet the constraints, so its ratio would understate the optimum).
-``extras["mu_bound"]`` is ``mu_F``. A single supporting foot takes the demand itself
-(no solver). Status ``inadmissible`` where the optimum exceeds a foot's friction
-coefficient (the strategy minimises friction, it does not bound it).
+Statuses: ``infeasible`` where no split exists even at ``MU_CAP`` (ZMP outside the
+support area; ``mu`` inf, the split is the least-violation parallel split of the QP
+over parallel splits with the CoP rows, :func:`parallel_split_rows`), ``inadmissible``
+where mu* exceeds a supporting contact's friction coefficient (the strategy minimises
+friction, it does not bound it), ``ok`` otherwise.
 
-Contact frames: the cones and eq. (16) are taken in each sole's frame (the conic step
-works on sole-frame wrenches, ``x_s = blockdiag(R^T) x``, where the cone is
-``||(f_x, f_y)_s|| <= mu f_z,s``, on samples with a tilted sole; on horizontal soles
-the world-frame cones are the same). The mediant bound of step 1 holds only when every
-supporting sole is horizontal; a sample with a tilted supporting sole goes to step 2
-with ``mu_F`` replaced by 0 as the lower end (``extras["mu_bound"]`` is then 0).
-
-``solver`` picks the QP backend of step 1 (:mod:`grfdist.qp.backends`); on the
-``batched`` backend step 1 is solved in sole-frame variables (:mod:`grfdist.qp.sole_frame`),
-and the samples that kernel leaves take the generic batched path. The conic
-step always runs through a parametrised cvxpy problem (built once per contact
-count), with the conic solver named by ``solver="cvxpy:clarabel"`` /
-``"cvxpy:scs"`` and Clarabel otherwise; its answer is projected back onto the
-equilibrium equations so they hold to rounding.
+``solver`` names the QP backend of the infeasible samples' least-violation split; the
+conic problems always use Clarabel's own interface.
 """
 
 from __future__ import annotations
-
-import warnings
 
 import numpy as np
 
 from ..rotations import tilted
 from ..qp.sole_frame import to_sole_columns, to_world_wrenches
 from ..sole import admissibility, friction_demand, normal_force, sole_normals
-from ..qp import DEFAULT_SOLVER, ContactQP, wrench_solution
+from ..qp import DEFAULT_SOLVER, ContactQP, support_groups, wrench_solution
 from ..qp.contact_qp import equilibrium_rows
 from ..registry import register
 from ..solution import Status
@@ -84,15 +61,11 @@ from ..qp.sole_frame import solve_sole_frame_chunk, to_sole_columns
 from ..wrench_cone import contact_inequalities, sole_inequalities
 from .min_norm import weighted_norm_rows
 
-#: largest friction coefficient the bisection of step 2 searches up to
+#: largest friction coefficient the bisection searches up to
 MU_CAP = 100.0
 
-#: conic solvers of step 2 and their tolerances (scaled units; second-order cones do
-#: not reach the QP path's 1e-12)
-CONIC_SETTINGS = {
-    "clarabel": {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9},
-    "scs": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200000},
-}
+#: added to the bisection's feasible end: the cones of the returned split and the reported mu
+MU_MARGIN = 5e-7
 
 
 def _orthonormal_complement(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -187,7 +160,7 @@ def unload_light_contacts(problem, wrenches: np.ndarray, share: float) -> np.nda
 @register
 class MinFriction(ContactQP):
     name = "min_friction"
-    summary = "Least max friction demand (eq. 16) under equilibrium and CoP in the soles (exact)"
+    summary = "Least friction coefficient of the demand on the exact corner-cone sole model (CoP and yaw bounded)"
 
     def __init__(self, *, force_weight: float = 1.0, moment_weight: float = 100.0,
                  min_normal_force: float = 0.0, bisection_tol: float = 1e-7,
@@ -250,27 +223,39 @@ class MinFriction(ContactQP):
             reduction=parallel_split_null_space(problem, samples, contacts))
 
     def _solve(self, problem) -> SolvedArrays:
-        wrenches, status, violation, per_sample = self._solve_wrenches(problem)
-        on_tilt = self._tilted_samples(problem)
-        retry = np.flatnonzero(((status != Status.OK) | on_tilt) & (problem.n_support >= 2))
-        for t in retry:
-            answer, cop_feasible = self._conic_step(problem, t)
-            if answer is not None:
-                wrenches[t], status[t], violation[t] = answer, Status.OK, 0.0
-            elif cop_feasible or status[t] != Status.INFEASIBLE:
-                status[t] = Status.FALLBACK  # conic solver failure: step 1's answer kept
-        unloaded = unload_light_contacts(problem, wrenches, self.unloaded_share)
-        out = wrench_solution(problem, wrenches, status, {"violation": violation})
-        mu = np.where(problem.support, friction_demand(out.forces, sole_normals(problem)),
-                      0.0).max(axis=1)
-        mu[status == Status.INFEASIBLE] = np.inf  # no split keeps the CoPs in the soles
-        mu[status == Status.FALLBACK] = np.nan  # the split kept does not meet the constraints
+        from ..corner_cones import LeastFriction, corner_points, least_friction
+
+        T, N = problem.n_samples, problem.n_contacts
+        wrenches = np.zeros((T, N, 6))
+        status = np.full(T, Status.OK, dtype=np.int8)
+        mu = np.full(T, np.inf)
         force = problem.force
+        on_tilt = self._tilted_samples(problem)
         bound = np.where(on_tilt, 0.0, np.hypot(force[:, 0], force[:, 1]) / force[:, 2])
-        too_slippery = ~admissibility(problem, out.forces, out.cops).friction.all(axis=1)
-        out.status[too_slippery & (out.status == Status.OK)] = Status.INADMISSIBLE
+        corners = corner_points(problem.half_length, problem.half_width)
+        length = float(max(problem.half_length.max(), problem.half_width.max()))
+        weights = [self.force_weight] * 3 + [self.moment_weight] * 3
+        for samples, contacts in support_groups(problem):
+            solver = LeastFriction(problem.contact_rotation[np.ix_(samples, contacts)],
+                                   problem.contact_positions[np.ix_(samples, contacts)],
+                                   force[samples], problem.moment[samples], corners[contacts],
+                                   length, self.min_normal_force, weights)
+            m, w, ok = least_friction(solver, bound[samples], cap=MU_CAP, tol=self.bisection_tol,
+                                      margin=MU_MARGIN)
+            mu[samples] = m
+            wrenches[np.ix_(samples, contacts)] = w
+            status[samples[~ok]] = Status.INFEASIBLE
+        infeasible = np.flatnonzero(status == Status.INFEASIBLE)
+        violation = np.zeros(T)
+        if infeasible.size:  # the least-violation parallel split of step 1
+            w, _, v, _ = self._solve_wrenches(problem.select(infeasible))
+            wrenches[infeasible], violation[infeasible] = w, v
+        unloaded = unload_light_contacts(problem, wrenches, self.unloaded_share)
+        out = wrench_solution(problem, wrenches, status, {})
+        too_slippery = (mu[:, None] > problem.friction[None, :] * (1 + 1e-9)) & problem.support
+        out.status[too_slippery.any(axis=1) & (out.status == Status.OK)] = Status.INADMISSIBLE
         return out._replace(extras={"mu": mu, "mu_bound": bound, "violation": violation,
-                                    "per_sample": per_sample, "unloaded": unloaded})
+                                    "unloaded": unloaded})
 
     @staticmethod
     def _tilted_samples(problem) -> np.ndarray:
@@ -278,114 +263,3 @@ class MinFriction(ContactQP):
         if problem.horizontal_soles:
             return np.zeros(problem.n_samples, dtype=bool)
         return (tilted(problem.contact_rotation) & problem.support).any(axis=1)
-
-    # step 2: bisection with the exact friction cones
-    def _conic_step(self, problem, t: int):
-        """``(wrenches, cop_feasible)``: centre wrenches (N, 6) of sample ``t`` at the least
-        max mu (the least-norm split at the bisection's feasible end ``hi``; if that last
-        solve fails, the feasible split the bisection found at ``hi``), or None when the CoP
-        constraints alone are infeasible (``cop_feasible`` False) or the conic solver fails."""
-        samples = np.array([t])
-        contacts = np.flatnonzero(problem.support[t])
-        scale = problem.force[t, 2]
-        A, b = equilibrium_rows(problem, samples, contacts)
-        G, h = self._inequalities(problem, samples, contacts)
-        on_tilt = not problem.horizontal_soles and tilted(problem.contact_rotation[t, contacts]).any()
-        if on_tilt:  # sole-frame variables (on horizontal soles the cones are those of the world)
-            frames = problem.contact_rotation[np.ix_(samples, contacts)]  # (1, n, 3, 3)
-            A, G = to_sole_columns(A, frames), to_sole_columns(G, frames)
-        conic = self._conic.get(contacts.size)
-        if conic is None:
-            conic = self._conic[contacts.size] = _ConicFriction(
-                contacts.size, A.shape[1], G.shape[1], self._conic_solver(),
-                weighted_norm_rows(samples, contacts.size, self.force_weight,
-                                   self.moment_weight)[0][0])
-        conic.set_data(A[0], b[0] / scale, G[0], h[0] / scale)
-        x = conic.least_norm(mu=None)
-        if x is None:
-            return None, not conic.infeasible
-        lo = 0.0 if on_tilt else float(np.hypot(*problem.force[t, :2]) / scale)
-        hi = float(friction_demand(x.reshape(-1, 6)[:, :3]).max())
-        if not hi <= MU_CAP:  # a nearly unloaded foot with a tangential force (or inf)
-            hi = MU_CAP
-            x = conic.feasible(hi)
-            if x is None:
-                return None, True
-        feasible_x = x  # a split meeting every constraint with max mu <= hi
-        while hi - lo > self.bisection_tol:
-            mid = 0.5 * (lo + hi)
-            x = conic.feasible(mid)
-            if x is not None:
-                hi, feasible_x = mid, x
-            else:
-                lo = mid
-        x = conic.least_norm(mu=hi)
-        if x is None:  # keep the bisection's feasible split rather than step 1's answer
-            x = feasible_x
-        out = np.zeros((problem.n_contacts, 6))
-        x = conic.project(x)
-        if on_tilt:
-            x = to_world_wrenches(x[None, :], frames)[0]
-        out[contacts] = x.reshape(-1, 6) * scale
-        return out, True
-
-    def _conic_solver(self) -> str:
-        name = self._backend.name
-        return name if self._backend.kind == "cvxpy" and name in CONIC_SETTINGS else "clarabel"
-
-
-class _ConicFriction:
-    """Parametrised cvxpy problems of one contact count (scaled units): friction-cone
-    feasibility at a given ``mu``, and least weighted norm with or without the cones."""
-
-    def __init__(self, n: int, n_eq: int, n_ineq: int, solver: str, weights: np.ndarray):
-        import cvxpy as cp
-
-        self.cp = cp
-        self.solver = solver.upper()
-        self.settings = CONIC_SETTINGS[solver]
-        self.A = cp.Parameter((n_eq, 6 * n))
-        self.b = cp.Parameter(n_eq)
-        self.G = cp.Parameter((n_ineq, 6 * n))
-        self.h = cp.Parameter(n_ineq)
-        self.mu = cp.Parameter(nonneg=True)
-        self.x = x = cp.Variable(6 * n)
-        base = [self.A @ x == self.b, self.G @ x <= self.h]
-        cones = [cp.norm(x[6 * j:6 * j + 2]) <= self.mu * x[6 * j + 2] for j in range(n)]
-        norm = cp.Minimize(cp.sum_squares(weights @ x))
-        self._feasibility = cp.Problem(cp.Minimize(0), base + cones)
-        self._least = cp.Problem(norm, base + cones)
-        self._least_free = cp.Problem(norm, base)
-
-    def set_data(self, A, b, G, h):
-        self.A.value, self.b.value, self.G.value, self.h.value = A, b, G, h
-        self._a, self._b = A, b
-
-    def _run(self, problem) -> bool:
-        """Solve; True only for status ``optimal`` (an inaccurate answer counts as not
-        feasible, which keeps the bisection's upper end feasible)."""
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", UserWarning)  # the status says it all
-                problem.solve(solver=self.solver, **self.settings)
-        except self.cp.error.SolverError:
-            self.infeasible = False
-            return False
-        self.infeasible = problem.status == self.cp.INFEASIBLE
-        return problem.status == self.cp.OPTIMAL
-
-    def feasible(self, mu: float):
-        """A split (scaled) meeting every constraint with the cones of ``mu``, or None."""
-        self.mu.value = mu
-        return self.x.value.copy() if self._run(self._feasibility) else None
-
-    def least_norm(self, mu: float | None):
-        if mu is None:
-            return self.x.value.copy() if self._run(self._least_free) else None
-        self.mu.value = mu
-        return self.x.value.copy() if self._run(self._least) else None
-
-    def project(self, x: np.ndarray) -> np.ndarray:
-        """``x`` moved onto ``A x = b`` by the least-squares correction."""
-        a = self._a
-        return x - a.T @ np.linalg.solve(a @ a.T, a @ x - self._b)
