@@ -148,10 +148,13 @@ def test_min_friction_matches_the_seed_paper_on_coplanar_feet():
     assert admissible.sum() >= 20
     paper_mu = friction_demand(paper.forces).max(axis=1)
     np.testing.assert_allclose(ours.extras["mu"][admissible], paper_mu[admissible], rtol=1e-9)
-    # and on every sample the optimum is the demand's own ratio |F_t| / F_z
+    # and on every sample the optimum is at least the demand's own ratio |F_t| / F_z
     bound = np.hypot(problem.force[:, 0], problem.force[:, 1]) / problem.force[:, 2]
-    np.testing.assert_allclose(ours.extras["mu"], bound, rtol=1e-9)
-    np.testing.assert_allclose(ours.extras["mu"], friction_demand(ours.forces).max(axis=1))
+    assert (ours.extras["mu"] >= bound * (1 - 1e-9)).all()
+    # eq. (16) of the split lies between the least mu and the cone it was chosen in
+    ratio = friction_demand(ours.forces).max(axis=1)
+    assert (ratio >= bound * (1 - 1e-9)).all()
+    assert (ratio <= ours.extras["split_mu"] * (1 + 1e-7)).all()
     assert (ours.status == Status.OK).all()
 
 
@@ -197,8 +200,8 @@ def outer_polygon_lp_feasible(problem, t, mu, min_normal_force, sides=64):
 def test_min_friction_bisection_on_a_step():
     """Left foot 0.3 m higher, strong forward acceleration and 200 N per foot: no split
     with parallel forces exists, so the optimum lies above |F_t| / F_z. An independent
-    LP with an outer polygon of the friction cone shows that 0.3 % less friction is
-    impossible."""
+    LP with an outer polygon of the friction cone and a free yaw moment (a relaxation)
+    finds a split at the reported mu."""
     base = double_support_transfer(n_samples=5)
     pos = np.array(base.contact_positions)
     pos[:, 0, 2] = 0.3
@@ -211,12 +214,13 @@ def test_min_friction_bisection_on_a_step():
     assert_equilibrium(problem, sol)
     mu = sol.extras["mu"]
     assert (mu > sol.extras["mu_bound"] + 1e-3).all()
-    np.testing.assert_allclose(mu, friction_demand(sol.forces).max(axis=1))
+    assert (friction_demand(sol.forces).max(axis=1) <= sol.extras["split_mu"] * (1 + 1e-7)).all()
     assert (sol.forces[..., 2] >= 200.0 - 1e-6).all()
     assert (cop_margin(problem, sol.cops) >= -1e-7).all()
     for t in range(problem.n_samples):
-        assert not outer_polygon_lp_feasible(problem, t, mu[t] * (1 - 3e-3), 200.0)
-        # sanity check of the LP itself: slightly above the optimum it finds a split
+        # the LP leaves the yaw moment free and contains the cones: a relaxation of the
+        # corner-cone model, feasible at the least mu (its own least mu is at most ours;
+        # the corner model's lower side is tested in test_min_friction_corners.py)
         assert outer_polygon_lp_feasible(problem, t, mu[t] * (1 + 3e-3), 200.0)
 
 

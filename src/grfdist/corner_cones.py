@@ -29,10 +29,16 @@ __all__ = ["CORNER_SIGNS", "LeastFriction", "corner_points", "corner_wrench_maps
 CORNER_SIGNS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
 
 #: a sample is feasible at ``mu`` when its least cone slack (scaled by F_z) is at most this
-SLACK_TOLERANCE = 1e-10
+SLACK_TOLERANCE = 1e-9
+
+#: distance [mu] below the bisection's end of the two points the least mu is extrapolated from
+ROOT_STEP = 1e-6
 
 #: Clarabel settings of every solve (scaled units)
 SETTINGS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10, "max_iter": 200}
+
+#: tighter settings of the least-norm solve (its answer is the returned split)
+LEAST_NORM_SETTINGS = {"tol_gap_abs": 1e-12, "tol_gap_rel": 1e-12, "tol_feas": 1e-12}
 
 
 def corner_points(half_length, half_width) -> np.ndarray:
@@ -108,17 +114,21 @@ class LeastFriction:
 
         S, n = mu.shape[0], self.n
         cols = 12 * n + (1 if slack else 0)
-        n_nonneg = n + (1 if slack else 0)
+        n_nonneg = 5 * n + (1 if slack else 0)
         rows = 6 + n_nonneg + 12 * n
         A = np.zeros((S, rows, cols))
         b = np.zeros((S, rows))
         A[:, 0:6, :12 * n] = self.equilibrium[:S]
         b[:, 0:6] = self.demand[:S]
         r = 6
-        for k in range(n):  # -sum_j g_n <= -min_normal
+        for k in range(n):  # -sum_j g_n (- s) <= -min_normal
             A[:, r + k, 12 * k + 2:12 * k + 12:3] = -1.0
             b[:, r + k] = -self.min_normal[k] / self.scale[:S]
-        r += n
+        for c in range(4 * n):  # g_n (+ s) >= 0 (the cone implies it only for mu > 0)
+            A[:, r + n + c, 3 * c + 2] = -1.0
+        if slack:  # every row relaxed by s: each block is feasible whatever the demand
+            A[:, r:r + 5 * n, -1] = -1.0
+        r += 5 * n
         if slack:
             A[:, r, -1] = -1.0  # s >= 0
             r += 1
@@ -136,13 +146,15 @@ class LeastFriction:
             [clarabel.SecondOrderConeT(3)] * (4 * n)
         return matrix, b.reshape(-1), cones * S, cols
 
-    def _solve(self, P, q, A, b, cones):
+    def _solve(self, P, q, A, b, cones, settings=None):
         import clarabel
 
-        settings = clarabel.DefaultSettings()
-        settings.verbose = False
-        for key, value in SETTINGS.items():
-            setattr(settings, key, value)
+        settings = dict(SETTINGS, **(settings or {}))
+        options = clarabel.DefaultSettings()
+        options.verbose = False
+        for key, value in settings.items():
+            setattr(options, key, value)
+        settings = options
         result = clarabel.DefaultSolver(P, q, A, b, cones, settings).solve()
         status = str(result.status)
         return np.asarray(result.x), status in ("Solved", "AlmostSolved")
@@ -165,7 +177,9 @@ class LeastFriction:
         sub = self._subset(index)
         A, b, cones, cols = sub._assemble(mu, slack=False)
         P = self.sp.block_diag([self.sp.triu(self.P)] * index.size, format="csc")
-        x, ok = sub._solve(P, np.zeros(index.size * cols), A, b, cones)
+        x, ok = sub._solve(P, np.zeros(index.size * cols), A, b, cones, LEAST_NORM_SETTINGS)
+        if not ok:  # the tight tolerances not reached: the bisection's settings
+            x, ok = sub._solve(P, np.zeros(index.size * cols), A, b, cones)
         if ok:
             return x.reshape(index.size, cols), np.ones(index.size, bool)
         out = np.zeros((index.size, cols))
@@ -204,35 +218,47 @@ class LeastFriction:
 
 def least_friction(solver: LeastFriction, lower: np.ndarray, *, cap: float, tol: float,
                    margin: float, chunk: int = 500):
-    """Least ``mu`` (S,) of every sample of ``solver`` by bisection on the cone slack, and
-    the least-norm split there. ``lower`` (S,) is a valid lower bound (0 or the mediant
-    bound ``|F_t| / F_z`` on horizontal soles). The bisection keeps ``[lo, hi]`` with
-    ``hi`` feasible until ``hi - lo <= tol``; the reported ``mu`` is ``hi + margin`` and
-    the split is the one of least weighted norm with every corner in the cone of that
-    ``mu`` (``margin`` keeps that set from shrinking to a single point, so the choice is
-    stable; should the solver still fail on it, the margin grows tenfold, up to three
-    times, and the ``mu`` reported is the one of the cones used). Returns ``(mu, wrenches, feasible)``: ``mu`` inf and wrenches zero where
-    the sample is infeasible even at ``cap`` (or every least-norm solve failed)."""
+    """Least ``mu`` (S,) of every sample of ``solver`` and a unique split there.
+
+    ``lower`` (S,) is a valid lower bound (0, or the mediant bound ``|F_t| / F_z`` on
+    horizontal soles); when the demand is feasible at it, it is the answer. Otherwise a
+    bisection keeps ``[lo, hi]`` with ``hi`` feasible until ``hi - lo <= tol``; near its
+    end the slack is of the size of the solver's accuracy, so the least mu is then
+    extrapolated from the slack at ``hi - ROOT_STEP`` and ``hi - 2 ROOT_STEP`` (linear,
+    the slack is far above rounding there), which is a continuous function of the data:
+    the same alone, in any batch and in any world frame to ~1e-9.
+
+    The split is the one of least weighted norm with every corner in the cone of
+    ``mu + margin`` (``margin`` keeps that set from shrinking to a point, where the
+    solver's answer is only accurate to the square root of its tolerance); should the
+    solver still fail on it, the margin grows tenfold, up to three times.
+
+    Returns ``(mu, wrenches, feasible, split_mu)``: ``mu`` inf, wrenches zero and
+    ``feasible`` False where the sample is infeasible even at ``cap`` (or every
+    least-norm solve failed); ``split_mu`` (S,) is the cone of the returned split."""
     S = solver.S
     mu = np.full(S, np.inf)
+    split_mu = np.full(S, np.inf)
     wrenches = np.zeros((S, solver.n, 6))
     feasible = np.zeros(S, bool)
     for start in range(0, S, chunk):
         idx = np.arange(start, min(start + chunk, S))
         lo = np.asarray(lower[idx], dtype=float).copy()
-        # bracket: hi = 1 (or 2 lo) doubled until feasible, up to cap
-        hi = np.maximum(1.0, 2.0 * lo)
-        found = np.zeros(idx.size, bool)
-        while True:
+        # the lower bound itself (mediant bound attained, or a demand met without friction)
+        s_lo, _ = solver.slack(lo, idx)
+        exact = s_lo <= SLACK_TOLERANCE
+        hi = np.where(exact, lo, np.maximum(1.0, 2.0 * lo))
+        found = exact.copy()
+        while True:  # bracket: hi = 1 (or 2 lo) doubled until feasible, up to cap
             todo = ~found & (hi <= cap)
             if not todo.any():
                 break
-            s, g = solver.slack(hi[todo], idx[todo])
+            s, _ = solver.slack(hi[todo], idx[todo])
             ok = s <= SLACK_TOLERANCE
             t = np.flatnonzero(todo)
             found[t[ok]] = True
             grow = t[~ok]
-            lo[grow] = hi[grow]
+            lo[grow], s_lo[grow] = hi[grow], s[~ok]
             hi[grow] = np.where(hi[grow] < cap, np.minimum(2.0 * hi[grow], cap), 2.0 * cap)
         while True:
             todo = found & (hi - lo > tol)
@@ -240,22 +266,36 @@ def least_friction(solver: LeastFriction, lower: np.ndarray, *, cap: float, tol:
                 break
             t = np.flatnonzero(todo)
             mid = 0.5 * (lo[t] + hi[t])
-            s, g = solver.slack(mid, idx[t])
+            s, _ = solver.slack(mid, idx[t])
             ok = s <= SLACK_TOLERANCE
             hi[t[ok]] = mid[ok]
-            lo[t[~ok]] = mid[~ok]
+            lo[t[~ok]], s_lo[t[~ok]] = mid[~ok], s[~ok]
+        # the root of the slack, extrapolated from two points 1e-6 and 2e-6 below hi,
+        # where the slack is large against the solver's accuracy: a continuous function of
+        # the data, where the bisection's last decisions (on a slack of the size of the
+        # solver's rounding, near a set that shrinks to a point) are not
+        estimate = hi.copy()
+        t = np.flatnonzero(found & ~exact & (hi - 2 * ROOT_STEP >= np.asarray(lower[idx])))
+        if t.size:
+            s1, _ = solver.slack(hi[t] - 2 * ROOT_STEP, idx[t])
+            s2, _ = solver.slack(hi[t] - ROOT_STEP, idx[t])
+            slope = (s1 - s2) / ROOT_STEP
+            good = (s2 > 10 * SLACK_TOLERANCE) & (slope > 0)
+            root = hi[t] - ROOT_STEP + s2 / np.where(good, slope, 1.0)
+            estimate[t] = np.where(good, np.clip(root, hi[t] - ROOT_STEP, hi[t] + ROOT_STEP), hi[t])
         t = np.flatnonzero(found)
-        cone = hi[t] + margin
+        cone = estimate[t] + margin
         todo = np.ones(t.size, bool)
         for _ in range(4):  # a set too thin for the solver: widen the margin tenfold
             if not todo.any():
                 break
             g, good = solver.least_norm(cone[todo], idx[t[todo]])
             done = np.flatnonzero(todo)[good]
-            mu[idx[t[done]]] = cone[done]
+            mu[idx[t[done]]] = estimate[t[done]]
+            split_mu[idx[t[done]]] = cone[done]
             wrenches[idx[t[done]]] = solver._subset(idx[t[done]]).wrenches(g[good])
             feasible[idx[t[done]]] = True
             todo[done] = False
-            cone[todo] += 9.0 * (cone[todo] - hi[t[todo]])
-    return mu, wrenches, feasible
+            cone[todo] += 9.0 * (cone[todo] - estimate[t[todo]])
+    return mu, wrenches, feasible, split_mu
 

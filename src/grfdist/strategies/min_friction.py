@@ -16,14 +16,18 @@ from the mediant bound ``|F_t| / F_z`` (every split needs at least that), else f
 the upper end starts at ``max(1, 2 |F_t| / F_z)`` and doubles until feasible (up to
 :data:`MU_CAP`). It stops when ``hi - lo <= bisection_tol``.
 
-Unique answer: the reported ``extras["mu"]`` is ``hi + MU_MARGIN`` (at most
-``bisection_tol + MU_MARGIN`` above the least mu, both 1e-7 and 5e-7 by default, and
-never below it), and the split is the one of least weighted norm
-``force_weight ||f_k||^2 + moment_weight ||tau_k||^2`` of the contact wrenches about their
-own sole centres with every corner in the cone of that mu. The margin keeps the set
-from shrinking to a point, so the choice is stable; the wrenches about the sole centres
-and the scaling by ``F_z`` and the largest sole size make it independent of where the
-world frame is.
+Unique answer: the bisection runs to ``bisection_tol``; near its end the slack is of the
+size of the solver's accuracy, so ``extras["mu"]`` is the root of the slack extrapolated
+from two points 1e-6 and 2e-6 below the bisection's feasible end (the slack is linear
+and far above rounding there): a continuous function of the sample's data, the same
+alone, in any batch and in any world frame (to ~1e-9). The split is the one of least
+weighted norm ``force_weight ||f_k||^2 + moment_weight ||tau_k||^2`` of the contact
+wrenches about their own sole centres with every corner in the cone of
+``mu + MU_MARGIN`` (2e-5; ``extras["split_mu"]``): at ``mu`` itself the set is often a
+single point, which an interior-point solver finds only to the square root of its
+tolerance, so a split chosen there would move with rounding. The wrenches about the
+sole centres and the scaling by ``F_z`` and the largest sole size make the choice
+independent of the world frame.
 
 Single support runs the same test: the wrench is fixed, and mu* is the least mu for
 which it fits one sole's four corner cones (the friction of the force and of the yaw
@@ -33,12 +37,14 @@ Loaded contacts: ``extras["mu"]`` is the bisection's value, never a ratio of for
 contact the optimum leaves with ``f_n <= unloaded_share F_z`` (with two or more
 contacts down) hands its wrench to the most loaded contact and carries exactly zero
 (``extras["unloaded"]`` (T, N)); the sums of forces and moments are unchanged.
-``extras["mu_bound"]`` is the lower end the bisection started from.
+``extras["mu_bound"]`` is the lower end the bisection started from; where the demand is
+feasible there, it is the answer (the mediant bound attained, or a demand met by normal
+forces alone).
 
 Statuses: ``infeasible`` where no split exists even at ``MU_CAP`` (ZMP outside the
 support area; ``mu`` inf, the split is the least-violation parallel split of the QP
 over parallel splits with the CoP rows, :func:`parallel_split_rows`), ``inadmissible``
-where mu* exceeds a supporting contact's friction coefficient (the strategy minimises
+where mu* (or the split's cone) exceeds a supporting contact's friction coefficient (the strategy minimises
 friction, it does not bound it), ``ok`` otherwise.
 
 ``solver`` names the QP backend of the infeasible samples' least-violation split; the
@@ -64,8 +70,8 @@ from .min_norm import weighted_norm_rows
 #: largest friction coefficient the bisection searches up to
 MU_CAP = 100.0
 
-#: added to the bisection's feasible end: the cones of the returned split and the reported mu
-MU_MARGIN = 5e-7
+#: added to the least mu for the cones of the returned split (its tie-break set)
+MU_MARGIN = 2e-5
 
 
 def _orthonormal_complement(u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -229,6 +235,7 @@ class MinFriction(ContactQP):
         wrenches = np.zeros((T, N, 6))
         status = np.full(T, Status.OK, dtype=np.int8)
         mu = np.full(T, np.inf)
+        split_mu = np.full(T, np.inf)
         force = problem.force
         on_tilt = self._tilted_samples(problem)
         bound = np.where(on_tilt, 0.0, np.hypot(force[:, 0], force[:, 1]) / force[:, 2])
@@ -240,9 +247,9 @@ class MinFriction(ContactQP):
                                    problem.contact_positions[np.ix_(samples, contacts)],
                                    force[samples], problem.moment[samples], corners[contacts],
                                    length, self.min_normal_force, weights)
-            m, w, ok = least_friction(solver, bound[samples], cap=MU_CAP, tol=self.bisection_tol,
-                                      margin=MU_MARGIN)
-            mu[samples] = m
+            m, w, ok, cone = least_friction(solver, bound[samples], cap=MU_CAP,
+                                            tol=self.bisection_tol, margin=MU_MARGIN)
+            mu[samples], split_mu[samples] = m, cone
             wrenches[np.ix_(samples, contacts)] = w
             status[samples[~ok]] = Status.INFEASIBLE
         infeasible = np.flatnonzero(status == Status.INFEASIBLE)
@@ -252,10 +259,10 @@ class MinFriction(ContactQP):
             wrenches[infeasible], violation[infeasible] = w, v
         unloaded = unload_light_contacts(problem, wrenches, self.unloaded_share)
         out = wrench_solution(problem, wrenches, status, {})
-        too_slippery = (mu[:, None] > problem.friction[None, :] * (1 + 1e-9)) & problem.support
+        too_slippery = (split_mu[:, None] > problem.friction[None, :]) & problem.support
         out.status[too_slippery.any(axis=1) & (out.status == Status.OK)] = Status.INADMISSIBLE
-        return out._replace(extras={"mu": mu, "mu_bound": bound, "violation": violation,
-                                    "unloaded": unloaded})
+        return out._replace(extras={"mu": mu, "split_mu": split_mu, "mu_bound": bound,
+                                    "violation": violation, "unloaded": unloaded})
 
     @staticmethod
     def _tilted_samples(problem) -> np.ndarray:
