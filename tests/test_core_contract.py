@@ -36,7 +36,8 @@ def _standing(zmp_x: float, n_samples: int = 1) -> grfdist.Problem:
 
 def test_a_horizontal_moment_on_a_pressing_sole_is_judged_at_the_equivalent_cop():
     """The demand's CoP is 5 cm beyond the toe; the strategy reports a point 5 cm inside
-    the sole with the horizontal moment that makes the wrench right, and says ok."""
+    the sole with the horizontal moment that makes the wrench right, and says ok: the
+    equivalent CoP is outside the sole, so the sample is inadmissible."""
     problem = _standing(0.16)
     f = np.array([[[0.0, 0.0, W]]])
     p = np.array([[[0.06, 0.0, 0.0]]])
@@ -46,7 +47,7 @@ def test_a_horizontal_moment_on_a_pressing_sole_is_judged_at_the_equivalent_cop(
     np.testing.assert_allclose(solution.moments[0, 0], [0.0, 0.0, 0.0], atol=1e-12)
     assert cop_margin(problem, solution.cops)[0, 0] == pytest.approx(-0.05)
     assert np.abs(grfdist.equilibrium_residual(problem, solution)).max() < 1e-9 * W
-    assert solution.status[0] == Status.OK  # balanced: the CoP itself is the metrics' business
+    assert solution.status[0] == Status.INADMISSIBLE  # balanced, but ok needs the CoP in the sole
 
 
 def test_the_equivalent_cop_keeps_the_wrench_and_leaves_the_free_moment_normal():

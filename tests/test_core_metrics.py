@@ -61,10 +61,38 @@ def test_summary_counts_and_residuals(problem):
     assert row["peak_normal_force"] == 490 and row["us_per_sample"] == pytest.approx(1.0)
 
 
+def _balanced(problem, solution):
+    """The problem whose demand is the solution's own total wrench (equilibrium holds)."""
+    f, p, tau = solution.forces, solution.cops, solution.moments
+    return grfdist.Problem.from_wrench(
+        force=f.sum(axis=1), moment=(np.cross(p, f) + tau).sum(axis=1),
+        contact_positions=problem.contact_positions, support=problem.support,
+        contact_rotation=problem.contact_rotation, half_length=problem.half_length,
+        half_width=problem.half_width, friction=problem.friction, ankle_offset=problem.ankle_offset,
+        mass=problem.mass, gravity=problem.gravity)
+
+
 def test_admissible_fraction_counts_samples_with_any_violation(problem):
     forces = [[[0, 0, 600], [0, 0, -100]], [[200, 0, 500], [0, 0, 0]]]  # pulling; then mu = 0.4 < 0.5
     cops = [[[0, 0.1, 0], [0, -0.1, 0]], [[0, 0.1, 0], [0, -0.1, 0]]]
-    assert summary(problem, _solution(forces, cops))["admissible_fraction"] == 0.5
+    solution = _solution(forces, cops)
+    assert summary(_balanced(problem, solution), solution)["admissible_fraction"] == 0.5
+    # the same splits against a demand they do not meet (500 N, not 700 N): none admissible
+    assert summary(problem, solution)["admissible_fraction"] == 0.0
+
+
+def test_admissible_fraction_judges_the_yaw_moment(problem):
+    """A free normal moment beyond what the four corner cones allow: centred load, each
+    corner 125 N with 0.5 x 125 N across its radius sqrt(0.1^2 + 0.05^2) m, so
+    mu f_z r = 27.95 N m at most; 25 N m passes and 30 N m does not (the corner pyramids'
+    bound mu (X + Y) f_z = 37.5 N m would pass it)."""
+    forces = [[[0, 0, 250], [0, 0, 250]], [[0, 0, 500], [0, 0, 0]]]
+    cops = [[[0, 0.1, 0], [0, -0.1, 0]], [[0, 0.1, 0], [0, -0.1, 0]]]
+    for yaw, expected in ((25.0, 1.0), (30.0, 0.5)):
+        moments = np.zeros((2, 2, 3))
+        moments[1, 0, 2] = yaw
+        solution = _solution(forces, cops, moments)
+        assert summary(_balanced(problem, solution), solution)["admissible_fraction"] == expected
 
 
 def test_summary_table_has_one_row_per_strategy():
@@ -124,7 +152,7 @@ def test_summary_judges_friction_and_cops_over_loaded_contacts():
     forces = [[[3, 0, 1], [9.9, 0, 99]], [[0, 0, 0], [0, 0, 100]], [[10, 0, 40], [0, 0, 60]]]
     cops = [[[0.3, 0.1, 0], [0.02, -0.1, 0]], [[0, 0.1, 0], [0, -0.1, 0]],
             [[0, 0.1, 0], [0, -0.1, 0]]]
-    row = summary(problem, _solution(forces, cops))
+    row = summary(_balanced(problem, _solution(forces, cops)), _solution(forces, cops))
     assert row["light_contact_samples"] == 1
     assert row["peak_mu"] == pytest.approx(0.25)
     assert row["mu_p99"] == pytest.approx(np.percentile([0.1, 0.0, 0.25, 0.0], 99))

@@ -75,15 +75,17 @@ class LeastFriction:
     ``rotation`` (S, n, 3, 3), ``centres`` (S, n, 3) [m], ``force`` (S, 3) [N], ``moment``
     (S, 3) [N m about the world origin], ``corners`` (n, 4, 3) [m], ``length`` [m],
     ``min_normal`` [N] (per contact), ``weights`` (6,) of the least-norm tie-break on the
-    contact wrenches about their own centres (force, moment units)."""
+    contact wrenches about their own centres (force, moment units); ``scale`` (S,) [N]
+    the force unit of each sample (default the demand's ``F_z``)."""
 
-    def __init__(self, rotation, centres, force, moment, corners, length, min_normal, weights):
+    def __init__(self, rotation, centres, force, moment, corners, length, min_normal, weights,
+                 scale=None):
         import scipy.sparse as sp
 
         self.sp = sp
         S, n = centres.shape[:2]
         self.S, self.n = S, n
-        self.scale = force[:, 2]  # N
+        self.scale = force[:, 2] if scale is None else np.asarray(scale, dtype=float)  # N
         self.length = float(length)
         reference = centres.mean(axis=1)  # (S, 3)
         demand_moment = moment - np.cross(reference, force)
@@ -172,22 +174,19 @@ class LeastFriction:
         return s, x[:, :-1]
 
     def least_norm(self, mu: np.ndarray, index: np.ndarray):
-        """Corner forces (S', 12 n) of the least-norm split at ``mu`` (S',), or None where
-        the solve failed (the chunk is retried sample by sample)."""
-        sub = self._subset(index)
-        A, b, cones, cols = sub._assemble(mu, slack=False)
-        P = self.sp.block_diag([self.sp.triu(self.P)] * index.size, format="csc")
-        x, ok = sub._solve(P, np.zeros(index.size * cols), A, b, cones, LEAST_NORM_SETTINGS)
-        if not ok:  # the tight tolerances not reached: the bisection's settings
-            x, ok = sub._solve(P, np.zeros(index.size * cols), A, b, cones)
-        if ok:
-            return x.reshape(index.size, cols), np.ones(index.size, bool)
-        out = np.zeros((index.size, cols))
+        """Corner forces (S', 12 n) of the least-norm split at ``mu`` (S',) and a mask of
+        the samples solved. One solve per sample: the answer of a block-diagonal solve is
+        only as accurate as its worst block, and this one is the returned split."""
+        out = np.zeros((index.size, 12 * self.n))
         good = np.zeros(index.size, bool)
-        if index.size == 1:
-            return out, good
+        P = self.sp.csc_matrix(np.triu(self.P))
         for i in range(index.size):
-            out[i:i + 1], good[i:i + 1] = self.least_norm(mu[i:i + 1], index[i:i + 1])
+            sub = self._subset(index[i:i + 1])
+            A, b, cones, cols = sub._assemble(mu[i:i + 1], slack=False)
+            x, ok = sub._solve(P, np.zeros(cols), A, b, cones, LEAST_NORM_SETTINGS)
+            if not ok:  # the tight tolerances not reached: the bisection's settings
+                x, ok = sub._solve(P, np.zeros(cols), A, b, cones)
+            out[i], good[i] = x, ok
         return out, good
 
     def _subset(self, index):

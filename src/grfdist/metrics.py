@@ -55,7 +55,7 @@ SUMMARY_COLUMNS = {
     "strategy": "",
     "samples": "count",
     "double_support_samples": "count (>= 2 supporting contacts)",
-    "admissible_fraction": "fraction of samples with every supporting contact admissible, light ones included",
+    "admissible_fraction": "fraction of samples with every supporting contact admissible (unilateral, corner cone with the yaw moment, CoP in the sole), light ones included, and equilibrium within tolerance",
     "infeasible_samples": "count (status infeasible)",
     "singular_samples": "count (status singular)",
     "unbalanced_samples": "count (status unbalanced: residual beyond the contract's tolerance)",
@@ -181,6 +181,22 @@ def contact_metrics(problem: Problem, solution: Solution,
     return pd.DataFrame(columns)
 
 
+def admissible_samples(problem: Problem, solution: Solution,
+                       tol: AdmissibilityTolerance = AdmissibilityTolerance()) -> np.ndarray:
+    """(T,) True where the split is admissible (DESIGN section 7): every supporting contact
+    unilateral, in its corner cone (yaw included) and with its CoP in the sole, and the
+    equilibrium residual about the CoM within :func:`grfdist.equilibrium_tolerance`: the
+    set :meth:`grfdist.Strategy.solve` calls ``ok``."""
+    from .equilibrium import centroidal_residual, equilibrium_tolerance
+
+    flags = admissibility(problem, solution.forces, solution.cops, tol, moments=solution.moments)
+    residual = centroidal_residual(problem, solution)
+    bound = equilibrium_tolerance(problem)
+    balanced = (np.linalg.norm(residual[:, :3], axis=1) <= bound.force) & \
+        (np.linalg.norm(residual[:, 3:], axis=1) <= bound.moment)
+    return flags.all & balanced
+
+
 def summary(problem: Problem, solution: Solution,
             tol: AdmissibilityTolerance = AdmissibilityTolerance(),
             load_share: float = DEFAULT_LOAD_SHARE) -> dict:
@@ -209,7 +225,7 @@ def summary(problem: Problem, solution: Solution,
         "strategy": solution.strategy,
         "samples": problem.n_samples,
         "double_support_samples": int((problem.n_support >= 2).sum()),
-        "admissible_fraction": float(admissibility(problem, f, solution.cops, tol).all.mean()),
+        "admissible_fraction": float(admissible_samples(problem, solution, tol).mean()),
         "infeasible_samples": int((solution.status == Status.INFEASIBLE).sum()),
         "singular_samples": int((solution.status == Status.SINGULAR).sum()),
         "unbalanced_samples": int((solution.status == Status.UNBALANCED).sum()),

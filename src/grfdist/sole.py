@@ -22,6 +22,7 @@ __all__ = [
     "admissibility",
     "cop_from_centre_wrench",
     "cop_margin",
+    "corner_cone_membership",
     "equivalent_cop",
     "friction_demand",
     "normal_force",
@@ -189,25 +190,35 @@ class AdmissibilityTolerance(NamedTuple):
 
 
 class Admissibility(NamedTuple):
-    """(T, N) booleans per supporting contact (True for swing contacts)."""
+    """(T, N) booleans per supporting contact (True for swing contacts). ``cone`` is the
+    corner-cone test of the whole wrench, yaw moment included (all True when
+    :func:`admissibility` was not given the moments)."""
 
     unilateral: np.ndarray
     cop_in_sole: np.ndarray
     friction: np.ndarray
+    cone: np.ndarray | None = None
 
     @property
     def all(self) -> np.ndarray:
         """(T,) True where every contact of the sample meets every limit."""
-        return (self.unilateral & self.cop_in_sole & self.friction).all(axis=1)
+        ok = self.unilateral & self.cop_in_sole & self.friction
+        if self.cone is not None:
+            ok = ok & self.cone
+        return ok.all(axis=1)
 
 
 def admissibility(problem: Problem, forces: np.ndarray, cops: np.ndarray,
-                  tol: AdmissibilityTolerance = AdmissibilityTolerance()) -> Admissibility:
+                  tol: AdmissibilityTolerance = AdmissibilityTolerance(),
+                  moments: np.ndarray | None = None) -> Admissibility:
     """Physical limits per contact, in its sole frame: unilateral ``f . n >= 0``, CoP
     inside the sole (``cop_margin >= -tol.cop``, or outside by ``d`` with
     ``|f . n| d <= tol.moment``), friction demand (eq. 16) within the contact's
     coefficient (``||f_t|| <= mu (1 + tol.friction) |f . n| + tol.tangential_force``):
-    a contact carrying rounding-size forces is never judged by ratios of them."""
+    a contact carrying rounding-size forces is never judged by ratios of them.
+
+    With the free ``moments`` (T, N, 3) at the CoPs, ``cone`` tests the whole wrench
+    against the exact sole model (:func:`corner_cone_membership`): its yaw moment too."""
     swing = ~problem.support
     normals = sole_normals(problem)
     unilateral = normal_force(forces, normals) >= -tol.normal_force
@@ -217,4 +228,65 @@ def admissibility(problem: Problem, forces: np.ndarray, cops: np.ndarray,
     cop_ok = (margin >= -tol.cop) | (-margin * normal <= tol.moment)
     # eq. (16) written without the division, so a contact carrying only rounding noise passes
     friction_ok = tangential <= problem.friction * (1.0 + tol.friction) * normal + tol.tangential_force
-    return Admissibility(unilateral | swing, cop_ok | swing, friction_ok | swing)
+    cone = None
+    if moments is not None:
+        centre_moments = moments + np.cross(cops - problem.contact_positions, forces)
+        cone = corner_cone_membership(problem, forces, centre_moments, tol) | swing
+    return Admissibility(unilateral | swing, cop_ok | swing, friction_ok | swing, cone)
+
+
+def corner_cone_membership(problem: Problem, forces: np.ndarray, centre_moments: np.ndarray,
+                           tol: AdmissibilityTolerance = AdmissibilityTolerance()) -> np.ndarray:
+    """(T, N) True where the wrench (``forces``, ``centre_moments`` about the sole centre)
+    of a supporting contact is a sum of four corner forces in Coulomb cones of the
+    contact's coefficient ``mu (1 + tol.friction)`` (DESIGN section 7): CoP, friction and
+    yaw moment at once. Three tiers: the 16 rows of :mod:`grfdist.wrench_cone` with ``mu``
+    (the corner pyramids, a set containing the circular corner cones) failed by more than
+    the tolerances: outside; the 16 rows with ``mu / sqrt 2`` (inside the circular
+    cones) met: inside; in between, one second-order-cone feasibility solve per contact
+    (:mod:`grfdist.corner_cones`). A contact whose wrench is of rounding size
+    (``|f| <= tol.tangential_force`` and ``|tau| <= tol.moment``) passes."""
+    from .wrench_cone import sole_wrench_cone
+
+    R = problem.contact_rotation
+    f_sole = np.einsum("tnji,tnj->tni", R, forces)
+    tau_sole = np.einsum("tnji,tnj->tni", R, centre_moments)
+    w = np.concatenate([f_sole, tau_sole], axis=-1)  # (T, N, 6)
+    mu = problem.friction * (1.0 + tol.friction)
+    slack = np.array([tol.tangential_force] * 4 + [tol.moment] * 12)
+    outer = sole_wrench_cone(mu, problem.half_length, problem.half_width)  # (N, 16, 6)
+    inner = sole_wrench_cone(mu / np.sqrt(2.0), problem.half_length, problem.half_width)
+    outside = (np.einsum("nrc,tnc->tnr", outer, w) > slack).any(axis=-1)
+    inside = (np.einsum("nrc,tnc->tnr", inner, w) <= slack).all(axis=-1)
+    tiny = (np.linalg.norm(forces, axis=-1) <= tol.tangential_force) & \
+        (np.linalg.norm(centre_moments, axis=-1) <= tol.moment)
+    member = (inside | tiny) & problem.support
+    unsure = problem.support & ~outside & ~member
+    if unsure.any():
+        member[unsure] = _corner_cone_test(problem, forces, centre_moments, unsure, mu)
+    return member | (tiny & problem.support)
+
+
+def _corner_cone_test(problem, forces, centre_moments, mask, mu) -> np.ndarray:
+    """Second-order-cone feasibility of the contacts where ``mask`` (T, N), in the
+    order of ``np.nonzero(mask)``."""
+    from .corner_cones import SLACK_TOLERANCE, LeastFriction, corner_points
+
+    t, k = np.nonzero(mask)
+    out = np.zeros(t.size, bool)
+    corners = corner_points(problem.half_length, problem.half_width)
+    length = float(max(problem.half_length.max(), problem.half_width.max()))
+    for contact in np.unique(k):
+        pick = np.flatnonzero(k == contact)
+        tt = t[pick]
+        R = problem.contact_rotation[tt, contact][:, None]
+        o = problem.contact_positions[tt, contact]
+        f = forces[tt, contact]
+        fn = (f * R[:, 0, :, 2]).sum(axis=-1)
+        scale = np.maximum(np.abs(fn), 1e-12)
+        moment = centre_moments[tt, contact] + np.cross(o, f)
+        solver = LeastFriction(R, o[:, None], f, moment, corners[[contact]], length, 0.0,
+                               [1.0] * 6, scale=scale)
+        s, _ = solver.slack(np.full(tt.size, mu[contact]), np.arange(tt.size))
+        out[pick] = (fn > 0) & (s <= 100 * SLACK_TOLERANCE)
+    return out

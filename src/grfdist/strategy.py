@@ -44,7 +44,7 @@ from .errors import GrfdistError
 from .least_norm import substitute_tilted_double_support
 from .parameters import ParameterError, check_arguments
 from .problem import Problem, ProblemError
-from .sole import equivalent_cop, normal_force, sole_normals
+from .sole import admissibility, equivalent_cop, normal_force, sole_normals
 from .solution import Solution, Status
 
 __all__ = ["SolvedArrays", "Strategy", "StrategyError"]
@@ -158,6 +158,13 @@ class Strategy(ABC):
             raise StrategyError(f"strategy {self.name!r} returned non-finite values at sample {t} "
                                 "without marking it failed")
         cops, moments = _hold_to_contract(problem, forces, cops, moments, status)
+        # ok only where every contact is unilateral, in its cone (yaw included) and has its
+        # CoP in the sole (the equilibrium verdict is _hold_to_contract's)
+        ok = np.flatnonzero(status == Status.OK)
+        if ok.size:
+            flags = admissibility(problem.select(ok), forces[ok], cops[ok], moments=moments[ok]) \
+                if ok.size < problem.n_samples else admissibility(problem, forces, cops, moments=moments)
+            status[ok[~flags.all]] = Status.INADMISSIBLE
         elapsed = time.perf_counter() - start
         return Solution(strategy=self.name, forces=forces, cops=cops, moments=moments,
                         status=status, params=self.params, solve_seconds=elapsed,

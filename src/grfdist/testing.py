@@ -21,12 +21,13 @@ angular-momentum rate, and with tilted soles) and checks, in this order:
    norm within 1e-6 m g, moment within 1e-6 m g L plus the lever of the CoM times the
    force residual); with one, every sample that is not ``unbalanced`` (nor ``failed``)
    is, and every ``unbalanced`` sample is not;
-6. translation invariance, on the flat trajectories: the trajectory shifted by a
-   vector d gives the same statuses, the same forces (within the force tolerance) and
-   the same moments about the sole centres (within the moment tolerance). The tilted
-   trajectory is held to rules 1-5 only: ``min_friction`` solves it by bisection, and
-   its least-norm answer at the bisection's end moves by up to ~1e-3 of the load
-   between two runs whose data differ by rounding.
+6. ok only when admissible (:func:`grfdist.metrics.admissible_samples`, DESIGN section
+   7): on every ``ok`` sample each supporting contact is unilateral, its wrench lies in
+   the four corner cones of its friction coefficient (the yaw moment included) and its
+   CoP in the sole, and the equilibrium residual about the CoM is within tolerance;
+7. translation invariance, on the flat and on the tilted trajectories: the trajectory
+   shifted by a vector d gives the same statuses, the same forces (within the force
+   tolerance) and the same moments about the sole centres (within the moment tolerance).
 
 The tolerances are those of :func:`grfdist.equilibrium.equilibrium_tolerance`.
 """
@@ -303,6 +304,14 @@ def _check_solution(problem: Problem, solution: Solution, name: str, label: str,
         _fail(name, rule, label, f"sample {t} ({Status(status[t]).name.lower()}) has residual "
               f"{force_norm[t]:.3g} N, {moment_norm[t]:.3g} N m (tolerance {tol.force:.3g} N, "
               f"{tol.moment:.3g} N m)")
+    from .metrics import admissible_samples
+
+    ok = status == Status.OK
+    inadmissible = ok & ~admissible_samples(problem, solution)
+    if inadmissible.any():
+        t = int(np.argmax(inadmissible))
+        _fail(name, "ok only when admissible (unilateral, corner cone with the yaw moment, CoP "
+              "in the sole, equilibrium)", label, f"sample {t} is ok but not admissible")
     strict = (force_norm <= 0.5 * tol.force) & (moment_norm <= 0.5 * tol.moment)
     wrong = unbalanced & strict
     if wrong.any():
@@ -359,7 +368,5 @@ def check_strategy(strategy, *, seed: int = 0) -> None:
                      f"{f', soles tilted up to {tilt} rad' if tilt else ''})")
             solution = _solve(strategy, problem, name, label)
             _check_solution(problem, solution, name, label, balanced_everywhere=not angular_momentum)
-            if tilt:
-                continue
             shift = rng.uniform(-5, 5, 3) * [1, 1, 0.1]
             _check_translation(strategy, problem, solution, shift, name, label)
