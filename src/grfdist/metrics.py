@@ -56,6 +56,8 @@ SUMMARY_COLUMNS = {
     "samples": "count",
     "double_support_samples": "count (>= 2 supporting contacts)",
     "admissible_fraction": "fraction of samples with every supporting contact admissible (unilateral, corner cone with the yaw moment, CoP in the sole), light ones included, and equilibrium within tolerance",
+    "fallback_fraction": "fraction of the double-support samples whose split is a substitute (status fallback or singular, or outside the rule's assumption)",
+    "non_ok_fraction": "fraction of samples whose status is not ok",
     "infeasible_samples": "count (status infeasible)",
     "singular_samples": "count (status singular)",
     "unbalanced_samples": "count (status unbalanced: residual beyond the contract's tolerance)",
@@ -197,6 +199,17 @@ def admissible_samples(problem: Problem, solution: Solution,
     return flags.all & balanced
 
 
+def substituted_samples(solution: Solution) -> np.ndarray:
+    """(T,) True where the split is a substitute, not the strategy's own rule: status
+    ``fallback`` or ``singular``, or a sample outside the rule's assumption
+    (``extras["outside_assumption"]``)."""
+    out = np.isin(solution.status, (Status.FALLBACK, Status.SINGULAR))
+    outside = solution.extras.get("outside_assumption") if solution.extras else None
+    if outside is not None:
+        out = out | (np.asarray(outside) != 0)
+    return out
+
+
 def summary(problem: Problem, solution: Solution,
             tol: AdmissibilityTolerance = AdmissibilityTolerance(),
             load_share: float = DEFAULT_LOAD_SHARE) -> dict:
@@ -226,6 +239,8 @@ def summary(problem: Problem, solution: Solution,
         "samples": problem.n_samples,
         "double_support_samples": int((problem.n_support >= 2).sum()),
         "admissible_fraction": float(admissible_samples(problem, solution, tol).mean()),
+        "fallback_fraction": _statistic(np.mean, substituted_samples(solution)[problem.n_support >= 2]),
+        "non_ok_fraction": float((solution.status != Status.OK).mean()),
         "infeasible_samples": int((solution.status == Status.INFEASIBLE).sum()),
         "singular_samples": int((solution.status == Status.SINGULAR).sum()),
         "unbalanced_samples": int((solution.status == Status.UNBALANCED).sum()),
@@ -261,7 +276,8 @@ def summary_table(problem: Problem, solutions: list[Solution],
 COMBINE_RULES = {
     "samples": "sum", "double_support_samples": "sum", "infeasible_samples": "sum",
     "singular_samples": "sum", "unbalanced_samples": "sum", "light_contact_samples": "sum",
-    "admissible_fraction": "samples", "us_per_sample": "samples",
+    "admissible_fraction": "samples", "us_per_sample": "samples", "non_ok_fraction": "samples",
+    "fallback_fraction": "double_support_samples",
     "mean_mu_double_support": "double_support_samples",
     "peak_mu": "max", "mu_p99": "max", "peak_normal_force": "max", "max_force_residual": "max",
     "max_moment_residual": "max", "peak_ankle_torque": "max", "min_cop_margin": "min",

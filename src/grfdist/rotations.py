@@ -36,8 +36,10 @@ def yaw_rotations(cos: np.ndarray, sin: np.ndarray) -> np.ndarray:
 
 
 def _tilt(rotation: np.ndarray) -> np.ndarray:
-    """(...) largest horizontal component ``max(|n_x|, |n_y|)`` of the sole normals."""
-    return np.maximum(np.abs(rotation[..., 0, 2]), np.abs(rotation[..., 1, 2]))
+    """(...) largest horizontal component ``max(|n_x|, |n_y|)`` of the sole normals; 1 for
+    a normal pointing down (``n_z < 0``: a ceiling, never a horizontal floor)."""
+    tilt = np.maximum(np.abs(rotation[..., 0, 2]), np.abs(rotation[..., 1, 2]))
+    return np.where(rotation[..., 2, 2] < 0, 1.0, tilt)
 
 
 def tilted(rotation: np.ndarray) -> np.ndarray:

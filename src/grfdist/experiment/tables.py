@@ -158,8 +158,47 @@ def _cell(value) -> str:
     return str(value).replace("|", "\\|")
 
 
+#: marks of a ranked row whose numbers are not all the strategy's own (DESIGN section 7)
+SUBSTITUTED_MARK = "[substituted]"
+NON_OK_MARK = "[non-ok]"
+
+
+def row_marks(frame: pd.DataFrame) -> list[str]:
+    """Per row the marks a reader needs where strategies are ranked: ``[substituted]``
+    when a substitute split stands for the strategy's rule on more than half its double
+    support (``fallback_fraction`` > 0.5), ``[non-ok]`` when some samples are not ok
+    (``non_ok_fraction`` > 0 or ``non_ok_samples`` > 0)."""
+    marks = []
+    for _, row in frame.iterrows():
+        mark = []
+        if float(row.get("fallback_fraction", 0) or 0) > 0.5:
+            mark.append(SUBSTITUTED_MARK)
+        if float(row.get("non_ok_fraction", 0) or 0) > 0 or float(row.get("non_ok_samples", 0) or 0) > 0:
+            mark.append(NON_OK_MARK)
+        marks.append(" ".join(mark))
+    return marks
+
+
 def markdown_table(frame: pd.DataFrame, units: dict[str, str] | None = None) -> str:
-    """A GitHub-flavoured Markdown table of ``frame``; ``units`` adds a unit row."""
+    """A GitHub-flavoured Markdown table of ``frame``; ``units`` adds a unit row. A
+    ``strategy`` cell carries the marks of :func:`row_marks`, explained below the table."""
+    if "strategy" in frame.columns and len(frame):
+        marks = row_marks(frame)
+        if any(marks):
+            frame = frame.copy()
+            frame["strategy"] = [f"{name} {mark}".strip() for name, mark in zip(frame["strategy"], marks)]
+            legend = []
+            if any(SUBSTITUTED_MARK in m for m in marks):
+                legend.append(f"{SUBSTITUTED_MARK}: on more than half of its double-support samples the split "
+                              "is a substitute (fallback_fraction), not the strategy's own rule.")
+            if any(NON_OK_MARK in m for m in marks):
+                legend.append(f"{NON_OK_MARK}: some samples are not ok (non_ok_fraction); their numbers "
+                              "include splits that break a limit or the strategy's assumptions.")
+            return _markdown(frame, units) + "\n" + "\n".join(legend) + "\n"
+    return _markdown(frame, units)
+
+
+def _markdown(frame: pd.DataFrame, units: dict[str, str] | None) -> str:
     columns = list(frame.columns)
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     if units:
