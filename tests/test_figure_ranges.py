@@ -52,7 +52,8 @@ def test_friction_demand_is_capped(problem_and_solutions):
     ax = fig.axes[0]
     assert ax.get_ylim() == pytest.approx((0.0, 1.2 * 0.7))
     labels = _legend(ax)
-    assert "pseudo_inverse" in labels and "wild (2 off scale)" in labels
+    # wild's off-scale demand is on light contacts: drawn apart from the loaded line, counted
+    assert "pseudo_inverse" in labels and "wild: light contacts above (2 samples)" in labels
     plt.close(fig)
 
 

@@ -15,6 +15,7 @@ import numpy as np  # noqa: E402
 from matplotlib.collections import PolyCollection  # noqa: E402
 
 from ..sole import friction_demand, sole_corners, sole_normals  # noqa: E402
+from ..metrics import DEFAULT_LOAD_SHARE, loaded_contacts  # noqa: E402
 from ..problem import Problem  # noqa: E402
 from ..solution import Solution  # noqa: E402
 from .axes import (MAX_LINE_POINTS, body_weight_range, envelope_indices, plot_in_range,  # noqa: E402
@@ -60,29 +61,45 @@ def plot_normal_forces(problem: Problem, solutions: list[Solution], path: Path) 
     return _save(normal_forces_figure(problem, solutions), path)
 
 
-def friction_demand_figure(problem: Problem, solutions: list[Solution]):
-    """Friction demand (eq. 16) over time: the largest mu_k of each sample's supporting
-    contacts per strategy, against the lowest friction coefficient of the supporting
-    contacts. Range: 0 to 1.2 x the largest friction coefficient (at least 0.1)."""
+def friction_demand_figure(problem: Problem, solutions: list[Solution],
+                           load_share: float = DEFAULT_LOAD_SHARE):
+    """Friction demand (eq. 16) over time, the quantity the summary defines: per strategy
+    the largest mu_k of each sample's *loaded* contacts (:func:`grfdist.metrics.loaded_contacts`,
+    ``load_share``) as a line, and the samples where a light (supporting, not loaded)
+    contact needs more than that drawn apart as small dots, counted in the legend; against
+    the lowest friction coefficient of the supporting contacts. Range: 0 to 1.2 x the
+    largest friction coefficient (at least 0.1)."""
     fig, ax = plt.subplots(figsize=(10.5, 3.2))
     available = np.where(problem.support, problem.friction, np.inf).min(axis=1)
     shown = envelope_indices(available)
     ax.plot(problem.time[shown], available[shown], "k--", lw=1.2, label="friction coefficient")
     limits = (0.0, max(1.2 * float(problem.friction.max()), 0.1))
     for sol in solutions:
-        mu = np.where(problem.support, friction_demand(sol.forces, sole_normals(problem)), 0.0).max(axis=1)
+        mu_k = friction_demand(sol.forces, sole_normals(problem))
+        loaded = loaded_contacts(problem, sol.forces, load_share)
+        light = problem.support & ~loaded
+        mu = np.where(loaded, mu_k, -np.inf).max(axis=1)
+        mu = np.where(mu == -np.inf, np.nan, mu)  # no loaded contact: not drawn
         plot_in_range(ax, problem.time, mu, limits, sol.strategy, lw=1.2)
+        light_mu = np.where(light, mu_k, -np.inf).max(axis=1)
+        apart = light.any(axis=1) & (light_mu > np.nan_to_num(mu, nan=-np.inf))
+        if apart.any():
+            ax.plot(problem.time[apart], np.clip(light_mu[apart], *limits), linestyle="none",
+                    marker=".", ms=2, alpha=0.5, color=ax.lines[-1].get_color() if ax.lines else None,
+                    clip_on=False, label=f"{sol.strategy}: light contacts above ({int(apart.sum())} samples)")
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("max_k mu_k")
+    ax.set_ylabel("max_k mu_k (loaded)")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=6)
-    ax.set_title("Friction demand")
+    ax.set_title(f"Friction demand of loaded contacts (f_n >= {load_share:.3g} of the total); "
+                 "light contacts drawn apart")
     return fig
 
 
-def plot_friction_demand(problem: Problem, solutions: list[Solution], path: Path) -> Path:
+def plot_friction_demand(problem: Problem, solutions: list[Solution], path: Path,
+                         load_share: float = DEFAULT_LOAD_SHARE) -> Path:
     """:func:`friction_demand_figure` saved to ``path``."""
-    return _save(friction_demand_figure(problem, solutions), path)
+    return _save(friction_demand_figure(problem, solutions, load_share), path)
 
 
 def _body_weight(problem: Problem) -> float:
@@ -136,11 +153,13 @@ def plot_cop_traces(problem: Problem, solutions: list[Solution], path: Path) -> 
     return _save(cop_traces_figure(problem, solutions), path)
 
 
-def write_figures(problem: Problem, solutions: list[Solution], folder: Path) -> list[Path]:
-    """All figures of a run into ``folder``; returns their paths."""
+def write_figures(problem: Problem, solutions: list[Solution], folder: Path,
+                  load_share: float = DEFAULT_LOAD_SHARE) -> list[Path]:
+    """All figures of a run into ``folder`` (friction demand over the contacts loaded by
+    ``load_share``, as the summary); returns their paths."""
     folder.mkdir(parents=True, exist_ok=True)
     return [plot_normal_forces(problem, solutions, folder / "normal_forces.png"),
-            plot_friction_demand(problem, solutions, folder / "friction_demand.png"),
+            plot_friction_demand(problem, solutions, folder / "friction_demand.png", load_share),
             plot_cop_traces(problem, solutions, folder / "cop_traces.png")]
 
 

@@ -58,7 +58,8 @@ def write_run(result, start: float) -> Path:
         figures = []
         if cfg.output.figures:
             t0 = time.perf_counter()
-            figures = write_figures(problem, result.solutions, folder / "figures")
+            figures = write_figures(problem, result.solutions, folder / "figures",
+                                    cfg.metrics.load_share)
             result.timings["figures"] = time.perf_counter() - t0
         if cfg.output.opensim:
             _write_opensim(result, folder / "opensim")
