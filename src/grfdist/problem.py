@@ -28,8 +28,8 @@ from typing import Sequence
 import numpy as np
 
 from .errors import GrfdistError
-from .problem_arrays import (contact_names, float_array, gravity_magnitude, per_contact, positive_sizes,
-                             sample_times, shaped_array, sole_frames)
+from .problem_arrays import (check_body_side, contact_names, float_array, gravity_magnitude, per_contact,
+                             positive_sizes, sample_times, shaped_array, sole_frames)
 from .rotations import is_horizontal
 
 __all__ = ["Problem", "ProblemError", "line_of_action_point", "support_mask"]
@@ -264,7 +264,7 @@ class Problem:
         time = sample_times(time, t, ProblemError)
 
         if com is not None:
-            _check_body_side(rotation, positions, support_arr, com)
+            check_body_side(rotation, positions, support_arr, com, ProblemError)
 
         not_pushing = force[:, 2] <= 0
         if not_pushing.any():
@@ -366,24 +366,6 @@ class Problem:
             value.setflags(write=False)
             self._cache[key] = value
         return self._cache[key]
-
-
-def _check_body_side(rotation: np.ndarray, positions: np.ndarray, support: np.ndarray,
-                     com: np.ndarray) -> None:
-    """ProblemError naming the first supporting (sample, contact) whose outward normal
-    points away from the body: the CoM behind the contact surface, ``(c - o) . n <= 0``
-    (DESIGN section 7: the normal points toward the body). ``diag(1, -1, -1)`` is a proper
-    rotation, but under a standing body its normal points into the ground."""
-    side = np.einsum("tnj,tnj->tn", com[:, None, :] - positions, rotation[..., 2])
-    bad = support & (side <= 0)
-    if bad.any():
-        t, k = np.argwhere(bad)[0]
-        n = rotation[t, k, :, 2]
-        raise ProblemError(
-            f"contact_rotation at sample {t}, contact {k}: the sole normal "
-            f"({n[0]:.3g}, {n[1]:.3g}, {n[2]:.3g}) points away from the body (the CoM is "
-            f"{-side[t, k]:.3g} m behind the contact surface); the third column of R is the "
-            "outward normal, toward the body")
 
 
 def line_of_action_point(force: np.ndarray, moment: np.ndarray, height) -> np.ndarray:

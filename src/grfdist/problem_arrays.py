@@ -12,7 +12,7 @@ import numpy as np
 
 from .rotations import contact_frames, yaw_rotations
 
-__all__ = ["contact_names", "float_array", "gravity_magnitude", "per_contact", "positive_sizes",
+__all__ = ["check_body_side", "contact_names", "float_array", "gravity_magnitude", "per_contact", "positive_sizes",
            "sample_times", "shaped_array", "sole_frames"]
 
 
@@ -124,3 +124,21 @@ def sample_times(time, t: int, error) -> np.ndarray:
         k = int(np.argmax(np.diff(time) <= 0)) + 1
         raise error(f"time must increase strictly; it does not at sample {k}")
     return time
+
+
+def check_body_side(rotation: np.ndarray, positions: np.ndarray, support: np.ndarray,
+                    com: np.ndarray, error: type[Exception]) -> None:
+    """``error`` naming the first supporting (sample, contact) whose outward normal
+    points away from the body: the CoM behind the contact surface, ``(c - o) . n <= 0``
+    (DESIGN section 7: the normal points toward the body). ``diag(1, -1, -1)`` is a proper
+    rotation, but under a standing body its normal points into the ground."""
+    side = np.einsum("tnj,tnj->tn", com[:, None, :] - positions, rotation[..., 2])
+    bad = support & (side <= 0)
+    if bad.any():
+        t, k = np.argwhere(bad)[0]
+        n = rotation[t, k, :, 2]
+        raise error(
+            f"contact_rotation at sample {t}, contact {k}: the sole normal "
+            f"({n[0]:.3g}, {n[1]:.3g}, {n[2]:.3g}) points away from the body (the CoM is "
+            f"{-side[t, k]:.3g} m behind the contact surface); the third column of R is the "
+            "outward normal, toward the body")

@@ -43,8 +43,9 @@ __all__ = ["METRIC_COLUMNS", "run_validation", "trial_figure", "write_validation
 log = logging.getLogger("grfdist")
 
 #: the metrics' summary columns the validation summary carries beside the scores
-METRIC_COLUMNS = ["admissible_fraction", "peak_mu", "mu_p99", "mean_mu_double_support",
-                  "min_cop_margin", "light_contact_samples", "peak_ankle_torque", "us_per_sample"]
+METRIC_COLUMNS = ["admissible_fraction", "non_ok_fraction", "fallback_fraction", "peak_mu", "mu_p99",
+                  "mean_mu_double_support", "min_cop_margin", "light_contact_samples",
+                  "peak_ankle_torque", "us_per_sample"]
 
 #: measured per-foot columns of a recorded run's samples.parquet
 MEASURED_COLUMNS = ("measured_fx", "measured_fy", "measured_fz", "measured_px", "measured_py",
@@ -257,7 +258,8 @@ def _joint_moments(result: Result, folder: Path, staging: Path) -> None:
 
 def _markdown(summary: pd.DataFrame, support: str, citation: str | None = None) -> str:
     cols = SUMMARY_COLUMNS + ["vertical_rmse_bw_median", "free_moment_rmse_mean", "failed_trials"]
-    cols += [c for c in ("non_ok_samples", "admissible_fraction", "peak_mu") if c in summary]
+    cols += [c for c in ("non_ok_samples", "admissible_fraction", "non_ok_fraction", "fallback_fraction",
+                         "peak_mu") if c in summary]
     demand = summary["demand"].iloc[0] if len(summary) and "demand" in summary else "plates"
     totals = ["strategy"] + TOTAL_SUMMARY_COLUMNS
     return "\n".join([

@@ -126,17 +126,26 @@ class RockerAnchored(RockerLever):
         self.leading_speed_gain = float(leading_speed_gain)
         self.speed_window = float(speed_window)
 
-    def _single_before(self, single: np.ndarray, time: np.ndarray, start: int) -> np.ndarray:
-        k = start
-        while k > 0 and single[k - 1] and time[k - 1] >= time[start - 1] - self.speed_window:
-            k -= 1
-        return np.arange(k, start)
-
-    def _single_after(self, single: np.ndarray, time: np.ndarray, stop: int) -> np.ndarray:
-        k, n = stop, single.size
-        while k < n and single[k] and time[k] <= time[stop] + self.speed_window:
-            k += 1
-        return np.arange(stop, k)
+    def _window_velocity(self, single: np.ndarray, time: np.ndarray, zmp: np.ndarray, edge: int,
+                         step: int) -> np.ndarray:
+        """(2,) the ZMP's velocity over the ``speed_window`` [s] of single support that ends
+        (``step`` -1) or starts (+1) at sample ``edge``: the chord between the ZMP at the
+        edge and the ZMP interpolated linearly at ``speed_window`` from it (shorter where the
+        single support is), so the estimate does not depend on the sampling interval; zero
+        without a second sample."""
+        k = edge
+        while 0 <= k + step < single.size and single[k + step] \
+                and abs(time[k + step] - time[edge]) < self.speed_window:
+            k += step
+        if 0 <= k + step < single.size and single[k + step]:  # interpolate at the window's end
+            span = self.speed_window
+            w = (span - abs(time[k] - time[edge])) / abs(time[k + step] - time[k])
+            far = zmp[k] + w * (zmp[k + step] - zmp[k])
+        else:
+            span, far = abs(time[k] - time[edge]), zmp[k]
+        if span <= 0:
+            return np.zeros(2)
+        return (zmp[edge] - far) / span * (-step)
 
     def _priors(self, problem: Problem, idx: np.ndarray, rear, u, length, lead, h):
         p_t, p_l0, gain = super()._priors(problem, idx, rear, u, length, lead, h)
@@ -151,14 +160,16 @@ class RockerAnchored(RockerLever):
         for start, stop, has_before, has_after in _anchored_runs(problem):
             t = time[start:stop]
             rows = row[start:stop]
-            if has_before:
-                before = self._single_before(single, time, start)
-                v_a = _slope(time[before], zmp[before])
-                p_t[rows] = zmp[start - 1] + (ground + k_t * (v_a - ground)) * (t - time[start - 1])[:, None]
-            if has_after:
-                after = self._single_after(single, time, stop)
-                v_b = _slope(time[after], zmp[after])
-                p_l0[rows] = zmp[stop] - (ground + k_l * (v_b - ground)) * (time[stop] - t)[:, None]
+            if has_before:  # anchored at the switch, half a sample after the last single support
+                v_a = self._window_velocity(single, time, zmp, start - 1, -1)
+                t_a = 0.5 * (time[start - 1] + time[start])
+                anchor = zmp[start - 1] + v_a * (t_a - time[start - 1])
+                p_t[rows] = anchor + (ground + k_t * (v_a - ground)) * (t - t_a)[:, None]
+            if has_after:  # and half a sample before the first single support after it
+                v_b = self._window_velocity(single, time, zmp, stop, +1)
+                t_b = 0.5 * (time[stop - 1] + time[stop])
+                anchor = zmp[stop] - v_b * (time[stop] - t_b)
+                p_l0[rows] = anchor - (ground + k_l * (v_b - ground)) * (t_b - t)[:, None]
                 gain[rows] = 0.0
         return p_t, p_l0, gain
 
