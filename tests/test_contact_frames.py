@@ -251,7 +251,8 @@ FLAT_RULES = [n for n in grfdist.available_strategies() if grfdist.strategy_clas
 
 
 def test_the_closed_forms_of_flat_ground_are_declared():
-    assert set(FLAT_RULES) == {"zielinska_trojnacki", "kajita_ratio", "smooth_transition", "rocker_lever"}
+    assert set(FLAT_RULES) == {"zielinska_trojnacki", "kajita_ratio", "smooth_transition", "rocker_lever",
+                               "rocker_anchored"}
 
 
 @pytest.mark.parametrize("name", FLAT_RULES)

@@ -80,5 +80,5 @@ def test_terrain_configs_build_and_say_which_rules_were_marked(name, marked, tmp
     assert "## Contact frames" in report
     assert ("marked samples `fallback`" in report) == marked
     if name == "hand_on_wall":
-        assert set(result.skipped) == {"cop_in_foot", "kajita_ratio", "rocker_lever",
+        assert set(result.skipped) == {"cop_in_foot", "kajita_ratio", "rocker_lever", "rocker_anchored",
                                        "smooth_transition", "zielinska_trojnacki"}

@@ -215,6 +215,23 @@ class LeastFriction:
         return np.concatenate([f, tau], axis=-1)
 
 
+def _extrapolated_root(solver: LeastFriction, hi: np.ndarray, t: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """``hi`` with, at the positions ``t``, the root of the slack extrapolated from two
+    points ``ROOT_STEP`` and ``2 ROOT_STEP`` below ``hi``, where the slack is large against
+    the solver's accuracy: a continuous function of the data, where the bisection's last
+    decisions (on a slack of the size of the solver's rounding, near a set that shrinks
+    to a point) are not."""
+    estimate = hi.copy()
+    if t.size:
+        s1, _ = solver.slack(hi[t] - 2 * ROOT_STEP, idx[t])
+        s2, _ = solver.slack(hi[t] - ROOT_STEP, idx[t])
+        slope = (s1 - s2) / ROOT_STEP
+        good = (s2 > 10 * SLACK_TOLERANCE) & (slope > 0)
+        root = hi[t] - ROOT_STEP + s2 / np.where(good, slope, 1.0)
+        estimate[t] = np.where(good, np.clip(root, hi[t] - ROOT_STEP, hi[t] + ROOT_STEP), hi[t])
+    return estimate
+
+
 def least_friction(solver: LeastFriction, lower: np.ndarray, *, cap: float, tol: float,
                    margin: float, chunk: int = 500):
     """Least ``mu`` (S,) of every sample of ``solver`` and a unique split there.
@@ -269,19 +286,8 @@ def least_friction(solver: LeastFriction, lower: np.ndarray, *, cap: float, tol:
             ok = s <= SLACK_TOLERANCE
             hi[t[ok]] = mid[ok]
             lo[t[~ok]], s_lo[t[~ok]] = mid[~ok], s[~ok]
-        # the root of the slack, extrapolated from two points 1e-6 and 2e-6 below hi,
-        # where the slack is large against the solver's accuracy: a continuous function of
-        # the data, where the bisection's last decisions (on a slack of the size of the
-        # solver's rounding, near a set that shrinks to a point) are not
-        estimate = hi.copy()
-        t = np.flatnonzero(found & ~exact & (hi - 2 * ROOT_STEP >= np.asarray(lower[idx])))
-        if t.size:
-            s1, _ = solver.slack(hi[t] - 2 * ROOT_STEP, idx[t])
-            s2, _ = solver.slack(hi[t] - ROOT_STEP, idx[t])
-            slope = (s1 - s2) / ROOT_STEP
-            good = (s2 > 10 * SLACK_TOLERANCE) & (slope > 0)
-            root = hi[t] - ROOT_STEP + s2 / np.where(good, slope, 1.0)
-            estimate[t] = np.where(good, np.clip(root, hi[t] - ROOT_STEP, hi[t] + ROOT_STEP), hi[t])
+        estimate = _extrapolated_root(solver, hi, np.flatnonzero(
+            found & ~exact & (hi - 2 * ROOT_STEP >= np.asarray(lower[idx]))), idx)
         t = np.flatnonzero(found)
         cone = estimate[t] + margin
         todo = np.ones(t.size, bool)
