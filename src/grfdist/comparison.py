@@ -4,7 +4,8 @@ Generated motions and recorded trials alike go through :func:`solve_each`: each
 :class:`StrategyEntry` (a label, a registered name and its parameters) is solved on the
 same :class:`~grfdist.problem.Problem`; a strategy that cannot handle the problem's
 number of contacts is *skipped* with the reason, one that raises (any ``Exception``, and
-``SystemExit`` from a plug-in) is *failed* with ``"ExceptionType: message"`` on one line,
+``SystemExit`` or another ``BaseException`` from a plug-in; not KeyboardInterrupt nor the
+command line's SIGTERM) is *failed* with ``"ExceptionType: message"`` on one line,
 and the others are still solved. Each solution carries its entry's label in
 ``solution.strategy``, so two entries of one strategy with different parameters stay
 apart in every table.
@@ -71,8 +72,17 @@ def strategy_entries(spec: Iterable | str | None = None) -> list[StrategyEntry]:
     return entries
 
 
+def _interruption(exc: BaseException) -> bool:
+    """Ctrl-C, a generator's close, and the SystemExit the command line raises on SIGTERM
+    stop the run; any other BaseException of a strategy is its failure."""
+    import signal
+    return isinstance(exc, (KeyboardInterrupt, GeneratorExit)) or (
+        isinstance(exc, SystemExit) and exc.code == 128 + signal.SIGTERM)
+
+
 def _one_line(exc: BaseException) -> str:
-    return " ".join(f"{type(exc).__name__}: {exc}".split())
+    text = " ".join(f"{type(exc).__name__}: {exc}".split())
+    return text if str(exc).strip() else f"{type(exc).__name__} (no message)"
 
 
 def solve_each(problem: Problem, entries: Iterable[StrategyEntry],
@@ -92,7 +102,9 @@ def solve_each(problem: Problem, entries: Iterable[StrategyEntry],
             on_entry(label)
         try:
             solution = get_strategy(name, **params).solve(problem)
-        except (Exception, SystemExit) as exc:  # a failing plug-in must not lose the others
+        except BaseException as exc:  # a failing plug-in must not lose the others
+            if _interruption(exc):
+                raise
             failed[label] = _one_line(exc)
             log.info("strategy %s failed: %s", label, failed[label])
             continue

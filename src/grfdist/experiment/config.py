@@ -10,6 +10,7 @@ tolerances, the load share of a loaded contact), ``output`` (folder, figures, sa
 from __future__ import annotations
 
 import itertools
+import json
 import math
 import re
 from os import PathLike
@@ -127,6 +128,11 @@ class SweepConfig(Strict):
         for key, values in self.grid.items():
             if not values:
                 raise ValueError(f"grid key {key!r} has no values")
+            seen = [json.dumps(v, sort_keys=True) for v in values]
+            repeated = sorted({v for v in seen if seen.count(v) > 1})
+            if repeated:
+                raise ValueError(f"grid key {key!r} repeats the value(s) {', '.join(repeated)}: "
+                                 "each point would run more than once; list each value once")
         size = math.prod(len(v) for v in self.grid.values()) if self.grid else 0
         if size + len(self.points) > MAX_SWEEP_POINTS:
             raise ValueError(f"a sweep of {size + len(self.points)} points is more than "

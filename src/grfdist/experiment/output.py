@@ -26,6 +26,7 @@ on every failure (exceptions, KeyboardInterrupt, and SIGTERM through
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 import platform
@@ -41,8 +42,9 @@ from typing import Iterator
 from .results import RunError
 
 __all__ = ["MARKER", "OutputError", "atomic_folder", "check_target", "environment_versions",
-           "git_commit", "json_text", "read_manifest", "remove_active_staging", "resolve_target",
-           "result_kind", "write_atomic", "write_json", "write_manifest"]
+           "file_checksums", "git_commit", "json_text", "read_manifest",
+           "remove_active_staging", "resolve_target", "result_kind", "write_atomic", "write_json",
+           "write_manifest"]
 
 #: manifest key that marks a folder as a grfdist result
 MARKER = "grfdist_result"
@@ -202,7 +204,33 @@ def write_manifest(folder: Path, kind: str, data: dict, *, complete: bool = True
         folder = Path(folder)
         manifest["files"] = sorted({p.relative_to(folder).as_posix() for p in folder.rglob("*")
                                     if not p.is_dir()} | {"manifest.json"})
+        manifest["sha256"] = file_checksums(folder)
     write_atomic(Path(folder) / "manifest.json", json_text(manifest))
+
+
+def file_checksums(folder: Path) -> dict[str, str]:
+    """Relative path -> SHA-256 of every file under ``folder`` but ``manifest.json``."""
+    folder = Path(folder)
+    sums = {}
+    for path in sorted(folder.rglob("*")):
+        rel = path.relative_to(folder).as_posix()
+        if rel != "manifest.json" and path.is_file() and not path.is_symlink():
+            digest = hashlib.sha256()
+            with open(path, "rb") as handle:
+                for block in iter(lambda: handle.read(1 << 20), b""):
+                    digest.update(block)
+            sums[rel] = digest.hexdigest()
+    return sums
+
+
+def changed_files(folder: Path, manifest: dict) -> list[str] | None:
+    """Files of ``folder`` whose content differs from the checksums its manifest lists
+    (missing ones included); None when the manifest has no checksums."""
+    listed = manifest.get("sha256")
+    if not isinstance(listed, dict):
+        return None
+    found = file_checksums(folder)
+    return sorted(k for k in set(listed) | set(found) if listed.get(k) != found.get(k))
 
 
 # ---------------------------------------------------------------------------- atomic folders

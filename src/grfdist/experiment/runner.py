@@ -7,6 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .config import load_config
+from .folder_lock import hold_folder
 from .loading import ConfigError
 from .output import resolve_target
 from .recorded import run_validation
@@ -23,7 +24,8 @@ def run_experiment(config=None, *, overrides=(), out_dir: str | Path | None = No
     experiment, :data:`grfdist.experiment.config.DEFAULT_CONFIG`), a mapping or an
     :class:`~grfdist.experiment.config.ExperimentConfig`; ``overrides``: ``KEY=VALUE``
     strings; ``out_dir`` replaces ``output.dir`` (a result folder: see
-    :mod:`grfdist.experiment.output` for what may be written); ``write=False`` keeps
+    :mod:`grfdist.experiment.output` for what may be written; one run at a time,
+    :mod:`grfdist.experiment.folder_lock`); ``write=False`` keeps
     everything in memory; ``dask_address``: the scheduler of a dask sweep, the only way
     besides ``$GRFDIST_DASK_ADDRESS`` to name a remote one (see
     :mod:`grfdist.experiment.dask_cluster`)."""
@@ -36,6 +38,13 @@ def run_experiment(config=None, *, overrides=(), out_dir: str | Path | None = No
         if cfg.sweep is None or cfg.sweep.executor != "dask":
             raise ConfigError(f"a dask scheduler address ({dask_address}) is for sweeps with "
                               "sweep.executor 'dask'; this run would not use it")
+    if not write:
+        return _dispatch(cfg, raw, out_dir, write, progress, dask_address)
+    with hold_folder(out_dir if out_dir is not None else cfg.output_dir()) as held:
+        return _dispatch(cfg, raw, held, write, progress, dask_address)
+
+
+def _dispatch(cfg, raw, out_dir, write: bool, progress: bool, dask_address) -> Result:
     if cfg.sweep is not None:
         return run_sweep(cfg, raw, out_dir=out_dir, write=write, progress=progress,
                          dask_address=dask_address)

@@ -30,7 +30,7 @@ from .config import ExperimentConfig
 from .guards import check_memory, estimate_memory
 from .config_errors import line_of, validate
 from .loading import ConfigError, set_dotted
-from .output import (check_target, environment_versions, git_commit, read_manifest,
+from .output import (changed_files, check_target, environment_versions, git_commit, read_manifest,
                      result_kind, write_atomic, write_manifest)
 from .results import Result, RunError, progress_bar
 from .dask_cluster import connect, scheduler_address
@@ -78,7 +78,21 @@ def sweep_points(cfg: ExperimentConfig, raw: dict) -> list[tuple[dict, Experimen
                     point_lines[".".join(parts[:end])] = where
         label = "sweep point " + ", ".join(f"{k}={v!r}" for k, v in point.items())
         points.append((point, validate(ExperimentConfig, data, source, point_lines, label)))
+    _refuse_repeated_points(points, source)
     return points
+
+
+def _refuse_repeated_points(points: list[tuple[dict, ExperimentConfig]], source: str) -> None:
+    """Two sweep points of one resolved config would run twice into one folder."""
+    first: dict[str, dict] = {}
+    for point, cfg in points:
+        digest = config_hash(cfg)
+        if digest in first:
+            def shown(p):
+                return ", ".join(f"{k}={v!r}" for k, v in p.items()) or "(the base config)"
+            raise ConfigError(f"{source}: sweep point {shown(point)} is the same run as sweep "
+                              f"point {shown(first[digest])}; list each point once")
+        first[digest] = point
 
 
 def _grid_size(cfg: ExperimentConfig) -> int:
@@ -97,7 +111,15 @@ def point_done(folder: Path, cfg: ExperimentConfig) -> bool:
     marker = manifest.get("grfdist_result")
     if isinstance(marker, dict) and marker.get("complete") is False:
         return False
-    return config_hash(manifest["config"]) == config_hash(cfg) and (folder / "summary.csv").is_file()
+    if config_hash(manifest["config"]) != config_hash(cfg) or not (folder / "summary.csv").is_file():
+        return False
+    changed = changed_files(folder, manifest)
+    if changed:
+        log.warning("sweep point %s: %s differ from the checksums of its manifest (edited?); "
+                    "the point is run again", folder.name, ", ".join(changed[:3])
+                    + (f" and {len(changed) - 3} more" if len(changed) > 3 else ""))
+        return False
+    return True
 
 
 def run_sweep(cfg: ExperimentConfig, raw: dict, *, out_dir=None, write: bool = True,
