@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
+import json
 import os
 import signal
 import subprocess
@@ -254,7 +255,13 @@ def test_a_run_keeps_files_the_user_put_into_its_folder(work, capsys):
 def test_a_broken_point_of_a_sweep_is_one_line(work, capsys):
     sweep = _sweep_out(work, capsys)
     point = sorted((sweep / "points").iterdir())[0]
-    (point / "summary.csv").write_text("")  # an empty point summary
+    (point / "summary.csv").write_text("")  # an emptied point summary: its checksum differs, recomputed
+    assert main(["run", "sweep.yaml", "--out", "s", "--quiet"]) == 0
+    assert "solved" in (point / "summary.csv").read_text()
+    manifest = json.loads((point / "manifest.json").read_text())
+    del manifest["sha256"]  # a point of an earlier grfdist, without checksums
+    (point / "manifest.json").write_text(json.dumps(manifest))
+    (point / "summary.csv").write_text("")
     before = _snapshot(work)
     _one_line_error(capsys, main(["run", "sweep.yaml", "--out", "s"]), "unreadable point summary")
     assert _snapshot(work) == before

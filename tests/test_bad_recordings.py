@@ -144,3 +144,108 @@ def test_a_plugin_that_exits_is_one_failed_strategy(work, raised):
     assert done.returncode == 1 and len(lines) == 1 and "Traceback" not in done.stderr, done.stderr
     assert lines[0].startswith("grfdist: error: strategy 'quit_test_only' failed: ")
     assert (work / "q" / "summary.csv").is_file()
+
+
+# ---------------------------------------------------------------------------- recorded data
+TRIAL = "2014001_C4_05"
+DATA = Path("/work/shared/gait/schreiber2019")
+
+REC = f"""\
+name: rec
+data:
+  dir: lab
+  trials:
+    - s1/{TRIAL}.trc
+strategies: [{{name: rocker_lever}}]
+output: {{figures: false, samples: false}}
+"""
+
+
+@pytest.fixture(scope="module")
+def lab(tmp_path_factory):
+    """One shared trial copied once per module (``lab/s1``), a subject ``007`` and a
+    mass table; cases copy this folder and change the copy."""
+    from recorded_files import SHARED
+    if SHARED is None:
+        pytest.skip("needs the shared gait data")
+    root = tmp_path_factory.mktemp("lab")
+    for sub in ("s1", "007"):
+        (root / sub).mkdir()
+        for suffix in (".trc", "_grf.mot", "_grf.xml"):
+            src = SHARED / TRIAL.split("_")[0] / f"{TRIAL}{suffix}"
+            (root / sub / src.name).write_bytes(src.read_bytes())
+    (root / "anthropometrics.csv").write_text("subjectID,mass\ns1,71.4\n007,71.4\n")
+    return root
+
+
+@pytest.fixture
+def rec(tmp_path, monkeypatch, lab):
+    import shutil
+    monkeypatch.chdir(tmp_path)
+    shutil.copytree(lab, tmp_path / "lab", symlinks=True)
+    (tmp_path / "rec.yaml").write_text(REC)
+    return tmp_path
+
+
+def _write(path: str, text: str):
+    def setup(root: Path):
+        (root / path).parent.mkdir(parents=True, exist_ok=True)
+        (root / path).write_text(text)
+    return setup
+
+
+# (case id, argv, expected part of the message, setup of the copy or None)
+CONFIG_CASES = [
+    ("trial-listed-twice", ["check", "rec.yaml", "--set", f"data.trials=[s1/{TRIAL}.trc, ./s1/{TRIAL}.trc]"],
+     "is listed twice (also trial 0)", None),
+    ("trial-twice-path-and-mapping", ["check", "rec.yaml", "--set", f"data.trials=[s1/{TRIAL}.trc, {{markers: s1/{TRIAL}.trc}}]"],
+     "is listed twice", None),
+    ("trial-twice-absolute", ["run", "rec.yaml", "--out", "o", "--set", f"data.trials=[s1/{TRIAL}.trc, '{{cwd}}/lab/s1/{TRIAL}.trc']"],
+     "is listed twice (data.trials 0 and 1)", None),
+    ("trial-mapping-typo", ["check", "rec.yaml", "--set", f"data.trials=[{{markers: s1/{TRIAL}.trc, mas: 70}}]"],
+     "unknown key 'data.trials.0.mas'; did you mean 'mass'?", None),
+    ("trial-mapping-typo-markers", ["check", "rec.yaml", "--set", f"data.trials=[{{marker: s1/{TRIAL}.trc}}]"],
+     "did you mean 'markers'?", None),
+    ("trial-mapping-nan-mass", ["check", "rec.yaml", "--set", f"data.trials=[{{markers: s1/{TRIAL}.trc, mass: .nan}}]"],
+     "data.trials.0.mass: Input should be a finite number", None),
+    ("trial-mapping-inf-mass", ["check", "rec.yaml", "--set", f"data.trials=[{{markers: s1/{TRIAL}.trc, mass: .inf}}]"],
+     "data.trials.0.mass", None),
+    ("trial-mapping-no-markers", ["check", "rec.yaml", "--set", "data.trials=[{mass: 70}]"],
+     "missing key 'data.trials.0.markers'", None),
+    ("trial-entry-number", ["check", "rec.yaml", "--set", "data.trials=[5]"],
+     "data.trials.0: Input should be a valid string (got 5)", None),
+    ("data-mass-nan", ["check", "rec.yaml", "--set", "data.mass=.nan"], "data.mass: Input should be a finite number", None),
+    ("data-masses-inf", ["check", "rec.yaml", "--set", "data.masses={s1: .inf}"], "data.masses.s1", None),
+    ("masses-key-typo", ["run", "rec.yaml", "--out", "o", "--set", "data.masses={s2: 70}"],
+     "data.masses.s2: no trial of subject 's2'; did you mean 's1'?", None),
+    ("masses-key-zeros-dropped", ["run", "rec.yaml", "--out", "o", "--set", "data.masses={'7': 70}"],
+     "data.masses.7: no trial of subject '7'", None),
+    ("anthropometrics-two-masses", ["run", "rec.yaml", "--out", "o"], "subject s1 has two masses, 71.4 and 80 kg",
+     _write("lab/anthropometrics.csv", "subjectID,mass\ns1,71.4\ns1,80\n")),
+    ("anthropometrics-two-files", ["run", "rec.yaml", "--out", "o"], "subject s1 has two masses",
+     _write("lab/more/anthropometrics.csv", "subjectID;mass\ns1;65\n")),
+    ("anthropometrics-binary", ["run", "rec.yaml", "--out", "o", "--set", "data.anthropometrics={file: bad.csv}"],
+     "bad.csv", _write("lab/bad.csv", "\x00\x01\x02")),
+    ("settings-feet-list", ["check", "rec.yaml", "--set", "data.settings.feet=[L, R]"], "data.settings.feet: Input should be a valid dictionary", None),
+    ("settings-cutoff-text", ["check", "rec.yaml", "--set", "data.settings.marker_cutoff=abc"], "data.settings.marker_cutoff: Input should be a valid number", None),
+    ("settings-gap-text", ["check", "rec.yaml", "--set", "data.settings.max_marker_gap=abc"], "data.settings.max_marker_gap: Input should be a valid number", None),
+]
+
+
+@pytest.mark.parametrize("argv, expect, setup", [c[1:] for c in CONFIG_CASES], ids=[c[0] for c in CONFIG_CASES])
+def test_config_case_is_one_line_and_touches_nothing(rec, capsys, argv, expect, setup):
+    if setup is not None:
+        setup(rec)
+    argv = [a.replace("{cwd}", str(rec)) for a in argv]
+    before = _snapshot(rec)
+    _one_line_error(capsys, main(argv), expect)
+    assert _snapshot(rec) == before
+
+
+def test_subject_ids_stay_text(rec, capsys):
+    """``007`` (a folder, the table, a data.masses key, a trial's subject) stays ``007``."""
+    (rec / "lab" / "anthropometrics.csv").write_text("subjectID,mass\n007,71.4\n7,20\n")
+    assert main(["run", "rec.yaml", "--out", "o", "--quiet", "--set", f"data.trials=[007/{TRIAL}.trc]"]) == 0, \
+        capsys.readouterr().err
+    assert main(["run", "rec.yaml", "--out", "o", "--quiet", "--set", "data.masses={007: 71.4}",
+                 "--set", f"data.trials=[{{markers: s1/{TRIAL}.trc, subject: 007}}]"]) == 0, capsys.readouterr().err

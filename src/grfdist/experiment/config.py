@@ -15,7 +15,7 @@ import math
 import re
 from os import PathLike
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, NonNegativeFloat, PositiveFloat, PositiveInt, \
@@ -162,8 +162,14 @@ class TrialFiles(Strict):
     markers: Path
     forces: Path | None = Field(None, description="default: data.forces applied to the marker file")
     subject: str | None = Field(None, description="default: the marker file's folder name")
-    mass: PositiveFloat | None = Field(None, description="kg; default: data.masses / data.mass / anthropometrics")
     condition: str | None = Field(None, description="default: from the name (_C4_)")
+    mass: float | None = Field(None, gt=0, allow_inf_nan=False,
+                               description="kg; default: data.masses / data.mass / anthropometrics")
+
+    @field_validator("subject", mode="before")
+    @classmethod
+    def _subject_as_text(cls, value):
+        return str(value) if isinstance(value, int) and not isinstance(value, bool) else value
 
 
 class Anthropometrics(Strict):
@@ -198,8 +204,10 @@ class RecordedData(Strict):
     forces: str = Field("{stem}_grf.mot", description="force file of a marker file: {stem}, {subject}")
     windows: Literal["all", "best"] = Field(
         "all", description="all: every complete double support; best: the one of highest load")
-    mass: PositiveFloat | None = Field(None, description="kg, of every trial without another mass")
-    masses: dict[str, PositiveFloat] = Field(default_factory=dict, description="subject -> kg")
+    mass: float | None = Field(None, gt=0, allow_inf_nan=False,
+                               description="kg, of every trial without another mass")
+    masses: dict[str, Annotated[float, Field(gt=0, allow_inf_nan=False)]] = Field(
+        default_factory=dict, description="subject -> kg")
     anthropometrics: Anthropometrics | None = None
     citation: str | None = Field(None, description="the data's citation, written into the outputs")
     settings: LabSettings = Field(
@@ -213,6 +221,20 @@ class RecordedData(Strict):
     @classmethod
     def _subjects_as_text(cls, value):
         return {str(k): v for k, v in value.items()} if isinstance(value, dict) else value
+
+    @field_validator("trials")
+    @classmethod
+    def _distinct_trials(cls, value):
+        if value:
+            seen: dict[str, int] = {}
+            for k, item in enumerate(value):
+                key = Path(item if isinstance(item, str) else item.markers).as_posix()
+                key = key.removeprefix("./")
+                if key in seen:
+                    raise ValueError(f"trial {k} ({key}) is listed twice (also trial {seen[key]}): "
+                                     "its rows would count twice; list each trial once")
+                seen[key] = k
+        return value
 
     @model_validator(mode="after")
     def _forces_pattern(self):

@@ -50,8 +50,9 @@ def line_of(dotted: str, lines: dict[str, int]) -> int | None:
 def _describe(model: type[BaseModel], exc: ValidationError, source: str, lines: dict[str, int],
               context: str = "") -> str:
     # errors of a union's "literal" branch (e.g. strategies: all) are the least telling
-    errors = sorted(exc.errors(), key=lambda e: (any(str(p).startswith("literal[") for p in e["loc"]),
-                                                 e["type"] == "missing"))
+    errors = sorted(_chosen_branches(exc.errors(), _model_names(model)),
+                    key=lambda e: (any(str(p).startswith("literal[") for p in e["loc"]),
+                                   e["type"] == "missing"))
     messages, places = [], []
     for err in errors:
         valid, shown_loc = _walk(model, err["loc"][:-1]) if err["loc"] else ([], [])
@@ -71,6 +72,56 @@ def _describe(model: type[BaseModel], exc: ValidationError, source: str, lines: 
     more = f" (+{len(messages) - 1} more)" if len(messages) > 1 else ""
     where = f"{source}:{places[0]}" if places[0] else source
     return f"{where}: {context + ': ' if context else ''}{messages[0]}{more}"
+
+
+_SCALAR_BRANCHES = {"str", "int", "float", "bool", "none"}
+
+
+def _chosen_branches(errors: list[dict], names: set[str]) -> list[dict]:
+    """The errors of a union of a scalar and a model (e.g. a trial given as a path or a
+    mapping) reduced to the branch the input meant: a mapping's errors are its model's,
+    not "Input should be a valid string", a scalar's the scalar's; the branch's name is
+    dropped from the location."""
+    def split(loc):
+        for k, part in enumerate(loc):
+            if isinstance(part, str) and (part in names or part in _SCALAR_BRANCHES):
+                return tuple(loc[:k]), part
+        return None, None
+    branches: dict[tuple, set[str]] = {}
+    for err in errors:
+        prefix, branch = split(err["loc"])
+        if prefix is not None:
+            branches.setdefault(prefix, set()).add(branch)
+    kept = []
+    for err in errors:
+        prefix, branch = split(err["loc"])
+        if prefix is None or len(branches[prefix]) < 2 or not branches[prefix] & names:
+            kept.append(err)
+            continue
+        if (branch in names) != _mapping_given(errors, prefix):
+            continue  # the branch the input did not mean
+        kept.append({**err, "loc": prefix + tuple(err["loc"][len(prefix) + 1:])})
+    return kept or errors
+
+
+def _mapping_given(errors: list[dict], prefix: tuple) -> bool:
+    """Whether the input at ``prefix`` was a mapping (read off its scalar branch's error)."""
+    for err in errors:
+        loc = tuple(err["loc"])
+        if loc[:len(prefix)] == prefix and len(loc) == len(prefix) + 1 and loc[-1] in _SCALAR_BRANCHES:
+            return isinstance(err.get("input"), dict)
+    return True
+
+
+def _model_names(model, seen: set | None = None) -> set[str]:
+    """Names of the models reachable from ``model`` (pydantic's union branch labels)."""
+    seen = set() if seen is None else seen
+    for annotation in _field_types(model).values():
+        for node in _nodes_in(annotation):
+            if node.__name__ not in seen:
+                seen.add(node.__name__)
+                _model_names(node, seen)
+    return seen
 
 
 def _is_branch_label(part) -> bool:

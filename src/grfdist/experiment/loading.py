@@ -9,6 +9,7 @@ number is expected (pydantic would read ``true`` as 1) is an error."""
 from __future__ import annotations
 
 import copy
+import re
 import reprlib
 from pathlib import Path
 
@@ -63,6 +64,17 @@ class _StrictLoader(yaml.SafeLoader):
                         key_node.start_mark)
                 seen[key] = key_node.start_mark.line
         return super().construct_mapping(node, deep)
+
+    def construct_yaml_int(self, node):
+        """Digits with a leading zero (``007``, ``02014001``) are identifiers, kept as
+        written (YAML 1.1 would read them as octal or drop the zeros)."""
+        text = str(node.value)
+        if re.fullmatch(r"0[0-9_]+", text):
+            return text
+        return super().construct_yaml_int(node)
+
+
+_StrictLoader.add_constructor("tag:yaml.org,2002:int", _StrictLoader.construct_yaml_int)
 
 
 class RawConfig(dict):

@@ -60,7 +60,7 @@ def _cases(cfg: ExperimentConfig):
                               masses=data.subject_masses(folder), threshold=data.threshold,
                               trials=data.trial_specs(folder), margin=data.margin,
                               windows=data.windows, forces=data.forces, mass=data.mass,
-                              demand=data.demand,
+                              demand=data.demand, named_masses=data.masses,
                               sexes=data.subject_sexes(folder) if data.demand == "markers" else None)
     except (ValueError, OSError) as exc:
         raise RunError(f"data: {exc}") from None

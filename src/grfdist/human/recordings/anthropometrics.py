@@ -30,11 +30,11 @@ def read_sexes(data_dir, file=None, subject_column: str = "subjectID",
     for path in paths:
         if not path.is_file():
             continue
-        table = pd.read_csv(path, sep=None, engine="python")
+        table = pd.read_csv(path, sep=None, engine="python", dtype={subject_column: str})
         names = (sex_column,) if sex_column is not None else ("gender", "sex")
         column = next((c for c in names if c in table.columns), None)
         if subject_column not in table.columns or column is None:
             continue
         for subject, code in zip(table[subject_column], table[column]):
-            sexes[str(subject)] = _SEX_CODES.get(str(code).strip().lower())
+            sexes[str(subject).strip()] = _SEX_CODES.get(str(code).strip().lower())
     return sexes

@@ -32,7 +32,8 @@ from ..body.synchrony import estimate_lead
 from ..recordings.anthropometrics import read_sexes
 from ..recordings.readers import ReaderError, read_trc
 from ..recordings.settings import LabSettings
-from .specs import Exclusion, TrialSpec, ValidationError, body_mass, read_masses, trial_specs
+from .specs import (Exclusion, TrialSpec, ValidationError, body_mass, check_named_subjects, read_masses,
+                    trial_specs)
 from .trial import FORCES_PATTERN, Trial, TrialError, load_trial
 
 __all__ = ["DEMANDS", "TRIAL_ERRORS", "Prepared", "PreparedTrial", "load_cases", "prepare"]
@@ -257,7 +258,7 @@ def load_cases(data_dir, oracle: bool = False, *, settings: LabSettings | None =
                masses: dict | None = None, threshold: float = 20.0, trials=None,
                margin: float = 0.0, windows: str = "all", forces: str = FORCES_PATTERN,
                mass: float | None = None, demand: str = "plates",
-               sexes: dict | None = None) -> Prepared:
+               sexes: dict | None = None, named_masses: dict | None = None) -> Prepared:
     """Load the trials of ``data_dir`` (or ``trials``: marker-file paths or
     :class:`TrialSpec`) and build the Problem of each scored window (``windows``: ``all``
     complete double supports or the ``best`` one; support from kinematic events, each
@@ -268,7 +269,8 @@ def load_cases(data_dir, oracle: bool = False, *, settings: LabSettings | None =
     total wrench is the plates' sum; 'markers': the body-segment model of the markers
     (tables chosen by ``sexes`` subject -> 'male' / 'female', default from the
     ``anthropometrics.csv`` under ``data_dir``; cut-off ``settings.marker_cutoff``, clock
-    ``settings.marker_lead``). Raises :class:`ValidationError` only for what stops every
+    ``settings.marker_lead``). ``named_masses`` (``data.masses``): each key must name a
+    subject of the trials or of the anthropometrics. Raises :class:`ValidationError` only for what stops every
     trial (no trial found, a missing mass or file of a listed trial)."""
     if demand not in DEMANDS:
         raise ValueError(f"demand must be one of {DEMANDS}, got {demand!r}")
@@ -281,6 +283,7 @@ def load_cases(data_dir, oracle: bool = False, *, settings: LabSettings | None =
         raise FileNotFoundError(f"no trials (.trc with a force file {forces!r}) under "
                                 f"{data_dir}{listed}")
     masses = read_masses(data_dir) if masses is None else masses
+    check_named_subjects(named_masses, specs, set(masses) - set(named_masses or {}))
     if demand == "markers" and sexes is None:
         sexes = read_sexes(data_dir) if data_dir is not None else {}
     loaded = [_load(spec, body_mass(spec, masses, mass), support, settings, threshold=threshold,

@@ -18,7 +18,7 @@ from ...errors import GrfdistError
 from .trial import FORCES_PATTERN, forces_path
 
 __all__ = ["CITATION", "Exclusion", "TrialSpec", "ValidationError", "body_mass", "default_data_dir",
-           "find_trials", "read_masses", "scan_trials", "trial_specs"]
+           "check_named_subjects", "find_trials", "read_masses", "scan_trials", "trial_specs"]
 
 #: the citation of the shared dataset (``configs/human_validation.yaml`` sets it as
 #: ``data.citation``; results of other data carry their own or none)
@@ -112,19 +112,56 @@ def read_masses(data_dir, file=None, subject_column: str = "subjectID",
     else:
         paths = sorted(Path(data_dir).rglob("anthropometrics.csv")) if Path(data_dir).is_dir() else []
     masses: dict[str, float] = {}
+    where: dict[str, Path] = {}
     for path in paths:
-        table = pd.read_csv(path, sep=None, engine="python")
+        try:  # subject ids are text: 007 stays 007
+            table = pd.read_csv(path, sep=None, engine="python", dtype={subject_column: str})
+        except (ValueError, pd.errors.ParserError, UnicodeDecodeError) as exc:
+            raise ValidationError(f"{path}: not a readable table ({' '.join(str(exc).split())})") from None
         for col, key in ((subject_column, "subject_column"), (mass_column, "mass_column")):
             if col not in table.columns:
                 raise ValidationError(f"{path}: no column {col!r} (data.anthropometrics.{key}); "
                                       f"its columns are {list(table.columns)}")
         for subject, mass in zip(table[subject_column], table[mass_column]):
+            subject = str(subject).strip()
             try:
-                masses[str(subject)] = float(mass)
+                value = float(mass)
             except (TypeError, ValueError):
                 raise ValidationError(f"{path}: mass {mass!r} of subject {subject} is not a "
                                       "number") from None
+            if subject in masses and masses[subject] != value:
+                raise ValidationError(f"{path}: subject {subject} has two masses, {masses[subject]:g} "
+                                      f"and {value:g} kg (in {where[subject]} and {path}); keep one, or "
+                                      f"set data.masses.{subject}")
+            masses[subject], where[subject] = value, path
     return masses
+
+
+def check_named_subjects(named, specs: list[TrialSpec], known=(), what: str = "data.masses") -> None:
+    """Every key of ``named`` (e.g. ``data.masses``) must name a subject of the trials
+    ``specs`` or of ``known``; else a :class:`ValidationError` with the closest name."""
+    import difflib
+    subjects = sorted({s.subject_name for s in specs} | {str(k) for k in known})
+    for key in named or {}:
+        if str(key) not in subjects:
+            close = difflib.get_close_matches(str(key), subjects, n=1, cutoff=0.5)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise ValidationError(f"{what}.{key}: no trial of subject {key!r}{hint} (subjects: "
+                                  f"{', '.join(subjects[:12])}{', ...' if len(subjects) > 12 else ''})")
+
+
+def check_distinct(specs: list[TrialSpec]) -> None:
+    """The same marker file listed twice would count its rows twice."""
+    seen: dict[Path, int] = {}
+    for k, spec in enumerate(specs):
+        try:
+            key = Path(spec.markers).resolve()
+        except OSError:
+            key = Path(spec.markers)
+        if key in seen:
+            raise ValidationError(f"trial {spec.markers.stem}: {spec.markers} is listed twice "
+                                  f"(data.trials {seen[key]} and {k}); list each trial once")
+        seen[key] = k
 
 
 def trial_specs(data_dir, trials, forces: str = FORCES_PATTERN) -> tuple[list[TrialSpec], list[Exclusion]]:
@@ -144,6 +181,7 @@ def trial_specs(data_dir, trials, forces: str = FORCES_PATTERN) -> tuple[list[Tr
                                       f"{label} {path} does not exist (markers {spec.markers}, "
                                       f"forces {mot}; data.forces is {forces!r})")
         specs.append(spec)
+    check_distinct(specs)
     return specs, []
 
 
