@@ -249,3 +249,111 @@ def test_subject_ids_stay_text(rec, capsys):
         capsys.readouterr().err
     assert main(["run", "rec.yaml", "--out", "o", "--quiet", "--set", "data.masses={007: 71.4}",
                  "--set", f"data.trials=[{{markers: s1/{TRIAL}.trc, subject: 007}}]"]) == 0, capsys.readouterr().err
+
+
+# ---------------------------------------------------------------------------- recordings
+PLATES = "[{{force: ground_force_1_v, point: ground_force_1_p, torque: ground_force_1_m, foot: {a}}}, " \
+         "{{force: ground_force_2_v, point: ground_force_2_p, torque: ground_force_2_m, foot: {b}}}]"
+FEET_SWAPPED = ("{L: {heel: R_FCC, first_met: R_FM1, second_met: R_FM2, fifth_met: R_FM5, lateral_malleolus: R_FAL}, "
+                "R: {heel: L_FCC, first_met: L_FM1, second_met: L_FM2, fifth_met: L_FM5, lateral_malleolus: L_FAL}}")
+FEET_SAME = ("{L: {heel: L_FCC, first_met: L_FM1, second_met: L_FM2, fifth_met: L_FM5}, "
+             "R: {heel: L_FCC, first_met: L_FM1, second_met: L_FM2, fifth_met: L_FM5}}")
+MOT = f"lab/s1/{TRIAL}_grf.mot"
+TRC = f"lab/s1/{TRIAL}.trc"
+
+
+def _edit(path: str, edit):
+    def setup(root: Path):
+        file = root / path
+        file.write_text(edit(file.read_text()))
+    return setup
+
+
+def _mot_cell(value: str, row: int = 650, column: int = 3):
+    """The force file with one cell (row after the header, column) replaced."""
+    def edit(text):
+        lines = text.splitlines()
+        start = next(i for i, line in enumerate(lines) if line.strip() == "endheader") + 2
+        cells = lines[start + row].split("\t")
+        cells[column] = value
+        lines[start + row] = "\t".join(cells)
+        return "\n".join(lines) + "\n"
+    return _edit(MOT, edit)
+
+
+def _other_trial(root: Path):
+    from recorded_files import SHARED
+    src = SHARED / "2014007" / "2014007_C4_04_grf.mot"
+    (root / "lab" / "s1" / "other_grf.mot").write_bytes(src.read_bytes())
+    (root / "lab" / "s1" / "other_grf.xml").write_bytes(src.with_suffix(".xml").read_bytes())
+    (root / "lab" / "s1" / f"{TRIAL}_alt.mot").write_bytes(src.read_bytes())
+    (root / "lab" / "s1" / f"{TRIAL}_alt.xml").write_bytes(src.with_suffix(".xml").read_bytes())
+
+
+def _swap_xml(root: Path):
+    xml = root / "lab" / "s1" / f"{TRIAL}_grf.xml"
+    xml.write_text(xml.read_text().replace("calcn_l", "TMP").replace("calcn_r", "calcn_l").replace("TMP", "calcn_r"))
+
+
+def _cross_points(text: str) -> str:
+    head, sep, body = text.partition("endheader\n")
+    labels, _, rows = body.partition("\n")
+    labels = labels.replace("ground_force_1_p", "TMP").replace("ground_force_2_p", "ground_force_1_p") \
+        .replace("TMP", "ground_force_2_p")
+    return head + sep + labels + "\n" + rows
+
+
+def _trc_rate(rate: str):
+    def edit(text):
+        lines = text.splitlines()
+        lines[2] = "\t".join([rate, rate] + lines[2].split("\t")[2:])
+        return "\n".join(lines) + "\n"
+    return _edit(TRC, edit)
+
+
+RUN = ["run", "rec.yaml", "--out", "o"]
+RECORDING_CASES = [
+    ("plates-feet-swapped-in-settings", RUN + ["--set", "data.settings.plates=" + PLATES.format(a="R", b="L")],
+     "the plates' feet are swapped; correct data.settings.plates or the _grf.xml", None),
+    ("plates-swapped-in-xml", RUN, "the plates' feet are swapped", _swap_xml),
+    ("plates-one-foot-twice", RUN + ["--set", "data.settings.plates=" + PLATES.format(a="L", b="L")],
+     "each foot needs exactly one plate", None),
+    ("plate-points-crossed", RUN, "its centre of pressure lies", _edit(MOT, _cross_points)),
+    ("feet-markers-swapped", RUN + ["--set", "data.settings.feet=" + FEET_SWAPPED],
+     "lies to the right of the walking direction", None),
+    ("feet-same-markers-check", ["check", "rec.yaml", "--set", "data.settings.feet=" + FEET_SAME],
+     "marker 'L_FCC' is given to both foot 'L' and foot 'R'", None),
+    ("feet-same-markers-run", RUN + ["--set", "data.settings.feet=" + FEET_SAME], "each foot needs its own markers", None),
+    ("forces-of-another-trial", RUN + ["--set", f"data.trials=[{{markers: s1/{TRIAL}.trc, forces: s1/other_grf.mot}}]"],
+     "other_grf.mot", _other_trial),
+    ("forces-pattern-of-another-trial", RUN + ["--set", "data.forces={stem}_alt.mot"], "_alt.mot", _other_trial),
+    ("walking-direction-sideways", RUN + ["--set", "data.settings.walking_direction=+y"],
+     "data.settings.walking_direction +y contradicts the pelvis", None),
+    ("walking-direction-reversed", RUN + ["--set", "data.settings.walking_direction=-x"],
+     "data.settings.walking_direction -x contradicts the pelvis", None),
+    ("trc-header-rate-contradicts", RUN, "DataRate 250 Hz contradicts the time column (100 Hz", _trc_rate("250")),
+    ("trc-header-rate-2-percent", RUN, "DataRate 102 Hz contradicts", _trc_rate("102")),
+    ("force-sample-huge", RUN, "more than 10 body weights", _mot_cell("1e300")),
+    ("force-sample-negative-huge", RUN, "more than 10 body weights", _mot_cell("-1e6", column=1)),
+    ("force-sample-infinite", RUN, "non-finite value in column 'ground_force_1_vz'", _mot_cell("inf")),
+    ("force-sample-nan", RUN, "non-finite value in column 'ground_force_1_vz'", _mot_cell("nan")),
+    ("cop-sample-infinite", RUN, "non-finite value in column 'ground_force_1_px'", _mot_cell("inf", column=4)),
+]
+
+
+@pytest.mark.parametrize("argv, expect, setup", [c[1:] for c in RECORDING_CASES], ids=[c[0] for c in RECORDING_CASES])
+def test_recording_case_is_one_line_and_touches_nothing(rec, capsys, argv, expect, setup):
+    if setup is not None:
+        setup(rec)
+    before = _snapshot(rec)
+    line = _one_line_error(capsys, main(argv), expect)
+    assert " inf " not in line and "nan" not in line.lower().replace("non-finite", "")
+    assert _snapshot(rec) == before
+
+
+def test_the_copy_runs_and_a_trial_note_reaches_log_report_and_manifest(rec, capsys, caplog):
+    assert main(RUN + ["--quiet", "--set", "data.settings.pelvis_markers=[L_IAS, X_IAS]"]) == 0, capsys.readouterr().err
+    note = "pelvis markers ['X_IAS'] (data.settings.pelvis_markers) are not in the file"
+    assert note in caplog.text
+    assert note in (rec / "o" / "report.md").read_text()
+    assert note in (rec / "o" / "manifest.json").read_text().replace('\\"', '"')

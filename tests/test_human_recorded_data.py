@@ -194,10 +194,11 @@ def test_a_treadmill_trial_read_as_overground_warns(tmp_path):
 @needs_data
 def test_a_pelvis_drifting_backwards_on_a_treadmill(tmp_path, reference):
     """A belt faster than the walking speed: the pelvis drifts backwards, the walking
-    direction from it is reversed and no double support is found (the error says which
-    settings to look at); with the treadmill setting the scores are the overground ones."""
+    direction from it is reversed, so the feet lie on the wrong sides of it (the error
+    says which settings to look at); with the treadmill setting the scores are the
+    overground ones."""
     copy_trial(TRIAL, tmp_path / "s1", belt=1.6)
-    with pytest.raises(RunError, match="no double support.*walking_direction.*treadmill"):
+    with pytest.raises(RunError, match="wrong sides|walking direction is reversed.*walking_direction.*treadmill"):
         _run({"dir": str(tmp_path), "mass": MASS}, tmp_path)
     result = _run({"dir": str(tmp_path), "mass": MASS,
                    "settings": {"treadmill": {"belt_speed": "auto"}}}, tmp_path)

@@ -56,6 +56,24 @@ def stance_velocity(time: np.ndarray, feet: dict) -> np.ndarray:
     return np.median(stacked, axis=0)
 
 
+def _check_against_pelvis(direction, time, feet: dict, pelvis, given: str, where: str) -> None:
+    """An overground ``walking_direction`` more than 45 degrees off the pelvis's travel
+    (of at least MIN_PELVIS_TRAVEL) is refused."""
+    centre = (np.mean([h for h, _ in feet.values()], axis=0) if pelvis is None
+              else np.asarray(pelvis, float))
+    seen = np.isfinite(centre[:, :2]).all(axis=1)
+    if seen.sum() < 2:
+        return
+    travel = centre[seen][-1, :2] - centre[seen][0, :2]
+    distance = float(np.linalg.norm(travel))
+    if distance >= MIN_PELVIS_TRAVEL and travel @ direction < np.cos(np.pi / 4) * distance:
+        along = np.round(travel / distance, 2).tolist()
+        raise DirectionError(f"{where}data.settings.walking_direction {given} contradicts the "
+                             f"pelvis, which travels {distance:.2f} m along {along}; set it to "
+                             "auto or to the axis of that travel (on a treadmill set "
+                             "data.settings.treadmill)")
+
+
 def resolve_walking(time: np.ndarray, feet: dict, pelvis: np.ndarray | None,
                     settings: LabSettings, label: str = "") -> tuple[np.ndarray, float]:
     """(walking direction (2,) unit vector, belt speed [m/s], 0 overground) of a
@@ -65,6 +83,8 @@ def resolve_walking(time: np.ndarray, feet: dict, pelvis: np.ndarray | None,
     treadmill = settings.treadmill
     if settings.walking_direction != "auto":
         direction = np.array(_AXIS[settings.walking_direction])
+        if treadmill is None:
+            _check_against_pelvis(direction, time, feet, pelvis, settings.walking_direction, where)
     elif treadmill is not None:
         v = stance_velocity(time, feet)
         speed = float(np.linalg.norm(v))

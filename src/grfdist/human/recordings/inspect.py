@@ -22,7 +22,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .readers import UNIT_TO_METRES, ReaderError, read_external_loads, read_mot_arrays, read_trc
+from .readers import (UNIT_TO_METRES, ReaderError, read_external_loads, read_mot_arrays, read_trc,
+                      sample_rate)
 from .settings import FOOT_ROLES, LabSettings
 from ..body.treadmill import MIN_PELVIS_TRAVEL
 
@@ -194,7 +195,7 @@ class _Columns:
 def _describe_forces(path: Path, out: list[str], markers: dict | None) -> dict:
     table = _Columns(*read_mot_arrays(path))
     time = table["time"]
-    rate = 1.0 / float(np.median(np.diff(time))) if time.size > 1 else float("nan")
+    rate = sample_rate(time)
     out.append(f"{path}: forces, {rate:g} Hz, {time.size} samples, {time[-1] - time[0]:.2f} s")
     plates = plate_groups(table.columns)
     grouped = {p.force for p in plates} | {p.point for p in plates} | {p.torque for p in plates}

@@ -20,7 +20,8 @@ from ...errors import GrfdistError
 if TYPE_CHECKING:  # imported by read_mot only: it is slow to import
     import pandas as pd
 
-__all__ = ["MarkerData", "ReaderError", "read_external_loads", "read_mot", "read_mot_arrays", "read_trc"]
+__all__ = ["MarkerData", "ReaderError", "read_external_loads", "read_mot", "read_mot_arrays", "read_trc",
+           "sample_rate"]
 
 #: trc length units and their size in metres
 UNIT_TO_METRES = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
@@ -174,6 +175,43 @@ def _trc_header(path, keys_line: str, values_line: str) -> dict[str, str]:
                       f"{packed_keys} but {len(packed_values)} values {packed_values}")
 
 
+#: largest relative difference of a header's DataRate from its time column's median step
+RATE_TOLERANCE = 0.01
+
+
+def sample_rate(time) -> float:
+    """The sampling rate [Hz] of a time column: from its mean step when that agrees with
+    the median step within 10 % (a time column rounded to a few decimals: 600 Hz, not
+    the 588.2 Hz of its median rounded step), else from the median step (gaps); within
+    0.5 % of a whole number of Hz, that number. NaN for fewer than two samples."""
+    time = np.asarray(time, float)
+    time = time[np.isfinite(time)]
+    if time.size < 2:
+        return float("nan")
+    median = float(np.median(np.diff(time)))
+    mean = float(time[-1] - time[0]) / (time.size - 1)
+    if median <= 0 or mean <= 0:
+        return float("nan")
+    rate = 1.0 / mean if abs(mean / median - 1.0) < 0.1 else 1.0 / median
+    return float(round(rate)) if abs(rate - round(rate)) <= 0.005 * rate else rate
+
+
+def _checked_rate(path, rate: float, time: np.ndarray) -> float:
+    """The frame rate [Hz]: the header's, which must agree within :data:`RATE_TOLERANCE`
+    with the time column's (:func:`sample_rate`; that alone when the header has none)."""
+    found = sample_rate(time)
+    if not math.isfinite(found):
+        if len(time) > 1:
+            raise ReaderError(f"{path}: the time column does not increase")
+        return rate
+    if not math.isfinite(rate):
+        return found
+    if abs(rate / found - 1.0) > RATE_TOLERANCE:
+        raise ReaderError(f"{path}: the header's DataRate {rate:g} Hz contradicts the time column "
+                          f"({found:.6g} Hz from its steps); correct DataRate or the time column")
+    return rate
+
+
 def read_trc(path, default_units: str = "mm", units: str | None = None) -> MarkerData:
     """A ``.trc`` marker file.
 
@@ -244,8 +282,7 @@ def read_trc(path, default_units: str = "mm", units: str | None = None) -> Marke
         number = _data_lines(lines, 5)[int(np.argmax(bad))][0]
         raise ReaderError(f"{path}: line {number}: the Time column must be finite and "
                           "increase strictly")
-    if not math.isfinite(rate) and len(time) > 1:
-        rate = 1.0 / float(np.median(np.diff(time)))
+    rate = _checked_rate(path, rate, time)
     positions = {name: data[:, 1 + 3 * i:4 + 3 * i] for i, name in enumerate(names)}
     return MarkerData(time=time, positions=positions, units=units, rate=rate, source=str(path))
 

@@ -347,6 +347,12 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
                 if plate.foot not in self.feet:
                     raise ValueError(f"plates: foot {plate.foot!r} of plate {plate.force!r} is "
                                      f"not one of feet {list(self.feet)}")
+        owner: dict[str, str] = {}
+        for foot, roles in self.feet.items():
+            for marker in {m for m in roles.as_dict().values() if m is not None}:
+                if owner.setdefault(marker, foot) != foot:
+                    raise ValueError(f"feet: marker {marker!r} is given to both foot "
+                                     f"{owner[marker]!r} and foot {foot!r}; each foot needs its own markers")
         if self.heel_strike_speed is not None and self.heel_strike_method != "zeni":
             raise ValueError("heel_strike_speed refines the 'zeni' heel strike only; "
                              f"heel_strike_method is {self.heel_strike_method!r}")

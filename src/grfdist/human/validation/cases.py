@@ -136,8 +136,9 @@ def _load(spec: TrialSpec, mass: float, support: str, settings: LabSettings, *, 
         except TRIAL_ERRORS as exc:
             out.excluded.append(Exclusion(name, subject, file, str(exc)))
             return None
-    out.notes.extend(f"{name} (subject {subject}, {file}): {str(w.message).removeprefix(f'{name}: ')}"
-                     for w in caught)
+    said = [str(w.message).removeprefix(f"{name}: ") for w in caught]
+    said += [note for note in trial.notes if note not in said]  # notes made without a warning
+    out.notes.extend(f"{name} (subject {subject}, {file}): {text}" for text in said)
     trial.condition = spec.condition
     out.skipped.extend(f"{name} (subject {subject}, {file}): {text}" for text in skipped)
     loaded = _Loaded(spec, trial, mass, [])

@@ -19,7 +19,9 @@ than ``settings.max_marker_gap`` can be left out.
 
 Checks of :func:`load_trial` / :func:`build_trial` (a :class:`TrialError` naming the
 file and the setting): each foot on exactly one plate, the feet's heel and forefoot
-markers in the file, each foot's length within ``settings.foot_length_range``. On a
+markers in the file, each foot's length within ``settings.foot_length_range``; and that the
+files fit together (:mod:`.consistency`: plates under their feet, feet on their sides,
+the force file's loading at the trial's stances, no force beyond 10 body weights). On a
 treadmill (``settings.treadmill``) the events come from markers moved by the belt's
 travel (:mod:`grfdist.human.body.treadmill`).
 
@@ -47,6 +49,7 @@ from ..recordings.readers import MarkerData, read_external_loads, read_mot, read
 from ..recordings.settings import LabSettings, PlateColumns
 from ..body.treadmill import DirectionError, belt_shift, resolve_walking
 from ...errors import GrfdistError
+from .consistency import check_trial
 from .plates import MeasuredFeet, demand_wrench, measured_feet, plate_wrenches, within_markers
 from .trial_markers import MarkerGap, check_foot_markers, event_forefoot, marker_gaps, sample_marker
 from .windows import WINDOW_CHOICES, Window, longest_run, owned_plate_samples, runs, scored_windows, support_span
@@ -281,10 +284,12 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
         raise TrialError(f"{mot_path}: each foot needs exactly one plate (force channel); the "
                          f"plates give {counts} (data.settings.plates or the _grf.xml)")
     forces, cops, torques = plate_wrenches(table, plates, settings.frame, mot_path, TrialError)
-    return build_trial(trc_path.stem, subject or trc_path.parent.name, markers, settings.frame,
+    trial = build_trial(trc_path.stem, subject or trc_path.parent.name, markers, settings.frame,
                        table["time"].to_numpy(), forces, cops, torques,
                        [p.foot for p in plates], settings=settings, mass=mass,
                        threshold=threshold, gravity=gravity)
+    check_trial(trial, trc_path, mot_path, TrialError)
+    return trial
 
 
 def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plate_time,
@@ -353,8 +358,13 @@ def _gait_events(name: str, markers: MarkerData, frame, scale: float, frame_mark
     pelvis_parts = [to_z_up(markers.positions[m], frame, scale) for m in settings.pelvis_markers
                     if m in markers.positions]
     pelvis = np.nanmean(pelvis_parts, axis=0) if pelvis_parts else None
+    absent = [m for m in settings.pelvis_markers if m not in markers.positions]
     if pelvis is None:
-        notes.append("no pelvis marker; events use the mean of the heels")
+        notes.append(f"no pelvis marker (data.settings.pelvis_markers {list(settings.pelvis_markers)} "
+                     "are not in the file); events use the mean of the heels")
+    elif absent:
+        notes.append(f"pelvis markers {absent} (data.settings.pelvis_markers) are not in the file; "
+                     "the pelvis is the mean of the others")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
