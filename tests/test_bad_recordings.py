@@ -322,7 +322,7 @@ RECORDING_CASES = [
     ("feet-markers-swapped", RUN + ["--set", "data.settings.feet=" + FEET_SWAPPED],
      "lies to the right of the walking direction", None),
     ("feet-same-markers-check", ["check", "rec.yaml", "--set", "data.settings.feet=" + FEET_SAME],
-     "marker 'L_FCC' is given to both foot 'L' and foot 'R'", None),
+     "is given to both foot 'L' and foot 'R'; each foot needs its own markers", None),
     ("feet-same-markers-run", RUN + ["--set", "data.settings.feet=" + FEET_SAME], "each foot needs its own markers", None),
     ("forces-of-another-trial", RUN + ["--set", f"data.trials=[{{markers: s1/{TRIAL}.trc, forces: s1/other_grf.mot}}]"],
      "other_grf.mot", _other_trial),
