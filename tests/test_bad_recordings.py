@@ -357,3 +357,52 @@ def test_the_copy_runs_and_a_trial_note_reaches_log_report_and_manifest(rec, cap
     assert note in caplog.text
     assert note in (rec / "o" / "report.md").read_text()
     assert note in (rec / "o" / "manifest.json").read_text().replace('\\"', '"')
+
+
+# ---------------------------------------------------------------------------- check = run
+CHECK_CASES = [
+    ("check-masses-key", ["check", "rec.yaml", "--set", "data.masses={s2: 3}"], "data.masses.s2: no trial of subject 's2'", None),
+    ("check-no-mass", ["check", "rec.yaml", "--set", "data.anthropometrics={file: a.csv}"],
+     "no body mass for subject 's1'", _write("lab/a.csv", "subjectID,mass\nzz,70\n")),
+    ("check-mass-null-no-table", ["check", "rec.yaml", "--set", "data.mass=null"], "no body mass for subject 's1'",
+     lambda root: (root / "lab" / "anthropometrics.csv").unlink()),
+    ("check-anthropometrics-missing", ["check", "rec.yaml", "--set", "data.anthropometrics={file: nope.csv}"],
+     "data.anthropometrics.file lab/nope.csv does not exist", None),
+    ("check-anthropometrics-two-masses", ["check", "rec.yaml"], "subject s1 has two masses",
+     _write("lab/anthropometrics.csv", "subjectID,mass\ns1,71\ns1,72\n")),
+    ("check-empty-trials", ["check", "rec.yaml", "--set", "data.trials=[]"], "the trial list is empty", None),
+    ("check-no-dir", ["check", "rec.yaml", "--set", "data.dir=nowhere"], "nowhere", None),
+    ("check-marker-file-missing", ["check", "rec.yaml", "--set", "data.trials=[s1/none.trc]"], "none.trc does not exist", None),
+    ("check-plate-column-missing", ["check", "rec.yaml", "--set", "data.settings.plates="
+                                    + PLATES.format(a="L", b="R").replace("ground_force_1_p", "ground_force_1_q")],
+     "no column(s) ['ground_force_1_qx'", None),
+    ("check-trc-rate", ["check", "rec.yaml"], "DataRate 250 Hz contradicts", _trc_rate("250")),
+    ("check-foot-marker-missing", ["check", "rec.yaml", "--set", "data.settings.feet={L: {heel: L_XXX, second_met: L_FM2}, R: {heel: R_FCC, second_met: R_FM2}}"], "L_XXX", None),
+    ("check-xml-missing", ["check", "rec.yaml"], "there is no", lambda root: (root / "lab" / "s1" / f"{TRIAL}_grf.xml").unlink()),
+    ("opensim-body-empty", ["check", "rec.yaml", "--set", "output.opensim_bodies={L: '', R: calcn_r}"],
+     "body name '' (of contact 'L') must be non-empty without spaces", None),
+    ("opensim-body-repeated", ["check", "rec.yaml", "--set", "output.opensim_bodies={L: calcn_r, R: calcn_r}"],
+     "body 'calcn_r' is given to several contacts", None),
+    ("opensim-body-space", ["check", "rec.yaml", "--set", "output.opensim_bodies={L: calcn l, R: calcn_r}"],
+     "body name 'calcn l'", None),
+    ("opensim-contact-space", ["check", "rec.yaml", "--set", "output.opensim_bodies={left foot: calcn_l, R: calcn_r}"],
+     "contact name 'left foot'", None),
+    ("opensim-foot-without-body", ["check", "rec.yaml", "--set", "output.opensim=true", "--set", "output.opensim_bodies={L: calcn_l}"],
+     "output.opensim_bodies has no body for foot 'R'", None),
+]
+
+
+@pytest.mark.parametrize("argv, expect, setup", [c[1:] for c in CHECK_CASES], ids=[c[0] for c in CHECK_CASES])
+def test_check_refuses_what_run_would(rec, capsys, argv, expect, setup):
+    if setup is not None:
+        setup(rec)
+    before = _snapshot(rec)
+    _one_line_error(capsys, main(argv), expect)
+    assert _snapshot(rec) == before
+    if argv[0] == "check":  # and run refuses it as well
+        _one_line_error(capsys, main(["run", *argv[1:], "--out", "o"]), "")
+        assert _snapshot(rec) == before
+
+
+def test_check_passes_the_copy(rec, capsys):
+    assert main(["check", "rec.yaml"]) == 0, capsys.readouterr().err

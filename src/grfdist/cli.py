@@ -44,9 +44,15 @@ def _check(args) -> int:
     from .experiment.sweep import sweep_points
     cfg, raw = load_config(args.config, args.set or [])
     points = len(sweep_points(cfg, raw)) if cfg.sweep else 0  # each point validated as run would
+    notes = []
+    if cfg.data is not None:  # the files' headers, as run would read them
+        from .experiment.data_check import check_data
+        notes = check_data(cfg)
     kind = f"{cfg.motion.source} motion" if cfg.motion else "validation on recorded data"
     print(f"{args.config}: valid ({kind}"
           + (f", sweep of {points} points" if points else "") + ")")
+    for note in notes:
+        print(f"  note: {note}")
     return 0
 
 

@@ -49,6 +49,7 @@ WHERE = {
     "TrialError": "human.validation.trial",
     "UnknownSolverError": "qp.backends",
     "ValidationError": "human.validation.specs",
+    "RecordingFilesError": "human.recordings.trial_files",
 }
 
 

@@ -24,6 +24,7 @@ from pydantic.fields import FieldInfo
 
 from ..human.recordings.settings import LabSettings
 from ..metrics import DEFAULT_LOAD_SHARE
+from .config_checks import check_opensim_bodies, check_trial_list
 from .config_errors import validate
 from .loading import ConfigError, RawConfig, apply_overrides, read_yaml_lines
 from ..sole import AdmissibilityTolerance
@@ -93,6 +94,11 @@ class OutputConfig(Strict):
     opensim_bodies: dict[str, str] = Field(
         default_factory=lambda: {"L": "calcn_l", "R": "calcn_r"},
         description="contact name -> OpenSim body the ExternalLoads apply its force to")
+
+    @field_validator("opensim_bodies")
+    @classmethod
+    def _opensim_names(cls, bodies):
+        return check_opensim_bodies(bodies)
 
 
 class LimitsConfig(Strict):
@@ -225,16 +231,7 @@ class RecordedData(Strict):
     @field_validator("trials")
     @classmethod
     def _distinct_trials(cls, value):
-        if value:
-            seen: dict[str, int] = {}
-            for k, item in enumerate(value):
-                key = Path(item if isinstance(item, str) else item.markers).as_posix()
-                key = key.removeprefix("./")
-                if key in seen:
-                    raise ValueError(f"trial {k} ({key}) is listed twice (also trial {seen[key]}): "
-                                     "its rows would count twice; list each trial once")
-                seen[key] = k
-        return value
+        return check_trial_list(value)
 
     @model_validator(mode="after")
     def _forces_pattern(self):
@@ -248,15 +245,15 @@ class RecordedData(Strict):
         return self.settings
 
     def folder(self) -> Path:
-        from ..human.validation.specs import default_data_dir
+        from ..human.recordings.specs import default_data_dir
         folder = self.dir if self.dir is not None else default_data_dir()
         if folder is None:
             raise ValueError("no gait data folder: set data.dir or GRFDIST_GAIT_DATA")
         return Path(folder)
 
     def trial_specs(self, folder: Path):
-        """The ``trials`` as :class:`grfdist.human.validation.specs.TrialSpec` (None: scan)."""
-        from ..human.validation.specs import TrialSpec
+        """The ``trials`` as :class:`grfdist.human.recordings.specs.TrialSpec` (None: scan)."""
+        from ..human.recordings.specs import TrialSpec
         if self.trials is None:
             return None
         def place(path):
@@ -272,7 +269,7 @@ class RecordedData(Strict):
 
     def subject_masses(self, folder: Path) -> dict[str, float]:
         """subject -> kg: the anthropometrics table, overridden by ``masses``."""
-        from ..human.validation.specs import read_masses
+        from ..human.recordings.specs import read_masses
         if self.anthropometrics is None:
             table = read_masses(folder)
         else:
@@ -330,6 +327,11 @@ class ExperimentConfig(Strict):
                              "and 'data' (recorded trials to validate against)")
         if self.data is not None and self.sweep is not None:
             raise ValueError("a validation over recorded data ('data') cannot be swept")
+        if self.data is not None and self.output.opensim:
+            missing = [f for f in self.data.settings.feet if f not in self.output.opensim_bodies]
+            if missing:
+                raise ValueError(f"output.opensim_bodies has no body for foot {missing[0]!r} "
+                                 f"(data.settings.feet); add {missing[0]}: <body> to it")
         return self
 
     def output_dir(self) -> Path:

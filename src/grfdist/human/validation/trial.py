@@ -45,7 +45,10 @@ from ...problem import Problem
 from ..body.events import detect_events, support_from_events
 from ..body.feet import FootGeometry, foot_geometry
 from ..recordings.lab_frames import to_z_up
-from ..recordings.readers import MarkerData, read_external_loads, read_mot, read_trc
+from ..recordings.readers import MarkerData, read_mot, read_trc
+from ..recordings.trial_files import FORCES_PATTERN
+from ..recordings.trial_files import forces_path as _forces_path
+from ..recordings.trial_files import plate_columns as _plate_columns
 from ..recordings.settings import LabSettings, PlateColumns
 from ..body.treadmill import DirectionError, belt_shift, resolve_walking
 from ...errors import GrfdistError
@@ -226,39 +229,13 @@ class Trial:
 
 
 def plate_columns(mot_path, settings: LabSettings) -> tuple[PlateColumns, ...]:
-    """The plates of a trial: from ``settings.plates`` or else the OpenSim ``_grf.xml``
-    next to the ``.mot`` (same name, ``.xml``), bodies mapped by ``settings.body_to_foot``."""
-    if settings.plates is not None:
-        return settings.plates
-    xml = Path(mot_path).with_suffix(".xml")
-    if not xml.exists():
-        raise TrialError(f"{mot_path}: settings.plates is None and there is no {xml.name} "
-                         "to tell which plate carries which foot")
-    plates = []
-    for ef in read_external_loads(xml):
-        if ef.body not in settings.body_to_foot:
-            raise TrialError(f"{xml}: body {ef.body!r} is not in settings.body_to_foot "
-                             f"{dict(settings.body_to_foot)}")
-        plates.append(PlateColumns(ef.force_identifier, ef.point_identifier,
-                                   ef.torque_identifier, settings.body_to_foot[ef.body]))
-    return tuple(plates)
-
-
-#: default name of a trial's force file, from its marker file's stem
-FORCES_PATTERN = "{stem}_grf.mot"
+    """The plates of a trial (:func:`grfdist.human.recordings.trial_files.plate_columns`)."""
+    return _plate_columns(mot_path, settings, TrialError)
 
 
 def forces_path(trc_path, pattern: str = FORCES_PATTERN) -> Path:
-    """The force file of the marker file ``trc_path``: ``pattern`` with ``{stem}`` (the
-    marker file's name without suffix) and ``{subject}`` (its folder's name), relative
-    to the marker file's folder."""
-    trc_path = Path(trc_path)
-    try:
-        name = pattern.format(stem=trc_path.stem, subject=trc_path.parent.name)
-    except (KeyError, IndexError, ValueError) as exc:
-        raise TrialError(f"data.forces {pattern!r}: only {{stem}} and {{subject}} can be "
-                         f"filled in ({exc})") from None
-    return trc_path.parent / name
+    """The force file of ``trc_path`` (:func:`grfdist.human.recordings.trial_files.forces_path`)."""
+    return _forces_path(trc_path, pattern, TrialError)
 
 
 def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,

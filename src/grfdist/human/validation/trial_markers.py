@@ -14,6 +14,7 @@ from scipy.interpolate import CubicSpline
 
 from ..recordings.lab_frames import to_z_up
 from ..recordings.readers import MarkerData
+from ..recordings.trial_files import check_foot_markers  # noqa: F401 (its home before)
 from ..recordings.settings import LabSettings
 from .windows import runs
 
@@ -67,24 +68,6 @@ def sample_marker(markers: MarkerData, name: str | None, frame, scale: float, ti
                       UserWarning, stacklevel=3)
         return None
     return CubicSpline(markers.time[seen], xyz[seen])(times)
-
-
-def check_foot_markers(name: str, markers: MarkerData, settings: LabSettings, error) -> None:
-    """Each foot's heel (or lateral malleolus) and one forefoot marker must be in the
-    file; the error names the setting and lists the file's markers."""
-    have = set(markers.positions)
-    source = markers.source or name
-    for foot, roles in settings.feet.items():
-        named = roles.as_dict()
-        needs = [("heel", "lateral_malleolus"), ("second_met", "first_met", "fifth_met", "toe")]
-        for group in needs:
-            if not any(named[r] and named[r] in have for r in group):
-                given = {r: named[r] for r in group if named[r]}
-                raise error(
-                    f"{source}: foot {foot}: none of the markers "
-                    + (", ".join(f"data.settings.feet.{foot}.{r} = {m!r}" for r, m in given.items())
-                       or f"for {'/'.join(group)} (none set in data.settings.feet.{foot})")
-                    + f" is in the file; its markers are {sorted(have)}")
 
 
 def event_forefoot(roles: dict, markers: MarkerData, frame, scale: float, error) -> np.ndarray:

@@ -1,0 +1,214 @@
+"""What a validation scores: the trials of a folder or a list (:class:`TrialSpec`), their
+body masses, the exclusions (:class:`Exclusion`: a trial or window left out, and why) and
+the citation of the shared dataset.
+
+Data of the default settings: Schreiber C. & Moissenet F. (2019), *A multimodal dataset
+of human gait at different walking speeds established on injury-free adult participants*,
+Scientific Data 6:111, doi:10.1038/s41597-019-0124-4 (OpenSim conversion: one plate per foot).
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+from ...errors import GrfdistError
+from .trial_files import FORCES_PATTERN, forces_path
+
+__all__ = ["CITATION", "Exclusion", "TrialSpec", "ValidationError", "body_mass", "default_data_dir",
+           "check_named_subjects", "find_trials", "read_masses", "scan_trials", "trial_specs"]
+
+#: the citation of the shared dataset (``configs/human_validation.yaml`` sets it as
+#: ``data.citation``; results of other data carry their own or none)
+CITATION = ("Schreiber C. & Moissenet F. (2019). A multimodal dataset of human gait at "
+            "different walking speeds established on injury-free adult participants. "
+            "Scientific Data 6:111, doi:10.1038/s41597-019-0124-4.")
+
+class ValidationError(GrfdistError, ValueError):
+    """A validation that cannot run (no trial scored, a missing mass, a missing force
+    file of a listed trial); the message names the file, trial and subject."""
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    """One trial to score: its ``markers`` file, ``forces`` file (None: from the
+    force-file pattern), ``subject`` (None: the marker file's folder name), body
+    ``mass`` [kg] (None: from the masses), ``condition`` (None: from the name)."""
+
+    markers: Path
+    forces: Path | None = None
+    subject: str | None = None
+    mass: float | None = None
+    condition: str | None = None
+
+    @property
+    def subject_name(self) -> str:
+        return self.subject if self.subject is not None else self.markers.parent.name
+
+
+@dataclass(frozen=True)
+class Exclusion:
+    """A trial (or one window of it, ``window`` >= 0) left out of the scores, and why."""
+
+    trial: str
+    subject: str
+    file: str
+    reason: str
+    window: int = -1
+
+    def message(self) -> str:
+        part = f" window {self.window}" if self.window >= 0 else ""
+        return f"excluded trial {self.trial}{part} (subject {self.subject}, {self.file}): {self.reason}"
+
+
+def default_data_dir() -> Path | None:
+    """The gait data folder: ``$GRFDIST_GAIT_DATA`` when set (None if it does not
+    exist), else ``../shared/gait`` next to the repository, else
+    ``/work/shared/gait``; None when none exists."""
+    import os
+    env = os.environ.get("GRFDIST_GAIT_DATA")
+    if env:
+        return Path(env) if Path(env).is_dir() else None
+    candidates = [Path(__file__).resolve().parents[4].parent / "shared" / "gait",
+                  Path("/work/shared/gait")]
+    return next((c for c in candidates if c.is_dir()), None)
+
+
+def find_trials(data_dir, forces: str = FORCES_PATTERN) -> list[Path]:
+    """Every ``.trc`` under ``data_dir`` whose force file (``forces`` pattern, e.g.
+    ``{stem}_grf.mot``) exists, sorted (:func:`scan_trials` also says which have none)."""
+    return scan_trials(data_dir, forces)[0]
+
+
+def scan_trials(data_dir, forces: str = FORCES_PATTERN) -> tuple[list[Path], list[Exclusion]]:
+    """``(found, excluded)``: the ``.trc`` files under ``data_dir`` with a force file, sorted,
+    and an :class:`Exclusion` for each marker file without one."""
+    data_dir = Path(data_dir)
+    if not data_dir.is_dir():
+        raise FileNotFoundError(f"data folder {data_dir} does not exist")
+    found, excluded = [], []
+    for path in sorted(data_dir.rglob("*.trc")):
+        mot = forces_path(path, forces)
+        if mot.is_file():
+            found.append(path)
+        else:
+            excluded.append(Exclusion(path.stem, path.parent.name, str(path),
+                                      f"no force file {mot} (data.forces is {forces!r})"))
+    return found, excluded
+
+
+def read_masses(data_dir, file=None, subject_column: str = "subjectID",
+                mass_column: str = "mass") -> dict[str, float]:
+    """subject -> mass [kg] from the anthropometrics table ``file`` (relative to
+    ``data_dir`` unless absolute; it must exist) or, with ``file`` None, from every
+    ``anthropometrics.csv`` under ``data_dir`` (none: no masses)."""
+    if file is not None:
+        path = Path(file) if Path(file).is_absolute() else Path(data_dir) / file
+        if not path.is_file():
+            raise ValidationError(f"data.anthropometrics.file {path} does not exist")
+        paths = [path]
+    else:
+        paths = sorted(Path(data_dir).rglob("anthropometrics.csv")) if Path(data_dir).is_dir() else []
+    masses: dict[str, float] = {}
+    where: dict[str, Path] = {}
+    for path in paths:
+        columns, rows = _read_table(path)
+        for col, key in ((subject_column, "subject_column"), (mass_column, "mass_column")):
+            if col not in columns:
+                raise ValidationError(f"{path}: no column {col!r} (data.anthropometrics.{key}); "
+                                      f"its columns are {columns}")
+        table = {c: [row.get(c) for row in rows] for c in (subject_column, mass_column)}
+        for subject, mass in zip(table[subject_column], table[mass_column]):
+            subject = str(subject).strip()
+            try:
+                value = float(mass)
+            except (TypeError, ValueError):
+                raise ValidationError(f"{path}: mass {mass!r} of subject {subject} is not a "
+                                      "number") from None
+            if subject in masses and masses[subject] != value:
+                raise ValidationError(f"{path}: subject {subject} has two masses, {masses[subject]:g} "
+                                      f"and {value:g} kg (in {where[subject]} and {path}); keep one, or "
+                                      f"set data.masses.{subject}")
+            masses[subject], where[subject] = value, path
+    return masses
+
+
+def _read_table(path: Path) -> tuple[list[str], list[dict]]:
+    """(columns, rows) of a comma, semicolon or tab separated table; every cell is text
+    (subject ids keep their leading zeros)."""
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError:
+        raise ValidationError(f"{path}: not a text table (not UTF-8)") from None
+    if "\x00" in text:
+        raise ValidationError(f"{path}: is a binary file, not a table")
+    first = text.splitlines()[0] if text.strip() else ""
+    delimiter = max(",;\t", key=first.count) if first else ","
+    reader = csv.DictReader(text.splitlines(), delimiter=delimiter)
+    columns = [c.strip() for c in reader.fieldnames or []]
+    rows = [{(k or "").strip(): (v or "").strip() if isinstance(v, str) else v
+             for k, v in row.items()} for row in reader]
+    return columns, [r for r in rows if any(r.values())]
+
+
+def check_named_subjects(named, specs: list[TrialSpec], known=(), what: str = "data.masses") -> None:
+    """Every key of ``named`` (e.g. ``data.masses``) must name a subject of the trials
+    ``specs`` or of ``known``; else a :class:`ValidationError` with the closest name."""
+    import difflib
+    subjects = sorted({s.subject_name for s in specs} | {str(k) for k in known})
+    for key in named or {}:
+        if str(key) not in subjects:
+            close = difflib.get_close_matches(str(key), subjects, n=1, cutoff=0.5)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise ValidationError(f"{what}.{key}: no trial of subject {key!r}{hint} (subjects: "
+                                  f"{', '.join(subjects[:12])}{', ...' if len(subjects) > 12 else ''})")
+
+
+def check_distinct(specs: list[TrialSpec]) -> None:
+    """The same marker file listed twice would count its rows twice."""
+    seen: dict[Path, int] = {}
+    for k, spec in enumerate(specs):
+        try:
+            key = Path(spec.markers).resolve()
+        except OSError:
+            key = Path(spec.markers)
+        if key in seen:
+            raise ValidationError(f"trial {spec.markers.stem}: {spec.markers} is listed twice "
+                                  f"(data.trials {seen[key]} and {k}); list each trial once")
+        seen[key] = k
+
+
+def trial_specs(data_dir, trials, forces: str = FORCES_PATTERN) -> tuple[list[TrialSpec], list[Exclusion]]:
+    """``(specs, excluded)``: the listed ``trials`` (paths or :class:`TrialSpec`; each file
+    must exist, else :class:`ValidationError` naming both files) or, with ``trials`` None,
+    every trial under ``data_dir`` with its force file (the others excluded)."""
+    if trials is None:
+        found, excluded = scan_trials(data_dir, forces)
+        return [TrialSpec(p) for p in found], excluded
+    specs = []
+    for item in trials:
+        spec = item if isinstance(item, TrialSpec) else TrialSpec(Path(item))
+        mot = spec.forces if spec.forces is not None else forces_path(spec.markers, forces)
+        for label, path in (("marker file", spec.markers), ("force file", mot)):
+            if not Path(path).is_file():
+                raise ValidationError(f"trial {spec.markers.stem} (subject {spec.subject_name}): "
+                                      f"{label} {path} does not exist (markers {spec.markers}, "
+                                      f"forces {mot}; data.forces is {forces!r})")
+        specs.append(spec)
+    check_distinct(specs)
+    return specs, []
+
+
+def body_mass(spec: TrialSpec, masses: dict, mass: float | None) -> float:
+    """The body mass [kg] of a trial: its own, else ``masses[subject]``, else ``mass``."""
+    for value in (spec.mass, masses.get(spec.subject_name), mass):
+        if value is not None:
+            if not float(value) > 0:
+                raise ValidationError(f"trial {spec.markers.stem} (subject {spec.subject_name}): "
+                                      f"body mass {value} kg is not positive")
+            return float(value)
+    raise ValidationError(f"no body mass for subject {spec.subject_name!r} (trial "
+                          f"{spec.markers.stem}, {spec.markers}): set data.mass, "
+                          f"data.masses.{spec.subject_name}, the trial's mass, or "
+                          "data.anthropometrics")
