@@ -406,3 +406,60 @@ def test_check_refuses_what_run_would(rec, capsys, argv, expect, setup):
 
 def test_check_passes_the_copy(rec, capsys):
     assert main(["check", "rec.yaml"]) == 0, capsys.readouterr().err
+
+
+# ---------------------------------------------------------------------------- inspect
+def _inspect_folder(rec) -> Path:
+    folder = rec / "ins"
+    folder.mkdir()
+    src = rec / "lab" / "s1"
+    (folder / "walk01.trc").write_bytes((src / f"{TRIAL}.trc").read_bytes())
+    (folder / "forces_1.mot").write_bytes((src / f"{TRIAL}_grf.mot").read_bytes())
+    (folder / "forces_1.xml").write_bytes((src / f"{TRIAL}_grf.xml").read_bytes())
+    return folder
+
+
+@pytest.mark.timeout(60) if hasattr(pytest.mark, "timeout") else (lambda f: f)
+def test_inspect_skips_fifos_and_devices_and_pairs_by_name(rec, capsys):
+    folder = _inspect_folder(rec)
+    os.mkfifo(folder / "pipe.trc")
+    (folder / "zero.mot").symlink_to("/dev/zero")
+    assert main(["inspect", str(folder)]) == 0, capsys.readouterr().err
+    out = capsys.readouterr().out
+    assert "skipped" in out and "pipe.trc: not a regular file" in out and "zero.mot: not a regular file" in out
+    assert "guess: walk01.trc paired with" in out and "forces: forces_1.mot" in out
+    for name in ("pipe.trc", "zero.mot"):
+        _one_line_error(capsys, main(["inspect", str(folder / name)]), "inspect reads only regular files")
+
+
+def test_inspect_suggests_a_config_that_runs_once_the_mass_is_filled_in(rec, capsys):
+    folder = _inspect_folder(rec)
+    assert main(["inspect", str(folder)]) == 0
+    text = capsys.readouterr().out
+    config = text[text.index("name: "):]
+    assert "mass: null  # body mass [kg]: fill in" in config
+    (rec / "s.yaml").write_text(config)
+    _one_line_error(capsys, main(["run", "s.yaml", "--out", "o"]), "no body mass for subject")
+    (rec / "s.yaml").write_text(config.replace("mass: null", "mass: 71.4")
+                                + "strategies: [{name: rocker_lever}]\noutput: {figures: false, samples: false}\n")
+    assert main(["run", "s.yaml", "--out", "o", "--quiet"]) == 0, capsys.readouterr().err
+
+
+def test_inspect_rates_come_from_the_steps(rec, capsys):
+    from recorded_files import write_mot
+    import numpy as np
+    import pandas as pd
+    time = np.round(np.arange(600) / 600.0, 4)  # a rounded time column: steps 0.0016 / 0.0017
+    table = pd.DataFrame({"time": time, **{f"ground_force_1_{k}{a}": np.zeros(600) for k in "vpm" for a in "xyz"}})
+    write_mot(rec / "rounded.mot", table)
+    assert main(["inspect", str(rec / "rounded.mot")]) == 0
+    assert "forces, 600 Hz" in capsys.readouterr().out
+
+
+def test_inspect_takes_a_far_second_metatarsal_marker_as_a_toe_tip(rec, capsys):
+    from recorded_files import copy_trial
+    copy_trial(TRIAL, rec / "toe", drop=("L_FM2", "R_FM2"), toe="FM2")  # toe tips named as second heads
+    assert main(["inspect", str(rec / "toe")]) == 0
+    out = capsys.readouterr().out
+    assert "guess: foot L marker L_FM2 lies" in out and "taken as the toe tip" in out
+    assert "toe: L_FM2" in out

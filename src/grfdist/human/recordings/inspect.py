@@ -24,6 +24,7 @@ import yaml
 
 from .readers import (UNIT_TO_METRES, ReaderError, read_external_loads, read_mot_arrays, read_trc,
                       sample_rate)
+from .inspect_files import guess_pairs, judge_forefoot, list_files
 from .settings import FOOT_ROLES, LabSettings
 from ..body.treadmill import MIN_PELVIS_TRAVEL
 
@@ -149,6 +150,7 @@ def _describe_markers(path: Path, out: list[str]) -> dict:
     scale = UNIT_TO_METRES.get(markers.units.lower(), 1e-3)
     for side in ("L", "R"):
         roles = feet[side]
+        judge_forefoot(roles, markers.positions, scale, side, out)
         found = ", ".join(f"{r}={roles[r]}" for r in FOOT_ROLES if r in roles) or "none"
         missing = [r for r in FOOT_ROLES if r not in roles]
         out.append(f"  foot {side} landmarks: {found}" + (f" (not found: {', '.join(missing)})"
@@ -254,21 +256,15 @@ def _nearest_foot(table, plate: Plate, loaded, info) -> tuple[str | None, str]:
 
 def inspect_paths(paths) -> tuple[str, dict]:
     """(report text, suggested configuration) for marker and force files or folders."""
-    files: list[Path] = []
-    for item in map(Path, paths):
-        if item.is_dir():
-            files += sorted(p for p in item.rglob("*") if p.suffix.lower() in (".trc", ".mot", ".sto"))
-        elif item.is_file():
-            files.append(item)
-        else:
-            raise FileNotFoundError(f"{item} does not exist")
+    out: list[str] = []
+    files = list_files(paths, out)
     trcs = [f for f in files if f.suffix.lower() == ".trc"]
     mots = [f for f in files if f.suffix.lower() in (".mot", ".sto")]
     if not trcs and not mots:
         raise FileNotFoundError(f"no .trc, .mot or .sto file in {', '.join(map(str, paths))}")
-    out: list[str] = []
     marker_info = [_describe_markers(p, out) for p in trcs]
-    paired = {id(m): _pair(m["path"], mots) for m in marker_info}
+    by_trc = guess_pairs(trcs, mots, {m["path"]: _pair(m["path"], mots) for m in marker_info}, out)
+    paired = {id(m): by_trc[m["path"]] for m in marker_info}
     by_mot = {paired[id(m)]: m for m in marker_info if paired[id(m)] is not None}
     force_info = [_describe_forces(p, out, by_mot.get(p)) for p in mots]
     config = _suggest(marker_info, force_info, paired)
@@ -280,7 +276,8 @@ def _suggest(marker_info, force_info, paired) -> dict:
     paths = [p for pair in trials for p in pair] or [m["path"] for m in marker_info]
     root = Path(_common(paths)) if paths else Path(".")
     data: dict = {"dir": str(root.resolve())}
-    data["trials"] = [{"markers": str(t.relative_to(root)), "forces": str(f.relative_to(root)),
+    data["trials"] = [{"markers": str(t.resolve().relative_to(root)),
+                       "forces": str(f.resolve().relative_to(root)),
                        "subject": t.parent.name} for t, f in trials]
     data["mass"] = None
     settings: dict = {}
