@@ -463,3 +463,8 @@ def test_inspect_takes_a_far_second_metatarsal_marker_as_a_toe_tip(rec, capsys):
     out = capsys.readouterr().out
     assert "guess: foot L marker L_FM2 lies" in out and "taken as the toe tip" in out
     assert "toe: L_FM2" in out
+
+
+def test_at_least_sixty_new_inputs():
+    ids = [c[0] for cases in (OUTPUT_CASES, CONFIG_CASES, RECORDING_CASES, CHECK_CASES) for c in cases]
+    assert len(set(ids)) == len(ids) >= 60
