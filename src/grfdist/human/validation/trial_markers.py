@@ -56,16 +56,16 @@ def sample_marker(markers: MarkerData, name: str | None, frame, scale: float, ti
     if name is None:
         return None
     if name not in markers.positions:
-        notes.append(f"marker {name} is not in the file")
-        warnings.warn(f"marker {name} is not in the marker file; using a fallback",
-                      UserWarning, stacklevel=3)
+        said = f"marker {name} is not in the marker file; using a fallback"
+        notes.append(said)
+        warnings.warn(said, UserWarning, stacklevel=3)
         return None
     xyz = to_z_up(markers.positions[name], frame, scale)
     seen = np.isfinite(xyz).all(axis=1)
     if seen.sum() < 4:
-        notes.append(f"marker {name} has fewer than 4 frames")
-        warnings.warn(f"marker {name} is seen in fewer than 4 frames; using a fallback",
-                      UserWarning, stacklevel=3)
+        said = f"marker {name} is seen in fewer than 4 frames; using a fallback"
+        notes.append(said)
+        warnings.warn(said, UserWarning, stacklevel=3)
         return None
     return CubicSpline(markers.time[seen], xyz[seen])(times)
 
