@@ -468,3 +468,22 @@ def test_inspect_takes_a_far_second_metatarsal_marker_as_a_toe_tip(rec, capsys):
 def test_at_least_sixty_new_inputs():
     ids = [c[0] for cases in (OUTPUT_CASES, CONFIG_CASES, RECORDING_CASES, CHECK_CASES) for c in cases]
     assert len(set(ids)) == len(ids) >= 60
+
+
+def test_inspect_says_an_unreadable_marker_file_and_describes_the_others(rec, capsys):
+    folder = _inspect_folder(rec)
+    _trc_rate("250")(rec)
+    (folder / "bad.trc").write_bytes((rec / TRC).read_bytes())
+    assert main(["inspect", str(folder)]) == 0, capsys.readouterr().err
+    out = capsys.readouterr().out
+    assert "skipped " in out and "bad.trc: the header's DataRate 250 Hz contradicts" in out
+    assert "walk01.trc: markers, 100 Hz" in out
+    _one_line_error(capsys, main(["inspect", str(folder / "bad.trc")]), "DataRate 250 Hz contradicts")
+
+
+def test_a_closed_pipe_ends_the_command_quietly(rec):
+    folder = _inspect_folder(rec)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([SOURCE, os.environ.get("PYTHONPATH", "")]))
+    done = subprocess.run(f"'{sys.executable}' -m grfdist inspect '{folder}' | head -1", shell=True,
+                          cwd=rec, env=env, capture_output=True, text=True, timeout=120)
+    assert "Traceback" not in done.stderr and "internal error" not in done.stderr, done.stderr

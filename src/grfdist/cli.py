@@ -140,6 +140,9 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print("grfdist: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader of the output went away (`grfdist inspect . | head`)
+        _silence_stdout()
+        return 128 + 13  # as if killed by SIGPIPE
     except SystemExit as exc:
         if exc.code == 128 + signal.SIGTERM:  # from _exit_on_sigterm
             print("grfdist: terminated", file=sys.stderr)
@@ -168,6 +171,15 @@ def _expected_errors() -> tuple[type[Exception], ...]:
     from .problem import ProblemError
     from .strategy import StrategyError
     return ConfigError, RunError, ProblemError, StrategyError
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so that flushing it at exit raises nothing more."""
+    import os
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
 
 
 def _one_line(exc: BaseException) -> str:

@@ -262,8 +262,17 @@ def inspect_paths(paths) -> tuple[str, dict]:
     mots = [f for f in files if f.suffix.lower() in (".mot", ".sto")]
     if not trcs and not mots:
         raise FileNotFoundError(f"no .trc, .mot or .sto file in {', '.join(map(str, paths))}")
-    marker_info = [_describe_markers(p, out) for p in trcs]
-    by_trc = guess_pairs(trcs, mots, {m["path"]: _pair(m["path"], mots) for m in marker_info}, out)
+    marker_info = []
+    for path in trcs:  # a file that cannot be read is said, the others still described
+        try:
+            marker_info.append(_describe_markers(path, out))
+        except ReaderError as exc:  # its message names the file
+            out.append(f"skipped {exc}" if str(path) in str(exc) else f"skipped {path}: {exc}")
+    if not marker_info and not mots:
+        raise ReaderError("; ".join(line.removeprefix("skipped ") for line in out
+                                    if line.startswith("skipped ")))
+    by_trc = guess_pairs([m["path"] for m in marker_info], mots,
+                         {m["path"]: _pair(m["path"], mots) for m in marker_info}, out)
     paired = {id(m): by_trc[m["path"]] for m in marker_info}
     by_mot = {paired[id(m)]: m for m in marker_info if paired[id(m)] is not None}
     force_info = [_describe_forces(p, out, by_mot.get(p)) for p in mots]
