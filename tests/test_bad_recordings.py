@@ -76,6 +76,9 @@ OUTPUT_CASES = [
      "sweep point robot.mass=40.0 is the same run as sweep point robot.mass=40"),
     ("points-repeat-the-default", ["run", "small.yaml", "--out", "o", "--set", "sweep.points=[{motion.dt: 0.01}, {}]"],
      "is the same run as"),
+    ("opensim-motion-contact-without-body", ["run", "small.yaml", "--out", "o", "--set", "output.opensim=true",
+                                             "--set", "output.opensim_bodies={L: calcn_l}"],
+     "output.opensim_bodies has no body for contact(s) ['R'] of the motion"),
     ("held-by-live-run", ["run", "small.yaml", "--out", "o"], f"output folder o: in use by another grfdist run (host {HOST}, pid 1)"),
     ("sweep-held-by-live-run", ["run", "sweep.yaml", "--out", "o"], f"(host {HOST}, pid 1)"),
 ]

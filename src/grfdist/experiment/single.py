@@ -38,6 +38,12 @@ def run_single(cfg: ExperimentConfig, *, out_dir=None, write=True, progress=Fals
     except (ValueError, ImportError, RuntimeError) as exc:  # RuntimeError: e.g. IK that diverges
         raise RunError(f"motion ({cfg.motion.source}): {exc}") from None
     timings["motion"] = time.perf_counter() - start
+    if write and cfg.output.opensim:  # before any solving, not after all of it
+        missing = [name for name in problem.names if name not in cfg.output.opensim_bodies]
+        if missing:
+            raise RunError(f"output.opensim_bodies has no body for contact(s) {missing} of the "
+                           f"motion (its contacts: {list(problem.names)}); add them, e.g. "
+                           f"--set output.opensim_bodies.{missing[0]}=<body>")
     log.info("%s: %d samples, %d contacts from the %s source", cfg.name, problem.n_samples,
              problem.n_contacts, cfg.motion.source)
     plan = getattr(cfg.motion, "plan", None)  # a motion source need not have a footstep plan
