@@ -490,3 +490,12 @@ def test_a_closed_pipe_ends_the_command_quietly(rec):
     done = subprocess.run(f"'{sys.executable}' -m grfdist inspect '{folder}' | head -1", shell=True,
                           cwd=rec, env=env, capture_output=True, text=True, timeout=120)
     assert "Traceback" not in done.stderr and "internal error" not in done.stderr, done.stderr
+
+
+@pytest.mark.parametrize("setup", [_swap_xml, lambda root: (root / "lab" / "s1" / f"{TRIAL}_grf.xml").unlink()],
+                         ids=["xml-swapped", "no-xml"])
+def test_plates_auto_puts_each_plate_under_its_foot_and_says_so(rec, capsys, caplog, setup):
+    setup(rec)
+    assert main(RUN + ["--quiet", "--set", "data.settings.plates=auto"]) == 0, capsys.readouterr().err
+    note = "data.settings.plates auto: plate ground_force_1_v under foot L, plate ground_force_2_v under foot R"
+    assert note in caplog.text and note in (rec / "o" / "report.md").read_text()

@@ -126,7 +126,7 @@ def _model_names(model, seen: set | None = None) -> set[str]:
 
 def _is_branch_label(part) -> bool:
     """pydantic's names of union branches and validators in an error location."""
-    return isinstance(part, str) and part.startswith(("literal[", "list[", "dict[", "function-"))
+    return isinstance(part, str) and part.startswith(("literal[", "list[", "dict[", "tuple[", "function-"))
 
 
 def _field_types(node) -> dict[str, Any]:

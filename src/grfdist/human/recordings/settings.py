@@ -106,7 +106,7 @@ def _check_body_markers(body: Mapping) -> None:
 
 def _is_branch(part) -> bool:
     """pydantic's names of union branches and validators in an error location."""
-    return isinstance(part, str) and (part.startswith(("literal[", "function-"))
+    return isinstance(part, str) and (part.startswith(("literal[", "function-", "tuple[", "list["))
                                       or part in ("float", "int", "str", "bool"))
 
 
@@ -154,7 +154,9 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
       contact names (order kept).
     - ``plates``: the plates' columns and feet; ``None`` reads them from the trial's
       OpenSim ``_grf.xml`` (``force_identifier``, ``point_identifier``,
-      ``torque_identifier``, ``applied_to_body``), mapping bodies with ``body_to_foot``.
+      ``torque_identifier``, ``applied_to_body``), mapping bodies with ``body_to_foot``;
+      ``auto`` takes the columns from the ``_grf.xml`` or the force file's column groups
+      and puts each plate under the foot its centre of pressure lies under (reported).
     - ``frame``: the laboratory axes that become grfdist's x, y, z (z up), each
       ``"x"``, ``"-x"``, ``"y"``, ... ; OpenSim's Y-up frame (X forward, Z right)
       is ``("x", "-z", "y")``.
@@ -221,7 +223,7 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
 
     preset: str | None = DEFAULT_PRESET
     feet: dict[str, FootMarkers]
-    plates: tuple[PlateColumns, ...] | None = None
+    plates: tuple[PlateColumns, ...] | Literal["auto"] | None = None
     body_to_foot: dict[str, str] = Field(default_factory=dict)
     frame: tuple[str, str, str]
     c3d_frame: tuple[str, str, str]
@@ -342,7 +344,7 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
 
     @model_validator(mode="after")
     def _consistent(self):
-        if self.plates is not None:
+        if self.plates not in (None, "auto"):
             for plate in self.plates:
                 if plate.foot not in self.feet:
                     raise ValueError(f"plates: foot {plate.foot!r} of plate {plate.force!r} is "

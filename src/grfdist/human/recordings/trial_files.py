@@ -12,7 +12,7 @@ from ...errors import GrfdistError
 from .readers import MarkerData, ReaderError, read_external_loads
 from .settings import LabSettings, PlateColumns
 
-__all__ = ["FORCES_PATTERN", "RecordingFilesError", "check_foot_markers", "forces_path",
+__all__ = ["FORCES_PATTERN", "RecordingFilesError", "auto_plates", "check_foot_markers", "forces_path",
            "plate_columns", "storage_labels"]
 
 #: lines read at most to find a storage file's column labels
@@ -27,6 +27,8 @@ def plate_columns(mot_path, settings: LabSettings,
                   error: type[Exception] = RecordingFilesError) -> tuple[PlateColumns, ...]:
     """The plates of a trial: from ``settings.plates`` or else the OpenSim ``_grf.xml``
     next to the ``.mot`` (same name, ``.xml``), bodies mapped by ``settings.body_to_foot``."""
+    if settings.plates == "auto":
+        return auto_plates(mot_path, settings, error)
     if settings.plates is not None:
         return settings.plates
     xml = Path(mot_path).with_suffix(".xml")
@@ -77,6 +79,26 @@ def check_foot_markers(name: str, markers: MarkerData, settings: LabSettings, er
                     + (", ".join(f"data.settings.feet.{foot}.{r} = {m!r}" for r, m in given.items())
                        or f"for {'/'.join(group)} (none set in data.settings.feet.{foot})")
                     + f" is in the file; its markers are {sorted(have)}")
+
+
+def auto_plates(mot_path, settings: LabSettings,
+                error: type[Exception] = RecordingFilesError) -> tuple[PlateColumns, ...]:
+    """``plates: auto``: the plates' columns from the ``_grf.xml`` beside the force file,
+    else from its column groups (``<prefix>x|y|z``), one per foot, each given
+    provisionally to the feet in order (the trial then puts each under the foot its
+    centre of pressure lies under)."""
+    xml = Path(mot_path).with_suffix(".xml")
+    if xml.exists():
+        columns = [(e.force_identifier, e.point_identifier, e.torque_identifier)
+                   for e in read_external_loads(xml)]
+    else:
+        from .inspect import plate_groups
+        columns = [(p.force, p.point, p.torque) for p in plate_groups(storage_labels(mot_path))]
+    feet = list(settings.feet)
+    if len(columns) != len(feet):
+        raise error(f"{mot_path}: data.settings.plates auto needs one plate per foot; found "
+                    f"{len(columns)} plate(s) for feet {feet}: give data.settings.plates")
+    return tuple(PlateColumns(*c, foot) for c, foot in zip(columns, feet))
 
 
 def storage_labels(path) -> list[str]:

@@ -34,6 +34,7 @@ moment vanishes on the plate surface) is kept for scoring only (:mod:`.plates`).
 
 from __future__ import annotations
 
+import dataclasses
 import re
 import warnings
 from dataclasses import dataclass, field
@@ -52,7 +53,7 @@ from ..recordings.trial_files import plate_columns as _plate_columns
 from ..recordings.settings import LabSettings, PlateColumns
 from ..body.treadmill import DirectionError, belt_shift, resolve_walking
 from ...errors import GrfdistError
-from .consistency import check_trial
+from .consistency import check_trial, plates_swapped
 from .plates import MeasuredFeet, demand_wrench, measured_feet, plate_wrenches, within_markers
 from .trial_markers import MarkerGap, check_foot_markers, event_forefoot, marker_gaps, sample_marker
 from .windows import WINDOW_CHOICES, Window, longest_run, owned_plate_samples, runs, scored_windows, support_span
@@ -265,6 +266,16 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
                        table["time"].to_numpy(), forces, cops, torques,
                        [p.foot for p in plates], settings=settings, mass=mass,
                        threshold=threshold, gravity=gravity)
+    if settings.plates == "auto" and plates_swapped(trial):
+        swapped = [plates[1].foot, plates[0].foot]
+        trial = build_trial(trc_path.stem, subject or trc_path.parent.name, markers, settings.frame,
+                            table["time"].to_numpy(), forces, cops, torques, swapped,
+                            settings=settings, mass=mass, threshold=threshold, gravity=gravity)
+        plates = tuple(dataclasses.replace(p, foot=f) for p, f in zip(plates, swapped))
+    if settings.plates == "auto":
+        trial.notes.append("data.settings.plates auto: " + ", ".join(
+            f"plate {p.force} under foot {p.foot}" for p in plates) + " (where its centre of "
+            "pressure lies while it alone carries load)")
     check_trial(trial, trc_path, mot_path, TrialError)
     return trial
 
