@@ -45,9 +45,15 @@ def _check(args) -> int:
     from .experiment.sweep import sweep_points
     cfg, raw = load_config(args.config, args.set or [])
     points = len(sweep_points(cfg, raw)) if cfg.sweep else 0  # each point validated as run would
+    notes = []
+    if cfg.data is not None:  # the files' headers, as run would read them
+        from .experiment.data_check import check_data
+        notes = check_data(cfg)
     kind = f"{cfg.motion.source} motion" if cfg.motion else "validation on recorded data"
     print(f"{args.config}: valid ({kind}"
           + (f", sweep of {points} points" if points else "") + ")")
+    for note in notes:
+        print(f"  note: {note}")
     return 0
 
 
@@ -137,6 +143,9 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print("grfdist: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader of the output went away (`grfdist inspect . | head`)
+        _silence_stdout()
+        return 128 + 13  # as if killed by SIGPIPE
     except SystemExit as exc:
         if exc.code == 128 + signal.SIGTERM:  # from _exit_on_sigterm
             print("grfdist: terminated", file=sys.stderr)
@@ -165,6 +174,15 @@ def _expected_errors() -> tuple[type[Exception], ...]:
     from .problem import ProblemError
     from .strategy import StrategyError
     return ConfigError, RunError, ProblemError, StrategyError
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so that flushing it at exit raises nothing more."""
+    import os
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
 
 
 def _one_line(exc: BaseException) -> str:

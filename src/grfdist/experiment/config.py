@@ -10,11 +10,12 @@ tolerances, the load share of a loaded contact), ``output`` (folder, figures, sa
 from __future__ import annotations
 
 import itertools
+import json
 import math
 import re
 from os import PathLike
 from pathlib import Path
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, NonNegativeFloat, PositiveFloat, PositiveInt, \
@@ -23,6 +24,7 @@ from pydantic.fields import FieldInfo
 
 from ..human.recordings.settings import LabSettings
 from ..metrics import DEFAULT_LOAD_SHARE
+from .config_checks import check_opensim_bodies, check_trial_list
 from .config_errors import validate
 from .inverse_dynamics_config import InverseDynamicsConfig
 from .loading import ConfigError, RawConfig, apply_overrides, read_yaml_lines
@@ -103,6 +105,11 @@ class OutputConfig(Strict):
         default_factory=lambda: {"L": "calcn_l", "R": "calcn_r"},
         description="contact name -> OpenSim body the ExternalLoads apply its force to")
 
+    @field_validator("opensim_bodies")
+    @classmethod
+    def _opensim_names(cls, bodies):
+        return check_opensim_bodies(bodies)
+
 
 class LimitsConfig(Strict):
     """Resources a run may use (see :mod:`grfdist.experiment.guards`)."""
@@ -137,6 +144,11 @@ class SweepConfig(Strict):
         for key, values in self.grid.items():
             if not values:
                 raise ValueError(f"grid key {key!r} has no values")
+            seen = [json.dumps(v, sort_keys=True) for v in values]
+            repeated = sorted({v for v in seen if seen.count(v) > 1})
+            if repeated:
+                raise ValueError(f"grid key {key!r} repeats the value(s) {', '.join(repeated)}: "
+                                 "each point would run more than once; list each value once")
         size = math.prod(len(v) for v in self.grid.values()) if self.grid else 0
         if size + len(self.points) > MAX_SWEEP_POINTS:
             raise ValueError(f"a sweep of {size + len(self.points)} points is more than "
@@ -166,8 +178,14 @@ class TrialFiles(Strict):
     markers: Path
     forces: Path | None = Field(None, description="default: data.forces applied to the marker file")
     subject: str | None = Field(None, description="default: the marker file's folder name")
-    mass: PositiveFloat | None = Field(None, description="kg; default: data.masses / data.mass / anthropometrics")
     condition: str | None = Field(None, description="default: from the name (_C4_)")
+    mass: float | None = Field(None, gt=0, allow_inf_nan=False,
+                               description="kg; default: data.masses / data.mass / anthropometrics")
+
+    @field_validator("subject", mode="before")
+    @classmethod
+    def _subject_as_text(cls, value):
+        return str(value) if isinstance(value, int) and not isinstance(value, bool) else value
 
 
 class Anthropometrics(Strict):
@@ -202,8 +220,10 @@ class RecordedData(Strict):
     forces: str = Field("{stem}_grf.mot", description="force file of a marker file: {stem}, {subject}")
     windows: Literal["all", "best"] = Field(
         "all", description="all: every complete double support; best: the one of highest load")
-    mass: PositiveFloat | None = Field(None, description="kg, of every trial without another mass")
-    masses: dict[str, PositiveFloat] = Field(default_factory=dict, description="subject -> kg")
+    mass: float | None = Field(None, gt=0, allow_inf_nan=False,
+                               description="kg, of every trial without another mass")
+    masses: dict[str, Annotated[float, Field(gt=0, allow_inf_nan=False)]] = Field(
+        default_factory=dict, description="subject -> kg")
     anthropometrics: Anthropometrics | None = None
     citation: str | None = Field(None, description="the data's citation, written into the outputs")
     settings: LabSettings = Field(
@@ -221,6 +241,11 @@ class RecordedData(Strict):
     def _subjects_as_text(cls, value):
         return {str(k): v for k, v in value.items()} if isinstance(value, dict) else value
 
+    @field_validator("trials")
+    @classmethod
+    def _distinct_trials(cls, value):
+        return check_trial_list(value)
+
     @model_validator(mode="after")
     def _forces_pattern(self):
         if "{stem}" not in self.forces and "{subject}" not in self.forces:
@@ -233,15 +258,15 @@ class RecordedData(Strict):
         return self.settings
 
     def folder(self) -> Path:
-        from ..human.validation.specs import default_data_dir
+        from ..human.recordings.specs import default_data_dir
         folder = self.dir if self.dir is not None else default_data_dir()
         if folder is None:
             raise ValueError("no gait data folder: set data.dir or GRFDIST_GAIT_DATA")
         return Path(folder)
 
     def trial_specs(self, folder: Path):
-        """The ``trials`` as :class:`grfdist.human.validation.specs.TrialSpec` (None: scan)."""
-        from ..human.validation.specs import TrialSpec
+        """The ``trials`` as :class:`grfdist.human.recordings.specs.TrialSpec` (None: scan)."""
+        from ..human.recordings.specs import TrialSpec
         if self.trials is None:
             return None
         def place(path):
@@ -257,7 +282,7 @@ class RecordedData(Strict):
 
     def subject_masses(self, folder: Path) -> dict[str, float]:
         """subject -> kg: the anthropometrics table, overridden by ``masses``."""
-        from ..human.validation.specs import read_masses
+        from ..human.recordings.specs import read_masses
         if self.anthropometrics is None:
             table = read_masses(folder)
         else:
@@ -315,6 +340,11 @@ class ExperimentConfig(Strict):
                              "and 'data' (recorded trials to validate against)")
         if self.data is not None and self.sweep is not None:
             raise ValueError("a validation over recorded data ('data') cannot be swept")
+        if self.data is not None and self.output.opensim:
+            missing = [f for f in self.data.settings.feet if f not in self.output.opensim_bodies]
+            if missing:
+                raise ValueError(f"output.opensim_bodies has no body for foot {missing[0]!r} "
+                                 f"(data.settings.feet); add {missing[0]}: <body> to it")
         return self
 
     def output_dir(self) -> Path:

@@ -19,7 +19,9 @@ than ``settings.max_marker_gap`` can be left out.
 
 Checks of :func:`load_trial` / :func:`build_trial` (a :class:`TrialError` naming the
 file and the setting): each foot on exactly one plate, the feet's heel and forefoot
-markers in the file, each foot's length within ``settings.foot_length_range``. On a
+markers in the file, each foot's length within ``settings.foot_length_range``; and that the
+files fit together (:mod:`.consistency`: plates under their feet, feet on their sides,
+the force file's loading at the trial's stances, no force beyond 10 body weights). On a
 treadmill (``settings.treadmill``) the events come from markers moved by the belt's
 travel (:mod:`grfdist.human.body.treadmill`).
 
@@ -32,6 +34,7 @@ moment vanishes on the plate surface) is kept for scoring only (:mod:`.plates`).
 
 from __future__ import annotations
 
+import dataclasses
 import re
 import warnings
 from dataclasses import dataclass, field
@@ -43,10 +46,14 @@ from ...problem import Problem
 from ..body.events import detect_events, support_from_events
 from ..body.feet import FootGeometry, foot_geometry
 from ..recordings.lab_frames import to_z_up
-from ..recordings.readers import MarkerData, read_external_loads, read_mot, read_trc
+from ..recordings.readers import MarkerData, read_mot, read_trc
+from ..recordings.trial_files import FORCES_PATTERN
+from ..recordings.trial_files import forces_path as _forces_path
+from ..recordings.trial_files import plate_columns as _plate_columns
 from ..recordings.settings import LabSettings, PlateColumns
 from ..body.treadmill import DirectionError, belt_shift, resolve_walking
 from ...errors import GrfdistError
+from .consistency import check_trial, plates_swapped
 from .plates import MeasuredFeet, demand_wrench, measured_feet, plate_wrenches, within_markers
 from .trial_markers import MarkerGap, check_foot_markers, event_forefoot, marker_gaps, sample_marker
 from .windows import WINDOW_CHOICES, Window, longest_run, owned_plate_samples, runs, scored_windows, support_span
@@ -223,39 +230,13 @@ class Trial:
 
 
 def plate_columns(mot_path, settings: LabSettings) -> tuple[PlateColumns, ...]:
-    """The plates of a trial: from ``settings.plates`` or else the OpenSim ``_grf.xml``
-    next to the ``.mot`` (same name, ``.xml``), bodies mapped by ``settings.body_to_foot``."""
-    if settings.plates is not None:
-        return settings.plates
-    xml = Path(mot_path).with_suffix(".xml")
-    if not xml.exists():
-        raise TrialError(f"{mot_path}: settings.plates is None and there is no {xml.name} "
-                         "to tell which plate carries which foot")
-    plates = []
-    for ef in read_external_loads(xml):
-        if ef.body not in settings.body_to_foot:
-            raise TrialError(f"{xml}: body {ef.body!r} is not in settings.body_to_foot "
-                             f"{dict(settings.body_to_foot)}")
-        plates.append(PlateColumns(ef.force_identifier, ef.point_identifier,
-                                   ef.torque_identifier, settings.body_to_foot[ef.body]))
-    return tuple(plates)
-
-
-#: default name of a trial's force file, from its marker file's stem
-FORCES_PATTERN = "{stem}_grf.mot"
+    """The plates of a trial (:func:`grfdist.human.recordings.trial_files.plate_columns`)."""
+    return _plate_columns(mot_path, settings, TrialError)
 
 
 def forces_path(trc_path, pattern: str = FORCES_PATTERN) -> Path:
-    """The force file of the marker file ``trc_path``: ``pattern`` with ``{stem}`` (the
-    marker file's name without suffix) and ``{subject}`` (its folder's name), relative
-    to the marker file's folder."""
-    trc_path = Path(trc_path)
-    try:
-        name = pattern.format(stem=trc_path.stem, subject=trc_path.parent.name)
-    except (KeyError, IndexError, ValueError) as exc:
-        raise TrialError(f"data.forces {pattern!r}: only {{stem}} and {{subject}} can be "
-                         f"filled in ({exc})") from None
-    return trc_path.parent / name
+    """The force file of ``trc_path`` (:func:`grfdist.human.recordings.trial_files.forces_path`)."""
+    return _forces_path(trc_path, pattern, TrialError)
 
 
 def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
@@ -281,10 +262,22 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
         raise TrialError(f"{mot_path}: each foot needs exactly one plate (force channel); the "
                          f"plates give {counts} (data.settings.plates or the _grf.xml)")
     forces, cops, torques = plate_wrenches(table, plates, settings.frame, mot_path, TrialError)
-    return build_trial(trc_path.stem, subject or trc_path.parent.name, markers, settings.frame,
+    trial = build_trial(trc_path.stem, subject or trc_path.parent.name, markers, settings.frame,
                        table["time"].to_numpy(), forces, cops, torques,
                        [p.foot for p in plates], settings=settings, mass=mass,
                        threshold=threshold, gravity=gravity)
+    if settings.plates == "auto" and plates_swapped(trial):
+        swapped = [plates[1].foot, plates[0].foot]
+        trial = build_trial(trc_path.stem, subject or trc_path.parent.name, markers, settings.frame,
+                            table["time"].to_numpy(), forces, cops, torques, swapped,
+                            settings=settings, mass=mass, threshold=threshold, gravity=gravity)
+        plates = tuple(dataclasses.replace(p, foot=f) for p, f in zip(plates, swapped))
+    if settings.plates == "auto":
+        trial.notes.append("data.settings.plates auto: " + ", ".join(
+            f"plate {p.force} under foot {p.foot}" for p in plates) + " (where its centre of "
+            "pressure lies while it alone carries load)")
+    check_trial(trial, trc_path, mot_path, TrialError)
+    return trial
 
 
 def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plate_time,
@@ -353,8 +346,13 @@ def _gait_events(name: str, markers: MarkerData, frame, scale: float, frame_mark
     pelvis_parts = [to_z_up(markers.positions[m], frame, scale) for m in settings.pelvis_markers
                     if m in markers.positions]
     pelvis = np.nanmean(pelvis_parts, axis=0) if pelvis_parts else None
+    absent = [m for m in settings.pelvis_markers if m not in markers.positions]
     if pelvis is None:
-        notes.append("no pelvis marker; events use the mean of the heels")
+        notes.append(f"no pelvis marker (data.settings.pelvis_markers {list(settings.pelvis_markers)} "
+                     "are not in the file); events use the mean of the heels")
+    elif absent:
+        notes.append(f"pelvis markers {absent} (data.settings.pelvis_markers) are not in the file; "
+                     "the pelvis is the mean of the others")
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
