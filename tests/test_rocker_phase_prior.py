@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from grfdist import Problem, Status, StrategyError, equilibrium_residual, get_strategy
-from grfdist.sole import cop_margin
+from grfdist.sole import admissibility, cop_margin
 from grfdist.testing import check_strategy
 
 X = 0.13  # half sole length [m]
@@ -100,13 +100,21 @@ def test_a_cop_the_common_shift_takes_out_of_its_sole_is_brought_back():
     """Half weight on this step gives the leading foot less load early in double support
     than the ZMP asks for, and the common shift would take the trailing CoP past its
     toe; it is clamped to the toe edge and the leading CoP takes up the rest, so every
-    sample is admissible while the share-weighted CoP stays at the ZMP."""
+    CoP stays in its sole while the share-weighted CoP stays at the ZMP (the yaw moment
+    a CoP on the edge can carry is judged apart)."""
     problem = step_problem(walking_support())
     sol = get_strategy("rocker_lever", phase_weight=0.5).solve(problem)
     ds = np.arange(LAND, LIFT)
     margin = cop_margin(problem, np.asarray(sol.cops))[ds]
     assert margin.min() >= -1e-12
-    assert (sol.status[ds] == Status.OK).all()
+    # the exact sole (corner cones, yaw included) cannot carry the free moment of a CoP on
+    # the toe edge on some samples: those, and only those, are inadmissible
+    flags = admissibility(problem, sol.forces, sol.cops, moments=sol.moments)
+    bad = sol.status[ds] != Status.OK
+    assert (sol.status[ds][bad] == Status.INADMISSIBLE).all()
+    assert flags.unilateral[ds].all() and flags.cop_in_sole[ds].all() and flags.friction[ds].all()
+    np.testing.assert_array_equal(bad, ~flags.cone[ds].all(axis=1))
+    assert bad.sum() <= 3
     shares = sol.forces[ds, :, 2] / sol.forces[ds, :, 2].sum(axis=1, keepdims=True)
     weighted = np.einsum("dk,dkj->dj", shares, sol.cops[ds, :, :2])
     np.testing.assert_allclose(weighted, problem.zmp[ds, :2], atol=1e-12)

@@ -109,8 +109,8 @@ class Distributor:
             raise DistributorError(f"strategy {self.strategy.name!r} handles at most "
                                    f"{self.strategy.max_contacts} contacts, not {n}")
         # a one-sample Problem checks the robot's constants once, with the usual messages
-        template = Problem.from_arrays(
-            mass=mass, com=np.zeros((1, 3)), com_acc=np.zeros((1, 3)),
+        template = Problem.from_arrays(  # the CoM a metre above the soles (their side)
+            mass=mass, com=np.array([[0.0, 0.0, 1.0]]), com_acc=np.zeros((1, 3)),
             contact_positions=np.zeros((1, n, 3)), support=np.ones((1, n), bool),
             half_length=half_length, half_width=half_width, friction=friction,
             ankle_offset=ankle_offset, gravity=gravity, names=names)
