@@ -59,7 +59,7 @@ def test_the_vertical_scores_are_recomputed_from_the_samples_alone(runs):
     out, _ = runs
     samples = pd.read_parquet(out / "samples.parquet")
     validation = pd.read_csv(out / "validation.csv")
-    vertical = validation[(validation.component == "vertical") & (validation.error.astype(str).replace("nan", "") == "")]
+    vertical = validation[(validation.component == "vertical") & (validation.error.isna() | (validation.error == ""))]
     expected = vertical.set_index(["strategy", "trial", "window"])["value"].sort_index()
     recomputed = _recomputed_vertical(samples).sort_index()
     assert set(expected.index) == set(recomputed.index)

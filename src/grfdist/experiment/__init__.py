@@ -8,7 +8,7 @@ It sits on top of the numpy core (:mod:`grfdist.problem`, the strategies, the me
 and nothing below imports it.
 """
 
-from importlib import import_module
+from ..lazy_names import lazy_attributes
 
 from .sources import MotionSource, load_motion_source_plugins, register_motion_source
 
@@ -22,16 +22,7 @@ __all__ = ["ConfigError", "DEFAULT_CONFIG", "ExperimentConfig", "MotionSource", 
            "config_yaml", "load_config", "register_motion_source", "run_experiment"]
 
 
-def __getattr__(name):
-    if name in _LAZY:
-        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, __all__)
 
 
 # published motion sources join the config model here, once the whole experiment layer is

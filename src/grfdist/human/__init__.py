@@ -8,7 +8,7 @@ Data of the default settings: Schreiber & Moissenet (2019), Scientific Data 6:11
 doi:10.1038/s41597-019-0124-4 (OpenSim conversion, one force plate per foot).
 """
 
-from importlib import import_module
+from ..lazy_names import lazy_attributes
 
 # loaded on first use, so that ``grfdist inspect`` (the readers) does not import the
 # validation pipeline with pandas and scipy
@@ -35,13 +35,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name):
-    if name in _LAZY:
-        value = getattr(import_module(f".{_LAZY[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
-def __dir__():
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, __all__)
