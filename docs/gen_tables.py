@@ -42,7 +42,7 @@ SOURCES = {
     "rocker_anchored": "grfdist: rocker_lever with CoP priors anchored on the demand's ZMP around each double support",
     "min_norm": "weighted minimum norm on the contact wrench cone (Caron, Pham & Nakamura, ICRA 2015)",
     "cop_in_foot": "mc_rtc's LIPM stabilizer (ankle torques, pressure ratio)",
-    "min_friction": "least max friction demand, eq. (16): exact, bisection over second-order cones",
+    "min_friction": "least friction coefficient on the exact sole model (four Coulomb cones at its corners): bisection over second-order cones",
 }
 
 #: what a built-in rule needs beyond its class attributes

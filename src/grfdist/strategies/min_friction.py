@@ -166,7 +166,7 @@ def unload_light_contacts(problem, wrenches: np.ndarray, share: float) -> np.nda
 @register
 class MinFriction(ContactQP):
     name = "min_friction"
-    summary = "Least max friction demand (eq. 16) under equilibrium and CoP in the soles (exact)"
+    summary = "Least friction coefficient on the exact sole model: four Coulomb cones at each sole's corners"
 
     def __init__(self, *, force_weight: float = 1.0, moment_weight: float = 100.0,
                  min_normal_force: float = 0.0, bisection_tol: float = 1e-7,
