@@ -50,7 +50,12 @@ def compare(before: Path, after: Path, name: str, rtol: float) -> str:
         x, y = x.set_index(key).sort_index(), y.set_index(key).sort_index()
     rows_same = x.index.equals(y.index) if key else len(x) == len(y)
     text = "rows same" if rows_same else f"rows {len(x)} -> {len(y)}"
-    changed = changed_columns(x, y, rtol) if rows_same else []
+    if key and not rows_same:  # compare the rows both have; name the others
+        common = x.index.intersection(y.index)
+        new_rows = sorted({str(k[0] if isinstance(k, tuple) else k) for k in y.index.difference(x.index)})
+        text += f" (new: {', '.join(new_rows)})" if new_rows else ""
+        x, y = x.loc[common], y.loc[common]
+    changed = changed_columns(x, y, rtol) if key or rows_same else []
     text += "; equal" if not changed else "; CHANGED " + ", ".join(changed)
     added = [c for c in y.columns if c not in x.columns]
     removed = [c for c in x.columns if c not in y.columns]
