@@ -26,17 +26,8 @@ from grfdist.experiment import ConfigError, RunError, run_experiment
 from grfdist.problem import Problem, ProblemError
 from grfdist.registry import get_strategy, solve
 from grfdist.strategy import StrategyError
+from tiny_configs import SMALL
 
-SMALL = """\
-name: small
-motion:
-  source: generator
-  plan: {n_steps: 1, initial_standing: 0.2, final_standing: 0.2}
-  dt: 0.01
-strategies:
-  - name: pseudo_inverse
-output: {figures: false, samples: false}
-"""
 
 SWEEP = SMALL + """\
 sweep:

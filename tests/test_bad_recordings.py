@@ -21,17 +21,8 @@ import pytest
 
 import grfdist
 from grfdist.cli import main
+from tiny_configs import SMALL
 
-SMALL = """\
-name: small
-motion:
-  source: generator
-  plan: {n_steps: 1, initial_standing: 0.2, final_standing: 0.2}
-  dt: 0.01
-strategies:
-  - name: pseudo_inverse
-output: {figures: false, samples: false}
-"""
 
 SWEEP = SMALL + "sweep:\n  grid:\n    motion.plan.step_length: [0.03, 0.05]\n"
 
