@@ -19,7 +19,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import DECLINE, OK, check_inputs, cop_from_centre, demand, finite, frames, hold_to_contract
+from .contract import (DECLINE, OK, check_inputs, cop_from_centre, finite, hold_to_contract,
+                       sample_demand)
 from .least_norm import min_norm_sample
 
 MAX_ITERATIONS = 40
@@ -199,11 +200,9 @@ def min_norm_active_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     n = pos.shape[0]
     mass, g, wf, wm, size, min_normal = c[0], c[1], c[2], c[3], c[4], c[5]
     hl, hw, mu = c[6:6 + n], c[6 + n:6 + 2 * n], c[6 + 2 * n:]
-    nrm = np.empty((n, 3))
-    flat = frames(R, nrm)
-    F, M = np.empty(3), np.empty(3)
-    demand(mass, g, com, acc, L, F, M)
-    if flat < 0 or not F[2] > 0 or not sup.any():
+    nrm, F, M = np.empty((n, 3)), np.empty(3), np.empty(3)
+    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    if flat < 0:
         return DECLINE
     G, h = np.empty((17 * n, 6 * n)), np.empty(17 * n)
     A, b = np.empty((6, 6 * n)), np.empty(6)

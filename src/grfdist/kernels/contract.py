@@ -115,6 +115,19 @@ def demand(mass, g, com, acc, L, F, M) -> None:
 
 
 @njit(cache=True)
+def sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M) -> int:
+    """The sole normals into ``nrm`` and the demand ``F``, ``M`` (:func:`demand`) of one
+    sample; returns :func:`frames`' code (1 every sole horizontal, 0 some tilted), or
+    DECLINE when the frames need the generic path, the demand does not press
+    (``F_z <= 0``) or no contact supports."""
+    flat = frames(R, nrm)
+    demand(mass, g, com, acc, L, F, M)
+    if flat < 0 or not F[2] > 0 or not sup.any():
+        return DECLINE
+    return flat
+
+
+@njit(cache=True)
 def cop_from_centre(pos, f, tau, min_normal, nrm, flat, cops, free) -> None:
     """:func:`grfdist.sole.cop_from_centre_wrench` of every contact."""
     for k in range(pos.shape[0]):

@@ -10,8 +10,9 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import (DECLINE, FALLBACK, HORIZONTAL_TOLERANCE, INADMISSIBLE, OK, SINGULAR, admissible,
-                       check_inputs, cop_from_centre, demand, finite, frames, hold_to_contract)
+from .contract import (DECLINE, FALLBACK, HORIZONTAL_TOLERANCE, INADMISSIBLE, OK, SINGULAR,
+                       admissible, check_inputs, cop_from_centre, finite, hold_to_contract,
+                       sample_demand)
 from .least_norm import least_norm
 
 _SIGNS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
@@ -167,11 +168,9 @@ def kajita_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     mass, g, min_sep, size = c[0], c[1], c[2], c[3]
     hl, hw, mu, offset = c[4:6], c[6:8], c[8:10], c[10:16].reshape((2, 3))
     f, p, m = out[0], out[1], out[2]
-    nrm = np.empty((2, 3))
-    flat = frames(R, nrm)
-    F, M = np.empty(3), np.empty(3)
-    demand(mass, g, com, acc, L, F, M)
-    if flat < 0 or not F[2] > 0 or not sup.any():
+    nrm, F, M = np.empty((2, 3)), np.empty(3), np.empty(3)
+    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    if flat < 0:
         return DECLINE
     status = OK
     tilted_support = False

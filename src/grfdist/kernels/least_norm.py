@@ -11,8 +11,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import DECLINE, OK, INADMISSIBLE, admissible, check_inputs, cop_from_centre, demand, finite, \
-    frames, hold_to_contract, solve3
+from .contract import (DECLINE, INADMISSIBLE, OK, admissible, check_inputs, cop_from_centre,
+                       finite, hold_to_contract, sample_demand, solve3)
 
 
 @njit(cache=True)
@@ -73,11 +73,9 @@ def pseudo_inverse_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     mass, g, wf, wm, size = c[0], c[1], c[2], c[3], c[4]
     hl, hw, mu = c[5:5 + n_contacts], c[5 + n_contacts:5 + 2 * n_contacts], c[5 + 2 * n_contacts:]
     f, p, m = out[0], out[1], out[2]
-    nrm = np.empty((n_contacts, 3))
-    flat = frames(R, nrm)
-    F, M = np.empty(3), np.empty(3)
-    demand(mass, g, com, acc, L, F, M)
-    if flat < 0 or not F[2] > 0 or not sup.any():
+    nrm, F, M = np.empty((n_contacts, 3)), np.empty(3), np.empty(3)
+    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    if flat < 0:
         return DECLINE
     tau = np.empty((n_contacts, 3))
     least_norm(F, M, pos, sup, wf, wm, f, tau)
@@ -138,11 +136,9 @@ def min_norm_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     mass, g, wf, wm, size, min_normal = c[0], c[1], c[2], c[3], c[4], c[5]
     hl, hw, mu = c[6:6 + n_contacts], c[6 + n_contacts:6 + 2 * n_contacts], c[6 + 2 * n_contacts:]
     f, p, m = out[0], out[1], out[2]
-    nrm = np.empty((n_contacts, 3))
-    flat = frames(R, nrm)
-    F, M = np.empty(3), np.empty(3)
-    demand(mass, g, com, acc, L, F, M)
-    if flat < 0 or not F[2] > 0 or not sup.any():
+    nrm, F, M = np.empty((n_contacts, 3)), np.empty(3), np.empty(3)
+    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    if flat < 0:
         return DECLINE
     tau = np.empty((n_contacts, 3))
     least_norm(F, M, pos, sup, wf, wm, f, tau)

@@ -11,8 +11,9 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import (DECLINE, FALLBACK, HORIZONTAL_TOLERANCE, INADMISSIBLE, OK, SINGULAR, admissible,
-                       check_inputs, cop_from_centre, demand, finite, frames, hold_to_contract)
+from .contract import (DECLINE, FALLBACK, HORIZONTAL_TOLERANCE, INADMISSIBLE, OK, SINGULAR,
+                       admissible, check_inputs, cop_from_centre, finite, hold_to_contract,
+                       sample_demand)
 from .kajita import ankle_points, segment_share
 from .least_norm import least_norm
 
@@ -77,11 +78,9 @@ def zielinska_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     mass, g, yaw_moment, min_lat, min_share, size = c[0], c[1], c[2], c[3], c[4], c[5]
     hl, hw, mu, offset = c[6:8], c[8:10], c[10:12], c[12:18].reshape((2, 3))
     f, p, m = out[0], out[1], out[2]
-    nrm = np.empty((2, 3))
-    flat = frames(R, nrm)
-    F, M = np.empty(3), np.empty(3)
-    demand(mass, g, com, acc, L, F, M)
-    if flat < 0 or not F[2] > 0 or not sup.any():
+    nrm, F, M = np.empty((2, 3)), np.empty(3), np.empty(3)
+    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    if flat < 0:
         return DECLINE
     tilted_support = False
     for k in range(2):
