@@ -24,7 +24,6 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from .opensim import file_stem, write_loads
@@ -41,14 +40,11 @@ RANK_METRIC = "sagittal_rmse_nm_kg_double_support"
 
 def by_trial(outcome) -> dict:
     """trial name -> (cases, solutions keyed (case number in the list, label))."""
-    from ..human.validation import case_keys
-
     grouped: dict = {}
-    for case, key in zip(outcome.cases, case_keys(outcome.cases)):
+    for case, _, kept in outcome.case_solutions():
         cases, solutions = grouped.setdefault(case.trial.name, ([], {}))
-        for (k, label), pair in outcome.solutions.items():
-            if k == key:
-                solutions[(len(cases), label)] = pair
+        for label, solution in kept.items():
+            solutions[(len(cases), label)] = (case.problem, solution)
         cases.append(case)
     return grouped
 

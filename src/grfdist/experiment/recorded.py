@@ -28,8 +28,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..human.validation import TOTAL_SUMMARY_COLUMNS, SUMMARY_COLUMNS, ValidationResult, case_keys, \
-    evaluate, load_cases
+from ..human.validation import TOTAL_SUMMARY_COLUMNS, SUMMARY_COLUMNS, ValidationResult, evaluate, \
+    load_cases
 from ..metrics import combine_summaries, summary_table
 from .config import ExperimentConfig, config_yaml
 from .output import atomic_folder, check_target, environment_versions
@@ -74,10 +74,9 @@ def window_metrics(outcome: ValidationResult, tol, load_share: float) -> pd.Data
     """The metrics' summary row (:func:`grfdist.metrics.summary_table`) of every strategy on
     every scored window, with the window's ``case`` key, ``trial`` and ``window`` number."""
     frames = []
-    for case, key in zip(outcome.cases, case_keys(outcome.cases)):
-        solutions = [s for (k, _), (_, s) in outcome.solutions.items() if k == key]
+    for case, key, solutions in outcome.case_solutions():
         if solutions:
-            frame = summary_table(case.problem, solutions, tol, load_share)
+            frame = summary_table(case.problem, list(solutions.values()), tol, load_share)
             frame.insert(0, "window", case.window)
             frame.insert(0, "trial", case.trial.name)
             frame.insert(0, "case", key)
@@ -100,10 +99,9 @@ def recorded_sample_blocks(outcome: ValidationResult, tol, load_share: float):
     """The rows of a recorded run's samples table, window by window (:func:`sample_blocks`
     with the labels of every window, so the blocks share one schema)."""
     labels = sorted({label for _, label in outcome.solutions})
-    for case, key in zip(outcome.cases, case_keys(outcome.cases)):
-        solutions = [s for (k, _), (_, s) in outcome.solutions.items() if k == key]
+    for case, _, solutions in outcome.case_solutions():
         if solutions:
-            yield from sample_blocks(case.problem, solutions, tol, load_share, labels=labels,
+            yield from sample_blocks(case.problem, list(solutions.values()), tol, load_share, labels=labels,
                                      extra=_case_extra(case))
 
 

@@ -42,6 +42,12 @@ class ValidationResult:
     solutions: dict = field(default_factory=dict)
     cases: list = field(default_factory=list)
 
+    def case_solutions(self):
+        """``(case, key, {label: solution})`` of every scored window in order, from the kept
+        ``solutions`` (empty where none was kept or every strategy failed)."""
+        for case, key in zip(self.cases, case_keys(self.cases)):
+            yield case, key, {label: s for (k, label), (_, s) in self.solutions.items() if k == key}
+
 
 def case_keys(cases: list[PreparedTrial]) -> list[str]:
     """The name of each case in traces, figures and files: the trial's name, or
