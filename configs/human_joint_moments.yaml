@@ -34,6 +34,13 @@ output:
   opensim: true
 strategies:
   - name: rocker_lever
+  # the CoP priors fitted to the CoP instead of the vertical force (grfdist.studies.fitting.
+  # fit_rocker(prepared, priors_to="cop") on the 12 trials, plates' support mask): the
+  # better joint moments for a vertical RMSE 1.83 % BW instead of 1.80
+  - name: rocker_lever
+    label: rocker_lever_moments
+    params: {trailing_cop: 0.698, leading_cop_start: 0.078, leading_cop_gain: 0.185,
+             pivot_height: 2.81, shear_exchange: 0.24, trailing_ap_weight: 0.74}
   - name: rocker_lever
     label: rocker_lever_phase
     params: {phase_weight: 0.3, phase_start: 0.35, phase_end: 0.9}

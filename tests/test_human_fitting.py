@@ -22,9 +22,23 @@ import grfdist.studies.fitting as fitting
 DT = 0.005  # s
 HALF_LENGTH = 0.13  # m
 HEEL_STRIKE_L, TOE_OFF_R = 0.3025, 0.7025  # s, between samples
-DEFAULTS = dict(trailing_cop=0.68, leading_cop_start=0.15, leading_cop_gain=0.11, pivot_height=1.4)
-TRUE_A = dict(trailing_cop=0.62, leading_cop_start=0.20, leading_cop_gain=0.06, pivot_height=1.2)
-TRUE_B = dict(trailing_cop=0.75, leading_cop_start=0.12, leading_cop_gain=0.20, pivot_height=0.8)
+DEFAULTS = dict(trailing_cop=0.68, leading_cop_start=0.15, leading_cop_gain=0.11, pivot_height=2.9,
+                shear_exchange=0.24, trailing_ap_weight=0.73)
+TRUE_A = dict(trailing_cop=0.62, leading_cop_start=0.20, leading_cop_gain=0.06, pivot_height=1.2,
+              shear_exchange=0.1, trailing_ap_weight=0.8)
+TRUE_B = dict(trailing_cop=0.75, leading_cop_start=0.12, leading_cop_gain=0.20, pivot_height=0.8,
+              shear_exchange=0.3, trailing_ap_weight=0.65)
+STEP = 0.6  # m, between the sole centres of the synthetic trial
+
+
+def assert_shear_recovered(params: dict, true: dict, label=None) -> None:
+    """The antero-posterior fit: ``trailing_ap_weight`` to 0.015 (search tolerance and
+    rounding); on one step of constant length the pivot and the exchange act together, as
+    ``d / h_p + beta`` with the CoPs' separation ``d`` close to :data:`STEP` (the fit need
+    only find that combination, to 0.015)."""
+    assert params["trailing_ap_weight"] == pytest.approx(true["trailing_ap_weight"], abs=0.015), label
+    combined = lambda p: STEP / p["pivot_height"] + p["shear_exchange"]
+    assert combined(params) == pytest.approx(combined(true), abs=0.015), label
 
 
 def synthetic_trial(params: dict, subject: str = "A", name: str | None = None,
@@ -79,11 +93,13 @@ def test_the_synthetic_trial_has_a_scored_double_support():
 
 def test_fit_recovers_the_parameters_that_produced_the_split():
     """Tolerance: 0.003 of sole length (0.8 mm; the search tolerance 0.002 plus the
-    rounding to 0.001) for the CoP priors, the grid point (0.1 m steps) for the pivot."""
+    rounding to 0.001) for the CoP priors; the rest as :func:`assert_shear_recovered`, and
+    the fitted rule reproduces the antero-posterior force."""
     params = fit_rocker([synthetic_trial(TRUE_A)])
     for name in ("trailing_cop", "leading_cop_start", "leading_cop_gain"):
         assert params[name] == pytest.approx(TRUE_A[name], abs=0.003), name
-    assert params["pivot_height"] == pytest.approx(TRUE_A["pivot_height"], abs=1e-9)
+    assert_shear_recovered(params, TRUE_A)
+    assert fitting.mean_score([synthetic_trial(TRUE_A)], params, "ap") < 0.02  # % BW
 
 
 def test_loso_folds_fit_only_on_the_other_subject():
@@ -97,7 +113,7 @@ def test_loso_folds_fit_only_on_the_other_subject():
         fold = folds.set_index("held_out").loc[held_out]
         for name in ("trailing_cop", "leading_cop_start", "leading_cop_gain"):
             assert fold[name] == pytest.approx(other[name], abs=0.003), (held_out, name)
-        assert fold.pivot_height == pytest.approx(other["pivot_height"], abs=1e-9)
+        assert_shear_recovered(fold, other, held_out)
         assert fold.train_vertical < 0.05  # % BW
         rows = scores[scores.held_out == held_out]
         assert list(rows.trial) == [f"{held_out}_1"]

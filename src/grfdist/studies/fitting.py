@@ -1,19 +1,21 @@
-"""Fitting ``rocker_lever``'s four parameters to measured double support, and the
+"""Fitting ``rocker_lever``'s six parameters to measured double support, and the
 leave-one-subject-out (LOSO) check of that fit.
 
 What is fitted (fractions of sole length from the rear edge, see
 :mod:`grfdist.strategies.rocker_lever`): the CoP priors ``trailing_cop``,
-``leading_cop_start`` and ``leading_cop_gain`` to the vertical force, then
-``pivot_height`` [m] to the antero-posterior force.
+``leading_cop_start`` and ``leading_cop_gain`` to the vertical force (or, with
+``priors_to="cop"``, to the CoP), then ``pivot_height`` [m], ``shear_exchange`` and
+``trailing_ap_weight`` to the antero-posterior force.
 
-Objective: the mean over trials of the per-trial RMSE [% body weight] of the
-component (vertical, then antero-posterior; mean of the two feet over the measured
+Objective: the mean over trials of the per-trial RMSE [% body weight; CoP in mm] of the
+component (vertical or CoP, then antero-posterior; mean of the two feet over the measured
 double support, :mod:`grfdist.human.validation.scoring`) of ``rocker_lever`` against the plates.
 The three priors are searched by Nelder-Mead from ``(0.70, 0.10, 0.15)`` inside
 :data:`VERTICAL_PARAMS` (a point outside is clipped; ``leading_cop_start +
 leading_cop_gain > 1`` or a failed trial scores :data:`PENALTY`) and rounded to
-0.001; the pivot height is the best of :data:`PIVOT_GRID` (0.4 .. 2.5 m in 0.1 m
-steps) with the priors held, rounded to 0.01 m.
+0.001; the antero-posterior three start from the best pivot height of
+:data:`PIVOT_GRID` (0.4 .. 3.0 m in 0.1 m steps) with no exchange, then a Nelder-Mead
+search inside :data:`SHEAR_PARAMS` with the priors held, rounded to 0.01.
 
 The shipped defaults of ``rocker_lever`` are the rounded fit to the 12 trials of
 Schreiber & Moissenet (2019) with the plates' support mask.
@@ -38,7 +40,7 @@ from scipy.optimize import minimize
 from ..human.validation import PreparedTrial, evaluate
 
 __all__ = ["COMPONENTS", "IN_SAMPLE", "LosoResult", "PENALTY", "PHASE_GRID", "PIVOT_GRID", "START",
-           "VERTICAL_PARAMS", "fit_phase_prior", "fit_rocker", "loso", "loso_phase_prior",
+           "SHEAR_PARAMS", "VERTICAL_PARAMS", "fit_phase_prior", "fit_rocker", "fit_shear", "loso", "loso_phase_prior",
            "mean_score", "phase_grid", "phase_prior_scores"]
 
 STRATEGY = "rocker_lever"
@@ -47,8 +49,15 @@ VERTICAL_PARAMS = {"trailing_cop": (0.4, 1.0), "leading_cop_start": (0.0, 0.5),
                    "leading_cop_gain": (0.0, 0.5)}
 #: start of the Nelder-Mead search, in the order of :data:`VERTICAL_PARAMS`
 START = (0.70, 0.10, 0.15)
-#: pivot heights [m] tried against the antero-posterior force
-PIVOT_GRID = np.linspace(0.4, 2.5, 22)
+#: first steps of that search (Nelder-Mead's own: 5 % of each start value)
+PRIOR_STEPS = (0.035, 0.005, 0.0075)
+#: pivot heights [m] tried against the antero-posterior force (the start of the search)
+PIVOT_GRID = np.linspace(0.4, 3.0, 27)
+#: rocker_lever parameters fitted to the antero-posterior force, with their bounds
+SHEAR_PARAMS = {"pivot_height": (0.4, 5.0), "shear_exchange": (-1.0, 1.0),
+                "trailing_ap_weight": (0.0, 2.0)}
+#: first steps of that search (a zero start would make Nelder-Mead's own steps tiny)
+SHEAR_STEPS = (0.5, 0.2, -0.2)
 #: objective value [% BW] of parameters that are not allowed or make a trial fail
 PENALTY = 1e3
 #: ``held_out`` label of the fold fitted and scored on every trial
@@ -70,28 +79,56 @@ def mean_score(prepared: list[PreparedTrial], params: dict, component: str = "ve
     return float(values.mean()) if values.notna().all() else PENALTY
 
 
-def fit_rocker(prepared: list[PreparedTrial]) -> dict[str, float]:
+def fit_rocker(prepared: list[PreparedTrial], priors_to: str = "vertical") -> dict[str, float]:
     """rocker_lever's parameters fitted to ``prepared`` (see the module docstring):
-    ``{trailing_cop, leading_cop_start, leading_cop_gain, pivot_height}``, ready for
-    ``get_strategy("rocker_lever", **params)``."""
+    ``{trailing_cop, leading_cop_start, leading_cop_gain, pivot_height, shear_exchange,
+    trailing_ap_weight}``, ready for ``get_strategy("rocker_lever", **params)``.
+    ``priors_to``: the score component the CoP priors are fitted to, ``vertical`` (the
+    shipped defaults) or ``cop`` (the CoP error [mm]: the variant that serves joint
+    moments, the labelled variant of ``configs/human_joint_moments.yaml``)."""
     if not prepared:
         raise ValueError("fit_rocker: no trials to fit on")
+    if priors_to not in ("vertical", "cop"):
+        raise ValueError(f"fit_rocker: priors_to must be 'vertical' or 'cop', got {priors_to!r}")
     names = list(VERTICAL_PARAMS)
     lo = np.array([VERTICAL_PARAMS[n][0] for n in names])
     hi = np.array([VERTICAL_PARAMS[n][1] for n in names])
 
-    def vertical(x):
+    def score(x):
         x = np.clip(x, lo, hi)
         if x[1] + x[2] > 1.0:
             return PENALTY
-        return mean_score(prepared, dict(zip(names, map(float, x))), "vertical")
+        return mean_score(prepared, dict(zip(names, map(float, x))), priors_to)
 
-    best = minimize(vertical, x0=list(START), method="Nelder-Mead",
-                    options={"xatol": 2e-3, "fatol": 1e-3, "maxiter": 200})
+    simplex = np.array([START] + [np.add(START, step) for step in np.diag(PRIOR_STEPS)])
+    best = minimize(score, x0=list(START), method="Nelder-Mead",
+                    options={"xatol": 2e-3, "fatol": 1e-3, "maxiter": 200, "initial_simplex": simplex})
     params = dict(zip(names, map(float, np.round(np.clip(best.x, lo, hi), 3))))
-    ap = [mean_score(prepared, dict(params, pivot_height=float(h)), "ap") for h in PIVOT_GRID]
-    params["pivot_height"] = float(np.round(PIVOT_GRID[int(np.argmin(ap))], 2))
+    params.update(fit_shear(prepared, params))
     return params
+
+
+def fit_shear(prepared: list[PreparedTrial], params: dict) -> dict[str, float]:
+    """rocker_lever's antero-posterior parameters ``{pivot_height, shear_exchange,
+    trailing_ap_weight}`` fitted to ``prepared`` with the CoP priors ``params`` held: the
+    best point of :data:`PIVOT_GRID` with the other two at their neutral values (0, 1),
+    then a Nelder-Mead search of the three from there on the mean per-trial
+    antero-posterior RMSE [% BW], inside :data:`SHEAR_PARAMS`; rounded to 0.01 m and
+    0.01."""
+    names = list(SHEAR_PARAMS)
+    lo = np.array([SHEAR_PARAMS[n][0] for n in names])
+    hi = np.array([SHEAR_PARAMS[n][1] for n in names])
+    neutral = {"shear_exchange": 0.0, "trailing_ap_weight": 1.0}
+    ap = [mean_score(prepared, dict(params, pivot_height=float(h), **neutral), "ap") for h in PIVOT_GRID]
+    start = [float(PIVOT_GRID[int(np.argmin(ap))]), 0.0, 1.0]
+
+    def antero_posterior(x):
+        return mean_score(prepared, dict(params, **dict(zip(names, map(float, np.clip(x, lo, hi))))), "ap")
+
+    simplex = np.array([start] + [np.add(start, step) for step in np.diag(SHEAR_STEPS)])
+    best = minimize(antero_posterior, x0=start, method="Nelder-Mead",
+                    options={"xatol": 2e-3, "fatol": 1e-4, "maxiter": 300, "initial_simplex": simplex})
+    return dict(zip(names, map(float, np.round(np.clip(best.x, lo, hi), 2))))
 
 
 class LosoResult(NamedTuple):
