@@ -23,22 +23,16 @@ DT = 0.005  # s
 HALF_LENGTH = 0.13  # m
 HEEL_STRIKE_L, TOE_OFF_R = 0.3025, 0.7025  # s, between samples
 DEFAULTS = dict(trailing_cop=0.68, leading_cop_start=0.15, leading_cop_gain=0.11, pivot_height=2.9,
-                shear_exchange=0.24, trailing_ap_weight=0.73)
+                shear_exchange=0.21, exchange_ap_weight=-2.09)
 TRUE_A = dict(trailing_cop=0.62, leading_cop_start=0.20, leading_cop_gain=0.06, pivot_height=1.2,
-              shear_exchange=0.1, trailing_ap_weight=0.8)
+              shear_exchange=0.1, exchange_ap_weight=-1.0)
 TRUE_B = dict(trailing_cop=0.75, leading_cop_start=0.12, leading_cop_gain=0.20, pivot_height=0.8,
-              shear_exchange=0.3, trailing_ap_weight=0.65)
-STEP = 0.6  # m, between the sole centres of the synthetic trial
-
-
+              shear_exchange=0.3, exchange_ap_weight=-3.0)
 def assert_shear_recovered(params: dict, true: dict, label=None) -> None:
-    """The antero-posterior fit: ``trailing_ap_weight`` to 0.015 (search tolerance and
-    rounding); on one step of constant length the pivot and the exchange act together, as
-    ``d / h_p + beta`` with the CoPs' separation ``d`` close to :data:`STEP` (the fit need
-    only find that combination, to 0.015)."""
-    assert params["trailing_ap_weight"] == pytest.approx(true["trailing_ap_weight"], abs=0.015), label
-    combined = lambda p: STEP / p["pivot_height"] + p["shear_exchange"]
-    assert combined(params) == pytest.approx(combined(true), abs=0.015), label
+    """The antero-posterior fit: ``pivot_height`` to 0.03 m, ``shear_exchange`` to 0.015
+    and ``exchange_ap_weight`` to 0.05 (search tolerance and rounding to 0.01)."""
+    for name, tolerance in (("pivot_height", 0.03), ("shear_exchange", 0.015), ("exchange_ap_weight", 0.05)):
+        assert params[name] == pytest.approx(true[name], abs=tolerance), (label, name)
 
 
 def synthetic_trial(params: dict, subject: str = "A", name: str | None = None,

@@ -42,9 +42,9 @@ def test_known_share_cops_and_forces_on_flat_ground():
     np.testing.assert_allclose(sol.cops[0, 0, :2], p_l + [0.0, lateral], atol=1e-12)
     np.testing.assert_allclose(sol.cops[0, 1, :2], p_t + [0.0, lateral], atol=1e-12)
     # AP forces: towards the pivot h above the ZMP, f_x = s_k (F_x + F_z (q - p)_x / h), plus
-    # the exchange x = beta s_T s_L F_z + (kappa - 1) s_T F_x to the trailing foot
-    h, beta, kappa = strategy.pivot_height, strategy.shear_exchange, strategy.trailing_ap_weight
-    x = beta * (1 - s) * s * 700.0 + (kappa - 1) * (1 - s) * 12.0
+    # the exchange x = s_T s_L (beta F_z + gamma s_T F_x) to the trailing foot
+    h, beta, gamma = strategy.pivot_height, strategy.shear_exchange, strategy.exchange_ap_weight
+    x = (1 - s) * s * (beta * 700.0 + gamma * (1 - s) * 12.0)
     np.testing.assert_allclose(sol.forces[0, 0, 0], s * (12.0 + 700.0 * (zmp[0] - p_l[0]) / h) - x, atol=1e-9)
     np.testing.assert_allclose(sol.forces[0, 1, 0], (1 - s) * (12.0 + 700.0 * (zmp[0] - p_t[0]) / h) + x,
                                atol=1e-9)

@@ -112,11 +112,11 @@ class RockerAnchored(RockerLever):
     def __init__(self, *, trailing_speed_gain: float = 0.0, leading_speed_gain: float = 1.0,
                  speed_window: float = 0.03, trailing_cop: float = 0.68,
                  leading_cop_start: float = 0.15, leading_cop_gain: float = 0.11,
-                 pivot_height: float = 2.9, shear_exchange: float = 0.24,
-                 trailing_ap_weight: float = 0.73, min_separation: float = 1e-3):
+                 pivot_height: float = 2.17, shear_exchange: float = 0.21,
+                 exchange_ap_weight: float = -2.09, min_separation: float = 1e-3):
         super().__init__(trailing_cop=trailing_cop, leading_cop_start=leading_cop_start,
                          leading_cop_gain=leading_cop_gain, pivot_height=pivot_height,
-                         shear_exchange=shear_exchange, trailing_ap_weight=trailing_ap_weight,
+                         shear_exchange=shear_exchange, exchange_ap_weight=exchange_ap_weight,
                          min_separation=min_separation)
         for label, value in (("trailing_speed_gain", trailing_speed_gain),
                              ("leading_speed_gain", leading_speed_gain)):

@@ -18,7 +18,7 @@ metatarsal heads at 0.635 (fifth) to 0.74 (second), :mod:`grfdist.human.body.fee
 :mod:`grfdist.human.body.feet` they sit at 1/1.35 = 0.74 of its length),
 ``leading_cop_start = 0.15`` (under the heel) and ``leading_cop_gain = 0.11`` (the
 heel-rocker advance while the foot takes the load); the antero-posterior force's
-``pivot_height = 2.9`` m, ``shear_exchange = 0.24`` and ``trailing_ap_weight = 0.73``
+``pivot_height = 2.17`` m, ``shear_exchange = 0.21`` and ``exchange_ap_weight = -2.09``
 (below). They are the rounded fit (:func:`grfdist.studies.fitting.fit_rocker`) to the 12 trials of
 Schreiber & Moissenet (2019, Sci. Data 6:111) with the plates' support mask;
 ``experiments/validate_human.py --loso`` repeats the fit leaving one subject out
@@ -43,16 +43,17 @@ roughly at a point above the centre of mass), plus an exchange ``x`` of
 antero-posterior force from the leading foot to the trailing one:
 
     f_k = s_k F + s_k F_z [((q - p_k) . h) h + (q_z - z_k) e_z] / h_p  +/-  x h,
-    x = beta s_T s_L F_z + (kappa - 1) s_T (F . h)     (+ trailing, - leading),
+    x = s_T s_L (beta F_z + gamma s_T (F . h))     (+ trailing, - leading),
 
-with ``beta`` = ``shear_exchange`` and ``kappa`` = ``trailing_ap_weight`` (the
-trailing foot takes ``kappa s_T`` of the demand's antero-posterior force, not its
-vertical share ``s_T``). The trailing foot pushes forward and the leading foot brakes
+with ``beta`` = ``shear_exchange`` and ``gamma`` = ``exchange_ap_weight`` (with
+``gamma < 0`` the trailing foot takes less of the demand's antero-posterior force than
+its vertical share ``s_T``). ``x`` vanishes as either share does, so the split joins
+single support continuously. The trailing foot pushes forward and the leading foot brakes
 (measured double support: each foot's shear is further from its share of ``F`` than a
 single pivot makes it, :func:`grfdist.studies.fitting.fit_shear`); the lateral force is
 shared like the vertical one (a lateral lever towards ``P`` would make the feet push
 inwards far more than measured). ``sum_k f_k = F`` because ``sum_k s_k (q - p_k) = 0``
-and the exchange cancels. ``beta = 0, kappa = 1`` is the pivot alone (the rule before
+and the exchange cancels. ``beta = gamma = 0`` is the pivot alone (the rule before
 the exchange, with ``pivot_height = 1.4``). The moment equations are then closed exactly: both CoPs
 move by the same horizontal ``delta`` that cancels the horizontal moment left about
 the origin (``delta_x = -R_y / F_z``, ``delta_y = R_x / F_z``; zero on coplanar
@@ -118,8 +119,8 @@ class RockerLever(Strategy):
            "leading_cop_gain": (0.0, 0.3)}
 
     def __init__(self, *, trailing_cop: float = 0.68, leading_cop_start: float = 0.15,
-                 leading_cop_gain: float = 0.11, pivot_height: float = 2.9,
-                 shear_exchange: float = 0.24, trailing_ap_weight: float = 0.73,
+                 leading_cop_gain: float = 0.11, pivot_height: float = 2.17,
+                 shear_exchange: float = 0.21, exchange_ap_weight: float = -2.09,
                  phase_weight: float = 0.0, phase_start: float = 0.3, phase_end: float = 0.9,
                  min_separation: float = 1e-3):
         for label, value in (("trailing_cop", trailing_cop), ("leading_cop_start", leading_cop_start)):
@@ -134,8 +135,8 @@ class RockerLever(Strategy):
         if not -1.0 <= shear_exchange <= 1.0:
             raise StrategyError(f"rocker_lever: shear_exchange is a fraction of s_T s_L F_z in "
                                 f"[-1, 1], got {shear_exchange}")
-        if not 0.0 <= trailing_ap_weight <= 2.0:
-            raise StrategyError(f"rocker_lever: trailing_ap_weight must be in [0, 2], got {trailing_ap_weight}")
+        if not -5.0 <= exchange_ap_weight <= 5.0:
+            raise StrategyError(f"rocker_lever: exchange_ap_weight must be in [-5, 5], got {exchange_ap_weight}")
         if not 0.0 <= phase_weight <= 1.0:
             raise StrategyError(f"rocker_lever: phase_weight must be in [0, 1], got {phase_weight}")
         if not 0.0 <= phase_start < phase_end <= 1.0:
@@ -147,7 +148,7 @@ class RockerLever(Strategy):
         self.leading_cop_gain = float(leading_cop_gain)
         self.pivot_height = float(pivot_height)  # m
         self.shear_exchange = float(shear_exchange)
-        self.trailing_ap_weight = float(trailing_ap_weight)
+        self.exchange_ap_weight = float(exchange_ap_weight)
         self.phase_weight = float(phase_weight)
         self.phase_start = float(phase_start)
         self.phase_end = float(phase_end)
@@ -223,8 +224,9 @@ class RockerLever(Strategy):
         sagittal = np.concatenate([along[..., None] * h[:, None, :], lever[..., 2:]], axis=-1)
         forces = shares[..., None] * (F[:, None, :]
                                       + F[:, 2, None, None] * sagittal / self.pivot_height)
-        exchange = (self.shear_exchange * shares[rows, 0] * shares[rows, 1] * F[:, 2]
-                    + (self.trailing_ap_weight - 1.0) * shares[rows, trail] * (F[:, :2] * h).sum(axis=1))
+        both = shares[:, 0] * shares[:, 1]  # s_T s_L
+        exchange = both * (self.shear_exchange * F[:, 2]
+                           + self.exchange_ap_weight * shares[rows, trail] * (F[:, :2] * h).sum(axis=1))
         forces[rows, trail, :2] += exchange[:, None] * h
         forces[rows, lead, :2] -= exchange[:, None] * h
         residual = M - np.cross(cops, forces).sum(axis=1)  # moment the forces leave, about O

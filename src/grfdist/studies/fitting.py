@@ -5,7 +5,7 @@ What is fitted (fractions of sole length from the rear edge, see
 :mod:`grfdist.strategies.rocker_lever`): the CoP priors ``trailing_cop``,
 ``leading_cop_start`` and ``leading_cop_gain`` to the vertical force (or, with
 ``priors_to="cop"``, to the CoP), then ``pivot_height`` [m], ``shear_exchange`` and
-``trailing_ap_weight`` to the antero-posterior force.
+``exchange_ap_weight`` to the antero-posterior force.
 
 Objective: the mean over trials of the per-trial RMSE [% body weight; CoP in mm] of the
 component (vertical or CoP, then antero-posterior; mean of the two feet over the measured
@@ -55,9 +55,10 @@ PRIOR_STEPS = (0.035, 0.005, 0.0075)
 PIVOT_GRID = np.linspace(0.4, 3.0, 27)
 #: rocker_lever parameters fitted to the antero-posterior force, with their bounds
 SHEAR_PARAMS = {"pivot_height": (0.4, 5.0), "shear_exchange": (-1.0, 1.0),
-                "trailing_ap_weight": (0.0, 2.0)}
-#: first steps of that search (a zero start would make Nelder-Mead's own steps tiny)
-SHEAR_STEPS = (0.5, 0.2, -0.2)
+                "exchange_ap_weight": (-5.0, 5.0)}
+#: first steps of that search over (1 / pivot_height [1/m], shear_exchange,
+#: exchange_ap_weight) (a zero start would make Nelder-Mead's own steps tiny)
+SHEAR_STEPS = (0.2, 0.2, -1.0)
 #: objective value [% BW] of parameters that are not allowed or make a trial fail
 PENALTY = 1e3
 #: ``held_out`` label of the fold fitted and scored on every trial
@@ -82,7 +83,7 @@ def mean_score(prepared: list[PreparedTrial], params: dict, component: str = "ve
 def fit_rocker(prepared: list[PreparedTrial], priors_to: str = "vertical") -> dict[str, float]:
     """rocker_lever's parameters fitted to ``prepared`` (see the module docstring):
     ``{trailing_cop, leading_cop_start, leading_cop_gain, pivot_height, shear_exchange,
-    trailing_ap_weight}``, ready for ``get_strategy("rocker_lever", **params)``.
+    exchange_ap_weight}``, ready for ``get_strategy("rocker_lever", **params)``.
     ``priors_to``: the score component the CoP priors are fitted to, ``vertical`` (the
     shipped defaults) or ``cop`` (the CoP error [mm]: the variant that serves joint
     moments, the labelled variant of ``configs/human_joint_moments.yaml``)."""
@@ -110,25 +111,28 @@ def fit_rocker(prepared: list[PreparedTrial], priors_to: str = "vertical") -> di
 
 def fit_shear(prepared: list[PreparedTrial], params: dict) -> dict[str, float]:
     """rocker_lever's antero-posterior parameters ``{pivot_height, shear_exchange,
-    trailing_ap_weight}`` fitted to ``prepared`` with the CoP priors ``params`` held: the
-    best point of :data:`PIVOT_GRID` with the other two at their neutral values (0, 1),
-    then a Nelder-Mead search of the three from there on the mean per-trial
-    antero-posterior RMSE [% BW], inside :data:`SHEAR_PARAMS`; rounded to 0.01 m and
-    0.01."""
+    exchange_ap_weight}`` fitted to ``prepared`` with the CoP priors ``params`` held: the
+    best point of :data:`PIVOT_GRID` with no exchange, then a Nelder-Mead search on the
+    mean per-trial antero-posterior RMSE [% BW] over ``(1 / pivot_height, shear_exchange,
+    exchange_ap_weight)`` (the force is linear in those three, so the objective is convex
+    in them), inside :data:`SHEAR_PARAMS`; rounded to 0.01."""
     names = list(SHEAR_PARAMS)
     lo = np.array([SHEAR_PARAMS[n][0] for n in names])
     hi = np.array([SHEAR_PARAMS[n][1] for n in names])
-    neutral = {"shear_exchange": 0.0, "trailing_ap_weight": 1.0}
+    neutral = {"shear_exchange": 0.0, "exchange_ap_weight": 0.0}
     ap = [mean_score(prepared, dict(params, pivot_height=float(h), **neutral), "ap") for h in PIVOT_GRID]
-    start = [float(PIVOT_GRID[int(np.argmin(ap))]), 0.0, 1.0]
+    start = [1.0 / float(PIVOT_GRID[int(np.argmin(ap))]), 0.0, 0.0]
+
+    def values(x):  # (pivot_height, shear_exchange, exchange_ap_weight) of a search point
+        return np.clip([1.0 / max(x[0], 1e-9), x[1], x[2]], lo, hi)
 
     def antero_posterior(x):
-        return mean_score(prepared, dict(params, **dict(zip(names, map(float, np.clip(x, lo, hi))))), "ap")
+        return mean_score(prepared, dict(params, **dict(zip(names, map(float, values(x))))), "ap")
 
     simplex = np.array([start] + [np.add(start, step) for step in np.diag(SHEAR_STEPS)])
     best = minimize(antero_posterior, x0=start, method="Nelder-Mead",
-                    options={"xatol": 2e-3, "fatol": 1e-4, "maxiter": 300, "initial_simplex": simplex})
-    return dict(zip(names, map(float, np.round(np.clip(best.x, lo, hi), 2))))
+                    options={"xatol": 1e-4, "fatol": 1e-6, "maxiter": 600, "initial_simplex": simplex})
+    return dict(zip(names, map(float, np.round(values(best.x), 2))))
 
 
 class LosoResult(NamedTuple):
