@@ -41,6 +41,7 @@ strategies:
     label: rocker_lever_moments
     params: {trailing_cop: 0.697, leading_cop_start: 0.079, leading_cop_gain: 0.184,
              pivot_height: 2.16, shear_exchange: 0.22, exchange_ap_weight: -2.09}
+  - name: rocker_anchored
   - name: rocker_lever
     label: rocker_lever_phase
     params: {phase_weight: 0.3, phase_start: 0.35, phase_end: 0.9}
