@@ -4,18 +4,19 @@ not fitted to (OpenSim's inverse dynamics; needs the ``opensim`` extra).
     # the components: a run of configs/human_joint_moments.yaml first
     grfdist run configs/human_joint_moments.yaml --set data.dir=DATA --out RUN
     python experiments/joint_moment_study.py components RUN [--strategy rocker_lever] [--demand plates]
-    # held out by subject: rocker_lever fitted on five subjects, scored on the sixth
-    python experiments/joint_moment_study.py loso --data DATA/schreiber2019 --out OUT
+    # held out by subject: rocker_lever (or rocker_anchored) fitted on five subjects, scored on the sixth
+    python experiments/joint_moment_study.py loso --data DATA/schreiber2019 --out OUT [--strategy rocker_anchored]
 
 ``components``: the strategy's whole-trial loads of RUN with one component replaced by the
 measured one in each variant (``shear``: the horizontal forces; ``vertical``; ``cop``; the
 free ``torque``; ``shear+cop``), each through OpenSim's inverse dynamics over the trial's
 coordinates; prints the sagittal RMSE [N m/kg] per joint and the mean over ankle, knee and
-hip of both legs over the measured double support. ``loso``: for each subject,
-``grfdist.studies.fitting.fit_rocker`` on the other subjects' trials (plates' support,
-CoP priors fitted to the vertical force and to the CoP), then ``configs/human_joint_moments.yaml``
-run on that subject's trials with the two fits; prints the mean over the trials per
-demand source and phase.
+hip of both legs over the measured double support. ``loso``: for each subject, the
+strategy fitted to the other subjects' trials (rocker_lever: ``fit_rocker``, plates'
+support, CoP priors fitted to the vertical force and to the CoP; rocker_anchored:
+``fit_contraction`` then ``fit_shear``, kinematic events), then
+``configs/human_joint_moments.yaml`` run on that subject's trials with the fits; prints
+the mean over the trials per demand source and phase.
 
 Data: Schreiber C. & Moissenet F. (2019), Scientific Data 6:111,
 doi:10.1038/s41597-019-0124-4.
@@ -90,22 +91,35 @@ def components(run: Path, strategy: str, demand: str) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def loso(data: Path, out: Path) -> pd.DataFrame:
-    """The joint-moment rows of every held-out subject's run with its two fits."""
-    from grfdist.human.validation import prepare
-    from grfdist.studies.fitting import fit_rocker
+def _fits(strategy: str, train: list) -> dict:
+    """label -> params of ``strategy`` fitted to ``train``: rocker_lever's six parameters
+    with the CoP priors fitted to the vertical force and to the CoP; rocker_anchored's
+    ``cop_contraction`` and antero-posterior three (its speed gains as shipped)."""
+    from grfdist.studies.fitting import fit_contraction, fit_rocker, fit_shear
 
-    prepared = prepare(data, oracle=True)
+    if strategy == "rocker_lever":
+        return {"fit_vertical": fit_rocker(train), "fit_cop": fit_rocker(train, priors_to="cop")}
+    contraction = fit_contraction(train, {}, strategy)
+    return {"fit": dict(fit_shear(train, {"cop_contraction": contraction}, strategy),
+                        cop_contraction=contraction)}
+
+
+def loso(data: Path, out: Path, strategy: str = "rocker_lever") -> pd.DataFrame:
+    """The joint-moment rows of every held-out subject's run with its fits (rocker_lever:
+    the plates' support mask, as its shipped fit; rocker_anchored: kinematic events)."""
+    from grfdist.human.validation import prepare
+
+    prepared = prepare(data, oracle=strategy == "rocker_lever")
     base = yaml.safe_load((ROOT / "configs" / "human_joint_moments.yaml").read_text())
     tables = []
     for subject in sorted({p.trial.subject for p in prepared}):
         train = [p for p in prepared if p.trial.subject != subject]
-        fits = {"fit_vertical": fit_rocker(train), "fit_cop": fit_rocker(train, priors_to="cop")}
+        fits = _fits(strategy, train)
         print(subject, fits, flush=True)
         trials = sorted({p.trial.name for p in prepared if p.trial.subject == subject})
         config = dict(base, name=f"loso_{subject}",
                       data=dict(base["data"], dir=str(data), trials=[f"{subject}/{t}.trc" for t in trials]),
-                      strategies=[{"name": "rocker_lever", "label": k, "params": v} for k, v in fits.items()])
+                      strategies=[{"name": strategy, "label": k, "params": v} for k, v in fits.items()])
         path = out / f"loso_{subject}.yaml"
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(yaml.safe_dump(config))
@@ -125,13 +139,14 @@ def main(argv=None) -> None:
     two = sub.add_parser("loso")
     two.add_argument("--data", type=Path, required=True)
     two.add_argument("--out", type=Path, required=True)
+    two.add_argument("--strategy", choices=("rocker_lever", "rocker_anchored"), default="rocker_lever")
     args = parser.parse_args(argv)
     if args.study == "components":
         table = components(args.run, args.strategy, args.demand)
         print(table.groupby(["variant", "joint"]).rmse.mean().unstack().round(4).to_string())
         print(table.groupby("variant").rmse.mean().round(4).to_string())
     else:
-        table = loso(args.data, args.out)
+        table = loso(args.data, args.out, args.strategy)
         table.to_csv(args.out / "loso_joint_moments.csv", index=False)
         per_trial = table.groupby(["demand", "strategy", "phase", "trial"]).rmse_nm_kg.mean()
         print(per_trial.groupby(["demand", "strategy", "phase"]).mean().unstack().round(4).to_string())

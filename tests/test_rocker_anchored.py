@@ -65,7 +65,9 @@ def test_cut_double_support_falls_back_to_rocker_lever():
     inside = problem.select(np.arange(12, 28))  # double support only: no anchor
     anchored = get_strategy("rocker_anchored").solve(inside)
     assert not anchored.extras["anchored"].any()
-    np.testing.assert_allclose(anchored.forces, get_strategy("rocker_lever").solve(inside).forces)
+    shared = {name: getattr(get_strategy("rocker_anchored"), name)
+              for name in ("pivot_height", "shear_exchange", "exchange_ap_weight", "cop_contraction")}
+    np.testing.assert_allclose(anchored.forces, get_strategy("rocker_lever", **shared).solve(inside).forces)
     cut = problem.select(np.arange(10, 40))  # starts in double support: the leading anchor only
     codes = get_strategy("rocker_anchored").solve(cut).extras["anchored"]
     assert set(codes[cut.n_support == 2]) == {2}

@@ -45,7 +45,13 @@ rocker_lever's 9.6 (6.2 with its phase prior), so there rocker_lever stays the r
 Defaults ``k_T = 0``, ``k_L = 1``, ``speed_window`` 0.03 s: the grid fit
 (:func:`grfdist.studies.foreign_lab.fit_anchored`) to the 12 shared trials of Schreiber
 & Moissenet (2019) with kinematic events and the plates' demand (held out by subject in
-``docs/studies.md``).
+``docs/studies.md``). The anchored priors sit too far apart in the middle of double
+support (trailing CoP 5-27 mm behind the measured one, leading 28-3 mm ahead, steady
+within a trial), so ``cop_contraction`` = 0.10 of the sole length draws them together
+with the shares held (:func:`grfdist.studies.fitting.fit_contraction`, least CoP error:
+16.6 -> 10.4 mm, vertical force unchanged); then ``pivot_height`` 1.72 m,
+``shear_exchange`` 0.16, ``exchange_ap_weight`` -2.14 (:func:`grfdist.studies.fitting.
+fit_shear` on the same trials).
 """
 
 from __future__ import annotations
@@ -112,12 +118,13 @@ class RockerAnchored(RockerLever):
     def __init__(self, *, trailing_speed_gain: float = 0.0, leading_speed_gain: float = 1.0,
                  speed_window: float = 0.03, trailing_cop: float = 0.68,
                  leading_cop_start: float = 0.15, leading_cop_gain: float = 0.11,
-                 pivot_height: float = 2.17, shear_exchange: float = 0.21,
-                 exchange_ap_weight: float = -2.09, min_separation: float = 1e-3):
+                 pivot_height: float = 1.72, shear_exchange: float = 0.16,
+                 exchange_ap_weight: float = -2.14, min_separation: float = 1e-3,
+                 cop_contraction: float = 0.10):
         super().__init__(trailing_cop=trailing_cop, leading_cop_start=leading_cop_start,
                          leading_cop_gain=leading_cop_gain, pivot_height=pivot_height,
                          shear_exchange=shear_exchange, exchange_ap_weight=exchange_ap_weight,
-                         min_separation=min_separation)
+                         min_separation=min_separation, cop_contraction=cop_contraction)
         for label, value in (("trailing_speed_gain", trailing_speed_gain),
                              ("leading_speed_gain", leading_speed_gain)):
             if not 0.0 <= value <= 2.0:

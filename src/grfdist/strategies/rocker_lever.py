@@ -36,6 +36,9 @@ the share-weighted CoP on the demand's line of action, ``q`` its point on the pl
 ``z = sum_k s_k z_k``); with the quadratic root ``e`` is lateral. Where ``e`` takes one
 CoP out of its sole, that CoP is clamped to the sole's rectangle and the other moves
 so that ``sum_k s_k p_k`` stays at ``q`` (kept when it then lies inside its own sole).
+``cop_contraction`` c (default 0; :mod:`.rocker_anchored` uses it) first moves the priors
+towards each other along the heading with the share-weighted point and the shares held,
+``p_T += s_L c L h``, ``p_L -= s_T c L h`` (``L`` the mean sole length).
 
 Forces: a virtual pivot ``P = q + (h_p / F_z) F`` on the demand's line of action,
 ``h_p`` = ``pivot_height`` above the ZMP (ground reaction forces of walking point
@@ -122,7 +125,7 @@ class RockerLever(Strategy):
                  leading_cop_gain: float = 0.11, pivot_height: float = 2.17,
                  shear_exchange: float = 0.21, exchange_ap_weight: float = -2.09,
                  phase_weight: float = 0.0, phase_start: float = 0.3, phase_end: float = 0.9,
-                 min_separation: float = 1e-3):
+                 min_separation: float = 1e-3, cop_contraction: float = 0.0):
         for label, value in (("trailing_cop", trailing_cop), ("leading_cop_start", leading_cop_start)):
             if not 0.0 <= value <= 1.0:
                 raise StrategyError(f"rocker_lever: {label} is a fraction of sole length in "
@@ -149,6 +152,7 @@ class RockerLever(Strategy):
         self.pivot_height = float(pivot_height)  # m
         self.shear_exchange = float(shear_exchange)
         self.exchange_ap_weight = float(exchange_ap_weight)
+        self.cop_contraction = float(cop_contraction)
         self.phase_weight = float(phase_weight)
         self.phase_start = float(phase_start)
         self.phase_end = float(phase_end)
@@ -215,6 +219,9 @@ class RockerLever(Strategy):
         q_z = (shares * z_soles).sum(axis=1)
         q = line_of_action_point(F, M, q_z)
         shift = q[:, :2] - np.einsum("dk,dkj->dj", shares, prior)
+        closer = self.cop_contraction * float(np.mean(length)) * h  # (D, 2)
+        prior[rows, trail] += shares[rows, lead, None] * closer
+        prior[rows, lead] -= shares[rows, trail, None] * closer
         planar = _keep_in_soles(prior + shift[:, None, :], shares, centres[..., :2], u,
                                 problem.half_length, problem.half_width)
         cops = np.concatenate([planar, z_soles[..., None]], axis=-1)

@@ -40,7 +40,7 @@ from scipy.optimize import minimize
 from ..human.validation import PreparedTrial, evaluate
 
 __all__ = ["COMPONENTS", "IN_SAMPLE", "LosoResult", "PENALTY", "PHASE_GRID", "PIVOT_GRID", "START",
-           "SHEAR_PARAMS", "VERTICAL_PARAMS", "fit_phase_prior", "fit_rocker", "fit_shear", "loso", "loso_phase_prior",
+           "SHEAR_PARAMS", "VERTICAL_PARAMS", "fit_contraction", "fit_phase_prior", "fit_rocker", "fit_shear", "loso", "loso_phase_prior",
            "mean_score", "phase_grid", "phase_prior_scores"]
 
 STRATEGY = "rocker_lever"
@@ -71,11 +71,12 @@ PHASE_GRID = {"phase_weight": np.round(np.linspace(0.1, 1.0, 10), 3),
 COMPONENTS = ("vertical", "ap", "ml", "cop", "free_moment")
 
 
-def mean_score(prepared: list[PreparedTrial], params: dict, component: str = "vertical") -> float:
-    """Mean over ``prepared`` of rocker_lever's (with ``params``) per-trial RMSE of
-    ``component`` ('vertical', 'ap', 'ml' [% BW], 'cop' [mm] or 'free_moment' [N m]);
-    :data:`PENALTY` when a trial fails or scores NaN."""
-    result = evaluate(prepared, [(STRATEGY, params)])
+def mean_score(prepared: list[PreparedTrial], params: dict, component: str = "vertical",
+               strategy: str = STRATEGY) -> float:
+    """Mean over ``prepared`` of ``strategy``'s (rocker_lever or a rule built on it, with
+    ``params``) per-trial RMSE of ``component`` ('vertical', 'ap', 'ml' [% BW], 'cop' [mm]
+    or 'free_moment' [N m]); :data:`PENALTY` when a trial fails or scores NaN."""
+    result = evaluate(prepared, [(strategy, params)])
     values = result.validation[result.validation.component == component]["value"]
     return float(values.mean()) if values.notna().all() else PENALTY
 
@@ -109,7 +110,7 @@ def fit_rocker(prepared: list[PreparedTrial], priors_to: str = "vertical") -> di
     return params
 
 
-def fit_shear(prepared: list[PreparedTrial], params: dict) -> dict[str, float]:
+def fit_shear(prepared: list[PreparedTrial], params: dict, strategy: str = STRATEGY) -> dict[str, float]:
     """rocker_lever's antero-posterior parameters ``{pivot_height, shear_exchange,
     exchange_ap_weight}`` fitted to ``prepared`` with the CoP priors ``params`` held: the
     best point of :data:`PIVOT_GRID` with no exchange, then a Nelder-Mead search on the
@@ -120,19 +121,31 @@ def fit_shear(prepared: list[PreparedTrial], params: dict) -> dict[str, float]:
     lo = np.array([SHEAR_PARAMS[n][0] for n in names])
     hi = np.array([SHEAR_PARAMS[n][1] for n in names])
     neutral = {"shear_exchange": 0.0, "exchange_ap_weight": 0.0}
-    ap = [mean_score(prepared, dict(params, pivot_height=float(h), **neutral), "ap") for h in PIVOT_GRID]
+    ap = [mean_score(prepared, dict(params, pivot_height=float(h), **neutral), "ap", strategy)
+          for h in PIVOT_GRID]
     start = [1.0 / float(PIVOT_GRID[int(np.argmin(ap))]), 0.0, 0.0]
 
     def values(x):  # (pivot_height, shear_exchange, exchange_ap_weight) of a search point
         return np.clip([1.0 / max(x[0], 1e-9), x[1], x[2]], lo, hi)
 
     def antero_posterior(x):
-        return mean_score(prepared, dict(params, **dict(zip(names, map(float, values(x))))), "ap")
+        return mean_score(prepared, dict(params, **dict(zip(names, map(float, values(x))))), "ap", strategy)
 
     simplex = np.array([start] + [np.add(start, step) for step in np.diag(SHEAR_STEPS)])
     best = minimize(antero_posterior, x0=start, method="Nelder-Mead",
                     options={"xatol": 1e-4, "fatol": 1e-6, "maxiter": 600, "initial_simplex": simplex})
     return dict(zip(names, map(float, np.round(values(best.x), 2))))
+
+
+def fit_contraction(prepared: list[PreparedTrial], params: dict, strategy: str = STRATEGY) -> float:
+    """``cop_contraction`` (fraction of sole length, in [0, 0.3], rounded to 0.01) of
+    ``strategy`` with ``params`` held: the least mean per-trial CoP error [mm]. It moves
+    the CoPs towards each other and keeps the shares, so the vertical force is unchanged."""
+    from scipy.optimize import minimize_scalar
+
+    best = minimize_scalar(lambda c: mean_score(prepared, dict(params, cop_contraction=float(c)), "cop", strategy),
+                           bounds=(0.0, 0.3), method="bounded", options={"xatol": 2e-3})
+    return float(np.round(best.x, 2))
 
 
 class LosoResult(NamedTuple):
