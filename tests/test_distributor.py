@@ -173,3 +173,19 @@ def test_the_compiled_batched_kernel_gives_the_numpy_path_answers():
             np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
         np.testing.assert_array_equal(status, ref.status)
     assert solve_batched(grfdist.get_strategy("rocker_lever"), problem) is None
+
+
+@pytest.mark.parametrize("name, params", [("pseudo_inverse", {}), ("kajita_ratio", {}),
+                                          ("zielinska_trojnacki", {"yaw_moment": True})])
+def test_a_yaw_moment_beyond_the_sole_cone_is_inadmissible_as_in_solve(name, params):
+    dist = Distributor(name, n_contacts=2, **ROBOT, **params)
+    com, acc = np.array([0.0, 0.0, 0.8]), np.zeros(3)
+    pos, support = np.array([[0.0, 0.1, 0.0], [0.0, -0.1, 0.0]]), np.ones(2, bool)
+    statuses = set()
+    for yaw in np.linspace(0.0, 200.0, 41):
+        angmom = np.array([0.0, 0.0, yaw])
+        step = dist.step(com, acc, pos, support, angmom)
+        ref = _reference(dist.strategy, com, acc, pos, support, angmom, None)
+        assert step.status == ref.status[0], yaw
+        statuses.add(step.status)
+    assert statuses >= {0, 1}

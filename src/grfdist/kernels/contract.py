@@ -272,3 +272,51 @@ def hold_to_contract(status, weight, size, F, M, com, pos, sup, nrm, flat, f, p,
     if math.sqrt(r0 * r0 + r1 * r1 + r2 * r2) > tol_f or math.sqrt(r3 * r3 + r4 * r4 + r5 * r5) > tol_m:
         status = UNBALANCED
     return status
+
+
+@njit(cache=True)
+def _cone_rows(w, mu, x, y) -> float:
+    """Largest row of :func:`grfdist.wrench_cone.sole_wrench_cone` (coefficient ``mu``,
+    half sizes ``x``, ``y``) at the sole-frame centre wrench ``w`` (6,)."""
+    worst = max(w[0] - mu * w[2], -w[0] - mu * w[2], w[1] - mu * w[2], -w[1] - mu * w[2],
+                w[3] - y * w[2], -w[3] - y * w[2], w[4] - x * w[2], -w[4] - x * w[2])
+    for side in (-1.0, 1.0):
+        for s1 in (1.0, -1.0):
+            for s2 in (1.0, -1.0):
+                row = (s1 * y * w[0] + s2 * x * w[1] + s1 * side * mu * w[3] + s2 * side * mu * w[4]
+                       - mu * (x + y) * w[2] + side * w[5])
+                worst = max(worst, row)
+    return worst
+
+
+@njit(cache=True)
+def final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m) -> int:
+    """The last test of :meth:`grfdist.Strategy.solve` on an ``ok`` sample: the limits of
+    :func:`admissible` at the final CoPs and the corner-cone test of the whole wrench, yaw
+    moment included (:func:`grfdist.sole.corner_cone_membership`, default tolerances);
+    returns the status, or DECLINE where only its second-order-cone solve can tell."""
+    if status != OK:
+        return status
+    if not admissible(pos, sup, R, nrm, flat, hl, hw, mu, f, p):
+        return INADMISSIBLE
+    w = np.empty(6)
+    unsure = False
+    for k in range(pos.shape[0]):
+        if not sup[k]:
+            continue
+        lx, ly, lz = p[k, 0] - pos[k, 0], p[k, 1] - pos[k, 1], p[k, 2] - pos[k, 2]
+        c0 = m[k, 0] + (ly * f[k, 2] - lz * f[k, 1])
+        c1 = m[k, 1] + (lz * f[k, 0] - lx * f[k, 2])
+        c2 = m[k, 2] + (lx * f[k, 1] - ly * f[k, 0])
+        if (math.sqrt(f[k, 0] * f[k, 0] + f[k, 1] * f[k, 1] + f[k, 2] * f[k, 2]) <= 1e-6
+                and math.sqrt(c0 * c0 + c1 * c1 + c2 * c2) <= 1e-6):
+            continue  # a rounding-size wrench passes
+        for i in range(3):
+            w[i] = R[k, 0, i] * f[k, 0] + R[k, 1, i] * f[k, 1] + R[k, 2, i] * f[k, 2]
+            w[3 + i] = R[k, 0, i] * c0 + R[k, 1, i] * c1 + R[k, 2, i] * c2
+        coefficient = mu[k] * (1.0 + 1e-6)
+        if _cone_rows(w, coefficient, hl[k], hw[k]) > 1e-6:
+            return INADMISSIBLE
+        if _cone_rows(w, coefficient / math.sqrt(2.0), hl[k], hw[k]) > 1e-6:
+            unsure = True
+    return DECLINE if unsure else OK

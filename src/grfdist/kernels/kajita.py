@@ -10,10 +10,9 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import (DECLINE, FALLBACK, HORIZONTAL_TOLERANCE, INADMISSIBLE, OK, SINGULAR,
-                       admissible, check_inputs, cop_from_centre, finite, hold_to_contract,
-                       sample_demand)
-from .least_norm import least_norm
+from .contract import (DECLINE, FALLBACK, INADMISSIBLE, OK, SINGULAR, admissible, check_inputs,
+                       cop_from_centre, final_verdict, finite, hold_to_contract, sample_demand)
+from .least_norm import tilted_double_support
 
 _SIGNS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
 
@@ -113,10 +112,9 @@ def ankle_points(pos, R, flat, offset):
 
 
 @njit(cache=True)
-def _ankle_split(F, M, pos, R, nrm, flat, sup, shares, offset, f, p, m) -> bool:
-    """Forces ``s_k F``, ankle moments ``s_k tau_0`` written as CoPs and free moments
-    (:func:`grfdist.strategies.closed_form.cops_from_ankle_wrenches`); True where a
-    supporting contact keeps an in-plane free moment (status ``singular``)."""
+def ankle_split(F, M, pos, R, nrm, flat, sup, shares, offset, min_share, f, p, m) -> bool:
+    """Forces ``s_k F`` and ankle moments ``s_k tau_0`` (:func:`ankle_wrenches`); True
+    where a supporting contact keeps an in-plane free moment (status ``singular``)."""
     n = pos.shape[0]
     ankle = ankle_points(pos, R, flat, offset)
     for k in range(n):
@@ -129,6 +127,20 @@ def _ankle_split(F, M, pos, R, nrm, flat, sup, shares, offset, f, p, m) -> bool:
         t0[0] += ankle[k, 1] * f[k, 2] - ankle[k, 2] * f[k, 1]
         t0[1] += ankle[k, 2] * f[k, 0] - ankle[k, 0] * f[k, 2]
         t0[2] += ankle[k, 0] * f[k, 1] - ankle[k, 1] * f[k, 0]
+    tau = np.empty((n, 3))
+    for k in range(n):
+        for i in range(3):
+            tau[k, i] = shares[k] * (M[i] - t0[i])
+    return ankle_wrenches(pos, nrm, flat, sup, ankle, min_share * F[2], f, tau, p, m)
+
+
+@njit(cache=True)
+def ankle_wrenches(pos, nrm, flat, sup, ankle, threshold, f, tau, p, m) -> bool:
+    """The wrenches (``f``, ``tau``) at the ``ankle`` points written as CoPs ``p`` and free
+    moments ``m`` (:func:`grfdist.strategies.closed_form.cops_from_ankle_wrenches`, the
+    normal force ``threshold`` [N]; swing contacts get zero); True where a supporting
+    contact keeps an in-plane free moment (status ``singular``)."""
+    n = pos.shape[0]
     centre = np.zeros((n, 3))
     for k in range(n):
         if not sup[k]:
@@ -136,10 +148,9 @@ def _ankle_split(F, M, pos, R, nrm, flat, sup, shares, offset, f, p, m) -> bool:
                 f[k, i] = 0.0
             continue
         lx, ly, lz = ankle[k, 0] - pos[k, 0], ankle[k, 1] - pos[k, 1], ankle[k, 2] - pos[k, 2]
-        centre[k, 0] = shares[k] * (M[0] - t0[0]) + (ly * f[k, 2] - lz * f[k, 1])
-        centre[k, 1] = shares[k] * (M[1] - t0[1]) + (lz * f[k, 0] - lx * f[k, 2])
-        centre[k, 2] = shares[k] * (M[2] - t0[2]) + (lx * f[k, 1] - ly * f[k, 0])
-    threshold = 1e-9 * F[2]
+        centre[k, 0] = tau[k, 0] + (ly * f[k, 2] - lz * f[k, 1])
+        centre[k, 1] = tau[k, 1] + (lz * f[k, 0] - lx * f[k, 2])
+        centre[k, 2] = tau[k, 2] + (lx * f[k, 1] - ly * f[k, 0])
     cop_from_centre(pos, f, centre, threshold, nrm, flat, p, m)
     for k in range(n):
         if not sup[k]:
@@ -173,14 +184,7 @@ def kajita_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     if flat < 0:
         return DECLINE
     status = OK
-    tilted_support = False
-    for k in range(2):
-        if sup[k] and max(abs(R[k, 0, 2]), abs(R[k, 1, 2])) > HORIZONTAL_TOLERANCE:
-            tilted_support = True
-    if sup[0] and sup[1] and tilted_support:  # outside the rule: the least-norm substitute
-        tau = np.empty((2, 3))
-        least_norm(F, M, pos, sup, 1.0, 100.0, f, tau)
-        cop_from_centre(pos, f, tau, 1e-9, nrm, False, p, m)
+    if tilted_double_support(F, M, pos, sup, R, nrm, f, p, m):  # outside the rule
         status = FALLBACK
     else:
         shares = np.empty(2)
@@ -191,13 +195,14 @@ def kajita_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
             shares[0], shares[1] = 1.0 - alpha, alpha
             if touching:
                 status = SINGULAR
-        if _ankle_split(F, M, pos, R, nrm, flat == 1, sup, shares, offset, f, p, m):
+        if ankle_split(F, M, pos, R, nrm, flat == 1, sup, shares, offset, 1e-9, f, p, m):
             status = SINGULAR
         if status == OK and not admissible(pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p):
             status = INADMISSIBLE
     if not finite(out):
         return DECLINE
-    return hold_to_contract(status, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
+    status = hold_to_contract(status, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
+    return final_verdict(status, pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p, m)
 
 
 @njit(cache=True)

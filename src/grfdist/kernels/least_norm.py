@@ -11,8 +11,9 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import (DECLINE, INADMISSIBLE, OK, admissible, check_inputs, cop_from_centre,
-                       finite, hold_to_contract, sample_demand, solve3)
+from .contract import (DECLINE, HORIZONTAL_TOLERANCE, INADMISSIBLE, OK, admissible, check_inputs,
+                       cop_from_centre, final_verdict, finite, hold_to_contract, sample_demand,
+                       solve3)
 
 
 @njit(cache=True)
@@ -61,6 +62,26 @@ def least_norm(F, M, pos, sup, wf, wm, f, tau) -> None:
 
 
 @njit(cache=True)
+def tilted_double_support(F, M, pos, sup, R, nrm, f, p, m) -> bool:
+    """The substitute :meth:`grfdist.Strategy.solve` gives a rule of flat coplanar ground
+    on a sample of two or more supporting contacts of which one is tilted: the least-norm
+    split of default weights written as CoPs and normal free moments into ``f``, ``p``,
+    ``m``; True when the sample is such a one (status ``fallback``), else False."""
+    count, tilted = 0, False
+    for k in range(pos.shape[0]):
+        if sup[k]:
+            count += 1
+            if max(abs(R[k, 0, 2]), abs(R[k, 1, 2])) > HORIZONTAL_TOLERANCE:
+                tilted = True
+    if count < 2 or not tilted:
+        return False
+    tau = np.empty(pos.shape)
+    least_norm(F, M, pos, sup, 1.0, 100.0, f, tau)
+    cop_from_centre(pos, f, tau, 1e-9, nrm, False, p, m)
+    return True
+
+
+@njit(cache=True)
 def pseudo_inverse_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """Status of the sample, or a negative code (:mod:`.contract`). ``c``: the constants
     ``(mass, gravity, force_weight, moment_weight, size, half_length (N), half_width (N),
@@ -85,7 +106,8 @@ def pseudo_inverse_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
         status = INADMISSIBLE
     if not finite(out):
         return DECLINE
-    return hold_to_contract(status, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
+    status = hold_to_contract(status, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
+    return final_verdict(status, pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p, m)
 
 
 @njit(cache=True)

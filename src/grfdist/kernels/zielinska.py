@@ -11,11 +11,10 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import (DECLINE, FALLBACK, HORIZONTAL_TOLERANCE, INADMISSIBLE, OK, SINGULAR,
-                       admissible, check_inputs, cop_from_centre, finite, hold_to_contract,
-                       sample_demand)
+from .contract import (DECLINE, FALLBACK, INADMISSIBLE, OK, SINGULAR, admissible, check_inputs,
+                       final_verdict, finite, hold_to_contract, sample_demand)
 from .kajita import ankle_points, segment_share
-from .least_norm import least_norm
+from .least_norm import tilted_double_support
 
 
 @njit(cache=True)
@@ -82,15 +81,8 @@ def zielinska_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
     if flat < 0:
         return DECLINE
-    tilted_support = False
-    for k in range(2):
-        if sup[k] and max(abs(R[k, 0, 2]), abs(R[k, 1, 2])) > HORIZONTAL_TOLERANCE:
-            tilted_support = True
     status = OK
-    if sup[0] and sup[1] and tilted_support:  # outside the rule: the least-norm substitute
-        tau = np.empty((2, 3))
-        least_norm(F, M, pos, sup, 1.0, 100.0, f, tau)
-        cop_from_centre(pos, f, tau, 1e-9, nrm, False, p, m)
+    if tilted_double_support(F, M, pos, sup, R, nrm, f, p, m):  # outside the rule
         status = FALLBACK
     else:
         for k in range(2):
@@ -109,7 +101,8 @@ def zielinska_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
             status = INADMISSIBLE
     if not finite(out):
         return DECLINE
-    return hold_to_contract(status, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
+    status = hold_to_contract(status, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
+    return final_verdict(status, pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p, m)
 
 
 @njit(cache=True)
