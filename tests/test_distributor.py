@@ -55,7 +55,7 @@ def test_a_step_is_the_strategy_on_a_one_sample_problem(name):
 COMPILED = [("pseudo_inverse", {}), ("kajita_ratio", {}), ("zielinska_trojnacki", {}),
             ("zielinska_trojnacki", {"yaw_moment": True}), ("min_norm", {}),
             ("min_norm", {"min_normal_force": 100.0}), ("cop_in_foot", {}),
-            ("cop_in_foot", {"min_normal_force": 50.0, "cop_margin": 0.01})]
+            ("cop_in_foot", {"min_normal_force": 50.0, "cop_margin": 0.01}), ("rocker_lever", {})]
 
 
 @pytest.mark.parametrize("name, params", COMPILED)
@@ -172,7 +172,8 @@ def test_the_compiled_batched_kernel_gives_the_numpy_path_answers():
         for got, want in ((forces, ref.forces), (cops, ref.cops), (moments, ref.moments)):
             np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
         np.testing.assert_array_equal(status, ref.status)
-    assert solve_batched(grfdist.get_strategy("rocker_lever"), problem) is None
+    for name in ("rocker_anchored", "min_friction"):
+        assert solve_batched(grfdist.get_strategy(name), problem) is None
 
 
 @pytest.mark.parametrize("name, params", [("pseudo_inverse", {}), ("kajita_ratio", {}),

@@ -18,7 +18,8 @@ __all__ = ["compiled_strategies", "sample_kernel", "solve_batched"]
 
 def compiled_strategies() -> tuple[str, ...]:
     """Names of the strategies with a compiled per-sample kernel."""
-    return ("pseudo_inverse", "kajita_ratio", "zielinska_trojnacki", "min_norm", "cop_in_foot")
+    return ("pseudo_inverse", "kajita_ratio", "zielinska_trojnacki", "min_norm", "cop_in_foot",
+            "smooth_transition", "rocker_lever", "rocker_anchored")
 
 
 def _kernel(strategy, problem, size: float, batch: bool = False):
@@ -60,8 +61,37 @@ def _kernel(strategy, problem, size: float, batch: bool = False):
         sole.append(problem.ankle_offset.ravel())
         kernel = zielinska.zielinska_batch if batch else zielinska.zielinska_sample
     else:
-        return None
+        found = _time_rule_kernel(strategy, problem, size, batch)
+        if found is None:
+            return None
+        kernel, head, tail = found
+        sole.extend(tail)
     return kernel, np.concatenate([np.asarray(head, dtype=float), *sole])
+
+
+def _time_rule_kernel(strategy, problem, size: float, batch: bool):
+    """``(kernel, head, tail)`` of the closed forms whose rules read time within double
+    support (per sample: what a one-sample Problem gives; ``head`` the constants before
+    the soles', ``tail`` those after), or None."""
+    from ..strategies.rocker_anchored import RockerAnchored
+    from ..strategies.rocker_lever import RockerLever
+    from ..strategies.smooth_transition import SmoothTransition
+    if problem.n_contacts != 2:
+        return None
+    if type(strategy) is SmoothTransition and not batch:
+        from . import smooth
+        return (smooth.smooth_sample,
+                [problem.mass, problem.gravity, strategy.min_normal_share, size,
+                 float(strategy.reference == "instantaneous"), float(strategy.anterior == "ren")],
+                [problem.ankle_offset.ravel()])
+    if type(strategy) in (RockerLever, RockerAnchored):
+        if batch and (type(strategy) is RockerAnchored or strategy.phase_weight > 0):
+            return None
+        from . import rocker
+        return (rocker.rocker_batch if batch else rocker.rocker_sample,
+                [problem.mass, problem.gravity, strategy.trailing_cop, strategy.leading_cop_start,
+                 strategy.leading_cop_gain, strategy.pivot_height, strategy.min_separation, size], [])
+    return None
 
 
 #: length of a kernel's state (int64): the QP kernels' active set, their warm start

@@ -18,7 +18,7 @@ from .least_norm import tilted_double_support
 
 
 @njit(cache=True)
-def _single(F, M, pos, nrm, flat, k, f, p) -> None:
+def single_cop(F, M, pos, nrm, flat, k, f, p) -> None:
     """The whole demand on contact k at the ZMP of its sole's plane."""
     for i in range(3):
         f[k, i] = F[i]
@@ -92,7 +92,7 @@ def zielinska_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
             if _double(F, M, pos, R, flat == 1, offset, min_lat, min_share, f, p):
                 status = SINGULAR
         else:
-            _single(F, M, pos, nrm, flat == 1, 0 if sup[0] else 1, f, p)
+            single_cop(F, M, pos, nrm, flat == 1, 0 if sup[0] else 1, f, p)
         if yaw_moment != 0.0:
             missing = M[2] - ((p[0, 0] * f[0, 1] - p[0, 1] * f[0, 0]) + (p[1, 0] * f[1, 1] - p[1, 1] * f[1, 0]))
             for k in range(2):

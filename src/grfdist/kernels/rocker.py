@@ -1,0 +1,197 @@
+"""Compiled per-sample ``rocker_lever`` and ``rocker_anchored``
+(:mod:`grfdist.strategies.rocker_lever`, :mod:`grfdist.strategies.rocker_anchored`) on
+one sample's arrays: what :meth:`grfdist.Strategy.solve` gives a one-sample Problem.
+
+A lone sample has no observed heel strike or toe off and no single support around its
+double support, so rocker_lever's phase prior never applies and rocker_anchored's priors
+are rocker_lever's sole-fraction ones (``extras["anchored"]`` 0). Both need what follows
+a control tick (the toe off that ends the double support; the single support after it
+and the ground's velocity over the whole trial), so no state a controller could carry
+from tick to tick turns them on: the rule solved on every tick's past, a trajectory
+that ends in the current sample, gives the same answer as the lone sample for
+rocker_lever (``tests/test_distributor.py`` checks it); for rocker_anchored it would
+anchor the trailing prior on the single support before, which this kernel does not do
+(see ``docs/control-loops.md``)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .contract import (DECLINE, FALLBACK, INADMISSIBLE, OK, SINGULAR, admissible, check_inputs,
+                       final_verdict, finite, hold_to_contract, sample_demand)
+from .kajita import segment_share
+from .least_norm import tilted_double_support
+from .zielinska import single_cop
+
+
+@njit(cache=True)
+def _quadratic_share(a, b, c) -> float:
+    """``rocker_lever._quadratic_share`` of one sample (``b > 0``)."""
+    disc = b * b - 4.0 * a * c
+    if disc >= 0:
+        return -2.0 * c / (b + math.sqrt(disc))
+    return -b / (2.0 * a)  # disc < 0 needs a c > 0
+
+
+@njit(cache=True)
+def _keep_in_soles(cops, shares, pos, u, hl, hw) -> None:
+    """``rocker_lever._keep_in_soles`` of one sample, ``cops`` (2, 2) in place."""
+    along, across, clamped = np.empty(2), np.empty(2), np.empty((2, 2))
+    outside = np.empty(2, np.bool_)
+    for k in range(2):
+        r0, r1 = cops[k, 0] - pos[k, 0], cops[k, 1] - pos[k, 1]
+        along[k] = r0 * u[k, 0] + r1 * u[k, 1]
+        across[k] = r0 * -u[k, 1] + r1 * u[k, 0]
+        a, b = min(max(along[k], -hl[k]), hl[k]), min(max(across[k], -hw[k]), hw[k])
+        clamped[k, 0] = a * u[k, 0] + b * -u[k, 1] + pos[k, 0]
+        clamped[k, 1] = a * u[k, 1] + b * u[k, 0] + pos[k, 1]
+        outside[k] = abs(along[k]) > hl[k] or abs(across[k]) > hw[k]
+    t0 = shares[0] * cops[0, 0] + shares[1] * cops[1, 0]
+    t1 = shares[0] * cops[0, 1] + shares[1] * cops[1, 1]
+    for k in range(2):
+        j = 1 - k
+        if not (outside[k] and not outside[j] and shares[j] > 1e-6):
+            continue
+        o0 = (t0 - shares[k] * clamped[k, 0]) / shares[j]
+        o1 = (t1 - shares[k] * clamped[k, 1]) / shares[j]
+        r0, r1 = o0 - pos[j, 0], o1 - pos[j, 1]
+        if abs(r0 * u[j, 0] + r1 * u[j, 1]) <= hl[j] and abs(r0 * -u[j, 1] + r1 * u[j, 0]) <= hw[j]:
+            cops[k, 0], cops[k, 1] = clamped[k, 0], clamped[k, 1]
+            cops[j, 0], cops[j, 1] = o0, o1
+
+
+@njit(cache=True)
+def _double(F, M, pos, R, rule, hl, hw, f, p, m) -> bool:
+    """``RockerLever._double_support`` of one horizontal sample (``rule``: trailing_cop,
+    leading_cop_start, leading_cop_gain, pivot_height, min_separation); True where the
+    share is clamped (status ``singular``)."""
+    u = np.empty((2, 2))
+    for k in range(2):
+        u[k, 0], u[k, 1] = R[k, 0, 0], R[k, 1, 0]
+    psi = math.atan2(R[0, 1, 0] + R[1, 1, 0], R[0, 0, 0] + R[1, 0, 0])
+    h0, h1 = math.cos(psi), math.sin(psi)
+    lead = 1 if pos[1, 0] * h0 + pos[1, 1] * h1 > pos[0, 0] * h0 + pos[0, 1] * h1 else 0
+    trail = 1 - lead
+    z = (pos[0, 2] + pos[1, 2]) / 2.0
+    zx, zy = (z * F[0] - M[1]) / F[2], (M[0] + z * F[1]) / F[2]
+    rear = np.empty((2, 2))
+    for k in range(2):
+        rear[k, 0], rear[k, 1] = pos[k, 0] - hl[k] * u[k, 0], pos[k, 1] - hl[k] * u[k, 1]
+    lt, ll = rule[0] * (2.0 * hl[trail]), rule[1] * (2.0 * hl[lead])
+    pt0, pt1 = rear[trail, 0] + lt * u[trail, 0], rear[trail, 1] + lt * u[trail, 1]
+    pl0, pl1 = rear[lead, 0] + ll * u[lead, 0], rear[lead, 1] + ll * u[lead, 1]
+    gl = rule[2] * (2.0 * hl[lead])
+    g0, g1 = gl * u[lead, 0], gl * u[lead, 1]
+    a = g0 * h0 + g1 * h1
+    b = (pl0 - pt0) * h0 + (pl1 - pt1) * h1
+    c = -((zx - pt0) * h0 + (zy - pt1) * h1)
+    separated = b > rule[4]
+    s = _quadratic_share(a, b if separated else 1.0, c)
+    clamped = s < 0.0 or s > 1.0 or not separated
+    if separated:
+        s = min(max(s, 0.0), 1.0)
+    else:
+        s = segment_share(pos[lead, 0], pos[lead, 1], pos[trail, 0], pos[trail, 1], zx, zy)
+    shares = np.empty(2)
+    shares[lead], shares[trail] = s, 1.0 - s
+    cops = np.empty((2, 2))
+    cops[lead, 0], cops[lead, 1] = pl0 + s * g0, pl1 + s * g1
+    cops[trail, 0], cops[trail, 1] = pt0, pt1
+    qz = shares[0] * pos[0, 2] + shares[1] * pos[1, 2]
+    qx, qy = (qz * F[0] - M[1]) / F[2], (M[0] + qz * F[1]) / F[2]
+    e0 = qx - (shares[0] * cops[0, 0] + shares[1] * cops[1, 0])
+    e1 = qy - (shares[0] * cops[0, 1] + shares[1] * cops[1, 1])
+    for k in range(2):
+        cops[k, 0] += e0
+        cops[k, 1] += e1
+    _keep_in_soles(cops, shares, pos, u, hl, hw)
+    _pivot_forces(F, M, pos, cops, shares, qx, qy, qz, h0, h1, rule[3], f, p, m)
+    return clamped
+
+
+@njit(cache=True)
+def _pivot_forces(F, M, pos, cops, shares, qx, qy, qz, h0, h1, pivot, f, p, m) -> None:
+    """Forces through the virtual pivot, the common CoP shift closing the horizontal
+    moment and the vertical one shared as free moments, into ``f``, ``p``, ``m``."""
+    for k in range(2):
+        p[k, 0], p[k, 1], p[k, 2] = cops[k, 0], cops[k, 1], pos[k, 2]
+        along = (qx - p[k, 0]) * h0 + (qy - p[k, 1]) * h1
+        sag = (along * h0, along * h1, qz - p[k, 2])
+        for i in range(3):
+            f[k, i] = shares[k] * (F[i] + F[2] * sag[i] / pivot)
+    r = np.empty(3)
+    for i in range(3):
+        r[i] = 0.0
+    for k in range(2):
+        r[0] += p[k, 1] * f[k, 2] - p[k, 2] * f[k, 1]
+        r[1] += p[k, 2] * f[k, 0] - p[k, 0] * f[k, 2]
+    dx, dy = -(M[1] - r[1]) / F[2], (M[0] - r[0]) / F[2]
+    yaw = 0.0
+    for k in range(2):
+        p[k, 0] += dx
+        p[k, 1] += dy
+        yaw += p[k, 0] * f[k, 1] - p[k, 1] * f[k, 0]
+    for k in range(2):
+        m[k, 0], m[k, 1], m[k, 2] = 0.0, 0.0, shares[k] * (M[2] - yaw)
+
+
+@njit(cache=True)
+def _single(F, M, pos, nrm, flat, k, f, p, m) -> None:
+    """The whole demand on contact k at the ZMP of its sole's plane with the free moment
+    along its normal that closes the moment equations (``demand_at_zmp``)."""
+    single_cop(F, M, pos, nrm, flat, k, f, p)
+    if flat:
+        m[k, 2] = M[2] - (p[k, 0] * F[1] - p[k, 1] * F[0])
+        return
+    twist = (M[0] * F[0] + M[1] * F[1] + M[2] * F[2]) / (nrm[k, 0] * F[0] + nrm[k, 1] * F[1] + nrm[k, 2] * F[2])
+    for i in range(3):
+        m[k, i] = twist * nrm[k, i]
+
+
+@njit(cache=True)
+def rocker_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
+    """Status of a two-contact sample, or a negative code (:mod:`.contract`). ``c``: the
+    constants ``(mass, gravity, trailing_cop, leading_cop_start, leading_cop_gain,
+    pivot_height, min_separation, size, half_length (2), half_width (2), friction
+    (2))``; ``out`` (3, 2, 3): forces, CoPs, free moments."""
+    code = check_inputs(com, acc, pos, L, R)
+    if code < 0:
+        return code
+    mass, g, rule, size = c[0], c[1], c[2:7], c[7]
+    hl, hw, mu = c[8:10], c[10:12], c[12:14]
+    f, p, m = out[0], out[1], out[2]
+    nrm, F, M = np.empty((2, 3)), np.empty(3), np.empty(3)
+    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    if flat < 0:
+        return DECLINE
+    status = OK
+    if tilted_double_support(F, M, pos, sup, R, nrm, f, p, m):  # outside the rule
+        status = FALLBACK
+    else:
+        for k in range(2):
+            for i in range(3):
+                f[k, i], p[k, i], m[k, i] = 0.0, pos[k, i], 0.0
+        if sup[0] and sup[1]:
+            if _double(F, M, pos, R, rule, hl, hw, f, p, m):
+                status = SINGULAR
+        else:
+            k = 0 if sup[0] else 1
+            if not flat and nrm[k, 0] * F[0] + nrm[k, 1] * F[1] + nrm[k, 2] * F[2] == 0.0:
+                return DECLINE  # no ZMP on that plane: the generic path reports it
+            _single(F, M, pos, nrm, flat == 1, k, f, p, m)
+        if status == OK and not admissible(pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p):
+            status = INADMISSIBLE
+    if not finite(out):
+        return DECLINE
+    status = hold_to_contract(status, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
+    return final_verdict(status, pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p, m)
+
+
+@njit(cache=True)
+def rocker_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
+    """:func:`rocker_sample` of every sample t of (T, ...) arrays."""
+    for t in range(com.shape[0]):
+        status[t] = rocker_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], state)
