@@ -190,3 +190,28 @@ def test_a_yaw_moment_beyond_the_sole_cone_is_inadmissible_as_in_solve(name, par
         assert step.status == ref.status[0], yaw
         statuses.add(step.status)
     assert statuses >= {0, 1}
+
+
+def test_any_array_like_gives_the_same_step_and_a_bad_shape_is_named():
+    dist = Distributor("kajita_ratio", n_contacts=2, **ROBOT)
+    com, acc, pos, support, angmom, _ = _sample(np.random.default_rng(9))
+    rotation = np.broadcast_to(np.eye(3), (2, 3, 3)).copy()
+    want = [a.copy() for a in dist.step(com, acc, pos, support, angmom, rotation)[:3]]
+    frozen = [a.copy() for a in (com, acc, pos, support, angmom, rotation)]
+    for a in frozen:
+        a.setflags(write=False)
+    strided = np.zeros((2, 6))
+    strided[:, ::2] = pos
+    for args in (frozen, [a.tolist() for a in (com, acc, pos, support, angmom, rotation)],
+                 [com.astype(np.float32).astype(float), acc, strided[:, ::2], support.astype(int), angmom,
+                  np.asfortranarray(rotation)]):
+        step = dist.step(*args)
+        for got, expected in zip(step[:3], want):
+            np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9)
+    good = (com, acc, pos, support, angmom, rotation)
+    for i, name in enumerate(("com", "com_acc", "contact_positions", "support", "angmom_rate",
+                              "contact_rotation")):
+        bad = list(good)
+        bad[i] = np.concatenate([good[i], good[i][:1]])
+        with pytest.raises(DistributorError, match=f"{name} must have shape"):
+            dist.step(*bad)

@@ -16,9 +16,12 @@ Two paths:
 - every other strategy, plug-ins included, takes the generic path: a one-sample Problem
   assembled from the Distributor's checked arrays and ``Strategy.solve``.
 
-Input checks cost microseconds: shapes in Python, finiteness inside the kernel (or by
-one ``np.isfinite`` per argument on the generic path); a bad argument is a
-:class:`DistributorError` that names it.
+Input checks cost next to nothing on the compiled path: numba's dispatch checks the
+types (float64 C-contiguous arrays, ``support`` boolean; writable or read-only) and the
+kernel the shapes and the finiteness; anything else (lists, other dtypes, strided views)
+is converted and checked in Python first, as on the generic path (one ``np.isfinite``
+per argument), a few microseconds more. A bad argument is a :class:`DistributorError`
+that names it.
 """
 
 from __future__ import annotations
@@ -58,11 +61,11 @@ _FLOAT, _BOOL, _VECTOR = np.dtype(float), np.dtype(bool), (3,)
 
 
 def _array(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
-    """``value`` as a float array of ``shape``; a DistributorError naming ``name``
-    otherwise (finiteness is checked by the caller)."""
-    if type(value) is not np.ndarray or value.dtype is not _FLOAT:
+    """``value`` as a C-contiguous float array of ``shape``; a DistributorError naming
+    ``name`` otherwise (finiteness is checked by the caller)."""
+    if type(value) is not np.ndarray or value.dtype is not _FLOAT or not value.flags.c_contiguous:
         try:
-            value = np.asarray(value, dtype=float)
+            value = np.ascontiguousarray(value, dtype=float)
         except (TypeError, ValueError):
             raise DistributorError(f"{name} must be numbers with shape {shape}, got {value!r}") from None
     if value.shape != shape:
@@ -71,9 +74,9 @@ def _array(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
 
 
 def _support(value, n: int) -> np.ndarray:
-    if type(value) is not np.ndarray or value.dtype is not _BOOL:
+    if type(value) is not np.ndarray or value.dtype is not _BOOL or not value.flags.c_contiguous:
         try:
-            raw = np.asarray(value)
+            raw = np.ascontiguousarray(value)
         except (TypeError, ValueError):
             raise DistributorError(f"support must be {n} booleans, got {value!r}") from None
         if raw.dtype != np.bool_:
@@ -124,6 +127,8 @@ class Distributor:
         self._time.setflags(write=False)
         self._out = np.zeros((3, n, 3))
         self.forces, self.cops, self.moments = self._out
+        # one Step per status code: the same buffers whatever the tick
+        self._steps = tuple(Step(self.forces, self.cops, self.moments, code) for code in range(8))
         self._zero = np.zeros(3)
         self._zero.setflags(write=False)
         self._eye = np.ascontiguousarray(self._identity[0])
@@ -144,16 +149,27 @@ class Distributor:
         N m] (``None``: Ldot_G = 0), ``contact_positions`` (N, 3) [m], ``support`` (N,)
         booleans and ``contact_rotation`` (N, 3, 3) world from sole (``None``: horizontal
         soles, yaw 0). Returns a :class:`Step`."""
+        kernel = self._kernel
+        if kernel is not None:
+            try:  # float64 (support: bool) C-contiguous arrays; shapes checked inside
+                status = kernel(com, com_acc, contact_positions, support,
+                                self._zero if angmom_rate is None else angmom_rate,
+                                self._eye if contact_rotation is None else contact_rotation,
+                                self._const, self._out, self._state)
+            except TypeError:  # anything else: converted and checked below
+                status = -1
+            if status >= 0:
+                return self._steps[status]
+        return self._checked_step(com, com_acc, contact_positions, support, angmom_rate, contact_rotation)
+
+    def _checked_step(self, com, com_acc, positions, support, angmom_rate, contact_rotation) -> Step:
+        """:meth:`step` with its arguments converted and checked in Python (the messages
+        of a bad argument), then the kernel, or the generic path."""
         n = self.n_contacts
-        if type(com) is not np.ndarray or com.dtype is not _FLOAT or com.shape != _VECTOR:
-            com = _array("com", com, _VECTOR)
-        if type(com_acc) is not np.ndarray or com_acc.dtype is not _FLOAT or com_acc.shape != _VECTOR:
-            com_acc = _array("com_acc", com_acc, _VECTOR)
-        positions = contact_positions
-        if type(positions) is not np.ndarray or positions.dtype is not _FLOAT or positions.shape != self._points:
-            positions = _array("contact_positions", positions, (n, 3))
-        if type(support) is not np.ndarray or support.dtype is not _BOOL or support.shape != self._mask:
-            support = _support(support, n)
+        com = _array("com", com, _VECTOR)
+        com_acc = _array("com_acc", com_acc, _VECTOR)
+        positions = _array("contact_positions", positions, (n, 3))
+        support = _support(support, n)
         if angmom_rate is not None:
             angmom_rate = _array("angmom_rate", angmom_rate, _VECTOR)
         if contact_rotation is not None:
@@ -164,7 +180,7 @@ class Distributor:
                                   self._eye if contact_rotation is None else contact_rotation,
                                   self._const, self._out, self._state)
             if status >= 0:
-                return Step(self.forces, self.cops, self.moments, status)
+                return self._steps[status]
             if status < -len(_ARGUMENTS):  # the kernel declined the sample
                 return self._generic(com, com_acc, positions, support, angmom_rate, contact_rotation)
             raise DistributorError(f"{_ARGUMENTS[-status - 1]} must be finite")
@@ -210,7 +226,7 @@ class Distributor:
         self.forces[:] = solution.forces[0]
         self.cops[:] = solution.cops[0]
         self.moments[:] = solution.moments[0]
-        return Step(self.forces, self.cops, self.moments, int(solution.status[0]))
+        return self._steps[int(solution.status[0])]
 
     def __repr__(self) -> str:
         path = "compiled" if self.compiled else "generic"

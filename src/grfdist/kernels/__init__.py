@@ -103,16 +103,33 @@ def sample_kernel(strategy, template):
     ``template``, compiled (or loaded from numba's cache) now: ``kernel(com, com_acc,
     positions, support, angmom_rate, contact_rotation, constants, out (3, N, 3), state)
     -> code``, ``state`` (:data:`STATE_SIZE`,) int64 kept from call to call (the warm
-    start of the QP kernels; zeros at first); None when the strategy has no kernel."""
+    start of the QP kernels; zeros at first); None when the strategy has no kernel.
+
+    The kernel takes C-contiguous float64 arrays (``support`` boolean), writable or
+    read-only, and compiles nothing more: any other argument is a TypeError (the
+    Distributor then converts the arguments); the shapes and the finiteness are checked
+    inside it (:func:`.contract.check_inputs`)."""
     found = _kernel(strategy, template, 0.0)
     if found is None:
         return None
-    kernel, const = found
-    n = template.n_contacts
-    kernel(np.zeros(3), np.zeros(3), np.zeros((n, 3)), np.ones(n, bool), np.zeros(3),
-           np.ascontiguousarray(np.broadcast_to(np.eye(3), (n, 3, 3))), const, np.empty((3, n, 3)),
-           np.zeros(STATE_SIZE, np.int64))  # compile
-    return kernel, const
+    return _step_kernel(found[0]), found[1]
+
+
+_STEP_KERNELS: dict = {}
+
+
+def _step_kernel(kernel):
+    """``kernel`` compiled once for the argument types of :func:`sample_kernel`."""
+    step = _STEP_KERNELS.get(kernel)
+    if step is None:
+        from numba import njit, types
+        given = lambda dtype, ndim: types.Array(dtype, ndim, "C", readonly=True)
+        vector = given(types.float64, 1)
+        signature = types.int64(vector, vector, given(types.float64, 2), given(types.boolean, 1), vector,
+                                given(types.float64, 3), types.float64[::1], types.float64[:, :, ::1],
+                                types.int64[::1])
+        step = _STEP_KERNELS[kernel] = njit(signature, cache=True)(kernel.py_func)
+    return step
 
 
 def solve_batched(strategy, problem):

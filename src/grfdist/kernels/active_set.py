@@ -195,7 +195,7 @@ def min_norm_active_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     (:func:`.least_norm.min_norm_sample`), else the active-set solve above; constants as
     there."""
     code = min_norm_sample(com, acc, pos, sup, L, R, c, out, state)
-    if code != DECLINE or check_inputs(com, acc, pos, L, R) < 0:
+    if code != DECLINE or check_inputs(com, acc, pos, sup, L, R, out) < 0:
         return code
     n = pos.shape[0]
     mass, g, wf, wm, size, min_normal = c[0], c[1], c[2], c[3], c[4], c[5]

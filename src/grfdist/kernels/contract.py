@@ -15,7 +15,9 @@ import numpy as np
 from numba import njit
 
 #: return codes of a kernel below zero: -1 .. -6 a non-finite argument (in the order of
-#: Distributor.step), DECLINE a sample the kernel leaves to the generic path
+#: Distributor.step), SHAPE .. SHAPE - 5 an argument of the wrong shape, DECLINE a
+#: sample the kernel leaves to the generic path
+SHAPE = -11
 DECLINE = -100
 OK, INADMISSIBLE, SINGULAR, FALLBACK, UNBALANCED = 0, 1, 2, 4, 6  # grfdist.Status codes
 ROTATION_TOLERANCE = 1e-6
@@ -31,8 +33,23 @@ def finite(a) -> bool:
 
 
 @njit(cache=True)
-def check_inputs(com, acc, pos, L, R) -> int:
-    """0, or ``-(i + 1)`` for the first non-finite argument i of Distributor.step."""
+def check_inputs(com, acc, pos, sup, L, R, out) -> int:
+    """0, or ``SHAPE - i`` for the first argument i of Distributor.step whose shape is
+    not that of the robot of ``out`` (3, N, 3), else ``-(i + 1)`` for the first
+    non-finite one."""
+    n = out.shape[1]
+    if com.shape[0] != 3:
+        return SHAPE
+    if acc.shape[0] != 3:
+        return SHAPE - 1
+    if pos.shape[0] != n or pos.shape[1] != 3:
+        return SHAPE - 2
+    if sup.shape[0] != n:
+        return SHAPE - 3
+    if L.shape[0] != 3:
+        return SHAPE - 4
+    if R.shape[0] != n or R.shape[1] != 3 or R.shape[2] != 3:
+        return SHAPE - 5
     if not finite(com):
         return -1
     if not finite(acc):

@@ -53,7 +53,7 @@ def cop_in_foot_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     constants ``(mass, gravity, ankle_torque_weight, pressure_ratio_weight, wrench_weight,
     size, min_normal_force, cop_margin, half_length (2), half_width (2), friction (2),
     ankle_offset (2 x 3))``."""
-    code = check_inputs(com, acc, pos, L, R)
+    code = check_inputs(com, acc, pos, sup, L, R, out)
     if code < 0:
         return code
     mass, g, wa, wp, ww, size, min_normal, margin = c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]

@@ -173,7 +173,7 @@ def kajita_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """Status of a two-contact sample, or a negative code (:mod:`.contract`). ``c``: the
     constants ``(mass, gravity, min_separation, size, half_length (2), half_width (2),
     friction (2), ankle_offset (2 x 3))``; ``out`` (3, 2, 3): forces, CoPs, free moments."""
-    code = check_inputs(com, acc, pos, L, R)
+    code = check_inputs(com, acc, pos, sup, L, R, out)
     if code < 0:
         return code
     mass, g, min_sep, size = c[0], c[1], c[2], c[3]

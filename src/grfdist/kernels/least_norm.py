@@ -87,7 +87,7 @@ def pseudo_inverse_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     ``(mass, gravity, force_weight, moment_weight, size, half_length (N), half_width (N),
     friction (N))`` (``size`` as in :func:`.contract.hold_to_contract`); ``out`` (3, N, 3)
     receives the forces, CoPs and free moments."""
-    code = check_inputs(com, acc, pos, L, R)
+    code = check_inputs(com, acc, pos, sup, L, R, out)
     if code < 0:
         return code
     n_contacts = pos.shape[0]
@@ -151,7 +151,7 @@ def min_norm_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     status ``ok``); DECLINE otherwise (the active-set path). ``c``: ``(mass, gravity,
     force_weight, moment_weight, size, min_normal_force, half_length (N), half_width (N),
     friction (N))``."""
-    code = check_inputs(com, acc, pos, L, R)
+    code = check_inputs(com, acc, pos, sup, L, R, out)
     if code < 0:
         return code
     n_contacts = pos.shape[0]

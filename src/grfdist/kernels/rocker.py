@@ -157,7 +157,7 @@ def rocker_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     constants ``(mass, gravity, trailing_cop, leading_cop_start, leading_cop_gain,
     pivot_height, min_separation, size, half_length (2), half_width (2), friction
     (2))``; ``out`` (3, 2, 3): forces, CoPs, free moments."""
-    code = check_inputs(com, acc, pos, L, R)
+    code = check_inputs(com, acc, pos, sup, L, R, out)
     if code < 0:
         return code
     mass, g, rule, size = c[0], c[1], c[2:7], c[7]

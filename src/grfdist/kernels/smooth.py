@@ -83,7 +83,7 @@ def smooth_split(com, acc, pos, sup, L, R, c, out, reason, x, trail, ref) -> int
     negative code (:mod:`.contract`). ``c``: ``(mass, gravity, min_normal_share, size,
     instantaneous, ren, half_length (2), half_width (2), friction (2), ankle_offset (2 x
     3))``; ``out`` (3, 2, 3): forces, CoPs, free moments."""
-    code = check_inputs(com, acc, pos, L, R)
+    code = check_inputs(com, acc, pos, sup, L, R, out)
     if code < 0:
         return code
     mass, g, min_share, size, instantaneous, ren = c[0], c[1], c[2], c[3], c[4] > 0, c[5] > 0

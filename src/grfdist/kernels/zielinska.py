@@ -71,7 +71,7 @@ def zielinska_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     constants ``(mass, gravity, yaw_moment, min_lateral_separation, min_share, size,
     half_length (2), half_width (2), friction (2), ankle_offset (2 x 3))``; ``out`` (3, 2,
     3): forces, CoPs, free moments."""
-    code = check_inputs(com, acc, pos, L, R)
+    code = check_inputs(com, acc, pos, sup, L, R, out)
     if code < 0:
         return code
     mass, g, yaw_moment, min_lat, min_share, size = c[0], c[1], c[2], c[3], c[4], c[5]
