@@ -4,7 +4,9 @@ solve of the 6 n-variable QP of one sample (diagonal weights, equilibrium rows, 
 
 For an active set W the optimum of ``1/2 x^T P x`` under ``A x = b`` and the rows of W
 held at equality solves the KKT system ``[P K^T; K 0] (x, -nu) = (0, (b, h_W))``,
-``K = (A; G_W)`` (so ``P x = K^T nu``).
+``K = (A; G_W)`` (so ``P x = K^T nu``), here in its range-space form: with ``P = L L^T``
+(factored once per sample) and ``W = L^-1 K^T`` (a column per row, kept from step to
+step), ``(W^T W) nu = (b, h_W)`` and ``x = L^-T W nu``.
 Rows are dropped while a multiplier of W has the wrong sign and the most violated row is
 added otherwise. An answer is accepted only where the KKT conditions hold (every row met
 to ``1e-9 F_z``, every multiplier of W of the right sign): with P positive definite that
@@ -21,7 +23,7 @@ from numba import njit
 
 from .contract import (DECLINE, OK, check_inputs, cop_from_centre, finite, hold_to_contract,
                        sample_demand)
-from .least_norm import min_norm_sample
+from .least_norm import min_norm_closed
 
 MAX_ITERATIONS = 40
 
@@ -79,97 +81,175 @@ def qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index) -> int
 
 
 @njit(cache=True)
-def lu_solve(S, r) -> bool:
-    """``S^-1 r`` into ``r`` by LU with partial pivoting (S overwritten); False when a
-    pivot is negligible (a dependent active set)."""
-    n = r.shape[0]
+def cholesky(S, n) -> bool:
+    """Lower Cholesky factor of ``S[:n, :n]`` in its lower triangle; False when a pivot
+    is negligible (``1e-12`` of the largest diagonal term: a dependent active set)."""
     scale = 0.0
     for i in range(n):
         scale = max(scale, abs(S[i, i]))
     for j in range(n):
-        piv = j
-        for i in range(j + 1, n):
-            if abs(S[i, j]) > abs(S[piv, j]):
-                piv = i
-        if not abs(S[piv, j]) > 1e-12 * scale:
+        d = S[j, j]
+        for k in range(j):
+            d -= S[j, k] * S[j, k]
+        if not d > 1e-12 * scale:
             return False
-        if piv != j:
-            for col in range(n):
-                S[j, col], S[piv, col] = S[piv, col], S[j, col]
-            r[j], r[piv] = r[piv], r[j]
+        d = math.sqrt(d)
+        S[j, j] = d
         for i in range(j + 1, n):
-            factor = S[i, j] / S[j, j]
-            for col in range(j, n):
-                S[i, col] -= factor * S[j, col]
-            r[i] -= factor * r[j]
-    for j in range(n - 1, -1, -1):
-        for col in range(j + 1, n):
-            r[j] -= S[j, col] * r[col]
-        r[j] /= S[j, j]
+            t = S[i, j]
+            for k in range(j):
+                t -= S[i, k] * S[j, k]
+            S[i, j] = t / d
     return True
 
 
 @njit(cache=True)
-def _kkt(A, b, G, h, P, active, n_active, nv, x, nu) -> bool:
-    """Optimum ``x`` and multipliers ``nu`` (6 + n_active) of the active set, from the
-    KKT system ``[P K'; K 0] (x, -nu) = (0, r)`` (``P`` (nv, nv) the Hessian)."""
-    e = 6 + n_active
-    S = np.zeros((nv + e, nv + e))
-    r = np.zeros(nv + e)
-    S[:nv, :nv] = P[:nv, :nv]
-    for i in range(e):
-        row = A[i] if i < 6 else G[active[i - 6]]
+def _column(L, row, nv, W, c) -> None:
+    """Column ``c`` of ``W = L^-1 K^T``: ``L^-1 row`` (forward substitution)."""
+    for i in range(nv):
+        t = row[i]
+        for k in range(i):
+            t -= L[i, k] * W[k, c]
+        W[i, c] = t / L[i, i]
+
+
+@njit(cache=True)
+def _triangular(L, v, n, transposed) -> None:
+    """``L^-1 v`` (or ``L^-T v``) in place, ``L`` lower triangular (n, n)."""
+    if not transposed:
+        for i in range(n):
+            t = v[i]
+            for k in range(i):
+                t -= L[i, k] * v[k]
+            v[i] = t / L[i, i]
+        return
+    for i in range(n - 1, -1, -1):
+        t = v[i]
+        for k in range(i + 1, n):
+            t -= L[k, i] * v[k]
+        v[i] = t / L[i, i]
+
+
+@njit(cache=True)
+def _range_space(W, L, M, e, nv, s, g, dx, dnu) -> None:
+    """``(dx, dnu)`` with ``P dx - K^T dnu = g`` and ``K dx = s`` (``W = L^-1 K^T``, ``M``
+    the Cholesky factor of ``W^T W``); ``g`` is overwritten."""
+    _triangular(L, g, nv, False)  # z = L^-1 g
+    for i in range(e):  # dnu = M^-1 (s - W^T z)
+        t = s[i]
         for v in range(nv):
-            S[nv + i, v] = row[v]
-            S[v, nv + i] = row[v]
-        r[nv + i] = b[i] if i < 6 else h[active[i - 6]]
-    if not lu_solve(S, r):
-        return False
-    x[:nv] = r[:nv]
+            t -= W[v, i] * g[v]
+        dnu[i] = t
+    _triangular(M, dnu, e, False)
+    _triangular(M, dnu, e, True)
+    for v in range(nv):  # dx = L^-T (W dnu + z)
+        t = g[v]
+        for i in range(e):
+            t += W[v, i] * dnu[i]
+        dx[v] = t
+    _triangular(L, dx, nv, True)
+
+
+@njit(cache=True)
+def _kkt(A, G, P, active, W, L, r, e, nv, x, nu, M, refine) -> bool:
+    """Optimum ``x`` and multipliers ``nu`` (e) of the active set (rows ``A`` and
+    ``G[active]``, right-hand side ``r``; ``W = L^-1 K^T``, ``P = L L^T``): the range-space
+    form of the KKT system, ``(W^T W) nu = r`` and ``x = L^-T W nu``; with ``refine``
+    one step of iterative refinement on the whole system (the range space squares the
+    condition of ``P``: needed where ``P`` is not diagonal)."""
     for i in range(e):
-        nu[i] = -r[nv + i]
+        for j in range(i + 1):
+            t = 0.0
+            for v in range(nv):
+                t += W[v, i] * W[v, j]
+            M[i, j] = t
+    if not cholesky(M, e):
+        return False
+    g, s = np.zeros(nv), np.empty(e)
+    _range_space(W, L, M, e, nv, r, g, x, nu)
+    if not refine:
+        return True
+    dx, dnu = np.empty(nv), np.empty(e)
+    for v in range(nv):  # residuals: g = K^T nu - P x, s = r - K x
+        t = 0.0
+        for u in range(nv):
+            t -= P[v, u] * x[u]
+        g[v] = t
+    for i in range(e):
+        t = r[i]
+        if i < 6:
+            for v in range(nv):
+                t -= A[i, v] * x[v]
+                g[v] += A[i, v] * nu[i]
+        else:
+            j = active[i - 6]
+            for v in range(6 * (j // 17), 6 * (j // 17) + 6):  # a contact's row: its 6 variables
+                t -= G[j, v] * x[v]
+                g[v] += G[j, v] * nu[i]
+        s[i] = t
+    _range_space(W, L, M, e, nv, s, g, dx, dnu)
+    for v in range(nv):
+        x[v] += dx[v]
+    for i in range(e):
+        nu[i] += dnu[i]
     return True
 
 
 @njit(cache=True)
-def _iterate(A, b, G, h, P, nv, n_rows, x, tol, active, n_active) -> int:
-    """Active-set steps from the rows ``active[:n_active]``: the final number of active
-    rows, or -1 where the optimum is not reached (see the module)."""
-    nu = np.empty(6 + n_rows)
+def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine) -> int:
+    """Active-set steps from the rows ``active[:n_active]`` (``L`` the Cholesky factor of
+    the Hessian): the final number of active rows, or -1 where the optimum is not reached
+    (see the module)."""
+    W, r = np.empty((nv, nv)), np.empty(nv)
+    M, nu = np.empty((nv, nv)), np.empty(nv)
+    for i in range(6):
+        _column(L, A[i], nv, W, i)
+        r[i] = b[i]
+    for a in range(n_active):
+        _column(L, G[active[a]], nv, W, 6 + a)
+        r[6 + a] = h[active[a]]
     for _ in range(MAX_ITERATIONS):
-        if n_active > nv - 6 or not _kkt(A, b, G, h, P, active, n_active, nv, x, nu):
+        if n_active > nv - 6 or not _kkt(A, G, P, active, W, L, r, 6 + n_active, nv, x, nu, M, refine):
             return -1
         worst, drop = 0.0, -1
         for a in range(n_active):  # nu of an active row is minus its (non-negative) multiplier
             if nu[6 + a] > worst:
                 worst, drop = nu[6 + a], a
         if drop >= 0 and worst > 1e-12 * (1.0 + np.abs(nu[:6 + n_active]).max()):
-            active[drop] = active[n_active - 1]
             n_active -= 1
+            active[drop] = active[n_active]
+            W[:, 6 + drop], r[6 + drop] = W[:, 6 + n_active], r[6 + n_active]
             continue
         violation, add = tol, -1
-        for row in range(n_rows):
+        for row in range(n_rows):  # the 17 rows of contact j act on its 6 variables only
             g = -h[row]
-            for v in range(nv):
+            j = row // 17
+            for v in range(6 * j, 6 * j + 6):
                 g += G[row, v] * x[v]
             if g > violation:
                 violation, add = g, row
         if add < 0:
             return n_active
         for a in range(n_active):
-            if active[a] == add:
+            if active[a] == add or n_active == nv - 6:
                 return -1
         active[n_active] = add
+        _column(L, G[add], nv, W, 6 + n_active)
+        r[6 + n_active] = h[add]
         n_active += 1
     return -1
 
 
 @njit(cache=True)
-def active_set(A, b, G, h, P, nv, n_rows, x, tol, state) -> bool:
-    """The QP's optimum into ``x``; False where it is not reached. ``state`` (int64,
+def active_set(A, b, G, h, P, nv, n_rows, x, tol, state, refine) -> bool:
+    """The QP's optimum into ``x``; False where it is not reached (``refine``: see
+    :func:`_kkt`). ``state`` (int64,
     ``state[0]`` rows then the rows) holds the active set of the previous solve: the
     warm start, tried first; the cold start (no active row) follows if it fails. The
     active set found is written back."""
+    L = P[:nv, :nv].copy()
+    if not cholesky(L, nv):
+        return False
     active = np.empty(n_rows, np.int64)
     warm = state[0]
     if 0 < warm <= min(nv - 6, n_rows):
@@ -177,12 +257,12 @@ def active_set(A, b, G, h, P, nv, n_rows, x, tol, state) -> bool:
         for a in range(warm):
             active[a] = state[1 + a]
             valid = valid and 0 <= active[a] < n_rows
-        found = _iterate(A, b, G, h, P, nv, n_rows, x, tol, active, warm) if valid else -1
+        found = _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, warm, refine) if valid else -1
         if found >= 0:
             state[0] = found
             state[1:1 + found] = active[:found]
             return True
-    found = _iterate(A, b, G, h, P, nv, n_rows, x, tol, active, 0)
+    found = _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, 0, refine)
     state[0] = max(found, 0)
     if found > 0:
         state[1:1 + found] = active[:found]
@@ -192,10 +272,10 @@ def active_set(A, b, G, h, P, nv, n_rows, x, tol, state) -> bool:
 @njit(cache=True)
 def min_norm_active_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """``min_norm`` of one sample: the closed form where no inequality is active
-    (:func:`.least_norm.min_norm_sample`), else the active-set solve above; constants as
+    (:func:`.least_norm.min_norm_closed`), else the active-set solve above; constants as
     there."""
-    code = min_norm_sample(com, acc, pos, sup, L, R, c, out, state)
-    if code != DECLINE or check_inputs(com, acc, pos, sup, L, R, out) < 0:
+    code = check_inputs(com, acc, pos, sup, L, R, out)
+    if code < 0:
         return code
     n = pos.shape[0]
     mass, g, wf, wm, size, min_normal = c[0], c[1], c[2], c[3], c[4], c[5]
@@ -204,6 +284,9 @@ def min_norm_active_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
     if flat < 0:
         return DECLINE
+    code = min_norm_closed(F, M, nrm, flat, com, pos, sup, R, c, out, state)
+    if code != DECLINE:
+        return code
     G, h = np.empty((17 * n, 6 * n)), np.empty(17 * n)
     A, b = np.empty((6, 6 * n)), np.empty(6)
     index = np.empty(n, np.int64)
@@ -213,7 +296,7 @@ def min_norm_active_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     for v in range(nv):
         P[v, v] = wf if v % 6 < 3 else wm
     x = np.empty(nv)
-    if not active_set(A, b, G, h, P, nv, 17 * ns, x, 1e-9 * F[2], state):
+    if not active_set(A, b, G, h, P, nv, 17 * ns, x, 1e-9 * F[2], state, False):  # P diagonal
         return DECLINE
     return write_wrenches(x, index, ns, pos, nrm, flat == 1, mass * g, size, F, M, com, sup, out)
 

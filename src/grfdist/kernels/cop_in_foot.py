@@ -68,7 +68,7 @@ def cop_in_foot_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     ns = qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index)
     P = _hessian(pos, R, ankle_points(pos, R, flat == 1, offset), index, ns, wa, wp, ww, F, M)
     x = np.empty(6 * ns)
-    if not active_set(A, b, G, h, P, 6 * ns, 17 * ns, x, 1e-9 * F[2], state):
+    if not active_set(A, b, G, h, P, 6 * ns, 17 * ns, x, 1e-9 * F[2], state, True):
         return DECLINE
     return write_wrenches(x, index, ns, pos, nrm, flat == 1, mass * g, size, F, M, com, sup, out)
 

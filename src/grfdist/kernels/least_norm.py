@@ -145,23 +145,17 @@ def _inside_cone(f, tau, R, sup, mu, hl, hw, min_normal, margin) -> bool:
 
 
 @njit(cache=True)
-def min_norm_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
-    """``min_norm`` where no inequality is active: the least-norm split when it lies
-    inside every contact's wrench cone with a margin (then it is the QP's unique optimum,
-    status ``ok``); DECLINE otherwise (the active-set path). ``c``: ``(mass, gravity,
-    force_weight, moment_weight, size, min_normal_force, half_length (N), half_width (N),
-    friction (N))``."""
-    code = check_inputs(com, acc, pos, sup, L, R, out)
-    if code < 0:
-        return code
+def min_norm_closed(F, M, nrm, flat, com, pos, sup, R, c, out, state) -> int:
+    """``min_norm`` of a sample whose demand ``F``, ``M`` and normals ``nrm`` are known
+    (``flat`` as :func:`.contract.frames`) where no inequality is active: the least-norm
+    split when it lies inside every contact's wrench cone with a margin (then it is the
+    QP's unique optimum, status ``ok``); DECLINE otherwise (the active-set path). ``c``:
+    ``(mass, gravity, force_weight, moment_weight, size, min_normal_force, half_length
+    (N), half_width (N), friction (N))``."""
     n_contacts = pos.shape[0]
     mass, g, wf, wm, size, min_normal = c[0], c[1], c[2], c[3], c[4], c[5]
     hl, hw, mu = c[6:6 + n_contacts], c[6 + n_contacts:6 + 2 * n_contacts], c[6 + 2 * n_contacts:]
     f, p, m = out[0], out[1], out[2]
-    nrm, F, M = np.empty((n_contacts, 3)), np.empty(3), np.empty(3)
-    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
-    if flat < 0:
-        return DECLINE
     tau = np.empty((n_contacts, 3))
     least_norm(F, M, pos, sup, wf, wm, f, tau)
     if not _inside_cone(f, tau, R, sup, mu, hl, hw, min_normal, 1e-9 * F[2]):
@@ -171,6 +165,21 @@ def min_norm_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     if not finite(out):
         return DECLINE
     return hold_to_contract(OK, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
+
+
+@njit(cache=True)
+def min_norm_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
+    """:func:`min_norm_closed` of one sample's arrays, or a negative code
+    (:mod:`.contract`)."""
+    code = check_inputs(com, acc, pos, sup, L, R, out)
+    if code < 0:
+        return code
+    n_contacts = pos.shape[0]
+    nrm, F, M = np.empty((n_contacts, 3)), np.empty(3), np.empty(3)
+    flat = sample_demand(c[0], c[1], com, acc, L, R, sup, nrm, F, M)
+    if flat < 0:
+        return DECLINE
+    return min_norm_closed(F, M, nrm, flat, com, pos, sup, R, c, out, state)
 
 
 @njit(cache=True)
