@@ -165,9 +165,9 @@ def test_the_compiled_batched_kernel_gives_the_numpy_path_answers():
     from grfdist.demo_problems import random_double_support
     from grfdist.kernels import solve_batched
     problem = random_double_support(200, seed=4)
-    for name, params in COMPILED:
+    for (name, params), threads in zip(COMPILED, [1, 2] * len(COMPILED)):
         strategy = grfdist.get_strategy(name, **params)
-        forces, cops, moments, status = solve_batched(strategy, problem)
+        forces, cops, moments, status = solve_batched(strategy, problem, threads=threads)
         ref = strategy.solve(problem)
         for got, want in ((forces, ref.forces), (cops, ref.cops), (moments, ref.moments)):
             np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)

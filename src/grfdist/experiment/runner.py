@@ -10,7 +10,6 @@ from .config import load_config
 from .folder_lock import hold_folder
 from .loading import ConfigError
 from .output import resolve_target
-from .recorded import run_validation
 from .results import Result
 from .single import run_single
 from .sweep import run_sweep
@@ -74,6 +73,7 @@ def _dispatch(cfg, raw, out_dir, write: bool, progress: bool, dask_address) -> R
     if cfg.sweep is not None:
         return run_sweep(cfg, raw, out_dir=out_dir, write=write, progress=progress,
                          dask_address=dask_address)
-    if cfg.data is not None:
+    if cfg.data is not None:  # the recorded trials' machinery (scipy.signal, the body model): here only
+        from .recorded import run_validation
         return run_validation(cfg, out_dir=out_dir, write=write)
     return run_single(cfg, out_dir=out_dir, write=write, progress=progress)

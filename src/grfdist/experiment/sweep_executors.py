@@ -172,6 +172,8 @@ def _run_on_pool(n_workers: int, jobs: list[tuple[str, str]], progress: bool) ->
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
     from concurrent.futures.process import BrokenProcessPool
+    if multiprocessing.get_start_method() == "fork":
+        _warm_up(jobs[0][0])
     reports = multiprocessing.get_context().Queue()
     pool = ProcessPoolExecutor(max_workers=n_workers, initializer=_worker_init,
                                initargs=(os.getpid(), n_workers, reports))
@@ -191,6 +193,21 @@ def _run_on_pool(n_workers: int, jobs: list[tuple[str, str]], progress: bool) ->
     finally:
         reports.close()
     pool.shutdown(wait=True)
+
+
+def _warm_up(config_json: str) -> None:
+    """Before the pool forks: every configured strategy solves a three-sample problem
+    once in this process, so the modules a point's first solve imports (the solvers'
+    backends) are loaded once and shared by the forked workers instead of imported by
+    each (about a second of CPU per worker); any error is left to the points."""
+    from ..comparison import solve_each
+    from ..demo_problems import double_support_transfer
+    from .single import config_entries
+    try:
+        entries = config_entries(ExperimentConfig.model_validate_json(config_json))
+        solve_each(double_support_transfer(n_samples=3), entries)
+    except Exception:  # noqa: BLE001 - the points report their own errors
+        pass
 
 
 # ---------------------------------------------------------------------------- dask

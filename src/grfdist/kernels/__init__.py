@@ -78,19 +78,20 @@ def _time_rule_kernel(strategy, problem, size: float, batch: bool):
     from ..strategies.smooth_transition import SmoothTransition
     if problem.n_contacts != 2:
         return None
-    if type(strategy) is SmoothTransition and not batch:
+    if type(strategy) is SmoothTransition:
         from . import smooth
-        return (smooth.smooth_sample,
+        return (smooth.smooth_batch if batch else smooth.smooth_sample,
                 [problem.mass, problem.gravity, strategy.min_normal_share, size,
                  float(strategy.reference == "instantaneous"), float(strategy.anterior == "ren")],
                 [problem.ankle_offset.ravel()])
     if type(strategy) in (RockerLever, RockerAnchored):
-        if batch and (type(strategy) is RockerAnchored or strategy.phase_weight > 0):
+        if batch and type(strategy) is RockerAnchored:
             return None
         from . import rocker
         return (rocker.rocker_batch if batch else rocker.rocker_sample,
                 [problem.mass, problem.gravity, strategy.trailing_cop, strategy.leading_cop_start,
-                 strategy.leading_cop_gain, strategy.pivot_height, strategy.min_separation, size], [])
+                 strategy.leading_cop_gain, strategy.pivot_height, strategy.min_separation,
+                 strategy.phase_weight, size], [])
     return None
 
 
@@ -132,25 +133,67 @@ def _step_kernel(kernel):
     return step
 
 
-def solve_batched(strategy, problem):
+def solve_batched(strategy, problem, threads: int = 1):
     """``(forces, cops, moments, status)`` of every sample of ``problem`` (built by
     :meth:`~grfdist.Problem.from_arrays`) by the compiled kernel of ``strategy`` in one
-    compiled loop (each QP sample warm-started from the previous one's active set);
-    samples the kernel declines are solved by ``Strategy.solve`` on their
-    own. None when the strategy has no kernel or the problem no CoM motion."""
+    compiled loop (each QP sample warm-started from the previous one's active set), or
+    with ``threads`` > 1 in as many runs of consecutive samples on as many threads (the
+    loops release the GIL; each run starts cold); samples the kernel declines are solved
+    by ``Strategy.solve`` on their own (a rule of the whole trajectory's clock: on the
+    whole trajectory). None when the strategy has no kernel or the problem no CoM
+    motion."""
     from ..equilibrium import trajectory_size
     found = None if problem.com is None else _kernel(strategy, problem, trajectory_size(problem), batch=True)
     if found is None:
         return None
     kernel, const = found
+    clock = _clock(strategy, problem)
     out = np.empty((problem.n_samples, 3) + problem.contact_positions.shape[1:])
     codes = np.empty(problem.n_samples, np.int64)
-    kernel(problem.com, problem.com_acc, problem.contact_positions, problem.support,
-                         problem.angmom_rate, problem.contact_rotation, const, out, codes, np.zeros(STATE_SIZE, np.int64))
+    arrays = (problem.com, problem.com_acc, problem.contact_positions, problem.support, problem.angmom_rate,
+              problem.contact_rotation)
+
+    def run(rows: slice) -> None:
+        kernel(*(a[rows] for a in arrays), const, out[rows], codes[rows], np.zeros(STATE_SIZE, np.int64),
+               *(tuple(a[rows] for a in extra) for extra in clock))
+
+    bounds = np.linspace(0, problem.n_samples, max(1, min(int(threads), problem.n_samples)) + 1).astype(int)
+    runs = [slice(lo, hi) for lo, hi in zip(bounds[:-1], bounds[1:])]
+    if len(runs) == 1:
+        run(runs[0])
+    else:
+        from concurrent.futures import ThreadPoolExecutor
+        with ThreadPoolExecutor(len(runs)) as pool:
+            list(pool.map(run, runs))
     forces, cops, moments = out[:, 0], out[:, 1], out[:, 2]
     left = np.flatnonzero(codes < 0)
-    if left.size:
-        rest = strategy.solve(problem.select(left))
-        forces[left], cops[left], moments[left] = rest.forces, rest.cops, rest.moments
-        codes[left] = rest.status
+    if left.size:  # a rule of the whole trajectory's clock solves the whole trajectory
+        rest = strategy.solve(problem if clock else problem.select(left))
+        take = left if clock else slice(None)
+        forces[left], cops[left], moments[left] = rest.forces[take], rest.cops[take], rest.moments[take]
+        codes[left] = rest.status[take]
     return forces, cops, moments, codes.astype(np.int8)
+
+
+def _clock(strategy, problem) -> tuple:
+    """The extra argument of a batched kernel whose rule reads the transition clock of
+    the whole trajectory: ``((reason, x, trailing, reference),)`` for
+    ``smooth_transition``, ``((ramp, leading),)`` (the phase prior) for ``rocker_lever``;
+    ``()`` for the others."""
+    if strategy.name not in ("smooth_transition", "rocker_lever"):
+        return ()
+    if strategy.name == "rocker_lever" and not strategy.phase_weight > 0:
+        return ((np.full(problem.n_samples, np.nan), np.full(problem.n_samples, -1)),)
+    from ..strategies.transition_clock import transition_clock
+    _, clock = transition_clock(problem, strategy.name)
+    if strategy.name == "smooth_transition":
+        reference = np.zeros((problem.n_samples, 7))  # the heel strike's force, ankle moment, heading
+        ds = np.flatnonzero(clock.reason == 0)
+        if ds.size and strategy.reference == "heel_strike":
+            ref, trail = clock.reference[ds], clock.trailing[ds]
+            reference[ds, :3] = problem.force[ref]
+            reference[ds, 3:6] = problem.moment[ref] - np.cross(problem.ankle_points[ref, trail], problem.force[ref])
+            reference[ds, 6] = problem.heading_yaw[ref]
+        return ((clock.reason, clock.x, clock.trailing, reference),)
+    ramp = np.clip((clock.x / 2.0 - strategy.phase_start) / (strategy.phase_end - strategy.phase_start), 0, 1)
+    return ((ramp, clock.leading),)

@@ -319,7 +319,7 @@ def write_wrenches(x, index, ns, pos, nrm, flat, weight, size, F, M, com, sup, o
     return hold_to_contract(OK, weight, size, F, M, com, pos, sup, nrm, flat, f, p, m)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def min_norm_active_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
     """:func:`min_norm_active_sample` of every sample t of (T, ...) arrays."""
     for t in range(com.shape[0]):

@@ -332,8 +332,9 @@ def final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m) -> int:
             w[i] = R[k, 0, i] * f[k, 0] + R[k, 1, i] * f[k, 1] + R[k, 2, i] * f[k, 2]
             w[3 + i] = R[k, 0, i] * c0 + R[k, 1, i] * c1 + R[k, 2, i] * c2
         coefficient = mu[k] * (1.0 + 1e-6)
+        if _cone_rows(w, coefficient / math.sqrt(2.0), hl[k], hw[k]) <= 1e-6:
+            continue  # inside the inner pyramid, so inside the outer one
         if _cone_rows(w, coefficient, hl[k], hw[k]) > 1e-6:
             return INADMISSIBLE
-        if _cone_rows(w, coefficient / math.sqrt(2.0), hl[k], hw[k]) > 1e-6:
-            unsure = True
+        unsure = True
     return DECLINE if unsure else OK

@@ -73,7 +73,7 @@ def cop_in_foot_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     return write_wrenches(x, index, ns, pos, nrm, flat == 1, mass * g, size, F, M, com, sup, out)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def cop_in_foot_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
     """:func:`cop_in_foot_sample` of every sample t of (T, ...) arrays."""
     for t in range(com.shape[0]):

@@ -205,7 +205,7 @@ def kajita_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     return final_verdict(status, pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p, m)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def kajita_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
     """:func:`kajita_sample` of every sample t of (T, ...) arrays."""
     for t in range(com.shape[0]):

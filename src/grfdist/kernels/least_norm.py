@@ -110,7 +110,7 @@ def pseudo_inverse_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     return final_verdict(status, pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p, m)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def pseudo_inverse_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
     """:func:`pseudo_inverse_sample` of every sample t of (T, ...) arrays (``out`` (T, 3,
     N, 3)); ``status`` (T,) gets each sample's code (negative: left to the numpy path)."""
@@ -182,7 +182,7 @@ def min_norm_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     return min_norm_closed(F, M, nrm, flat, com, pos, sup, R, c, out, state)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def min_norm_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
     """:func:`min_norm_sample` of every sample t of (T, ...) arrays."""
     for t in range(com.shape[0]):

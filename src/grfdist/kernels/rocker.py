@@ -64,10 +64,11 @@ def _keep_in_soles(cops, shares, pos, u, hl, hw) -> None:
 
 
 @njit(cache=True)
-def _double(F, M, pos, R, rule, hl, hw, f, p, m) -> bool:
+def _double(F, M, pos, R, rule, hl, hw, ramp, landed, f, p, m) -> bool:
     """``RockerLever._double_support`` of one horizontal sample (``rule``: trailing_cop,
-    leading_cop_start, leading_cop_gain, pivot_height, min_separation); True where the
-    share is clamped (status ``singular``)."""
+    leading_cop_start, leading_cop_gain, pivot_height, min_separation, phase_weight;
+    ``ramp`` the phase prior's share of the foot ``landed``, NaN outside a transition);
+    True where the share is clamped (status ``singular``)."""
     u = np.empty((2, 2))
     for k in range(2):
         u[k, 0], u[k, 1] = R[k, 0, 0], R[k, 1, 0]
@@ -95,6 +96,8 @@ def _double(F, M, pos, R, rule, hl, hw, f, p, m) -> bool:
         s = min(max(s, 0.0), 1.0)
     else:
         s = segment_share(pos[lead, 0], pos[lead, 1], pos[trail, 0], pos[trail, 1], zx, zy)
+    if math.isfinite(ramp):  # the phase prior
+        s = (1.0 - rule[5]) * s + rule[5] * (ramp if landed == lead else 1.0 - ramp)
     shares = np.empty(2)
     shares[lead], shares[trail] = s, 1.0 - s
     cops = np.empty((2, 2))
@@ -152,16 +155,17 @@ def _single(F, M, pos, nrm, flat, k, f, p, m) -> None:
 
 
 @njit(cache=True)
-def rocker_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
-    """Status of a two-contact sample, or a negative code (:mod:`.contract`). ``c``: the
+def rocker_split(com, acc, pos, sup, L, R, c, out, ramp, landed) -> int:
+    """Status of a two-contact sample with the phase prior's ``ramp`` and ``landed``
+    foot (see :func:`_double`), or a negative code (:mod:`.contract`). ``c``: the
     constants ``(mass, gravity, trailing_cop, leading_cop_start, leading_cop_gain,
-    pivot_height, min_separation, size, half_length (2), half_width (2), friction
-    (2))``; ``out`` (3, 2, 3): forces, CoPs, free moments."""
+    pivot_height, min_separation, phase_weight, size, half_length (2), half_width (2),
+    friction (2))``; ``out`` (3, 2, 3): forces, CoPs, free moments."""
     code = check_inputs(com, acc, pos, sup, L, R, out)
     if code < 0:
         return code
-    mass, g, rule, size = c[0], c[1], c[2:7], c[7]
-    hl, hw, mu = c[8:10], c[10:12], c[12:14]
+    mass, g, rule, size = c[0], c[1], c[2:8], c[8]
+    hl, hw, mu = c[9:11], c[11:13], c[13:15]
     f, p, m = out[0], out[1], out[2]
     nrm, F, M = np.empty((2, 3)), np.empty(3), np.empty(3)
     flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
@@ -175,7 +179,7 @@ def rocker_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
             for i in range(3):
                 f[k, i], p[k, i], m[k, i] = 0.0, pos[k, i], 0.0
         if sup[0] and sup[1]:
-            if _double(F, M, pos, R, rule, hl, hw, f, p, m):
+            if _double(F, M, pos, R, rule, hl, hw, ramp, landed, f, p, m):
                 status = SINGULAR
         else:
             k = 0 if sup[0] else 1
@@ -191,7 +195,15 @@ def rocker_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
 
 
 @njit(cache=True)
-def rocker_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
-    """:func:`rocker_sample` of every sample t of (T, ...) arrays."""
+def rocker_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
+    """:func:`rocker_split` of a lone sample: no transition, so no phase prior."""
+    return rocker_split(com, acc, pos, sup, L, R, c, out, math.nan, -1)
+
+
+@njit(cache=True, nogil=True)
+def rocker_batch(com, acc, pos, sup, L, R, c, out, status, state, clock) -> None:
+    """:func:`rocker_split` of every sample t of (T, ...) arrays, ``clock`` = (ramp,
+    landed foot) per sample (the phase prior; NaN and -1 outside transitions)."""
+    ramp, landed = clock
     for t in range(com.shape[0]):
-        status[t] = rocker_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], state)
+        status[t] = rocker_split(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], ramp[t], landed[t])

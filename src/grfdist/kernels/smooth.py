@@ -124,3 +124,14 @@ def smooth_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     support)."""
     reason = 3 if sup[0] and sup[1] else -1
     return smooth_split(com, acc, pos, sup, L, R, c, out, reason, 0.0, 0, _NO_REFERENCE)
+
+
+@njit(cache=True, nogil=True)
+def smooth_batch(com, acc, pos, sup, L, R, c, out, status, state, clock) -> None:
+    """:func:`smooth_split` of every sample t of (T, ...) arrays with the transition
+    clock of the whole trajectory, ``clock`` = (reason, x, trailing, reference (T, 7):
+    the ``ref`` of :func:`_transition` per sample)."""
+    reason, xs, trailing, reference = clock
+    for t in range(com.shape[0]):
+        status[t] = smooth_split(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], reason[t], xs[t],
+                                 max(trailing[t], 0), reference[t])
