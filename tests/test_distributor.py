@@ -172,8 +172,7 @@ def test_the_compiled_batched_kernel_gives_the_numpy_path_answers():
         for got, want in ((forces, ref.forces), (cops, ref.cops), (moments, ref.moments)):
             np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
         np.testing.assert_array_equal(status, ref.status)
-    for name in ("rocker_anchored", "min_friction"):
-        assert solve_batched(grfdist.get_strategy(name), problem) is None
+    assert solve_batched(grfdist.get_strategy("min_friction"), problem) is None
 
 
 @pytest.mark.parametrize("name, params", [("pseudo_inverse", {}), ("kajita_ratio", {}),

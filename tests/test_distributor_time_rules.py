@@ -128,16 +128,19 @@ def test_a_tick_gets_what_the_rule_gives_on_the_past_up_to_it(name, params):
 
 
 @pytest.mark.parametrize("threads", [1, 3])
-@pytest.mark.parametrize("name, params", [rule for rule in RULES if rule[0] != "rocker_anchored"])
-def test_the_batched_kernels_read_the_whole_trajectory_s_clock(name, params, threads):
+@pytest.mark.parametrize("name, params", RULES)
+def test_the_batched_kernels_read_the_whole_trajectory(name, params, threads):
+    """The transition clock, the phase prior and the anchored priors of the whole
+    trajectory (a walk: transitions and anchoring single supports to use)."""
     from grfdist.strategies.transition_clock import transition_clock
     from grfdist.kernels import solve_batched
     problem = _walk()
-    assert (transition_clock(problem, name)[1].reason == 0).any()  # transitions to split
+    assert (transition_clock(problem, name)[1].reason == 0).any()
     strategy = Distributor(name, n_contacts=2, **ROBOT, **params).strategy
     forces, cops, moments, status = solve_batched(strategy, problem, threads=threads)
     ref = strategy.solve(problem)
     for got, want in ((forces, ref.forces), (cops, ref.cops), (moments, ref.moments)):
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
     np.testing.assert_array_equal(status, ref.status)
-    assert solve_batched(Distributor("rocker_anchored", n_contacts=2, **ROBOT).strategy, problem) is None
+    if name == "rocker_anchored":
+        assert (ref.extras["anchored"] == 3).any()

@@ -39,6 +39,7 @@ from .strategy import Strategy
 __all__ = ["Distributor", "DistributorError", "Step"]
 
 _ARGUMENTS = ("com", "com_acc", "contact_positions", "support", "angmom_rate", "contact_rotation")
+_UNSURE = -101  # grfdist.kernels.UNSURE (not imported: it would import numba)
 
 
 class DistributorError(GrfdistError, ValueError):
@@ -181,6 +182,10 @@ class Distributor:
                                   self._const, self._out, self._state)
             if status >= 0:
                 return self._steps[status]
+            if status == _UNSURE:  # its answer, with the corner-cone test of Strategy.solve
+                from .kernels import cone_status
+                problem = self.problem(com, com_acc, positions, support, angmom_rate, contact_rotation)
+                return self._steps[int(cone_status(problem, *(a[None] for a in self._out))[0])]
             if status < -len(_ARGUMENTS):  # the kernel declined the sample
                 return self._generic(com, com_acc, positions, support, angmom_rate, contact_rotation)
             raise DistributorError(f"{_ARGUMENTS[-status - 1]} must be finite")

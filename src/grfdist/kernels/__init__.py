@@ -85,8 +85,6 @@ def _time_rule_kernel(strategy, problem, size: float, batch: bool):
                  float(strategy.reference == "instantaneous"), float(strategy.anterior == "ren")],
                 [problem.ankle_offset.ravel()])
     if type(strategy) in (RockerLever, RockerAnchored):
-        if batch and type(strategy) is RockerAnchored:
-            return None
         from . import rocker
         return (rocker.rocker_batch if batch else rocker.rocker_sample,
                 [problem.mass, problem.gravity, strategy.trailing_cop, strategy.leading_cop_start,
@@ -97,6 +95,18 @@ def _time_rule_kernel(strategy, problem, size: float, batch: bool):
 
 #: length of a kernel's state (int64): the QP kernels' active set, their warm start
 STATE_SIZE = 64
+#: a kernel's code for an ``ok`` sample whose corner-cone test is left to :func:`cone_status`
+UNSURE = -101
+
+
+def cone_status(problem, forces, cops, moments) -> np.ndarray:
+    """The statuses :meth:`grfdist.Strategy.solve` gives the ``ok`` samples of
+    ``problem`` whose kernels returned UNSURE: ``ok`` where every contact passes
+    :func:`grfdist.sole.admissibility` with its moments (the corner-cone solve), else
+    ``inadmissible``."""
+    from ..sole import admissibility
+    from ..solution import Status
+    return np.where(admissibility(problem, forces, cops, moments=moments).all, Status.OK, Status.INADMISSIBLE)
 
 
 def sample_kernel(strategy, template):
@@ -106,10 +116,10 @@ def sample_kernel(strategy, template):
     -> code``, ``state`` (:data:`STATE_SIZE`,) int64 kept from call to call (the warm
     start of the QP kernels; zeros at first); None when the strategy has no kernel.
 
-    The kernel takes C-contiguous float64 arrays (``support`` boolean), writable or
-    read-only, and compiles nothing more: any other argument is a TypeError (the
-    Distributor then converts the arguments); the shapes and the finiteness are checked
-    inside it (:func:`.contract.check_inputs`)."""
+    The kernel takes float64 arrays (``support`` boolean), writable or read-only,
+    contiguous or strided, and compiles nothing more: any other argument is a TypeError
+    (the Distributor then converts the arguments); the shapes and the finiteness are
+    checked inside it (:func:`.contract.check_inputs`)."""
     found = _kernel(strategy, template, 0.0)
     if found is None:
         return None
@@ -124,12 +134,14 @@ def _step_kernel(kernel):
     step = _STEP_KERNELS.get(kernel)
     if step is None:
         from numba import njit, types
-        given = lambda dtype, ndim: types.Array(dtype, ndim, "C", readonly=True)
-        vector = given(types.float64, 1)
-        signature = types.int64(vector, vector, given(types.float64, 2), given(types.boolean, 1), vector,
-                                given(types.float64, 3), types.float64[::1], types.float64[:, :, ::1],
-                                types.int64[::1])
-        step = _STEP_KERNELS[kernel] = njit(signature, cache=True)(kernel.py_func)
+        signatures = []  # contiguous arrays (an exact match, or read-only ones), and any others
+        for layout, readonly in (("C", False), ("C", True), ("A", True)):
+            given = lambda dtype, ndim: types.Array(dtype, ndim, layout, readonly=readonly)
+            vector = given(types.float64, 1)
+            signatures.append(types.int64(vector, vector, given(types.float64, 2), given(types.boolean, 1),
+                                          vector, given(types.float64, 3), types.float64[::1],
+                                          types.float64[:, :, ::1], types.int64[::1]))
+        step = _STEP_KERNELS[kernel] = njit(signatures, cache=True)(kernel.py_func)
     return step
 
 
@@ -166,6 +178,9 @@ def solve_batched(strategy, problem, threads: int = 1):
         with ThreadPoolExecutor(len(runs)) as pool:
             list(pool.map(run, runs))
     forces, cops, moments = out[:, 0], out[:, 1], out[:, 2]
+    unsure = np.flatnonzero(codes == UNSURE)
+    if unsure.size:
+        codes[unsure] = cone_status(problem.select(unsure), forces[unsure], cops[unsure], moments[unsure])
     left = np.flatnonzero(codes < 0)
     if left.size:  # a rule of the whole trajectory's clock solves the whole trajectory
         rest = strategy.solve(problem if clock else problem.select(left))
@@ -176,14 +191,15 @@ def solve_batched(strategy, problem, threads: int = 1):
 
 
 def _clock(strategy, problem) -> tuple:
-    """The extra argument of a batched kernel whose rule reads the transition clock of
-    the whole trajectory: ``((reason, x, trailing, reference),)`` for
-    ``smooth_transition``, ``((ramp, leading),)`` (the phase prior) for ``rocker_lever``;
-    ``()`` for the others."""
-    if strategy.name not in ("smooth_transition", "rocker_lever"):
+    """The extra argument of a batched kernel whose rule reads the whole trajectory: the
+    transition clock ``((reason, x, trailing, reference),)`` for ``smooth_transition``;
+    ``((ramp, leading, priors),)`` for ``rocker_lever`` (the phase prior) and
+    ``rocker_anchored`` (the anchored CoP priors); ``()`` for the others."""
+    if strategy.name not in ("smooth_transition", "rocker_lever", "rocker_anchored"):
         return ()
-    if strategy.name == "rocker_lever" and not strategy.phase_weight > 0:
-        return ((np.full(problem.n_samples, np.nan), np.full(problem.n_samples, -1)),)
+    if strategy.name != "smooth_transition" and not strategy.phase_weight > 0:
+        no_phase = (np.full(problem.n_samples, np.nan), np.full(problem.n_samples, -1))
+        return ((*no_phase, _priors(strategy, problem)),)
     from ..strategies.transition_clock import transition_clock
     _, clock = transition_clock(problem, strategy.name)
     if strategy.name == "smooth_transition":
@@ -196,4 +212,16 @@ def _clock(strategy, problem) -> tuple:
             reference[ds, 6] = problem.heading_yaw[ref]
         return ((clock.reason, clock.x, clock.trailing, reference),)
     ramp = np.clip((clock.x / 2.0 - strategy.phase_start) / (strategy.phase_end - strategy.phase_start), 0, 1)
-    return ((ramp, clock.leading),)
+    return ((ramp, clock.leading, _priors(strategy, problem)),)
+
+
+def _priors(strategy, problem) -> np.ndarray:
+    """(T, 6) rocker_anchored's CoP priors ``(p_T, p_L(0), gain)`` of the double-support
+    samples (:meth:`~grfdist.strategies.rocker_lever.RockerLever.priors`); NaN
+    elsewhere and for rocker_lever, whose kernel computes its own."""
+    priors = np.full((problem.n_samples, 6), np.nan)
+    if strategy.name == "rocker_anchored":
+        double = np.flatnonzero(problem.n_support == 2)
+        if double.size:
+            priors[double] = np.concatenate(strategy.priors(problem, double)[0], axis=1)
+    return priors

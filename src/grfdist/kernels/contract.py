@@ -16,9 +16,12 @@ from numba import njit
 
 #: return codes of a kernel below zero: -1 .. -6 a non-finite argument (in the order of
 #: Distributor.step), SHAPE .. SHAPE - 5 an argument of the wrong shape, DECLINE a
-#: sample the kernel leaves to the generic path
+#: sample the kernel leaves to the generic path, UNSURE an ``ok`` sample whose answer is
+#: written but whose corner-cone test needs the second-order-cone solve of
+#: :func:`grfdist.sole.corner_cone_membership` (the caller runs it: ok or inadmissible)
 SHAPE = -11
 DECLINE = -100
+UNSURE = -101
 OK, INADMISSIBLE, SINGULAR, FALLBACK, UNBALANCED = 0, 1, 2, 4, 6  # grfdist.Status codes
 ROTATION_TOLERANCE = 1e-6
 HORIZONTAL_TOLERANCE = 1e-9
@@ -292,16 +295,16 @@ def hold_to_contract(status, weight, size, F, M, com, pos, sup, nrm, flat, f, p,
 
 
 @njit(cache=True)
-def _cone_rows(w, mu, x, y) -> float:
+def _cone_rows(w0, w1, w2, w3, w4, w5, mu, x, y) -> float:
     """Largest row of :func:`grfdist.wrench_cone.sole_wrench_cone` (coefficient ``mu``,
-    half sizes ``x``, ``y``) at the sole-frame centre wrench ``w`` (6,)."""
-    worst = max(w[0] - mu * w[2], -w[0] - mu * w[2], w[1] - mu * w[2], -w[1] - mu * w[2],
-                w[3] - y * w[2], -w[3] - y * w[2], w[4] - x * w[2], -w[4] - x * w[2])
+    half sizes ``x``, ``y``) at the sole-frame centre wrench ``w``."""
+    worst = max(w0 - mu * w2, -w0 - mu * w2, w1 - mu * w2, -w1 - mu * w2,
+                w3 - y * w2, -w3 - y * w2, w4 - x * w2, -w4 - x * w2)
     for side in (-1.0, 1.0):
         for s1 in (1.0, -1.0):
             for s2 in (1.0, -1.0):
-                row = (s1 * y * w[0] + s2 * x * w[1] + s1 * side * mu * w[3] + s2 * side * mu * w[4]
-                       - mu * (x + y) * w[2] + side * w[5])
+                row = (s1 * y * w0 + s2 * x * w1 + s1 * side * mu * w3 + s2 * side * mu * w4
+                       - mu * (x + y) * w2 + side * w5)
                 worst = max(worst, row)
     return worst
 
@@ -311,12 +314,11 @@ def final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m) -> int:
     """The last test of :meth:`grfdist.Strategy.solve` on an ``ok`` sample: the limits of
     :func:`admissible` at the final CoPs and the corner-cone test of the whole wrench, yaw
     moment included (:func:`grfdist.sole.corner_cone_membership`, default tolerances);
-    returns the status, or DECLINE where only its second-order-cone solve can tell."""
+    returns the status, or UNSURE where only its second-order-cone solve can tell."""
     if status != OK:
         return status
     if not admissible(pos, sup, R, nrm, flat, hl, hw, mu, f, p):
         return INADMISSIBLE
-    w = np.empty(6)
     unsure = False
     for k in range(pos.shape[0]):
         if not sup[k]:
@@ -328,13 +330,16 @@ def final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m) -> int:
         if (math.sqrt(f[k, 0] * f[k, 0] + f[k, 1] * f[k, 1] + f[k, 2] * f[k, 2]) <= 1e-6
                 and math.sqrt(c0 * c0 + c1 * c1 + c2 * c2) <= 1e-6):
             continue  # a rounding-size wrench passes
-        for i in range(3):
-            w[i] = R[k, 0, i] * f[k, 0] + R[k, 1, i] * f[k, 1] + R[k, 2, i] * f[k, 2]
-            w[3 + i] = R[k, 0, i] * c0 + R[k, 1, i] * c1 + R[k, 2, i] * c2
+        w0 = R[k, 0, 0] * f[k, 0] + R[k, 1, 0] * f[k, 1] + R[k, 2, 0] * f[k, 2]
+        w1 = R[k, 0, 1] * f[k, 0] + R[k, 1, 1] * f[k, 1] + R[k, 2, 1] * f[k, 2]
+        w2 = R[k, 0, 2] * f[k, 0] + R[k, 1, 2] * f[k, 1] + R[k, 2, 2] * f[k, 2]
+        w3 = R[k, 0, 0] * c0 + R[k, 1, 0] * c1 + R[k, 2, 0] * c2
+        w4 = R[k, 0, 1] * c0 + R[k, 1, 1] * c1 + R[k, 2, 1] * c2
+        w5 = R[k, 0, 2] * c0 + R[k, 1, 2] * c1 + R[k, 2, 2] * c2
         coefficient = mu[k] * (1.0 + 1e-6)
-        if _cone_rows(w, coefficient / math.sqrt(2.0), hl[k], hw[k]) <= 1e-6:
+        if _cone_rows(w0, w1, w2, w3, w4, w5, coefficient / math.sqrt(2.0), hl[k], hw[k]) <= 1e-6:
             continue  # inside the inner pyramid, so inside the outer one
-        if _cone_rows(w, coefficient, hl[k], hw[k]) > 1e-6:
+        if _cone_rows(w0, w1, w2, w3, w4, w5, coefficient, hl[k], hw[k]) > 1e-6:
             return INADMISSIBLE
         unsure = True
-    return DECLINE if unsure else OK
+    return UNSURE if unsure else OK

@@ -18,20 +18,19 @@ _SIGNS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
 
 
 @njit(cache=True)
-def _corners(pos, R, hl, hw, k):
-    """(4, 2) horizontal corners of sole k (:func:`grfdist.sole.sole_corners`)."""
-    out = np.empty((4, 2))
+def _corners(pos, R, hl, hw, k, out) -> None:
+    """The (4, 2) horizontal corners of sole k (:func:`grfdist.sole.sole_corners`) into
+    ``out``."""
     for v in range(4):
         u, w = _SIGNS[v, 0] * hl[k], _SIGNS[v, 1] * hw[k]
         out[v, 0] = pos[k, 0] + (u * R[k, 0, 0] + w * R[k, 0, 1])
         out[v, 1] = pos[k, 1] + (u * R[k, 1, 0] + w * R[k, 1, 1])
-    return out
 
 
 @njit(cache=True)
-def _nearest(vertices, poly, best, pa, pb, vertex_first):
+def _nearest(vertices, poly, near, vertex_first):
     """Vertex-edge pairs of :func:`grfdist.strategies.kajita_ratio.closest_points`, in
-    its order; updates ``best`` [0] (squared distance) and the points."""
+    its order; updates ``near``: the squared distance, then the two points."""
     for v in range(4):
         for e in range(4):
             e1 = (e + 1) % 4
@@ -42,12 +41,12 @@ def _nearest(vertices, poly, best, pa, pb, vertex_first):
             fx, fy = poly[e, 0] + u * ex, poly[e, 1] + u * ey
             gx, gy = vertices[v, 0] - fx, vertices[v, 1] - fy
             d2 = gx * gx + gy * gy
-            if d2 < best[0]:
-                best[0] = d2
+            if d2 < near[0]:
+                near[0] = d2
                 if vertex_first:
-                    pa[0], pa[1], pb[0], pb[1] = vertices[v, 0], vertices[v, 1], fx, fy
+                    near[1], near[2], near[3], near[4] = vertices[v, 0], vertices[v, 1], fx, fy
                 else:
-                    pa[0], pa[1], pb[0], pb[1] = fx, fy, vertices[v, 0], vertices[v, 1]
+                    near[1], near[2], near[3], near[4] = fx, fy, vertices[v, 0], vertices[v, 1]
 
 
 @njit(cache=True)
@@ -82,16 +81,19 @@ def segment_share(a1x, a1y, a2x, a2y, px, py) -> float:
 @njit(cache=True)
 def _alpha(F, M, pos, R, hl, hw, min_sep):
     """``(alpha, touching)`` of a double-support sample."""
-    a, b = _corners(pos, R, hl, hw, 0), _corners(pos, R, hl, hw, 1)
-    best, c0, c1 = np.array([np.inf]), np.empty(2), np.empty(2)
-    _nearest(a, b, best, c0, c1, True)
-    _nearest(b, a, best, c0, c1, False)
-    distance = 0.0 if _overlapping(a, b) else math.sqrt(best[0])
+    corners = np.empty((2, 4, 2))
+    _corners(pos, R, hl, hw, 0, corners[0])
+    _corners(pos, R, hl, hw, 1, corners[1])
+    a, b = corners[0], corners[1]
+    near = np.full(5, np.inf)
+    _nearest(a, b, near, True)
+    _nearest(b, a, near, False)
+    distance = 0.0 if _overlapping(a, b) else math.sqrt(near[0])
     z = (pos[0, 2] + pos[1, 2]) / 2.0
     zx, zy = (z * F[0] - M[1]) / F[2], (M[0] + z * F[1]) / F[2]
     if distance < min_sep:
         return segment_share(pos[1, 0], pos[1, 1], pos[0, 0], pos[0, 1], zx, zy), True
-    return segment_share(c1[0], c1[1], c0[0], c0[1], zx, zy), False
+    return segment_share(near[3], near[4], near[1], near[2], zx, zy), False
 
 
 @njit(cache=True)
@@ -120,38 +122,35 @@ def ankle_split(F, M, pos, R, nrm, flat, sup, shares, offset, min_share, f, p, m
     for k in range(n):
         for i in range(3):
             f[k, i] = shares[k] * F[i]
-    t0 = np.empty(3)
-    for i in range(3):
-        t0[i] = 0.0
+    t0 = t1 = t2 = 0.0
     for k in range(n):
-        t0[0] += ankle[k, 1] * f[k, 2] - ankle[k, 2] * f[k, 1]
-        t0[1] += ankle[k, 2] * f[k, 0] - ankle[k, 0] * f[k, 2]
-        t0[2] += ankle[k, 0] * f[k, 1] - ankle[k, 1] * f[k, 0]
-    tau = np.empty((n, 3))
-    for k in range(n):
-        for i in range(3):
-            tau[k, i] = shares[k] * (M[i] - t0[i])
-    return ankle_wrenches(pos, nrm, flat, sup, ankle, min_share * F[2], f, tau, p, m)
+        t0 += ankle[k, 1] * f[k, 2] - ankle[k, 2] * f[k, 1]
+        t1 += ankle[k, 2] * f[k, 0] - ankle[k, 0] * f[k, 2]
+        t2 += ankle[k, 0] * f[k, 1] - ankle[k, 1] * f[k, 0]
+    for k in range(n):  # the ankle moments, in the free moments' buffer
+        m[k, 0], m[k, 1], m[k, 2] = shares[k] * (M[0] - t0), shares[k] * (M[1] - t1), shares[k] * (M[2] - t2)
+    return ankle_wrenches(pos, nrm, flat, sup, ankle, min_share * F[2], f, p, m)
 
 
 @njit(cache=True)
-def ankle_wrenches(pos, nrm, flat, sup, ankle, threshold, f, tau, p, m) -> bool:
-    """The wrenches (``f``, ``tau``) at the ``ankle`` points written as CoPs ``p`` and free
-    moments ``m`` (:func:`grfdist.strategies.closed_form.cops_from_ankle_wrenches`, the
-    normal force ``threshold`` [N]; swing contacts get zero); True where a supporting
-    contact keeps an in-plane free moment (status ``singular``)."""
+def ankle_wrenches(pos, nrm, flat, sup, ankle, threshold, f, p, m) -> bool:
+    """The wrenches (``f``, ankle moments ``m``) at the ``ankle`` points written as CoPs
+    ``p`` and free moments ``m`` in place
+    (:func:`grfdist.strategies.closed_form.cops_from_ankle_wrenches`, the normal force
+    ``threshold`` [N]; swing contacts get zero); True where a supporting contact keeps an
+    in-plane free moment (status ``singular``)."""
     n = pos.shape[0]
-    centre = np.zeros((n, 3))
-    for k in range(n):
+    for k in range(n):  # the moments at the sole centres
         if not sup[k]:
             for i in range(3):
                 f[k, i] = 0.0
+                m[k, i] = 0.0
             continue
         lx, ly, lz = ankle[k, 0] - pos[k, 0], ankle[k, 1] - pos[k, 1], ankle[k, 2] - pos[k, 2]
-        centre[k, 0] = tau[k, 0] + (ly * f[k, 2] - lz * f[k, 1])
-        centre[k, 1] = tau[k, 1] + (lz * f[k, 0] - lx * f[k, 2])
-        centre[k, 2] = tau[k, 2] + (lx * f[k, 1] - ly * f[k, 0])
-    cop_from_centre(pos, f, centre, threshold, nrm, flat, p, m)
+        m[k, 0] = m[k, 0] + (ly * f[k, 2] - lz * f[k, 1])
+        m[k, 1] = m[k, 1] + (lz * f[k, 0] - lx * f[k, 2])
+        m[k, 2] = m[k, 2] + (lx * f[k, 1] - ly * f[k, 0])
+    cop_from_centre(pos, f, m, threshold, nrm, flat, p, m)  # reads each centre moment before it writes
     for k in range(n):
         if not sup[k]:
             continue
@@ -160,10 +159,10 @@ def ankle_wrenches(pos, nrm, flat, sup, ankle, threshold, f, tau, p, m) -> bool:
                 return True
             continue
         fn = f[k, 0] * nrm[k, 0] + f[k, 1] * nrm[k, 1] + f[k, 2] * nrm[k, 2]
-        cn = centre[k, 0] * nrm[k, 0] + centre[k, 1] * nrm[k, 1] + centre[k, 2] * nrm[k, 2]
-        if fn <= threshold:
+        if fn <= threshold:  # the centre moment is kept whole: its in-plane part
+            cn = m[k, 0] * nrm[k, 0] + m[k, 1] * nrm[k, 1] + m[k, 2] * nrm[k, 2]
             for i in range(3):
-                if centre[k, i] - cn * nrm[k, i] != 0:
+                if m[k, i] - cn * nrm[k, i] != 0:
                     return True
     return False
 

@@ -26,6 +26,8 @@ from .kajita import segment_share
 from .least_norm import tilted_double_support
 from .zielinska import single_cop
 
+_OWN_PRIORS = np.full(6, np.nan)
+
 
 @njit(cache=True)
 def _quadratic_share(a, b, c) -> float:
@@ -37,108 +39,105 @@ def _quadratic_share(a, b, c) -> float:
 
 
 @njit(cache=True)
-def _keep_in_soles(cops, shares, pos, u, hl, hw) -> None:
-    """``rocker_lever._keep_in_soles`` of one sample, ``cops`` (2, 2) in place."""
-    along, across, clamped = np.empty(2), np.empty(2), np.empty((2, 2))
-    outside = np.empty(2, np.bool_)
-    for k in range(2):
-        r0, r1 = cops[k, 0] - pos[k, 0], cops[k, 1] - pos[k, 1]
-        along[k] = r0 * u[k, 0] + r1 * u[k, 1]
-        across[k] = r0 * -u[k, 1] + r1 * u[k, 0]
-        a, b = min(max(along[k], -hl[k]), hl[k]), min(max(across[k], -hw[k]), hw[k])
-        clamped[k, 0] = a * u[k, 0] + b * -u[k, 1] + pos[k, 0]
-        clamped[k, 1] = a * u[k, 1] + b * u[k, 0] + pos[k, 1]
-        outside[k] = abs(along[k]) > hl[k] or abs(across[k]) > hw[k]
-    t0 = shares[0] * cops[0, 0] + shares[1] * cops[1, 0]
-    t1 = shares[0] * cops[0, 1] + shares[1] * cops[1, 1]
-    for k in range(2):
-        j = 1 - k
-        if not (outside[k] and not outside[j] and shares[j] > 1e-6):
-            continue
-        o0 = (t0 - shares[k] * clamped[k, 0]) / shares[j]
-        o1 = (t1 - shares[k] * clamped[k, 1]) / shares[j]
-        r0, r1 = o0 - pos[j, 0], o1 - pos[j, 1]
-        if abs(r0 * u[j, 0] + r1 * u[j, 1]) <= hl[j] and abs(r0 * -u[j, 1] + r1 * u[j, 0]) <= hw[j]:
-            cops[k, 0], cops[k, 1] = clamped[k, 0], clamped[k, 1]
-            cops[j, 0], cops[j, 1] = o0, o1
+def _clamp(p, pos, R, hl, hw, k):
+    """``(along, across, outside, cx, cy)``: CoP k of ``p`` in its sole's frame, whether it
+    is outside the rectangle and the clamped point."""
+    u0, u1 = R[k, 0, 0], R[k, 1, 0]
+    r0, r1 = p[k, 0] - pos[k, 0], p[k, 1] - pos[k, 1]
+    along, across = r0 * u0 + r1 * u1, r0 * -u1 + r1 * u0
+    a, b = min(max(along, -hl[k]), hl[k]), min(max(across, -hw[k]), hw[k])
+    outside = abs(along) > hl[k] or abs(across) > hw[k]
+    return outside, a * u0 + b * -u1 + pos[k, 0], a * u1 + b * u0 + pos[k, 1]
 
 
 @njit(cache=True)
-def _double(F, M, pos, R, rule, hl, hw, ramp, landed, f, p, m) -> bool:
+def _keep_in_soles(p, s, pos, R, hl, hw) -> None:
+    """``rocker_lever._keep_in_soles`` of one sample on the planar CoPs ``p[:, :2]`` in
+    place (``s`` the shares, the soles' long axes the first columns of ``R``)."""
+    out0, x0, y0 = _clamp(p, pos, R, hl, hw, 0)
+    out1, x1, y1 = _clamp(p, pos, R, hl, hw, 1)
+    t0, t1 = s[0] * p[0, 0] + s[1] * p[1, 0], s[0] * p[0, 1] + s[1] * p[1, 1]
+    for k in range(2):
+        j = 1 - k
+        if not ((out0 if k == 0 else out1) and not (out1 if k == 0 else out0) and s[j] > 1e-6):
+            continue
+        cx, cy = (x0, y0) if k == 0 else (x1, y1)
+        o0, o1 = (t0 - s[k] * cx) / s[j], (t1 - s[k] * cy) / s[j]
+        r0, r1 = o0 - pos[j, 0], o1 - pos[j, 1]
+        u0, u1 = R[j, 0, 0], R[j, 1, 0]
+        if abs(r0 * u0 + r1 * u1) <= hl[j] and abs(r0 * -u1 + r1 * u0) <= hw[j]:
+            p[k, 0], p[k, 1], p[j, 0], p[j, 1] = cx, cy, o0, o1
+
+
+@njit(cache=True)
+def _double(F, M, pos, R, rule, hl, hw, ramp, landed, prior, f, p, m) -> bool:
     """``RockerLever._double_support`` of one horizontal sample (``rule``: trailing_cop,
     leading_cop_start, leading_cop_gain, pivot_height, min_separation, phase_weight;
-    ``ramp`` the phase prior's share of the foot ``landed``, NaN outside a transition);
+    ``ramp`` the phase prior's share of the foot ``landed``, NaN outside a transition;
+    ``prior`` (6,) ``(p_T, p_L(0), gain)`` when given, NaN: the sole-fraction priors);
     True where the share is clamped (status ``singular``)."""
-    u = np.empty((2, 2))
-    for k in range(2):
-        u[k, 0], u[k, 1] = R[k, 0, 0], R[k, 1, 0]
     psi = math.atan2(R[0, 1, 0] + R[1, 1, 0], R[0, 0, 0] + R[1, 0, 0])
     h0, h1 = math.cos(psi), math.sin(psi)
     lead = 1 if pos[1, 0] * h0 + pos[1, 1] * h1 > pos[0, 0] * h0 + pos[0, 1] * h1 else 0
     trail = 1 - lead
     z = (pos[0, 2] + pos[1, 2]) / 2.0
     zx, zy = (z * F[0] - M[1]) / F[2], (M[0] + z * F[1]) / F[2]
-    rear = np.empty((2, 2))
-    for k in range(2):
-        rear[k, 0], rear[k, 1] = pos[k, 0] - hl[k] * u[k, 0], pos[k, 1] - hl[k] * u[k, 1]
-    lt, ll = rule[0] * (2.0 * hl[trail]), rule[1] * (2.0 * hl[lead])
-    pt0, pt1 = rear[trail, 0] + lt * u[trail, 0], rear[trail, 1] + lt * u[trail, 1]
-    pl0, pl1 = rear[lead, 0] + ll * u[lead, 0], rear[lead, 1] + ll * u[lead, 1]
-    gl = rule[2] * (2.0 * hl[lead])
-    g0, g1 = gl * u[lead, 0], gl * u[lead, 1]
-    a = g0 * h0 + g1 * h1
+    if math.isnan(prior[0]):  # the sole-fraction priors from the rear edges
+        lt, ll, gl = rule[0] * (2.0 * hl[trail]), rule[1] * (2.0 * hl[lead]), rule[2] * (2.0 * hl[lead])
+        ut0, ut1, ul0, ul1 = R[trail, 0, 0], R[trail, 1, 0], R[lead, 0, 0], R[lead, 1, 0]
+        pt0 = (pos[trail, 0] - hl[trail] * ut0) + lt * ut0
+        pt1 = (pos[trail, 1] - hl[trail] * ut1) + lt * ut1
+        pl0, pl1 = (pos[lead, 0] - hl[lead] * ul0) + ll * ul0, (pos[lead, 1] - hl[lead] * ul1) + ll * ul1
+        g0, g1 = gl * ul0, gl * ul1
+    else:  # given (rocker_anchored's)
+        pt0, pt1, pl0, pl1, g0, g1 = prior[0], prior[1], prior[2], prior[3], prior[4], prior[5]
     b = (pl0 - pt0) * h0 + (pl1 - pt1) * h1
-    c = -((zx - pt0) * h0 + (zy - pt1) * h1)
     separated = b > rule[4]
-    s = _quadratic_share(a, b if separated else 1.0, c)
-    clamped = s < 0.0 or s > 1.0 or not separated
+    share = _quadratic_share(g0 * h0 + g1 * h1, b if separated else 1.0, -((zx - pt0) * h0 + (zy - pt1) * h1))
+    clamped = share < 0.0 or share > 1.0 or not separated
     if separated:
-        s = min(max(s, 0.0), 1.0)
+        share = min(max(share, 0.0), 1.0)
     else:
-        s = segment_share(pos[lead, 0], pos[lead, 1], pos[trail, 0], pos[trail, 1], zx, zy)
+        share = segment_share(pos[lead, 0], pos[lead, 1], pos[trail, 0], pos[trail, 1], zx, zy)
     if math.isfinite(ramp):  # the phase prior
-        s = (1.0 - rule[5]) * s + rule[5] * (ramp if landed == lead else 1.0 - ramp)
-    shares = np.empty(2)
-    shares[lead], shares[trail] = s, 1.0 - s
-    cops = np.empty((2, 2))
-    cops[lead, 0], cops[lead, 1] = pl0 + s * g0, pl1 + s * g1
-    cops[trail, 0], cops[trail, 1] = pt0, pt1
-    qz = shares[0] * pos[0, 2] + shares[1] * pos[1, 2]
+        share = (1.0 - rule[5]) * share + rule[5] * (ramp if landed == lead else 1.0 - ramp)
+    s = (1.0 - share, share) if lead == 1 else (share, 1.0 - share)
+    p[lead, 0], p[lead, 1], p[trail, 0], p[trail, 1] = pl0 + share * g0, pl1 + share * g1, pt0, pt1
+    qz = s[0] * pos[0, 2] + s[1] * pos[1, 2]
     qx, qy = (qz * F[0] - M[1]) / F[2], (M[0] + qz * F[1]) / F[2]
-    e0 = qx - (shares[0] * cops[0, 0] + shares[1] * cops[1, 0])
-    e1 = qy - (shares[0] * cops[0, 1] + shares[1] * cops[1, 1])
+    e0 = qx - (s[0] * p[0, 0] + s[1] * p[1, 0])
+    e1 = qy - (s[0] * p[0, 1] + s[1] * p[1, 1])
     for k in range(2):
-        cops[k, 0] += e0
-        cops[k, 1] += e1
-    _keep_in_soles(cops, shares, pos, u, hl, hw)
-    _pivot_forces(F, M, pos, cops, shares, qx, qy, qz, h0, h1, rule[3], f, p, m)
+        p[k, 0] += e0
+        p[k, 1] += e1
+    _keep_in_soles(p, s, pos, R, hl, hw)
+    _pivot_forces(F, M, pos, s, qx, qy, qz, h0, h1, rule[3], f, p, m)
     return clamped
 
 
 @njit(cache=True)
-def _pivot_forces(F, M, pos, cops, shares, qx, qy, qz, h0, h1, pivot, f, p, m) -> None:
+def _pivot_forces(F, M, pos, s, qx, qy, qz, h0, h1, pivot, f, p, m) -> None:
     """Forces through the virtual pivot, the common CoP shift closing the horizontal
-    moment and the vertical one shared as free moments, into ``f``, ``p``, ``m``."""
+    moment and the vertical one shared as free moments, into ``f``, ``p``, ``m``
+    (``p[:, :2]`` holds the planar CoPs)."""
+    r0 = r1 = 0.0
     for k in range(2):
-        p[k, 0], p[k, 1], p[k, 2] = cops[k, 0], cops[k, 1], pos[k, 2]
+        p[k, 2] = pos[k, 2]
         along = (qx - p[k, 0]) * h0 + (qy - p[k, 1]) * h1
-        sag = (along * h0, along * h1, qz - p[k, 2])
-        for i in range(3):
-            f[k, i] = shares[k] * (F[i] + F[2] * sag[i] / pivot)
-    r = np.empty(3)
-    for i in range(3):
-        r[i] = 0.0
-    for k in range(2):
-        r[0] += p[k, 1] * f[k, 2] - p[k, 2] * f[k, 1]
-        r[1] += p[k, 2] * f[k, 0] - p[k, 0] * f[k, 2]
-    dx, dy = -(M[1] - r[1]) / F[2], (M[0] - r[0]) / F[2]
+        sag0, sag1, sag2 = along * h0, along * h1, qz - p[k, 2]
+        f[k, 0] = s[k] * (F[0] + F[2] * sag0 / pivot)
+        f[k, 1] = s[k] * (F[1] + F[2] * sag1 / pivot)
+        f[k, 2] = s[k] * (F[2] + F[2] * sag2 / pivot)
+        r0 += p[k, 1] * f[k, 2] - p[k, 2] * f[k, 1]
+        r1 += p[k, 2] * f[k, 0] - p[k, 0] * f[k, 2]
+    dx, dy = -(M[1] - r1) / F[2], (M[0] - r0) / F[2]
     yaw = 0.0
     for k in range(2):
         p[k, 0] += dx
         p[k, 1] += dy
         yaw += p[k, 0] * f[k, 1] - p[k, 1] * f[k, 0]
     for k in range(2):
-        m[k, 0], m[k, 1], m[k, 2] = 0.0, 0.0, shares[k] * (M[2] - yaw)
+        m[k, 0], m[k, 1], m[k, 2] = 0.0, 0.0, s[k] * (M[2] - yaw)
 
 
 @njit(cache=True)
@@ -155,9 +154,10 @@ def _single(F, M, pos, nrm, flat, k, f, p, m) -> None:
 
 
 @njit(cache=True)
-def rocker_split(com, acc, pos, sup, L, R, c, out, ramp, landed) -> int:
+def rocker_split(com, acc, pos, sup, L, R, c, out, ramp, landed, prior) -> int:
     """Status of a two-contact sample with the phase prior's ``ramp`` and ``landed``
-    foot (see :func:`_double`), or a negative code (:mod:`.contract`). ``c``: the
+    foot and the CoP ``prior`` (see :func:`_double`), or a negative code
+    (:mod:`.contract`). ``c``: the
     constants ``(mass, gravity, trailing_cop, leading_cop_start, leading_cop_gain,
     pivot_height, min_separation, phase_weight, size, half_length (2), half_width (2),
     friction (2))``; ``out`` (3, 2, 3): forces, CoPs, free moments."""
@@ -179,7 +179,7 @@ def rocker_split(com, acc, pos, sup, L, R, c, out, ramp, landed) -> int:
             for i in range(3):
                 f[k, i], p[k, i], m[k, i] = 0.0, pos[k, i], 0.0
         if sup[0] and sup[1]:
-            if _double(F, M, pos, R, rule, hl, hw, ramp, landed, f, p, m):
+            if _double(F, M, pos, R, rule, hl, hw, ramp, landed, prior, f, p, m):
                 status = SINGULAR
         else:
             k = 0 if sup[0] else 1
@@ -197,13 +197,15 @@ def rocker_split(com, acc, pos, sup, L, R, c, out, ramp, landed) -> int:
 @njit(cache=True)
 def rocker_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """:func:`rocker_split` of a lone sample: no transition, so no phase prior."""
-    return rocker_split(com, acc, pos, sup, L, R, c, out, math.nan, -1)
+    return rocker_split(com, acc, pos, sup, L, R, c, out, math.nan, -1, _OWN_PRIORS)
 
 
 @njit(cache=True, nogil=True)
 def rocker_batch(com, acc, pos, sup, L, R, c, out, status, state, clock) -> None:
     """:func:`rocker_split` of every sample t of (T, ...) arrays, ``clock`` = (ramp,
-    landed foot) per sample (the phase prior; NaN and -1 outside transitions)."""
-    ramp, landed = clock
+    landed foot, priors (T, 6)) per sample (the phase prior, NaN and -1 outside
+    transitions; the CoP priors, NaN: the sole-fraction ones)."""
+    ramp, landed, priors = clock
     for t in range(com.shape[0]):
-        status[t] = rocker_split(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], ramp[t], landed[t])
+        status[t] = rocker_split(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], ramp[t], landed[t],
+                                 priors[t])

@@ -97,9 +97,9 @@ def smooth_split(com, acc, pos, sup, L, R, c, out, reason, x, trail, ref) -> int
     if tilted_double_support(F, M, pos, sup, R, nrm, f, p, m):  # outside the rule
         status = FALLBACK
     elif reason == 0:  # a transition
-        ankle, tau = ankle_points(pos, R, flat == 1, offset), np.empty((2, 3))
-        _transition(F, M, R, sup, ankle, x, trail, ref, instantaneous, ren, f, tau)
-        if ankle_wrenches(pos, nrm, flat == 1, sup, ankle, min_share * F[2], f, tau, p, m):
+        ankle = ankle_points(pos, R, flat == 1, offset)
+        _transition(F, M, R, sup, ankle, x, trail, ref, instantaneous, ren, f, m)
+        if ankle_wrenches(pos, nrm, flat == 1, sup, ankle, min_share * F[2], f, p, m):
             status = SINGULAR
     else:  # single support, or the ZMP lever outside a transition
         shares = np.empty(2)

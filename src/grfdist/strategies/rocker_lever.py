@@ -158,23 +158,29 @@ class RockerLever(Strategy):
         mark_inadmissible(problem, forces, cops, status)
         return SolvedArrays(forces, cops, moments, status, extras=extras)
 
-    def _double_support(self, problem: Problem, idx: np.ndarray, phase_share=None):
-        F = problem.force[idx]
-        M = problem.moment[idx]
+    def priors(self, problem: Problem, idx: np.ndarray):
+        """``(p_T, p_L(0), gain)`` (D, 2) of the double-support samples ``idx``, and their
+        ``(u, h, lead)``: the soles' long axes (D, 2, 2), the heading (D, 2) and the
+        leading foot (D,)."""
         centres = problem.contact_positions[idx]  # (D, 2, 3)
         u = problem.contact_rotation[idx][..., :2, 0]  # (D, 2, 2) sole x axes (cos, sin of yaw)
         length = 2.0 * problem.half_length  # (2,)
         rear = centres[..., :2] - (length / 2)[None, :, None] * u
         psi = problem.heading_yaw[idx]
         h = np.stack([np.cos(psi), np.sin(psi)], axis=1)  # (D, 2)
-
         forward = np.einsum("dkj,dj->dk", centres[..., :2], h)
         lead = np.argmax(forward, axis=1)
+        return self._priors(problem, idx, rear, u, length, lead, h), (u, h, lead)
+
+    def _double_support(self, problem: Problem, idx: np.ndarray, phase_share=None):
+        F = problem.force[idx]
+        M = problem.moment[idx]
+        centres = problem.contact_positions[idx]  # (D, 2, 3)
+        (p_t, p_l0, gain), (u, h, lead) = self.priors(problem, idx)
         trail = 1 - lead
         rows = np.arange(idx.size)
         z_soles = centres[..., 2]
         zmp = line_of_action_point(F, M, z_soles.mean(axis=1))[:, :2]
-        p_t, p_l0, gain = self._priors(problem, idx, rear, u, length, lead, h)
         a = (gain * h).sum(axis=1)
         b = ((p_l0 - p_t) * h).sum(axis=1)
         c = -((zmp - p_t) * h).sum(axis=1)
