@@ -7,6 +7,11 @@ None (the Distributor's generic path). Every kernel is the one-sample transcript
 its strategy and of the contract of :meth:`grfdist.Strategy.solve`; a sample it does not
 handle (a frame to check or canonicalise, an input the Problem rejects) returns a
 negative code and is solved by the generic path, which raises the usual errors.
+
+numba's on-disk cache (``__pycache__`` beside each module) is invalidated by a change of
+the file that defines a compiled function, not of the files it calls: after editing
+a module of this package, delete ``src/grfdist/kernels/__pycache__/*.nbi`` and
+``*.nbc`` (an installed release replaces every file, and so every cache).
 """
 
 from __future__ import annotations

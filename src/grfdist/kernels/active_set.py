@@ -21,8 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import (DECLINE, OK, check_inputs, cop_from_centre, finite, hold_to_contract,
-                       sample_demand)
+from .contract import DECLINE, OK, cop_from_centre, finite, hold_to_contract, sample_start
 from .least_norm import min_norm_closed
 
 MAX_ITERATIONS = 40
@@ -274,16 +273,13 @@ def min_norm_active_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """``min_norm`` of one sample: the closed form where no inequality is active
     (:func:`.least_norm.min_norm_closed`), else the active-set solve above; constants as
     there."""
-    code = check_inputs(com, acc, pos, sup, L, R, out)
-    if code < 0:
-        return code
     n = pos.shape[0]
     mass, g, wf, wm, size, min_normal = c[0], c[1], c[2], c[3], c[4], c[5]
     hl, hw, mu = c[6:6 + n], c[6 + n:6 + 2 * n], c[6 + 2 * n:]
     nrm, F, M = np.empty((n, 3)), np.empty(3), np.empty(3)
-    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    flat = sample_start(com, acc, pos, sup, L, R, out, mass, g, nrm, F, M)
     if flat < 0:
-        return DECLINE
+        return flat
     code = min_norm_closed(F, M, nrm, flat, com, pos, sup, R, c, out, state)
     if code != DECLINE:
         return code

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 #: return codes of a kernel below zero: -1 .. -6 a non-finite argument (in the order of
@@ -343,3 +342,36 @@ def final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m) -> int:
             return INADMISSIBLE
         unsure = True
     return UNSURE if unsure else OK
+
+
+@njit(cache=True)
+def sample_start(com, acc, pos, sup, L, R, out, mass, g, nrm, F, M) -> int:
+    """:func:`check_inputs` and :func:`sample_demand` of a closed-form kernel's sample:
+    their negative code, else 1 when every sole is horizontal, 0 when one is tilted."""
+    code = check_inputs(com, acc, pos, sup, L, R, out)
+    if code < 0:
+        return code
+    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    return DECLINE if flat < 0 else flat
+
+
+@njit(cache=True)
+def finish(status, weight, size, F, M, com, pos, sup, R, nrm, flat, hl, hw, mu, out) -> int:
+    """A closed form's split in ``out`` held to the contract of
+    :meth:`grfdist.Strategy.solve`: ``mark_inadmissible`` on an ``ok`` sample,
+    :func:`hold_to_contract` and :func:`final_verdict`; DECLINE for a non-finite answer."""
+    f, p, m = out[0], out[1], out[2]
+    if status == OK and not admissible(pos, sup, R, nrm, flat, hl, hw, mu, f, p):
+        status = INADMISSIBLE
+    if not finite(out):
+        return DECLINE
+    status = hold_to_contract(status, weight, size, F, M, com, pos, sup, nrm, flat, f, p, m)
+    return final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m)
+
+
+@njit(cache=True)
+def at_centres(pos, out) -> None:
+    """Zero forces and free moments, the CoPs at the sole centres, into ``out``."""
+    for k in range(pos.shape[0]):
+        for i in range(3):
+            out[0, k, i], out[1, k, i], out[2, k, i] = 0.0, pos[k, i], 0.0

@@ -10,9 +10,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import (DECLINE, FALLBACK, INADMISSIBLE, OK, SINGULAR, admissible, check_inputs,
-                       cop_from_centre, final_verdict, finite, hold_to_contract, sample_demand)
-from .least_norm import tilted_double_support
+from .contract import OK, SINGULAR, cop_from_centre, finish
+from .least_norm import rule_start
 
 _SIGNS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
 
@@ -172,20 +171,13 @@ def kajita_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """Status of a two-contact sample, or a negative code (:mod:`.contract`). ``c``: the
     constants ``(mass, gravity, min_separation, size, half_length (2), half_width (2),
     friction (2), ankle_offset (2 x 3))``; ``out`` (3, 2, 3): forces, CoPs, free moments."""
-    code = check_inputs(com, acc, pos, sup, L, R, out)
-    if code < 0:
-        return code
     mass, g, min_sep, size = c[0], c[1], c[2], c[3]
     hl, hw, mu, offset = c[4:6], c[6:8], c[8:10], c[10:16].reshape((2, 3))
     f, p, m = out[0], out[1], out[2]
-    nrm, F, M = np.empty((2, 3)), np.empty(3), np.empty(3)
-    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    flat, status, nrm, F, M = rule_start(com, acc, pos, sup, L, R, out, mass, g)
     if flat < 0:
-        return DECLINE
-    status = OK
-    if tilted_double_support(F, M, pos, sup, R, nrm, f, p, m):  # outside the rule
-        status = FALLBACK
-    else:
+        return flat
+    if status == OK:  # else outside the rule: the least-norm substitute
         shares = np.empty(2)
         for k in range(2):
             shares[k] = 1.0 if sup[k] else 0.0
@@ -196,12 +188,7 @@ def kajita_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
                 status = SINGULAR
         if ankle_split(F, M, pos, R, nrm, flat == 1, sup, shares, offset, 1e-9, f, p, m):
             status = SINGULAR
-        if status == OK and not admissible(pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p):
-            status = INADMISSIBLE
-    if not finite(out):
-        return DECLINE
-    status = hold_to_contract(status, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
-    return final_verdict(status, pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p, m)
+    return finish(status, mass * g, size, F, M, com, pos, sup, R, nrm, flat == 1, hl, hw, mu, out)
 
 
 @njit(cache=True, nogil=True)

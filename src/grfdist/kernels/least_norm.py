@@ -11,9 +11,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import (DECLINE, HORIZONTAL_TOLERANCE, INADMISSIBLE, OK, admissible, check_inputs,
-                       cop_from_centre, final_verdict, finite, hold_to_contract, sample_demand,
-                       solve3)
+from .contract import (DECLINE, FALLBACK, HORIZONTAL_TOLERANCE, OK, cop_from_centre, finish, finite,
+                       hold_to_contract, sample_start, solve3)
 
 
 @njit(cache=True)
@@ -82,32 +81,37 @@ def tilted_double_support(F, M, pos, sup, R, nrm, f, p, m) -> bool:
 
 
 @njit(cache=True)
+def rule_start(com, acc, pos, sup, L, R, out, mass, g):
+    """The start of a rule of flat coplanar ground on one sample: ``(flat, status, nrm,
+    F, M)`` with ``flat`` the code of :func:`.contract.sample_start` (negative: return
+    it), the sole normals and the demand, and status ``fallback`` where the sample is
+    outside the rule (:func:`tilted_double_support`, its split in ``out``), else ``ok``."""
+    n = pos.shape[0]
+    nrm, F, M = np.empty((n, 3)), np.empty(3), np.empty(3)
+    flat = sample_start(com, acc, pos, sup, L, R, out, mass, g, nrm, F, M)
+    if flat >= 0 and tilted_double_support(F, M, pos, sup, R, nrm, out[0], out[1], out[2]):
+        return flat, FALLBACK, nrm, F, M
+    return flat, OK, nrm, F, M
+
+
+@njit(cache=True)
 def pseudo_inverse_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """Status of the sample, or a negative code (:mod:`.contract`). ``c``: the constants
     ``(mass, gravity, force_weight, moment_weight, size, half_length (N), half_width (N),
     friction (N))`` (``size`` as in :func:`.contract.hold_to_contract`); ``out`` (3, N, 3)
     receives the forces, CoPs and free moments."""
-    code = check_inputs(com, acc, pos, sup, L, R, out)
-    if code < 0:
-        return code
     n_contacts = pos.shape[0]
     mass, g, wf, wm, size = c[0], c[1], c[2], c[3], c[4]
     hl, hw, mu = c[5:5 + n_contacts], c[5 + n_contacts:5 + 2 * n_contacts], c[5 + 2 * n_contacts:]
     f, p, m = out[0], out[1], out[2]
     nrm, F, M = np.empty((n_contacts, 3)), np.empty(3), np.empty(3)
-    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    flat = sample_start(com, acc, pos, sup, L, R, out, mass, g, nrm, F, M)
     if flat < 0:
-        return DECLINE
+        return flat
     tau = np.empty((n_contacts, 3))
     least_norm(F, M, pos, sup, wf, wm, f, tau)
     cop_from_centre(pos, f, tau, 1e-9, nrm, flat == 1, p, m)
-    status = OK
-    if not admissible(pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p):
-        status = INADMISSIBLE
-    if not finite(out):
-        return DECLINE
-    status = hold_to_contract(status, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
-    return final_verdict(status, pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p, m)
+    return finish(OK, mass * g, size, F, M, com, pos, sup, R, nrm, flat == 1, hl, hw, mu, out)
 
 
 @njit(cache=True, nogil=True)
@@ -171,14 +175,11 @@ def min_norm_closed(F, M, nrm, flat, com, pos, sup, R, c, out, state) -> int:
 def min_norm_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """:func:`min_norm_closed` of one sample's arrays, or a negative code
     (:mod:`.contract`)."""
-    code = check_inputs(com, acc, pos, sup, L, R, out)
-    if code < 0:
-        return code
     n_contacts = pos.shape[0]
     nrm, F, M = np.empty((n_contacts, 3)), np.empty(3), np.empty(3)
-    flat = sample_demand(c[0], c[1], com, acc, L, R, sup, nrm, F, M)
+    flat = sample_start(com, acc, pos, sup, L, R, out, c[0], c[1], nrm, F, M)
     if flat < 0:
-        return DECLINE
+        return flat
     return min_norm_closed(F, M, nrm, flat, com, pos, sup, R, c, out, state)
 
 

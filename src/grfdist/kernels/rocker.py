@@ -20,10 +20,9 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import (DECLINE, FALLBACK, INADMISSIBLE, OK, SINGULAR, admissible, check_inputs,
-                       final_verdict, finite, hold_to_contract, sample_demand)
+from .contract import DECLINE, OK, SINGULAR, at_centres, finish
 from .kajita import segment_share
-from .least_norm import tilted_double_support
+from .least_norm import rule_start
 from .zielinska import single_cop
 
 _OWN_PRIORS = np.full(6, np.nan)
@@ -161,37 +160,21 @@ def rocker_split(com, acc, pos, sup, L, R, c, out, ramp, landed, prior) -> int:
     constants ``(mass, gravity, trailing_cop, leading_cop_start, leading_cop_gain,
     pivot_height, min_separation, phase_weight, size, half_length (2), half_width (2),
     friction (2))``; ``out`` (3, 2, 3): forces, CoPs, free moments."""
-    code = check_inputs(com, acc, pos, sup, L, R, out)
-    if code < 0:
-        return code
     mass, g, rule, size = c[0], c[1], c[2:8], c[8]
     hl, hw, mu = c[9:11], c[11:13], c[13:15]
     f, p, m = out[0], out[1], out[2]
-    nrm, F, M = np.empty((2, 3)), np.empty(3), np.empty(3)
-    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    flat, status, nrm, F, M = rule_start(com, acc, pos, sup, L, R, out, mass, g)
     if flat < 0:
-        return DECLINE
-    status = OK
-    if tilted_double_support(F, M, pos, sup, R, nrm, f, p, m):  # outside the rule
-        status = FALLBACK
-    else:
-        for k in range(2):
-            for i in range(3):
-                f[k, i], p[k, i], m[k, i] = 0.0, pos[k, i], 0.0
-        if sup[0] and sup[1]:
-            if _double(F, M, pos, R, rule, hl, hw, ramp, landed, prior, f, p, m):
-                status = SINGULAR
-        else:
-            k = 0 if sup[0] else 1
-            if not flat and nrm[k, 0] * F[0] + nrm[k, 1] * F[1] + nrm[k, 2] * F[2] == 0.0:
-                return DECLINE  # no ZMP on that plane: the generic path reports it
-            _single(F, M, pos, nrm, flat == 1, k, f, p, m)
-        if status == OK and not admissible(pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p):
-            status = INADMISSIBLE
-    if not finite(out):
-        return DECLINE
-    status = hold_to_contract(status, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
-    return final_verdict(status, pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p, m)
+        return flat
+    k = 0 if sup[0] else 1  # the supporting contact of single support
+    if status == OK and not (sup[0] and sup[1]):  # (else the rule's or the least-norm substitute)
+        if not flat and nrm[k, 0] * F[0] + nrm[k, 1] * F[1] + nrm[k, 2] * F[2] == 0.0:
+            return DECLINE  # no ZMP on that plane: the generic path reports it
+        at_centres(pos, out)
+        _single(F, M, pos, nrm, flat == 1, k, f, p, m)
+    elif status == OK and _double(F, M, pos, R, rule, hl, hw, ramp, landed, prior, f, p, m):
+        status = SINGULAR
+    return finish(status, mass * g, size, F, M, com, pos, sup, R, nrm, flat == 1, hl, hw, mu, out)
 
 
 @njit(cache=True)

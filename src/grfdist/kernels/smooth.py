@@ -17,10 +17,9 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import (DECLINE, FALLBACK, INADMISSIBLE, OK, SINGULAR, admissible, check_inputs,
-                       final_verdict, finite, hold_to_contract, sample_demand)
+from .contract import FALLBACK, OK, SINGULAR, finish
 from .kajita import ankle_points, ankle_split, ankle_wrenches, segment_share
-from .least_norm import tilted_double_support
+from .least_norm import rule_start
 
 K1 = math.exp(4.0 / 9.0)
 K2 = K1 / 2.0 * math.exp(-16.0 / 9.0)
@@ -83,25 +82,18 @@ def smooth_split(com, acc, pos, sup, L, R, c, out, reason, x, trail, ref) -> int
     negative code (:mod:`.contract`). ``c``: ``(mass, gravity, min_normal_share, size,
     instantaneous, ren, half_length (2), half_width (2), friction (2), ankle_offset (2 x
     3))``; ``out`` (3, 2, 3): forces, CoPs, free moments."""
-    code = check_inputs(com, acc, pos, sup, L, R, out)
-    if code < 0:
-        return code
     mass, g, min_share, size, instantaneous, ren = c[0], c[1], c[2], c[3], c[4] > 0, c[5] > 0
     hl, hw, mu, offset = c[6:8], c[8:10], c[10:12], c[12:18].reshape((2, 3))
     f, p, m = out[0], out[1], out[2]
-    nrm, F, M = np.empty((2, 3)), np.empty(3), np.empty(3)
-    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    flat, status, nrm, F, M = rule_start(com, acc, pos, sup, L, R, out, mass, g)
     if flat < 0:
-        return DECLINE
-    status = OK
-    if tilted_double_support(F, M, pos, sup, R, nrm, f, p, m):  # outside the rule
-        status = FALLBACK
-    elif reason == 0:  # a transition
+        return flat
+    if status == OK and reason == 0:  # a transition
         ankle = ankle_points(pos, R, flat == 1, offset)
         _transition(F, M, R, sup, ankle, x, trail, ref, instantaneous, ren, f, m)
         if ankle_wrenches(pos, nrm, flat == 1, sup, ankle, min_share * F[2], f, p, m):
             status = SINGULAR
-    else:  # single support, or the ZMP lever outside a transition
+    elif status == OK:  # single support, or the ZMP lever outside a transition
         shares = np.empty(2)
         for k in range(2):
             shares[k] = 1.0 if sup[k] else 0.0
@@ -110,12 +102,7 @@ def smooth_split(com, acc, pos, sup, L, R, c, out, reason, x, trail, ref) -> int
             status = FALLBACK
         if ankle_split(F, M, pos, R, nrm, flat == 1, sup, shares, offset, min_share, f, p, m):
             status = SINGULAR
-    if status == OK and not admissible(pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p):
-        status = INADMISSIBLE
-    if not finite(out):
-        return DECLINE
-    status = hold_to_contract(status, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
-    return final_verdict(status, pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p, m)
+    return finish(status, mass * g, size, F, M, com, pos, sup, R, nrm, flat == 1, hl, hw, mu, out)
 
 
 @njit(cache=True)

@@ -8,13 +8,11 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
-from .contract import (DECLINE, FALLBACK, INADMISSIBLE, OK, SINGULAR, admissible, check_inputs,
-                       final_verdict, finite, hold_to_contract, sample_demand)
+from .contract import OK, SINGULAR, at_centres, finish
 from .kajita import ankle_points, segment_share
-from .least_norm import tilted_double_support
+from .least_norm import rule_start
 
 
 @njit(cache=True)
@@ -71,23 +69,14 @@ def zielinska_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     constants ``(mass, gravity, yaw_moment, min_lateral_separation, min_share, size,
     half_length (2), half_width (2), friction (2), ankle_offset (2 x 3))``; ``out`` (3, 2,
     3): forces, CoPs, free moments."""
-    code = check_inputs(com, acc, pos, sup, L, R, out)
-    if code < 0:
-        return code
     mass, g, yaw_moment, min_lat, min_share, size = c[0], c[1], c[2], c[3], c[4], c[5]
     hl, hw, mu, offset = c[6:8], c[8:10], c[10:12], c[12:18].reshape((2, 3))
     f, p, m = out[0], out[1], out[2]
-    nrm, F, M = np.empty((2, 3)), np.empty(3), np.empty(3)
-    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    flat, status, nrm, F, M = rule_start(com, acc, pos, sup, L, R, out, mass, g)
     if flat < 0:
-        return DECLINE
-    status = OK
-    if tilted_double_support(F, M, pos, sup, R, nrm, f, p, m):  # outside the rule
-        status = FALLBACK
-    else:
-        for k in range(2):
-            for i in range(3):
-                f[k, i], p[k, i], m[k, i] = 0.0, pos[k, i], 0.0
+        return flat
+    if status == OK:  # else outside the rule: the least-norm substitute
+        at_centres(pos, out)
         if sup[0] and sup[1]:
             if _double(F, M, pos, R, flat == 1, offset, min_lat, min_share, f, p):
                 status = SINGULAR
@@ -97,12 +86,7 @@ def zielinska_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
             missing = M[2] - ((p[0, 0] * f[0, 1] - p[0, 1] * f[0, 0]) + (p[1, 0] * f[1, 1] - p[1, 1] * f[1, 0]))
             for k in range(2):
                 m[k, 2] = f[k, 2] / F[2] * missing
-        if status == OK and not admissible(pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p):
-            status = INADMISSIBLE
-    if not finite(out):
-        return DECLINE
-    status = hold_to_contract(status, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
-    return final_verdict(status, pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p, m)
+    return finish(status, mass * g, size, F, M, com, pos, sup, R, nrm, flat == 1, hl, hw, mu, out)
 
 
 @njit(cache=True, nogil=True)
