@@ -1,24 +1,37 @@
-"""Benchmark: latency of one split per control tick, batched cost per sample, start-up.
+"""Benchmark: latency of one split per control tick, batched cost per sample, start-up,
+and a sweep from the command line.
 
-    python experiments/bench_latency.py            # full run: 1e4 calls, T = 1e5
-    python experiments/bench_latency.py --quick    # 500 calls, T = 1e4
+    python experiments/bench_latency.py            # full run: 1e4 calls, T = 1e5, 100 points
+    python experiments/bench_latency.py --quick    # 500 calls, T = 1e4, 10 points
 
-Three tables, all measured in this run (the machine is shared: compare within a run):
+Four tables, all measured in this run (the machine is shared: compare within a run, and
+read the sweep's load average):
 
 1. per call: every built-in strategy through :class:`grfdist.Distributor` (two feet,
    double support, horizontal soles turned by a yaw, drawn from
    :func:`grfdist.demo_problems.random_double_support`), ``--calls`` calls cycling over 100
-   samples; median and 99th percentile in us, the path (``compiled`` kernel or
-   ``generic``: a one-sample Problem and ``Strategy.solve``) and the time to build the
+   unrelated samples (the worst case for the QPs' warm start); median and 99th percentile
+   in us, the 99th percentile again with the garbage collector off (a column of its own:
+   the step allocates nothing, so it should not matter), the same on consecutive 1 kHz
+   ticks of the small biped's walk (single and double support; a controller's stream),
+   the path (``compiled`` kernel or ``generic``: a one-sample Problem and
+   ``Strategy.solve``, timed on a twentieth of the calls) and the time to build the
    Distributor (the kernel's compilation or cache load included). Targets: median at most
    20 us (QPs) / 5 us (closed forms), p99 at most 3x the median.
 2. batched: every strategy's ``Strategy.solve`` on T = ``--samples`` random double-support
-   samples (the numpy path), the compiled batched kernel where there is one (its largest
-   deviation from the numpy path and whether the statuses agree), and min_norm through
-   DAQP called directly per sample (``daqp-raw``, on at most ``--daqp-samples`` samples);
-   us per sample. Target: at most 1 us per sample.
+   samples (the numpy path), the compiled batched kernel where there is one
+   (:func:`grfdist.kernels.solve_batched`, on one thread and on ``--threads``; its
+   largest deviation from the numpy path and whether the statuses agree), and min_norm
+   through DAQP called directly per sample (``daqp-raw``, on at most ``--daqp-samples``
+   samples); us per sample. Target: at most 1 us per sample.
 3. start-up: ``python -m grfdist --help`` and ``python -m grfdist strategies`` in fresh
    processes, median of ``--repeats`` wall-clock runs. Target: at most 0.5 s.
+4. sweep: a ``--sweep-points`` sweep over the step length (every strategy) from the
+   command line on ``--jobs`` pool workers (a fresh process: start-up included) against
+   the same points run one by one in this process (imports done); wall time, its ratio to
+   the in-process time / jobs (target: at most 1.5), CPU time (the command's with its
+   workers') and its ratio, and the load average. On a machine that other work keeps
+   busy the wall ratio measures the contention; the CPU ratio what the command line adds.
 """
 
 from __future__ import annotations

@@ -25,6 +25,9 @@ from .contract import DECLINE, OK, cop_from_centre, finite, hold_to_contract, sa
 from .least_norm import min_norm_closed
 
 MAX_ITERATIONS = 40
+#: steps the warm start (the previous sample's active set) gets before the cold start:
+#: enough for the next tick of a trajectory, little to lose on an unrelated sample
+WARM_STEPS = 2
 
 
 @njit(cache=True)
@@ -195,10 +198,10 @@ def _kkt(A, G, P, active, W, L, r, e, nv, x, nu, M, refine) -> bool:
 
 
 @njit(cache=True)
-def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine) -> int:
-    """Active-set steps from the rows ``active[:n_active]`` (``L`` the Cholesky factor of
-    the Hessian): the final number of active rows, or -1 where the optimum is not reached
-    (see the module)."""
+def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine, steps) -> int:
+    """At most ``steps`` active-set steps from the rows ``active[:n_active]`` (``L`` the
+    Cholesky factor of the Hessian): the final number of active rows, or -1 where the
+    optimum is not reached (see the module)."""
     W, r = np.empty((nv, nv)), np.empty(nv)
     M, nu = np.empty((nv, nv)), np.empty(nv)
     for i in range(6):
@@ -207,7 +210,7 @@ def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine) -> 
     for a in range(n_active):
         _column(L, G[active[a]], nv, W, 6 + a)
         r[6 + a] = h[active[a]]
-    for _ in range(MAX_ITERATIONS):
+    for _ in range(steps):
         if n_active > nv - 6 or not _kkt(A, G, P, active, W, L, r, 6 + n_active, nv, x, nu, M, refine):
             return -1
         worst, drop = 0.0, -1
@@ -244,7 +247,8 @@ def active_set(A, b, G, h, P, nv, n_rows, x, tol, state, refine) -> bool:
     """The QP's optimum into ``x``; False where it is not reached (``refine``: see
     :func:`_kkt`). ``state`` (int64,
     ``state[0]`` rows then the rows) holds the active set of the previous solve: the
-    warm start, tried first; the cold start (no active row) follows if it fails. The
+    warm start, tried first for :data:`WARM_STEPS` steps; the cold start (no active row)
+    follows if it fails. The
     active set found is written back."""
     L = P[:nv, :nv].copy()
     if not cholesky(L, nv):
@@ -256,12 +260,14 @@ def active_set(A, b, G, h, P, nv, n_rows, x, tol, state, refine) -> bool:
         for a in range(warm):
             active[a] = state[1 + a]
             valid = valid and 0 <= active[a] < n_rows
-        found = _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, warm, refine) if valid else -1
+        found = -1
+        if valid:
+            found = _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, warm, refine, WARM_STEPS)
         if found >= 0:
             state[0] = found
             state[1:1 + found] = active[:found]
             return True
-    found = _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, 0, refine)
+    found = _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, 0, refine, MAX_ITERATIONS)
     state[0] = max(found, 0)
     if found > 0:
         state[1:1 + found] = active[:found]
