@@ -55,7 +55,7 @@ def test_a_step_is_the_strategy_on_a_one_sample_problem(name):
 COMPILED = [("pseudo_inverse", {}), ("kajita_ratio", {}), ("zielinska_trojnacki", {}),
             ("zielinska_trojnacki", {"yaw_moment": True}), ("min_norm", {}),
             ("min_norm", {"min_normal_force": 100.0}), ("cop_in_foot", {}),
-            ("cop_in_foot", {"min_normal_force": 50.0, "cop_margin": 0.01})]
+            ("cop_in_foot", {"min_normal_force": 50.0, "cop_margin": 0.01}), ("rocker_lever", {})]
 
 
 @pytest.mark.parametrize("name, params", COMPILED)
@@ -165,11 +165,52 @@ def test_the_compiled_batched_kernel_gives_the_numpy_path_answers():
     from grfdist.demo_problems import random_double_support
     from grfdist.kernels import solve_batched
     problem = random_double_support(200, seed=4)
-    for name, params in COMPILED:
+    for (name, params), threads in zip(COMPILED, [1, 2] * len(COMPILED)):
         strategy = grfdist.get_strategy(name, **params)
-        forces, cops, moments, status = solve_batched(strategy, problem)
+        forces, cops, moments, status = solve_batched(strategy, problem, threads=threads)
         ref = strategy.solve(problem)
         for got, want in ((forces, ref.forces), (cops, ref.cops), (moments, ref.moments)):
             np.testing.assert_allclose(got, want, rtol=0, atol=1e-9)
         np.testing.assert_array_equal(status, ref.status)
-    assert solve_batched(grfdist.get_strategy("rocker_lever"), problem) is None
+    assert solve_batched(grfdist.get_strategy("min_friction"), problem) is None
+
+
+@pytest.mark.parametrize("name, params", [("pseudo_inverse", {}), ("kajita_ratio", {}),
+                                          ("zielinska_trojnacki", {"yaw_moment": True})])
+def test_a_yaw_moment_beyond_the_sole_cone_is_inadmissible_as_in_solve(name, params):
+    dist = Distributor(name, n_contacts=2, **ROBOT, **params)
+    com, acc = np.array([0.0, 0.0, 0.8]), np.zeros(3)
+    pos, support = np.array([[0.0, 0.1, 0.0], [0.0, -0.1, 0.0]]), np.ones(2, bool)
+    statuses = set()
+    for yaw in np.linspace(0.0, 200.0, 41):
+        angmom = np.array([0.0, 0.0, yaw])
+        step = dist.step(com, acc, pos, support, angmom)
+        ref = _reference(dist.strategy, com, acc, pos, support, angmom, None)
+        assert step.status == ref.status[0], yaw
+        statuses.add(step.status)
+    assert statuses >= {0, 1}
+
+
+def test_any_array_like_gives_the_same_step_and_a_bad_shape_is_named():
+    dist = Distributor("kajita_ratio", n_contacts=2, **ROBOT)
+    com, acc, pos, support, angmom, _ = _sample(np.random.default_rng(9))
+    rotation = np.broadcast_to(np.eye(3), (2, 3, 3)).copy()
+    want = [a.copy() for a in dist.step(com, acc, pos, support, angmom, rotation)[:3]]
+    frozen = [a.copy() for a in (com, acc, pos, support, angmom, rotation)]
+    for a in frozen:
+        a.setflags(write=False)
+    strided = np.zeros((2, 6))
+    strided[:, ::2] = pos
+    for args in (frozen, [a.tolist() for a in (com, acc, pos, support, angmom, rotation)],
+                 [com.astype(np.float32).astype(float), acc, strided[:, ::2], support.astype(int), angmom,
+                  np.asfortranarray(rotation)]):
+        step = dist.step(*args)
+        for got, expected in zip(step[:3], want):
+            np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9)
+    good = (com, acc, pos, support, angmom, rotation)
+    for i, name in enumerate(("com", "com_acc", "contact_positions", "support", "angmom_rate",
+                              "contact_rotation")):
+        bad = list(good)
+        bad[i] = np.concatenate([good[i], good[i][:1]])
+        with pytest.raises(DistributorError, match=f"{name} must have shape"):
+            dist.step(*bad)

@@ -11,12 +11,16 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 #: return codes of a kernel below zero: -1 .. -6 a non-finite argument (in the order of
-#: Distributor.step), DECLINE a sample the kernel leaves to the generic path
+#: Distributor.step), SHAPE .. SHAPE - 5 an argument of the wrong shape, DECLINE a
+#: sample the kernel leaves to the generic path, UNSURE an ``ok`` sample whose answer is
+#: written but whose corner-cone test needs the second-order-cone solve of
+#: :func:`grfdist.sole.corner_cone_membership` (the caller runs it: ok or inadmissible)
+SHAPE = -11
 DECLINE = -100
+UNSURE = -101
 OK, INADMISSIBLE, SINGULAR, FALLBACK, UNBALANCED = 0, 1, 2, 4, 6  # grfdist.Status codes
 ROTATION_TOLERANCE = 1e-6
 HORIZONTAL_TOLERANCE = 1e-9
@@ -31,8 +35,23 @@ def finite(a) -> bool:
 
 
 @njit(cache=True)
-def check_inputs(com, acc, pos, L, R) -> int:
-    """0, or ``-(i + 1)`` for the first non-finite argument i of Distributor.step."""
+def check_inputs(com, acc, pos, sup, L, R, out) -> int:
+    """0, or ``SHAPE - i`` for the first argument i of Distributor.step whose shape is
+    not that of the robot of ``out`` (3, N, 3), else ``-(i + 1)`` for the first
+    non-finite one."""
+    n = out.shape[1]
+    if com.shape[0] != 3:
+        return SHAPE
+    if acc.shape[0] != 3:
+        return SHAPE - 1
+    if pos.shape[0] != n or pos.shape[1] != 3:
+        return SHAPE - 2
+    if sup.shape[0] != n:
+        return SHAPE - 3
+    if L.shape[0] != 3:
+        return SHAPE - 4
+    if R.shape[0] != n or R.shape[1] != 3 or R.shape[2] != 3:
+        return SHAPE - 5
     if not finite(com):
         return -1
     if not finite(acc):
@@ -272,3 +291,87 @@ def hold_to_contract(status, weight, size, F, M, com, pos, sup, nrm, flat, f, p,
     if math.sqrt(r0 * r0 + r1 * r1 + r2 * r2) > tol_f or math.sqrt(r3 * r3 + r4 * r4 + r5 * r5) > tol_m:
         status = UNBALANCED
     return status
+
+
+@njit(cache=True)
+def _cone_rows(w0, w1, w2, w3, w4, w5, mu, x, y) -> float:
+    """Largest row of :func:`grfdist.wrench_cone.sole_wrench_cone` (coefficient ``mu``,
+    half sizes ``x``, ``y``) at the sole-frame centre wrench ``w``."""
+    worst = max(w0 - mu * w2, -w0 - mu * w2, w1 - mu * w2, -w1 - mu * w2,
+                w3 - y * w2, -w3 - y * w2, w4 - x * w2, -w4 - x * w2)
+    for side in (-1.0, 1.0):
+        for s1 in (1.0, -1.0):
+            for s2 in (1.0, -1.0):
+                row = (s1 * y * w0 + s2 * x * w1 + s1 * side * mu * w3 + s2 * side * mu * w4
+                       - mu * (x + y) * w2 + side * w5)
+                worst = max(worst, row)
+    return worst
+
+
+@njit(cache=True)
+def final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m) -> int:
+    """The last test of :meth:`grfdist.Strategy.solve` on an ``ok`` sample: the limits of
+    :func:`admissible` at the final CoPs and the corner-cone test of the whole wrench, yaw
+    moment included (:func:`grfdist.sole.corner_cone_membership`, default tolerances);
+    returns the status, or UNSURE where only its second-order-cone solve can tell."""
+    if status != OK:
+        return status
+    if not admissible(pos, sup, R, nrm, flat, hl, hw, mu, f, p):
+        return INADMISSIBLE
+    unsure = False
+    for k in range(pos.shape[0]):
+        if not sup[k]:
+            continue
+        lx, ly, lz = p[k, 0] - pos[k, 0], p[k, 1] - pos[k, 1], p[k, 2] - pos[k, 2]
+        c0 = m[k, 0] + (ly * f[k, 2] - lz * f[k, 1])
+        c1 = m[k, 1] + (lz * f[k, 0] - lx * f[k, 2])
+        c2 = m[k, 2] + (lx * f[k, 1] - ly * f[k, 0])
+        if (math.sqrt(f[k, 0] * f[k, 0] + f[k, 1] * f[k, 1] + f[k, 2] * f[k, 2]) <= 1e-6
+                and math.sqrt(c0 * c0 + c1 * c1 + c2 * c2) <= 1e-6):
+            continue  # a rounding-size wrench passes
+        w0 = R[k, 0, 0] * f[k, 0] + R[k, 1, 0] * f[k, 1] + R[k, 2, 0] * f[k, 2]
+        w1 = R[k, 0, 1] * f[k, 0] + R[k, 1, 1] * f[k, 1] + R[k, 2, 1] * f[k, 2]
+        w2 = R[k, 0, 2] * f[k, 0] + R[k, 1, 2] * f[k, 1] + R[k, 2, 2] * f[k, 2]
+        w3 = R[k, 0, 0] * c0 + R[k, 1, 0] * c1 + R[k, 2, 0] * c2
+        w4 = R[k, 0, 1] * c0 + R[k, 1, 1] * c1 + R[k, 2, 1] * c2
+        w5 = R[k, 0, 2] * c0 + R[k, 1, 2] * c1 + R[k, 2, 2] * c2
+        coefficient = mu[k] * (1.0 + 1e-6)
+        if _cone_rows(w0, w1, w2, w3, w4, w5, coefficient / math.sqrt(2.0), hl[k], hw[k]) <= 1e-6:
+            continue  # inside the inner pyramid, so inside the outer one
+        if _cone_rows(w0, w1, w2, w3, w4, w5, coefficient, hl[k], hw[k]) > 1e-6:
+            return INADMISSIBLE
+        unsure = True
+    return UNSURE if unsure else OK
+
+
+@njit(cache=True)
+def sample_start(com, acc, pos, sup, L, R, out, mass, g, nrm, F, M) -> int:
+    """:func:`check_inputs` and :func:`sample_demand` of a closed-form kernel's sample:
+    their negative code, else 1 when every sole is horizontal, 0 when one is tilted."""
+    code = check_inputs(com, acc, pos, sup, L, R, out)
+    if code < 0:
+        return code
+    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    return DECLINE if flat < 0 else flat
+
+
+@njit(cache=True)
+def finish(status, weight, size, F, M, com, pos, sup, R, nrm, flat, hl, hw, mu, out) -> int:
+    """A closed form's split in ``out`` held to the contract of
+    :meth:`grfdist.Strategy.solve`: ``mark_inadmissible`` on an ``ok`` sample,
+    :func:`hold_to_contract` and :func:`final_verdict`; DECLINE for a non-finite answer."""
+    f, p, m = out[0], out[1], out[2]
+    if status == OK and not admissible(pos, sup, R, nrm, flat, hl, hw, mu, f, p):
+        status = INADMISSIBLE
+    if not finite(out):
+        return DECLINE
+    status = hold_to_contract(status, weight, size, F, M, com, pos, sup, nrm, flat, f, p, m)
+    return final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m)
+
+
+@njit(cache=True)
+def at_centres(pos, out) -> None:
+    """Zero forces and free moments, the CoPs at the sole centres, into ``out``."""
+    for k in range(pos.shape[0]):
+        for i in range(3):
+            out[0, k, i], out[1, k, i], out[2, k, i] = 0.0, pos[k, i], 0.0

@@ -53,7 +53,7 @@ def cop_in_foot_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     constants ``(mass, gravity, ankle_torque_weight, pressure_ratio_weight, wrench_weight,
     size, min_normal_force, cop_margin, half_length (2), half_width (2), friction (2),
     ankle_offset (2 x 3))``."""
-    code = check_inputs(com, acc, pos, L, R)
+    code = check_inputs(com, acc, pos, sup, L, R, out)
     if code < 0:
         return code
     mass, g, wa, wp, ww, size, min_normal, margin = c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]
@@ -68,12 +68,12 @@ def cop_in_foot_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     ns = qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index)
     P = _hessian(pos, R, ankle_points(pos, R, flat == 1, offset), index, ns, wa, wp, ww, F, M)
     x = np.empty(6 * ns)
-    if not active_set(A, b, G, h, P, 6 * ns, 17 * ns, x, 1e-9 * F[2], state):
+    if not active_set(A, b, G, h, P, 6 * ns, 17 * ns, x, 1e-9 * F[2], state, True):
         return DECLINE
     return write_wrenches(x, index, ns, pos, nrm, flat == 1, mass * g, size, F, M, com, sup, out)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def cop_in_foot_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
     """:func:`cop_in_foot_sample` of every sample t of (T, ...) arrays."""
     for t in range(com.shape[0]):

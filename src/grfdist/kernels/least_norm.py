@@ -11,8 +11,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import (DECLINE, INADMISSIBLE, OK, admissible, check_inputs, cop_from_centre,
-                       finite, hold_to_contract, sample_demand, solve3)
+from .contract import (DECLINE, FALLBACK, HORIZONTAL_TOLERANCE, OK, cop_from_centre, finish, finite,
+                       hold_to_contract, sample_start, solve3)
 
 
 @njit(cache=True)
@@ -61,34 +61,60 @@ def least_norm(F, M, pos, sup, wf, wm, f, tau) -> None:
 
 
 @njit(cache=True)
+def tilted_double_support(F, M, pos, sup, R, nrm, f, p, m) -> bool:
+    """The substitute :meth:`grfdist.Strategy.solve` gives a rule of flat coplanar ground
+    on a sample of two or more supporting contacts of which one is tilted: the least-norm
+    split of default weights written as CoPs and normal free moments into ``f``, ``p``,
+    ``m``; True when the sample is such a one (status ``fallback``), else False."""
+    count, tilted = 0, False
+    for k in range(pos.shape[0]):
+        if sup[k]:
+            count += 1
+            if max(abs(R[k, 0, 2]), abs(R[k, 1, 2])) > HORIZONTAL_TOLERANCE:
+                tilted = True
+    if count < 2 or not tilted:
+        return False
+    tau = np.empty(pos.shape)
+    least_norm(F, M, pos, sup, 1.0, 100.0, f, tau)
+    cop_from_centre(pos, f, tau, 1e-9, nrm, False, p, m)
+    return True
+
+
+@njit(cache=True)
+def rule_start(com, acc, pos, sup, L, R, out, mass, g):
+    """The start of a rule of flat coplanar ground on one sample: ``(flat, status, nrm,
+    F, M)`` with ``flat`` the code of :func:`.contract.sample_start` (negative: return
+    it), the sole normals and the demand, and status ``fallback`` where the sample is
+    outside the rule (:func:`tilted_double_support`, its split in ``out``), else ``ok``."""
+    n = pos.shape[0]
+    nrm, F, M = np.empty((n, 3)), np.empty(3), np.empty(3)
+    flat = sample_start(com, acc, pos, sup, L, R, out, mass, g, nrm, F, M)
+    if flat >= 0 and tilted_double_support(F, M, pos, sup, R, nrm, out[0], out[1], out[2]):
+        return flat, FALLBACK, nrm, F, M
+    return flat, OK, nrm, F, M
+
+
+@njit(cache=True)
 def pseudo_inverse_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """Status of the sample, or a negative code (:mod:`.contract`). ``c``: the constants
     ``(mass, gravity, force_weight, moment_weight, size, half_length (N), half_width (N),
     friction (N))`` (``size`` as in :func:`.contract.hold_to_contract`); ``out`` (3, N, 3)
     receives the forces, CoPs and free moments."""
-    code = check_inputs(com, acc, pos, L, R)
-    if code < 0:
-        return code
     n_contacts = pos.shape[0]
     mass, g, wf, wm, size = c[0], c[1], c[2], c[3], c[4]
     hl, hw, mu = c[5:5 + n_contacts], c[5 + n_contacts:5 + 2 * n_contacts], c[5 + 2 * n_contacts:]
     f, p, m = out[0], out[1], out[2]
     nrm, F, M = np.empty((n_contacts, 3)), np.empty(3), np.empty(3)
-    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    flat = sample_start(com, acc, pos, sup, L, R, out, mass, g, nrm, F, M)
     if flat < 0:
-        return DECLINE
+        return flat
     tau = np.empty((n_contacts, 3))
     least_norm(F, M, pos, sup, wf, wm, f, tau)
     cop_from_centre(pos, f, tau, 1e-9, nrm, flat == 1, p, m)
-    status = OK
-    if not admissible(pos, sup, R, nrm, flat == 1, hl, hw, mu, f, p):
-        status = INADMISSIBLE
-    if not finite(out):
-        return DECLINE
-    return hold_to_contract(status, mass * g, size, F, M, com, pos, sup, nrm, flat == 1, f, p, m)
+    return finish(OK, mass * g, size, F, M, com, pos, sup, R, nrm, flat == 1, hl, hw, mu, out)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def pseudo_inverse_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
     """:func:`pseudo_inverse_sample` of every sample t of (T, ...) arrays (``out`` (T, 3,
     N, 3)); ``status`` (T,) gets each sample's code (negative: left to the numpy path)."""
@@ -123,23 +149,17 @@ def _inside_cone(f, tau, R, sup, mu, hl, hw, min_normal, margin) -> bool:
 
 
 @njit(cache=True)
-def min_norm_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
-    """``min_norm`` where no inequality is active: the least-norm split when it lies
-    inside every contact's wrench cone with a margin (then it is the QP's unique optimum,
-    status ``ok``); DECLINE otherwise (the active-set path). ``c``: ``(mass, gravity,
-    force_weight, moment_weight, size, min_normal_force, half_length (N), half_width (N),
-    friction (N))``."""
-    code = check_inputs(com, acc, pos, L, R)
-    if code < 0:
-        return code
+def min_norm_closed(F, M, nrm, flat, com, pos, sup, R, c, out, state) -> int:
+    """``min_norm`` of a sample whose demand ``F``, ``M`` and normals ``nrm`` are known
+    (``flat`` as :func:`.contract.frames`) where no inequality is active: the least-norm
+    split when it lies inside every contact's wrench cone with a margin (then it is the
+    QP's unique optimum, status ``ok``); DECLINE otherwise (the active-set path). ``c``:
+    ``(mass, gravity, force_weight, moment_weight, size, min_normal_force, half_length
+    (N), half_width (N), friction (N))``."""
     n_contacts = pos.shape[0]
     mass, g, wf, wm, size, min_normal = c[0], c[1], c[2], c[3], c[4], c[5]
     hl, hw, mu = c[6:6 + n_contacts], c[6 + n_contacts:6 + 2 * n_contacts], c[6 + 2 * n_contacts:]
     f, p, m = out[0], out[1], out[2]
-    nrm, F, M = np.empty((n_contacts, 3)), np.empty(3), np.empty(3)
-    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
-    if flat < 0:
-        return DECLINE
     tau = np.empty((n_contacts, 3))
     least_norm(F, M, pos, sup, wf, wm, f, tau)
     if not _inside_cone(f, tau, R, sup, mu, hl, hw, min_normal, 1e-9 * F[2]):
@@ -152,6 +172,18 @@ def min_norm_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
 
 
 @njit(cache=True)
+def min_norm_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
+    """:func:`min_norm_closed` of one sample's arrays, or a negative code
+    (:mod:`.contract`)."""
+    n_contacts = pos.shape[0]
+    nrm, F, M = np.empty((n_contacts, 3)), np.empty(3), np.empty(3)
+    flat = sample_start(com, acc, pos, sup, L, R, out, c[0], c[1], nrm, F, M)
+    if flat < 0:
+        return flat
+    return min_norm_closed(F, M, nrm, flat, com, pos, sup, R, c, out, state)
+
+
+@njit(cache=True, nogil=True)
 def min_norm_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
     """:func:`min_norm_sample` of every sample t of (T, ...) arrays."""
     for t in range(com.shape[0]):
