@@ -143,6 +143,20 @@ def test_bad_inputs_name_the_argument(name):
         dist.step(com, acc, pos, support, None, np.full((2, 3, 3), 2.0))
 
 
+@pytest.mark.parametrize("name", ["pseudo_inverse", "min_norm", "rocker_lever", "min_friction"])
+def test_a_sole_normal_pointing_away_from_the_body_is_refused(name):
+    """diag(1, -1, -1) is a proper rotation whose normal points into the ground under a
+    standing body: refused on the compiled and the generic path alike, as
+    Problem.from_arrays refuses it; the same contact unloaded is not checked."""
+    dist = Distributor(name, n_contacts=2, **ROBOT)
+    com, acc, pos = np.array([0.0, 0.0, 0.9]), np.zeros(3), np.array([[0.0, 0.1, 0.0], [0.0, -0.1, 0.0]])
+    down = np.array([np.eye(3), np.diag([1.0, -1.0, -1.0])])
+    with pytest.raises(DistributorError, match="contact 1: the sole normal .* points away from the body"):
+        dist.step(com, acc, pos, [True, True], None, down)
+    step = dist.step(np.array([0.0, 0.1, 0.9]), acc, pos, [True, False], None, down)  # over contact 0
+    assert step.status == grfdist.Status.OK and not step.forces[1].any()
+
+
 def test_the_robot_is_checked_when_the_distributor_is_built():
     with pytest.raises(GrfdistError, match="mass"):
         Distributor("pseudo_inverse", n_contacts=2, **{**ROBOT, "mass": -1})

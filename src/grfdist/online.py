@@ -32,7 +32,7 @@ import numpy as np
 
 from .errors import GrfdistError
 from .problem import Problem
-from .problem_arrays import sole_frames
+from .problem_arrays import check_body_side, sole_frames
 from .registry import get_strategy
 from .strategy import Strategy
 
@@ -88,6 +88,17 @@ def _support(value, n: int) -> np.ndarray:
     if value.shape != (n,):
         raise DistributorError(f"support must have shape {(n,)}, got {value.shape}")
     return value
+
+
+def _check_body_side(com, positions, support, rotation) -> None:
+    """A DistributorError naming the first supporting contact whose outward sole normal
+    (third column of its rotation) points away from the body, ``(c - o_k) . n_k <= 0``
+    (:func:`grfdist.problem_arrays.check_body_side`, one sample)."""
+    side = ((com - positions) * rotation[:, :, 2]).sum(axis=1)
+    if (support & ~(side > 0)).any():  # NaN fails too (the finiteness check names it)
+        if not (np.isfinite(com).all() and np.isfinite(positions).all() and np.isfinite(rotation).all()):
+            return
+        check_body_side(rotation[None], positions[None], support[None], com[None], DistributorError)
 
 
 class Distributor:
@@ -175,6 +186,7 @@ class Distributor:
             angmom_rate = _array("angmom_rate", angmom_rate, _VECTOR)
         if contact_rotation is not None:
             contact_rotation = _array("contact_rotation", contact_rotation, (n, 3, 3))
+            _check_body_side(com, positions, support, contact_rotation)
         if self._kernel is not None:
             status = self._kernel(com, com_acc, positions, support,
                                   self._zero if angmom_rate is None else angmom_rate,
