@@ -263,8 +263,43 @@ def corner_cone_membership(problem: Problem, forces: np.ndarray, centre_moments:
     member = (inside | tiny) & problem.support
     unsure = problem.support & ~outside & ~member
     if unsure.any():
+        member[unsure] = bilinear_split_fits(w[unsure], mu[np.nonzero(unsure)[1]],
+                                             problem.half_length[np.nonzero(unsure)[1]],
+                                             problem.half_width[np.nonzero(unsure)[1]])
+        unsure &= ~member
+    if unsure.any():
         member[unsure] = _corner_cone_test(problem, forces, centre_moments, unsure, mu)
     return member | (tiny & problem.support)
+
+
+def bilinear_split_fits(w: np.ndarray, mu, half_length, half_width) -> np.ndarray:
+    """(S,) True where one explicit corner split of the sole-frame centre wrenches ``w``
+    (S, 6) puts every corner force in its cone of ``mu`` (S,): a certificate of
+    membership (False says nothing). With the CoP ``(p_x, p_y) = (-tau_y, tau_x) / f_n``,
+    ``a = p_x / X``, ``b = p_y / Y``, corner j at signs ``(s_x, s_y)`` takes the bilinear
+    share ``w_j = (1 + s_x a)(1 + s_y b) / 4`` of the force plus a tangential circulation
+    ``w_j alpha e_z x d_j`` (``d_j`` the corner from the CoP) that carries the free yaw
+    moment ``tau_n = tau_z - (p_x f_y - p_y f_x) = alpha sum_j w_j |d_j|^2`` with
+    ``sum_j w_j |d_j|^2 = X^2 (1 - a^2) + Y^2 (1 - b^2)``; the shares sum to the force and
+    the circulation to no force. Corner j fits when ``|f_t + alpha e_z x d_j| <= mu f_n``."""
+    fn = w[:, 2]
+    ok = fn > 0
+    safe = np.where(ok, fn, 1.0)
+    px, py = -w[:, 4] / safe, w[:, 3] / safe
+    X, Y = np.asarray(half_length, float), np.asarray(half_width, float)
+    a, b = px / X, py / Y
+    ok &= (np.abs(a) <= 1.0) & (np.abs(b) <= 1.0)
+    spread = X * X * (1.0 - a * a) + Y * Y * (1.0 - b * b)
+    twist = w[:, 5] - (px * w[:, 1] - py * w[:, 0])
+    ok &= (spread > 0) | (twist == 0)
+    alpha = twist / np.where(spread > 0, spread, 1.0)
+    for sx in (-1.0, 1.0):
+        for sy in (-1.0, 1.0):
+            dx, dy = sx * X - px, sy * Y - py
+            loaded = (1.0 + sx * a) * (1.0 + sy * b) > 0
+            gx, gy = w[:, 0] - alpha * dy, w[:, 1] + alpha * dx
+            ok &= ~loaded | (np.hypot(gx, gy) <= mu * fn)
+    return ok
 
 
 def _corner_cone_test(problem, forces, centre_moments, mask, mu) -> np.ndarray:

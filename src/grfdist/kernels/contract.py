@@ -13,6 +13,8 @@ import math
 
 from numba import njit
 
+from .corner_split import bilinear_split_fits
+
 #: return codes of a kernel below zero: -1 .. -6 a non-finite argument (in the order of
 #: Distributor.step), SHAPE .. SHAPE - 5 an argument of the wrong shape, DECLINE a
 #: sample the kernel leaves to the generic path, UNSURE an ``ok`` sample whose answer is
@@ -340,7 +342,8 @@ def final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m) -> int:
             continue  # inside the inner pyramid, so inside the outer one
         if _cone_rows(w0, w1, w2, w3, w4, w5, coefficient, hl[k], hw[k]) > 1e-6:
             return INADMISSIBLE
-        unsure = True
+        if not bilinear_split_fits(w0, w1, w2, w3, w4, w5, coefficient, hl[k], hw[k]):
+            unsure = True
     return UNSURE if unsure else OK
 
 
