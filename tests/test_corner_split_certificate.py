@@ -1,7 +1,7 @@
-"""The bilinear corner split that certifies a sole wrench inside its four corner cones
-(grfdist.sole.bilinear_split_fits and its compiled twin): whenever it says yes, four
-explicit corner forces, built here from the corners' positions with cross products, sum
-to the wrench and each lies in its Coulomb cone."""
+"""The corner split that certifies a sole wrench inside its four corner cones
+(grfdist.sole.bilinear_split_fits and its compiled twin): whenever it says yes, an
+independent cone program finds corner forces in their Coulomb cones that sum to the
+wrench; and it says yes for most wrenches that are inside."""
 
 from __future__ import annotations
 
@@ -26,33 +26,31 @@ def random_wrenches(rng, n: int) -> np.ndarray:
     return np.concatenate([f, tau], axis=1)
 
 
-def explicit_split(w: np.ndarray) -> list[np.ndarray]:
-    """The four corner forces of the documented split of one wrench, assembled from
-    vectors: bilinear normal shares, the shear shared alike, and a circulation about the
-    CoP scaled to carry the free yaw moment."""
-    f, tau = w[:3], w[3:]
-    cop = np.array([-tau[1] / f[2], tau[0] / f[2], 0.0])
-    free = tau - np.cross(cop, f)  # about the CoP: only its z part is left
+def corner_cone_slack(wrench: np.ndarray) -> float:
+    """Least slack ``s`` [N] with four corner forces (sole frame) summing to the wrench,
+    each ``||g_t|| <= mu g_n + s``: an independent second-order-cone program (cvxpy)."""
+    cp = pytest.importorskip("cvxpy")
+    g = cp.Variable((4, 3))
+    s = cp.Variable()
     corners = [np.array([sx * X, sy * Y, 0.0]) for sx in (1, -1) for sy in (1, -1)]
-    shares = [(1 + c[0] * cop[0] / X ** 2) * (1 + c[1] * cop[1] / Y ** 2) / 4 for c in corners]
-    spin = [share * np.cross([0.0, 0.0, 1.0], c - cop) for share, c in zip(shares, corners)]
-    yaw_per_unit = sum(np.cross(c - cop, s)[2] for c, s in zip(corners, spin))
-    alpha = free[2] / yaw_per_unit
-    return corners, [share * f + alpha * s for share, s in zip(shares, spin)]
+    moment = sum(cp.hstack([c[1] * g[j, 2] - c[2] * g[j, 1], c[2] * g[j, 0] - c[0] * g[j, 2],
+                            c[0] * g[j, 1] - c[1] * g[j, 0]]) for j, c in enumerate(corners))
+    cons = [cp.sum(g, axis=0) == wrench[:3], moment == wrench[3:]]
+    cons += [cp.norm(g[j, :2]) <= MU * g[j, 2] + s for j in range(4)]
+    cp.Problem(cp.Minimize(s), cons).solve(solver="CLARABEL")
+    return float(s.value)
 
 
-def test_every_certified_wrench_has_an_explicit_split_inside_the_cones():
+def test_every_certified_wrench_is_inside_the_corner_cones():
     rng = np.random.default_rng(3)
-    w = random_wrenches(rng, 400)
-    fits = bilinear_split_fits(w, np.full(400, MU), np.full(400, X), np.full(400, Y))
+    w = random_wrenches(rng, 160)
+    fits = bilinear_split_fits(w, np.full(160, MU), np.full(160, X), np.full(160, Y))
     assert 0.2 < fits.mean() < 0.95  # the battery has both answers
-    for wrench in w[fits]:
-        corners, forces = explicit_split(wrench)
-        np.testing.assert_allclose(sum(forces), wrench[:3], atol=1e-9)
-        moment = sum(np.cross(c, g) for c, g in zip(corners, forces))
-        np.testing.assert_allclose(moment, wrench[3:], atol=1e-9)
-        for g in forces:
-            assert np.hypot(g[0], g[1]) <= MU * g[2] + 1e-9 and g[2] >= -1e-12
+    slack = np.array([corner_cone_slack(wrench) for wrench in w])
+    assert (slack[fits] <= 1e-7 * w[fits, 2]).all()
+    # most wrenches inside the cones are certified (the certificate is not empty talk)
+    inside = slack <= 1e-7 * w[:, 2]
+    assert fits.sum() >= 0.8 * inside.sum()
 
 
 def test_wrenches_outside_the_force_cone_or_the_sole_are_never_certified():

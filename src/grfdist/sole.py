@@ -273,15 +273,22 @@ def corner_cone_membership(problem: Problem, forces: np.ndarray, centre_moments:
 
 
 def bilinear_split_fits(w: np.ndarray, mu, half_length, half_width) -> np.ndarray:
-    """(S,) True where one explicit corner split of the sole-frame centre wrenches ``w``
+    """(S,) True where an explicit corner split of the sole-frame centre wrenches ``w``
     (S, 6) puts every corner force in its cone of ``mu`` (S,): a certificate of
-    membership (False says nothing). With the CoP ``(p_x, p_y) = (-tau_y, tau_x) / f_n``,
-    ``a = p_x / X``, ``b = p_y / Y``, corner j at signs ``(s_x, s_y)`` takes the bilinear
-    share ``w_j = (1 + s_x a)(1 + s_y b) / 4`` of the force plus a tangential circulation
-    ``w_j alpha e_z x d_j`` (``d_j`` the corner from the CoP) that carries the free yaw
-    moment ``tau_n = tau_z - (p_x f_y - p_y f_x) = alpha sum_j w_j |d_j|^2`` with
-    ``sum_j w_j |d_j|^2 = X^2 (1 - a^2) + Y^2 (1 - b^2)``; the shares sum to the force and
-    the circulation to no force. Corner j fits when ``|f_t + alpha e_z x d_j| <= mu f_n``."""
+    membership (False says nothing).
+
+    Normal forces: the bilinear shares of the CoP ``(p_x, p_y) = (-tau_y, tau_x) / f_n``,
+    ``w_j = (1 + s_x a)(1 + s_y b) / 4`` (``a = p_x / X``, ``b = p_y / Y``), so corner j
+    may carry a tangential force up to ``r_j = mu w_j f_n``. Tangential forces ``g_j``
+    must sum to ``f_t`` and carry the free yaw moment ``tau_n = tau_z - (p_x f_y - p_y
+    f_x) = sum_j q_j . g_j`` (``q_j = e_z x d_j``, ``d_j`` the corner from the CoP). The
+    split ``g_j = w_j f_t`` has no yaw; for each sign ``sigma`` a split of large
+    ``sigma`` yaw comes from ``lambda`` near the minimiser of ``lambda . f_t + sum_j r_j
+    |sigma q_j - lambda|`` (:func:`_yaw_reach`), ``g_j = c r_j u_j + w_j (f_t - c sum_k
+    r_k u_k)`` with ``u_j`` the unit vector of ``sigma q_j - lambda`` and the largest
+    ``c`` in [0, 1] that keeps every ``|g_j| <= r_j`` (its yaw is ``c sum_j r_j q_j . u_j``,
+    since ``sum_j w_j q_j = 0``). The set of splits is convex, so every ``tau_n`` between
+    the two yaws is reached."""
     fn = w[:, 2]
     ok = fn > 0
     safe = np.where(ok, fn, 1.0)
@@ -289,17 +296,42 @@ def bilinear_split_fits(w: np.ndarray, mu, half_length, half_width) -> np.ndarra
     X, Y = np.asarray(half_length, float), np.asarray(half_width, float)
     a, b = px / X, py / Y
     ok &= (np.abs(a) <= 1.0) & (np.abs(b) <= 1.0)
-    spread = X * X * (1.0 - a * a) + Y * Y * (1.0 - b * b)
+    signs = np.array([[-1.0, -1.0], [-1.0, 1.0], [1.0, -1.0], [1.0, 1.0]])
+    shares = (1.0 + signs[:, 0] * a[:, None]) * (1.0 + signs[:, 1] * b[:, None]) / 4.0  # (S, 4)
+    d = np.stack([signs[:, 0] * X[:, None] - px[:, None], signs[:, 1] * Y[:, None] - py[:, None]], -1)
+    q = np.stack([-d[..., 1], d[..., 0]], -1)  # (S, 4, 2)
+    mu = np.broadcast_to(np.asarray(mu, float), fn.shape)
+    reach = mu[:, None] * np.clip(shares, 0.0, None) * fn[:, None]  # r_j
+    ft = w[:, :2]
+    ok &= np.hypot(ft[:, 0], ft[:, 1]) <= mu * fn
     twist = w[:, 5] - (px * w[:, 1] - py * w[:, 0])
-    ok &= (spread > 0) | (twist == 0)
-    alpha = twist / np.where(spread > 0, spread, 1.0)
-    for sx in (-1.0, 1.0):
-        for sy in (-1.0, 1.0):
-            dx, dy = sx * X - px, sy * Y - py
-            loaded = (1.0 + sx * a) * (1.0 + sy * b) > 0
-            gx, gy = w[:, 0] - alpha * dy, w[:, 1] + alpha * dx
-            ok &= ~loaded | (np.hypot(gx, gy) <= mu * fn)
-    return ok
+    top = _yaw_reach(q, reach, ft, mu * fn)
+    bottom = -_yaw_reach(-q, reach, ft, mu * fn)
+    return ok & (twist <= top) & (twist >= bottom)
+
+
+def _yaw_reach(q, reach, ft, limit, steps: int = 40) -> np.ndarray:
+    """(S,) the yaw ``sum_j q_j . g_j`` of a feasible tangential split (``|g_j| <= r_j``,
+    ``sum_j g_j = f_t``) built from ``steps`` fixed-point steps towards the minimiser
+    ``lambda`` of ``lambda . f_t + sum_j r_j |q_j - lambda|`` (the largest yaw's dual),
+    scaled back into the cones (see :func:`bilinear_split_fits`); 0 where none is found
+    (the yaw-free split). ``limit`` = ``mu f_n`` = ``sum_j r_j``."""
+    lam = np.einsum("sj,sjc->sc", reach, q) / np.maximum(reach.sum(axis=1), 1e-300)[:, None]
+    for _ in range(steps):
+        gap = np.maximum(np.linalg.norm(q - lam[:, None], axis=-1), 1e-12)
+        weight = reach / gap
+        lam = (np.einsum("sj,sjc->sc", weight, q) - ft) / np.maximum(weight.sum(axis=1), 1e-300)[:, None]
+    diff = q - lam[:, None]
+    unit = diff / np.maximum(np.linalg.norm(diff, axis=-1), 1e-12)[..., None]
+    total = np.einsum("sj,sjc->sc", reach, unit)  # sum_j r_j u_j
+    # largest c in [0, 1] with |f_t - c total| <= (1 - c) limit: Q(c) = qa c^2 + qb c + qk
+    # has Q(0) <= 0 <= Q(1) = |f_t - total|^2 and qa <= 0, so c is its smaller root
+    qa = (total * total).sum(-1) - limit ** 2
+    qb = 2.0 * (limit ** 2 - (ft * total).sum(-1))
+    qk = (ft * ft).sum(-1) - limit ** 2
+    den = -qb - np.sqrt(np.maximum(qb * qb - 4.0 * qa * qk, 0.0))
+    c = np.clip(2.0 * qk / np.where(den < 0, den, -1.0), 0.0, 1.0) * (den < 0) * (1.0 - 1e-9)
+    return np.maximum(c * np.einsum("sj,sjc,sjc->s", reach, q, unit), 0.0)
 
 
 def _corner_cone_test(problem, forces, centre_moments, mask, mu) -> np.ndarray:
@@ -325,3 +357,4 @@ def _corner_cone_test(problem, forces, centre_moments, mask, mu) -> np.ndarray:
         s, _ = solver.slack(np.full(tt.size, mu[contact]), np.arange(tt.size))
         out[pick] = (fn > 0) & (s <= 100 * SLACK_TOLERANCE)
     return out
+
