@@ -36,6 +36,17 @@ def _reference(strategy, com, acc, pos, support, angmom, rotation, robot=ROBOT):
     return strategy.solve(problem)
 
 
+def assert_step_is_solve(dist, args) -> None:
+    """The step of ``args`` equals Strategy.solve on their one-sample Problem: status,
+    forces, CoPs and free moments to 1e-9."""
+    step = dist.step(*args)
+    ref = _reference(dist.strategy, *args)
+    assert step.status == ref.status[0]
+    np.testing.assert_allclose(step.forces, ref.forces[0], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(step.cops, ref.cops[0], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(step.moments, ref.moments[0], rtol=0, atol=1e-9)
+
+
 @pytest.mark.parametrize("name", BUILT_IN)
 def test_a_step_is_the_strategy_on_a_one_sample_problem(name):
     rng = np.random.default_rng(sum(map(ord, name)))
@@ -44,12 +55,7 @@ def test_a_step_is_the_strategy_on_a_one_sample_problem(name):
         for single in (False, True):
             for _ in range(3):
                 args = _sample(rng, 2, tilted, single)
-                step = dist.step(*args)
-                ref = _reference(dist.strategy, *args)
-                assert step.status == ref.status[0]
-                np.testing.assert_allclose(step.forces, ref.forces[0], rtol=0, atol=1e-9)
-                np.testing.assert_allclose(step.cops, ref.cops[0], rtol=0, atol=1e-9)
-                np.testing.assert_allclose(step.moments, ref.moments[0], rtol=0, atol=1e-9)
+                assert_step_is_solve(dist, args)
 
 
 COMPILED = [("pseudo_inverse", {}), ("kajita_ratio", {}), ("zielinska_trojnacki", {}),
@@ -67,12 +73,7 @@ def test_touching_soles_and_a_foot_that_carries_nothing(name, params):
     far = pos.copy()
     far[1] = pos[0] + [0.0, -2.0, 0.0]  # the ZMP beyond sole 0: sole 1 carries nothing
     for args in ((com, acc, pos, support, angmom, None), (com, acc, far, support, np.zeros(3), None)):
-        step = dist.step(*args)
-        ref = _reference(dist.strategy, *args)
-        assert step.status == ref.status[0]
-        np.testing.assert_allclose(step.forces, ref.forces[0], rtol=0, atol=1e-9)
-        np.testing.assert_allclose(step.cops, ref.cops[0], rtol=0, atol=1e-9)
-        np.testing.assert_allclose(step.moments, ref.moments[0], rtol=0, atol=1e-9)
+        assert_step_is_solve(dist, args)
 
 
 @pytest.mark.parametrize("name", ["pseudo_inverse", "min_norm"])

@@ -263,9 +263,8 @@ def corner_cone_membership(problem: Problem, forces: np.ndarray, centre_moments:
     member = (inside | tiny) & problem.support
     unsure = problem.support & ~outside & ~member
     if unsure.any():
-        member[unsure] = bilinear_split_fits(w[unsure], mu[np.nonzero(unsure)[1]],
-                                             problem.half_length[np.nonzero(unsure)[1]],
-                                             problem.half_width[np.nonzero(unsure)[1]])
+        k = np.nonzero(unsure)[1]
+        member[unsure] = bilinear_split_fits(w[unsure], mu[k], problem.half_length[k], problem.half_width[k])
         unsure &= ~member
     if unsure.any():
         member[unsure] = _corner_cone_test(problem, forces, centre_moments, unsure, mu)
