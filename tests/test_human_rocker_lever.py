@@ -114,7 +114,13 @@ def test_priors_that_do_not_separate_give_the_zmp_lever_between_the_sole_centres
 
 @pytest.mark.parametrize("params", [{"trailing_cop": 1.2}, {"leading_cop_start": -0.1},
                                     {"leading_cop_start": 0.6, "leading_cop_gain": 0.5},
-                                    {"pivot_height": 0.0}])
+                                    {"pivot_height": 0.0}, {"shear_exchange": 1.5},
+                                    {"shear_exchange": float("nan")}, {"exchange_ap_weight": -6.0},
+                                    {"cop_contraction": -0.01}, {"cop_contraction": 0.6}])
 def test_bad_parameters_are_named(params):
     with pytest.raises(StrategyError, match=next(iter(params)).split("_")[0]):
         get_strategy("rocker_lever", **params)
+    name = next(iter(params))
+    if name in ("shear_exchange", "exchange_ap_weight", "cop_contraction"):  # rocker_anchored's too
+        with pytest.raises(StrategyError, match=name):
+            get_strategy("rocker_anchored", **params)

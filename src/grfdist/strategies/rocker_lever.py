@@ -140,6 +140,9 @@ class RockerLever(Strategy):
                                 f"[-1, 1], got {shear_exchange}")
         if not -5.0 <= exchange_ap_weight <= 5.0:
             raise StrategyError(f"rocker_lever: exchange_ap_weight must be in [-5, 5], got {exchange_ap_weight}")
+        if not 0.0 <= cop_contraction <= 0.5:
+            raise StrategyError("rocker_lever: cop_contraction is a fraction of sole length in "
+                                f"[0, 0.5], got {cop_contraction}")
         if not 0.0 <= phase_weight <= 1.0:
             raise StrategyError(f"rocker_lever: phase_weight must be in [0, 1], got {phase_weight}")
         if not 0.0 <= phase_start < phase_end <= 1.0:
