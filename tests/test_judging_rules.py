@@ -28,6 +28,22 @@ def test_a_proper_rotation_whose_normal_points_into_the_ground_is_refused():
         _standing(rotation)
 
 
+def test_from_wrench_checks_the_body_side_when_given_the_com():
+    flipped = np.diag([1.0, -1.0, -1.0])
+    rotation = np.stack([np.stack([np.eye(3), np.eye(3)])] * 2)
+    rotation[1, 0] = flipped
+    args = dict(force=[[0, 0, 600.0]] * 2, moment=[[0, 0, 0]] * 2,
+                contact_positions=[[[0, 0.1, 0], [0, -0.1, 0]]] * 2, support=[[1, 1], [1, 1]],
+                half_length=0.1, half_width=0.05, friction=0.8, contact_rotation=rotation)
+    Problem.from_wrench(**args)  # no CoM: the body side cannot be checked
+    with pytest.raises(ProblemError, match=r"sample 1, contact 0: the sole normal .* points away from the body"):
+        Problem.from_wrench(**args, com=[[0, 0, 0.9]] * 2)
+    with pytest.raises(ProblemError, match=r"com must have shape \(T, 3\)"):
+        Problem.from_wrench(**args, com=[[0, 0, 0.9]])
+    rotation[1, 0] = np.eye(3)
+    assert Problem.from_wrench(**args, com=[[0, 0, 0.9]] * 2).com is None
+
+
 def test_a_wall_contact_whose_normal_faces_the_body_is_accepted():
     wall = np.array([[0.0, 0, -1], [0, 1, 0], [1, 0, 0]])  # normal -x, the body at x < 0.5
     rotation = np.stack([np.stack([np.eye(3), np.eye(3), wall])] * 1)

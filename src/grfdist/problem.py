@@ -175,6 +175,7 @@ class Problem:
         names: Sequence[str] | None = None,
         time=None,
         mass: float | None = None,
+        com=None,
     ) -> "Problem":
         """Problem from a total contact wrench (for example the sum of force plates).
 
@@ -188,6 +189,11 @@ class Problem:
             As in :meth:`from_arrays`.
         mass : float, optional
             Body mass [kg], used only to express results in body weight.
+        com : array_like, optional
+            (T, 3) centre of mass [m], used only to check the sole normals: a supporting
+            contact whose outward normal points away from it, ``(c - o_k) . n_k <= 0``, is
+            refused as in :meth:`from_arrays`. It is not stored (the demand is the wrench
+            given); without it the body side of a sole cannot be checked.
 
         Returns
         -------
@@ -205,11 +211,17 @@ class Problem:
                 raise ProblemError(f"mass must be a number in kg or None, got {mass!r}") from None
             if not np.isfinite(mass) or mass <= 0:
                 raise ProblemError(f"mass must be positive and finite, got {mass} kg")
-        return cls._build(
+        problem = cls._build(
             force=force, moment=moment, contact_positions=contact_positions, support=support,
             half_length=half_length, half_width=half_width, friction=friction,
             contact_yaw=contact_yaw, contact_rotation=contact_rotation, ankle_offset=ankle_offset,
             gravity=_check_gravity(gravity), names=names, time=time, mass=mass)
+        if com is not None:
+            body = _as_float_array("com", _float_array("com", com, "(T, 3)"),
+                                   (problem.n_samples, 3), "(T, 3)")
+            check_body_side(problem.contact_rotation, problem.contact_positions, problem.support,
+                            body, ProblemError)
+        return problem
 
     @classmethod
     def _build(cls, *, force, moment, contact_positions, support, half_length, half_width,
