@@ -1,14 +1,16 @@
-"""The corner split that certifies a sole wrench inside its four corner cones
-(grfdist.sole.bilinear_split_fits and its compiled twin): whenever it says yes, an
+"""The corner-split verdict on a sole wrench against its four corner cones
+(grfdist.sole.corner_split_verdict and its compiled twin): whenever it says inside, an
 independent cone program finds corner forces in their Coulomb cones that sum to the
-wrench; and it says yes for most wrenches that are inside."""
+wrench; whenever it says outside, that program needs a positive slack; and it leaves
+few wrenches undecided."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from grfdist.sole import bilinear_split_fits
+from grfdist.sole import bilinear_split_fits, corner_split_verdict
+from grfdist.wrench_cone import sole_wrench_cone
 
 X, Y, MU = 0.12, 0.05, 0.7
 
@@ -60,11 +62,30 @@ def test_wrenches_outside_the_force_cone_or_the_sole_are_never_certified():
     assert not bilinear_split_fits(f, np.full(3, MU), np.full(3, X), np.full(3, Y)).any()
 
 
-def test_the_compiled_certificate_gives_the_same_answers():
-    pytest.importorskip("numba")
-    from grfdist.kernels.corner_split import bilinear_split_fits as compiled
+def between_pyramids(w: np.ndarray) -> np.ndarray:
+    """The wrenches the 16 rows cannot decide: inside the pyramids of ``mu``, outside
+    those of ``mu / sqrt 2`` (the ones the verdict is asked about)."""
+    rows = lambda mu: sole_wrench_cone(np.array([mu]), np.array([X]), np.array([Y]))[0]
+    return w[((w @ rows(MU).T) <= 1e-6).all(1) & ~((w @ rows(MU / np.sqrt(2)).T) <= 1e-6).all(1)]
 
-    w = random_wrenches(np.random.default_rng(5), 300)
-    expected = bilinear_split_fits(w, np.full(300, MU), np.full(300, X), np.full(300, Y))
+
+def test_the_verdict_between_the_pyramids_is_right_and_rarely_undecided():
+    w = between_pyramids(random_wrenches(np.random.default_rng(11), 600))
+    verdict = corner_split_verdict(w, np.full(len(w), MU), np.full(len(w), X), np.full(len(w), Y))
+    slack = np.array([corner_cone_slack(wrench) for wrench in w]) / w[:, 2]
+    assert len(w) > 60 and (slack > 1e-7).sum() > 10  # both answers are in the battery
+    assert (slack[verdict == 1] <= 1e-7).all()
+    assert (slack[verdict == -1] > 1e-7).all()
+    assert (verdict == 0).mean() < 0.1
+
+
+def test_the_compiled_verdict_gives_the_same_answers():
+    pytest.importorskip("numba")
+    from grfdist.kernels.corner_split import corner_split_verdict as compiled
+
+    rng = np.random.default_rng(5)
+    w = np.concatenate([random_wrenches(rng, 300), between_pyramids(random_wrenches(rng, 1500))])
+    expected = corner_split_verdict(w, np.full(len(w), MU), np.full(len(w), X), np.full(len(w), Y))
     got = np.array([compiled(*row, MU, X, Y) for row in w])
+    assert {-1, 0, 1} <= set(expected.tolist())
     np.testing.assert_array_equal(got, expected)

@@ -243,8 +243,9 @@ def corner_cone_membership(problem: Problem, forces: np.ndarray, centre_moments:
     yaw moment at once. Three tiers: the 16 rows of :mod:`grfdist.wrench_cone` with ``mu``
     (the corner pyramids, a set containing the circular corner cones) failed by more than
     the tolerances: outside; the 16 rows with ``mu / sqrt 2`` (inside the circular
-    cones) met: inside; in between, one second-order-cone feasibility solve per contact
-    (:mod:`grfdist.corner_cones`). A contact whose wrench is of rounding size
+    cones) met: inside; in between, :func:`corner_split_verdict` (an explicit corner split, or a dual bound
+    that refutes), and where it cannot tell, one second-order-cone feasibility solve per
+    contact (:mod:`grfdist.corner_cones`). A contact whose wrench is of rounding size
     (``|f| <= tol.tangential_force`` and ``|tau| <= tol.moment``) passes."""
     from .wrench_cone import sole_wrench_cone
 
@@ -264,57 +265,133 @@ def corner_cone_membership(problem: Problem, forces: np.ndarray, centre_moments:
     unsure = problem.support & ~outside & ~member
     if unsure.any():
         k = np.nonzero(unsure)[1]
-        member[unsure] = bilinear_split_fits(w[unsure], mu[k], problem.half_length[k], problem.half_width[k])
-        unsure &= ~member
+        verdict = corner_split_verdict(w[unsure], mu[k], problem.half_length[k], problem.half_width[k])
+        member[unsure] = verdict == 1
+        unsure[unsure] = verdict == 0
     if unsure.any():
         member[unsure] = _corner_cone_test(problem, forces, centre_moments, unsure, mu)
     return member | (tiny & problem.support)
 
 
-def bilinear_split_fits(w: np.ndarray, mu, half_length, half_width) -> np.ndarray:
-    """(S,) True where an explicit corner split of the sole-frame centre wrenches ``w``
-    (S, 6) puts every corner force in its cone of ``mu`` (S,): a certificate of
-    membership (False says nothing).
+#: golden-section steps over the normal split's free parameter (after the bilinear split)
+SPLIT_SEARCH_STEPS = 12
 
-    Normal forces: the bilinear shares of the CoP ``(p_x, p_y) = (-tau_y, tau_x) / f_n``,
-    ``w_j = (1 + s_x a)(1 + s_y b) / 4`` (``a = p_x / X``, ``b = p_y / Y``), so corner j
-    may carry a tangential force up to ``r_j = mu w_j f_n``. Tangential forces ``g_j``
-    must sum to ``f_t`` and carry the free yaw moment ``tau_n = tau_z - (p_x f_y - p_y
-    f_x) = sum_j q_j . g_j`` (``q_j = e_z x d_j``, ``d_j`` the corner from the CoP). The
-    split ``g_j = w_j f_t`` has no yaw; for each sign ``sigma`` a split of large
-    ``sigma`` yaw comes from ``lambda`` near the minimiser of ``lambda . f_t + sum_j r_j
-    |sigma q_j - lambda|`` (:func:`_yaw_reach`), ``g_j = c r_j u_j + w_j (f_t - c sum_k
-    r_k u_k)`` with ``u_j`` the unit vector of ``sigma q_j - lambda`` and the largest
-    ``c`` in [0, 1] that keeps every ``|g_j| <= r_j`` (its yaw is ``c sum_j r_j q_j . u_j``,
-    since ``sum_j w_j q_j = 0``). The set of splits is convex, so every ``tau_n`` between
-    the two yaws is reached."""
+#: a wrench is refuted only when it misses a necessary bound by this fraction of
+#: ``f_n`` (times the sole's ``X + Y`` for the yaw): far above the slack the cone
+#: program accepts, so the two never disagree
+REFUTE_MARGIN = 1e-5
+
+_GOLDEN = (np.sqrt(5.0) - 1.0) / 2.0
+_CORNER_SIGNS = np.array([[-1.0, -1.0], [-1.0, 1.0], [1.0, -1.0], [1.0, 1.0]])
+
+
+def corner_split_verdict(w: np.ndarray, mu, half_length, half_width) -> np.ndarray:
+    """(S,) int8 verdict on the sole-frame centre wrenches ``w`` (S, 6) [N, N m] against
+    four corner cones of ``mu`` (S,): 1 inside (an explicit corner split puts every
+    corner force in its cone), -1 outside (a necessary condition fails by more than
+    :data:`REFUTE_MARGIN`), 0 neither (the cone program decides).
+
+    Normal forces: with the CoP ``(p_x, p_y) = (-tau_y, tau_x) / f_n``, ``a = p_x / X``,
+    ``b = p_y / Y``, the corner loads that carry ``f_n`` and the CoP are the one-parameter
+    family ``n_j(t) = f_n (1 + s_x a + s_y b + s_x s_y t) / 4`` (corner signs ``s_x, s_y``),
+    non-negative for ``t`` in ``[-1 + |a + b|, 1 - |a - b|]``; ``t = a b`` is the
+    bilinear split. Corner j may then carry a tangential force up to ``r_j = mu n_j(t)``.
+    Tangential forces ``g_j`` must sum to ``f_t`` and carry the free yaw moment
+    ``tau_n = tau_z - (p_x f_y - p_y f_x) = sum_j q_j . g_j`` (``q_j = e_z x d_j``,
+    ``d_j`` the corner from the CoP); every yaw between 0 (``g_j = n_j f_t / f_n``) and
+    the largest one of the sign ``sigma`` of ``tau_n`` is reached (the set is convex).
+
+    Inside: at ``t = a b``, then over ``t`` by :data:`SPLIT_SEARCH_STEPS` golden-section
+    steps (the largest yaw is concave in ``t``), a split of yaw at least ``|tau_n|``
+    from :func:`_yaw_reach`. Outside: ``f_n <= 0``, the CoP off the sole, ``|f_t| > mu
+    f_n`` (each by the margin), or ``|tau_n|`` above the dual bound, valid for every
+    ``lambda`` and ``t`` (weak duality):
+
+        sigma sum_j q_j . g_j <= lambda . f_t + mu max_{t in {t_lo, t_hi}} sum_j n_j(t) |sigma q_j - lambda|,
+
+    at the ``lambda`` of the best split found."""
+    w = np.asarray(w, dtype=float)
+    S = w.shape[0]
     fn = w[:, 2]
-    ok = fn > 0
-    safe = np.where(ok, fn, 1.0)
+    X = np.broadcast_to(np.asarray(half_length, float), (S,))
+    Y = np.broadcast_to(np.asarray(half_width, float), (S,))
+    mu = np.broadcast_to(np.asarray(mu, float), (S,))
+    verdict = np.zeros(S, np.int8)
+    pressing = fn > 0
+    verdict[~pressing] = -1
+    safe = np.where(pressing, fn, 1.0)
     px, py = -w[:, 4] / safe, w[:, 3] / safe
-    X, Y = np.asarray(half_length, float), np.asarray(half_width, float)
     a, b = px / X, py / Y
-    ok &= (np.abs(a) <= 1.0) & (np.abs(b) <= 1.0)
-    signs = np.array([[-1.0, -1.0], [-1.0, 1.0], [1.0, -1.0], [1.0, 1.0]])
-    shares = (1.0 + signs[:, 0] * a[:, None]) * (1.0 + signs[:, 1] * b[:, None]) / 4.0  # (S, 4)
-    d = np.stack([signs[:, 0] * X[:, None] - px[:, None], signs[:, 1] * Y[:, None] - py[:, None]], -1)
-    q = np.stack([-d[..., 1], d[..., 0]], -1)  # (S, 4, 2)
-    mu = np.broadcast_to(np.asarray(mu, float), fn.shape)
-    reach = mu[:, None] * np.clip(shares, 0.0, None) * fn[:, None]  # r_j
     ft = w[:, :2]
-    ok &= np.hypot(ft[:, 0], ft[:, 1]) <= mu * fn
+    shear = np.hypot(ft[:, 0], ft[:, 1])
+    slip = REFUTE_MARGIN * safe
+    off = (np.abs(a) > 1.0 + REFUTE_MARGIN) | (np.abs(b) > 1.0 + REFUTE_MARGIN) | (shear > mu * fn + slip)
+    verdict[pressing & off] = -1
+    ok = pressing & (np.abs(a) <= 1.0) & (np.abs(b) <= 1.0) & (shear <= mu * fn)
     twist = w[:, 5] - (px * w[:, 1] - py * w[:, 0])
-    top = _yaw_reach(q, reach, ft, mu * fn)
-    bottom = -_yaw_reach(-q, reach, ft, mu * fn)
-    return ok & (twist <= top) & (twist >= bottom)
+    sigma = np.where(twist >= 0, 1.0, -1.0)
+    d = np.stack([_CORNER_SIGNS[:, 0] * X[:, None] - px[:, None],
+                  _CORNER_SIGNS[:, 1] * Y[:, None] - py[:, None]], -1)
+    q = sigma[:, None, None] * np.stack([-d[..., 1], d[..., 0]], -1)  # (S, 4, 2), signed
+    limit = mu * fn
+    target = np.abs(twist)
+
+    def shares(t, rows):
+        sx, sy = _CORNER_SIGNS[:, 0], _CORNER_SIGNS[:, 1]
+        return np.clip((1.0 + sx * a[rows, None] + sy * b[rows, None] + sx * sy * t[:, None]) / 4.0, 0.0, None)
+
+    def reach(t, rows):  # (yaw of a split, its lambda) at t for the samples rows
+        return _yaw_reach(q[rows], mu[rows, None] * shares(t, rows) * fn[rows, None], ft[rows], limit[rows])
+
+    rows = np.flatnonzero(ok)
+    yaw, lam = reach(a[rows] * b[rows], rows)
+    done = yaw >= target[rows]
+    verdict[rows[done]] = 1
+    rows, lam = rows[~done], lam[~done]
+    if rows.size:
+        lo, hi = -1.0 + np.abs(a[rows] + b[rows]), 1.0 - np.abs(a[rows] - b[rows])
+        x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
+        (y1, l1), (y2, l2) = reach(x1, rows), reach(x2, rows)
+        best, best_lam = yaw[~done], lam
+        for _ in range(SPLIT_SEARCH_STEPS):
+            for value, at in ((y1, l1), (y2, l2)):
+                better = value > best
+                best, best_lam = np.where(better, value, best), np.where(better[:, None], at, best_lam)
+            right = y1 < y2  # the maximum lies in [x1, hi], else in [lo, x2]
+            lo, hi = np.where(right, x1, lo), np.where(right, hi, x2)
+            new = np.where(right, lo + _GOLDEN * (hi - lo), hi - _GOLDEN * (hi - lo))
+            y_new, l_new = reach(new, rows)
+            r2 = right[:, None]
+            x1, y1, l1, x2, y2, l2 = (np.where(right, x2, new), np.where(right, y2, y_new), np.where(r2, l2, l_new),
+                                      np.where(right, new, x1), np.where(right, y_new, y1), np.where(r2, l_new, l1))
+        for value, at in ((y1, l1), (y2, l2)):
+            better = value > best
+            best, best_lam = np.where(better, value, best), np.where(better[:, None], at, best_lam)
+        inside = best >= target[rows]
+        gap = np.linalg.norm(q[rows] - best_lam[:, None], axis=-1)  # (R, 4)
+        ends = [np.einsum("rj,rj->r", shares(t, rows), gap)
+                for t in (-1.0 + np.abs(a[rows] + b[rows]), 1.0 - np.abs(a[rows] - b[rows]))]
+        bound = np.einsum("rc,rc->r", best_lam, ft[rows]) + limit[rows] * np.maximum(*ends)
+        outside = target[rows] > bound + REFUTE_MARGIN * fn[rows] * (X[rows] + Y[rows])
+        verdict[rows[inside]] = 1
+        verdict[rows[~inside & outside]] = -1
+    return verdict
 
 
-def _yaw_reach(q, reach, ft, limit, steps: int = 40) -> np.ndarray:
-    """(S,) the yaw ``sum_j q_j . g_j`` of a feasible tangential split (``|g_j| <= r_j``,
-    ``sum_j g_j = f_t``) built from ``steps`` fixed-point steps towards the minimiser
-    ``lambda`` of ``lambda . f_t + sum_j r_j |q_j - lambda|`` (the largest yaw's dual),
-    scaled back into the cones (see :func:`bilinear_split_fits`); 0 where none is found
-    (the yaw-free split). ``limit`` = ``mu f_n`` = ``sum_j r_j``."""
+def bilinear_split_fits(w: np.ndarray, mu, half_length, half_width) -> np.ndarray:
+    """(S,) True where :func:`corner_split_verdict` certifies the sole-frame centre
+    wrenches ``w`` (S, 6) inside the four corner cones of ``mu`` (False says nothing)."""
+    return corner_split_verdict(w, mu, half_length, half_width) == 1
+
+
+def _yaw_reach(q, reach, ft, limit, steps: int = 40):
+    """``(yaw, lambda)``: (S,) the yaw ``sum_j q_j . g_j`` of a feasible tangential split
+    (``|g_j| <= r_j``, ``sum_j g_j = f_t``) built from ``steps`` fixed-point steps towards
+    the minimiser ``lambda`` (S, 2) of ``lambda . f_t + sum_j r_j |q_j - lambda|`` (the
+    largest yaw's dual), ``g_j = c r_j u_j + (r_j / limit) (f_t - c sum_k r_k u_k)`` with
+    ``u_j`` the unit vector of ``q_j - lambda`` and the largest ``c`` in [0, 1] that keeps
+    every ``|g_j| <= r_j``; 0 where none is found (the yaw-free split). ``limit`` = ``mu
+    f_n`` = ``sum_j r_j``."""
     lam = np.einsum("sj,sjc->sc", reach, q) / np.maximum(reach.sum(axis=1), 1e-300)[:, None]
     for _ in range(steps):
         gap = np.maximum(np.linalg.norm(q - lam[:, None], axis=-1), 1e-12)
@@ -330,7 +407,7 @@ def _yaw_reach(q, reach, ft, limit, steps: int = 40) -> np.ndarray:
     qk = (ft * ft).sum(-1) - limit ** 2
     den = -qb - np.sqrt(np.maximum(qb * qb - 4.0 * qa * qk, 0.0))
     c = np.clip(2.0 * qk / np.where(den < 0, den, -1.0), 0.0, 1.0) * (den < 0) * (1.0 - 1e-9)
-    return np.maximum(c * np.einsum("sj,sjc,sjc->s", reach, q, unit), 0.0)
+    return np.maximum(c * np.einsum("sj,sjc,sjc->s", reach, q, unit), 0.0), lam
 
 
 def _corner_cone_test(problem, forces, centre_moments, mask, mu) -> np.ndarray:

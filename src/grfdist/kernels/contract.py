@@ -13,7 +13,7 @@ import math
 
 from numba import njit
 
-from .corner_split import bilinear_split_fits
+from .corner_split import corner_split_verdict
 
 #: return codes of a kernel below zero: -1 .. -6 a non-finite argument (in the order of
 #: Distributor.step), SHAPE .. SHAPE - 5 an argument of the wrong shape, DECLINE a
@@ -342,7 +342,10 @@ def final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m) -> int:
             continue  # inside the inner pyramid, so inside the outer one
         if _cone_rows(w0, w1, w2, w3, w4, w5, coefficient, hl[k], hw[k]) > 1e-6:
             return INADMISSIBLE
-        if not bilinear_split_fits(w0, w1, w2, w3, w4, w5, coefficient, hl[k], hw[k]):
+        verdict = corner_split_verdict(w0, w1, w2, w3, w4, w5, coefficient, hl[k], hw[k])
+        if verdict < 0:
+            return INADMISSIBLE
+        if verdict == 0:
             unsure = True
     return UNSURE if unsure else OK
 
