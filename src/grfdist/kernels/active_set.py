@@ -106,18 +106,25 @@ def cholesky(S, n) -> bool:
 
 
 @njit(cache=True)
-def _column(L, row, nv, W, c) -> None:
-    """Column ``c`` of ``W = L^-1 K^T``: ``L^-1 row`` (forward substitution)."""
+def _column(L, row, nv, W, c, dense) -> None:
+    """Column ``c`` of ``W = L^-1 K^T``: ``L^-1 row`` (forward substitution; ``dense``
+    False: ``L`` is diagonal and its zeros are skipped)."""
     for i in range(nv):
         t = row[i]
-        for k in range(i):
-            t -= L[i, k] * W[k, c]
+        if dense:
+            for k in range(i):
+                t -= L[i, k] * W[k, c]
         W[i, c] = t / L[i, i]
 
 
 @njit(cache=True)
-def _triangular(L, v, n, transposed) -> None:
-    """``L^-1 v`` (or ``L^-T v``) in place, ``L`` lower triangular (n, n)."""
+def _triangular(L, v, n, transposed, dense=True) -> None:
+    """``L^-1 v`` (or ``L^-T v``) in place, ``L`` lower triangular (n, n); ``dense``
+    False: ``L`` is diagonal."""
+    if not dense:
+        for i in range(n):
+            v[i] = v[i] / L[i, i]
+        return
     if not transposed:
         for i in range(n):
             t = v[i]
@@ -133,10 +140,11 @@ def _triangular(L, v, n, transposed) -> None:
 
 
 @njit(cache=True)
-def _range_space(W, L, M, e, nv, s, g, dx, dnu) -> None:
+def _range_space(W, L, M, e, nv, s, g, dx, dnu, dense) -> None:
     """``(dx, dnu)`` with ``P dx - K^T dnu = g`` and ``K dx = s`` (``W = L^-1 K^T``, ``M``
-    the Cholesky factor of ``W^T W``); ``g`` is overwritten."""
-    _triangular(L, g, nv, False)  # z = L^-1 g
+    the Cholesky factor of ``W^T W``; ``dense`` False: ``L`` diagonal); ``g`` is
+    overwritten."""
+    _triangular(L, g, nv, False, dense)  # z = L^-1 g
     for i in range(e):  # dnu = M^-1 (s - W^T z)
         t = s[i]
         for v in range(nv):
@@ -149,7 +157,7 @@ def _range_space(W, L, M, e, nv, s, g, dx, dnu) -> None:
         for i in range(e):
             t += W[v, i] * dnu[i]
         dx[v] = t
-    _triangular(L, dx, nv, True)
+    _triangular(L, dx, nv, True, dense)
 
 
 @njit(cache=True)
@@ -168,7 +176,7 @@ def _kkt(A, G, P, active, W, L, r, e, nv, x, nu, M, refine) -> bool:
     if not cholesky(M, e):
         return False
     g, s = np.zeros(nv), np.empty(e)
-    _range_space(W, L, M, e, nv, r, g, x, nu)
+    _range_space(W, L, M, e, nv, r, g, x, nu, refine)
     if not refine:
         return True
     dx, dnu = np.empty(nv), np.empty(e)
@@ -189,7 +197,7 @@ def _kkt(A, G, P, active, W, L, r, e, nv, x, nu, M, refine) -> bool:
                 t -= G[j, v] * x[v]
                 g[v] += G[j, v] * nu[i]
         s[i] = t
-    _range_space(W, L, M, e, nv, s, g, dx, dnu)
+    _range_space(W, L, M, e, nv, s, g, dx, dnu, refine)
     for v in range(nv):
         x[v] += dx[v]
     for i in range(e):
@@ -205,10 +213,10 @@ def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine, ste
     W, r = np.empty((nv, nv)), np.empty(nv)
     M, nu = np.empty((nv, nv)), np.empty(nv)
     for i in range(6):
-        _column(L, A[i], nv, W, i)
+        _column(L, A[i], nv, W, i, refine)
         r[i] = b[i]
     for a in range(n_active):
-        _column(L, G[active[a]], nv, W, 6 + a)
+        _column(L, G[active[a]], nv, W, 6 + a, refine)
         r[6 + a] = h[active[a]]
     for _ in range(steps):
         if n_active > nv - 6 or not _kkt(A, G, P, active, W, L, r, 6 + n_active, nv, x, nu, M, refine):
@@ -236,7 +244,7 @@ def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine, ste
             if active[a] == add or n_active == nv - 6:
                 return -1
         active[n_active] = add
-        _column(L, G[add], nv, W, 6 + n_active)
+        _column(L, G[add], nv, W, 6 + n_active, refine)
         r[6 + n_active] = h[add]
         n_active += 1
     return -1
@@ -244,8 +252,9 @@ def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine, ste
 
 @njit(cache=True)
 def active_set(A, b, G, h, P, nv, n_rows, x, tol, state, refine) -> bool:
-    """The QP's optimum into ``x``; False where it is not reached (``refine``: see
-    :func:`_kkt`). ``state`` (int64,
+    """The QP's optimum into ``x``; False where it is not reached (``refine``: ``P`` is
+    not diagonal, see :func:`_kkt`; False: ``P`` is diagonal and the triangular solves
+    skip its zeros). ``state`` (int64,
     ``state[0]`` rows then the rows) holds the active set of the previous solve: the
     warm start, tried first for :data:`WARM_STEPS` steps; the cold start (no active row)
     follows if it fails. The
