@@ -274,7 +274,10 @@ def corner_cone_membership(problem: Problem, forces: np.ndarray, centre_moments:
 
 
 #: golden-section steps over the normal split's free parameter (after the bilinear split)
-SPLIT_SEARCH_STEPS = 12
+SPLIT_SEARCH_STEPS = 6
+
+#: fixed-point steps of each split of the search, started from the best split's lambda
+SEARCH_REACH_STEPS = 10
 
 #: a wrench is refuted only when it misses a necessary bound by this fraction of
 #: ``f_n`` (times the sole's ``X + Y`` for the yaw): far above the slack the cone
@@ -302,8 +305,9 @@ def corner_split_verdict(w: np.ndarray, mu, half_length, half_width) -> np.ndarr
     the largest one of the sign ``sigma`` of ``tau_n`` is reached (the set is convex).
 
     Inside: at ``t = a b``, then over ``t`` by :data:`SPLIT_SEARCH_STEPS` golden-section
-    steps (the largest yaw is concave in ``t``), a split of yaw at least ``|tau_n|``
-    from :func:`_yaw_reach`. Outside: ``f_n <= 0``, the CoP off the sole, ``|f_t| > mu
+    steps (the largest yaw is concave in ``t``; each split from
+    :data:`SEARCH_REACH_STEPS` fixed-point steps started at the best split's ``lambda``),
+    a split of yaw at least ``|tau_n|`` from :func:`_yaw_reach`. Outside: ``f_n <= 0``, the CoP off the sole, ``|f_t| > mu
     f_n`` (each by the margin), or ``|tau_n|`` above the dual bound, valid for every
     ``lambda`` and ``t`` (weak duality):
 
@@ -340,8 +344,11 @@ def corner_split_verdict(w: np.ndarray, mu, half_length, half_width) -> np.ndarr
         sx, sy = _CORNER_SIGNS[:, 0], _CORNER_SIGNS[:, 1]
         return np.clip((1.0 + sx * a[rows, None] + sy * b[rows, None] + sx * sy * t[:, None]) / 4.0, 0.0, None)
 
-    def reach(t, rows):  # (yaw of a split, its lambda) at t for the samples rows
-        return _yaw_reach(q[rows], mu[rows, None] * shares(t, rows) * fn[rows, None], ft[rows], limit[rows])
+    def reach(t, rows, start=None):  # (yaw of a split, its lambda) at t for the samples rows
+        r = mu[rows, None] * shares(t, rows) * fn[rows, None]
+        if start is None:
+            return _yaw_reach(q[rows], r, ft[rows], limit[rows])
+        return _yaw_reach(q[rows], r, ft[rows], limit[rows], SEARCH_REACH_STEPS, start)
 
     rows = np.flatnonzero(ok)
     yaw, lam = reach(a[rows] * b[rows], rows)
@@ -351,8 +358,8 @@ def corner_split_verdict(w: np.ndarray, mu, half_length, half_width) -> np.ndarr
     if rows.size:
         lo, hi = -1.0 + np.abs(a[rows] + b[rows]), 1.0 - np.abs(a[rows] - b[rows])
         x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-        (y1, l1), (y2, l2) = reach(x1, rows), reach(x2, rows)
         best, best_lam = yaw[~done], lam
+        (y1, l1), (y2, l2) = reach(x1, rows, best_lam), reach(x2, rows, best_lam)
         for _ in range(SPLIT_SEARCH_STEPS):
             for value, at in ((y1, l1), (y2, l2)):
                 better = value > best
@@ -360,7 +367,7 @@ def corner_split_verdict(w: np.ndarray, mu, half_length, half_width) -> np.ndarr
             right = y1 < y2  # the maximum lies in [x1, hi], else in [lo, x2]
             lo, hi = np.where(right, x1, lo), np.where(right, hi, x2)
             new = np.where(right, lo + _GOLDEN * (hi - lo), hi - _GOLDEN * (hi - lo))
-            y_new, l_new = reach(new, rows)
+            y_new, l_new = reach(new, rows, best_lam)
             r2 = right[:, None]
             x1, y1, l1, x2, y2, l2 = (np.where(right, x2, new), np.where(right, y2, y_new), np.where(r2, l2, l_new),
                                       np.where(right, new, x1), np.where(right, y_new, y1), np.where(r2, l_new, l1))
@@ -384,15 +391,19 @@ def bilinear_split_fits(w: np.ndarray, mu, half_length, half_width) -> np.ndarra
     return corner_split_verdict(w, mu, half_length, half_width) == 1
 
 
-def _yaw_reach(q, reach, ft, limit, steps: int = 40):
+def _yaw_reach(q, reach, ft, limit, steps: int = 30, start=None):
     """``(yaw, lambda)``: (S,) the yaw ``sum_j q_j . g_j`` of a feasible tangential split
     (``|g_j| <= r_j``, ``sum_j g_j = f_t``) built from ``steps`` fixed-point steps towards
     the minimiser ``lambda`` (S, 2) of ``lambda . f_t + sum_j r_j |q_j - lambda|`` (the
     largest yaw's dual), ``g_j = c r_j u_j + (r_j / limit) (f_t - c sum_k r_k u_k)`` with
     ``u_j`` the unit vector of ``q_j - lambda`` and the largest ``c`` in [0, 1] that keeps
     every ``|g_j| <= r_j``; 0 where none is found (the yaw-free split). ``limit`` = ``mu
-    f_n`` = ``sum_j r_j``."""
-    lam = np.einsum("sj,sjc->sc", reach, q) / np.maximum(reach.sum(axis=1), 1e-300)[:, None]
+    f_n`` = ``sum_j r_j``; the steps start from ``start`` (S, 2), or by default from the
+    ``r``-weighted mean of the ``q_j``."""
+    if start is None:
+        lam = np.einsum("sj,sjc->sc", reach, q) / np.maximum(reach.sum(axis=1), 1e-300)[:, None]
+    else:
+        lam = np.array(start, dtype=float)
     for _ in range(steps):
         gap = np.maximum(np.linalg.norm(q - lam[:, None], axis=-1), 1e-12)
         weight = reach / gap

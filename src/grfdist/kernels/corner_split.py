@@ -9,23 +9,26 @@ import numpy as np
 from numba import njit
 
 _SIGNS = np.array([[-1.0, -1.0], [-1.0, 1.0], [1.0, -1.0], [1.0, 1.0]])
-_STEPS = 40  # grfdist.sole._yaw_reach's default
-_SEARCH = 12  # grfdist.sole.SPLIT_SEARCH_STEPS
+_STEPS = 30  # grfdist.sole._yaw_reach's default
+_SEARCH = 6  # grfdist.sole.SPLIT_SEARCH_STEPS
+_SEARCH_STEPS = 10  # grfdist.sole.SEARCH_REACH_STEPS
 _MARGIN = 1e-5  # grfdist.sole.REFUTE_MARGIN
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
 
 @njit(cache=True)
-def _yaw_reach(q, reach, f0, f1, limit):
+def _yaw_reach(q, reach, f0, f1, limit, steps, start, l0, l1):
     """``grfdist.sole._yaw_reach`` of one contact (``q`` already signed): the yaw of
-    the split and its ``lambda``."""
-    total_r = reach.sum()
-    l0 = l1 = 0.0
-    for j in range(4):
-        l0 += reach[j] * q[j, 0]
-        l1 += reach[j] * q[j, 1]
-    l0, l1 = l0 / max(total_r, 1e-300), l1 / max(total_r, 1e-300)
-    for _ in range(_STEPS):
+    the split and its ``lambda``, after ``steps`` steps from ``(l0, l1)`` if ``start``
+    else from the ``r``-weighted mean of the ``q_j``."""
+    if not start:
+        total_r = reach.sum()
+        l0 = l1 = 0.0
+        for j in range(4):
+            l0 += reach[j] * q[j, 0]
+            l1 += reach[j] * q[j, 1]
+        l0, l1 = l0 / max(total_r, 1e-300), l1 / max(total_r, 1e-300)
+    for _ in range(steps):
         s0 = s1 = sw = 0.0
         for j in range(4):
             d0, d1 = q[j, 0] - l0, q[j, 1] - l1
@@ -58,11 +61,11 @@ def _shares(a, b, t, out) -> None:
 
 
 @njit(cache=True)
-def _reach_at(q, a, b, t, mu, fn, f0, f1, share, reach):
+def _reach_at(q, a, b, t, mu, fn, f0, f1, share, reach, steps, start, l0, l1):
     _shares(a, b, t, share)
     for j in range(4):
         reach[j] = mu * share[j] * fn
-    return _yaw_reach(q, reach, f0, f1, mu * fn)
+    return _yaw_reach(q, reach, f0, f1, mu * fn, steps, start, l0, l1)
 
 
 @njit(cache=True)
@@ -86,13 +89,13 @@ def corner_split_verdict(w0, w1, w2, w3, w4, w5, mu, x, y) -> int:
     for j in range(4):
         q[j, 0] = sigma * -(_SIGNS[j, 1] * y - py)
         q[j, 1] = sigma * (_SIGNS[j, 0] * x - px)
-    best, b0, b1 = _reach_at(q, a, b, a * b, mu, w2, w0, w1, share, reach)
+    best, b0, b1 = _reach_at(q, a, b, a * b, mu, w2, w0, w1, share, reach, _STEPS, False, 0.0, 0.0)
     if best >= target:
         return 1
     lo, hi = -1.0 + abs(a + b), 1.0 - abs(a - b)
     x1, x2 = hi - _GOLDEN * (hi - lo), lo + _GOLDEN * (hi - lo)
-    y1, m0, m1 = _reach_at(q, a, b, x1, mu, w2, w0, w1, share, reach)
-    y2, n0, n1 = _reach_at(q, a, b, x2, mu, w2, w0, w1, share, reach)
+    y1, m0, m1 = _reach_at(q, a, b, x1, mu, w2, w0, w1, share, reach, _SEARCH_STEPS, True, b0, b1)
+    y2, n0, n1 = _reach_at(q, a, b, x2, mu, w2, w0, w1, share, reach, _SEARCH_STEPS, True, b0, b1)
     for _ in range(_SEARCH + 1):
         if y1 > best:
             best, b0, b1 = y1, m0, m1
@@ -103,13 +106,13 @@ def corner_split_verdict(w0, w1, w2, w3, w4, w5, mu, x, y) -> int:
         if y1 < y2:  # the maximum lies in [x1, hi]
             lo = x1
             new = lo + _GOLDEN * (hi - lo)
-            yn, k0, k1 = _reach_at(q, a, b, new, mu, w2, w0, w1, share, reach)
+            yn, k0, k1 = _reach_at(q, a, b, new, mu, w2, w0, w1, share, reach, _SEARCH_STEPS, True, b0, b1)
             x1, y1, m0, m1 = x2, y2, n0, n1
             x2, y2, n0, n1 = new, yn, k0, k1
         else:
             hi = x2
             new = hi - _GOLDEN * (hi - lo)
-            yn, k0, k1 = _reach_at(q, a, b, new, mu, w2, w0, w1, share, reach)
+            yn, k0, k1 = _reach_at(q, a, b, new, mu, w2, w0, w1, share, reach, _SEARCH_STEPS, True, b0, b1)
             x2, y2, n0, n1 = x1, y1, m0, m1
             x1, y1, m0, m1 = new, yn, k0, k1
     if best >= target:
