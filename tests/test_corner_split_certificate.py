@@ -1,5 +1,5 @@
 """The corner-split verdict on a sole wrench against its four corner cones
-(grfdist.sole.corner_split_verdict and its compiled twin): whenever it says inside, an
+(grfdist.corner_split.corner_split_verdict and its compiled twin): whenever it says inside, an
 independent cone program finds corner forces in their Coulomb cones that sum to the
 wrench; whenever it says outside, that program needs a positive slack; and it leaves
 few wrenches undecided."""
@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from grfdist.sole import bilinear_split_fits, corner_split_verdict
+from grfdist.corner_split import bilinear_split_fits, corner_split_verdict
 from grfdist.wrench_cone import sole_wrench_cone
 
 X, Y, MU = 0.12, 0.05, 0.7

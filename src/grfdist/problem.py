@@ -190,10 +190,8 @@ class Problem:
         mass : float, optional
             Body mass [kg], used only to express results in body weight.
         com : array_like, optional
-            (T, 3) centre of mass [m], used only to check the sole normals: a supporting
-            contact whose outward normal points away from it, ``(c - o_k) . n_k <= 0``, is
-            refused as in :meth:`from_arrays`. It is not stored (the demand is the wrench
-            given); without it the body side of a sole cannot be checked.
+            (T, 3) centre of mass [m], only to refuse a supporting sole whose normal points
+            away from it, as :meth:`from_arrays` does (not stored; without it, unchecked).
 
         Returns
         -------
@@ -217,10 +215,8 @@ class Problem:
             contact_yaw=contact_yaw, contact_rotation=contact_rotation, ankle_offset=ankle_offset,
             gravity=_check_gravity(gravity), names=names, time=time, mass=mass)
         if com is not None:
-            body = _as_float_array("com", _float_array("com", com, "(T, 3)"),
-                                   (problem.n_samples, 3), "(T, 3)")
-            check_body_side(problem.contact_rotation, problem.contact_positions, problem.support,
-                            body, ProblemError)
+            com = _as_float_array("com", _float_array("com", com, "(T, 3)"), (problem.n_samples, 3), "(T, 3)")
+            check_body_side(problem.contact_rotation, problem.contact_positions, problem.support, com, ProblemError)
         return problem
 
     @classmethod

@@ -1,5 +1,5 @@
 """The corner-split verdict on one sole-frame wrench, compiled: the twin of
-:func:`grfdist.sole.corner_split_verdict` (same formulas and steps, one contact)."""
+:func:`grfdist.corner_split.corner_split_verdict` (same formulas and steps, one contact)."""
 
 from __future__ import annotations
 
@@ -9,16 +9,16 @@ import numpy as np
 from numba import njit
 
 _SIGNS = np.array([[-1.0, -1.0], [-1.0, 1.0], [1.0, -1.0], [1.0, 1.0]])
-_STEPS = 30  # grfdist.sole._yaw_reach's default
-_SEARCH = 6  # grfdist.sole.SPLIT_SEARCH_STEPS
-_SEARCH_STEPS = 10  # grfdist.sole.SEARCH_REACH_STEPS
-_MARGIN = 1e-5  # grfdist.sole.REFUTE_MARGIN
+_STEPS = 30  # grfdist.corner_split._yaw_reach's default
+_SEARCH = 6  # grfdist.corner_split.SPLIT_SEARCH_STEPS
+_SEARCH_STEPS = 10  # grfdist.corner_split.SEARCH_REACH_STEPS
+_MARGIN = 1e-5  # grfdist.corner_split.REFUTE_MARGIN
 _GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
 
 
 @njit(cache=True)
 def _yaw_reach(q, reach, f0, f1, limit, steps, start, l0, l1):
-    """``grfdist.sole._yaw_reach`` of one contact (``q`` already signed): the yaw of
+    """``grfdist.corner_split._yaw_reach`` of one contact (``q`` already signed): the yaw of
     the split and its ``lambda``, after ``steps`` steps from ``(l0, l1)`` if ``start``
     else from the ``r``-weighted mean of the ``q_j``."""
     if not start:
