@@ -100,7 +100,7 @@ def test_concurrent_runs_into_one_folder_one_wins_the_others_are_refused(work):
     refused = [d for d in done if d[0] != 0]
     assert ok, done
     for rc, err in refused:
-        assert rc == 1 and len(err.strip().splitlines()) == 1 and "in use by another grfdist run" in err, err
+        assert rc == 2 and len(err.strip().splitlines()) == 1 and "in use by another grfdist run" in err, err
     assert not list(work.glob(".*lock")) and not list(work.glob(".*partial"))
 
 

@@ -105,7 +105,7 @@ def test_a_motion_that_cannot_be_built_fails_cleanly(small_config, tmp_path):
     out = tmp_path / "out"
     # zmp_travel longer than the sole: the generator refuses it
     done = grfdist("run", str(small_config), "--out", str(out), "--set", "motion.zmp_travel=0.5")
-    assert done.returncode == 1 and "motion (generator):" in done.stderr and "zmp_travel" in done.stderr
+    assert done.returncode == 2 and "motion (generator):" in done.stderr and "zmp_travel" in done.stderr
     assert not out.exists()
 
 

@@ -67,7 +67,7 @@ def test_inspect_suggests_a_configuration_that_runs(tmp_path, capsys):
 
 
 def test_inspect_of_nothing_is_an_error(tmp_path, capsys):
-    assert main(["inspect", str(tmp_path)]) == 1
+    assert main(["inspect", str(tmp_path)]) == 2
     assert "no .trc" in capsys.readouterr().err
 
 

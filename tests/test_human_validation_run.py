@@ -64,5 +64,5 @@ def test_missing_data_folder_is_a_clear_error(tmp_path):
         [sys.executable, "-m", "grfdist", "run", str(ROOT / "configs" / "human_validation.yaml"),
          "--set", f"data.dir={tmp_path / 'nowhere'}", "--out", str(tmp_path / "o")],
         capture_output=True, text=True, timeout=300)
-    assert done.returncode == 1 and "data:" in done.stderr and "nowhere" in done.stderr
+    assert done.returncode == 2 and "data:" in done.stderr and "nowhere" in done.stderr
     assert not (tmp_path / "o").exists()

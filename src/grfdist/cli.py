@@ -88,17 +88,27 @@ def _inspect(args) -> int:
     from .human.recordings.readers import ReaderError
     try:
         report, config = inspect_paths(args.paths)
-    except (OSError, ReaderError) as exc:
-        print(f"grfdist: error: {exc}", file=sys.stderr)
-        return 1
+    except (OSError, ReaderError) as exc:  # a path or file it cannot describe: bad input
+        print(f"grfdist: error: {_one_line(exc)}", file=sys.stderr)
+        return 2
     print(report)
     print("\n# a configuration for `grfdist run` (fill in the mass, check the feet):")
     print(suggested_yaml(config), end="")
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line, ``grfdist: error: ...``, and
+    exit status 2, like every other bad input (``--help`` shows the usage)."""
+
+    def error(self, message):
+        command = self.prog.partition(" ")[2]
+        self.exit(2, f"grfdist: error: {command + ': ' if command else ''}{_one_line(message)} "
+                  f"(see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="grfdist", description="Ground-reaction-force distribution "
+    parser = _Parser(prog="grfdist", description="Ground-reaction-force distribution "
                                      "strategies compared on the same equilibrium equations.")
     parser.add_argument("--version", action="version", version=f"grfdist {__version__}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logging")
@@ -125,7 +135,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    try:
+        args = build_parser().parse_args(argv)
+    except SystemExit as exc:  # --help, --version, or a usage error (one line, status 2)
+        return exc.code if isinstance(exc.code, int) else 2
     quiet = getattr(args, "quiet", False)
     logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING if quiet else logging.INFO,
                         format="%(levelname)s %(name)s: %(message)s")
@@ -154,7 +167,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.debug:
             raise
         print(f"grfdist: error: {_one_line(exc)}", file=sys.stderr)
-        return 2 if isinstance(exc, _expected_errors()[0]) else 1
+        return 1 if isinstance(exc, _run_failure()) else 2
     except Exception as exc:  # a bug: still one line, the traceback with --debug
         if args.debug:
             raise
@@ -167,13 +180,17 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _expected_errors() -> tuple[type[Exception], ...]:
-    """The errors of bad input, one line each (ConfigError first). Imported when one is
-    being handled: the experiment layer is not needed by ``strategies`` or ``inspect``."""
-    from .experiment.loading import ConfigError
-    from .experiment.results import RunError
-    from .problem import ProblemError
-    from .strategy import StrategyError
-    return ConfigError, RunError, ProblemError, StrategyError
+    """The errors grfdist raises on purpose, one line each: bad input (exit status 2),
+    except a :class:`~grfdist.experiment.results.RunFailure` (1)."""
+    from .errors import GrfdistError
+    return (GrfdistError,)
+
+
+def _run_failure() -> type[Exception]:
+    """Imported when an error is being handled: the experiment layer is not needed by
+    ``strategies`` or ``inspect``."""
+    from .experiment.results import RunFailure
+    return RunFailure
 
 
 def _silence_stdout() -> None:

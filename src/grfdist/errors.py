@@ -42,6 +42,7 @@ WHERE = {
     "RobotModelError": "motion.robot",
     "RobotUnavailable": "motion.robot",
     "RunError": "experiment.results",
+    "RunFailure": "experiment.results",
     "ScheduleError": "support_phases",
     "SegmentError": "human.body.segments",
     "SettingsError": "human.recordings.lab_presets",

@@ -16,10 +16,10 @@ from .sources import MotionSource, load_motion_source_plugins, register_motion_s
 # which ``grfdist check`` and ``grfdist strategies`` do not need
 _LAZY = {"DEFAULT_CONFIG": "config", "ExperimentConfig": "config", "config_yaml": "config",
          "load_config": "config", "ConfigError": "loading", "Result": "results", "RunError": "results",
-         "run_experiment": "runner"}
+         "RunFailure": "results", "run_experiment": "runner"}
 
 __all__ = ["ConfigError", "DEFAULT_CONFIG", "ExperimentConfig", "MotionSource", "Result", "RunError",
-           "config_yaml", "load_config", "register_motion_source", "run_experiment"]
+           "RunFailure", "config_yaml", "load_config", "register_motion_source", "run_experiment"]
 
 
 __getattr__, __dir__ = lazy_attributes(__name__, _LAZY, __all__)

@@ -14,11 +14,19 @@ from ..solution import Solution
 if TYPE_CHECKING:  # pandas is imported where a table is read: it is slow to import
     import pandas as pd
 
-__all__ = ["Result", "RunError", "progress_bar"]
+__all__ = ["Result", "RunError", "RunFailure", "progress_bar"]
 
 
 class RunError(GrfdistError, RuntimeError):
-    """An experiment could not run (one line that says which part failed and why)."""
+    """An experiment could not run (one line that says which part failed and why): an
+    input it refused (a folder, a file, a recording, a motion it cannot build), exit
+    status 2 on the command line."""
+
+
+class RunFailure(RunError):
+    """A run that started on valid input but could not complete: every strategy
+    failed, or a sweep worker died (exit status 1 on the command line, like a failed
+    strategy)."""
 
 
 @dataclass(eq=False)

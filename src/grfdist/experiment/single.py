@@ -16,7 +16,7 @@ from .config import ExperimentConfig
 from .guards import check_memory, demand_warnings
 from .output import check_target
 from .run_writer import write_run
-from .results import Result, RunError, progress_bar
+from .results import Result, RunError, RunFailure, progress_bar
 from .tables import samples_table, summary_with_failures
 
 __all__ = ["Solved", "config_entries", "run_single", "solve_all"]
@@ -90,7 +90,7 @@ def solve_all(cfg: ExperimentConfig, problem: Problem, progress: bool = False) -
                  {k: v for k, v in solution.status_counts().items() if v})
     if not solved.solutions:
         if solved.failed:
-            raise RunError("every strategy failed: " + "; ".join(
+            raise RunFailure("every strategy failed: " + "; ".join(
                 f"{k!r}: {v}" for k, v in solved.failed.items()))
         raise RunError(f"no configured strategy handles {problem.n_contacts} contacts")
     return solved

@@ -31,7 +31,7 @@ from pathlib import Path
 
 from .config import ExperimentConfig
 from .output import remove_active_staging
-from .results import RunError, progress_bar
+from .results import RunError, RunFailure, progress_bar
 
 __all__ = ["blas_threads", "chunk_sizes"]
 
@@ -153,7 +153,7 @@ def _finished_points(futures, poll, total: int):
                     yield token
         pending = still
         if not pending and len(seen) < total:
-            raise RunError(f"sweep: {total - len(seen)} points were neither reported nor returned")
+            raise RunFailure(f"sweep: {total - len(seen)} points were neither reported nor returned")
 
 
 def _queue_poll(reports):
@@ -187,7 +187,7 @@ def _run_on_pool(n_workers: int, jobs: list[tuple[str, str]], progress: bool) ->
             process.terminate()
         pool.shutdown(wait=False, cancel_futures=True)
         if isinstance(exc, BrokenProcessPool):
-            raise RunError("sweep: a worker process died (killed, or out of memory?); the points "
+            raise RunFailure("sweep: a worker process died (killed, or out of memory?); the points "
                            "finished so far are kept, run the sweep again to resume") from None
         raise
     finally:
