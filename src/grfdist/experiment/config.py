@@ -46,6 +46,16 @@ class StrategyEntry(Strict):
     #: a parameter file of ``grfdist calibrate`` (:mod:`.params_file`); ``params`` override it
     params_file: str | None = None
 
+    @field_validator("label")
+    @classmethod
+    def _label_names_files(cls, value):
+        """A label names the strategy's rows, columns and files (``<trial>_<label>.mot``),
+        so it keeps to the characters a file name keeps."""
+        if value is not None and not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.=+-]*", value):
+            raise ValueError(f"label {value!r} must be letters, digits, '_', '.', '=', '+' and "
+                             "'-', not empty and not starting with '.', '=', '+' or '-'")
+        return value
+
     @model_validator(mode="after")
     def _read_params_file(self):
         if self.params_file is not None:

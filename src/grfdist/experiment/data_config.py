@@ -20,7 +20,7 @@ __all__ = ["Anthropometrics", "RecordedData", "Strict", "TrialFiles"]
 
 
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)  # every number finite
 
 
 class TrialFiles(Strict):

@@ -23,7 +23,7 @@ class InverseDynamicsConfig(BaseModel):
     with its subject folder when the trials sit in subject folders, e.g.
     ``{subject}/{stem}_ik.mot``)."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)  # every number finite
 
     model: str = Field(description="the subject's scaled OpenSim model (.osim), a pattern of "
                        "{subject} and {stem} relative to data.dir")

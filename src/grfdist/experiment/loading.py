@@ -102,6 +102,8 @@ def read_yaml_lines(path: Path) -> tuple[dict, dict[str, int]]:
         if path.is_dir():
             raise ConfigError(f"{path}: is a folder, not a configuration file")
         if not path.is_file():
+            if path.exists():  # a pipe, a socket, a device: reading it could block
+                raise ConfigError(f"{path}: is not a regular file, not a configuration file")
             raise ConfigError(f"{path}: no such configuration file")
     except OSError as exc:  # e.g. a name too long for the file system
         text = str(path) if len(str(path)) <= 120 else f"{str(path)[:60]}...{str(path)[-40:]}"

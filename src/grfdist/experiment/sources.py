@@ -103,7 +103,7 @@ def load_motion_source_plugins() -> None:
 
 
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)  # every number finite
 
 
 class MotionSource(Strict):
