@@ -117,7 +117,8 @@ class Distributor:
             self.strategy = strategy
         else:
             self.strategy = get_strategy(strategy, **params)
-        if not isinstance(n_contacts, (int, np.integer)) or n_contacts < 1:
+        if not isinstance(n_contacts, (int, np.integer)) or isinstance(n_contacts, (bool, np.bool_)) \
+                or n_contacts < 1:
             raise DistributorError(f"n_contacts must be a positive integer, got {n_contacts!r}")
         n = self.n_contacts = int(n_contacts)
         if not self.strategy.supports(n):

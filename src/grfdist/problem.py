@@ -29,7 +29,7 @@ import numpy as np
 
 from .errors import GrfdistError
 from .problem_arrays import (check_body_side, contact_names, float_array, gravity_magnitude, per_contact,
-                             positive_sizes, sample_times, shaped_array, sole_frames)
+                             positive_sizes, real_number, sample_times, shaped_array, sole_frames)
 from .rotations import is_horizontal
 
 __all__ = ["Problem", "ProblemError", "line_of_action_point", "support_mask"]
@@ -131,10 +131,7 @@ class Problem:
             A shape, a non-finite value, a non-positive size or mass, or a matrix that
             is not a rotation; the message names the argument (and sample, contact).
         """
-        try:
-            mass = float(mass)
-        except (TypeError, ValueError):
-            raise ProblemError(f"mass must be a number in kg, got {mass!r}") from None
+        mass = real_number("mass", mass, "kg", ProblemError)
         if not np.isfinite(mass) or mass <= 0:
             raise ProblemError(f"mass must be positive and finite, got {mass} kg")
         gravity = _check_gravity(gravity)
@@ -199,10 +196,7 @@ class Problem:
             As in :meth:`from_arrays`.
         """
         if mass is not None:
-            try:
-                mass = float(mass)
-            except (TypeError, ValueError):
-                raise ProblemError(f"mass must be a number in kg or None, got {mass!r}") from None
+            mass = real_number("mass", mass, "kg or None", ProblemError)
             if not np.isfinite(mass) or mass <= 0:
                 raise ProblemError(f"mass must be positive and finite, got {mass} kg")
         return cls._build(
@@ -346,10 +340,14 @@ class Problem:
 
     def select(self, index) -> "Problem":
         """A Problem made of the samples ``index`` (a slice, an int array or a mask)."""
-        if isinstance(index, (int, np.integer)):
+        if isinstance(index, (int, np.integer)) and not isinstance(index, (bool, np.bool_)):
             index = [int(index)]
+        try:
+            rotation = self.contact_rotation[index]
+        except (IndexError, TypeError, ValueError) as exc:
+            raise ProblemError(f"select: {index!r} does not index the {self.n_samples} samples "
+                               f"(a slice, integers in [-T, T) or a mask of T booleans): {exc}") from None
         pick = lambda a: None if a is None else a[index]
-        rotation = self.contact_rotation[index]
         horizontal = self.horizontal_soles or is_horizontal(rotation)
         return Problem._build(
             force=self.force[index], moment=self.moment[index],

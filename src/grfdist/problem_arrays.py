@@ -13,7 +13,7 @@ import numpy as np
 from .rotations import contact_frames, yaw_rotations
 
 __all__ = ["check_body_side", "contact_names", "float_array", "gravity_magnitude", "per_contact", "positive_sizes",
-           "sample_times", "shaped_array", "sole_frames"]
+           "real_number", "sample_times", "shaped_array", "sole_frames"]
 
 
 def float_array(name: str, value, shape_text: str, error) -> np.ndarray:
@@ -25,8 +25,8 @@ def float_array(name: str, value, shape_text: str, error) -> np.ndarray:
         raise error(f"{name} must be numbers with shape {shape_text}, got {type(value).__name__}")
     try:
         raw = np.asarray(value)
-        if raw.dtype.kind in "USVc":
-            kind = "complex" if raw.dtype.kind == "c" else "text"
+        if raw.dtype.kind in "USVcb":
+            kind = {"c": "complex", "b": "booleans"}.get(raw.dtype.kind, "text")
             raise error(f"{name} must be real numbers with shape {shape_text}, got {kind}")
         return np.array(raw, dtype=float)
     except error:
@@ -71,12 +71,20 @@ def positive_sizes(named: tuple[tuple[str, np.ndarray], ...], error) -> None:
             raise error(f"{name} must be positive, got {arr[k]} for contact {k}")
 
 
+def real_number(name: str, value, unit: str, error) -> float:
+    """``value`` as a float; a bool, a string or anything ``float()`` refuses raises
+    ``error`` naming ``name`` and its ``unit`` (``True`` is not 1 kg, ``"60"`` is text)."""
+    if isinstance(value, (bool, np.bool_, str, bytes)):
+        raise error(f"{name} must be a number in {unit}, got {value!r}")
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise error(f"{name} must be a number in {unit}, got {value!r}") from None
+
+
 def gravity_magnitude(gravity, error) -> float:
     """``gravity`` as a positive finite magnitude ``|g|`` [m/s^2]."""
-    try:
-        gravity = float(gravity)
-    except (TypeError, ValueError):
-        raise error(f"gravity must be a number in m/s^2, got {gravity!r}") from None
+    gravity = real_number("gravity", gravity, "m/s^2", error)
     if not np.isfinite(gravity) or gravity <= 0:
         raise error(f"gravity must be a positive magnitude in m/s^2, got {gravity}")
     return gravity
@@ -108,6 +116,10 @@ def contact_names(names, n: int, error) -> tuple[str, ...]:
         names = ("L", "R") if n == 2 else tuple(f"c{k}" for k in range(n))
     if isinstance(names, (str, bytes)) or not hasattr(names, "__iter__"):
         raise error(f"names must be a sequence of {n} distinct strings, got {names!r}")
+    names = tuple(names)
+    bad = [x for x in names if not isinstance(x, str) or not x.strip()]
+    if bad:
+        raise error(f"names must be {n} distinct non-empty strings, got {bad[0]!r} in {names}")
     names = tuple(str(x) for x in names)
     if len(names) != n or len(set(names)) != n:
         raise error(f"names must be {n} distinct strings, got {names}")
