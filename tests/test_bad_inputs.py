@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 
 from grfdist.cli import main
+from grfdist.online import Distributor, DistributorError
 from grfdist.experiment import ConfigError, RunError, run_experiment
 from grfdist.problem import Problem, ProblemError
 from grfdist.registry import get_strategy, solve
@@ -108,7 +109,7 @@ def work(tmp_path, monkeypatch):
 def _one_line_error(capsys, rc, expect):
     out, err = capsys.readouterr()
     lines = err.strip().splitlines()
-    assert rc not in (0, None), (out, err)
+    assert rc == 2, (rc, out, err)  # bad input: exit status 2 (1 is a failed strategy)
     assert "Traceback" not in err and "internal error" not in err, err
     assert len(lines) == 1 and lines[0].startswith("grfdist: error: "), err
     assert expect in lines[0], lines[0]
@@ -188,7 +189,7 @@ CLI_CASES = [
     ("memory-limit-env", ["run", "small.yaml", "--out", "o"], "($GRFDIST_MEMORY_LIMIT_GB)", {"GRFDIST_MEMORY_LIMIT_GB": "1e-6"}),
     ("memory-limit-env-text", ["run", "small.yaml", "--out", "o"], "$GRFDIST_MEMORY_LIMIT_GB: expected a number of GB, got 'lots'", {"GRFDIST_MEMORY_LIMIT_GB": "lots"}),
     ("preview-huge", ["run", "small.yaml", "--out", "o", "--set", "motion.preview_time=1e9"], "and a preview of 1e+09 s", {}),
-    ("mass-infinite", ["run", "small.yaml", "--out", "o", "--set", "robot.mass=.inf"], "mass must be a finite number", {}),
+    ("mass-infinite", ["run", "small.yaml", "--out", "o", "--set", "robot.mass=.inf"], "robot.mass: Input should be a finite number", {}),
     ("sweep-too-many-points", ["check", "small.yaml", "--set", "sweep.grid={robot.mass: " + str(list(range(1, 102)))
                               + ", motion.dt: " + str(list(range(1, 101))) + "}"], "a sweep of 10100 points is more than 10000", {}),
     ("out-name-too-long", ["run", "small.yaml", "--out", "x" * 300], "File name too long", {}),
@@ -200,6 +201,22 @@ CLI_CASES = [
     ("dask-address-for-local-sweep", ["run", "sweep.yaml", "--out", "o", "--dask-address", "tcp://10.0.0.1:8786"], "sweeps with sweep.executor 'dask'", {}),
     ("sweep-parallel-memory", ["run", "sweep.yaml", "--out", "o", "--set", "sweep.jobs=2", "--set", "limits.memory_gb=0.001"], "sweep: 2 points at once need about", {}),
     ("motion-unbuildable", ["run", "small.yaml", "--out", "o", "--set", "motion.zmp_travel=0.5"], "motion (generator):", {}),
+    # every number of a config is finite, refused by check as by run
+    ("dt-infinite-check", ["check", "small.yaml", "--set", "motion.dt=.inf"], "motion.dt: Input should be a finite number", {}),
+    ("friction-infinite-check", ["check", "small.yaml", "--set", "contacts.friction=.inf"], "contacts.friction: Input should be a finite number", {}),
+    ("com-height-infinite-check", ["check", "small.yaml", "--set", "robot.com_height=.inf"], "robot.com_height: Input should be a finite number", {}),
+    ("memory-limit-infinite", ["check", "small.yaml", "--set", "limits.memory_gb=.inf"], "limits.memory_gb: Input should be a finite number", {}),
+    # a label names rows, columns and files
+    ("label-slash", ["run", "small.yaml", "--out", "o", "--set", "strategies=[{name: pseudo_inverse, label: a/b}]"], "label 'a/b' must be letters", {}),
+    ("label-empty", ["check", "small.yaml", "--set", "strategies=[{name: pseudo_inverse, label: ''}]"], "label '' must be letters", {}),
+    ("label-newline", ["check", "small.yaml", "--set", "strategies=[{name: pseudo_inverse, label: \"a\\nb\"}]"], "must be letters", {}),
+    # usage errors: one line as well
+    ("usage-unknown-option", ["run", "small.yaml", "--bogus"], "grfdist: error: unrecognized arguments: --bogus (see grfdist --help)", {}),
+    ("usage-unknown-command", ["frobnicate"], "invalid choice: 'frobnicate'", {}),
+    ("usage-missing-option", ["calibrate", "small.yaml"], "calibrate: the following arguments are required: --strategy", {}),
+    ("usage-extra-argument", ["strategies", "min_norm"], "unrecognized arguments: min_norm", {}),
+    ("inspect-nowhere", ["inspect", "nowhere"], "nowhere does not exist", {}),
+    ("inspect-no-recordings", ["inspect", "thesis"], "no .trc, .mot or .sto file in thesis", {}),
 ]
 
 
@@ -371,6 +388,33 @@ LIBRARY_CASES = [
     ("run-nonstring-keys", lambda: run_experiment({1: 2}, write=False), ConfigError, "Keys should be strings"),
     ("run-strategies-int", lambda: run_experiment({**TINY, "strategies": 5}, write=False), ConfigError, "strategies: Input should be a valid list"),
     ("run-dask-address-int", lambda: run_experiment(TINY, dask_address=5, write=False), ConfigError, "dask_address must be a string"),
+    # numbers that are not numbers
+    ("arrays-mass-bool", lambda: Problem.from_arrays(**{**GOOD, "mass": True}), ProblemError, "mass must be a number in kg, got True"),
+    ("arrays-mass-text-number", lambda: Problem.from_arrays(**{**GOOD, "mass": "60"}), ProblemError, "mass must be a number in kg, got '60'"),
+    ("wrench-mass-bool", lambda: Problem.from_wrench(**{**WRENCH, "mass": True}), ProblemError, "mass must be a number in kg or None, got True"),
+    ("arrays-gravity-bool", lambda: Problem.from_arrays(**{**GOOD, "gravity": True}), ProblemError, "gravity must be a number in m/s^2, got True"),
+    ("arrays-com-bool", lambda: Problem.from_arrays(**{**GOOD, "com": np.ones((T, 3), bool)}), ProblemError, "com must be real numbers with shape (T, 3), got booleans"),
+    ("arrays-friction-bool", lambda: Problem.from_arrays(**{**GOOD, "friction": True}), ProblemError, "friction must be real numbers"),
+    ("arrays-names-none", lambda: Problem.from_arrays(**{**GOOD, "names": [None, "R"]}), ProblemError, "names must be 2 distinct non-empty strings, got None"),
+    ("arrays-names-empty", lambda: Problem.from_arrays(**{**GOOD, "names": ["", "R"]}), ProblemError, "non-empty strings, got ''"),
+    ("arrays-names-numbers", lambda: Problem.from_arrays(**{**GOOD, "names": [1, 2]}), ProblemError, "non-empty strings, got 1"),
+    ("select-out-of-range", lambda: PROBLEM.select(10), ProblemError, "select: [10] does not index the 3 samples"),
+    ("select-text", lambda: PROBLEM.select("a"), ProblemError, "select: 'a' does not index"),
+    ("select-short-mask", lambda: PROBLEM.select(np.array([True])), ProblemError, "does not index the 3 samples"),
+    ("distributor-contacts-bool", lambda: Distributor("pseudo_inverse", mass=4.0, half_length=0.05, half_width=0.03, friction=0.6, n_contacts=True), DistributorError, "n_contacts must be a positive integer, got True"),
+    # parameters out of their range
+    ("zt-min-share-zero", lambda: get_strategy("zielinska_trojnacki", min_share=0.0), StrategyError, "min_share is a fraction of F_z in (0, 0.5), got 0.0"),
+    ("zt-min-share-half", lambda: get_strategy("zielinska_trojnacki", min_share=0.5), StrategyError, "min_share is a fraction of F_z in (0, 0.5)"),
+    ("zt-lateral-negative", lambda: get_strategy("zielinska_trojnacki", min_lateral_separation=-1.0), StrategyError, "min_lateral_separation must be >= 0 m"),
+    ("rocker-separation-negative", lambda: get_strategy("rocker_lever", min_separation=-1.0), StrategyError, "min_separation must be >= 0 m"),
+    ("anchored-separation-negative", lambda: get_strategy("rocker_anchored", min_separation=-1.0), StrategyError, "min_separation must be >= 0 m"),
+    ("min-norm-weight-huge", lambda: get_strategy("min_norm", moment_weight=1e20), StrategyError, "min_norm moment_weight must be > 0 and at most 1e+09, got 1e+20"),
+    ("min-friction-weight-huge", lambda: get_strategy("min_friction", force_weight=1e20), StrategyError, "min_friction force_weight must be > 0 and at most 1e+09"),
+    ("pinv-weight-huge", lambda: get_strategy("pseudo_inverse", moment_weight=1e20), StrategyError, "pseudo_inverse moment_weight must be > 0"),
+    ("cop-in-foot-weight-huge", lambda: get_strategy("cop_in_foot", ankle_torque_weight=1e20), StrategyError, "cop_in_foot ankle_torque_weight must be >= 0 and at most 1e+09"),
+    ("cop-in-foot-net-weight-huge", lambda: get_strategy("cop_in_foot", net_wrench_weight=1e20), StrategyError, "net_wrench_weight must be > 0 and at most"),
+    ("min-friction-tolerance-huge", lambda: get_strategy("min_friction", bisection_tol=1.0), StrategyError, "bisection_tol is a tolerance on the friction coefficient in (0, 0.01]"),
+    ("cop-margin-beyond-sole", lambda: solve(PROBLEM, "cop_in_foot", cop_margin=1.0), StrategyError, "cop_margin 1 m leaves no sole of contact 'L' (half sizes 0.05 x 0.03 m)"),
 ]
 
 

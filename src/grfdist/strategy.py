@@ -47,7 +47,7 @@ from .problem import Problem, ProblemError
 from .sole import admissibility, equivalent_cop, normal_force, sole_normals
 from .solution import Solution, Status
 
-__all__ = ["SolvedArrays", "Strategy", "StrategyError"]
+__all__ = ["MAX_WEIGHT", "SolvedArrays", "Strategy", "StrategyError", "check_weights"]
 
 #: the status codes a strategy may return
 STATUS_CODES = np.array([s.value for s in Status])
@@ -55,6 +55,21 @@ STATUS_CODES = np.array([s.value for s in Status])
 
 class StrategyError(GrfdistError, ValueError):
     """A strategy cannot be built or cannot run on a problem (the message says why)."""
+
+
+#: the largest objective weight a strategy accepts: beyond it the matrices of its QP or
+#: closed form lose the digits that tell its terms apart (solvers then report feasible
+#: samples infeasible, or fail)
+MAX_WEIGHT = 1e9
+
+
+def check_weights(strategy: str, weights: dict, *, zero: bool = False) -> None:
+    """A :class:`StrategyError` naming the first of ``weights`` (parameter -> value) that
+    is not positive (``zero``: not >= 0) or is above :data:`MAX_WEIGHT`."""
+    for key, value in weights.items():
+        if not (value >= 0 if zero else value > 0) or value > MAX_WEIGHT:
+            raise StrategyError(f"{strategy} {key} must be {'>= 0' if zero else '> 0'} and at most "
+                                f"{MAX_WEIGHT:g}, got {value}")
 
 
 class SolvedArrays(NamedTuple):

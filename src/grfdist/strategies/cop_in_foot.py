@@ -65,7 +65,7 @@ from ..qp.sole_frame import (sole_equilibrium_matrix, sole_equilibrium_null_spac
                              solve_sole_frame_chunk)
 from ..registry import register
 from ..solution import Solution, Status
-from ..strategy import StrategyError
+from ..strategy import StrategyError, check_weights
 from ..wrench_cone import contact_inequalities, sole_inequalities
 
 
@@ -82,14 +82,14 @@ class CopInFoot(ContactQP):
                  solver: str = DEFAULT_SOLVER):
         weights = {"ankle_torque_weight": ankle_torque_weight,
                    "pressure_ratio_weight": pressure_ratio_weight, "wrench_weight": wrench_weight}
-        for key, value in weights.items():
-            if not value >= 0:
-                raise StrategyError(f"cop_in_foot {key} must be >= 0, got {value}")
+        check_weights("cop_in_foot", weights, zero=True)
         if not wrench_weight > 0:
             raise StrategyError("cop_in_foot wrench_weight must be > 0 (it makes the solution unique)")
         if net_wrench_weight is not None and not net_wrench_weight > 0:
             raise StrategyError(f"net_wrench_weight must be > 0 or None (hard equality), "
                                 f"got {net_wrench_weight}")
+        if net_wrench_weight is not None:
+            check_weights("cop_in_foot", {"net_wrench_weight": net_wrench_weight})
         for key, value in (("net_force_tolerance", net_force_tolerance),
                            ("net_moment_tolerance", net_moment_tolerance)):
             if value is not None and not value > 0:

@@ -62,7 +62,7 @@ from ..qp import DEFAULT_SOLVER, ContactQP, support_groups, wrench_solution
 from ..qp.contact_qp import equilibrium_rows
 from ..registry import register
 from ..solution import Status
-from ..strategy import SolvedArrays, StrategyError
+from ..strategy import SolvedArrays, StrategyError, check_weights
 from ..qp.sole_frame import solve_sole_frame_chunk, to_sole_columns
 from ..wrench_cone import contact_inequalities, sole_inequalities
 from .min_norm import weighted_norm_rows
@@ -171,13 +171,12 @@ class MinFriction(ContactQP):
     def __init__(self, *, force_weight: float = 1.0, moment_weight: float = 100.0,
                  min_normal_force: float = 0.0, bisection_tol: float = 1e-7,
                  unloaded_share: float = 1e-9, solver: str = DEFAULT_SOLVER):
-        if not (force_weight > 0 and moment_weight > 0):
-            raise StrategyError(f"min_friction weights must be positive, got force_weight="
-                                f"{force_weight}, moment_weight={moment_weight}")
+        check_weights("min_friction", {"force_weight": force_weight, "moment_weight": moment_weight})
         if not min_normal_force >= 0:
             raise StrategyError(f"min_normal_force must be >= 0 N, got {min_normal_force}")
-        if not bisection_tol > 0:
-            raise StrategyError(f"bisection_tol must be positive, got {bisection_tol}")
+        if not 0 < bisection_tol <= 0.01:
+            raise StrategyError(f"min_friction bisection_tol is a tolerance on the friction "
+                                f"coefficient in (0, 0.01], got {bisection_tol}")
         if not 0 <= unloaded_share < 1:
             raise StrategyError(f"min_friction unloaded_share must be in [0, 1), got {unloaded_share}")
         self.force_weight = float(force_weight)

@@ -30,7 +30,7 @@ from ..qp.contact_qp import equilibrium_rows
 from ..qp.sole_frame import (sole_equilibrium_null_space, sole_equilibrium_rows, solve_sole_frame_chunk,
                              to_sole_columns)
 from ..registry import register
-from ..strategy import StrategyError
+from ..strategy import StrategyError, check_weights
 from ..wrench_cone import contact_inequalities, sole_inequalities
 
 
@@ -50,9 +50,7 @@ class MinNorm(ContactQP):
 
     def __init__(self, *, force_weight: float = 1.0, moment_weight: float = 100.0,
                  min_normal_force: float = 0.0, solver: str = DEFAULT_SOLVER):
-        if not (force_weight > 0 and moment_weight > 0):
-            raise StrategyError(f"min_norm weights must be positive, got force_weight="
-                                f"{force_weight}, moment_weight={moment_weight}")
+        check_weights("min_norm", {"force_weight": force_weight, "moment_weight": moment_weight})
         if not min_normal_force >= 0:
             raise StrategyError(f"min_normal_force must be >= 0 N, got {min_normal_force}")
         self.force_weight = float(force_weight)

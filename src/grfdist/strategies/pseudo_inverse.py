@@ -21,7 +21,7 @@ from ..problem import Problem
 from ..least_norm import least_norm_wrenches
 from ..registry import register
 from ..solution import Status
-from ..strategy import SolvedArrays, Strategy, StrategyError
+from ..strategy import SolvedArrays, Strategy, check_weights
 
 
 @register
@@ -30,9 +30,7 @@ class PseudoInverse(Strategy):
     summary = "Weighted minimum-norm wrenches meeting equilibrium, no inequalities (closed form)"
 
     def __init__(self, *, force_weight: float = 1.0, moment_weight: float = 100.0):
-        if not (force_weight > 0 and moment_weight > 0):
-            raise StrategyError(f"pseudo_inverse weights must be positive, got force_weight="
-                                f"{force_weight}, moment_weight={moment_weight}")
+        check_weights("pseudo_inverse", {"force_weight": force_weight, "moment_weight": moment_weight})
         self.force_weight = float(force_weight)
         self.moment_weight = float(moment_weight)
 

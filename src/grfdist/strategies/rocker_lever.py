@@ -143,6 +143,8 @@ class RockerLever(Strategy):
         if not 0.0 <= cop_contraction <= 0.5:
             raise StrategyError("rocker_lever: cop_contraction is a fraction of sole length in "
                                 f"[0, 0.5], got {cop_contraction}")
+        if not min_separation >= 0:
+            raise StrategyError(f"rocker_lever: min_separation must be >= 0 m, got {min_separation}")
         if not 0.0 <= phase_weight <= 1.0:
             raise StrategyError(f"rocker_lever: phase_weight must be in [0, 1], got {phase_weight}")
         if not 0.0 <= phase_start < phase_end <= 1.0:

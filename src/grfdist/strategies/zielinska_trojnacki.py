@@ -47,7 +47,7 @@ from .closed_form import mark_inadmissible, segment_share, single_support_split
 from ..problem import Problem, line_of_action_point
 from ..registry import register
 from ..solution import Status
-from ..strategy import SolvedArrays, Strategy
+from ..strategy import SolvedArrays, Strategy, StrategyError
 
 
 @register
@@ -60,6 +60,12 @@ class ZielinskaTrojnacki(Strategy):
 
     def __init__(self, *, yaw_moment: bool = False, min_lateral_separation: float = 1e-6,
                  min_share: float = 1e-6):
+        if not min_lateral_separation >= 0:
+            raise StrategyError("zielinska_trojnacki min_lateral_separation must be >= 0 m, got "
+                                f"{min_lateral_separation}")
+        if not 0 < min_share < 0.5:
+            raise StrategyError("zielinska_trojnacki min_share is a fraction of F_z in (0, 0.5), "
+                                f"got {min_share}")
         self.yaw_moment = bool(yaw_moment)
         self.min_lateral_separation = float(min_lateral_separation)  # m
         self.min_share = float(min_share)  # fraction of F_z
