@@ -38,7 +38,7 @@ def _snapshot(root: Path) -> dict[str, str]:
 def _one_line_error(capsys, rc, expect):
     out, err = capsys.readouterr()
     lines = err.strip().splitlines()
-    assert rc not in (0, None, 3), (out, err)
+    assert rc == 2, (rc, out, err)  # bad input: exit status 2
     assert "Traceback" not in err and "internal error" not in err, err
     assert len(lines) == 1 and lines[0].startswith("grfdist: error: "), err
     assert expect in lines[0], lines[0]
@@ -297,6 +297,17 @@ def _cross_points(text: str) -> str:
     return head + sep + labels + "\n" + rows
 
 
+def _trc_cell(value: str, row: int = 60, column: int = 5):
+    """The marker file with one cell (data row, column) replaced."""
+    def edit(text):
+        lines = text.splitlines()
+        cells = lines[6 + row].split("\t")
+        cells[column] = value
+        lines[6 + row] = "\t".join(cells)
+        return "\n".join(lines) + "\n"
+    return _edit(TRC, edit)
+
+
 def _trc_rate(rate: str):
     def edit(text):
         lines = text.splitlines()
@@ -332,6 +343,17 @@ RECORDING_CASES = [
     ("force-sample-infinite", RUN, "non-finite value in column 'ground_force_1_vz'", _mot_cell("inf")),
     ("force-sample-nan", RUN, "non-finite value in column 'ground_force_1_vz'", _mot_cell("nan")),
     ("cop-sample-infinite", RUN, "non-finite value in column 'ground_force_1_px'", _mot_cell("inf", column=4)),
+    # files cut at a line boundary (a copy interrupted): their headers' counts say so
+    ("mot-cut-at-a-row", RUN, "line 3: the header declares nRows=1561 but the file holds 1000 data rows",
+     _edit(MOT, lambda text: "\n".join(text.splitlines()[:7 + 1000]) + "\n")),
+    ("mot-rows-beyond-its-header", RUN, "the header declares nRows=99 but the file holds 1561 data rows",
+     _edit(MOT, lambda text: text.replace("nRows=1561", "nRows=99"))),
+    ("trc-cut-at-a-row", RUN, "line 3: NumFrames is 156 but the file holds 100 frames",
+     _edit(TRC, lambda text: "\n".join(text.splitlines()[:6 + 100]) + "\n")),
+    ("trc-marker-infinite", RUN, "line 67: marker L_IPS X is infinite: not a position in the lab", _trc_cell("inf")),
+    ("trc-marker-far", RUN, "line 67: marker L_IPS X = 1e+300 mm lies beyond 1000 m", _trc_cell("1e300")),
+    # the configured mass comes before the anthropometrics table (a run with it is checked against the plates)
+    ("data-mass-before-table", RUN + ["--set", "data.mass=1e-6"], "more than 10 body weights", None),
 ]
 
 

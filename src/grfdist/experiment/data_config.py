@@ -133,13 +133,16 @@ class RecordedData(Strict):
         return specs
 
     def subject_masses(self, folder: Path) -> dict[str, float]:
-        """subject -> kg: the anthropometrics table, overridden by ``masses``."""
+        """subject -> kg: the anthropometrics table, overridden by ``mass`` (every
+        subject's, when given) and by ``masses`` (the order of the class docstring)."""
         from ..human.recordings.specs import read_masses
         if self.anthropometrics is None:
             table = read_masses(folder)
         else:
             a = self.anthropometrics
             table = read_masses(folder, a.file, a.subject_column, a.mass_column)
+        if self.mass is not None:
+            table = dict.fromkeys(table, float(self.mass))
         return {**table, **self.masses}
 
     def subject_sexes(self, folder: Path) -> dict[str, str | None]:

@@ -109,6 +109,7 @@ def read_mot_arrays(path) -> tuple[list[str], np.ndarray]:
     rows = _data_lines(lines, end + 2)
     if not rows:
         raise ReaderError(f"{path}: no data rows after line {end + 2}")
+    _check_declared_counts(path, lines[:end], len(rows), len(labels))
     what = f"{len(labels)} columns labelled on line {end + 2}"
     values = np.empty((len(rows), len(labels)))
     for r, (number, line) in enumerate(rows):
@@ -124,6 +125,22 @@ def read_mot_arrays(path) -> tuple[list[str], np.ndarray]:
         r, c = np.argwhere(~np.isfinite(values))[0]
         raise ReaderError(f"{path}: line {rows[r][0]}: non-finite value in column {labels[c]!r}")
     return labels, values
+
+
+def _check_declared_counts(path, header: list[str], n_rows: int, n_columns: int) -> None:
+    """The ``nRows`` / ``nColumns`` a storage file's header declares (when it does) must
+    be the rows and columns it holds: a file cut at a line boundary (a copy interrupted,
+    a disk full) reads as a shorter trial otherwise."""
+    for number, line in enumerate(header, start=1):
+        key, sep, value = line.partition("=")
+        key, value = key.strip().lower(), value.strip()
+        if not sep or not value.isdigit() or key not in ("nrows", "ncolumns"):
+            continue
+        held = n_rows if key == "nrows" else n_columns
+        if int(value) != held:
+            what = "data rows" if key == "nrows" else "labelled columns"
+            raise ReaderError(f"{path}: line {number}: the header declares {line.strip()} but the "
+                              f"file holds {held} {what}; it is truncated or was edited")
 
 
 def _is_number(text: str) -> bool:
@@ -274,7 +291,12 @@ def read_trc(path, default_units: str = "mm", units: str | None = None) -> Marke
                               f"({label}) is not a number") from None
     if not rows:
         raise ReaderError(f"{path}: no data rows after line 5")
+    frames = header.get("NumFrames", "")
+    if frames.isdigit() and int(frames) != len(rows):
+        raise ReaderError(f"{path}: line 3: NumFrames is {frames} but the file holds {len(rows)} "
+                          "frames; it is truncated or was edited")
     data = np.array(rows)
+    _check_coordinates(path, lines, data, names, units)
     time = data[:, 0]
     bad = ~np.isfinite(time)
     bad[1:] |= ~(np.diff(time) > 0)
@@ -285,6 +307,25 @@ def read_trc(path, default_units: str = "mm", units: str | None = None) -> Marke
     rate = _checked_rate(path, rate, time)
     positions = {name: data[:, 1 + 3 * i:4 + 3 * i] for i, name in enumerate(names)}
     return MarkerData(time=time, positions=positions, units=units, rate=rate, source=str(path))
+
+
+#: the largest marker coordinate [m] accepted: beyond it a value is a corrupt cell
+MAX_MARKER_COORDINATE = 1000.0
+
+
+def _check_coordinates(path, lines, data: np.ndarray, names: list[str], units: str) -> None:
+    """An infinite marker coordinate (NaN and empty cells are gaps) or one beyond
+    :data:`MAX_MARKER_COORDINATE` metres from the lab's origin is an error naming its
+    line and marker."""
+    coords = data[:, 1:] * UNIT_TO_METRES[units.lower()]
+    bad = np.isinf(coords) | (np.abs(np.nan_to_num(coords)) > MAX_MARKER_COORDINATE)
+    if bad.any():
+        r, c = np.argwhere(bad)[0]
+        number = _data_lines(lines, 5)[int(r)][0]
+        value = data[r, 1 + c]
+        what = "is infinite" if np.isinf(value) else f"= {value:g} {units} lies beyond {MAX_MARKER_COORDINATE:g} m"
+        raise ReaderError(f"{path}: line {number}: marker {names[c // 3]} {'XYZ'[c % 3]} {what}: "
+                          "not a position in the lab (a corrupt cell)")
 
 
 @dataclass(frozen=True)
