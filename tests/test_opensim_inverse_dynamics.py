@@ -119,3 +119,52 @@ def test_without_opensim_the_run_says_how_to_install_it(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "opensim", None)
     with pytest.raises(RunError, match=r"pip install -e '\.\[opensim\]'"):
         run_validation(_config(tmp_path))
+
+
+def _lab_copy(tmp_path):
+    """The shared trial's files (markers, plates, model, coordinates) copied under tmp_path."""
+    lab = tmp_path / "lab" / SUBJECT
+    lab.mkdir(parents=True)
+    for name in (f"{TRIAL}.trc", f"{TRIAL}_grf.mot", f"{TRIAL}_grf.xml", f"{TRIAL}_ik.mot",
+                 f"{SUBJECT}_scaledModelAdjusted.osim"):
+        (lab / name).write_bytes((SHARED / SUBJECT / name).read_bytes())
+    (tmp_path / "lab" / "anthropometrics.csv").write_bytes((SHARED / "anthropometrics.csv").read_bytes())
+    return lab
+
+
+def _cut_rows(path, keep):
+    lines = path.read_text().splitlines()
+    start = next(i for i, line in enumerate(lines) if line.strip() == "endheader") + 2
+    path.write_text("\n".join(lines[:start + keep]) + "\n")
+
+
+BAD_ID_INPUTS = [  # (case, change to the copy, config override, expected part of the message)
+    ("model-not-xml", lambda lab: (lab / f"{SUBJECT}_scaledModelAdjusted.osim").write_text("<OpenSimDocument>"), {},
+     f"{SUBJECT}_scaledModelAdjusted.osim: not an OpenSim model OpenSim can read"),
+    ("coordinates-none", lambda lab: (lab / f"{TRIAL}_ik.mot").write_text("Coordinates\nendheader\ntime\n0.1\n0.2\n"), {},
+     f"{TRIAL}_ik.mot: 0 coordinates over 2 samples"),
+    ("coordinates-cut", lambda lab: _cut_rows(lab / f"{TRIAL}_ik.mot", 20), {},
+     "the header declares nRows=53 but the file holds 20 data rows"),
+    ("lowpass-above-nyquist", lambda lab: None, {"lowpass_hz": 500.0},
+     "lowpass_hz 500 Hz is not below the Nyquist frequency 50 Hz"),
+]
+
+
+@pytest.mark.parametrize("change, inverse, expect", [c[1:] for c in BAD_ID_INPUTS], ids=[c[0] for c in BAD_ID_INPUTS])
+def test_bad_inverse_dynamics_inputs_are_refused_by_check_and_run(tmp_path, monkeypatch, capsys, change, inverse, expect):
+    pytest.importorskip("opensim")
+    import yaml
+
+    from grfdist.cli import main
+    change(_lab_copy(tmp_path))
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "id.yaml").write_text(yaml.safe_dump({
+        "name": "id", "data": {"dir": "lab", "trials": [f"{SUBJECT}/{TRIAL}.trc"],
+                               "inverse_dynamics": {**ID, **inverse}},
+        "strategies": [{"name": "rocker_lever"}], "output": {"figures": False, "samples": False}}))
+    for argv in (["check", "id.yaml"], ["run", "id.yaml", "--out", "o", "--quiet"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("grfdist: error: data.inverse_dynamics: "), err
+        assert expect in err[0], err[0]
+    assert not (tmp_path / "o").exists()

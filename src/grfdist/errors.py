@@ -33,6 +33,7 @@ WHERE = {
     "FootGeometryError": "human.body.feet",
     "FrameError": "human.recordings.lab_frames",
     "IKError": "motion.ik",
+    "InverseDynamicsError": "experiment.inverse_dynamics",
     "OutputError": "experiment.output",
     "ParameterError": "parameters",
     "PlanError": "motion.footsteps",

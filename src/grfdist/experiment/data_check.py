@@ -3,7 +3,7 @@ refuses what ``grfdist run`` would refuse from the configuration and the files' 
 alone: the folder, the listed files (each once), the masses (the anthropometrics table,
 ``data.masses`` keys, a mass for every trial), and of each trial its marker file
 (header rate against the time column, the feet's markers) and its force file's plate
-columns. A trial failing a check of its own files is what a run would exclude; only
+columns; with ``data.inverse_dynamics``, each trial's model and coordinates. A trial failing a check of its own files is what a run would exclude; only
 when every trial fails is the configuration refused."""
 
 from __future__ import annotations
@@ -40,6 +40,12 @@ def check_data(cfg) -> list[str]:
                          f"would be excluded: {exc}")
     if len(notes) - len(excluded) == len(specs):
         raise RunError("data: no trial would be scored: " + "; ".join(notes))
+    if data.inverse_dynamics is not None:  # the models and coordinates, as a run checks them
+        from types import SimpleNamespace
+        from .recorded import _check_inverse_dynamics
+        trials = [SimpleNamespace(trial=SimpleNamespace(subject=spec.subject_name, name=spec.markers.stem))
+                  for spec in specs]
+        _check_inverse_dynamics(cfg, trials, folder)
     return notes
 
 

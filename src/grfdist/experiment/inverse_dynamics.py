@@ -29,7 +29,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-__all__ = ["INSTALL_HINT", "JOINTS", "check_coverage", "compare", "inverse_dynamics", "require_opensim"]
+from ..errors import GrfdistError
+
+__all__ = ["INSTALL_HINT", "JOINTS", "InverseDynamicsError", "check_coordinates", "check_coverage", "compare",
+           "inverse_dynamics", "load_model", "require_opensim"]
 
 INSTALL_HINT = "OpenSim is not installed: pip install -e '.[opensim]' (the opensim extra)"
 
@@ -37,6 +40,11 @@ INSTALL_HINT = "OpenSim is not installed: pip install -e '.[opensim]' (the opens
 JOINTS = {side: (f"ankle_angle_{side}_moment", f"knee_angle_{side}_moment",
                  f"hip_flexion_{side}_moment") for side in ("r", "l")}
 PHASES = ("double_support", "stance")
+
+
+class InverseDynamicsError(GrfdistError, RuntimeError):
+    """OpenSim cannot read a trial's model or coordinates, or its inverse dynamics fails
+    (the message names the files)."""
 
 
 def require_opensim():
@@ -48,6 +56,34 @@ def require_opensim():
     opensim.Logger.setLevelString("error")  # its per-file info lines, and the missing meshes
     opensim.Logger.removeFileSink()  # no opensim.log written into the working folder
     return opensim
+
+
+def load_model(path):
+    """The OpenSim ``Model`` of ``path`` (.osim); an :class:`InverseDynamicsError` naming
+    the file when OpenSim cannot read it."""
+    osim = require_opensim()
+    try:
+        return osim.Model(str(path))
+    except RuntimeError as exc:
+        reason = " ".join(str(exc).split())
+        raise InverseDynamicsError(f"{path}: not an OpenSim model OpenSim can read "
+                                   f"({reason[:200]})") from None
+
+
+def check_coordinates(path, lowpass_hz: float) -> None:
+    """A coordinates (.mot) file readable (a ReaderError naming the line otherwise), with
+    at least one coordinate and two samples, sampled fast enough for ``lowpass_hz``
+    (below its Nyquist frequency); an :class:`InverseDynamicsError` naming it if not."""
+    from ..human.recordings.readers import read_mot, sample_rate
+
+    table = read_mot(path)
+    if table.shape[1] < 2 or len(table) < 2:
+        raise InverseDynamicsError(f"{path}: {table.shape[1] - 1} coordinates over {len(table)} "
+                                   "samples; inverse dynamics needs coordinates over time")
+    rate = sample_rate(table["time"].to_numpy())
+    if not lowpass_hz < rate / 2:
+        raise InverseDynamicsError(f"data.inverse_dynamics.lowpass_hz {lowpass_hz:g} Hz is not below "
+                                   f"the Nyquist frequency {rate / 2:g} Hz of {path} ({rate:g} Hz)")
 
 
 def coordinates_range(path) -> tuple[float, float]:
@@ -79,7 +115,7 @@ def inverse_dynamics(model, coordinates, loads_xml, out_dir, name: str, lowpass_
     out_dir.mkdir(parents=True, exist_ok=True)
     span = span or coordinates_range(coordinates)
     tool = osim.InverseDynamicsTool()
-    body_model = osim.Model(str(model))  # kept alive while the tool runs
+    body_model = load_model(model)  # kept alive while the tool runs
     tool.setModel(body_model)
     tool.setCoordinatesFileName(str(coordinates))
     tool.setExternalLoadsFileName(str(loads_xml))
@@ -91,10 +127,16 @@ def inverse_dynamics(model, coordinates, loads_xml, out_dir, name: str, lowpass_
     tool.setExcludedForces(excluded)
     tool.setResultsDir(str(out_dir))
     tool.setOutputGenForceFileName(f"{name}.sto")
-    with _quiet_stdout():
-        ran = tool.run()
+    try:
+        with _quiet_stdout():
+            ran = tool.run()
+    except RuntimeError as exc:
+        ran, why = False, " ".join(str(exc).split())[:200]
+    else:
+        why = "it reported a failure"
     if not ran:
-        raise RuntimeError(f"OpenSim's inverse dynamics failed on {loads_xml}")
+        raise InverseDynamicsError(f"OpenSim's inverse dynamics failed on {model}, {coordinates} and "
+                                   f"{loads_xml}: {why}")
     return read_mot(out_dir / f"{name}.sto")
 
 

@@ -189,12 +189,19 @@ def summary_markdown(summary: pd.DataFrame) -> str:
 def check_inputs(cfg, cases, folder: Path) -> None:
     """Before a run with ``data.inverse_dynamics`` scores anything: OpenSim importable
     (ImportError naming the extra) and every trial's model and coordinates there
-    (FileNotFoundError naming the file)."""
-    from .inverse_dynamics import require_opensim
+    (FileNotFoundError naming the file), the coordinates readable and sampled above twice
+    ``lowpass_hz``, the model readable by OpenSim (an InverseDynamicsError or ReaderError
+    naming the file)."""
+    from .inverse_dynamics import check_coordinates, load_model, require_opensim
 
     require_opensim()
+    models = set()
     for case in cases:
-        resolve_files(cfg.data.inverse_dynamics, folder, case.trial)
+        model, coordinates = resolve_files(cfg.data.inverse_dynamics, folder, case.trial)
+        check_coordinates(coordinates, cfg.data.inverse_dynamics.lowpass_hz)
+        if model not in models:  # each subject's model read once
+            load_model(model)
+            models.add(model)
 
 
 def demand_outcomes(cfg, outcome, solve_demand) -> dict:

@@ -227,9 +227,11 @@ def _write_opensim(cfg: ExperimentConfig, outcome: ValidationResult, folder: Pat
 def _check_inverse_dynamics(cfg: ExperimentConfig, cases, folder: Path) -> None:
     """The opensim extra and every trial's model and coordinates, before any scoring."""
     from .joint_moments import check_inputs
+    from ..human.recordings.readers import ReaderError
+    from .inverse_dynamics import InverseDynamicsError
     try:
         check_inputs(cfg, cases, folder)
-    except (ImportError, OSError) as exc:
+    except (ImportError, OSError, ReaderError, InverseDynamicsError) as exc:
         raise RunError(f"data.inverse_dynamics: {exc}") from None
 
 
