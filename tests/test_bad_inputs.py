@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 
 from grfdist.cli import main
+from grfdist.equilibrium import centroidal_residual, equilibrium_residual
 from grfdist.online import Distributor, DistributorError
 from grfdist.experiment import ConfigError, RunError, run_experiment
 from grfdist.problem import Problem, ProblemError
@@ -414,6 +415,9 @@ LIBRARY_CASES = [
     ("cop-in-foot-weight-huge", lambda: get_strategy("cop_in_foot", ankle_torque_weight=1e20), StrategyError, "cop_in_foot ankle_torque_weight must be >= 0 and at most 1e+09"),
     ("cop-in-foot-net-weight-huge", lambda: get_strategy("cop_in_foot", net_wrench_weight=1e20), StrategyError, "net_wrench_weight must be > 0 and at most"),
     ("min-friction-tolerance-huge", lambda: get_strategy("min_friction", bisection_tol=1.0), StrategyError, "bisection_tol is a tolerance on the friction coefficient in (0, 0.01]"),
+    ("residual-of-another-problem", lambda: equilibrium_residual(PROBLEM, solve(Problem.from_arrays(**{**GOOD, "com": GOOD["com"][:2], "com_acc": GOOD["com_acc"][:2], "contact_positions": GOOD["contact_positions"][:2], "support": GOOD["support"][:2]}), "pseudo_inverse")), ProblemError, "equilibrium_residual(): the solution's forces have shape (2, 2, 3), the problem's (T, N, 3) is (3, 2, 3)"),
+    ("residual-none", lambda: equilibrium_residual(None, solve(PROBLEM, "pseudo_inverse")), ProblemError, "equilibrium_residual() needs a grfdist Problem, got NoneType"),
+    ("residual-no-solution", lambda: centroidal_residual(PROBLEM, {"forces": 1}), ProblemError, "centroidal_residual() needs a grfdist Solution"),
     ("cop-margin-beyond-sole", lambda: solve(PROBLEM, "cop_in_foot", cop_margin=1.0), StrategyError, "cop_margin 1 m leaves no sole of contact 'L' (half sizes 0.05 x 0.03 m)"),
 ]
 

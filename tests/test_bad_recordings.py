@@ -351,7 +351,7 @@ RECORDING_CASES = [
     ("trc-cut-at-a-row", RUN, "line 3: NumFrames is 156 but the file holds 100 frames",
      _edit(TRC, lambda text: "\n".join(text.splitlines()[:6 + 100]) + "\n")),
     ("trc-marker-infinite", RUN, "line 67: marker L_IPS X is infinite: not a position in the lab", _trc_cell("inf")),
-    ("trc-marker-far", RUN, "line 67: marker L_IPS X = 1e+300 mm lies beyond 1000 m", _trc_cell("1e300")),
+    ("trc-marker-far", RUN, "line 67: marker L_IPS X = 1e+300 mm lies beyond 1e+06 m", _trc_cell("1e300")),
     # the configured mass comes before the anthropometrics table (a run with it is checked against the plates)
     ("data-mass-before-table", RUN + ["--set", "data.mass=1e-6"], "more than 10 body weights", None),
 ]

@@ -20,7 +20,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .problem import Problem
+from .problem import Problem, ProblemError
 from .solution import Solution
 
 __all__ = ["EquilibriumTolerance", "centroidal_residual", "equilibrium_residual",
@@ -42,6 +42,23 @@ class EquilibriumTolerance(NamedTuple):
 BLOCK = 4096
 
 
+def check_pair(problem, solution, caller: str) -> None:
+    """A :class:`~grfdist.problem.ProblemError` naming ``caller`` unless ``problem`` is a
+    Problem and ``solution`` (a Solution, or anything with its ``forces``, ``cops`` and
+    ``moments``) has (T, N, 3) arrays of its T samples and N contacts."""
+    if not isinstance(problem, Problem):
+        raise ProblemError(f"{caller}() needs a grfdist Problem, got {type(problem).__name__}")
+    if not all(hasattr(solution, name) for name in ("forces", "cops", "moments")):
+        raise ProblemError(f"{caller}() needs a grfdist Solution (forces, cops, moments), got "
+                           f"{type(solution).__name__}")
+    shape = problem.contact_positions.shape
+    for name in ("forces", "cops", "moments"):
+        got = np.shape(getattr(solution, name))
+        if got != shape:
+            raise ProblemError(f"{caller}(): the solution's {name} have shape {got}, the problem's "
+                               f"(T, N, 3) is {shape}: a solution of another problem?")
+
+
 def residual_about(problem: Problem, forces: np.ndarray, cops: np.ndarray,
                    moments: np.ndarray, points: np.ndarray) -> np.ndarray:
     """(T, 6) residual of the contact wrenches (``forces`` N applied at ``cops`` m plus
@@ -51,7 +68,7 @@ def residual_about(problem: Problem, forces: np.ndarray, cops: np.ndarray,
     Written per contact and component on contiguous columns, in blocks of
     :data:`BLOCK` samples, so the cost is linear in T whatever the arrays' memory layout."""
     if forces.shape != problem.contact_positions.shape:
-        raise ValueError(f"solution forces have shape {forces.shape}, problem expects "
+        raise ProblemError(f"solution forces have shape {forces.shape}, problem expects "
                          f"{problem.contact_positions.shape}")
     points = np.asarray(points, dtype=float)
     residual = np.empty((6, problem.n_samples))  # returned transposed: contiguous columns
@@ -100,6 +117,7 @@ def equilibrium_residual(problem: Problem, solution: Solution) -> np.ndarray:
     numpy.ndarray
         (T, 6): columns 0-2 the force residual [N], columns 3-5 the moment residual [N m].
     """
+    check_pair(problem, solution, "equilibrium_residual")
     return residual_about(problem, solution.forces, solution.cops, solution.moments,
                           np.zeros((problem.n_samples, 3)))
 
@@ -116,6 +134,7 @@ def reference_points(problem: Problem) -> np.ndarray:
 def centroidal_residual(problem: Problem, solution: Solution) -> np.ndarray:
     """(T, 6) residual: columns 0-2 force [N], columns 3-5 moment about
     :func:`reference_points` (the CoM) [N m]; unchanged when the world is shifted."""
+    check_pair(problem, solution, "centroidal_residual")
     return residual_about(problem, solution.forces, solution.cops, solution.moments,
                           reference_points(problem))
 

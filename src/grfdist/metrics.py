@@ -36,7 +36,7 @@ import numpy as np
 
 from .sole import AdmissibilityTolerance, admissibility, cop_from_centre_wrench, cop_margin, \
     friction_demand, normal_force, sole_normals
-from .equilibrium import equilibrium_residual
+from .equilibrium import check_pair, equilibrium_residual
 from .problem import Problem
 from .solution import Solution, Status
 
@@ -151,6 +151,7 @@ def contact_metrics(problem: Problem, solution: Solution,
     """Long table, one row per (sample, contact); ``loaded`` marks the contacts the
     summary's friction and CoP figures are taken over (:func:`loaded_contacts`; ``peak_fz``
     as there, for a problem made of some samples of a run)."""
+    check_pair(problem, solution, "contact_metrics")
     t, n = problem.support.shape
     f, p, tau = solution.forces, solution.cops, solution.moments
     residual = equilibrium_residual(problem, solution)
@@ -225,6 +226,7 @@ def summary(problem: Problem, solution: Solution,
     supporting contact-samples left out. ``admissible_fraction`` judges every supporting
     contact. The peak and the least margin include the threshold crossings
     (:func:`crossing_wrenches`). Statistics over an empty set are NaN."""
+    check_pair(problem, solution, "summary")
     support = problem.support
     f = solution.forces
     residual = equilibrium_residual(problem, solution)

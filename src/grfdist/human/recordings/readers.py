@@ -309,8 +309,9 @@ def read_trc(path, default_units: str = "mm", units: str | None = None) -> Marke
     return MarkerData(time=time, positions=positions, units=units, rate=rate, source=str(path))
 
 
-#: the largest marker coordinate [m] accepted: beyond it a value is a corrupt cell
-MAX_MARKER_COORDINATE = 1000.0
+#: the largest marker coordinate [m] accepted: beyond it a value is a corrupt cell (far
+#: enough that millimetres declared as metres reach the foot-length check and its hint)
+MAX_MARKER_COORDINATE = 1e6
 
 
 def _check_coordinates(path, lines, data: np.ndarray, names: list[str], units: str) -> None:
