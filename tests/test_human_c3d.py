@@ -44,3 +44,18 @@ def test_c3d_trial_matches_the_mot_trial():
     np.testing.assert_allclose(p_c3d.half_length, p_mot.half_length, atol=1e-4)
     np.testing.assert_allclose(p_c3d.contact_positions[0], p_mot.contact_positions[0], atol=2e-3)
     assert p_c3d.time[0] == pytest.approx(p_mot.time[0], abs=0.005)
+
+
+@needs_data
+@pytest.mark.parametrize("damage, expect", [
+    (lambda raw: raw[:20000], "its header declares 156 frames but the file holds 7; it is truncated"),
+    (lambda raw: b"", "not a readable C3D file (File is empty"),
+    (lambda raw: bytes(range(256)) * 12, "not a readable C3D file"),
+], ids=["cut", "empty", "not-c3d"])
+def test_a_damaged_c3d_is_a_trial_error_naming_it(tmp_path, damage, expect):
+    from grfdist.human.validation.trial import TrialError
+    bad = tmp_path / "bad.c3d"
+    bad.write_bytes(damage((DATA / f"{STEM}.c3d").read_bytes()))
+    with pytest.raises(TrialError, match="bad.c3d") as info:
+        read_c3d(bad)
+    assert expect in str(info.value)

@@ -16,6 +16,7 @@ nothing to the demand).
 
 from __future__ import annotations
 
+import struct
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -37,6 +38,24 @@ def _ezc3d():
     except ImportError:
         raise ImportError("reading C3D needs the optional extra 'c3d' (pip install ezc3d)") from None
     return ezc3d
+
+
+def _declared_frames(path: Path) -> int | None:
+    """The frame count a C3D's header block declares (last - first + 1, words 4 and 5,
+    in the byte order of the processor type its parameter block names), or None when the
+    header cannot be read. ezc3d reads what a truncated file holds without saying so."""
+    try:
+        with open(path, "rb") as f:
+            header = f.read(512)
+            f.seek(max(header[0] - 1, 0) * 512 + 3)
+            processor = f.read(1)
+    except OSError:
+        return None
+    if len(header) < 512 or not processor:
+        return None
+    order = ">" if processor[0] == 86 else "<"  # 86: MIPS (big-endian); 84 Intel, 85 DEC
+    first, last = struct.unpack(f"{order}2H", header[6:10])
+    return last - first + 1 if last >= first >= 1 else None
 
 
 @dataclass(frozen=True)
@@ -66,7 +85,16 @@ def _param(c3d, group: str, name: str):
 def read_c3d(path) -> C3DRecording:
     """Markers and force platforms of a C3D file (see the module docstring)."""
     path = Path(path)
-    c3d = _ezc3d().c3d(str(path), extract_forceplat_data=True)
+    ezc3d = _ezc3d()
+    try:
+        c3d = ezc3d.c3d(str(path), extract_forceplat_data=True)
+    except (OSError, RuntimeError, ValueError) as exc:  # ezc3d's reasons: empty, not a C3D, unreadable
+        raise TrialError(f"{path}: not a readable C3D file ({' '.join(str(exc).split())})") from None
+    declared = _declared_frames(path)
+    held = np.shape(c3d["data"]["points"])[2]
+    if declared is not None and declared != held:
+        raise TrialError(f"{path}: its header declares {declared} frames but the file holds {held}; "
+                         "it is truncated")
     labels = [str(x).strip() for x in _param(c3d, "POINT", "LABELS")]
     units = str(_param(c3d, "POINT", "UNITS")[0]).strip()
     rate = float(np.asarray(_param(c3d, "POINT", "RATE")).ravel()[0])

@@ -245,7 +245,9 @@ def read_trc(path, default_units: str = "mm", units: str | None = None) -> Marke
     try:
         lines = path.read_text().splitlines()
     except UnicodeDecodeError:
-        raise ReaderError(f"{path}: not a text file") from None
+        hint = ("; a run reads .trc marker files (a C3D loads with "
+                "grfdist.human.recordings.c3d.load_trial_c3d)") if path.suffix.lower() == ".c3d" else ""
+        raise ReaderError(f"{path}: not a text file{hint}") from None
     if len(lines) < 6:
         raise ReaderError(f"{path}: too short for a .trc file ({len(lines)} lines)")
     header = _trc_header(path, lines[1], lines[2])
