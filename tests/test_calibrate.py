@@ -40,3 +40,21 @@ def test_held_out_calibration_and_the_parameter_file(tmp_path):
                       f"  - {{name: rocker_anchored, params_file: {path}, params: {{speed_window: 0.05}}}}\n")
     cfg, _ = load_config(config, [])
     assert cfg.strategies[0].params == {**params, "speed_window": 0.05}
+
+
+@pytest.mark.parametrize("argv, expect", [
+    (["--strategy", "rocker_lever", "--points", "0"], "points (values per parameter and pass) must be an integer >= 2, got 0"),
+    (["--strategy", "rocker_lever", "--points", "-3"], "must be an integer >= 2, got -3"),
+    (["--strategy", "rocker_lever", "--out", "folder"], "--out folder: is a folder"),
+    (["--strategy", "rocker_lever", "--out", "nowhere/p.yaml"], "--out nowhere/p.yaml: folder nowhere does not exist"),
+    (["--strategy", "pseudo_inverse"], "declares no parameter to fit"),
+], ids=["points-zero", "points-negative", "out-folder", "out-under-nothing", "nothing-to-fit"])
+def test_calibrate_refuses_bad_arguments_before_reading_any_trial(tmp_path, monkeypatch, capsys, argv, expect):
+    from grfdist.cli import main
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "folder").mkdir()
+    (tmp_path / "c.yaml").write_text("name: c\ndata: {dir: no_such_lab}\n")  # never read: refused first
+    assert main(["calibrate", "c.yaml", *argv]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and expect in err[0], err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml", "folder"]

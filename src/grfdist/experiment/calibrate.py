@@ -69,10 +69,17 @@ def _scores(cases: list, name: str, points: list[dict]) -> np.ndarray:
     return out
 
 
+def _check_points(points) -> None:
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or points < 2:
+        raise CalibrationError(f"points (values per parameter and pass) must be an integer >= 2, "
+                               f"got {points!r}")
+
+
 def fit_params(cases: list, name: str, ranges: dict | None = None, *, points: int = 5,
                passes: int = 2) -> tuple[dict, float]:
     """(parameters, mean vertical RMSE [% BW]) of the coordinate search (module docstring)."""
     from ..registry import strategy_class
+    _check_points(points)
     ranges = fit_ranges(name) if ranges is None else ranges
     defaults = strategy_class(name).parameters()
     current = {k: float(np.clip(defaults[k], *ranges[k])) for k in ranges}
@@ -127,8 +134,11 @@ def write_params(path, name: str, params: dict, report: pd.DataFrame) -> Path:
                "subjects": len(report)}
     text = yaml.safe_dump({"strategy": name, "params": {k: float(v) for k, v in params.items()},
                            "held_out_by_subject": summary}, sort_keys=False)
-    path.write_text("# written by `grfdist calibrate`; name it in a strategy entry: "
-                    "params_file: " + path.name + "\n" + text)
+    try:
+        path.write_text("# written by `grfdist calibrate`; name it in a strategy entry: "
+                        "params_file: " + path.name + "\n" + text)
+    except OSError as exc:
+        raise CalibrationError(f"{path}: cannot be written ({exc.strerror or exc})") from None
     return path
 
 
@@ -151,6 +161,12 @@ def _main(args) -> int:
     cfg, _ = load_config(args.config, args.set or [])
     if cfg.data is None:
         raise CalibrationError(f"{args.config}: calibrate needs a config with a data: section")
+    fit_ranges(args.strategy)  # the strategy, the points and the output, before any fitting
+    _check_points(args.points)
+    target = Path(args.out)
+    if target.is_dir() or not target.parent.is_dir():
+        raise CalibrationError(f"--out {args.out}: " + ("is a folder" if target.is_dir() else
+                               f"folder {target.parent} does not exist") + "; give a parameter file path")
     _, prepared = _cases(cfg)
     params, report = calibrate(prepared.cases, args.strategy, points=args.points)
     out = write_params(args.out, args.strategy, params, report)
