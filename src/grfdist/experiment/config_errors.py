@@ -65,6 +65,10 @@ def _describe(model: type[BaseModel], exc: ValidationError, source: str, lines: 
             messages.append(f"unknown key {dotted!r}{hint} (valid keys here: {', '.join(valid)})")
         elif err["type"] == "missing":
             messages.append(f"missing key {dotted!r}")
+        elif err["type"] == "union_tag_not_found":  # a section without its discriminating key
+            ctx = err.get("ctx") or {}
+            key = ctx.get("discriminator", "").strip("'")
+            messages.append(f"missing key '{dotted}.{key}'" if key else f"{dotted}: {err['msg']}")
         else:
             got = err.get("input")
             shown = "" if isinstance(got, (dict, list)) else f" (got {got!r})"
