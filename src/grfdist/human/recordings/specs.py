@@ -10,6 +10,7 @@ Scientific Data 6:111, doi:10.1038/s41597-019-0124-4 (OpenSim conversion: one pl
 from __future__ import annotations
 
 import csv
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -126,6 +127,9 @@ def read_masses(data_dir, file=None, subject_column: str = "subjectID",
             except (TypeError, ValueError):
                 raise ValidationError(f"{path}: mass {mass!r} of subject {subject} is not a "
                                       "number") from None
+            if not math.isfinite(value) or value <= 0:
+                raise ValidationError(f"{path}: mass {mass!r} of subject {subject} is not a "
+                                      "positive finite number of kg")
             if subject in masses and masses[subject] != value:
                 raise ValidationError(f"{path}: subject {subject} has two masses, {masses[subject]:g} "
                                       f"and {value:g} kg (in {where[subject]} and {path}); keep one, or "
@@ -147,6 +151,9 @@ def _read_table(path: Path) -> tuple[list[str], list[dict]]:
     delimiter = max(",;\t", key=first.count) if first else ","
     reader = csv.DictReader(text.splitlines(), delimiter=delimiter)
     columns = [c.strip() for c in reader.fieldnames or []]
+    repeated = sorted({c for c in columns if c and columns.count(c) > 1})
+    if repeated:  # a DictReader would keep the last one's cells without a word
+        raise ValidationError(f"{path}: column(s) {repeated} appear twice in its header; keep one")
     rows = [{(k or "").strip(): (v or "").strip() if isinstance(v, str) else v
              for k, v in row.items()} for row in reader]
     return columns, [r for r in rows if any(r.values())]
