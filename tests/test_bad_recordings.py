@@ -349,6 +349,8 @@ RECORDING_CASES = [
     ("force-sample-infinite", RUN, "non-finite value in column 'ground_force_1_vz'", _mot_cell("inf")),
     ("force-sample-nan", RUN, "non-finite value in column 'ground_force_1_vz'", _mot_cell("nan")),
     ("cop-sample-infinite", RUN, "non-finite value in column 'ground_force_1_px'", _mot_cell("inf", column=4)),
+    ("mot-time-repeated", RUN, "_grf.mot: line 658: time 0.649 s does not follow 0.649 s (line 657)",
+     _mot_cell("0.649", column=0)),
     # files cut at a line boundary (a copy interrupted): their headers' counts say so
     ("mot-cut-at-a-row", RUN, "line 3: the header declares nRows=1561 but the file holds 1000 data rows",
      _edit(MOT, lambda text: "\n".join(text.splitlines()[:7 + 1000]) + "\n")),

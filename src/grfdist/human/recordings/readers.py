@@ -124,6 +124,12 @@ def read_mot_arrays(path) -> tuple[list[str], np.ndarray]:
     if not np.isfinite(values).all():
         r, c = np.argwhere(~np.isfinite(values))[0]
         raise ReaderError(f"{path}: line {rows[r][0]}: non-finite value in column {labels[c]!r}")
+    steps = np.diff(values[:, 0]) > 0
+    if not steps.all():
+        r = int(np.argmin(steps)) + 1
+        raise ReaderError(f"{path}: line {rows[r][0]}: time {values[r, 0]:g} s does not follow "
+                          f"{values[r - 1, 0]:g} s (line {rows[r - 1][0]}); the time column must "
+                          "increase strictly")
     return labels, values
 
 
