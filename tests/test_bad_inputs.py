@@ -402,6 +402,8 @@ LIBRARY_CASES = [
     ("arrays-names-numbers", lambda: Problem.from_arrays(**{**GOOD, "names": [1, 2]}), ProblemError, "non-empty strings, got 1"),
     ("select-out-of-range", lambda: PROBLEM.select(10), ProblemError, "select: [10] does not index the 3 samples"),
     ("select-text", lambda: PROBLEM.select("a"), ProblemError, "select: 'a' does not index"),
+    ("select-lone-boolean", lambda: PROBLEM.select(True), ProblemError, "select: True does not pick samples along the time axis"),
+    ("select-two-dimensional", lambda: PROBLEM.select(np.zeros((2, 2), int)), ProblemError, "does not pick samples along the time axis"),
     ("select-short-mask", lambda: PROBLEM.select(np.array([True])), ProblemError, "does not index the 3 samples"),
     ("distributor-contacts-bool", lambda: Distributor("pseudo_inverse", mass=4.0, half_length=0.05, half_width=0.03, friction=0.6, n_contacts=True), DistributorError, "n_contacts must be a positive integer, got True"),
     # parameters out of their range
