@@ -34,6 +34,7 @@ from .errors import GrfdistError
 from .problem import Problem
 from .problem_arrays import check_body_side, sole_frames
 from .registry import get_strategy
+from .rotations import check_rotations
 from .strategy import Strategy
 
 __all__ = ["Distributor", "DistributorError", "Step"]
@@ -187,6 +188,8 @@ class Distributor:
             angmom_rate = _array("angmom_rate", angmom_rate, _VECTOR)
         if contact_rotation is not None:
             contact_rotation = _array("contact_rotation", contact_rotation, (n, 3, 3))
+            if np.isfinite(contact_rotation).all():  # a reflection is named as such, before its side
+                check_rotations(contact_rotation[None], DistributorError)
             _check_body_side(com, positions, support, contact_rotation)
         if self._kernel is not None:
             status = self._kernel(com, com_acc, positions, support,

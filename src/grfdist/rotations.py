@@ -18,7 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["HORIZONTAL_TOLERANCE", "ROTATION_TOLERANCE", "contact_frames", "is_horizontal", "tilted", "yaw_rotations"]
+__all__ = ["HORIZONTAL_TOLERANCE", "ROTATION_TOLERANCE", "check_rotations", "contact_frames", "is_horizontal", "tilted",
+           "yaw_rotations"]
 
 #: largest entry of |R^T R - I| and |det R - 1| of an accepted rotation
 ROTATION_TOLERANCE = 1e-6
@@ -54,7 +55,7 @@ def is_horizontal(rotation: np.ndarray) -> bool:
     return bool((_tilt(rotation) <= HORIZONTAL_TOLERANCE).all())
 
 
-def _check_rotations(rotation: np.ndarray, error) -> None:
+def check_rotations(rotation: np.ndarray, error) -> None:
     """``error`` naming the first (sample, contact) whose matrix is not a rotation."""
     gram = np.einsum("tnki,tnkj->tnij", rotation, rotation) - np.eye(3)
     deviation = np.abs(gram).max(axis=(2, 3))
@@ -89,7 +90,7 @@ def contact_frames(contact_rotation, contact_yaw, t: int, n: int, error):
     if not finite.all():
         tt, k = np.argwhere(~finite)[0]
         raise error(f"contact_rotation has a non-finite value at sample {tt}, contact {k}")
-    _check_rotations(rotation, error)
+    check_rotations(rotation, error)
     tilt = _tilt(rotation)
     horizontal = bool((tilt <= HORIZONTAL_TOLERANCE).all())
     yaw = np.arctan2(rotation[..., 1, 0], rotation[..., 0, 0])
