@@ -193,6 +193,8 @@ CLI_CASES = [
     ("mass-infinite", ["run", "small.yaml", "--out", "o", "--set", "robot.mass=.inf"], "robot.mass: Input should be a finite number", {}),
     ("sweep-too-many-points", ["check", "small.yaml", "--set", "sweep.grid={robot.mass: " + str(list(range(1, 102)))
                               + ", motion.dt: " + str(list(range(1, 101))) + "}"], "a sweep of 10100 points is more than 10000", {}),
+    ("out-newline", ["run", "small.yaml", "--out", "a\nb"], "cannot hold control characters", {}),
+    ("out-tab", ["run", "small.yaml", "--out", "res\tults/x"], "cannot hold control characters", {}),
     ("out-name-too-long", ["run", "small.yaml", "--out", "x" * 300], "File name too long", {}),
     ("config-name-too-long", ["check", "x" * 300 + ".yaml"], "File name too long", {}),
     ("set-bool-as-int", ["check", "small.yaml", "--set", "motion.plan.n_steps=true"], "motion.plan.n_steps: expected a number, got a YAML boolean", {}),

@@ -72,6 +72,9 @@ def resolve_target(target) -> Path:
         raise OutputError("output folder: empty path")
     if "\x00" in text:
         raise OutputError(f"output folder {text!r}: a path cannot contain a NUL character")
+    if any(ord(c) < 32 or ord(c) == 127 for c in text):  # a newline, a tab: a typo, never a folder
+        raise OutputError(f"output folder {text!r}: a result folder's path cannot hold control "
+                          "characters (newline, tab, ...)")
     path = Path(os.path.expanduser(text))
     if path.parts and path.parts[0].startswith("~"):
         raise OutputError(f"output folder {text}: cannot expand {path.parts[0]!r} (no such user)")
