@@ -209,6 +209,8 @@ CLI_CASES = [
     ("friction-infinite-check", ["check", "small.yaml", "--set", "contacts.friction=.inf"], "contacts.friction: Input should be a finite number", {}),
     ("com-height-infinite-check", ["check", "small.yaml", "--set", "robot.com_height=.inf"], "robot.com_height: Input should be a finite number", {}),
     ("memory-limit-infinite", ["check", "small.yaml", "--set", "limits.memory_gb=.inf"], "limits.memory_gb: Input should be a finite number", {}),
+    ("strategies-too-few-contacts", ["check", "small.yaml", "--set", "motion={source: quadruped}", "--set", "strategies=[{name: zielinska_trojnacki}]"],
+     "no configured strategy handles the 4 contacts of the 'quadruped' motion (zielinska_trojnacki at most 2)", {}),
     ("motion-without-source", ["check", "small.yaml", "--set", "motion={dt: 0.01}"], "small.yaml: missing key 'motion.source'", {}),
     # a label names rows, columns and files
     ("label-slash", ["run", "small.yaml", "--out", "o", "--set", "strategies=[{name: pseudo_inverse, label: a/b}]"], "label 'a/b' must be letters", {}),

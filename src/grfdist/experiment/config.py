@@ -216,6 +216,14 @@ class ExperimentConfig(Strict):
                              "and 'data' (recorded trials to validate against)")
         if self.data is not None and self.sweep is not None:
             raise ValueError("a validation over recorded data ('data') cannot be swept")
+        n = getattr(self.motion, "n_contacts", None)
+        if n is not None and isinstance(self.strategies, list):
+            from ..registry import strategy_class
+            if not any(strategy_class(e.name).supports(n) for e in self.strategies):
+                limits = sorted({f"{e.name} at most {strategy_class(e.name).max_contacts}"
+                                 for e in self.strategies})
+                raise ValueError(f"no configured strategy handles the {n} contacts of the "
+                                 f"{self.motion.source!r} motion ({', '.join(limits)})")
         if self.data is not None and self.output.opensim:
             missing = [f for f in self.data.settings.feet if f not in self.output.opensim_bodies]
             if missing:

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import typing
 from importlib import metadata  # noqa: F401 - the module SOURCES reads its entry points from
-from typing import Annotated, Callable, Literal, Union
+from typing import Annotated, Callable, ClassVar, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, PositiveFloat
 
@@ -108,7 +108,12 @@ class Strict(BaseModel):
 
 class MotionSource(Strict):
     """Base of motion-source sections (unknown keys are errors): subclasses declare
-    ``source: Literal["<name>"]``, their parameters as fields, and :meth:`build`."""
+    ``source: Literal["<name>"]``, their parameters as fields, and :meth:`build`;
+    ``n_contacts`` the number of contacts of the motion when the source fixes it (None:
+    known once built), so a config whose strategies handle none of them is refused by
+    ``grfdist check`` too."""
+
+    n_contacts: ClassVar[int | None] = None
 
     def build(self, robot: "RobotConfig", contacts: "ContactsConfig") -> Problem:
         """The Problem of this motion for the config's ``robot`` and ``contacts``."""
@@ -140,6 +145,8 @@ class ContactsConfig(Strict):
 class GeneratorMotion(MotionSource):
     """LIPM walking generator (ZMP preview control) of a point-mass biped from a footstep
     plan; ``robot`` gives the mass and CoM height, ``contacts`` the soles."""
+
+    n_contacts: ClassVar[int | None] = 2
 
     source: Literal["generator"]
     plan: FootstepPlan = FootstepPlan()
@@ -198,6 +205,8 @@ class QuadrupedMotion(MotionSource):
     """A trotting quadruped (diagonal pairs in support, preview-controlled CoM); feet are
     square pads of ``contacts.half_length``; ``robot`` gives mass and CoM height."""
 
+    n_contacts: ClassVar[int | None] = 4
+
     source: Literal["quadruped"]
     plan: FootstepPlan = TROT_PLAN
     stance_length: PositiveFloat = Field(0.40, description="m, hind to front feet")
@@ -246,6 +255,8 @@ class HandOnWallMotion(MotionSource):
     """Quasi-static CoM sweep on both feet with a hand pressing a wall ahead
     (:func:`grfdist.motion.multicontact.hand_on_wall`); ``robot`` gives mass and CoM
     height, ``contacts`` the feet; the hand is a square pad of ``hand_half_size``."""
+
+    n_contacts: ClassVar[int | None] = 3
 
     source: Literal["hand_on_wall"]
     sweep_start: float = Field(0.0, description="m, CoM x relative to the feet at t = 0")
