@@ -124,11 +124,8 @@ def sole_inequalities(problem: Problem, contacts: np.ndarray, *,
     half_length = problem.half_length[contacts] - cop_margin
     half_width = problem.half_width[contacts] - cop_margin
     if (half_length <= 0).any() or (half_width <= 0).any():
-        from .strategy import StrategyError  # a strategy's parameter against this problem's soles
-        k = contacts[int(np.argmax((half_length <= 0) | (half_width <= 0)))]
-        raise StrategyError(f"cop_margin {cop_margin:g} m leaves no sole of contact "
-                            f"{problem.names[k]!r} (half sizes {problem.half_length[k]:g} x "
-                            f"{problem.half_width[k]:g} m); it must be below the smaller half size")
+        raise ValueError(f"cop_margin {cop_margin} m leaves no sole: half sizes are "
+                         f"{problem.half_length[contacts]} x {problem.half_width[contacts]} m")
     rows = np.concatenate([np.arange(16)[ROWS[b]] for b in blocks])
     cones = sole_wrench_cone(pyramid_coefficient(problem.friction[contacts]), half_length,
                              half_width)[:, rows, :]  # (n, r_k, 6)

@@ -237,6 +237,13 @@ class CopInFoot(ContactQP):
         return np.zeros((samples.size, 0, m)), np.zeros((samples.size, 0))
 
     def _solve(self, problem):
+        used = problem.support.any(axis=0)
+        narrow = used & (np.minimum(problem.half_length, problem.half_width) <= self.cop_margin)
+        if narrow.any():
+            k = int(np.argmax(narrow))
+            raise StrategyError(f"cop_margin {self.cop_margin:g} m leaves no sole of contact "
+                                f"{problem.names[k]!r} (half sizes {problem.half_length[k]:g} x "
+                                f"{problem.half_width[k]:g} m); it must be below the smaller half size")
         out = super()._solve(problem)
         if self.net_wrench_weight is not None:
             force_error, moment_error = self._net_wrench_errors(problem, out)
