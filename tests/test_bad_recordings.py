@@ -242,6 +242,12 @@ def test_config_case_is_one_line_and_touches_nothing(rec, capsys, argv, expect, 
     assert _snapshot(rec) == before
 
 
+def test_a_gait_data_variable_that_is_not_a_folder_is_named(rec, capsys, monkeypatch):
+    monkeypatch.setenv("GRFDIST_GAIT_DATA", str(rec / "nowhere"))
+    _one_line_error(capsys, main(["check", "rec.yaml", "--set", "data.dir=null"]),
+                    f"$GRFDIST_GAIT_DATA is '{rec / 'nowhere'}', not a folder")
+
+
 def test_subject_ids_stay_text(rec, capsys):
     """``007`` (a folder, the table, a data.masses key, a trial's subject) stays ``007``."""
     (rec / "lab" / "anthropometrics.csv").write_text("subjectID,mass\n007,71.4\n7,20\n")

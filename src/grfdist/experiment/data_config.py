@@ -113,6 +113,11 @@ class RecordedData(Strict):
         from ..human.recordings.specs import default_data_dir
         folder = self.dir if self.dir is not None else default_data_dir()
         if folder is None:
+            import os
+            env = os.environ.get("GRFDIST_GAIT_DATA")
+            if env:  # set, but not to a folder
+                raise ValueError(f"no gait data folder: $GRFDIST_GAIT_DATA is {env!r}, not a folder; "
+                                 "set data.dir or correct it")
             raise ValueError("no gait data folder: set data.dir or GRFDIST_GAIT_DATA")
         return Path(folder)
 
