@@ -38,7 +38,7 @@ def _snapshot(root: Path) -> dict[str, str]:
 def _one_line_error(capsys, rc, expect):
     out, err = capsys.readouterr()
     lines = err.strip().splitlines()
-    assert rc not in (0, None, 3), (out, err)
+    assert rc == 2, (rc, out, err)  # bad input: exit status 2
     assert "Traceback" not in err and "internal error" not in err, err
     assert len(lines) == 1 and lines[0].startswith("grfdist: error: "), err
     assert expect in lines[0], lines[0]
@@ -100,7 +100,7 @@ def test_concurrent_runs_into_one_folder_one_wins_the_others_are_refused(work):
     refused = [d for d in done if d[0] != 0]
     assert ok, done
     for rc, err in refused:
-        assert rc == 1 and len(err.strip().splitlines()) == 1 and "in use by another grfdist run" in err, err
+        assert rc == 2 and len(err.strip().splitlines()) == 1 and "in use by another grfdist run" in err, err
     assert not list(work.glob(".*lock")) and not list(work.glob(".*partial"))
 
 
@@ -220,6 +220,12 @@ CONFIG_CASES = [
      _write("lab/more/anthropometrics.csv", "subjectID;mass\ns1;65\n")),
     ("anthropometrics-binary", ["run", "rec.yaml", "--out", "o", "--set", "data.anthropometrics={file: bad.csv}"],
      "bad.csv", _write("lab/bad.csv", "\x00\x01\x02")),
+    ("anthropometrics-column-twice", ["run", "rec.yaml", "--out", "o"], "anthropometrics.csv: column(s) ['mass'] appear twice",
+     _write("lab/anthropometrics.csv", "subjectID,mass,mass\ns1,71.4,80\n")),
+    ("anthropometrics-mass-infinite", ["run", "rec.yaml", "--out", "o"], "mass '1e309' of subject s1 is not a positive finite number of kg",
+     _write("lab/anthropometrics.csv", "subjectID,mass\ns1,1e309\n")),
+    ("anthropometrics-mass-nan", ["check", "rec.yaml"], "mass 'nan' of subject s1 is not a positive finite",
+     _write("lab/anthropometrics.csv", "subjectID,mass\ns1,nan\n")),
     ("settings-feet-list", ["check", "rec.yaml", "--set", "data.settings.feet=[L, R]"], "data.settings.feet: Input should be a valid dictionary", None),
     ("settings-cutoff-text", ["check", "rec.yaml", "--set", "data.settings.marker_cutoff=abc"], "data.settings.marker_cutoff: Input should be a valid number", None),
     ("settings-gap-text", ["check", "rec.yaml", "--set", "data.settings.max_marker_gap=abc"], "data.settings.max_marker_gap: Input should be a valid number", None),
@@ -234,6 +240,12 @@ def test_config_case_is_one_line_and_touches_nothing(rec, capsys, argv, expect, 
     before = _snapshot(rec)
     _one_line_error(capsys, main(argv), expect)
     assert _snapshot(rec) == before
+
+
+def test_a_gait_data_variable_that_is_not_a_folder_is_named(rec, capsys, monkeypatch):
+    monkeypatch.setenv("GRFDIST_GAIT_DATA", str(rec / "nowhere"))
+    _one_line_error(capsys, main(["check", "rec.yaml", "--set", "data.dir=null"]),
+                    f"$GRFDIST_GAIT_DATA is '{rec / 'nowhere'}', not a folder")
 
 
 def test_subject_ids_stay_text(rec, capsys):
@@ -297,6 +309,17 @@ def _cross_points(text: str) -> str:
     return head + sep + labels + "\n" + rows
 
 
+def _trc_cell(value: str, row: int = 60, column: int = 5):
+    """The marker file with one cell (data row, column) replaced."""
+    def edit(text):
+        lines = text.splitlines()
+        cells = lines[6 + row].split("\t")
+        cells[column] = value
+        lines[6 + row] = "\t".join(cells)
+        return "\n".join(lines) + "\n"
+    return _edit(TRC, edit)
+
+
 def _trc_rate(rate: str):
     def edit(text):
         lines = text.splitlines()
@@ -332,6 +355,19 @@ RECORDING_CASES = [
     ("force-sample-infinite", RUN, "non-finite value in column 'ground_force_1_vz'", _mot_cell("inf")),
     ("force-sample-nan", RUN, "non-finite value in column 'ground_force_1_vz'", _mot_cell("nan")),
     ("cop-sample-infinite", RUN, "non-finite value in column 'ground_force_1_px'", _mot_cell("inf", column=4)),
+    ("mot-time-repeated", RUN, "_grf.mot: line 658: time 0.649 s does not follow 0.649 s (line 657)",
+     _mot_cell("0.649", column=0)),
+    # files cut at a line boundary (a copy interrupted): their headers' counts say so
+    ("mot-cut-at-a-row", RUN, "line 3: the header declares nRows=1561 but the file holds 1000 data rows",
+     _edit(MOT, lambda text: "\n".join(text.splitlines()[:7 + 1000]) + "\n")),
+    ("mot-rows-beyond-its-header", RUN, "the header declares nRows=99 but the file holds 1561 data rows",
+     _edit(MOT, lambda text: text.replace("nRows=1561", "nRows=99"))),
+    ("trc-cut-at-a-row", RUN, "line 3: NumFrames is 156 but the file holds 100 frames",
+     _edit(TRC, lambda text: "\n".join(text.splitlines()[:6 + 100]) + "\n")),
+    ("trc-marker-infinite", RUN, "line 67: marker L_IPS X is infinite: not a position in the lab", _trc_cell("inf")),
+    ("trc-marker-far", RUN, "line 67: marker L_IPS X = 1e+300 mm lies beyond 1e+06 m", _trc_cell("1e300")),
+    # the configured mass comes before the anthropometrics table (a run with it is checked against the plates)
+    ("data-mass-before-table", RUN + ["--set", "data.mass=1e-6"], "more than 10 body weights", None),
 ]
 
 

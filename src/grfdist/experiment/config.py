@@ -46,6 +46,16 @@ class StrategyEntry(Strict):
     #: a parameter file of ``grfdist calibrate`` (:mod:`.params_file`); ``params`` override it
     params_file: str | None = None
 
+    @field_validator("label")
+    @classmethod
+    def _label_names_files(cls, value):
+        """A label names the strategy's rows, columns and files (``<trial>_<label>.mot``),
+        so it keeps to the characters a file name keeps."""
+        if value is not None and not re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.=+-]*", value):
+            raise ValueError(f"label {value!r} must be letters, digits, '_', '.', '=', '+' and "
+                             "'-', not empty and not starting with '.', '=', '+' or '-'")
+        return value
+
     @model_validator(mode="after")
     def _read_params_file(self):
         if self.params_file is not None:
@@ -206,6 +216,14 @@ class ExperimentConfig(Strict):
                              "and 'data' (recorded trials to validate against)")
         if self.data is not None and self.sweep is not None:
             raise ValueError("a validation over recorded data ('data') cannot be swept")
+        n = getattr(self.motion, "n_contacts", None)
+        if n is not None and isinstance(self.strategies, list):
+            from ..registry import strategy_class
+            if not any(strategy_class(e.name).supports(n) for e in self.strategies):
+                limits = sorted({f"{e.name} at most {strategy_class(e.name).max_contacts}"
+                                 for e in self.strategies})
+                raise ValueError(f"no configured strategy handles the {n} contacts of the "
+                                 f"{self.motion.source!r} motion ({', '.join(limits)})")
         if self.data is not None and self.output.opensim:
             missing = [f for f in self.data.settings.feet if f not in self.output.opensim_bodies]
             if missing:

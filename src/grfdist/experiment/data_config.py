@@ -20,7 +20,7 @@ __all__ = ["Anthropometrics", "RecordedData", "Strict", "TrialFiles"]
 
 
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", allow_inf_nan=False)  # every number finite
 
 
 class TrialFiles(Strict):
@@ -113,6 +113,11 @@ class RecordedData(Strict):
         from ..human.recordings.specs import default_data_dir
         folder = self.dir if self.dir is not None else default_data_dir()
         if folder is None:
+            import os
+            env = os.environ.get("GRFDIST_GAIT_DATA")
+            if env:  # set, but not to a folder
+                raise ValueError(f"no gait data folder: $GRFDIST_GAIT_DATA is {env!r}, not a folder; "
+                                 "set data.dir or correct it")
             raise ValueError("no gait data folder: set data.dir or GRFDIST_GAIT_DATA")
         return Path(folder)
 
@@ -133,13 +138,16 @@ class RecordedData(Strict):
         return specs
 
     def subject_masses(self, folder: Path) -> dict[str, float]:
-        """subject -> kg: the anthropometrics table, overridden by ``masses``."""
+        """subject -> kg: the anthropometrics table, overridden by ``mass`` (every
+        subject's, when given) and by ``masses`` (the order of the class docstring)."""
         from ..human.recordings.specs import read_masses
         if self.anthropometrics is None:
             table = read_masses(folder)
         else:
             a = self.anthropometrics
             table = read_masses(folder, a.file, a.subject_column, a.mass_column)
+        if self.mass is not None:
+            table = dict.fromkeys(table, float(self.mass))
         return {**table, **self.masses}
 
     def subject_sexes(self, folder: Path) -> dict[str, str | None]:

@@ -65,7 +65,7 @@ from ..qp.sole_frame import (sole_equilibrium_matrix, sole_equilibrium_null_spac
                              solve_sole_frame_chunk)
 from ..registry import register
 from ..solution import Solution, Status
-from ..strategy import StrategyError
+from ..strategy import StrategyError, check_weights
 from ..wrench_cone import contact_inequalities, sole_inequalities
 
 
@@ -82,14 +82,14 @@ class CopInFoot(ContactQP):
                  solver: str = DEFAULT_SOLVER):
         weights = {"ankle_torque_weight": ankle_torque_weight,
                    "pressure_ratio_weight": pressure_ratio_weight, "wrench_weight": wrench_weight}
-        for key, value in weights.items():
-            if not value >= 0:
-                raise StrategyError(f"cop_in_foot {key} must be >= 0, got {value}")
+        check_weights("cop_in_foot", weights, zero=True)
         if not wrench_weight > 0:
             raise StrategyError("cop_in_foot wrench_weight must be > 0 (it makes the solution unique)")
         if net_wrench_weight is not None and not net_wrench_weight > 0:
             raise StrategyError(f"net_wrench_weight must be > 0 or None (hard equality), "
                                 f"got {net_wrench_weight}")
+        if net_wrench_weight is not None:
+            check_weights("cop_in_foot", {"net_wrench_weight": net_wrench_weight})
         for key, value in (("net_force_tolerance", net_force_tolerance),
                            ("net_moment_tolerance", net_moment_tolerance)):
             if value is not None and not value > 0:
@@ -237,6 +237,13 @@ class CopInFoot(ContactQP):
         return np.zeros((samples.size, 0, m)), np.zeros((samples.size, 0))
 
     def _solve(self, problem):
+        used = problem.support.any(axis=0)
+        narrow = used & (np.minimum(problem.half_length, problem.half_width) <= self.cop_margin)
+        if narrow.any():
+            k = int(np.argmax(narrow))
+            raise StrategyError(f"cop_margin {self.cop_margin:g} m leaves no sole of contact "
+                                f"{problem.names[k]!r} (half sizes {problem.half_length[k]:g} x "
+                                f"{problem.half_width[k]:g} m); it must be below the smaller half size")
         out = super()._solve(problem)
         if self.net_wrench_weight is not None:
             force_error, moment_error = self._net_wrench_errors(problem, out)
