@@ -87,6 +87,12 @@ def resolve_files(spec, folder: Path, trial) -> tuple[Path, Path]:
 
 def _stem(folder: Path, trial) -> str:
     """The trial's marker file relative to ``folder``, without its suffix."""
+    source = getattr(trial, "source", None)
+    if source is not None:
+        try:
+            return Path(source).resolve().relative_to(folder.resolve()).with_suffix("").as_posix()
+        except ValueError:  # a marker file outside data.dir: its own stem
+            return Path(source).stem
     found = sorted(p for p in folder.rglob(f"{trial.name}.*") if p.suffix.lower() in (".trc", ".c3d"))
     if found:
         return found[0].relative_to(folder).with_suffix("").as_posix()

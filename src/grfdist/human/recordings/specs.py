@@ -17,7 +17,8 @@ from ...errors import GrfdistError
 from .trial_files import FORCES_PATTERN, forces_path
 
 __all__ = ["CITATION", "Exclusion", "TrialSpec", "ValidationError", "body_mass", "default_data_dir",
-           "check_named_subjects", "find_trials", "read_masses", "scan_trials", "trial_specs"]
+           "check_named_subjects", "find_trials", "read_masses", "scan_trials", "trial_specs",
+           "unique_names"]
 
 #: the citation of the shared dataset (``configs/human_validation.yaml`` sets it as
 #: ``data.citation``; results of other data carry their own or none)
@@ -34,17 +35,44 @@ class ValidationError(GrfdistError, ValueError):
 class TrialSpec:
     """One trial to score: its ``markers`` file, ``forces`` file (None: from the
     force-file pattern), ``subject`` (None: the marker file's folder name), body
-    ``mass`` [kg] (None: from the masses), ``condition`` (None: from the name)."""
+    ``mass`` [kg] (None: from the masses), ``condition`` (None: from the name), ``name``
+    (None: the marker file's stem; :func:`unique_names` sets it where stems repeat)."""
 
     markers: Path
     forces: Path | None = None
     subject: str | None = None
     mass: float | None = None
     condition: str | None = None
+    name: str | None = None
 
     @property
     def subject_name(self) -> str:
         return self.subject if self.subject is not None else self.markers.parent.name
+
+    @property
+    def trial_name(self) -> str:
+        """The trial's name in every table and file: ``name``, else the marker file's stem."""
+        return self.name if self.name is not None else self.markers.stem
+
+
+def unique_names(specs: list[TrialSpec]) -> list[TrialSpec]:
+    """``specs`` with a distinct :attr:`TrialSpec.trial_name` each: a marker-file stem that
+    several trials share (``S1/walk01.trc``, ``S2/walk01.trc``) becomes
+    ``<subject>_<stem>``, or the path's folders and stem joined by ``_`` when that repeats
+    too; unique stems are kept as they are."""
+    from collections import Counter
+    from dataclasses import replace
+    stems = Counter(s.trial_name for s in specs)
+    named = [s if stems[s.trial_name] == 1 else replace(s, name=f"{s.subject_name}_{s.trial_name}")
+             for s in specs]
+    again = Counter(s.trial_name for s in named)
+    if all(n == 1 for n in again.values()):
+        return named
+    import os
+    root = os.path.commonpath([str(Path(s.markers).resolve().parent) for s in specs])
+    return [s if again[s.trial_name] == 1 else
+            replace(s, name="_".join(Path(s.markers).resolve().relative_to(root).with_suffix("").parts))
+            for s in named]
 
 
 @dataclass(frozen=True)
@@ -185,7 +213,7 @@ def trial_specs(data_dir, trials, forces: str = FORCES_PATTERN) -> tuple[list[Tr
     every trial under ``data_dir`` with its force file (the others excluded)."""
     if trials is None:
         found, excluded = scan_trials(data_dir, forces)
-        return [TrialSpec(p) for p in found], excluded
+        return unique_names([TrialSpec(p) for p in found]), excluded
     specs = []
     for item in trials:
         spec = item if isinstance(item, TrialSpec) else TrialSpec(Path(item))
@@ -197,7 +225,7 @@ def trial_specs(data_dir, trials, forces: str = FORCES_PATTERN) -> tuple[list[Tr
                                       f"forces {mot}; data.forces is {forces!r})")
         specs.append(spec)
     check_distinct(specs)
-    return specs, []
+    return unique_names(specs), []
 
 
 def body_mass(spec: TrialSpec, masses: dict, mass: float | None) -> float:

@@ -105,10 +105,10 @@ class _Loaded:
 
     @property
     def where(self) -> str:
-        return f"{self.spec.markers.stem} (subject {self.spec.subject_name}, {self.spec.markers})"
+        return f"{self.spec.trial_name} (subject {self.spec.subject_name}, {self.spec.markers})"
 
     def exclusion(self, reason: str, window: int = -1) -> Exclusion:
-        return Exclusion(self.spec.markers.stem, self.spec.subject_name, str(self.spec.markers),
+        return Exclusion(self.spec.trial_name, self.spec.subject_name, str(self.spec.markers),
                          reason, window)
 
 
@@ -127,12 +127,13 @@ def _load(spec: TrialSpec, mass: float, support: str, settings: LabSettings, *, 
           margin: float, windows: str, forces: str, out: Prepared) -> _Loaded | None:
     """Read one trial and keep its complete windows; None (the reason in ``out.excluded``)
     when it fails a check."""
-    name, subject, file = spec.markers.stem, spec.subject_name, str(spec.markers)
+    name, subject, file = spec.trial_name, spec.subject_name, str(spec.markers)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
             trial = load_trial(spec.markers, spec.forces, settings=settings, mass=mass,
-                               subject=subject, threshold=threshold, forces_pattern=forces)
+                               subject=subject, threshold=threshold, forces_pattern=forces,
+                               name=name)
             found, skipped = trial.windows(support, margin, windows)
         except TRIAL_ERRORS as exc:
             out.excluded.append(Exclusion(name, subject, file, str(exc)))
@@ -205,7 +206,7 @@ def _subject_lead(loaded: _Loaded, every: list[_Loaded], out: Prepared) -> float
     """``marker_lead: subject``: the mean of the ``auto`` leads [s] of the subject's other
     trials (a note says which), None (excluded) when the subject has none."""
     subject = loaded.spec.subject_name
-    others = {o.spec.markers.stem: o.auto_lead for o in every
+    others = {o.spec.trial_name: o.auto_lead for o in every
               if o is not loaded and o.spec.subject_name == subject and o.auto_lead is not None}
     if not others:
         out.excluded.append(loaded.exclusion(

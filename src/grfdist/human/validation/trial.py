@@ -92,6 +92,7 @@ class Trial:
     direction: np.ndarray | None = None
     belt_speed: float = 0.0
     condition: str | None = None
+    source: Path | None = None  # the marker file (None: built from data in memory)
 
     @property
     def plate_loaded(self) -> np.ndarray:
@@ -242,10 +243,11 @@ def forces_path(trc_path, pattern: str = FORCES_PATTERN) -> Path:
 def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
                mass: float | None = None, subject: str | None = None,
                threshold: float = 20.0, gravity: float = 9.81,
-               forces_pattern: str = FORCES_PATTERN) -> Trial:
+               forces_pattern: str = FORCES_PATTERN, name: str | None = None) -> Trial:
     """Read a trial: markers ``trc_path``, plates ``mot_path`` (default: the force file
     of ``forces_pattern``, e.g. ``{stem}_grf.mot``). ``mass`` [kg] expresses the scores
-    in body weight. Each foot must stand on exactly one plate (force channel)."""
+    in body weight. Each foot must stand on exactly one plate (force channel). ``name``:
+    the trial's name (default: the marker file's stem)."""
     settings = settings or LabSettings()
     trc_path = Path(trc_path)
     mot_path = Path(mot_path) if mot_path else forces_path(trc_path, forces_pattern)
@@ -262,13 +264,14 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
         raise TrialError(f"{mot_path}: each foot needs exactly one plate (force channel); the "
                          f"plates give {counts} (data.settings.plates or the _grf.xml)")
     forces, cops, torques = plate_wrenches(table, plates, settings.frame, mot_path, TrialError)
-    trial = build_trial(trc_path.stem, subject or trc_path.parent.name, markers, settings.frame,
+    name = name or trc_path.stem
+    trial = build_trial(name, subject or trc_path.parent.name, markers, settings.frame,
                        table["time"].to_numpy(), forces, cops, torques,
                        [p.foot for p in plates], settings=settings, mass=mass,
                        threshold=threshold, gravity=gravity)
     if settings.plates == "auto" and plates_swapped(trial):
         swapped = [plates[1].foot, plates[0].foot]
-        trial = build_trial(trc_path.stem, subject or trc_path.parent.name, markers, settings.frame,
+        trial = build_trial(name, subject or trc_path.parent.name, markers, settings.frame,
                             table["time"].to_numpy(), forces, cops, torques, swapped,
                             settings=settings, mass=mass, threshold=threshold, gravity=gravity)
         plates = tuple(dataclasses.replace(p, foot=f) for p, f in zip(plates, swapped))
@@ -277,6 +280,7 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
             f"plate {p.force} under foot {p.foot}" for p in plates) + " (where its centre of "
             "pressure lies while it alone carries load)")
     check_trial(trial, trc_path, mot_path, TrialError)
+    trial.source = trc_path
     return trial
 
 
