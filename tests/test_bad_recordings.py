@@ -311,7 +311,7 @@ RECORDING_CASES = [
      "the plates' feet are swapped; correct data.settings.plates or the _grf.xml", None),
     ("plates-swapped-in-xml", RUN, "the plates' feet are swapped", _swap_xml),
     ("plates-one-foot-twice", RUN + ["--set", "data.settings.plates=" + PLATES.format(a="L", b="L")],
-     "each foot needs exactly one plate", None),
+     "each foot needs a plate", None),
     ("plate-points-crossed", RUN, "its centre of pressure lies", _edit(MOT, _cross_points)),
     ("feet-markers-swapped", RUN + ["--set", "data.settings.feet=" + FEET_SWAPPED],
      "lies to the right of the walking direction", None),

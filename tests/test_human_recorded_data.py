@@ -250,11 +250,11 @@ def test_a_wrong_body_mass_excludes_the_trial(tmp_path):
 
 
 @needs_data
-def test_each_foot_needs_exactly_one_plate(tmp_path):
+def test_each_foot_needs_a_plate(tmp_path):
     copy_trial(TRIAL, tmp_path / "s1")
     plates = [{"force": f"ground_force_{i}_v", "point": f"ground_force_{i}_p",
                "torque": f"ground_force_{i}_m", "foot": "L"} for i in (1, 2)]
-    with pytest.raises(RunError, match=r"exactly one plate.*'L': 2, 'R': 0"):
+    with pytest.raises(RunError, match=r"each foot needs a plate.*'L': 2, 'R': 0"):
         _run({"dir": str(tmp_path), "mass": MASS, "settings": {"plates": plates}}, tmp_path)
 
 

@@ -5,13 +5,16 @@ same motion must score the same."""
 
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 import pytest
 
 from grfdist.experiment.config import load_config
 from grfdist.experiment.recorded import run_validation
+from grfdist.experiment.results import RunError
+from grfdist.human import read_mot
 
-from recorded_files import SHARED, copy_trial
+from recorded_files import SHARED, copy_trial, write_mot
 
 needs_data = pytest.mark.skipif(SHARED is None, reason="gait data folder not found")
 TRIALS = {"2014001_C4_05": 67.0, "2015026_C5_03": 51.5}  # kg, anthropometrics.csv
@@ -51,3 +54,73 @@ def test_one_trial_name_in_every_subject_folder(tmp_path, reference):
     for k, name in enumerate(TRIALS):
         assert got[(f"S{k + 1}", f"S{k + 1}_walk01")] == pytest.approx(
             expected[(name.split("_")[0], name)], rel=1e-9)
+
+
+def _plates_renamed(folder, name, columns, extra=()):
+    """A copy of ``name`` whose force file has the plate columns renamed (``columns``:
+    old prefix -> new prefix) and the ``extra`` plates of zeros, without a _grf.xml."""
+    trc = copy_trial(name, folder, xml=False)
+    mot = folder / f"{name}_grf.mot"
+    table = read_mot(mot)
+    renamed = {c: columns[c[:-1]] + c[-1] for c in table.columns if c[:-1] in columns}
+    table = table.rename(columns=renamed)
+    for prefix in extra:
+        for axis in "xyz":
+            table[prefix + axis] = 0.0
+    write_mot(mot, table)
+    return trc
+
+
+FP = {"ground_force_1_v": "FP2_F", "ground_force_1_p": "FP2_COP", "ground_force_1_m": "FP2_M",
+      "ground_force_2_v": "FP3_F", "ground_force_2_p": "FP3_COP", "ground_force_2_m": "FP3_M"}
+
+
+@needs_data
+def test_plates_auto_leaves_out_a_plate_that_nobody_steps_on(tmp_path, reference, caplog):
+    name = "2014001_C4_05"
+    _plates_renamed(tmp_path / "lab" / "2014001", name, FP, extra=("FP1_F", "FP1_COP", "FP1_M"))
+    result = _run({"dir": str(tmp_path / "lab"), "mass": TRIALS[name],
+                   "settings": {"plates": "auto"}}, tmp_path)
+    assert _vertical(result)[("2014001", name)] == pytest.approx(
+        _vertical(reference)[("2014001", name)], rel=1e-9)
+    assert "plate(s) FP1_F never carry 20 N and are left out" in caplog.text
+
+
+@needs_data
+def test_a_foot_on_two_plates_of_a_walkway_is_their_sum(tmp_path, reference):
+    """Each plate split in two at mid-stance (a walkway of four plates): the feet's
+    wrenches and the scores are those of the two plates."""
+    name = "2014001_C4_05"
+    trc = _plates_renamed(tmp_path / "lab" / "2014001", name, FP)
+    mot = trc.with_name(f"{name}_grf.mot")
+    table = read_mot(mot)
+    for plate, other in (("FP2", "FP4"), ("FP3", "FP5")):
+        loaded = table[f"{plate}_Fy"] > 20.0
+        middle = table["time"][loaded].median()
+        late = table["time"] > middle
+        for q in ("F", "COP", "M"):
+            for axis in "xyz":
+                table[f"{other}_{q}{axis}"] = np.where(late, table[f"{plate}_{q}{axis}"], 0.0)
+                table[f"{plate}_{q}{axis}"] = np.where(late, 0.0, table[f"{plate}_{q}{axis}"])
+    write_mot(mot, table)
+    result = _run({"dir": str(tmp_path / "lab"), "mass": TRIALS[name],
+                   "settings": {"plates": "auto"}}, tmp_path)
+    assert _vertical(result)[("2014001", name)] == pytest.approx(
+        _vertical(reference)[("2014001", name)], rel=1e-6)
+
+
+@needs_data
+def test_a_plate_under_both_feet_excludes_the_trial_with_the_reason(tmp_path):
+    name = "2014001_C4_05"
+    trc = _plates_renamed(tmp_path / "lab" / "2014001", name, FP)
+    mot = trc.with_name(f"{name}_grf.mot")
+    table = read_mot(mot)
+    for q in ("F", "COP", "M"):  # both feet's loads in one plate's columns, the other empty
+        for axis in "xyz":
+            a, b = table[f"FP2_{q}{axis}"], table[f"FP3_{q}{axis}"]
+            table[f"FP2_{q}{axis}"] = np.where(table["FP2_Fy"] > table["FP3_Fy"], a, b)
+            table[f"FP3_{q}{axis}"] = 0.0
+    write_mot(mot, table)
+    with pytest.raises(RunError, match=r"plate FP2_F carries both feet"):
+        _run({"dir": str(tmp_path / "lab"), "mass": TRIALS[name], "settings": {"plates": "auto"}},
+             tmp_path)

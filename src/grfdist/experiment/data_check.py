@@ -46,16 +46,14 @@ def check_data(cfg) -> list[str]:
 def _check_files(spec, data) -> None:
     from ..human.recordings.readers import read_trc
     from ..human.recordings.trial_files import (RecordingFilesError, check_foot_markers, forces_path,
-                                                plate_columns, storage_labels)
+                                                plate_columns, plates_per_foot, storage_labels)
     settings = data.lab_settings()
     markers = read_trc(spec.markers, units=settings.marker_units)
     check_foot_markers(spec.markers.stem, markers, settings, RecordingFilesError)
     mot = spec.forces if spec.forces is not None else forces_path(spec.markers, data.forces)
     plates = plate_columns(mot, settings)
-    counts = {foot: sum(p.foot == foot for p in plates) for foot in settings.feet}
-    if any(n != 1 for n in counts.values()):
-        raise RecordingFilesError(f"{mot}: each foot needs exactly one plate (force channel); the "
-                                  f"plates give {counts} (data.settings.plates or the _grf.xml)")
+    if settings.plates != "auto":  # auto: the run puts the plates under the feet
+        plates_per_foot(mot, plates, settings.feet)
     labels = set(storage_labels(mot))
     for plate in plates:
         for prefix in (plate.force, plate.point, plate.torque):

@@ -13,7 +13,7 @@ from .readers import MarkerData, ReaderError, read_external_loads
 from .settings import LabSettings, PlateColumns
 
 __all__ = ["FORCES_PATTERN", "RecordingFilesError", "auto_plates", "check_foot_markers", "forces_path",
-           "plate_columns", "storage_labels"]
+           "plate_columns", "plates_per_foot", "storage_labels"]
 
 #: lines read at most to find a storage file's column labels
 _HEADER_LINES = 1000
@@ -84,9 +84,9 @@ def check_foot_markers(name: str, markers: MarkerData, settings: LabSettings, er
 def auto_plates(mot_path, settings: LabSettings,
                 error: type[Exception] = RecordingFilesError) -> tuple[PlateColumns, ...]:
     """``plates: auto``: the plates' columns from the ``_grf.xml`` beside the force file,
-    else from its column groups (``<prefix>x|y|z``), one per foot, each given
-    provisionally to the feet in order (the trial then puts each under the foot its
-    centre of pressure lies under)."""
+    else from its column groups (``<prefix>x|y|z``), at least one per foot, each given
+    provisionally to the feet in turn (the trial then puts each under the foot its
+    centre of pressure lies under, and leaves out the plates that carry no load)."""
     xml = Path(mot_path).with_suffix(".xml")
     if xml.exists():
         columns = [(e.force_identifier, e.point_identifier, e.torque_identifier)
@@ -95,10 +95,19 @@ def auto_plates(mot_path, settings: LabSettings,
         from .inspect import plate_groups
         columns = [(p.force, p.point, p.torque) for p in plate_groups(storage_labels(mot_path))]
     feet = list(settings.feet)
-    if len(columns) != len(feet):
-        raise error(f"{mot_path}: data.settings.plates auto needs one plate per foot; found "
+    if len(columns) < len(feet):
+        raise error(f"{mot_path}: data.settings.plates auto needs a plate per foot; found "
                     f"{len(columns)} plate(s) for feet {feet}: give data.settings.plates")
-    return tuple(PlateColumns(*c, foot) for c, foot in zip(columns, feet))
+    return tuple(PlateColumns(*c, feet[i % len(feet)]) for i, c in enumerate(columns))
+
+
+def plates_per_foot(source, plates, feet, error: type[Exception] = RecordingFilesError) -> None:
+    """Every foot of ``feet`` must stand on at least one of ``plates`` (a foot on several
+    plates, e.g. a walkway of four, is the sum of them); the error names ``source``."""
+    counts = {foot: sum(p.foot == foot for p in plates) for foot in feet}
+    if not all(counts.values()):
+        raise error(f"{source}: each foot needs a plate (force channel); the plates give "
+                    f"{counts} (data.settings.plates, the _grf.xml, or plates: auto)")
 
 
 def storage_labels(path) -> list[str]:

@@ -17,8 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["MAX_BODY_WEIGHTS", "MAX_COP_DISTANCE", "MAX_LOAD_OUTSIDE_STANCE", "check_trial",
-           "plates_swapped"]
+__all__ = ["MAX_BODY_WEIGHTS", "MAX_COP_DISTANCE", "MAX_LOAD_OUTSIDE_STANCE", "check_trial"]
 
 #: most body weights a plate sample may carry
 MAX_BODY_WEIGHTS = 10.0
@@ -102,25 +101,6 @@ def _check_plates_under_feet(trial, where, error) -> None:
                         "the force file is another trial's, or the plates' point columns or the "
                         "frames do not match; check data.trials, data.settings.plates and "
                         "data.settings.frame")
-
-
-def plates_swapped(trial) -> bool:
-    """Whether the two plates' centres of pressure lie, while each alone carries load,
-    nearer to the other foot than to the one they are given to (``plates: auto``)."""
-    forces, cops = trial.measured.forces, trial.measured.cops
-    if len(trial.feet) != 2:
-        return False
-    own = other = 0.0
-    for k, foot in enumerate(trial.feet):
-        alone = (forces[:, k, 2] > trial.threshold) & (forces[:, 1 - k, 2] < trial.threshold)
-        alone &= np.isfinite(cops[:, k, :2]).all(axis=1)
-        if alone.sum() < MIN_ALONE:
-            continue
-        cop = cops[alone, k, :2]
-        own += float(np.median(np.linalg.norm(cop - trial.geometry[foot].centre[alone, :2], axis=1)))
-        far = trial.geometry[trial.feet[1 - k]].centre[alone, :2]
-        other += float(np.median(np.linalg.norm(cop - far, axis=1)))
-    return other < own
 
 
 def _check_pairing(trial, where, error) -> None:

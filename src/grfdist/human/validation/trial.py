@@ -18,7 +18,7 @@ the same spline and recorded (:class:`MarkerGap`) so that a window with a gap lo
 than ``settings.max_marker_gap`` can be left out.
 
 Checks of :func:`load_trial` / :func:`build_trial` (a :class:`TrialError` naming the
-file and the setting): each foot on exactly one plate, the feet's heel and forefoot
+file and the setting): each foot on at least one plate, the feet's heel and forefoot
 markers in the file, each foot's length within ``settings.foot_length_range``; and that the
 files fit together (:mod:`.consistency`: plates under their feet, feet on their sides,
 the force file's loading at the trial's stances, no force beyond 10 body weights). On a
@@ -50,10 +50,11 @@ from ..recordings.readers import MarkerData, read_mot, read_trc
 from ..recordings.trial_files import FORCES_PATTERN
 from ..recordings.trial_files import forces_path as _forces_path
 from ..recordings.trial_files import plate_columns as _plate_columns
+from ..recordings.trial_files import plates_per_foot
 from ..recordings.settings import LabSettings, PlateColumns
 from ..body.treadmill import DirectionError, belt_shift, resolve_walking
 from ...errors import GrfdistError
-from .consistency import check_trial, plates_swapped
+from .consistency import check_trial
 from .plates import MeasuredFeet, demand_wrench, measured_feet, plate_wrenches, within_markers
 from .trial_markers import MarkerGap, check_foot_markers, event_forefoot, marker_gaps, sample_marker
 from .windows import WINDOW_CHOICES, Window, longest_run, owned_plate_samples, runs, scored_windows, support_span
@@ -246,7 +247,7 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
                forces_pattern: str = FORCES_PATTERN, name: str | None = None) -> Trial:
     """Read a trial: markers ``trc_path``, plates ``mot_path`` (default: the force file
     of ``forces_pattern``, e.g. ``{stem}_grf.mot``). ``mass`` [kg] expresses the scores
-    in body weight. Each foot must stand on exactly one plate (force channel). ``name``:
+    in body weight. Each foot must stand on a plate (force channel; several add up). ``name``:
     the trial's name (default: the marker file's stem)."""
     settings = settings or LabSettings()
     trc_path = Path(trc_path)
@@ -258,30 +259,79 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
     markers = read_trc(trc_path, units=settings.marker_units)
     table = read_mot(mot_path)
     plates = plate_columns(mot_path, settings)
-    feet = list(settings.feet)
-    counts = {foot: sum(p.foot == foot for p in plates) for foot in feet}
-    if any(n != 1 for n in counts.values()):
-        raise TrialError(f"{mot_path}: each foot needs exactly one plate (force channel); the "
-                         f"plates give {counts} (data.settings.plates or the _grf.xml)")
     forces, cops, torques = plate_wrenches(table, plates, settings.frame, mot_path, TrialError)
-    name = name or trc_path.stem
-    trial = build_trial(name, subject or trc_path.parent.name, markers, settings.frame,
-                       table["time"].to_numpy(), forces, cops, torques,
-                       [p.foot for p in plates], settings=settings, mass=mass,
-                       threshold=threshold, gravity=gravity)
-    if settings.plates == "auto" and plates_swapped(trial):
-        swapped = [plates[1].foot, plates[0].foot]
-        trial = build_trial(name, subject or trc_path.parent.name, markers, settings.frame,
-                            table["time"].to_numpy(), forces, cops, torques, swapped,
-                            settings=settings, mass=mass, threshold=threshold, gravity=gravity)
-        plates = tuple(dataclasses.replace(p, foot=f) for p, f in zip(plates, swapped))
-    if settings.plates == "auto":
-        trial.notes.append("data.settings.plates auto: " + ", ".join(
-            f"plate {p.force} under foot {p.foot}" for p in plates) + " (where its centre of "
-            "pressure lies while it alone carries load)")
+    trial = finish_trial(name or trc_path.stem, subject or trc_path.parent.name, markers,
+                         settings.frame, table["time"].to_numpy(), forces, cops, torques,
+                         [p.foot for p in plates], [p.force for p in plates],
+                         auto=settings.plates == "auto", settings=settings, mass=mass,
+                         threshold=threshold, gravity=gravity, forces_file=mot_path)
     check_trial(trial, trc_path, mot_path, TrialError)
     trial.source = trc_path
     return trial
+
+
+#: share of a plate's loaded samples whose centre of pressure may lie nearer to another
+#: foot than to the one it is given to (``plates: auto``); beyond it both feet stand on it
+BOTH_FEET_SHARE = 0.25
+
+
+def finish_trial(name: str, subject: str, markers: MarkerData, marker_frame, plate_time,
+                 forces, cops, torques, plate_feet, plate_names, *, auto: bool,
+                 settings: LabSettings, mass: float | None, threshold: float, gravity: float,
+                 forces_file) -> Trial:
+    """:func:`build_trial` after the plates-per-foot check; with ``auto`` (``plates:
+    auto``) each plate is put under the foot its centre of pressure lies nearest to
+    while it carries load, and plates that never carry more than ``threshold`` N are left
+    out (both said in the trial's notes). ``plate_names`` name the plates in messages."""
+    def build(feet_of_plates, keep):
+        return build_trial(name, subject, markers, marker_frame, plate_time, forces[keep],
+                           cops[keep], torques[keep], [feet_of_plates[i] for i in keep],
+                           settings=settings, mass=mass, threshold=threshold, gravity=gravity)
+    every = list(range(len(plate_feet)))
+    if not auto:
+        plates_per_foot(forces_file, [PlateColumns("", "", "", f) for f in plate_feet],
+                        settings.feet, TrialError)
+        return build(list(plate_feet), every)
+    trial = build(list(plate_feet), every)
+    found = _feet_of_plates(trial, forces, cops, plate_time, plate_names, forces_file)
+    keep = [i for i in every if found[i] is not None]
+    plates_per_foot(forces_file, [PlateColumns("", "", "", found[i]) for i in keep],
+                    settings.feet, TrialError)
+    if found != list(plate_feet):
+        trial = build(found, keep)
+    unused = [plate_names[i] for i in every if found[i] is None]
+    trial.notes.append("data.settings.plates auto: " + ", ".join(
+        f"plate {plate_names[i]} under foot {found[i]}" for i in keep) + " (where its centre of "
+        "pressure lies while it carries load)"
+        + (f"; plate(s) {', '.join(unused)} never carry {threshold:g} N and are left out"
+           if unused else ""))
+    return trial
+
+
+def _feet_of_plates(trial: Trial, forces, cops, plate_time, plate_names, forces_file) -> list:
+    """The foot of each plate (None: never above the threshold): the foot whose sole
+    centre is nearest its centre of pressure at most of its loaded samples; a plate whose
+    centre of pressure lies nearer the other foot for more than :data:`BOTH_FEET_SHARE`
+    of them carries both feet, a TrialError."""
+    keep = np.isin(np.asarray(plate_time, float), trial.time)
+    centres = np.stack([trial.geometry[f].centre[:, :2] for f in trial.feet], axis=1)
+    found = []
+    for i in range(len(forces)):
+        loaded = forces[i, keep, 2] > trial.threshold
+        if not loaded.any():
+            found.append(None)
+            continue
+        distance = np.linalg.norm(cops[i, keep][loaded, None, :2] - centres[loaded], axis=-1)
+        share = np.bincount(np.argmin(distance, axis=1), minlength=len(trial.feet)) / loaded.sum()
+        k = int(np.argmax(share))
+        if 1.0 - share[k] > BOTH_FEET_SHARE:
+            times = trial.time[loaded]
+            raise TrialError(
+                f"{forces_file}: plate {plate_names[i]} carries both feet ({', '.join(f'{100 * v:.0f} % of its loaded samples under foot {f}' for f, v in zip(trial.feet, share))}, {times[0]:.2f}-{times[-1]:.2f} s); "
+                "a foot's wrench cannot be told apart there: leave the trial out (data.trials)")
+        found.append(trial.feet[k])
+    return found
+
 
 
 def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plate_time,
