@@ -119,3 +119,33 @@ def test_without_opensim_the_run_says_how_to_install_it(tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "opensim", None)
     with pytest.raises(RunError, match=r"pip install -e '\.\[opensim\]'"):
         run_validation(_config(tmp_path))
+
+
+def test_c3d_trials_get_the_joint_moments_of_their_opensim_files(tmp_path):
+    """Only C3D files (their lab frame turned from OpenSim's ground, and not by the same
+    turn in every trial): the loads go into each trial's coordinates' frame, found from
+    the pelvis, so the joint moments are those of the OpenSim files' trial."""
+    pytest.importorskip("opensim")
+    pytest.importorskip("ezc3d")
+    import shutil
+    from grfdist.experiment.recorded import run_validation
+
+    trial = "2014001_C5_01"
+    folder = tmp_path / "lab" / SUBJECT
+    folder.mkdir(parents=True)
+    for name in (f"{trial}.c3d", f"{trial}_ik.mot", f"{SUBJECT}_scaledModelAdjusted.osim"):
+        shutil.copy(SHARED / SUBJECT / name, folder)
+
+    def moments(data_dir, marker_file, **settings):
+        raw = {"name": "c3d_moments", "data": {
+            "dir": str(data_dir), "trials": [marker_file], "settings": settings, "mass": 67.0,
+            "inverse_dynamics": {**ID, "demands": ["plates"]}},
+            "strategies": [{"name": "rocker_lever"}],
+            "output": {"opensim": True, "figures": False, "samples": False}}
+        cfg = config_module.load_config(raw)[0]
+        result = run_validation(cfg, out_dir=tmp_path / marker_file.replace("/", "_"))
+        return result.joint_moments.set_index("strategy")["sagittal_rmse_nm_kg_double_support"]
+
+    from_c3d = moments(tmp_path / "lab", f"{SUBJECT}/{trial}.c3d", plates="auto")
+    from_trc = moments(SHARED, f"{SUBJECT}/{trial}.trc")
+    assert from_c3d["rocker_lever"] == pytest.approx(from_trc["rocker_lever"], rel=0.05)

@@ -124,3 +124,51 @@ def test_a_plate_under_both_feet_excludes_the_trial_with_the_reason(tmp_path):
     with pytest.raises(RunError, match=r"plate FP2_F carries both feet"):
         _run({"dir": str(tmp_path / "lab"), "mass": TRIALS[name], "settings": {"plates": "auto"}},
              tmp_path)
+
+
+@needs_data
+def test_a_folder_of_c3d_files_alone_scores_like_the_opensim_files(tmp_path, reference):
+    """The C3D holds the markers and the plates (1500 Hz, not resampled: the scores agree
+    within 0.1 % BW); without a _grf.xml, plates: auto puts the platforms under the feet."""
+    pytest.importorskip("ezc3d", reason="optional extra 'c3d' (ezc3d) not installed")
+    import shutil
+    for name in TRIALS:
+        subject = name.split("_")[0]
+        (tmp_path / "lab" / subject).mkdir(parents=True)
+        shutil.copy(SHARED / subject / f"{name}.c3d", tmp_path / "lab" / subject)
+    masses = {n.split("_")[0]: m for n, m in TRIALS.items()}
+    result = _run({"dir": str(tmp_path / "lab"), "masses": masses,
+                   "settings": {"plates": "auto"}}, tmp_path)
+    got, expected = _vertical(result), _vertical(reference)
+    assert sorted(got.index) == sorted(expected.index)
+    for key in expected.index:
+        assert got[key] == pytest.approx(expected[key], abs=0.1)
+
+
+@needs_data
+def test_the_coordinates_frame_is_found_from_the_pelvis(tmp_path):
+    """Markers in a z-up laboratory frame (metres) with inverse kinematics in OpenSim's
+    Y-up ground: the loads must go into the ground's frame, not the markers'."""
+    from types import SimpleNamespace
+
+    from grfdist.experiment.ik_frame import IKFrameError, coordinates_frame
+    from grfdist.human import read_trc
+    from grfdist.human.recordings.settings import LabSettings
+    from recorded_files import write_trc
+
+    name = "2014001_C4_05"
+    shared = SHARED / "2014001" / f"{name}.trc"
+    coordinates = shared.with_name(f"{name}_ik.mot")
+    markers = read_trc(shared)
+    z_up = {m: 1e-3 * np.column_stack([p[:, 0], -p[:, 2], p[:, 1]]) for m, p in markers.positions.items()}
+    lab = write_trc(tmp_path / f"{name}.trc", markers.time, z_up, units="m")
+    settings = LabSettings(frame=("x", "y", "z"))
+    trial = SimpleNamespace(name=name, source=lab)
+    frame, note = coordinates_frame(trial, settings, coordinates, "auto")
+    assert frame == ("x", "-z", "y") and "not the markers' frame [x, y, z]" in note
+    with pytest.raises(IKFrameError, match=r"data.inverse_dynamics.frame \[x, y, z\].*\[x, -z, y\] "
+                                           r"brings them within"):
+        coordinates_frame(trial, settings, coordinates, ("x", "y", "z"))
+    # the shared trial itself: the markers' frame, nothing to say
+    same = SimpleNamespace(name=name, source=shared)
+    assert coordinates_frame(same, LabSettings(), coordinates, "auto") == (("x", "-z", "y"), None)

@@ -24,7 +24,8 @@ def check_data(cfg) -> list[str]:
             raise ValueError(f"data.dir {folder} is not a folder")
         specs, excluded = trial_specs(folder, data.trial_specs(folder), data.forces)
         if not specs:
-            raise ValueError(f"no trials (.trc with a force file {data.forces!r}) under {folder}")
+            raise ValueError(f"no trials (.trc with a force file {data.forces!r}, or .c3d) under "
+                             f"{folder}")
         masses = data.subject_masses(folder)
         check_named_subjects(data.masses, specs, set(masses) - set(data.masses))
         for spec in specs:
@@ -47,7 +48,13 @@ def _check_files(spec, data) -> None:
     from ..human.recordings.readers import read_trc
     from ..human.recordings.trial_files import (RecordingFilesError, check_foot_markers, forces_path,
                                                 plate_columns, plates_per_foot, storage_labels)
+    from ..human.recordings.specs import is_c3d
     settings = data.lab_settings()
+    if is_c3d(spec.markers):  # markers and platforms in one file: the run reads it whole
+        from ..human.recordings.c3d import read_c3d
+        check_foot_markers(spec.markers.stem, read_c3d(spec.markers).markers, settings,
+                           RecordingFilesError)
+        return
     markers = read_trc(spec.markers, units=settings.marker_units)
     check_foot_markers(spec.markers.stem, markers, settings, RecordingFilesError)
     mot = spec.forces if spec.forces is not None else forces_path(spec.markers, data.forces)

@@ -31,6 +31,10 @@ class InverseDynamicsConfig(BaseModel):
                              "{subject} and {stem} relative to data.dir; its time range is the "
                              "range of the inverse dynamics")
     lowpass_hz: PositiveFloat = Field(6.0, description="Hz, OpenSim's low-pass of the coordinates")
+    frame: tuple[str, str, str] | Literal["auto"] = Field(
+        "auto", description="the model ground's axes that become grfdist's x, y, z (as "
+        "data.settings.frame), the frame the loads are written in; auto: the one that puts the "
+        "coordinates' pelvis_tx/ty/tz on the pelvis markers (grfdist.experiment.ik_frame)")
     demands: list[Literal["plates", "markers"]] | None = Field(
         None, description="demand sources compared in this run; None: data.demand only. The "
         "other source is loaded and solved for the joint moments alone (the run's other tables "
@@ -47,6 +51,14 @@ class InverseDynamicsConfig(BaseModel):
         if unknown:
             raise ValueError(f"{value!r}: only {{subject}} and {{stem}} can be filled in, not "
                              f"{sorted(unknown)}")
+        return value
+
+    @field_validator("frame")
+    @classmethod
+    def _a_rotation(cls, value):
+        if value != "auto":
+            from ..human.recordings.lab_frames import frame_matrix
+            frame_matrix(value)  # a FrameError (a ValueError) names the spec
         return value
 
     @field_validator("demands")

@@ -52,11 +52,15 @@ def by_trial(outcome) -> dict:
 def write_trial_loads(outcome, folder: Path, entries, bodies: dict, frame, height: float,
                       margin: float = 0.0) -> tuple[dict, list[str]]:
     """Each trial's loads per strategy and measured as ``<trial>_<label>.mot`` / ``.xml``
-    in ``folder``; returns (trial -> label -> (xml, loads), notes)."""
+    in ``folder``, in ``frame`` (a spec, or a mapping trial name -> spec: a trial not in
+    it is left out); returns (trial -> label -> (xml, loads), notes)."""
     files: dict = {}
     notes: list[str] = []
     for name, (cases, solutions) in by_trial(outcome).items():
         trial = cases[0].trial
+        if isinstance(frame, dict) and name not in frame:
+            continue
+        trial_frame = frame[name] if isinstance(frame, dict) else frame
         made = {"measured": measured_loads(trial, height)}
         for entry in entries:
             if any(label == entry[0] for _, label in solutions):
@@ -65,7 +69,7 @@ def write_trial_loads(outcome, folder: Path, entries, bodies: dict, frame, heigh
         files[name] = {}
         for label, loads in made.items():
             _, xml = write_loads(folder, file_stem(name, label), loads.time, loads.names,
-                                 loads.forces, loads.points, loads.torques, bodies, frame)
+                                 loads.forces, loads.points, loads.torques, bodies, trial_frame)
             files[name][label] = (xml, loads)
     return files, notes
 
@@ -136,10 +140,16 @@ def run_joint_moments(cfg, outcomes: dict, folder: Path, staging: Path, entries,
     settings = cfg.data.lab_settings()
     cache: dict = {"trials": {}}
     rows, notes = [], []
+    frames: dict = {}
+    for outcome in outcomes.values():
+        for case in outcome.cases:
+            if case.trial.name not in frames:
+                frames[case.trial.name] = trial_frame(spec, folder, case.trial, settings, notes)
+    frames = {name: frame for name, frame in frames.items() if frame is not None}
     for demand, outcome in outcomes.items():
         where = staging / "inverse_dynamics" / demand
         files, more = write_trial_loads(outcome, where, entries, cfg.output.opensim_bodies,
-                                        settings.frame, settings.ground_height, cfg.data.margin)
+                                        frames, settings.ground_height, cfg.data.margin)
         notes += more
         for case in outcome.cases:
             cache["trials"][case.trial.name] = case.trial
@@ -194,13 +204,46 @@ def summary_markdown(summary: pd.DataFrame) -> str:
 
 def check_inputs(cfg, cases, folder: Path) -> None:
     """Before a run with ``data.inverse_dynamics`` scores anything: OpenSim importable
-    (ImportError naming the extra) and every trial's model and coordinates there
-    (FileNotFoundError naming the file)."""
+    (ImportError naming the extra), every trial's model and coordinates there
+    (FileNotFoundError naming the file), and the coordinates' frame found for at least one
+    trial (:mod:`.ik_frame`; else its IKFrameError)."""
+    from .ik_frame import IKFrameError
     from .inverse_dynamics import require_opensim
 
     require_opensim()
-    for case in cases:
-        resolve_files(cfg.data.inverse_dynamics, folder, case.trial)
+    spec, settings = cfg.data.inverse_dynamics, cfg.data.lab_settings()
+    trials = {case.trial.name: case.trial for case in cases}
+    for trial in trials.values():
+        resolve_files(spec, folder, trial)
+    first = None
+    for trial in trials.values():
+        try:
+            _frame_of(spec, folder, trial, settings)
+            return
+        except IKFrameError as exc:
+            first = first or exc
+    if first is not None:
+        raise first
+
+
+def _frame_of(spec, folder: Path, trial, settings):
+    from .ik_frame import coordinates_frame
+    _, coordinates = resolve_files(spec, folder, trial)
+    return coordinates_frame(trial, settings, coordinates, spec.frame)
+
+
+def trial_frame(spec, folder: Path, trial, settings, notes: list):
+    """The frame spec the trial's loads are written in for its coordinates (:mod:`.ik_frame`),
+    its note appended to ``notes``; None (the reason in ``notes``) when it does not fit."""
+    from .ik_frame import IKFrameError
+    try:
+        frame, note = _frame_of(spec, folder, trial, settings)
+    except IKFrameError as exc:
+        notes.append(f"{exc}; no joint moments for this trial")
+        return None
+    if note:
+        notes.append(note)
+    return frame
 
 
 def demand_outcomes(cfg, outcome, solve_demand) -> dict:

@@ -229,7 +229,7 @@ def _check_inverse_dynamics(cfg: ExperimentConfig, cases, folder: Path) -> None:
     from .joint_moments import check_inputs
     try:
         check_inputs(cfg, cases, folder)
-    except (ImportError, OSError) as exc:
+    except (ImportError, OSError, ValueError) as exc:
         raise RunError(f"data.inverse_dynamics: {exc}") from None
 
 

@@ -11,7 +11,11 @@ nothing to the demand).
 :func:`load_trial_c3d` builds the same :class:`~grfdist.human.validation.trial.Trial` as
 :func:`~grfdist.human.validation.trial.load_trial`, with the laboratory axes
 ``settings.c3d_frame``; platform i carries the foot of the i-th plate of
-``settings.plates`` or, if None, of the OpenSim ``_grf.xml`` with the C3D's name.
+``settings.plates``, of the OpenSim ``_grf.xml`` with the C3D's name (``settings.plates``
+None), or the foot its centre of pressure lies under (``plates: auto``).
+
+A run reads a trial's C3D when its marker file is a ``.c3d`` (listed in ``data.trials``,
+or found in ``data.dir`` without a ``.trc`` of the same name beside it).
 """
 
 from __future__ import annotations
@@ -24,7 +28,8 @@ import numpy as np
 from .lab_frames import to_z_up
 from .readers import UNIT_TO_METRES, MarkerData
 from .settings import LabSettings
-from ..validation.trial import Trial, TrialError, build_trial, plate_columns
+from ..validation.consistency import check_trial
+from ..validation.trial import Trial, TrialError, finish_trial, plate_columns
 
 __all__ = ["C3DPlatform", "C3DRecording", "load_trial_c3d", "read_c3d"]
 
@@ -63,12 +68,16 @@ def _param(c3d, group: str, name: str):
         raise TrialError(f"C3D: no parameter {group}:{name}") from None
 
 
-def read_c3d(path) -> C3DRecording:
-    """Markers and force platforms of a C3D file (see the module docstring)."""
+def read_c3d(path, units: str | None = None) -> C3DRecording:
+    """Markers and force platforms of a C3D file (see the module docstring); ``units``
+    (e.g. ``settings.marker_units``) overrides the file's ``POINT:UNITS``."""
     path = Path(path)
-    c3d = _ezc3d().c3d(str(path), extract_forceplat_data=True)
+    try:
+        c3d = _ezc3d().c3d(str(path), extract_forceplat_data=True)
+    except (RuntimeError, ValueError, OSError) as exc:
+        raise TrialError(f"{path}: not a readable C3D file ({exc})") from None
     labels = [str(x).strip() for x in _param(c3d, "POINT", "LABELS")]
-    units = str(_param(c3d, "POINT", "UNITS")[0]).strip()
+    units = units or str(_param(c3d, "POINT", "UNITS")[0]).strip()
     rate = float(np.asarray(_param(c3d, "POINT", "RATE")).ravel()[0])
     points = np.asarray(c3d["data"]["points"], dtype=float)  # (4, M, T)
     first = int(c3d["header"]["points"]["first_frame"])
@@ -78,7 +87,7 @@ def read_c3d(path) -> C3DRecording:
         xyz = points[:3, i, :].T.copy()
         xyz[~np.isfinite(xyz).all(axis=1)] = np.nan
         positions.setdefault(name, xyz)
-    markers = MarkerData(time=time, positions=positions, units=units, rate=rate)
+    markers = MarkerData(time=time, positions=positions, units=units, rate=rate, source=str(path))
 
     analog_rate = float(np.asarray(_param(c3d, "ANALOG", "RATE")).ravel()[0])
     plates = []
@@ -107,19 +116,40 @@ def read_c3d(path) -> C3DRecording:
 
 def load_trial_c3d(c3d_path, *, settings: LabSettings | None = None, mass: float | None = None,
                    subject: str | None = None, threshold: float = 20.0,
-                   gravity: float = 9.81) -> Trial:
-    """A :class:`Trial` from a C3D file (markers and platforms both from the C3D)."""
+                   gravity: float = 9.81, name: str | None = None) -> Trial:
+    """A :class:`Trial` from a C3D file (markers and platforms both from the C3D), checked
+    like :func:`~grfdist.human.validation.trial.load_trial`. Platform i carries the foot
+    of the i-th entry of ``settings.plates`` (its column names are not used), of the
+    OpenSim ``<stem>_grf.xml`` beside the file when ``settings.plates`` is None, or, with
+    ``plates: auto``, the foot its centre of pressure lies under (unloaded platforms left
+    out)."""
     settings = settings or LabSettings()
     c3d_path = Path(c3d_path)
-    recording = read_c3d(c3d_path)
-    mapping = plate_columns(c3d_path.with_name(c3d_path.stem + "_grf.mot"), settings)
-    if len(mapping) != len(recording.plates):
-        raise TrialError(f"{c3d_path}: {len(recording.plates)} platforms but {len(mapping)} "
-                         "plate-to-foot entries")
+    recording = read_c3d(c3d_path, units=settings.marker_units)
+    count = len(recording.plates)
+    names = [f"platform {k + 1}" for k in range(count)]
+    if settings.plates == "auto":
+        feet = [list(settings.feet)[k % len(settings.feet)] for k in range(count)]
+    else:
+        xml = c3d_path.with_name(c3d_path.stem + "_grf.xml")
+        if settings.plates is None and not xml.is_file():
+            raise TrialError(f"{c3d_path}: settings.plates is None and there is no {xml.name} to "
+                             "tell which platform carries which foot; set data.settings.plates: "
+                             "auto (each platform under the foot its centre of pressure lies under)")
+        mapping = plate_columns(c3d_path.with_name(c3d_path.stem + "_grf.mot"), settings)
+        if len(mapping) != count:
+            raise TrialError(f"{c3d_path}: {count} platforms but {len(mapping)} plate-to-foot "
+                             "entries (data.settings.plates, in platform order); or set "
+                             "data.settings.plates: auto")
+        feet = [m.foot for m in mapping]
     frame = settings.c3d_frame
     forces = np.stack([to_z_up(p.force, frame) for p in recording.plates])
     cops = np.stack([to_z_up(p.cop, frame) for p in recording.plates])
     torques = np.stack([to_z_up(p.free_moment, frame) for p in recording.plates])
-    return build_trial(c3d_path.stem, subject or c3d_path.parent.name, recording.markers, frame,
-                       recording.plate_time, forces, cops, torques, [m.foot for m in mapping],
-                       settings=settings, mass=mass, threshold=threshold, gravity=gravity)
+    trial = finish_trial(name or c3d_path.stem, subject or c3d_path.parent.name, recording.markers,
+                         frame, recording.plate_time, forces, cops, torques, feet, names,
+                         auto=settings.plates == "auto", settings=settings, mass=mass,
+                         threshold=threshold, gravity=gravity, forces_file=c3d_path)
+    check_trial(trial, c3d_path, c3d_path, TrialError)
+    trial.source = c3d_path
+    return trial

@@ -17,8 +17,8 @@ from ...errors import GrfdistError
 from .trial_files import FORCES_PATTERN, forces_path
 
 __all__ = ["CITATION", "Exclusion", "TrialSpec", "ValidationError", "body_mass", "default_data_dir",
-           "check_named_subjects", "find_trials", "read_masses", "scan_trials", "trial_specs",
-           "unique_names"]
+           "check_named_subjects", "find_trials", "is_c3d", "read_masses", "scan_trials",
+           "trial_specs", "unique_names"]
 
 #: the citation of the shared dataset (``configs/human_validation.yaml`` sets it as
 #: ``data.citation``; results of other data carry their own or none)
@@ -105,18 +105,27 @@ def default_data_dir() -> Path | None:
 
 def find_trials(data_dir, forces: str = FORCES_PATTERN) -> list[Path]:
     """Every ``.trc`` under ``data_dir`` whose force file (``forces`` pattern, e.g.
-    ``{stem}_grf.mot``) exists, sorted (:func:`scan_trials` also says which have none)."""
+    ``{stem}_grf.mot``) exists and every ``.c3d`` without a ``.trc`` beside it, sorted
+    (:func:`scan_trials` also says which have no force file)."""
     return scan_trials(data_dir, forces)[0]
 
 
 def scan_trials(data_dir, forces: str = FORCES_PATTERN) -> tuple[list[Path], list[Exclusion]]:
-    """``(found, excluded)``: the ``.trc`` files under ``data_dir`` with a force file, sorted,
-    and an :class:`Exclusion` for each marker file without one."""
+    """``(found, excluded)``: the ``.trc`` files under ``data_dir`` with a force file, and
+    the ``.c3d`` files (markers and plates in one) without a ``.trc`` of the same name
+    beside them, sorted; an :class:`Exclusion` for each marker file without a force file."""
     data_dir = Path(data_dir)
     if not data_dir.is_dir():
         raise FileNotFoundError(f"data folder {data_dir} does not exist")
     found, excluded = [], []
-    for path in sorted(data_dir.rglob("*.trc")):
+    for path in sorted(data_dir.rglob("*")):
+        suffix = path.suffix.lower()
+        if suffix == ".c3d" and path.is_file():
+            if not any(path.with_suffix(s).is_file() for s in (".trc", ".TRC")):
+                found.append(path)
+            continue
+        if suffix != ".trc" or not path.is_file():
+            continue
         mot = forces_path(path, forces)
         if mot.is_file():
             found.append(path)
@@ -124,6 +133,11 @@ def scan_trials(data_dir, forces: str = FORCES_PATTERN) -> tuple[list[Path], lis
             excluded.append(Exclusion(path.stem, path.parent.name, str(path),
                                       f"no force file {mot} (data.forces is {forces!r})"))
     return found, excluded
+
+
+def is_c3d(path) -> bool:
+    """Whether a trial's marker file is a C3D (its plates are in it too)."""
+    return Path(path).suffix.lower() == ".c3d"
 
 
 def read_masses(data_dir, file=None, subject_column: str = "subjectID",
@@ -217,6 +231,15 @@ def trial_specs(data_dir, trials, forces: str = FORCES_PATTERN) -> tuple[list[Tr
     specs = []
     for item in trials:
         spec = item if isinstance(item, TrialSpec) else TrialSpec(Path(item))
+        if is_c3d(spec.markers):
+            if spec.forces is not None:
+                raise ValidationError(f"trial {spec.markers.stem} (subject {spec.subject_name}): "
+                                      f"a C3D holds its own plates; drop forces {spec.forces}")
+            if not Path(spec.markers).is_file():
+                raise ValidationError(f"trial {spec.markers.stem} (subject {spec.subject_name}): "
+                                      f"C3D file {spec.markers} does not exist")
+            specs.append(spec)
+            continue
         mot = spec.forces if spec.forces is not None else forces_path(spec.markers, forces)
         for label, path in (("marker file", spec.markers), ("force file", mot)):
             if not Path(path).is_file():

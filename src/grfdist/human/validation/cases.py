@@ -32,8 +32,8 @@ from ..body.synchrony import estimate_lead
 from ..recordings.anthropometrics import read_sexes
 from ..recordings.readers import ReaderError, read_trc
 from ..recordings.settings import LabSettings
-from .specs import (Exclusion, TrialSpec, ValidationError, body_mass, check_named_subjects, read_masses,
-                    trial_specs)
+from .specs import (Exclusion, TrialSpec, ValidationError, body_mass, check_named_subjects, is_c3d,
+                    read_masses, trial_specs)
 from .trial import FORCES_PATTERN, Trial, TrialError, load_trial
 
 __all__ = ["DEMANDS", "TRIAL_ERRORS", "Prepared", "PreparedTrial", "load_cases", "prepare"]
@@ -131,9 +131,14 @@ def _load(spec: TrialSpec, mass: float, support: str, settings: LabSettings, *, 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            trial = load_trial(spec.markers, spec.forces, settings=settings, mass=mass,
-                               subject=subject, threshold=threshold, forces_pattern=forces,
-                               name=name)
+            if is_c3d(spec.markers):
+                from ..recordings.c3d import load_trial_c3d
+                trial = load_trial_c3d(spec.markers, settings=settings, mass=mass, subject=subject,
+                                       threshold=threshold, name=name)
+            else:
+                trial = load_trial(spec.markers, spec.forces, settings=settings, mass=mass,
+                                   subject=subject, threshold=threshold, forces_pattern=forces,
+                                   name=name)
             found, skipped = trial.windows(support, margin, windows)
         except TRIAL_ERRORS as exc:
             out.excluded.append(Exclusion(name, subject, file, str(exc)))
@@ -168,6 +173,15 @@ def _load(spec: TrialSpec, mass: float, support: str, settings: LabSettings, *, 
     return loaded
 
 
+def read_markers(path, settings: LabSettings):
+    """(markers, their laboratory frame) of a trial's marker file: a ``.trc``
+    (``settings.frame``) or a ``.c3d`` (``settings.c3d_frame``)."""
+    if is_c3d(path):
+        from ..recordings.c3d import read_c3d
+        return read_c3d(path, units=settings.marker_units).markers, settings.c3d_frame
+    return read_trc(path, units=settings.marker_units), settings.frame
+
+
 def _covered(loaded: _Loaded) -> np.ndarray:
     return np.unique(np.concatenate([w.index for w in loaded.windows]))
 
@@ -177,8 +191,8 @@ def _body_model(loaded: _Loaded, settings: LabSettings, sex, out: Prepared) -> b
     clocks, the lead its own signals give; False (excluded) when the model fails."""
     spec = loaded.spec
     try:
-        markers = read_trc(spec.markers, units=settings.marker_units)
-        loaded.model = body_model(markers, settings.body_markers, settings.frame, loaded.mass, sex,
+        markers, frame = read_markers(spec.markers, settings)
+        loaded.model = body_model(markers, settings.body_markers, frame, loaded.mass, sex,
                                   settings.marker_cutoff)
     except TRIAL_ERRORS as exc:
         out.excluded.append(loaded.exclusion(f"body-segment demand: {exc}"))
@@ -283,7 +297,7 @@ def load_cases(data_dir, oracle: bool = False, *, settings: LabSettings | None =
     out = Prepared([], list(excluded), [], [])
     if not specs:
         listed = "".join(f"; {e.message()}" for e in out.excluded)
-        raise FileNotFoundError(f"no trials (.trc with a force file {forces!r}) under "
+        raise FileNotFoundError(f"no trials (.trc with a force file {forces!r}, or .c3d) under "
                                 f"{data_dir}{listed}")
     masses = read_masses(data_dir) if masses is None else masses
     check_named_subjects(named_masses, specs, set(masses) - set(named_masses or {}))

@@ -4,8 +4,8 @@ without the validation pipeline, so ``grfdist check`` stays quick), named here t
 
 from ..recordings.specs import (CITATION, Exclusion, TrialSpec, ValidationError, body_mass,
                                 check_distinct, check_named_subjects, default_data_dir, find_trials,
-                                read_masses, scan_trials, trial_specs)
+                                is_c3d, read_masses, scan_trials, trial_specs)
 
 __all__ = ["CITATION", "Exclusion", "TrialSpec", "ValidationError", "body_mass", "check_distinct",
-           "check_named_subjects", "default_data_dir", "find_trials", "read_masses", "scan_trials",
-           "trial_specs"]
+           "check_named_subjects", "default_data_dir", "find_trials", "is_c3d", "read_masses",
+           "scan_trials", "trial_specs"]
