@@ -172,3 +172,94 @@ def test_the_coordinates_frame_is_found_from_the_pelvis(tmp_path):
     # the shared trial itself: the markers' frame, nothing to say
     same = SimpleNamespace(name=name, source=shared)
     assert coordinates_frame(same, LabSettings(), coordinates, "auto") == (("x", "-z", "y"), None)
+
+
+def _z_up_lab_copy(name: str, folder, stem: str):
+    """Shared trial ``name`` as a z-up, metre, Plug-in Gait style laboratory writes it:
+    ``<stem>.trc`` (markers LHEE, LTOE, ... in m), ``<stem>_forces.mot`` (plates FP1_F,
+    FP1_COP, FP1_M in the same frame, no _grf.xml) and the trial's ``<stem>_ik.mot``."""
+    import shutil
+    from grfdist.human import read_trc
+    from recorded_files import shared_trial
+    from recorded_files import write_trc as write_markers
+
+    trc, mot, _ = shared_trial(name)
+    markers = read_trc(trc)
+    names = {"FCC": "HEE", "FM1": "MT1", "FM2": "TOE", "FM5": "MT5", "FAL": "ANK", "TAM": "MED",
+             "IAS": "ASI", "IPS": "PSI"}
+    def z_up(v):
+        return np.column_stack([v[:, 0], -v[:, 2], v[:, 1]])
+    out = {(m[0] + names.get(m[2:], m[2:]) if m[1:2] == "_" else m): 1e-3 * z_up(p)
+           for m, p in markers.positions.items()}
+    folder.mkdir(parents=True, exist_ok=True)
+    write_markers(folder / f"{stem}.trc", markers.time, out, units="m")
+    table = read_mot(mot)
+    plates = {"time": table["time"].to_numpy()}
+    for k in (1, 2):
+        for old, new in (("v", "F"), ("p", "COP"), ("m", "M")):
+            xyz = z_up(table[[f"ground_force_{k}_{old}{a}" for a in "xyz"]].to_numpy())
+            for i, a in enumerate("xyz"):
+                plates[f"FP{k}_{new}{a}"] = xyz[:, i]
+    write_mot(folder / f"{stem}_forces.mot", pd.DataFrame(plates))
+    shutil.copy(mot.with_name(f"{name}_ik.mot"), folder / f"{stem}_ik.mot")
+
+
+@needs_data
+def test_inspect_of_a_z_up_lab_suggests_a_configuration_that_runs_unchanged(tmp_path, reference):
+    """Other names, metres, z up, other plate columns, coordinates files beside the force
+    files, a subjects table with its own columns: the suggestion runs as it is and scores
+    like the shared files."""
+    import yaml
+    from grfdist.cli import main
+
+    lab = tmp_path / "lab"
+    for k, name in enumerate(TRIALS):
+        _z_up_lab_copy(name, lab / f"S{k + 1}", "walk01")
+    (lab / "subjects.csv").write_text("ID;Sex;BodyMass_kg\nS1;M;67.0\nS2;F;51.5\n")
+    report, config = _inspect(main, lab)
+    assert "walk01_ik.mot: 40 columns, no force-plate column groups" in report
+    assert [t["forces"] for t in config["data"]["trials"]] == ["S1/walk01_forces.mot",
+                                                              "S2/walk01_forces.mot"]
+    assert config["data"]["anthropometrics"] == {"file": "subjects.csv", "subject_column": "ID",
+                                                 "mass_column": "BodyMass_kg", "sex_column": "Sex"}
+    settings = config["data"]["settings"]
+    assert settings["frame"] == ["x", "y", "z"] and settings["plates"] == "auto"
+    result = _run(config["data"], tmp_path)
+    got, expected = _vertical(result), _vertical(reference)
+    for k, name in enumerate(TRIALS):
+        assert got[(f"S{k + 1}", f"S{k + 1}_walk01")] == pytest.approx(
+            expected[(name.split("_")[0], name)], abs=1e-4)
+
+
+def _inspect(main, folder):
+    import yaml
+    report = _capture(main, ["inspect", str(folder)])
+    text = report.split("# a configuration for `grfdist run`")[1].split("\n", 1)[1]
+    return report, yaml.safe_load(text)
+
+
+def _capture(main, argv) -> str:
+    import contextlib
+    import io
+    buffer = io.StringIO()
+    with contextlib.redirect_stdout(buffer):
+        assert main(argv) == 0
+    return buffer.getvalue()
+
+
+@needs_data
+def test_inspect_of_c3d_files_suggests_a_configuration_that_runs(tmp_path):
+    pytest.importorskip("ezc3d", reason="optional extra 'c3d' (ezc3d) not installed")
+    import shutil
+    from grfdist.cli import main
+
+    name = "2014001_C4_05"
+    (tmp_path / "lab" / "P1").mkdir(parents=True)
+    shutil.copy(SHARED / "2014001" / f"{name}.c3d", tmp_path / "lab" / "P1")
+    report, config = _inspect(main, tmp_path / "lab")
+    assert "(C3D: markers and 2 force platform(s))" in report and "platform 1: 1500 Hz" in report
+    assert config["data"]["trials"] == [{"markers": f"{name}.c3d", "subject": "P1"}]
+    assert config["data"]["settings"]["plates"] == "auto"
+    config["data"]["mass"] = TRIALS[name]
+    result = _run(config["data"], tmp_path)
+    assert _vertical(result)[("P1", name)] < 3.0

@@ -92,7 +92,8 @@ def _inspect(args) -> int:
         print(f"grfdist: error: {exc}", file=sys.stderr)
         return 1
     print(report)
-    print("\n# a configuration for `grfdist run` (fill in the mass, check the feet):")
+    todo = "fill in the mass, check the feet" if "mass" in config["data"] else "check the feet and masses"
+    print(f"\n# a configuration for `grfdist run` ({todo}):")
     print(suggested_yaml(config), end="")
     return 0
 

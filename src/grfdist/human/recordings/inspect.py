@@ -1,7 +1,7 @@
 """What a folder of recordings holds, and the ``data:`` section that reads it
 (``grfdist inspect PATH...``).
 
-For each marker file (``.trc``): rate, duration, units, markers, the foot landmarks
+For each marker file (``.trc``, or the markers of a ``.c3d``): rate, duration, units, markers, the foot landmarks
 recognised in its names (:data:`LANDMARK_NAMES`; sides from an ``L``/``R``/``Left``/
 ``Right`` prefix or suffix), the pelvis markers, the foot length those give (a check
 of the units) and the pelvis travel (under 0.3 m: a treadmill). For each force file
@@ -9,7 +9,12 @@ of the units) and the pelvis travel (under 0.3 m: a treadmill). For each force f
 plates (force, point, torque; :func:`plate_groups`) with their vertical loads and the
 guessed foot of each plate: from the OpenSim ``_grf.xml`` beside it, else from a side
 token in its name, else the foot whose markers are nearest its centre of pressure
-while it is loaded. The report ends with a YAML configuration (``name`` and ``data``)
+while it is loaded. Storage files without plate columns (inverse kinematics) are said and
+never paired; a ``.c3d`` without a ``.trc`` beside it is a trial of its own (its
+platforms described, :mod:`.inspect_c3d`). The vertical axis comes from the pelvis
+markers' height over the heels (``settings.frame`` / ``c3d_frame``), the plates'
+mapping is ``auto`` without a ``_grf.xml``, and a table of subjects' masses under the
+folder becomes ``data.anthropometrics``. The report ends with a YAML configuration (``name`` and ``data``)
 that ``grfdist run`` accepts once the body mass is filled in.
 """
 
@@ -24,7 +29,8 @@ import yaml
 
 from .readers import (UNIT_TO_METRES, ReaderError, read_external_loads, read_mot_arrays, read_trc,
                       sample_rate)
-from .inspect_files import guess_pairs, judge_forefoot, list_files
+from .inspect_c3d import describe_c3d
+from .inspect_files import guess_pairs, judge_forefoot, list_files, nearest_foot
 from .settings import FOOT_ROLES, LabSettings
 from ..body.treadmill import MIN_PELVIS_TRAVEL
 
@@ -139,8 +145,8 @@ def _pair(trc: Path, mots: list[Path]) -> Path | None:
     return min(own, key=lambda m: len(m.name)) if own else None
 
 
-def _describe_markers(path: Path, out: list[str]) -> dict:
-    markers = read_trc(path)
+def _describe_markers(path: Path, out: list[str], markers=None) -> dict:
+    markers = read_trc(path) if markers is None else markers
     feet, pelvis = recognise_markers(markers.names)
     duration = markers.time[-1] - markers.time[0]
     out.append(f"{path}: markers, {markers.rate:g} Hz, {len(markers.time)} frames, "
@@ -166,6 +172,9 @@ def _describe_markers(path: Path, out: list[str]) -> dict:
                            "not what the file says")
                 info["units"] = guess
     out.append(f"  pelvis markers: {', '.join(pelvis) or 'none'}")
+    info["up"] = up_axis(markers, feet, pelvis)
+    if info["up"]:
+        out.append(f"  vertical axis (pelvis above the heels): {info['up']}")
     if pelvis:
         centre = np.nanmean([markers.positions[m] for m in pelvis], axis=0)
         seen = np.isfinite(centre).all(axis=1)
@@ -236,62 +245,81 @@ def _describe_forces(path: Path, out: list[str], markers: dict | None) -> dict:
 
 
 def _nearest_foot(table, plate: Plate, loaded, info) -> tuple[str | None, str]:
-    markers = info["markers"]
-    scale = UNIT_TO_METRES.get((info["units"] or markers.units).lower(), 1e-3)
-    cop = table[[plate.point + a for a in "xyz"]][loaded]
-    t = table["time"][loaded]
-    distances = {}
-    for side, roles in info["feet"].items():
-        names = [roles[r] for r in ("heel", "second_met", "toe", "fifth_met", "first_met") if r in roles]
-        if not names:
-            continue
-        centre = np.nanmean([markers.positions[n] for n in names], axis=0) * scale
-        at = np.column_stack([np.interp(t, markers.time, centre[:, k]) for k in range(3)])
-        distances[side] = float(np.nanmedian(np.linalg.norm(at - cop, axis=1)))
-    if not distances:
+    scale = UNIT_TO_METRES.get((info["units"] or info["markers"].units).lower(), 1e-3)
+    found = nearest_foot(table[[plate.point + a for a in "xyz"]][loaded], table["time"][loaded],
+                         info, scale)
+    if found is None:
         return None, ""
-    side = min(distances, key=distances.get)
-    return side, f"its CoP is {distances[side]:.2f} m from the {side} foot's markers"
+    return found[0], f"its CoP is {found[1]:.2f} m from the {found[0]} foot's markers"
 
 
 def inspect_paths(paths) -> tuple[str, dict]:
-    """(report text, suggested configuration) for marker and force files or folders."""
+    """(report text, suggested configuration) for marker, force and C3D files or folders."""
     out: list[str] = []
     files = list_files(paths, out)
     trcs = [f for f in files if f.suffix.lower() == ".trc"]
-    mots = [f for f in files if f.suffix.lower() in (".mot", ".sto")]
-    if not trcs and not mots:
-        raise FileNotFoundError(f"no .trc, .mot or .sto file in {', '.join(map(str, paths))}")
+    c3ds = [f for f in files if f.suffix.lower() == ".c3d"]
+    storage = [f for f in files if f.suffix.lower() in (".mot", ".sto")]
+    if not trcs and not storage and not c3ds:
+        raise FileNotFoundError(f"no .trc, .mot, .sto or .c3d file in {', '.join(map(str, paths))}")
+    mots = [m for m in storage if _force_file(m, out)]
     marker_info = []
     for path in trcs:  # a file that cannot be read is said, the others still described
         try:
             marker_info.append(_describe_markers(path, out))
         except ReaderError as exc:  # its message names the file
             out.append(f"skipped {exc}" if str(path) in str(exc) else f"skipped {path}: {exc}")
-    if not marker_info and not mots:
+    trc_stems = {(t.parent, t.stem) for t in trcs}
+    c3d_info = [info for path in c3ds if (path.parent, path.stem) not in trc_stems
+                for info in [describe_c3d(path, out, _describe_markers)] if info is not None]
+    if not marker_info and not mots and not c3d_info:
         raise ReaderError("; ".join(line.removeprefix("skipped ") for line in out
-                                    if line.startswith("skipped ")))
+                                    if line.startswith("skipped ")) or "no readable recording")
     by_trc = guess_pairs([m["path"] for m in marker_info], mots,
                          {m["path"]: _pair(m["path"], mots) for m in marker_info}, out)
     paired = {id(m): by_trc[m["path"]] for m in marker_info}
     by_mot = {paired[id(m)]: m for m in marker_info if paired[id(m)] is not None}
     force_info = [_describe_forces(p, out, by_mot.get(p)) for p in mots]
-    config = _suggest(marker_info, force_info, paired)
+    config = _suggest(marker_info, force_info, paired, c3d_info)
     return "\n".join(out), config
 
 
-def _suggest(marker_info, force_info, paired) -> dict:
+def _force_file(path: Path, out: list[str]) -> bool:
+    """Whether a storage file has plate columns; one without (inverse kinematics,
+    coordinates) is said in ``out`` and never paired with a marker file."""
+    from .trial_files import storage_labels
+    try:
+        labels = storage_labels(path)
+    except ReaderError as exc:
+        out.append(f"skipped {exc}" if str(path) in str(exc) else f"skipped {path}: {exc}")
+        return False
+    if plate_groups(labels):
+        return True
+    out.append(f"{path}: {len(labels)} columns, no force-plate column groups: not a force file "
+               "(coordinates or other data; not paired with a marker file)")
+    return False
+
+
+def _suggest(marker_info, force_info, paired, c3d_info=()) -> dict:
     trials = [(m["path"], paired[id(m)]) for m in marker_info if paired[id(m)] is not None]
-    paths = [p for pair in trials for p in pair] or [m["path"] for m in marker_info]
+    paths = ([p for pair in trials for p in pair] + [c["path"] for c in c3d_info]
+             or [m["path"] for m in marker_info])
     root = Path(_common(paths)) if paths else Path(".")
     data: dict = {"dir": str(root.resolve())}
     data["trials"] = [{"markers": str(t.resolve().relative_to(root)),
                        "forces": str(f.resolve().relative_to(root)),
                        "subject": t.parent.name} for t, f in trials]
-    data["mass"] = None
+    data["trials"] += [{"markers": str(c["path"].resolve().relative_to(root)),
+                        "subject": c["path"].parent.name} for c in c3d_info]
+    table = suggest_anthropometrics(root, {t["subject"] for t in data["trials"]})
+    if table:
+        data["anthropometrics"] = table
+    else:
+        data["mass"] = None
     settings: dict = {}
-    if marker_info:
-        first = marker_info[0]
+    described = list(marker_info) + list(c3d_info)
+    if described:
+        first = described[0]
         feet = {side: {r: roles[r] for r in FOOT_ROLES if r in roles}
                 for side, roles in first["feet"].items() if roles}
         if feet:
@@ -302,15 +330,66 @@ def _suggest(marker_info, force_info, paired) -> dict:
             settings["marker_units"] = first["units"]
         if first.get("travel", 1.0) < MIN_PELVIS_TRAVEL:
             settings["treadmill"] = {"belt_speed": "auto"}
-    if force_info:
-        first = force_info[0]
-        if "z" in first["vertical"]:
-            settings["frame"] = ["x", "y", "z"]
-        if not first["xml"] and first["plates"]:
-            settings["plates"] = [{"force": p.force, "point": p.point, "torque": p.torque,
-                                   "foot": p.foot or "?"} for p in first["plates"]]
+    frame = next((UP_FRAMES[m["up"]] for m in marker_info if m.get("up")), None)
+    if frame is None and force_info and "z" in force_info[0]["vertical"]:
+        frame = UP_FRAMES["+z"]
+    if frame is not None and frame != list(LabSettings().frame):
+        settings["frame"] = frame
+    c3d_frame = next((UP_FRAMES[c["up"]] for c in c3d_info if c.get("up")), None)
+    if c3d_frame is not None and c3d_frame != list(LabSettings().c3d_frame):
+        settings["c3d_frame"] = c3d_frame
+    if (force_info and not all(f["xml"] for f in force_info)) or c3d_info:
+        # each trial's plates under the feet their centres of pressure lie under (plates
+        # and feet change from trial to trial in most laboratories)
+        settings["plates"] = "auto"
     data["settings"] = settings
     return {"name": re.sub(r"[^A-Za-z0-9_.-]", "_", root.name or "recorded"), "data": data}
+
+
+#: the vertical axis of a laboratory frame (sign and axis) -> a frame spec with it as z
+UP_FRAMES = {"+z": ["x", "y", "z"], "-z": ["x", "-y", "-z"], "+y": ["x", "-z", "y"],
+             "-y": ["x", "z", "-y"], "+x": ["y", "z", "x"], "-x": ["-y", "z", "-x"]}
+
+
+def up_axis(markers, feet, pelvis) -> str | None:
+    """The laboratory axis pointing up (``+z``, ``-y``, ...): the one along which the
+    pelvis markers lie furthest above the heels; None without both."""
+    heels = [markers.positions[roles["heel"]] for roles in feet.values() if "heel" in roles]
+    if not heels or not pelvis:
+        return None
+    rise = np.nanmedian(np.nanmean([markers.positions[m] for m in pelvis], axis=0)
+                        - np.nanmean(heels, axis=0), axis=0)
+    if not np.isfinite(rise).all():
+        return None
+    k = int(np.argmax(np.abs(rise)))
+    return ("+" if rise[k] > 0 else "-") + "xyz"[k]
+
+
+def suggest_anthropometrics(root: Path, subjects) -> dict | None:
+    """``data.anthropometrics`` for a table under ``root`` (``.csv``, ``.tsv``, ``.txt``)
+    with a column holding the subjects' names and a mass column (``mass``, ``weight``,
+    ``kg`` in its name); None when there is none (or it is the default
+    ``anthropometrics.csv`` with columns subjectID and mass)."""
+    from .specs import ValidationError, _read_table
+    subjects = {str(s) for s in subjects}
+    for path in sorted(p for p in root.rglob("*") if p.suffix.lower() in (".csv", ".tsv", ".txt")
+                       and p.is_file() and p.stat().st_size < 2**20):
+        try:
+            columns, rows = _read_table(path)
+        except (ValidationError, OSError):
+            continue
+        ids = next((c for c in columns if subjects & {str(r.get(c)) for r in rows}), None)
+        mass = next((c for c in columns if any(w in c.lower() for w in ("mass", "weight", "kg"))), None)
+        if ids is None or mass is None:
+            continue
+        if path.name == "anthropometrics.csv" and (ids, mass) == ("subjectID", "mass"):
+            return None  # read by default
+        table = {"file": str(path.relative_to(root)), "subject_column": ids, "mass_column": mass}
+        sex = next((c for c in columns if c.lower() in ("sex", "gender")), None)
+        if sex:
+            table["sex_column"] = sex
+        return table
+    return None
 
 
 def _common(paths) -> str:

@@ -14,11 +14,11 @@ import numpy as np
 
 from .readers import ReaderError
 
-__all__ = ["MAX_BYTES", "guess_pairs", "judge_forefoot", "list_files"]
+__all__ = ["MAX_BYTES", "guess_pairs", "judge_forefoot", "list_files", "nearest_foot"]
 
 #: largest file inspect reads [bytes]
 MAX_BYTES = 512 * 2**20
-SUFFIXES = (".trc", ".mot", ".sto")
+SUFFIXES = (".trc", ".mot", ".sto", ".c3d")
 #: m, a second-metatarsal marker further than this beyond the first head (beyond the
 #: fifth, which sits further back: the second value) is a toe tip
 TOE_BEYOND_HEADS = {"first_met": 0.03, "fifth_met": 0.065}
@@ -109,3 +109,25 @@ def judge_forefoot(roles: dict[str, str], positions: dict, scale: float, side: s
                else f"{second:.3f} m from the heel, further than a metatarsal head")
         out.append(f"  guess: foot {side} marker {name} lies {why}: taken as the toe tip "
                    f"(feet.{side}.toe), not the second metatarsal head")
+
+
+def nearest_foot(cop, time, info, scale: float) -> tuple[str, float] | None:
+    """(foot, median distance [m]) of the foot whose markers (``info``: a marker file's
+    description, its ``markers`` and recognised ``feet``, coordinates times ``scale`` in
+    m) lie nearest the centres of pressure ``cop`` (L, 3) [m] at ``time`` (L,); None
+    without samples or foot markers."""
+    if len(cop) == 0:
+        return None
+    markers = info["markers"]
+    distances = {}
+    for side, roles in info["feet"].items():
+        names = [roles[r] for r in ("heel", "second_met", "toe", "fifth_met", "first_met") if r in roles]
+        if not names:
+            continue
+        centre = np.nanmean([markers.positions[n] for n in names], axis=0) * scale
+        at = np.column_stack([np.interp(time, markers.time, centre[:, k]) for k in range(3)])
+        distances[side] = float(np.nanmedian(np.linalg.norm(at - cop, axis=1)))
+    if not distances:
+        return None
+    side = min(distances, key=distances.get)
+    return side, distances[side]
