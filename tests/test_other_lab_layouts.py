@@ -263,3 +263,12 @@ def test_inspect_of_c3d_files_suggests_a_configuration_that_runs(tmp_path):
     config["data"]["mass"] = TRIALS[name]
     result = _run(config["data"], tmp_path)
     assert _vertical(result)[("P1", name)] < 3.0
+
+
+def test_a_subjects_table_with_its_own_columns_decimal_commas_and_capitals(tmp_path):
+    from grfdist.human.recordings.anthropometrics import read_sexes
+    from grfdist.human.recordings.specs import read_masses
+
+    (tmp_path / "subjects.csv").write_text("ID;Sex;Masse_kg\nP01;F;61,5\nP02;M;80\n")
+    assert read_masses(tmp_path, "subjects.csv", "ID", "Masse_kg") == {"P01": 61.5, "P02": 80.0}
+    assert read_sexes(tmp_path, "subjects.csv", "ID") == {"P01": "female", "P02": "male"}

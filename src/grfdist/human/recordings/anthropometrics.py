@@ -20,8 +20,8 @@ def read_sexes(data_dir, file=None, subject_column: str = "subjectID",
     """subject -> 'male' / 'female' (None: not given or not recognised) from the table
     ``file`` (relative to ``data_dir`` unless absolute, comma or semicolon separated)
     or, with ``file`` None, from every ``anthropometrics.csv`` under ``data_dir``.
-    ``sex_column`` None takes a ``gender`` or ``sex`` column; a table without one
-    gives no sexes."""
+    ``sex_column`` None takes a ``gender`` or ``sex`` column (any capitals: ``Sex``); a
+    table without one gives no sexes."""
     if file is not None:
         paths = [Path(file) if Path(file).is_absolute() else Path(data_dir) / file]
     else:
@@ -31,8 +31,10 @@ def read_sexes(data_dir, file=None, subject_column: str = "subjectID",
         if not path.is_file():
             continue
         table = pd.read_csv(path, sep=None, engine="python", dtype={subject_column: str})
-        names = (sex_column,) if sex_column is not None else ("gender", "sex")
-        column = next((c for c in names if c in table.columns), None)
+        if sex_column is not None:
+            column = sex_column if sex_column in table.columns else None
+        else:  # a gender or sex column, however capitalised
+            column = next((c for c in table.columns if str(c).strip().lower() in ("gender", "sex")), None)
         if subject_column not in table.columns or column is None:
             continue
         for subject, code in zip(table[subject_column], table[column]):

@@ -164,7 +164,7 @@ def read_masses(data_dir, file=None, subject_column: str = "subjectID",
         for subject, mass in zip(table[subject_column], table[mass_column]):
             subject = str(subject).strip()
             try:
-                value = float(mass)
+                value = float(_decimal_point(mass))
             except (TypeError, ValueError):
                 raise ValidationError(f"{path}: mass {mass!r} of subject {subject} is not a "
                                       "number") from None
@@ -174,6 +174,14 @@ def read_masses(data_dir, file=None, subject_column: str = "subjectID",
                                       f"set data.masses.{subject}")
             masses[subject], where[subject] = value, path
     return masses
+
+
+def _decimal_point(text):
+    """``67,5`` (a decimal comma, as many tables separated by ``;`` write it) as ``67.5``;
+    other text as it is."""
+    if isinstance(text, str) and text.count(",") == 1 and "." not in text:
+        return text.replace(",", ".")
+    return text
 
 
 def _read_table(path: Path) -> tuple[list[str], list[dict]]:
