@@ -174,10 +174,16 @@ def test_the_coordinates_frame_is_found_from_the_pelvis(tmp_path):
     assert coordinates_frame(same, LabSettings(), coordinates, "auto") == (("x", "-z", "y"), None)
 
 
-def _z_up_lab_copy(name: str, folder, stem: str):
+_Z_UP_FEET = {side: {"heel": f"{side}HEE", "first_met": f"{side}MT1", "second_met": f"{side}TOE",
+                     "fifth_met": f"{side}MT5", "lateral_malleolus": f"{side}ANK",
+                     "medial_malleolus": f"{side}MED"} for side in "LR"}
+
+
+def _z_up_lab_copy(name: str, folder, stem: str, lift: float = 0.0):
     """Shared trial ``name`` as a z-up, metre, Plug-in Gait style laboratory writes it:
     ``<stem>.trc`` (markers LHEE, LTOE, ... in m), ``<stem>_forces.mot`` (plates FP1_F,
-    FP1_COP, FP1_M in the same frame, no _grf.xml) and the trial's ``<stem>_ik.mot``."""
+    FP1_COP, FP1_M in the same frame, no _grf.xml) and the trial's ``<stem>_ik.mot``;
+    ``lift`` [m] raises everything (a frame whose origin lies below the walkway)."""
     import shutil
     from grfdist.human import read_trc
     from recorded_files import shared_trial
@@ -187,9 +193,9 @@ def _z_up_lab_copy(name: str, folder, stem: str):
     markers = read_trc(trc)
     names = {"FCC": "HEE", "FM1": "MT1", "FM2": "TOE", "FM5": "MT5", "FAL": "ANK", "TAM": "MED",
              "IAS": "ASI", "IPS": "PSI"}
-    def z_up(v):
-        return np.column_stack([v[:, 0], -v[:, 2], v[:, 1]])
-    out = {(m[0] + names.get(m[2:], m[2:]) if m[1:2] == "_" else m): 1e-3 * z_up(p)
+    def z_up(v, up=0.0):
+        return np.column_stack([v[:, 0], -v[:, 2], v[:, 1] + up])
+    out = {(m[0] + names.get(m[2:], m[2:]) if m[1:2] == "_" else m): 1e-3 * z_up(p, 1e3 * lift)
            for m, p in markers.positions.items()}
     folder.mkdir(parents=True, exist_ok=True)
     write_markers(folder / f"{stem}.trc", markers.time, out, units="m")
@@ -197,7 +203,8 @@ def _z_up_lab_copy(name: str, folder, stem: str):
     plates = {"time": table["time"].to_numpy()}
     for k in (1, 2):
         for old, new in (("v", "F"), ("p", "COP"), ("m", "M")):
-            xyz = z_up(table[[f"ground_force_{k}_{old}{a}" for a in "xyz"]].to_numpy())
+            xyz = z_up(table[[f"ground_force_{k}_{old}{a}" for a in "xyz"]].to_numpy(),
+                       lift if old == "p" else 0.0)
             for i, a in enumerate("xyz"):
                 plates[f"FP{k}_{new}{a}"] = xyz[:, i]
     write_mot(folder / f"{stem}_forces.mot", pd.DataFrame(plates))
@@ -272,3 +279,29 @@ def test_a_subjects_table_with_its_own_columns_decimal_commas_and_capitals(tmp_p
     (tmp_path / "subjects.csv").write_text("ID;Sex;Masse_kg\nP01;F;61,5\nP02;M;80\n")
     assert read_masses(tmp_path, "subjects.csv", "ID", "Masse_kg") == {"P01": 61.5, "P02": 80.0}
     assert read_sexes(tmp_path, "subjects.csv", "ID") == {"P01": "female", "P02": "male"}
+
+
+@needs_data
+def test_a_walkway_above_the_lab_origin_is_refused_or_found(tmp_path, reference):
+    """The laboratory's origin 8 cm below the walkway: soles placed at 0 would be off the
+    plates' surface (before, rocker_lever lost 0.5 % BW on such trials, silently)."""
+    from grfdist.cli import main
+
+    name = "2014001_C4_05"
+    lab = tmp_path / "lab"
+    _z_up_lab_copy(name, lab / "S1", "walk01", lift=0.08)
+    data = {"dir": str(lab), "forces": "{stem}_forces.mot", "mass": TRIALS[name],
+            "settings": {"frame": ["x", "y", "z"], "plates": "auto",
+                         "feet": _Z_UP_FEET, "pelvis_markers": ["LASI", "RASI", "LPSI", "RPSI"]}}
+    with pytest.raises(RunError, match=r"centres of pressure lie at z = 0.078 m.*"
+                                       r"set data.settings.ground_height to 0.078 or auto"):
+        _run(data, tmp_path)
+    data["settings"]["ground_height"] = "auto"
+    got = _vertical(_run(data, tmp_path))[("S1", "walk01")]
+    # auto puts the soles on the plates' surface (-2 mm in the shared lab): as unlifted
+    _z_up_lab_copy(name, tmp_path / "flat" / "S1", "walk01")
+    flat = _vertical(_run({**data, "dir": str(tmp_path / "flat")}, tmp_path))[("S1", "walk01")]
+    assert got == pytest.approx(flat, abs=1e-4)
+    assert got == pytest.approx(_vertical(reference)[("2014001", name)], abs=0.02)
+    _, config = _inspect(main, lab)
+    assert config["data"]["settings"]["ground_height"] == "auto"

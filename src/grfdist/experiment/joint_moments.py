@@ -53,7 +53,8 @@ def write_trial_loads(outcome, folder: Path, entries, bodies: dict, frame, heigh
                       margin: float = 0.0) -> tuple[dict, list[str]]:
     """Each trial's loads per strategy and measured as ``<trial>_<label>.mot`` / ``.xml``
     in ``folder``, in ``frame`` (a spec, or a mapping trial name -> spec: a trial not in
-    it is left out); returns (trial -> label -> (xml, loads), notes)."""
+    it is left out), points on ``z = height`` (None: each trial's ground height);
+    returns (trial -> label -> (xml, loads), notes)."""
     files: dict = {}
     notes: list[str] = []
     for name, (cases, solutions) in by_trial(outcome).items():
@@ -61,10 +62,11 @@ def write_trial_loads(outcome, folder: Path, entries, bodies: dict, frame, heigh
         if isinstance(frame, dict) and name not in frame:
             continue
         trial_frame = frame[name] if isinstance(frame, dict) else frame
-        made = {"measured": measured_loads(trial, height)}
+        plane = trial.ground_height if height is None else height
+        made = {"measured": measured_loads(trial, plane)}
         for entry in entries:
             if any(label == entry[0] for _, label in solutions):
-                made[entry[0]], more = predicted_loads(cases, solutions, entry, height, margin)
+                made[entry[0]], more = predicted_loads(cases, solutions, entry, plane, margin)
                 notes += more
         files[name] = {}
         for label, loads in made.items():
@@ -149,7 +151,7 @@ def run_joint_moments(cfg, outcomes: dict, folder: Path, staging: Path, entries,
     for demand, outcome in outcomes.items():
         where = staging / "inverse_dynamics" / demand
         files, more = write_trial_loads(outcome, where, entries, cfg.output.opensim_bodies,
-                                        frames, settings.ground_height, cfg.data.margin)
+                                        frames, None, cfg.data.margin)
         notes += more
         for case in outcome.cases:
             cache["trials"][case.trial.name] = case.trial

@@ -220,7 +220,7 @@ def _write_opensim(cfg: ExperimentConfig, outcome: ValidationResult, folder: Pat
     from .joint_moments import write_trial_loads
     settings = cfg.data.lab_settings()
     _, notes = write_trial_loads(outcome, folder, config_entries(cfg), cfg.output.opensim_bodies,
-                                 settings.frame, settings.ground_height, cfg.data.margin)
+                                 settings.frame, None, cfg.data.margin)
     outcome.notes += notes
 
 

@@ -226,7 +226,9 @@ def _describe_forces(path: Path, out: list[str], markers: dict | None) -> dict:
         fz = np.abs(f[:, axis])
         loaded = fz > 20.0
         plate.loads = {"max": float(fz.max()), "mean_loaded": float(fz[loaded].mean()) if loaded.any() else 0.0,
-                       "loaded_s": float(loaded.sum() / rate)}
+                       "loaded_s": float(loaded.sum() / rate),
+                       "height": float(np.median(table[plate.point + "xyz"[axis]][loaded]))
+                       if loaded.any() else 0.0}
         if plate.force in bodies:
             body = bodies[plate.force]
             plate.foot = LabSettings().body_to_foot.get(body)
@@ -338,6 +340,10 @@ def _suggest(marker_info, force_info, paired, c3d_info=()) -> dict:
     c3d_frame = next((UP_FRAMES[c["up"]] for c in c3d_info if c.get("up")), None)
     if c3d_frame is not None and c3d_frame != list(LabSettings().c3d_frame):
         settings["c3d_frame"] = c3d_frame
+    heights = [p.loads.get("height", 0.0) for f in force_info for p in f["plates"]]
+    heights += [h for c in c3d_info for h in c.get("plate_heights", ())]
+    if any(abs(h) > GROUND_NOTICE for h in heights):
+        settings["ground_height"] = "auto"  # the walkway is not at the lab frame's origin
     if (force_info and not all(f["xml"] for f in force_info)) or c3d_info:
         # each trial's plates under the feet their centres of pressure lie under (plates
         # and feet change from trial to trial in most laboratories)
@@ -345,6 +351,9 @@ def _suggest(marker_info, force_info, paired, c3d_info=()) -> dict:
     data["settings"] = settings
     return {"name": re.sub(r"[^A-Za-z0-9_.-]", "_", root.name or "recorded"), "data": data}
 
+
+#: m, plates' surface further than this from the frame's origin: ground_height auto
+GROUND_NOTICE = 0.01
 
 #: the vertical axis of a laboratory frame (sign and axis) -> a frame spec with it as z
 UP_FRAMES = {"+z": ["x", "y", "z"], "-z": ["x", "-y", "-z"], "+y": ["x", "-z", "y"],

@@ -32,14 +32,18 @@ def describe_c3d(path: Path, out: list[str], describe_markers) -> dict | None:
     markers = recording.markers
     scale = UNIT_TO_METRES.get((info["units"] or markers.units).lower(), 1e-3)
     rate = 1.0 / float(np.median(np.diff(recording.plate_time))) if recording.plate_time.size > 1 else 0.0
+    heights = []
     for k, plate in enumerate(recording.plates):
         axis = int(np.argmax(np.abs(plate.force).mean(axis=0)))
         load = np.abs(plate.force[:, axis])
         loaded = load > LOADED
+        if loaded.any():
+            heights.append(float(np.median(plate.cop[loaded, axis])))
         foot = nearest_foot(plate.cop[loaded], recording.plate_time[loaded], info, scale)
         out.append(f"  platform {k + 1}: {rate:.0f} Hz, vertical ({'xyz'[axis]}) load up to "
                    f"{load.max():.0f} N, loaded {loaded.sum() / rate if rate else 0:.2f} s; "
                    + (f"foot {foot[0]} (its CoP is {foot[1]:.2f} m from its markers)" if foot
                       else "never loaded" if not loaded.any() else "foot ?"))
     info["platforms"] = len(recording.plates)
+    info["plate_heights"] = heights
     return info

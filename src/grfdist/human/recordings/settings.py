@@ -186,7 +186,11 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
       this fraction, else the trial is excluded (wrong mass or force units).
     - ``pelvis_markers``: markers whose mean is the pelvis centre (gait events).
     - ``ground_height``: height [m, z-up frame] of the walkway surface, where the
-      soles are placed (the plates of this dataset report their CoPs at -2 mm).
+      soles are placed (the plates of this dataset report their CoPs at -2 mm), or
+      ``auto``: the median height of the plates' centres of pressure while they carry
+      load, per trial. A trial whose plates' surface lies more than
+      ``MAX_GROUND_OFFSET`` (2 cm) from a given height is refused (a laboratory frame
+      whose origin is not on the floor).
     - ``heel_strike_method`` / ``toe_off_method``: gait-event detection from the
       markers, each one of :data:`grfdist.human.body.events.EVENT_METHODS` (see
       :mod:`grfdist.human.body.events` for the methods and why the defaults).
@@ -234,7 +238,7 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
     foot_length_range: tuple[float, float] = (0.1, 0.4)  # m
     mass_tolerance: float = Field(0.25, gt=0.0, le=1.0)
     pelvis_markers: tuple[str, ...]
-    ground_height: float = Field(0.0, allow_inf_nan=False)  # m
+    ground_height: float | Literal["auto"] = 0.0  # m
     toe_extension: float = Field(0.35, ge=0.0, le=1.0)
     heel_strike_method: Literal[EVENT_METHODS] = "zeni"
     toe_off_method: Literal[EVENT_METHODS] = "acceleration"
@@ -318,6 +322,13 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
             raise ValueError(f"treadmill.belt_speed must be 'auto' or a positive speed [m/s], "
                              f"got {speed!r}")
         return treadmill
+
+    @field_validator("ground_height")
+    @classmethod
+    def _a_height(cls, height):
+        if height != "auto" and not math.isfinite(height):
+            raise ValueError("must be a finite height [m] or auto")
+        return height
 
     @field_validator("foot_length_range")
     @classmethod

@@ -3,6 +3,8 @@
 with that reason):
 
 - force samples: no plate may carry more than :data:`MAX_BODY_WEIGHTS` body weights;
+- ground: the plates' loaded centres of pressure lie within :data:`MAX_GROUND_OFFSET` of
+  the soles' plane ``settings.ground_height`` (a laboratory origin off the floor);
 - sides: a foot named left (``L``, ``left``, ...) lies left of the walking direction,
   one named right to its right (feet given each other's markers are refused);
 - plates under their feet: while a plate alone carries load, its centre of pressure
@@ -17,7 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["MAX_BODY_WEIGHTS", "MAX_COP_DISTANCE", "MAX_LOAD_OUTSIDE_STANCE", "check_trial"]
+__all__ = ["MAX_BODY_WEIGHTS", "MAX_COP_DISTANCE", "MAX_GROUND_OFFSET", "MAX_LOAD_OUTSIDE_STANCE",
+           "check_trial"]
 
 #: most body weights a plate sample may carry
 MAX_BODY_WEIGHTS = 10.0
@@ -25,6 +28,8 @@ MAX_BODY_WEIGHTS = 10.0
 MAX_COP_DISTANCE = 0.15
 #: share of a plate's loaded samples allowed outside its foot's kinematic stances
 MAX_LOAD_OUTSIDE_STANCE = 0.05
+#: m, largest distance of the plates' loaded CoP height from data.settings.ground_height
+MAX_GROUND_OFFSET = 0.02
 #: samples a lone plate must carry its foot for the CoP check
 MIN_ALONE = 20
 
@@ -36,6 +41,7 @@ def check_trial(trial, markers_file, forces_file, error: type[Exception]) -> Non
     together (module docstring); ``markers_file`` / ``forces_file`` name the files."""
     where = f"trial {trial.name} ({markers_file}, {forces_file})"
     _check_loads(trial, where, error)
+    _check_ground(trial, where, error)
     _check_sides(trial, where, error)
     _check_plates_under_feet(trial, where, error)
     _check_pairing(trial, where, error)
@@ -51,6 +57,16 @@ def _check_loads(trial, where, error) -> None:
         raise error(f"{where}: plate of foot {trial.feet[worst[1]]} carries {size[worst]:.3g} N at "
                     f"{trial.time[worst[0]]:.3f} s, more than {MAX_BODY_WEIGHTS:g} body weights "
                     f"({weight:.0f} N); the force file is corrupt there: repair or drop the trial")
+
+
+def _check_ground(trial, where, error) -> None:
+    surface = getattr(trial, "plate_surface", float("nan"))
+    if np.isfinite(surface) and abs(surface - trial.ground_height) > MAX_GROUND_OFFSET:
+        raise error(f"{where}: the plates' centres of pressure lie at z = {surface:.3f} m, "
+                    f"{abs(surface - trial.ground_height):.3f} m from data.settings.ground_height "
+                    f"{trial.ground_height:g} m (the soles' plane; at most {MAX_GROUND_OFFSET:g} m "
+                    f"off): set data.settings.ground_height to {surface:.3f} or auto, or check "
+                    "data.settings.frame")
 
 
 def _side(name: str) -> int:

@@ -94,6 +94,8 @@ class Trial:
     belt_speed: float = 0.0
     condition: str | None = None
     source: Path | None = None  # the marker file (None: built from data in memory)
+    ground_height: float = 0.0  # m, the plane of the soles
+    plate_surface: float = float("nan")  # m, the plates' median loaded CoP height
 
     @property
     def plate_loaded(self) -> np.ndarray:
@@ -346,10 +348,18 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
                                                  TrialError)
     frame = marker_frame
     demand_force, demand_moment = demand_wrench(forces, cops, torques)
+    surface = plate_surface(forces, cops, threshold)
     feet = tuple(settings.feet)
     measured = measured_feet(name, forces, cops, torques, plate_feet, feet, TrialError)
 
     notes: list[str] = []
+    height = settings.ground_height
+    if height == "auto":
+        if not np.isfinite(surface):
+            raise TrialError(f"{name}: data.settings.ground_height auto: no plate carries "
+                             f"{threshold:g} N; give the walkway's height")
+        height = surface
+        notes.append(f"data.settings.ground_height auto: the plates' surface at {surface:.4f} m")
     check_foot_markers(name, markers, settings, TrialError)
     scale = markers.scale_to_metres()
     geometry: dict[str, FootGeometry] = {}
@@ -365,7 +375,7 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
             warnings.simplefilter("always")
             geometry[foot_name] = foot_geometry(foot_name, sampled,
                                                 toe_extension=settings.toe_extension,
-                                                ground_height=settings.ground_height,
+                                                ground_height=height,
                                                 medial=other.get("heel"))
         for w in caught:
             notes.append(str(w.message))
@@ -388,7 +398,15 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
     return Trial(name=name, subject=subject, time=time, force=demand_force,
                  moment=demand_moment, measured=measured,
                  geometry=geometry, events=events, mass=mass, feet=feet, threshold=threshold,
-                 gravity=gravity, notes=notes, gaps=gaps, direction=direction, belt_speed=belt)
+                 gravity=gravity, notes=notes, gaps=gaps, direction=direction, belt_speed=belt,
+                 ground_height=float(height), plate_surface=surface)
+
+
+def plate_surface(forces: np.ndarray, cops: np.ndarray, threshold: float) -> float:
+    """The median height [m] of the plates' centres of pressure (each (P, T, 3)) over the
+    samples where a plate carries more than ``threshold`` N; NaN when none does."""
+    loaded = forces[..., 2] > threshold
+    return float(np.median(cops[..., 2][loaded])) if loaded.any() else float("nan")
 
 
 def _gait_events(name: str, markers: MarkerData, frame, scale: float, frame_markers: dict,
