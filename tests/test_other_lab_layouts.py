@@ -305,3 +305,21 @@ def test_a_walkway_above_the_lab_origin_is_refused_or_found(tmp_path, reference)
     assert got == pytest.approx(_vertical(reference)[("2014001", name)], abs=0.02)
     _, config = _inspect(main, lab)
     assert config["data"]["settings"]["ground_height"] == "auto"
+
+
+@needs_data
+def test_plate_points_in_millimetres_are_named_as_such(tmp_path):
+    name = "2014001_C4_05"
+    lab = tmp_path / "lab"
+    _z_up_lab_copy(name, lab / "S1", "walk01")
+    mot = lab / "S1" / "walk01_forces.mot"
+    table = read_mot(mot)
+    for column in [c for c in table.columns if "_COP" in c]:
+        table[column] *= 1000.0
+    write_mot(mot, table)
+    data = {"dir": str(lab), "forces": "{stem}_forces.mot", "mass": TRIALS[name],
+            "settings": {"frame": ["x", "y", "z"], "plates": "auto", "feet": _Z_UP_FEET,
+                         "pelvis_markers": ["LASI", "RASI", "LPSI", "RPSI"]}}
+    with pytest.raises(RunError, match=r"plate FP1_F's centre of pressure lies .* its point "
+                                       r"columns are not in metres"):
+        _run(data, tmp_path)

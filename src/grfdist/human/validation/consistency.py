@@ -41,9 +41,9 @@ def check_trial(trial, markers_file, forces_file, error: type[Exception]) -> Non
     together (module docstring); ``markers_file`` / ``forces_file`` name the files."""
     where = f"trial {trial.name} ({markers_file}, {forces_file})"
     _check_loads(trial, where, error)
-    _check_ground(trial, where, error)
     _check_sides(trial, where, error)
     _check_plates_under_feet(trial, where, error)
+    _check_ground(trial, where, error)
     _check_pairing(trial, where, error)
 
 
@@ -66,7 +66,7 @@ def _check_ground(trial, where, error) -> None:
                     f"{abs(surface - trial.ground_height):.3f} m from data.settings.ground_height "
                     f"{trial.ground_height:g} m (the soles' plane; at most {MAX_GROUND_OFFSET:g} m "
                     f"off): set data.settings.ground_height to {surface:.3f} or auto, or check "
-                    "data.settings.frame")
+                    "data.settings.frame and that the plates' point columns are in metres")
 
 
 def _side(name: str) -> int:
@@ -114,9 +114,9 @@ def _check_plates_under_feet(trial, where, error) -> None:
         if own > MAX_COP_DISTANCE:
             raise error(f"{where}: while the plate of foot {foot} alone carries load, its centre of "
                         f"pressure lies {own:.2f} m from that foot (at most {MAX_COP_DISTANCE:g} m): "
-                        "the force file is another trial's, or the plates' point columns or the "
-                        "frames do not match; check data.trials, data.settings.plates and "
-                        "data.settings.frame")
+                        "the force file is another trial's, or the plates' point columns, their "
+                        "units (metres) or the frames do not match; check data.trials, "
+                        "data.settings.plates and data.settings.frame")
 
 
 def _check_pairing(trial, where, error) -> None:

@@ -272,6 +272,8 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
     return trial
 
 
+#: m, a loaded plate's centre of pressure this far (median) from both feet is not under them
+FAR_FROM_FEET = 0.5
 #: share of a plate's loaded samples whose centre of pressure may lie nearer to another
 #: foot than to the one it is given to (``plates: auto``); beyond it both feet stand on it
 BOTH_FEET_SHARE = 0.25
@@ -324,6 +326,13 @@ def _feet_of_plates(trial: Trial, forces, cops, plate_time, plate_names, forces_
             found.append(None)
             continue
         distance = np.linalg.norm(cops[i, keep][loaded, None, :2] - centres[loaded], axis=-1)
+        nearest = float(np.median(distance.min(axis=1)))
+        if nearest > FAR_FROM_FEET:
+            raise TrialError(
+                f"{forces_file}: plate {plate_names[i]}'s centre of pressure lies {nearest:.2f} m "
+                "(median) from the nearest foot while it carries load: its point columns are not "
+                "in metres or not in the markers' frame (data.settings.frame), or the force file "
+                "is another trial's")
         share = np.bincount(np.argmin(distance, axis=1), minlength=len(trial.feet)) / loaded.sum()
         k = int(np.argmax(share))
         if 1.0 - share[k] > BOTH_FEET_SHARE:
