@@ -323,3 +323,16 @@ def test_plate_points_in_millimetres_are_named_as_such(tmp_path):
     with pytest.raises(RunError, match=r"plate FP1_F's centre of pressure lies .* its point "
                                        r"columns are not in metres"):
         _run(data, tmp_path)
+
+
+def test_a_vicon_subject_prefix_is_dropped_from_the_marker_names(tmp_path):
+    from grfdist.human import read_trc
+    from grfdist.human.recordings.readers import without_subject_prefix
+    from recorded_files import write_trc
+
+    t = np.arange(5) * 0.01
+    xyz = np.column_stack([t, t, t])
+    path = write_trc(tmp_path / "walk.trc", t, {"P01:LHEE": xyz, "P01:RHEE": xyz + 1})
+    assert read_trc(path).names == ["LHEE", "RHEE"]
+    assert without_subject_prefix(["P01:LHEE", "P02:RHEE"]) == ["P01:LHEE", "P02:RHEE"]
+    assert without_subject_prefix(["P01:LHEE", "RHEE"]) == ["P01:LHEE", "RHEE"]

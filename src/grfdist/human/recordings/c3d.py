@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from .lab_frames import to_z_up
-from .readers import UNIT_TO_METRES, MarkerData
+from .readers import UNIT_TO_METRES, MarkerData, without_subject_prefix
 from .settings import LabSettings
 from ..validation.consistency import check_trial
 from ..validation.trial import Trial, TrialError, finish_trial, plate_columns
@@ -76,7 +76,7 @@ def read_c3d(path, units: str | None = None) -> C3DRecording:
         c3d = _ezc3d().c3d(str(path), extract_forceplat_data=True)
     except (RuntimeError, ValueError, OSError) as exc:
         raise TrialError(f"{path}: not a readable C3D file ({exc})") from None
-    labels = [str(x).strip() for x in _param(c3d, "POINT", "LABELS")]
+    labels = without_subject_prefix([str(x).strip() for x in _param(c3d, "POINT", "LABELS")])
     units = units or str(_param(c3d, "POINT", "UNITS")[0]).strip()
     rate = float(np.asarray(_param(c3d, "POINT", "RATE")).ravel()[0])
     points = np.asarray(c3d["data"]["points"], dtype=float)  # (4, M, T)

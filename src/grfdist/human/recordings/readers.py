@@ -21,7 +21,7 @@ if TYPE_CHECKING:  # imported by read_mot only: it is slow to import
     import pandas as pd
 
 __all__ = ["MarkerData", "ReaderError", "read_external_loads", "read_mot", "read_mot_arrays", "read_trc",
-           "sample_rate"]
+           "sample_rate", "without_subject_prefix"]
 
 #: trc length units and their size in metres
 UNIT_TO_METRES = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
@@ -212,6 +212,17 @@ def _checked_rate(path, rate: float, time: np.ndarray) -> float:
     return rate
 
 
+def without_subject_prefix(names: list[str]) -> list[str]:
+    """Marker names without the ``<subject>:`` prefix that Vicon Nexus puts before every
+    label (``P01:LHEE`` -> ``LHEE``), when all the names carry the same one, so that one
+    ``settings.feet`` serves every subject; other names are kept as they are."""
+    heads = {name.split(":", 1)[0] for name in names if ":" in name}
+    if len(heads) != 1 or not all(":" in name for name in names):
+        return list(names)
+    stripped = [name.split(":", 1)[1] for name in names]
+    return stripped if all(stripped) and len(set(stripped)) == len(stripped) else list(names)
+
+
 def read_trc(path, default_units: str = "mm", units: str | None = None) -> MarkerData:
     """A ``.trc`` marker file.
 
@@ -220,7 +231,9 @@ def read_trc(path, default_units: str = "mm", units: str | None = None) -> Marke
     spanning three columns X, Y, Z); line 5 the ``X1 Y1 Z1 ...`` labels; then data rows
     of ``2 + 3 n`` cells. Empty cells or doubled tabs in the header lines are
     tolerated; a data cell left empty (a marker not seen in that frame) becomes NaN;
-    a row with fewer cells than the header needs is an error naming its line.
+    a row with fewer cells than the header needs is an error naming its line. A
+    ``<subject>:`` prefix common to every marker name is dropped
+    (:func:`without_subject_prefix`).
     ``units`` (e.g. from the settings) overrides the file's ``Units``;
     ``default_units`` applies when the file gives none.
     """
@@ -252,6 +265,7 @@ def read_trc(path, default_units: str = "mm", units: str | None = None) -> Marke
     repeated = sorted({x for x in names if names.count(x) > 1})
     if repeated:
         raise ReaderError(f"{path}: line 4: repeated marker name(s) {repeated}")
+    names = without_subject_prefix(names)
     declared = header.get("NumMarkers")
     if declared and declared.isdigit() and int(declared) != len(names):
         raise ReaderError(f"{path}: line 4 names {len(names)} markers but NumMarkers "
