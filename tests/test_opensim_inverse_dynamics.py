@@ -149,3 +149,17 @@ def test_c3d_trials_get_the_joint_moments_of_their_opensim_files(tmp_path):
     from_c3d = moments(tmp_path / "lab", f"{SUBJECT}/{trial}.c3d", plates="auto")
     from_trc = moments(SHARED, f"{SUBJECT}/{trial}.trc")
     assert from_c3d["rocker_lever"] == pytest.approx(from_trc["rocker_lever"], rel=0.05)
+
+
+def test_a_second_demand_that_scores_nothing_leaves_the_first_ones_moments(tmp_path):
+    """``marker_lead: subject`` with one trial per subject: the markers' demand scores no
+    trial; the plates' joint moments are kept and the reason is a note."""
+    pytest.importorskip("opensim")
+    from grfdist.experiment.recorded import run_validation
+
+    cfg = _config(tmp_path, demands=["plates", "markers"])
+    cfg.data.settings = cfg.data.settings.replace(marker_lead="subject")
+    result = run_validation(cfg, out_dir=tmp_path / "out")
+    assert set(result.joint_moments["demand"]) == {"plates"}
+    assert any("no joint moments from the markers demand" in n and "marker_lead subject" in n
+               for n in result.outcome.notes)

@@ -248,8 +248,22 @@ def trial_frame(spec, folder: Path, trial, settings, notes: list):
     return frame
 
 
-def demand_outcomes(cfg, outcome, solve_demand) -> dict:
-    """demand -> outcome for ``data.inverse_dynamics.demands`` (None: ``data.demand``);
-    ``solve_demand(demand)`` gives the outcome of a demand other than the run's own."""
+def demand_outcomes(cfg, outcome, solve_demand) -> tuple[dict, list[str]]:
+    """(demand -> outcome, notes) for ``data.inverse_dynamics.demands`` (None:
+    ``data.demand``); ``solve_demand(demand)`` gives the outcome of a demand other than the
+    run's own. Such a demand that scores no trial (a RunError: e.g. ``marker_lead:
+    subject`` with one trial per subject) is left out of the joint moments with its reason,
+    and the run's own demand keeps its results."""
+    from .results import RunError
     demands = cfg.data.inverse_dynamics.demands or [cfg.data.demand]
-    return {d: outcome if d == cfg.data.demand else solve_demand(d) for d in demands}
+    outcomes, notes = {}, []
+    for demand in demands:
+        if demand == cfg.data.demand:
+            outcomes[demand] = outcome
+            continue
+        try:
+            outcomes[demand] = solve_demand(demand)
+        except RunError as exc:
+            notes.append(f"data.inverse_dynamics.demands: no joint moments from the {demand} "
+                         f"demand: {exc}")
+    return outcomes, notes

@@ -246,11 +246,13 @@ def _joint_moments(result: Result, folder: Path, staging: Path) -> None:
         return evaluate(prepared.cases, config_entries(cfg), prepared.excluded, keep_solutions=True,
                         load_share=cfg.metrics.load_share)
 
-    outcomes = demand_outcomes(cfg, result.outcome, solve)
+    outcomes, skipped = demand_outcomes(cfg, result.outcome, solve)
+    for note in skipped:
+        log.warning("%s", note)
     _, summary, notes = run_joint_moments(cfg, outcomes, folder, staging, config_entries(cfg),
                                           cfg.output.figures)
     result.joint_moments = summary
-    result.outcome.notes += notes
+    result.outcome.notes += skipped + notes
     result.timings["inverse_dynamics"] = time.perf_counter() - t0
 
 
