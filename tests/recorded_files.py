@@ -83,3 +83,23 @@ def copy_trial(name: str, folder: Path, *, stem: str | None = None, forces: str 
     if xml:
         mot_out.with_suffix(".xml").write_text(shared_xml.read_text())
     return path
+
+
+#: the strategies of the recorded-data tests' runs
+RUN_STRATEGIES = [{"name": "rocker_lever"}, {"name": "pseudo_inverse"}]
+
+
+def run_recorded(data: dict, tmp_path: Path, write: bool = False, strategies=None):
+    """The validation run of a ``data`` section (no figures) into ``tmp_path / "out"``."""
+    from grfdist.experiment.config import load_config
+    from grfdist.experiment.recorded import run_validation
+    cfg, _ = load_config({"name": "recorded", "data": data,
+                          "strategies": strategies or RUN_STRATEGIES, "output": {"figures": False}})
+    return run_validation(cfg, out_dir=tmp_path / "out", write=write)
+
+
+def vertical_scores(result, strategy: str = "rocker_lever", index=("trial",)) -> pd.Series:
+    """The per-foot vertical RMSE [% BW] of ``strategy`` per window, indexed by ``index``."""
+    rows = result.validation
+    rows = rows[(rows.component == "vertical") & (rows.strategy == strategy)]
+    return rows.set_index(list(index))["value"]

@@ -12,14 +12,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from grfdist.experiment.config import load_config
-from grfdist.experiment.recorded import run_validation
 from grfdist.experiment.results import RunError
 from grfdist.human import read_mot, read_trc
 from grfdist.human.recordings.readers import ReaderError
 from grfdist.human.recordings.settings import LabSettings, SettingsError
 
-from recorded_files import SHARED, copy_trial, write_trc
+from recorded_files import SHARED, copy_trial, run_recorded, vertical_scores, write_trc
 
 needs_data = pytest.mark.skipif(SHARED is None, reason="gait data folder not found")
 TRIAL = "2014001_C4_05"
@@ -97,15 +95,11 @@ def test_new_settings_are_validated():
 
 # -------------------------------------------------------------------- data section
 def _run(data: dict, tmp_path, write=False, strategies=STRATEGIES):
-    cfg, _ = load_config({"name": "recorded", "data": data, "strategies": strategies,
-                          "output": {"figures": False}})
-    return run_validation(cfg, out_dir=tmp_path / "out", write=write)
+    return run_recorded(data, tmp_path, write, strategies)
 
 
 def _vertical(result, strategy="rocker_lever") -> pd.Series:
-    rows = result.validation
-    rows = rows[(rows.component == "vertical") & (rows.strategy == strategy)]
-    return rows.set_index("trial")["value"]
+    return vertical_scores(result, strategy)
 
 
 @pytest.fixture(scope="module")

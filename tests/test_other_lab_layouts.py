@@ -9,28 +9,21 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from grfdist.experiment.config import load_config
-from grfdist.experiment.recorded import run_validation
 from grfdist.experiment.results import RunError
 from grfdist.human import read_mot
 
-from recorded_files import SHARED, copy_trial, write_mot
+from recorded_files import SHARED, copy_trial, run_recorded, vertical_scores, write_mot
 
 needs_data = pytest.mark.skipif(SHARED is None, reason="gait data folder not found")
 TRIALS = {"2014001_C4_05": 67.0, "2015026_C5_03": 51.5}  # kg, anthropometrics.csv
-STRATEGIES = [{"name": "rocker_lever"}, {"name": "pseudo_inverse"}]
 
 
-def _run(data: dict, tmp_path, strategies=STRATEGIES):
-    cfg, _ = load_config({"name": "lab", "data": data, "strategies": strategies,
-                          "output": {"figures": False}})
-    return run_validation(cfg, out_dir=tmp_path / "out", write=False)
+def _run(data: dict, tmp_path):
+    return run_recorded(data, tmp_path)
 
 
 def _vertical(result, strategy="rocker_lever") -> pd.Series:
-    rows = result.validation
-    rows = rows[(rows.component == "vertical") & (rows.strategy == strategy)]
-    return rows.set_index(["subject", "trial"])["value"]
+    return vertical_scores(result, strategy, index=("subject", "trial"))
 
 
 @pytest.fixture(scope="module")
