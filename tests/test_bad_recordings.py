@@ -372,7 +372,6 @@ CHECK_CASES = [
      "no column(s) ['ground_force_1_qx'", None),
     ("check-trc-rate", ["check", "rec.yaml"], "DataRate 250 Hz contradicts", _trc_rate("250")),
     ("check-foot-marker-missing", ["check", "rec.yaml", "--set", "data.settings.feet={L: {heel: L_XXX, second_met: L_FM2}, R: {heel: R_FCC, second_met: R_FM2}}"], "L_XXX", None),
-    ("check-xml-missing", ["check", "rec.yaml"], "there is no", lambda root: (root / "lab" / "s1" / f"{TRIAL}_grf.xml").unlink()),
     ("opensim-body-empty", ["check", "rec.yaml", "--set", "output.opensim_bodies={L: '', R: calcn_r}"],
      "body name '' (of contact 'L') must be non-empty without spaces", None),
     ("opensim-body-repeated", ["check", "rec.yaml", "--set", "output.opensim_bodies={L: calcn_r, R: calcn_r}"],

@@ -329,3 +329,14 @@ def test_a_vicon_subject_prefix_is_dropped_from_the_marker_names(tmp_path):
     assert read_trc(path).names == ["LHEE", "RHEE"]
     assert without_subject_prefix(["P01:LHEE", "P02:RHEE"]) == ["P01:LHEE", "P02:RHEE"]
     assert without_subject_prefix(["P01:LHEE", "RHEE"]) == ["P01:LHEE", "RHEE"]
+
+
+@needs_data
+def test_without_a_grf_xml_the_default_plates_go_under_the_feet_by_their_pressure(tmp_path, reference,
+                                                                                  caplog):
+    name = "2014001_C4_05"
+    copy_trial(name, tmp_path / "lab" / "2014001", xml=False)
+    result = _run({"dir": str(tmp_path / "lab"), "mass": TRIALS[name]}, tmp_path)
+    assert _vertical(result)[("2014001", name)] == pytest.approx(
+        _vertical(reference)[("2014001", name)], rel=1e-9)
+    assert "data.settings.plates null and no _grf.xml beside the force file: plate" in caplog.text

@@ -47,7 +47,8 @@ def check_data(cfg) -> list[str]:
 def _check_files(spec, data) -> None:
     from ..human.recordings.readers import read_trc
     from ..human.recordings.trial_files import (RecordingFilesError, check_foot_markers, forces_path,
-                                                plate_columns, plates_per_foot, storage_labels)
+                                                plate_columns, plates_auto, plates_per_foot,
+                                                storage_labels)
     from ..human.recordings.specs import is_c3d
     settings = data.lab_settings()
     if is_c3d(spec.markers):  # markers and platforms in one file: the run reads it whole
@@ -59,7 +60,7 @@ def _check_files(spec, data) -> None:
     check_foot_markers(spec.markers.stem, markers, settings, RecordingFilesError)
     mot = spec.forces if spec.forces is not None else forces_path(spec.markers, data.forces)
     plates = plate_columns(mot, settings)
-    if settings.plates != "auto":  # auto: the run puts the plates under the feet
+    if not plates_auto(mot, settings):  # auto: the run puts the plates under the feet
         plates_per_foot(mot, plates, settings.feet)
     labels = set(storage_labels(mot))
     for plate in plates:

@@ -28,6 +28,7 @@ import numpy as np
 from .lab_frames import to_z_up
 from .readers import UNIT_TO_METRES, MarkerData, without_subject_prefix
 from .settings import LabSettings
+from .trial_files import plates_auto
 from ..validation.consistency import check_trial
 from ..validation.trial import Trial, TrialError, finish_trial, plate_columns
 
@@ -121,22 +122,19 @@ def load_trial_c3d(c3d_path, *, settings: LabSettings | None = None, mass: float
     like :func:`~grfdist.human.validation.trial.load_trial`. Platform i carries the foot
     of the i-th entry of ``settings.plates`` (its column names are not used), of the
     OpenSim ``<stem>_grf.xml`` beside the file when ``settings.plates`` is None, or, with
-    ``plates: auto``, the foot its centre of pressure lies under (unloaded platforms left
-    out)."""
+    ``plates: auto`` or None without that file, the foot its centre of pressure lies under
+    (unloaded platforms left out)."""
     settings = settings or LabSettings()
     c3d_path = Path(c3d_path)
     recording = read_c3d(c3d_path, units=settings.marker_units)
     count = len(recording.plates)
     names = [f"platform {k + 1}" for k in range(count)]
-    if settings.plates == "auto":
+    opensim_forces = c3d_path.with_name(c3d_path.stem + "_grf.mot")  # its _grf.xml maps them
+    auto = plates_auto(opensim_forces, settings)
+    if auto:
         feet = [list(settings.feet)[k % len(settings.feet)] for k in range(count)]
     else:
-        xml = c3d_path.with_name(c3d_path.stem + "_grf.xml")
-        if settings.plates is None and not xml.is_file():
-            raise TrialError(f"{c3d_path}: settings.plates is None and there is no {xml.name} to "
-                             "tell which platform carries which foot; set data.settings.plates: "
-                             "auto (each platform under the foot its centre of pressure lies under)")
-        mapping = plate_columns(c3d_path.with_name(c3d_path.stem + "_grf.mot"), settings)
+        mapping = plate_columns(opensim_forces, settings)
         if len(mapping) != count:
             raise TrialError(f"{c3d_path}: {count} platforms but {len(mapping)} plate-to-foot "
                              "entries (data.settings.plates, in platform order); or set "
@@ -148,7 +146,7 @@ def load_trial_c3d(c3d_path, *, settings: LabSettings | None = None, mass: float
     torques = np.stack([to_z_up(p.free_moment, frame) for p in recording.plates])
     trial = finish_trial(name or c3d_path.stem, subject or c3d_path.parent.name, recording.markers,
                          frame, recording.plate_time, forces, cops, torques, feet, names,
-                         auto=settings.plates == "auto", settings=settings, mass=mass,
+                         auto=auto, settings=settings, mass=mass,
                          threshold=threshold, gravity=gravity, forces_file=c3d_path)
     check_trial(trial, c3d_path, c3d_path, TrialError)
     trial.source = c3d_path

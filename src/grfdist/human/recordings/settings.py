@@ -154,7 +154,8 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
       contact names (order kept).
     - ``plates``: the plates' columns and feet; ``None`` reads them from the trial's
       OpenSim ``_grf.xml`` (``force_identifier``, ``point_identifier``,
-      ``torque_identifier``, ``applied_to_body``), mapping bodies with ``body_to_foot``;
+      ``torque_identifier``, ``applied_to_body``), mapping bodies with ``body_to_foot``,
+      and acts as ``auto`` for a trial without that file;
       ``auto`` takes the columns from the ``_grf.xml`` or the force file's column groups
       and puts each plate under the foot its centre of pressure lies under (reported).
     - ``frame``: the laboratory axes that become grfdist's x, y, z (z up), each

@@ -13,7 +13,7 @@ from .readers import MarkerData, ReaderError, read_external_loads
 from .settings import LabSettings, PlateColumns
 
 __all__ = ["FORCES_PATTERN", "RecordingFilesError", "auto_plates", "check_foot_markers", "forces_path",
-           "plate_columns", "plates_per_foot", "storage_labels"]
+           "plate_columns", "plates_auto", "plates_per_foot", "storage_labels"]
 
 #: lines read at most to find a storage file's column labels
 _HEADER_LINES = 1000
@@ -26,15 +26,13 @@ class RecordingFilesError(GrfdistError, ValueError):
 def plate_columns(mot_path, settings: LabSettings,
                   error: type[Exception] = RecordingFilesError) -> tuple[PlateColumns, ...]:
     """The plates of a trial: from ``settings.plates`` or else the OpenSim ``_grf.xml``
-    next to the ``.mot`` (same name, ``.xml``), bodies mapped by ``settings.body_to_foot``."""
-    if settings.plates == "auto":
+    next to the ``.mot`` (same name, ``.xml``), bodies mapped by ``settings.body_to_foot``;
+    without that file, as ``plates: auto`` (:func:`plates_auto`)."""
+    if plates_auto(mot_path, settings):
         return auto_plates(mot_path, settings, error)
     if settings.plates is not None:
         return settings.plates
     xml = Path(mot_path).with_suffix(".xml")
-    if not xml.exists():
-        raise error(f"{mot_path}: settings.plates is None and there is no {xml.name} "
-                         "to tell which plate carries which foot")
     plates = []
     for ef in read_external_loads(xml):
         if ef.body not in settings.body_to_foot:
@@ -43,6 +41,14 @@ def plate_columns(mot_path, settings: LabSettings,
         plates.append(PlateColumns(ef.force_identifier, ef.point_identifier,
                                    ef.torque_identifier, settings.body_to_foot[ef.body]))
     return tuple(plates)
+
+
+def plates_auto(mot_path, settings: LabSettings) -> bool:
+    """Whether the trial's plates go under the feet by their centres of pressure:
+    ``settings.plates`` is ``auto``, or None with no ``_grf.xml`` beside the force file
+    ``mot_path`` (same name, ``.xml``) to map them."""
+    return settings.plates == "auto" or (settings.plates is None
+                                         and not Path(mot_path).with_suffix(".xml").exists())
 
 
 #: default name of a trial's force file, from its marker file's stem

@@ -50,7 +50,7 @@ from ..recordings.readers import MarkerData, read_mot, read_trc
 from ..recordings.trial_files import FORCES_PATTERN
 from ..recordings.trial_files import forces_path as _forces_path
 from ..recordings.trial_files import plate_columns as _plate_columns
-from ..recordings.trial_files import plates_per_foot
+from ..recordings.trial_files import plates_auto, plates_per_foot
 from ..recordings.settings import LabSettings, PlateColumns
 from ..body.treadmill import DirectionError, belt_shift, resolve_walking
 from ...errors import GrfdistError
@@ -265,7 +265,7 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
     trial = finish_trial(name or trc_path.stem, subject or trc_path.parent.name, markers,
                          settings.frame, table["time"].to_numpy(), forces, cops, torques,
                          [p.foot for p in plates], [p.force for p in plates],
-                         auto=settings.plates == "auto", settings=settings, mass=mass,
+                         auto=plates_auto(mot_path, settings), settings=settings, mass=mass,
                          threshold=threshold, gravity=gravity, forces_file=mot_path)
     check_trial(trial, trc_path, mot_path, TrialError)
     trial.source = trc_path
@@ -304,7 +304,8 @@ def finish_trial(name: str, subject: str, markers: MarkerData, marker_frame, pla
     if found != list(plate_feet):
         trial = build(found, keep)
     unused = [plate_names[i] for i in every if found[i] is None]
-    trial.notes.append("data.settings.plates auto: " + ", ".join(
+    said = "auto" if settings.plates == "auto" else "null and no _grf.xml beside the force file"
+    trial.notes.append(f"data.settings.plates {said}: " + ", ".join(
         f"plate {plate_names[i]} under foot {found[i]}" for i in keep) + " (where its centre of "
         "pressure lies while it carries load)"
         + (f"; plate(s) {', '.join(unused)} never carry {threshold:g} N and are left out"
