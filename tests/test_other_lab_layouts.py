@@ -117,6 +117,12 @@ def test_a_plate_under_both_feet_excludes_the_trial_with_the_reason(tmp_path):
     with pytest.raises(RunError, match=r"plate FP2_F carries both feet"):
         _run({"dir": str(tmp_path / "lab"), "mass": TRIALS[name], "settings": {"plates": "auto"}},
              tmp_path)
+    plates = [{"force": f"FP{k}_F", "point": f"FP{k}_COP", "torque": f"FP{k}_M", "foot": foot}
+              for k, foot in ((2, "L"), (3, "R"))]
+    with pytest.raises(RunError, match=r"the plate of foot L is loaded .* while the markers have "
+                                       r"that foot in swing: the other foot steps on it too"):
+        _run({"dir": str(tmp_path / "lab"), "mass": TRIALS[name], "settings": {"plates": plates}},
+             tmp_path)
 
 
 @needs_data

@@ -128,6 +128,7 @@ def _check_pairing(trial, where, error) -> None:
         outside = float((loaded & ~stance[:, k]).sum() / loaded.sum())
         if outside > MAX_LOAD_OUTSIDE_STANCE:
             raise error(f"{where}: the plate of foot {foot} is loaded for {100 * outside:.0f} % of its "
-                        f"loaded time while the markers have that foot in swing: the force file "
-                        "does not belong to this trial (or the clocks differ); pair each marker "
-                        "file with its own force file (data.trials, data.forces)")
+                        f"loaded time while the markers have that foot in swing: the other foot "
+                        "steps on it too (leave the trial out), or the force file does not belong "
+                        "to this trial (or the clocks differ; pair each marker file with its own "
+                        "force file: data.trials, data.forces)")
