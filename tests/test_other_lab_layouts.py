@@ -346,3 +346,15 @@ def test_without_a_grf_xml_the_default_plates_go_under_the_feet_by_their_pressur
     assert _vertical(result)[("2014001", name)] == pytest.approx(
         _vertical(reference)[("2014001", name)], rel=1e-9)
     assert "data.settings.plates null and no _grf.xml beside the force file: plate" in caplog.text
+
+
+@needs_data
+def test_a_frame_with_the_wrong_vertical_axis_is_named(tmp_path):
+    name = "2014001_C4_05"
+    _z_up_lab_copy(name, tmp_path / "lab" / "S1", "walk01")
+    data = {"dir": str(tmp_path / "lab"), "forces": "{stem}_forces.mot", "mass": TRIALS[name],
+            "settings": {"plates": "auto", "feet": _Z_UP_FEET,  # frame: the default, y up
+                         "pelvis_markers": ["LASI", "RASI", "LPSI", "RPSI"]}}
+    with pytest.raises(RunError, match=r"total force points along -y of grfdist's frame .* "
+                                       r"data.settings.frame .* names the wrong vertical axis"):
+        _run(data, tmp_path)

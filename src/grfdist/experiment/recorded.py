@@ -216,11 +216,16 @@ def _report(result: Result, folder: Path, metrics_md: str, versions: dict) -> st
 
 def _write_opensim(cfg: ExperimentConfig, outcome: ValidationResult, folder: Path) -> None:
     """Each strategy's loads over each whole trial, and the measured ones, as
-    ``<trial>_<strategy>.mot`` / ``.xml`` (:func:`.joint_moments.write_trial_loads`)."""
+    ``<trial>_<strategy>.mot`` / ``.xml`` (:func:`.joint_moments.write_trial_loads`), in
+    the laboratory frame of the trial's marker file (``settings.frame``, or
+    ``settings.c3d_frame`` for a C3D)."""
+    from ..human.recordings.specs import is_c3d
     from .joint_moments import write_trial_loads
     settings = cfg.data.lab_settings()
+    frames = {case.trial.name: settings.c3d_frame if case.trial.source is not None
+              and is_c3d(case.trial.source) else settings.frame for case in outcome.cases}
     _, notes = write_trial_loads(outcome, folder, config_entries(cfg), cfg.output.opensim_bodies,
-                                 settings.frame, None, cfg.data.margin)
+                                 frames, None, cfg.data.margin)
     outcome.notes += notes
 
 

@@ -167,8 +167,8 @@ def _load(spec: TrialSpec, mass: float, support: str, settings: LabSettings, *, 
         out.excluded.append(loaded.exclusion(
             f"the plates carry {load:.0f} N on average over {duration:.2f} s of single support, "
             f"{load / weight:.2f} x the body weight of {mass:g} kg ({weight:.0f} N), outside "
-            f"data.settings.mass_tolerance {settings.mass_tolerance:g}; check the mass and the "
-            "force units"))
+            f"data.settings.mass_tolerance {settings.mass_tolerance:g}; check the mass, the "
+            "force units and the vertical axis of data.settings.frame (c3d_frame for a C3D)"))
         return None
     return loaded
 

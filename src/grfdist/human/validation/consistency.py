@@ -2,6 +2,8 @@
 :class:`~.trial.TrialError` naming the files and the fix; the trial is then excluded
 with that reason):
 
+- up (:func:`check_up`, when the trial is built): the plates' median total force points up (+z, at least :data:`UP_SHARE` of it): the
+  frame names the laboratory's vertical axis;
 - force samples: no plate may carry more than :data:`MAX_BODY_WEIGHTS` body weights;
 - ground: the plates' loaded centres of pressure lie within :data:`MAX_GROUND_OFFSET` of
   the soles' plane ``settings.ground_height`` (a laboratory origin off the floor);
@@ -20,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["MAX_BODY_WEIGHTS", "MAX_COP_DISTANCE", "MAX_GROUND_OFFSET", "MAX_LOAD_OUTSIDE_STANCE",
-           "check_trial"]
+           "check_trial", "check_up"]
 
 #: most body weights a plate sample may carry
 MAX_BODY_WEIGHTS = 10.0
@@ -28,6 +30,8 @@ MAX_BODY_WEIGHTS = 10.0
 MAX_COP_DISTANCE = 0.15
 #: share of a plate's loaded samples allowed outside its foot's kinematic stances
 MAX_LOAD_OUTSIDE_STANCE = 0.05
+#: least share of the plates' median total force along +z (the frame's up axis)
+UP_SHARE = 0.8
 #: m, largest distance of the plates' loaded CoP height from data.settings.ground_height
 MAX_GROUND_OFFSET = 0.02
 #: samples a lone plate must carry its foot for the CoP check
@@ -57,6 +61,23 @@ def _check_loads(trial, where, error) -> None:
         raise error(f"{where}: plate of foot {trial.feet[worst[1]]} carries {size[worst]:.3g} N at "
                     f"{trial.time[worst[0]]:.3f} s, more than {MAX_BODY_WEIGHTS:g} body weights "
                     f"({weight:.0f} N); the force file is corrupt there: repair or drop the trial")
+
+
+def check_up(force: np.ndarray, threshold: float, where: str, error) -> None:
+    """The plates' total ``force`` (T, 3), where it exceeds ``threshold`` N, must point up
+    (z): a frame spec that names the wrong vertical axis turns it sideways or down (made
+    by :func:`~.trial.build_trial`, before the feet are put on the plates)."""
+    large = np.abs(force).max(axis=1) > threshold  # no overflow of a norm of 1e300
+    if not large.any():
+        return
+    typical = np.median(force[large], axis=0)  # a corrupt sample is another check's
+    if typical[2] < UP_SHARE * np.linalg.norm(typical):
+        axis = int(np.argmax(np.abs(typical)))
+        towards = ("+" if typical[axis] > 0 else "-") + "xyz"[axis]
+        raise error(f"{where}: the plates' total force points along {towards} of grfdist's frame "
+                    f"(median {np.round(typical, 0).tolist()} N), not up (+z): data.settings.frame "
+                    "(c3d_frame for a C3D) names the wrong vertical axis; its third axis must be "
+                    "the laboratory's up axis")
 
 
 def _check_ground(trial, where, error) -> None:

@@ -54,7 +54,7 @@ from ..recordings.trial_files import plates_auto, plates_per_foot
 from ..recordings.settings import LabSettings, PlateColumns
 from ..body.treadmill import DirectionError, belt_shift, resolve_walking
 from ...errors import GrfdistError
-from .consistency import check_trial
+from .consistency import check_trial, check_up
 from .plates import MeasuredFeet, demand_wrench, measured_feet, plate_wrenches, within_markers
 from .trial_markers import MarkerGap, check_foot_markers, event_forefoot, marker_gaps, sample_marker
 from .windows import WINDOW_CHOICES, Window, longest_run, owned_plate_samples, runs, scored_windows, support_span
@@ -358,6 +358,7 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
                                                  TrialError)
     frame = marker_frame
     demand_force, demand_moment = demand_wrench(forces, cops, torques)
+    check_up(demand_force, threshold, f"trial {name} ({markers.source or 'markers'})", TrialError)
     surface = plate_surface(forces, cops, threshold)
     feet = tuple(settings.feet)
     measured = measured_feet(name, forces, cops, torques, plate_feet, feet, TrialError)
