@@ -358,3 +358,17 @@ def test_a_frame_with_the_wrong_vertical_axis_is_named(tmp_path):
     with pytest.raises(RunError, match=r"total force points along -y of grfdist's frame .* "
                                        r"data.settings.frame .* names the wrong vertical axis"):
         _run(data, tmp_path)
+
+
+@needs_data
+def test_subjects_from_the_file_names_of_one_flat_folder(tmp_path, reference):
+    for k, name in enumerate(TRIALS):
+        copy_trial(name, tmp_path / "lab", stem=f"P0{k + 1}_walk01")
+    data = {"dir": str(tmp_path / "lab"), "subject_pattern": r"^(P\d+)_",
+            "masses": {"P01": 67.0, "P02": 51.5}}
+    got, expected = _vertical(_run(data, tmp_path)), _vertical(reference)
+    for k, name in enumerate(TRIALS):
+        assert got[(f"P0{k + 1}", f"P0{k + 1}_walk01")] == pytest.approx(
+            expected[(name.split("_")[0], name)], rel=1e-9)
+    with pytest.raises(RunError, match=r"data.subject_pattern '\^\(S\\\\d\+\)_' does not match"):
+        _run({**data, "subject_pattern": r"^(S\d+)_"}, tmp_path)

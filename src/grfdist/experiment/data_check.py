@@ -22,7 +22,8 @@ def check_data(cfg) -> list[str]:
         folder = data.folder()
         if not folder.is_dir():
             raise ValueError(f"data.dir {folder} is not a folder")
-        specs, excluded = trial_specs(folder, data.trial_specs(folder), data.forces)
+        specs, excluded = trial_specs(folder, data.trial_specs(folder), data.forces,
+                                      data.subject_pattern)
         if not specs:
             raise ValueError(f"no trials (.trc with a force file {data.forces!r}, or .c3d) under "
                              f"{folder}")

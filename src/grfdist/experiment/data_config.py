@@ -70,6 +70,9 @@ class RecordedData(Strict):
     trials: list[str | TrialFiles] | None = Field(
         None, description="marker files or {markers, forces, subject, mass, condition}; None: all under dir")
     forces: str = Field("{stem}_grf.mot", description="force file of a marker file: {stem}, {subject}")
+    subject_pattern: str | None = Field(
+        None, description="regular expression finding a trial's subject in its marker file's name "
+        "(group 'subject', else the first group), e.g. '^(P\\d+)_'; None: the folder's name")
     windows: Literal["all", "best"] = Field(
         "all", description="all: every complete double support; best: the one of highest load")
     mass: float | None = Field(None, gt=0, allow_inf_nan=False,

@@ -62,6 +62,7 @@ def _cases(cfg: ExperimentConfig):
                               trials=data.trial_specs(folder), margin=data.margin,
                               windows=data.windows, forces=data.forces, mass=data.mass,
                               demand=data.demand, named_masses=data.masses,
+                              subject_pattern=data.subject_pattern,
                               sexes=data.subject_sexes(folder) if data.demand == "markers" else None)
     except (ValueError, OSError) as exc:
         raise RunError(f"data: {exc}") from None

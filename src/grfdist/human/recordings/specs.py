@@ -229,13 +229,45 @@ def check_distinct(specs: list[TrialSpec]) -> None:
         seen[key] = k
 
 
-def trial_specs(data_dir, trials, forces: str = FORCES_PATTERN) -> tuple[list[TrialSpec], list[Exclusion]]:
+def subjects_from_names(specs: list[TrialSpec], pattern: str | None) -> list[TrialSpec]:
+    """``specs`` whose subject is not given, with the subject found in the marker file's
+    stem by the regular expression ``pattern`` (``data.subject_pattern``: its group
+    ``subject``, else its first group, else the whole match; e.g. ``^(P\\d+)_`` for
+    ``P07_walk03.trc``); None keeps the folder's name. A stem it does not match is a
+    :class:`ValidationError` naming the file and the pattern."""
+    if pattern is None:
+        return specs
+    import re
+    from dataclasses import replace
+    try:
+        regex = re.compile(pattern)
+    except re.error as exc:
+        raise ValidationError(f"data.subject_pattern {pattern!r} is not a regular expression: {exc}") from None
+    named = []
+    for spec in specs:
+        if spec.subject is not None:
+            named.append(spec)
+            continue
+        match = regex.search(spec.markers.stem)
+        if match is None:
+            raise ValidationError(f"trial {spec.markers.stem} ({spec.markers}): data.subject_pattern "
+                                  f"{pattern!r} does not match the marker file's name; give the "
+                                  "trial's subject in data.trials or correct the pattern")
+        groups = match.groupdict().get("subject") or (match.group(1) if regex.groups else match.group(0))
+        named.append(replace(spec, subject=groups))
+    return named
+
+
+def trial_specs(data_dir, trials, forces: str = FORCES_PATTERN,
+                subject_pattern: str | None = None) -> tuple[list[TrialSpec], list[Exclusion]]:
     """``(specs, excluded)``: the listed ``trials`` (paths or :class:`TrialSpec`; each file
     must exist, else :class:`ValidationError` naming both files) or, with ``trials`` None,
-    every trial under ``data_dir`` with its force file (the others excluded)."""
+    every trial under ``data_dir`` with its force file (the others excluded); subjects
+    not given from ``subject_pattern`` (:func:`subjects_from_names`)."""
     if trials is None:
         found, excluded = scan_trials(data_dir, forces)
-        return unique_names([TrialSpec(p) for p in found]), excluded
+        specs = subjects_from_names([TrialSpec(p) for p in found], subject_pattern)
+        return unique_names(specs), excluded
     specs = []
     for item in trials:
         spec = item if isinstance(item, TrialSpec) else TrialSpec(Path(item))
@@ -256,7 +288,7 @@ def trial_specs(data_dir, trials, forces: str = FORCES_PATTERN) -> tuple[list[Tr
                                       f"forces {mot}; data.forces is {forces!r})")
         specs.append(spec)
     check_distinct(specs)
-    return unique_names(specs), []
+    return unique_names(subjects_from_names(specs, subject_pattern)), []
 
 
 def body_mass(spec: TrialSpec, masses: dict, mass: float | None) -> float:

@@ -275,7 +275,8 @@ def load_cases(data_dir, oracle: bool = False, *, settings: LabSettings | None =
                masses: dict | None = None, threshold: float = 20.0, trials=None,
                margin: float = 0.0, windows: str = "all", forces: str = FORCES_PATTERN,
                mass: float | None = None, demand: str = "plates",
-               sexes: dict | None = None, named_masses: dict | None = None) -> Prepared:
+               sexes: dict | None = None, named_masses: dict | None = None,
+               subject_pattern: str | None = None) -> Prepared:
     """Load the trials of ``data_dir`` (or ``trials``: marker-file paths or
     :class:`TrialSpec`) and build the Problem of each scored window (``windows``: ``all``
     complete double supports or the ``best`` one; support from kinematic events, each
@@ -287,13 +288,14 @@ def load_cases(data_dir, oracle: bool = False, *, settings: LabSettings | None =
     (tables chosen by ``sexes`` subject -> 'male' / 'female', default from the
     ``anthropometrics.csv`` under ``data_dir``; cut-off ``settings.marker_cutoff``, clock
     ``settings.marker_lead``). ``named_masses`` (``data.masses``): each key must name a
-    subject of the trials or of the anthropometrics. Raises :class:`ValidationError` only for what stops every
+    subject of the trials or of the anthropometrics. ``subject_pattern``: the subject of a
+    trial not given one, from its marker file's name (``data.subject_pattern``). Raises :class:`ValidationError` only for what stops every
     trial (no trial found, a missing mass or file of a listed trial)."""
     if demand not in DEMANDS:
         raise ValueError(f"demand must be one of {DEMANDS}, got {demand!r}")
     support = "plates" if oracle else "kinematic"
     settings = settings or LabSettings()
-    specs, excluded = trial_specs(data_dir, trials, forces)
+    specs, excluded = trial_specs(data_dir, trials, forces, subject_pattern)
     out = Prepared([], list(excluded), [], [])
     if not specs:
         listed = "".join(f"; {e.message()}" for e in out.excluded)
