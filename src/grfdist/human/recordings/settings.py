@@ -162,8 +162,11 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
       ``"x"``, ``"-x"``, ``"y"``, ... ; OpenSim's Y-up frame (X forward, Z right)
       is ``("x", "-z", "y")``.
     - ``c3d_frame``: the same for the C3D files (this dataset's C3D lab frame is
-      turned 180 degrees about the vertical from its OpenSim files: X backward,
-      Y to the right, Z up, so ``("-x", "-y", "z")``).
+      Z up, ``("-x", "-y", "z")`` makes x the walking direction of the trials walking
+      along its -X, 7 of 12, whose OpenSim files are it turned 180 degrees about the
+      vertical; the OpenSim conversion turned each trial to walk along +X, so the others'
+      are not turned. Only the vertical axis matters to a validation, which finds the
+      walking direction itself).
     - ``marker_units``: length unit of the marker files (``mm``, ``cm``, ``m``); None
       (default) takes the file's ``Units`` (mm when the file gives none), a value
       overrides the file.

@@ -16,7 +16,10 @@ plates: null
 body_to_foot: {calcn_l: L, calcn_r: R}
 # lab axes that become grfdist's x, y, z: OpenSim's Y-up frame (X forward, Z right)
 frame: [x, -z, y]
-# the C3D files' lab frame is turned 180 degrees about the vertical (X backward, Y right, Z up)
+# the C3D files' lab frame: Z up; X backward, Y right in the trials walking along the lab's -X
+# (7 of the 12), whose OpenSim files are that frame turned 180 degrees about the vertical; the
+# OpenSim conversion turned each trial to walk along +X, so the other 5 are not turned
+# (grfdist finds the walking direction itself; the inverse dynamics find each trial's frame)
 c3d_frame: [-x, -y, z]
 # null: the .trc file's own Units (millimetres here)
 marker_units: null
