@@ -163,3 +163,32 @@ def test_a_second_demand_that_scores_nothing_leaves_the_first_ones_moments(tmp_p
     assert set(result.joint_moments["demand"]) == {"plates"}
     assert any("no joint moments from the markers demand" in n and "marker_lead subject" in n
                for n in result.outcome.notes)
+
+
+def test_coordinates_beyond_the_loads_are_cut_to_them(tmp_path):
+    """A force file shorter than the inverse kinematics (a laboratory's IK over the whole
+    walk, plates recorded over part of it): the inverse dynamics run where both are, and
+    the double support's moments are those of the whole file's."""
+    pytest.importorskip("opensim")
+    import shutil
+    from grfdist.experiment.recorded import run_validation
+    from grfdist.human import read_mot
+    from recorded_files import copy_trial, write_mot
+
+    folder = tmp_path / "lab" / SUBJECT
+    copy_trial(TRIAL, folder)
+    for name in (f"{TRIAL}_ik.mot", f"{SUBJECT}_scaledModelAdjusted.osim"):
+        shutil.copy(SHARED / SUBJECT / name, folder)
+    mot = folder / f"{TRIAL}_grf.mot"
+    table = read_mot(mot)
+    write_mot(mot, table[table["time"] >= 0.3].reset_index(drop=True))
+    raw = {"name": "cut", "data": {"dir": str(tmp_path / "lab"), "mass": 67.0,
+                                   "inverse_dynamics": {**ID, "demands": ["plates"]}},
+           "strategies": [{"name": "rocker_lever"}],
+           "output": {"opensim": True, "figures": False, "samples": False}}
+    result = run_validation(config_module.load_config(raw)[0], out_dir=tmp_path / "out")
+    assert any("inverse dynamics over 0.300-" in note for note in result.outcome.notes)
+    cut = result.joint_moments.set_index("strategy")["sagittal_rmse_nm_kg_double_support"]
+    whole = run_validation(_config(tmp_path / "whole")).joint_moments.set_index("strategy")
+    assert cut["rocker_lever"] == pytest.approx(whole.loc["rocker_lever",
+                                                          "sagittal_rmse_nm_kg_double_support"], rel=0.1)

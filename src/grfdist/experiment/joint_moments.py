@@ -105,14 +105,34 @@ def _stem(folder: Path, trial) -> str:
     return f"{trial.subject}/{trial.name}" if (folder / trial.subject).is_dir() else trial.name
 
 
+#: s, the least overlap of the coordinates and the loads that the inverse dynamics run on
+MIN_OVERLAP = 0.1
+
+
+def loads_span(span: tuple[float, float], load_time, name: str) -> tuple[tuple[float, float], str | None]:
+    """(time range, note) of a trial's inverse dynamics: the coordinates' ``span`` cut to
+    the loads' time range ``load_time`` (the plate samples inside the markers' span: every
+    scored sample) when the coordinates run beyond it, and a note saying so; ``span`` as it
+    is when they do not overlap by :data:`MIN_OVERLAP` (its coverage check refuses it)."""
+    start, stop = max(span[0], float(load_time[0])), min(span[1], float(load_time[-1]))
+    if (start, stop) == tuple(span) or stop - start < MIN_OVERLAP:
+        return span, None
+    return (start, stop), (f"{name}: the coordinates run {span[0]:.3f}-{span[1]:.3f} s, the loads "
+                           f"{float(load_time[0]):.3f}-{float(load_time[-1]):.3f} s; inverse dynamics "
+                           f"over {start:.3f}-{stop:.3f} s")
+
+
 def _trial_moments(name, files, spec, folder, out: Path, reference_cache: dict, demand: str):
     """(rows, moments by label, notes) of one trial's strategies against its measured loads."""
     from .inverse_dynamics import check_coverage, compare, coordinates_range, inverse_dynamics
 
     trial = reference_cache["trials"][name]
     model, coords = resolve_files(spec, folder, trial)
-    span = coordinates_range(coords)
     rows, moments, notes = [], {}, []
+    span = coordinates_range(coords)
+    if "measured" in files:
+        span, note = loads_span(span, files["measured"][1].time, name)
+        notes += [note] if note else []
     for label, (xml, loads) in files.items():
         reason = check_coverage(loads.time, span, f"{name} {label}")
         if reason:
