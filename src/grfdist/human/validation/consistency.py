@@ -77,7 +77,9 @@ def check_up(force: np.ndarray, threshold: float, where: str, error) -> None:
         raise error(f"{where}: the plates' total force points along {towards} of grfdist's frame "
                     f"(median {np.round(typical, 0).tolist()} N), not up (+z): data.settings.frame "
                     "(c3d_frame for a C3D) names the wrong vertical axis; its third axis must be "
-                    "the laboratory's up axis")
+                    "the laboratory's up axis" + (" (or the force file holds the force on the "
+                                                  "plates, not the ground's reaction)"
+                                                  if towards == "-z" else ""))
 
 
 def _check_ground(trial, where, error) -> None:
