@@ -316,7 +316,7 @@ def _suggest(marker_info, force_info, paired, c3d_info=()) -> dict:
     table = suggest_anthropometrics(root, {t["subject"] for t in data["trials"]})
     if table:
         data["anthropometrics"] = table
-    else:
+    elif table is None:
         data["mass"] = None
     settings: dict = {}
     described = list(marker_info) + list(c3d_info)
@@ -377,8 +377,8 @@ def up_axis(markers, feet, pelvis) -> str | None:
 def suggest_anthropometrics(root: Path, subjects) -> dict | None:
     """``data.anthropometrics`` for a table under ``root`` (``.csv``, ``.tsv``, ``.txt``)
     with a column holding the subjects' names and a mass column (``mass``, ``weight``,
-    ``kg`` in its name); None when there is none (or it is the default
-    ``anthropometrics.csv`` with columns subjectID and mass)."""
+    ``kg`` in its name); None when there is none, ``{}`` when it is the default
+    ``anthropometrics.csv`` with columns subjectID and mass (read without a setting)."""
     from .specs import ValidationError, _read_table
     subjects = {str(s) for s in subjects}
     for path in sorted(p for p in root.rglob("*") if p.suffix.lower() in (".csv", ".tsv", ".txt")
@@ -392,7 +392,7 @@ def suggest_anthropometrics(root: Path, subjects) -> dict | None:
         if ids is None or mass is None:
             continue
         if path.name == "anthropometrics.csv" and (ids, mass) == ("subjectID", "mass"):
-            return None  # read by default
+            return {}  # read by default
         table = {"file": str(path.relative_to(root)), "subject_column": ids, "mass_column": mass}
         sex = next((c for c in columns if c.lower() in ("sex", "gender")), None)
         if sex:
