@@ -372,3 +372,21 @@ def test_subjects_from_the_file_names_of_one_flat_folder(tmp_path, reference):
             expected[(name.split("_")[0], name)], rel=1e-9)
     with pytest.raises(RunError, match=r"data.subject_pattern '\^\(S\\\\d\+\)_' does not match"):
         _run({**data, "subject_pattern": r"^(S\d+)_"}, tmp_path)
+
+
+@needs_data
+def test_a_marker_set_without_medial_epicondyles_gives_the_body_demand():
+    """Plug-in Gait has no medial elbow marker: the elbow centre is estimated from the
+    lateral one, and the centre of mass moves by under 5 mm."""
+    from grfdist.human import read_trc
+    from grfdist.human.body.segments import body_model
+    from grfdist.human.recordings.settings import LabSettings
+
+    settings = LabSettings()
+    markers = read_trc(SHARED / "2014001" / "2014001_C4_05.trc")
+    full = body_model(markers, settings.body_markers, settings.frame, 67.0)
+    fewer = {part: {**roles, **({"elbow_medial": None} if part != "trunk" else {})}
+             for part, roles in settings.body_markers.items()}
+    lateral_only = body_model(markers, fewer, settings.frame, 67.0)
+    assert np.nanmax(np.linalg.norm(lateral_only.com - full.com, axis=1)) < 0.005
+    assert any("left elbow centre estimated" in note for note in lateral_only.notes)

@@ -82,6 +82,8 @@ HEAD_TO_TORSO = {"male": 278.0 / 477.0, "female": 243.0 / 429.0}
 ANKLE_TO_KNEE_WIDTH = 0.71
 #: epicondylar marker width / inter-ASIS width (median of the shared data's 20 legs with both)
 KNEE_TO_PELVIS_WIDTH = 0.52
+#: humeral epicondylar / wrist styloid marker width (median of the shared data's 24 arms)
+ELBOW_TO_WRIST_WIDTH = 1.08
 
 
 def mean_entry(a, b):

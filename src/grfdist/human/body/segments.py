@@ -39,7 +39,10 @@ Joint centres and segment lengths from the markers (roles of
   SCS is the torso's (the head moves with the trunk), its length the torso length
   times the table's reference ratio (278 / 477 male, 243 / 429 female);
 - arm, forearm, hand: elbow centre = mid-epicondyles, wrist centre = mid-styloids,
-  hand length to the midpoint of the 2nd and 5th metacarpal heads;
+  hand length to the midpoint of the 2nd and 5th metacarpal heads; without a medial
+  epicondyle marker (Plug-in Gait has none) the elbow centre is the lateral epicondyle
+  moved medially (along the pelvis's z axis made perpendicular to the arm) by half of
+  1.08 times the wrist's styloid width (the median ratio of the shared data's 24 arms);
 - thigh, shank: knee centre = mid-epicondyles, ankle centre = mid-malleoli; without a
   medial malleolus marker the ankle centre is the lateral malleolus moved medially by
   half of 0.71 times the knee's epicondyle width (0.71: median malleolar / epicondylar
@@ -72,8 +75,9 @@ from scipy.signal import butter, filtfilt
 from ..recordings.lab_frames import to_z_up
 from ..recordings.readers import MarkerData
 from ...errors import GrfdistError
-from .segment_tables import (ANKLE_TO_KNEE_WIDTH, HEAD_TO_TORSO, KNEE_TO_PELVIS_WIDTH, PELVIS_JOINTS,
-                             SEXES, TABLES, TRUNK_JOINTS, mean_entry)
+from .segment_tables import (ANKLE_TO_KNEE_WIDTH, ELBOW_TO_WRIST_WIDTH, HEAD_TO_TORSO,
+                             KNEE_TO_PELVIS_WIDTH, PELVIS_JOINTS, SEXES, TABLES, TRUNK_JOINTS,
+                             mean_entry)
 
 __all__ = ["BodyDemand", "BodyModel", "SegmentError", "TABLES", "body_demand", "body_model", "low_pass"]
 
@@ -298,8 +302,18 @@ def _add_limbs(segments: _Segments, side: str, need, has, from_trunk, hip: np.nd
     right = 1.0 if side == "right" else -1.0
     q = lambda role: need(f"{side}.{role}")  # noqa: E731
     shoulder = from_trunk(q("acromion"), "shoulder")
-    elbow = 0.5 * (q("elbow_lateral") + q("elbow_medial"))
     wrist = 0.5 * (q("wrist_radial") + q("wrist_ulnar"))
+    if has("elbow_medial"):
+        elbow = 0.5 * (q("elbow_lateral") + q("elbow_medial"))
+        epicondyles = right * (q("elbow_lateral") - q("elbow_medial"))
+    else:
+        elbow_width = ELBOW_TO_WRIST_WIDTH * _length(q("wrist_radial"), q("wrist_ulnar"))
+        arm_axis = _unit(shoulder - q("elbow_lateral"))
+        elbow_medial = _unit(_perpendicular(-right * z_pelvis, arm_axis))
+        elbow = q("elbow_lateral") + 0.5 * elbow_width * elbow_medial
+        epicondyles = -right * elbow_medial
+        notes.append(f"{side} elbow centre estimated: no medial epicondyle marker; lateral "
+                     f"epicondyle moved {500 * elbow_width:.0f} mm medially")
     knuckles = 0.5 * (q("mc2") + q("mc5"))
     knee_lat = q("knee_lateral")
     if has("knee_medial"):
@@ -326,7 +340,7 @@ def _add_limbs(segments: _Segments, side: str, need, has, from_trunk, hip: np.nd
                      f"malleolus moved {1000 * half:.0f} mm medially")
     metatarsals = 0.5 * (q("mt1") + q("mt5"))
     limbs = {
-        "arm": (shoulder, elbow, right * (q("elbow_lateral") - q("elbow_medial"))),
+        "arm": (shoulder, elbow, epicondyles),
         "forearm": (elbow, wrist, right * (q("wrist_radial") - q("wrist_ulnar"))),
         "hand": (wrist, knuckles, right * (q("mc2") - q("mc5"))),
         "thigh": (hip, knee, -right * knee_medial),
