@@ -192,3 +192,15 @@ def test_coordinates_beyond_the_loads_are_cut_to_them(tmp_path):
     whole = run_validation(_config(tmp_path / "whole")).joint_moments.set_index("strategy")
     assert cut["rocker_lever"] == pytest.approx(whole.loc["rocker_lever",
                                                           "sagittal_rmse_nm_kg_double_support"], rel=0.1)
+
+
+def test_a_model_without_the_compared_coordinates_is_named():
+    from types import SimpleNamespace
+    from grfdist.experiment.inverse_dynamics import compare
+
+    trial = SimpleNamespace(time=np.array([0.0, 1.0]), feet=("L", "R"),
+                            plate_loaded=np.ones((2, 2), bool))
+    moments = pd.DataFrame({"time": [0.0, 1.0], "knee_r_moment": [1.0, 2.0]})
+    with pytest.raises(ValueError, match=r"generalised forces have no ankle_angle_r_moment.*"
+                                         r"its columns are knee_r_moment"):
+        compare(moments, moments, trial, 60.0)

@@ -130,6 +130,12 @@ def compare(reference: pd.DataFrame, predicted: pd.DataFrame, trial, mass: float
     joint moments against the reference ones (same time samples)."""
     time = reference["time"].to_numpy()
     masks = phase_masks(trial, time)
+    wanted = [j for joints in JOINTS.values() for j in joints]
+    missing = [j for j in wanted if j not in reference.columns or j not in predicted.columns]
+    if missing:
+        raise ValueError(f"the model's generalised forces have no {', '.join(missing)} (the "
+                         "sagittal ankle, knee and hip coordinates compared); its columns are "
+                         f"{', '.join(list(reference.columns)[1:12])}, ...")
     rows = []
     for side, joints in JOINTS.items():
         for joint in joints:

@@ -149,8 +149,12 @@ def _trial_moments(name, files, spec, folder, out: Path, reference_cache: dict, 
         return rows, moments, notes
     for label, table in moments.items():
         if label != "measured":
-            rows += [{"trial": name, "strategy": label, "demand": demand, **row}
-                     for row in compare(moments["measured"], table, trial, trial.mass)]
+            try:
+                compared = compare(moments["measured"], table, trial, trial.mass)
+            except ValueError as exc:
+                notes.append(f"{name}: no joint moments compared: {exc}")
+                break
+            rows += [{"trial": name, "strategy": label, "demand": demand, **row} for row in compared]
     return rows, moments, notes
 
 
