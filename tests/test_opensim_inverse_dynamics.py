@@ -204,3 +204,15 @@ def test_a_model_without_the_compared_coordinates_is_named():
     with pytest.raises(ValueError, match=r"generalised forces have no ankle_angle_r_moment.*"
                                          r"its columns are knee_r_moment"):
         compare(moments, moments, trial, 60.0)
+
+
+def test_each_leg_gets_its_own_stance_whatever_the_feet_are_called():
+    from types import SimpleNamespace
+    from grfdist.experiment.inverse_dynamics import phase_masks
+
+    loaded = np.array([[True, False], [True, True], [False, True]])
+    trial = SimpleNamespace(time=np.array([0.0, 0.5, 1.0]), feet=("droite", "gauche"),
+                            plate_loaded=loaded)
+    masks = phase_masks(trial, trial.time)
+    assert masks["r"]["stance"].tolist() == [True, True, False]
+    assert masks["l"]["stance"].tolist() == [False, True, True]

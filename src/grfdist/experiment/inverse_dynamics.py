@@ -118,7 +118,9 @@ def phase_masks(trial, time) -> dict:
     loaded = trial.plate_loaded
     at = np.clip(np.searchsorted(trial.time, time), 0, trial.time.size - 1)
     double = loaded.all(axis=1)[at]
-    side_of = {foot: ("r" if foot.lower().startswith("r") else "l") for foot in trial.feet}
+    from ..human.validation.consistency import foot_side
+    side_of = {foot: {1: "l", -1: "r"}.get(foot_side(foot), "r" if foot.lower().startswith("r") else "l")
+               for foot in trial.feet}
     masks = {}
     for k, foot in enumerate(trial.feet):
         masks[side_of[foot]] = {"double_support": double, "stance": loaded[at, k]}

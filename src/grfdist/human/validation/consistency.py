@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["MAX_BODY_WEIGHTS", "MAX_COP_DISTANCE", "MAX_GROUND_OFFSET", "MAX_LOAD_OUTSIDE_STANCE",
-           "check_trial", "check_up"]
+           "check_trial", "check_up", "foot_side"]
 
 #: most body weights a plate sample may carry
 MAX_BODY_WEIGHTS = 10.0
@@ -92,7 +92,9 @@ def _check_ground(trial, where, error) -> None:
                     "data.settings.frame and that the plates' point columns are in metres")
 
 
-def _side(name: str) -> int:
+def foot_side(name: str) -> int:
+    """+1 for a foot named left (``L``, ``left``, ``links``, ``gauche``), -1 for one named
+    right (``R``, ``right``, ``rechts``, ``droite``), 0 otherwise."""
     low = name.lower()
     return 1 if low in _LEFT else -1 if low in _RIGHT else 0
 
@@ -105,7 +107,7 @@ def _check_sides(trial, where, error) -> None:
     centres = [trial.geometry[f].centre[:, :2] for f in trial.feet]
     mid = (centres[0] + centres[1]) / 2
     for foot, centre in zip(trial.feet, centres):
-        side = _side(foot)
+        side = foot_side(foot)
         lateral = float(np.nanmedian((centre - mid) @ left))
         if side and side * lateral < 0:
             said = "left" if side > 0 else "right"
