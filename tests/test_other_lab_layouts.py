@@ -390,3 +390,17 @@ def test_a_marker_set_without_medial_epicondyles_gives_the_body_demand():
     lateral_only = body_model(markers, fewer, settings.frame, 67.0)
     assert np.nanmax(np.linalg.norm(lateral_only.com - full.com, axis=1)) < 0.005
     assert any("left elbow centre estimated" in note for note in lateral_only.notes)
+
+
+@needs_data
+def test_inspect_of_one_flat_folder_takes_the_subjects_from_the_names(tmp_path):
+    from pathlib import Path
+    from grfdist.cli import main
+    from grfdist.human.recordings.inspect import flat_subject_pattern
+
+    for stem in ("P01_walk01", "P01_walk02", "P02_walk01"):
+        copy_trial("2014001_C4_05", tmp_path / "lab", stem=stem)
+    _, config = _inspect(main, tmp_path / "lab")
+    assert [t["subject"] for t in config["data"]["trials"]] == ["P01", "P01", "P02"]
+    assert flat_subject_pattern([Path("a/P01_x.trc"), Path("b/P01_y.trc")]) is None  # folders
+    assert flat_subject_pattern([Path("P01_x.trc"), Path("P02_x.trc")]) is None  # one each

@@ -313,6 +313,11 @@ def _suggest(marker_info, force_info, paired, c3d_info=()) -> dict:
                        "subject": t.parent.name} for t, f in trials]
     data["trials"] += [{"markers": str(c["path"].resolve().relative_to(root)),
                         "subject": c["path"].parent.name} for c in c3d_info]
+    pattern = flat_subject_pattern([Path(t["markers"]) for t in data["trials"]])
+    if pattern:  # every subject's trials in one folder: each trial's subject from its name
+        import re as _re
+        for t in data["trials"]:
+            t["subject"] = _re.search(pattern, Path(t["markers"]).stem).group(1)
     table = suggest_anthropometrics(root, {t["subject"] for t in data["trials"]})
     if table:
         data["anthropometrics"] = table
@@ -350,6 +355,21 @@ def _suggest(marker_info, force_info, paired, c3d_info=()) -> dict:
         settings["plates"] = "auto"
     data["settings"] = settings
     return {"name": re.sub(r"[^A-Za-z0-9_.-]", "_", root.name or "recorded"), "data": data}
+
+
+def flat_subject_pattern(markers: list[Path]) -> str | None:
+    """``'^([^_-]+)[_-]'`` when the marker files share one folder and their names' first
+    token (before ``_`` or ``-``) takes more than one value that repeats (several trials
+    of each of several subjects, ``P01_walk01``, ``P01_walk02``, ``P02_walk01``); None
+    otherwise (subjects in folders, or one trial per name)."""
+    import re as _re
+    if len(markers) < 2 or len({m.parent for m in markers}) != 1:
+        return None
+    pattern = r"^([^_-]+)[_-]"
+    heads = [(_re.search(pattern, m.stem) or [None, None])[1] for m in markers]
+    if None in heads or len(set(heads)) < 2 or len(set(heads)) == len(heads):
+        return None
+    return pattern
 
 
 #: m, plates' surface further than this from the frame's origin: ground_height auto
