@@ -168,3 +168,100 @@ def test_bad_inverse_dynamics_inputs_are_refused_by_check_and_run(tmp_path, monk
         assert len(err) == 1 and err[0].startswith("grfdist: error: data.inverse_dynamics: "), err
         assert expect in err[0], err[0]
     assert not (tmp_path / "o").exists()
+
+
+def test_c3d_trials_get_the_joint_moments_of_their_opensim_files(tmp_path):
+    """Only C3D files (their lab frame turned from OpenSim's ground, and not by the same
+    turn in every trial): the loads go into each trial's coordinates' frame, found from
+    the pelvis, so the joint moments are those of the OpenSim files' trial."""
+    pytest.importorskip("opensim")
+    pytest.importorskip("ezc3d")
+    import shutil
+    from grfdist.experiment.recorded import run_validation
+
+    trial = "2014001_C5_01"
+    folder = tmp_path / "lab" / SUBJECT
+    folder.mkdir(parents=True)
+    for name in (f"{trial}.c3d", f"{trial}_ik.mot", f"{SUBJECT}_scaledModelAdjusted.osim"):
+        shutil.copy(SHARED / SUBJECT / name, folder)
+
+    def moments(data_dir, marker_file, **settings):
+        raw = {"name": "c3d_moments", "data": {
+            "dir": str(data_dir), "trials": [marker_file], "settings": settings, "mass": 67.0,
+            "inverse_dynamics": {**ID, "demands": ["plates"]}},
+            "strategies": [{"name": "rocker_lever"}],
+            "output": {"opensim": True, "figures": False, "samples": False}}
+        cfg = config_module.load_config(raw)[0]
+        result = run_validation(cfg, out_dir=tmp_path / marker_file.replace("/", "_"))
+        return result.joint_moments.set_index("strategy")["sagittal_rmse_nm_kg_double_support"]
+
+    from_c3d = moments(tmp_path / "lab", f"{SUBJECT}/{trial}.c3d", plates="auto")
+    from_trc = moments(SHARED, f"{SUBJECT}/{trial}.trc")
+    assert from_c3d["rocker_lever"] == pytest.approx(from_trc["rocker_lever"], rel=0.05)
+
+
+def test_a_second_demand_that_scores_nothing_leaves_the_first_ones_moments(tmp_path):
+    """``marker_lead: subject`` with one trial per subject: the markers' demand scores no
+    trial; the plates' joint moments are kept and the reason is a note."""
+    pytest.importorskip("opensim")
+    from grfdist.experiment.recorded import run_validation
+
+    cfg = _config(tmp_path, demands=["plates", "markers"])
+    cfg.data.settings = cfg.data.settings.replace(marker_lead="subject")
+    result = run_validation(cfg, out_dir=tmp_path / "out")
+    assert set(result.joint_moments["demand"]) == {"plates"}
+    assert any("no joint moments from the markers demand" in n and "marker_lead subject" in n
+               for n in result.outcome.notes)
+
+
+def test_coordinates_beyond_the_loads_are_cut_to_them(tmp_path):
+    """A force file shorter than the inverse kinematics (a laboratory's IK over the whole
+    walk, plates recorded over part of it): the inverse dynamics run where both are, and
+    the double support's moments are those of the whole file's."""
+    pytest.importorskip("opensim")
+    import shutil
+    from grfdist.experiment.recorded import run_validation
+    from grfdist.human import read_mot
+    from recorded_files import copy_trial, write_mot
+
+    folder = tmp_path / "lab" / SUBJECT
+    copy_trial(TRIAL, folder)
+    for name in (f"{TRIAL}_ik.mot", f"{SUBJECT}_scaledModelAdjusted.osim"):
+        shutil.copy(SHARED / SUBJECT / name, folder)
+    mot = folder / f"{TRIAL}_grf.mot"
+    table = read_mot(mot)
+    write_mot(mot, table[table["time"] >= 0.3].reset_index(drop=True))
+    raw = {"name": "cut", "data": {"dir": str(tmp_path / "lab"), "mass": 67.0,
+                                   "inverse_dynamics": {**ID, "demands": ["plates"]}},
+           "strategies": [{"name": "rocker_lever"}],
+           "output": {"opensim": True, "figures": False, "samples": False}}
+    result = run_validation(config_module.load_config(raw)[0], out_dir=tmp_path / "out")
+    assert any("inverse dynamics over 0.300-" in note for note in result.outcome.notes)
+    cut = result.joint_moments.set_index("strategy")["sagittal_rmse_nm_kg_double_support"]
+    whole = run_validation(_config(tmp_path / "whole")).joint_moments.set_index("strategy")
+    assert cut["rocker_lever"] == pytest.approx(whole.loc["rocker_lever",
+                                                          "sagittal_rmse_nm_kg_double_support"], rel=0.1)
+
+
+def test_a_model_without_the_compared_coordinates_is_named():
+    from types import SimpleNamespace
+    from grfdist.experiment.inverse_dynamics import compare
+
+    trial = SimpleNamespace(time=np.array([0.0, 1.0]), feet=("L", "R"),
+                            plate_loaded=np.ones((2, 2), bool))
+    moments = pd.DataFrame({"time": [0.0, 1.0], "knee_r_moment": [1.0, 2.0]})
+    with pytest.raises(ValueError, match=r"generalised forces have no ankle_angle_r_moment.*"
+                                         r"its columns are knee_r_moment"):
+        compare(moments, moments, trial, 60.0)
+
+
+def test_each_leg_gets_its_own_stance_whatever_the_feet_are_called():
+    from types import SimpleNamespace
+    from grfdist.experiment.inverse_dynamics import phase_masks
+
+    loaded = np.array([[True, False], [True, True], [False, True]])
+    trial = SimpleNamespace(time=np.array([0.0, 0.5, 1.0]), feet=("droite", "gauche"),
+                            plate_loaded=loaded)
+    masks = phase_masks(trial, trial.time)
+    assert masks["r"]["stance"].tolist() == [True, True, False]
+    assert masks["l"]["stance"].tolist() == [False, True, True]

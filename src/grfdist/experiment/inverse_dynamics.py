@@ -160,7 +160,9 @@ def phase_masks(trial, time) -> dict:
     loaded = trial.plate_loaded
     at = np.clip(np.searchsorted(trial.time, time), 0, trial.time.size - 1)
     double = loaded.all(axis=1)[at]
-    side_of = {foot: ("r" if foot.lower().startswith("r") else "l") for foot in trial.feet}
+    from ..human.validation.consistency import foot_side
+    side_of = {foot: {1: "l", -1: "r"}.get(foot_side(foot), "r" if foot.lower().startswith("r") else "l")
+               for foot in trial.feet}
     masks = {}
     for k, foot in enumerate(trial.feet):
         masks[side_of[foot]] = {"double_support": double, "stance": loaded[at, k]}
@@ -172,6 +174,12 @@ def compare(reference: pd.DataFrame, predicted: pd.DataFrame, trial, mass: float
     joint moments against the reference ones (same time samples)."""
     time = reference["time"].to_numpy()
     masks = phase_masks(trial, time)
+    wanted = [j for joints in JOINTS.values() for j in joints]
+    missing = [j for j in wanted if j not in reference.columns or j not in predicted.columns]
+    if missing:
+        raise ValueError(f"the model's generalised forces have no {', '.join(missing)} (the "
+                         "sagittal ankle, knee and hip coordinates compared); its columns are "
+                         f"{', '.join(list(reference.columns)[1:12])}, ...")
     rows = []
     for side, joints in JOINTS.items():
         for joint in joints:

@@ -52,20 +52,26 @@ def by_trial(outcome) -> dict:
 def write_trial_loads(outcome, folder: Path, entries, bodies: dict, frame, height: float,
                       margin: float = 0.0) -> tuple[dict, list[str]]:
     """Each trial's loads per strategy and measured as ``<trial>_<label>.mot`` / ``.xml``
-    in ``folder``; returns (trial -> label -> (xml, loads), notes)."""
+    in ``folder``, in ``frame`` (a spec, or a mapping trial name -> spec: a trial not in
+    it is left out), points on ``z = height`` (None: each trial's ground height);
+    returns (trial -> label -> (xml, loads), notes)."""
     files: dict = {}
     notes: list[str] = []
     for name, (cases, solutions) in by_trial(outcome).items():
         trial = cases[0].trial
-        made = {"measured": measured_loads(trial, height)}
+        if isinstance(frame, dict) and name not in frame:
+            continue
+        trial_frame = frame[name] if isinstance(frame, dict) else frame
+        plane = trial.ground_height if height is None else height
+        made = {"measured": measured_loads(trial, plane)}
         for entry in entries:
             if any(label == entry[0] for _, label in solutions):
-                made[entry[0]], more = predicted_loads(cases, solutions, entry, height, margin)
+                made[entry[0]], more = predicted_loads(cases, solutions, entry, plane, margin)
                 notes += more
         files[name] = {}
         for label, loads in made.items():
             _, xml = write_loads(folder, file_stem(name, label), loads.time, loads.names,
-                                 loads.forces, loads.points, loads.torques, bodies, frame)
+                                 loads.forces, loads.points, loads.torques, bodies, trial_frame)
             files[name][label] = (xml, loads)
     return files, notes
 
@@ -87,10 +93,33 @@ def resolve_files(spec, folder: Path, trial) -> tuple[Path, Path]:
 
 def _stem(folder: Path, trial) -> str:
     """The trial's marker file relative to ``folder``, without its suffix."""
+    source = getattr(trial, "source", None)
+    if source is not None:
+        try:
+            return Path(source).resolve().relative_to(folder.resolve()).with_suffix("").as_posix()
+        except ValueError:  # a marker file outside data.dir: its own stem
+            return Path(source).stem
     found = sorted(p for p in folder.rglob(f"{trial.name}.*") if p.suffix.lower() in (".trc", ".c3d"))
     if found:
         return found[0].relative_to(folder).with_suffix("").as_posix()
     return f"{trial.subject}/{trial.name}" if (folder / trial.subject).is_dir() else trial.name
+
+
+#: s, the least overlap of the coordinates and the loads that the inverse dynamics run on
+MIN_OVERLAP = 0.1
+
+
+def loads_span(span: tuple[float, float], load_time, name: str) -> tuple[tuple[float, float], str | None]:
+    """(time range, note) of a trial's inverse dynamics: the coordinates' ``span`` cut to
+    the loads' time range ``load_time`` (the plate samples inside the markers' span: every
+    scored sample) when the coordinates run beyond it, and a note saying so; ``span`` as it
+    is when they do not overlap by :data:`MIN_OVERLAP` (its coverage check refuses it)."""
+    start, stop = max(span[0], float(load_time[0])), min(span[1], float(load_time[-1]))
+    if (start, stop) == tuple(span) or stop - start < MIN_OVERLAP:
+        return span, None
+    return (start, stop), (f"{name}: the coordinates run {span[0]:.3f}-{span[1]:.3f} s, the loads "
+                           f"{float(load_time[0]):.3f}-{float(load_time[-1]):.3f} s; inverse dynamics "
+                           f"over {start:.3f}-{stop:.3f} s")
 
 
 def _trial_moments(name, files, spec, folder, out: Path, reference_cache: dict, demand: str):
@@ -99,8 +128,11 @@ def _trial_moments(name, files, spec, folder, out: Path, reference_cache: dict, 
 
     trial = reference_cache["trials"][name]
     model, coords = resolve_files(spec, folder, trial)
-    span = coordinates_range(coords)
     rows, moments, notes = [], {}, []
+    span = coordinates_range(coords)
+    if "measured" in files:
+        span, note = loads_span(span, files["measured"][1].time, name)
+        notes += [note] if note else []
     for label, (xml, loads) in files.items():
         reason = check_coverage(loads.time, span, f"{name} {label}")
         if reason:
@@ -117,8 +149,12 @@ def _trial_moments(name, files, spec, folder, out: Path, reference_cache: dict, 
         return rows, moments, notes
     for label, table in moments.items():
         if label != "measured":
-            rows += [{"trial": name, "strategy": label, "demand": demand, **row}
-                     for row in compare(moments["measured"], table, trial, trial.mass)]
+            try:
+                compared = compare(moments["measured"], table, trial, trial.mass)
+            except ValueError as exc:
+                notes.append(f"{name}: no joint moments compared: {exc}")
+                break
+            rows += [{"trial": name, "strategy": label, "demand": demand, **row} for row in compared]
     return rows, moments, notes
 
 
@@ -130,10 +166,16 @@ def run_joint_moments(cfg, outcomes: dict, folder: Path, staging: Path, entries,
     settings = cfg.data.lab_settings()
     cache: dict = {"trials": {}}
     rows, notes = [], []
+    frames: dict = {}
+    for outcome in outcomes.values():
+        for case in outcome.cases:
+            if case.trial.name not in frames:
+                frames[case.trial.name] = trial_frame(spec, folder, case.trial, settings, notes)
+    frames = {name: frame for name, frame in frames.items() if frame is not None}
     for demand, outcome in outcomes.items():
         where = staging / "inverse_dynamics" / demand
         files, more = write_trial_loads(outcome, where, entries, cfg.output.opensim_bodies,
-                                        settings.frame, settings.ground_height, cfg.data.margin)
+                                        frames, None, cfg.data.margin)
         notes += more
         for case in outcome.cases:
             cache["trials"][case.trial.name] = case.trial
@@ -188,24 +230,71 @@ def summary_markdown(summary: pd.DataFrame) -> str:
 
 def check_inputs(cfg, cases, folder: Path) -> None:
     """Before a run with ``data.inverse_dynamics`` scores anything: OpenSim importable
-    (ImportError naming the extra) and every trial's model and coordinates there
+    (ImportError naming the extra), every trial's model and coordinates there
     (FileNotFoundError naming the file), the coordinates readable and sampled above twice
     ``lowpass_hz``, the model readable by OpenSim (an InverseDynamicsError or ReaderError
-    naming the file)."""
+    naming the file), and the coordinates' frame found for at least one trial
+    (:mod:`.ik_frame`; else its IKFrameError)."""
+    from .ik_frame import IKFrameError
     from .inverse_dynamics import check_coordinates, load_model, require_opensim
 
     require_opensim()
+    spec, settings = cfg.data.inverse_dynamics, cfg.data.lab_settings()
+    trials = {case.trial.name: case.trial for case in cases}
     models = set()
-    for case in cases:
-        model, coordinates = resolve_files(cfg.data.inverse_dynamics, folder, case.trial)
-        check_coordinates(coordinates, cfg.data.inverse_dynamics.lowpass_hz)
+    for trial in trials.values():
+        model, coordinates = resolve_files(spec, folder, trial)
+        check_coordinates(coordinates, spec.lowpass_hz)
         if model not in models:  # each subject's model read once
             load_model(model)
             models.add(model)
+    first = None
+    for trial in trials.values():
+        try:
+            _frame_of(spec, folder, trial, settings)
+            return
+        except IKFrameError as exc:
+            first = first or exc
+    if first is not None:
+        raise first
 
 
-def demand_outcomes(cfg, outcome, solve_demand) -> dict:
-    """demand -> outcome for ``data.inverse_dynamics.demands`` (None: ``data.demand``);
-    ``solve_demand(demand)`` gives the outcome of a demand other than the run's own."""
+def _frame_of(spec, folder: Path, trial, settings):
+    from .ik_frame import coordinates_frame
+    _, coordinates = resolve_files(spec, folder, trial)
+    return coordinates_frame(trial, settings, coordinates, spec.frame)
+
+
+def trial_frame(spec, folder: Path, trial, settings, notes: list):
+    """The frame spec the trial's loads are written in for its coordinates (:mod:`.ik_frame`),
+    its note appended to ``notes``; None (the reason in ``notes``) when it does not fit."""
+    from .ik_frame import IKFrameError
+    try:
+        frame, note = _frame_of(spec, folder, trial, settings)
+    except IKFrameError as exc:
+        notes.append(f"{exc}; no joint moments for this trial")
+        return None
+    if note:
+        notes.append(note)
+    return frame
+
+
+def demand_outcomes(cfg, outcome, solve_demand) -> tuple[dict, list[str]]:
+    """(demand -> outcome, notes) for ``data.inverse_dynamics.demands`` (None:
+    ``data.demand``); ``solve_demand(demand)`` gives the outcome of a demand other than the
+    run's own. Such a demand that scores no trial (a RunError: e.g. ``marker_lead:
+    subject`` with one trial per subject) is left out of the joint moments with its reason,
+    and the run's own demand keeps its results."""
+    from .results import RunError
     demands = cfg.data.inverse_dynamics.demands or [cfg.data.demand]
-    return {d: outcome if d == cfg.data.demand else solve_demand(d) for d in demands}
+    outcomes, notes = {}, []
+    for demand in demands:
+        if demand == cfg.data.demand:
+            outcomes[demand] = outcome
+            continue
+        try:
+            outcomes[demand] = solve_demand(demand)
+        except RunError as exc:
+            notes.append(f"data.inverse_dynamics.demands: no joint moments from the {demand} "
+                         f"demand: {exc}")
+    return outcomes, notes

@@ -62,6 +62,7 @@ def _cases(cfg: ExperimentConfig):
                               trials=data.trial_specs(folder), margin=data.margin,
                               windows=data.windows, forces=data.forces, mass=data.mass,
                               demand=data.demand, named_masses=data.masses,
+                              subject_pattern=data.subject_pattern,
                               sexes=data.subject_sexes(folder) if data.demand == "markers" else None)
     except (ValueError, OSError) as exc:
         raise RunError(f"data: {exc}") from None
@@ -216,11 +217,16 @@ def _report(result: Result, folder: Path, metrics_md: str, versions: dict) -> st
 
 def _write_opensim(cfg: ExperimentConfig, outcome: ValidationResult, folder: Path) -> None:
     """Each strategy's loads over each whole trial, and the measured ones, as
-    ``<trial>_<strategy>.mot`` / ``.xml`` (:func:`.joint_moments.write_trial_loads`)."""
+    ``<trial>_<strategy>.mot`` / ``.xml`` (:func:`.joint_moments.write_trial_loads`), in
+    the laboratory frame of the trial's marker file (``settings.frame``, or
+    ``settings.c3d_frame`` for a C3D)."""
+    from ..human.recordings.specs import is_c3d
     from .joint_moments import write_trial_loads
     settings = cfg.data.lab_settings()
+    frames = {case.trial.name: settings.c3d_frame if case.trial.source is not None
+              and is_c3d(case.trial.source) else settings.frame for case in outcome.cases}
     _, notes = write_trial_loads(outcome, folder, config_entries(cfg), cfg.output.opensim_bodies,
-                                 settings.frame, settings.ground_height, cfg.data.margin)
+                                 frames, None, cfg.data.margin)
     outcome.notes += notes
 
 
@@ -228,10 +234,11 @@ def _check_inverse_dynamics(cfg: ExperimentConfig, cases, folder: Path) -> None:
     """The opensim extra and every trial's model and coordinates, before any scoring."""
     from .joint_moments import check_inputs
     from ..human.recordings.readers import ReaderError
+    from .ik_frame import IKFrameError
     from .inverse_dynamics import InverseDynamicsError
     try:
         check_inputs(cfg, cases, folder)
-    except (ImportError, OSError, ReaderError, InverseDynamicsError) as exc:
+    except (ImportError, OSError, ReaderError, InverseDynamicsError, IKFrameError) as exc:
         raise RunError(f"data.inverse_dynamics: {exc}") from None
 
 
@@ -248,11 +255,13 @@ def _joint_moments(result: Result, folder: Path, staging: Path) -> None:
         return evaluate(prepared.cases, config_entries(cfg), prepared.excluded, keep_solutions=True,
                         load_share=cfg.metrics.load_share)
 
-    outcomes = demand_outcomes(cfg, result.outcome, solve)
+    outcomes, skipped = demand_outcomes(cfg, result.outcome, solve)
+    for note in skipped:
+        log.warning("%s", note)
     _, summary, notes = run_joint_moments(cfg, outcomes, folder, staging, config_entries(cfg),
                                           cfg.output.figures)
     result.joint_moments = summary
-    result.outcome.notes += notes
+    result.outcome.notes += skipped + notes
     result.timings["inverse_dynamics"] = time.perf_counter() - t0
 
 

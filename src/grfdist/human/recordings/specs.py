@@ -18,7 +18,8 @@ from ...errors import GrfdistError
 from .trial_files import FORCES_PATTERN, forces_path
 
 __all__ = ["CITATION", "Exclusion", "TrialSpec", "ValidationError", "body_mass", "default_data_dir",
-           "check_named_subjects", "find_trials", "read_masses", "scan_trials", "trial_specs"]
+           "check_named_subjects", "find_trials", "is_c3d", "read_masses", "scan_trials",
+           "trial_specs", "unique_names"]
 
 #: the citation of the shared dataset (``configs/human_validation.yaml`` sets it as
 #: ``data.citation``; results of other data carry their own or none)
@@ -35,17 +36,44 @@ class ValidationError(GrfdistError, ValueError):
 class TrialSpec:
     """One trial to score: its ``markers`` file, ``forces`` file (None: from the
     force-file pattern), ``subject`` (None: the marker file's folder name), body
-    ``mass`` [kg] (None: from the masses), ``condition`` (None: from the name)."""
+    ``mass`` [kg] (None: from the masses), ``condition`` (None: from the name), ``name``
+    (None: the marker file's stem; :func:`unique_names` sets it where stems repeat)."""
 
     markers: Path
     forces: Path | None = None
     subject: str | None = None
     mass: float | None = None
     condition: str | None = None
+    name: str | None = None
 
     @property
     def subject_name(self) -> str:
         return self.subject if self.subject is not None else self.markers.parent.name
+
+    @property
+    def trial_name(self) -> str:
+        """The trial's name in every table and file: ``name``, else the marker file's stem."""
+        return self.name if self.name is not None else self.markers.stem
+
+
+def unique_names(specs: list[TrialSpec]) -> list[TrialSpec]:
+    """``specs`` with a distinct :attr:`TrialSpec.trial_name` each: a marker-file stem that
+    several trials share (``S1/walk01.trc``, ``S2/walk01.trc``) becomes
+    ``<subject>_<stem>``, or the path's folders and stem joined by ``_`` when that repeats
+    too; unique stems are kept as they are."""
+    from collections import Counter
+    from dataclasses import replace
+    stems = Counter(s.trial_name for s in specs)
+    named = [s if stems[s.trial_name] == 1 else replace(s, name=f"{s.subject_name}_{s.trial_name}")
+             for s in specs]
+    again = Counter(s.trial_name for s in named)
+    if all(n == 1 for n in again.values()):
+        return named
+    import os
+    root = os.path.commonpath([str(Path(s.markers).resolve().parent) for s in specs])
+    return [s if again[s.trial_name] == 1 else
+            replace(s, name="_".join(Path(s.markers).resolve().relative_to(root).with_suffix("").parts))
+            for s in named]
 
 
 @dataclass(frozen=True)
@@ -78,18 +106,27 @@ def default_data_dir() -> Path | None:
 
 def find_trials(data_dir, forces: str = FORCES_PATTERN) -> list[Path]:
     """Every ``.trc`` under ``data_dir`` whose force file (``forces`` pattern, e.g.
-    ``{stem}_grf.mot``) exists, sorted (:func:`scan_trials` also says which have none)."""
+    ``{stem}_grf.mot``) exists and every ``.c3d`` without a ``.trc`` beside it, sorted
+    (:func:`scan_trials` also says which have no force file)."""
     return scan_trials(data_dir, forces)[0]
 
 
 def scan_trials(data_dir, forces: str = FORCES_PATTERN) -> tuple[list[Path], list[Exclusion]]:
-    """``(found, excluded)``: the ``.trc`` files under ``data_dir`` with a force file, sorted,
-    and an :class:`Exclusion` for each marker file without one."""
+    """``(found, excluded)``: the ``.trc`` files under ``data_dir`` with a force file, and
+    the ``.c3d`` files (markers and plates in one) without a ``.trc`` of the same name
+    beside them, sorted; an :class:`Exclusion` for each marker file without a force file."""
     data_dir = Path(data_dir)
     if not data_dir.is_dir():
         raise FileNotFoundError(f"data folder {data_dir} does not exist")
     found, excluded = [], []
-    for path in sorted(data_dir.rglob("*.trc")):
+    for path in sorted(data_dir.rglob("*")):
+        suffix = path.suffix.lower()
+        if suffix == ".c3d" and path.is_file():
+            if not any(path.with_suffix(s).is_file() for s in (".trc", ".TRC")):
+                found.append(path)
+            continue
+        if suffix != ".trc" or not path.is_file():
+            continue
         mot = forces_path(path, forces)
         if mot.is_file():
             found.append(path)
@@ -97,6 +134,11 @@ def scan_trials(data_dir, forces: str = FORCES_PATTERN) -> tuple[list[Path], lis
             excluded.append(Exclusion(path.stem, path.parent.name, str(path),
                                       f"no force file {mot} (data.forces is {forces!r})"))
     return found, excluded
+
+
+def is_c3d(path) -> bool:
+    """Whether a trial's marker file is a C3D (its plates are in it too)."""
+    return Path(path).suffix.lower() == ".c3d"
 
 
 def read_masses(data_dir, file=None, subject_column: str = "subjectID",
@@ -123,7 +165,7 @@ def read_masses(data_dir, file=None, subject_column: str = "subjectID",
         for subject, mass in zip(table[subject_column], table[mass_column]):
             subject = str(subject).strip()
             try:
-                value = float(mass)
+                value = float(_decimal_point(mass))
             except (TypeError, ValueError):
                 raise ValidationError(f"{path}: mass {mass!r} of subject {subject} is not a "
                                       "number") from None
@@ -136,6 +178,14 @@ def read_masses(data_dir, file=None, subject_column: str = "subjectID",
                                       f"set data.masses.{subject}")
             masses[subject], where[subject] = value, path
     return masses
+
+
+def _decimal_point(text):
+    """``67,5`` (a decimal comma, as many tables separated by ``;`` write it) as ``67.5``;
+    other text as it is."""
+    if isinstance(text, str) and text.count(",") == 1 and "." not in text:
+        return text.replace(",", ".")
+    return text
 
 
 def _read_table(path: Path) -> tuple[list[str], list[dict]]:
@@ -186,16 +236,57 @@ def check_distinct(specs: list[TrialSpec]) -> None:
         seen[key] = k
 
 
-def trial_specs(data_dir, trials, forces: str = FORCES_PATTERN) -> tuple[list[TrialSpec], list[Exclusion]]:
+def subjects_from_names(specs: list[TrialSpec], pattern: str | None) -> list[TrialSpec]:
+    """``specs`` whose subject is not given, with the subject found in the marker file's
+    stem by the regular expression ``pattern`` (``data.subject_pattern``: its group
+    ``subject``, else its first group, else the whole match; e.g. ``^(P\\d+)_`` for
+    ``P07_walk03.trc``); None keeps the folder's name. A stem it does not match is a
+    :class:`ValidationError` naming the file and the pattern."""
+    if pattern is None:
+        return specs
+    import re
+    from dataclasses import replace
+    try:
+        regex = re.compile(pattern)
+    except re.error as exc:
+        raise ValidationError(f"data.subject_pattern {pattern!r} is not a regular expression: {exc}") from None
+    named = []
+    for spec in specs:
+        if spec.subject is not None:
+            named.append(spec)
+            continue
+        match = regex.search(spec.markers.stem)
+        if match is None:
+            raise ValidationError(f"trial {spec.markers.stem} ({spec.markers}): data.subject_pattern "
+                                  f"{pattern!r} does not match the marker file's name; give the "
+                                  "trial's subject in data.trials or correct the pattern")
+        groups = match.groupdict().get("subject") or (match.group(1) if regex.groups else match.group(0))
+        named.append(replace(spec, subject=groups))
+    return named
+
+
+def trial_specs(data_dir, trials, forces: str = FORCES_PATTERN,
+                subject_pattern: str | None = None) -> tuple[list[TrialSpec], list[Exclusion]]:
     """``(specs, excluded)``: the listed ``trials`` (paths or :class:`TrialSpec`; each file
     must exist, else :class:`ValidationError` naming both files) or, with ``trials`` None,
-    every trial under ``data_dir`` with its force file (the others excluded)."""
+    every trial under ``data_dir`` with its force file (the others excluded); subjects
+    not given from ``subject_pattern`` (:func:`subjects_from_names`)."""
     if trials is None:
         found, excluded = scan_trials(data_dir, forces)
-        return [TrialSpec(p) for p in found], excluded
+        specs = subjects_from_names([TrialSpec(p) for p in found], subject_pattern)
+        return unique_names(specs), excluded
     specs = []
     for item in trials:
         spec = item if isinstance(item, TrialSpec) else TrialSpec(Path(item))
+        if is_c3d(spec.markers):
+            if spec.forces is not None:
+                raise ValidationError(f"trial {spec.markers.stem} (subject {spec.subject_name}): "
+                                      f"a C3D holds its own plates; drop forces {spec.forces}")
+            if not Path(spec.markers).is_file():
+                raise ValidationError(f"trial {spec.markers.stem} (subject {spec.subject_name}): "
+                                      f"C3D file {spec.markers} does not exist")
+            specs.append(spec)
+            continue
         mot = spec.forces if spec.forces is not None else forces_path(spec.markers, forces)
         for label, path in (("marker file", spec.markers), ("force file", mot)):
             if not Path(path).is_file():
@@ -204,7 +295,7 @@ def trial_specs(data_dir, trials, forces: str = FORCES_PATTERN) -> tuple[list[Tr
                                       f"forces {mot}; data.forces is {forces!r})")
         specs.append(spec)
     check_distinct(specs)
-    return specs, []
+    return unique_names(subjects_from_names(specs, subject_pattern)), []
 
 
 def body_mass(spec: TrialSpec, masses: dict, mass: float | None) -> float:

@@ -32,8 +32,8 @@ from ..body.synchrony import estimate_lead
 from ..recordings.anthropometrics import read_sexes
 from ..recordings.readers import ReaderError, read_trc
 from ..recordings.settings import LabSettings
-from .specs import (Exclusion, TrialSpec, ValidationError, body_mass, check_named_subjects, read_masses,
-                    trial_specs)
+from .specs import (Exclusion, TrialSpec, ValidationError, body_mass, check_named_subjects, is_c3d,
+                    read_masses, trial_specs)
 from .trial import FORCES_PATTERN, Trial, TrialError, load_trial
 
 __all__ = ["DEMANDS", "TRIAL_ERRORS", "Prepared", "PreparedTrial", "load_cases", "prepare"]
@@ -105,10 +105,10 @@ class _Loaded:
 
     @property
     def where(self) -> str:
-        return f"{self.spec.markers.stem} (subject {self.spec.subject_name}, {self.spec.markers})"
+        return f"{self.spec.trial_name} (subject {self.spec.subject_name}, {self.spec.markers})"
 
     def exclusion(self, reason: str, window: int = -1) -> Exclusion:
-        return Exclusion(self.spec.markers.stem, self.spec.subject_name, str(self.spec.markers),
+        return Exclusion(self.spec.trial_name, self.spec.subject_name, str(self.spec.markers),
                          reason, window)
 
 
@@ -127,12 +127,18 @@ def _load(spec: TrialSpec, mass: float, support: str, settings: LabSettings, *, 
           margin: float, windows: str, forces: str, out: Prepared) -> _Loaded | None:
     """Read one trial and keep its complete windows; None (the reason in ``out.excluded``)
     when it fails a check."""
-    name, subject, file = spec.markers.stem, spec.subject_name, str(spec.markers)
+    name, subject, file = spec.trial_name, spec.subject_name, str(spec.markers)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            trial = load_trial(spec.markers, spec.forces, settings=settings, mass=mass,
-                               subject=subject, threshold=threshold, forces_pattern=forces)
+            if is_c3d(spec.markers):
+                from ..recordings.c3d import load_trial_c3d
+                trial = load_trial_c3d(spec.markers, settings=settings, mass=mass, subject=subject,
+                                       threshold=threshold, name=name)
+            else:
+                trial = load_trial(spec.markers, spec.forces, settings=settings, mass=mass,
+                                   subject=subject, threshold=threshold, forces_pattern=forces,
+                                   name=name)
             found, skipped = trial.windows(support, margin, windows)
         except TRIAL_ERRORS as exc:
             out.excluded.append(Exclusion(name, subject, file, str(exc)))
@@ -161,10 +167,19 @@ def _load(spec: TrialSpec, mass: float, support: str, settings: LabSettings, *, 
         out.excluded.append(loaded.exclusion(
             f"the plates carry {load:.0f} N on average over {duration:.2f} s of single support, "
             f"{load / weight:.2f} x the body weight of {mass:g} kg ({weight:.0f} N), outside "
-            f"data.settings.mass_tolerance {settings.mass_tolerance:g}; check the mass and the "
-            "force units"))
+            f"data.settings.mass_tolerance {settings.mass_tolerance:g}; check the mass, the "
+            "force units and the vertical axis of data.settings.frame (c3d_frame for a C3D)"))
         return None
     return loaded
+
+
+def read_markers(path, settings: LabSettings):
+    """(markers, their laboratory frame) of a trial's marker file: a ``.trc``
+    (``settings.frame``) or a ``.c3d`` (``settings.c3d_frame``)."""
+    if is_c3d(path):
+        from ..recordings.c3d import read_c3d
+        return read_c3d(path, units=settings.marker_units).markers, settings.c3d_frame
+    return read_trc(path, units=settings.marker_units), settings.frame
 
 
 def _covered(loaded: _Loaded) -> np.ndarray:
@@ -176,8 +191,8 @@ def _body_model(loaded: _Loaded, settings: LabSettings, sex, out: Prepared) -> b
     clocks, the lead its own signals give; False (excluded) when the model fails."""
     spec = loaded.spec
     try:
-        markers = read_trc(spec.markers, units=settings.marker_units)
-        loaded.model = body_model(markers, settings.body_markers, settings.frame, loaded.mass, sex,
+        markers, frame = read_markers(spec.markers, settings)
+        loaded.model = body_model(markers, settings.body_markers, frame, loaded.mass, sex,
                                   settings.marker_cutoff)
     except TRIAL_ERRORS as exc:
         out.excluded.append(loaded.exclusion(f"body-segment demand: {exc}"))
@@ -205,7 +220,7 @@ def _subject_lead(loaded: _Loaded, every: list[_Loaded], out: Prepared) -> float
     """``marker_lead: subject``: the mean of the ``auto`` leads [s] of the subject's other
     trials (a note says which), None (excluded) when the subject has none."""
     subject = loaded.spec.subject_name
-    others = {o.spec.markers.stem: o.auto_lead for o in every
+    others = {o.spec.trial_name: o.auto_lead for o in every
               if o is not loaded and o.spec.subject_name == subject and o.auto_lead is not None}
     if not others:
         out.excluded.append(loaded.exclusion(
@@ -260,7 +275,8 @@ def load_cases(data_dir, oracle: bool = False, *, settings: LabSettings | None =
                masses: dict | None = None, threshold: float = 20.0, trials=None,
                margin: float = 0.0, windows: str = "all", forces: str = FORCES_PATTERN,
                mass: float | None = None, demand: str = "plates",
-               sexes: dict | None = None, named_masses: dict | None = None) -> Prepared:
+               sexes: dict | None = None, named_masses: dict | None = None,
+               subject_pattern: str | None = None) -> Prepared:
     """Load the trials of ``data_dir`` (or ``trials``: marker-file paths or
     :class:`TrialSpec`) and build the Problem of each scored window (``windows``: ``all``
     complete double supports or the ``best`` one; support from kinematic events, each
@@ -272,17 +288,18 @@ def load_cases(data_dir, oracle: bool = False, *, settings: LabSettings | None =
     (tables chosen by ``sexes`` subject -> 'male' / 'female', default from the
     ``anthropometrics.csv`` under ``data_dir``; cut-off ``settings.marker_cutoff``, clock
     ``settings.marker_lead``). ``named_masses`` (``data.masses``): each key must name a
-    subject of the trials or of the anthropometrics. Raises :class:`ValidationError` only for what stops every
+    subject of the trials or of the anthropometrics. ``subject_pattern``: the subject of a
+    trial not given one, from its marker file's name (``data.subject_pattern``). Raises :class:`ValidationError` only for what stops every
     trial (no trial found, a missing mass or file of a listed trial)."""
     if demand not in DEMANDS:
         raise ValueError(f"demand must be one of {DEMANDS}, got {demand!r}")
     support = "plates" if oracle else "kinematic"
     settings = settings or LabSettings()
-    specs, excluded = trial_specs(data_dir, trials, forces)
+    specs, excluded = trial_specs(data_dir, trials, forces, subject_pattern)
     out = Prepared([], list(excluded), [], [])
     if not specs:
         listed = "".join(f"; {e.message()}" for e in out.excluded)
-        raise FileNotFoundError(f"no trials (.trc with a force file {forces!r}) under "
+        raise FileNotFoundError(f"no trials (.trc with a force file {forces!r}, or .c3d) under "
                                 f"{data_dir}{listed}")
     masses = read_masses(data_dir) if masses is None else masses
     check_named_subjects(named_masses, specs, set(masses) - set(named_masses or {}))

@@ -2,7 +2,11 @@
 :class:`~.trial.TrialError` naming the files and the fix; the trial is then excluded
 with that reason):
 
+- up (:func:`check_up`, when the trial is built): the plates' median total force points up (+z, at least :data:`UP_SHARE` of it): the
+  frame names the laboratory's vertical axis;
 - force samples: no plate may carry more than :data:`MAX_BODY_WEIGHTS` body weights;
+- ground: the plates' loaded centres of pressure lie within :data:`MAX_GROUND_OFFSET` of
+  the soles' plane ``settings.ground_height`` (a laboratory origin off the floor);
 - sides: a foot named left (``L``, ``left``, ...) lies left of the walking direction,
   one named right to its right (feet given each other's markers are refused);
 - plates under their feet: while a plate alone carries load, its centre of pressure
@@ -17,8 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["MAX_BODY_WEIGHTS", "MAX_COP_DISTANCE", "MAX_LOAD_OUTSIDE_STANCE", "check_trial",
-           "plates_swapped"]
+__all__ = ["MAX_BODY_WEIGHTS", "MAX_COP_DISTANCE", "MAX_GROUND_OFFSET", "MAX_LOAD_OUTSIDE_STANCE",
+           "check_trial", "check_up", "foot_side"]
 
 #: most body weights a plate sample may carry
 MAX_BODY_WEIGHTS = 10.0
@@ -26,6 +30,10 @@ MAX_BODY_WEIGHTS = 10.0
 MAX_COP_DISTANCE = 0.15
 #: share of a plate's loaded samples allowed outside its foot's kinematic stances
 MAX_LOAD_OUTSIDE_STANCE = 0.05
+#: least share of the plates' median total force along +z (the frame's up axis)
+UP_SHARE = 0.8
+#: m, largest distance of the plates' loaded CoP height from data.settings.ground_height
+MAX_GROUND_OFFSET = 0.02
 #: samples a lone plate must carry its foot for the CoP check
 MIN_ALONE = 20
 
@@ -39,6 +47,7 @@ def check_trial(trial, markers_file, forces_file, error: type[Exception]) -> Non
     _check_loads(trial, where, error)
     _check_sides(trial, where, error)
     _check_plates_under_feet(trial, where, error)
+    _check_ground(trial, where, error)
     _check_pairing(trial, where, error)
 
 
@@ -54,7 +63,38 @@ def _check_loads(trial, where, error) -> None:
                     f"({weight:.0f} N); the force file is corrupt there: repair or drop the trial")
 
 
-def _side(name: str) -> int:
+def check_up(force: np.ndarray, threshold: float, where: str, error) -> None:
+    """The plates' total ``force`` (T, 3), where it exceeds ``threshold`` N, must point up
+    (z): a frame spec that names the wrong vertical axis turns it sideways or down (made
+    by :func:`~.trial.build_trial`, before the feet are put on the plates)."""
+    large = np.abs(force).max(axis=1) > threshold  # no overflow of a norm of 1e300
+    if not large.any():
+        return
+    typical = np.median(force[large], axis=0)  # a corrupt sample is another check's
+    if typical[2] < UP_SHARE * np.linalg.norm(typical):
+        axis = int(np.argmax(np.abs(typical)))
+        towards = ("+" if typical[axis] > 0 else "-") + "xyz"[axis]
+        raise error(f"{where}: the plates' total force points along {towards} of grfdist's frame "
+                    f"(median {np.round(typical, 0).tolist()} N), not up (+z): data.settings.frame "
+                    "(c3d_frame for a C3D) names the wrong vertical axis; its third axis must be "
+                    "the laboratory's up axis" + (" (or the force file holds the force on the "
+                                                  "plates, not the ground's reaction)"
+                                                  if towards == "-z" else ""))
+
+
+def _check_ground(trial, where, error) -> None:
+    surface = getattr(trial, "plate_surface", float("nan"))
+    if np.isfinite(surface) and abs(surface - trial.ground_height) > MAX_GROUND_OFFSET:
+        raise error(f"{where}: the plates' centres of pressure lie at z = {surface:.3f} m, "
+                    f"{abs(surface - trial.ground_height):.3f} m from data.settings.ground_height "
+                    f"{trial.ground_height:g} m (the soles' plane; at most {MAX_GROUND_OFFSET:g} m "
+                    f"off): set data.settings.ground_height to {surface:.3f} or auto, or check "
+                    "data.settings.frame and that the plates' point columns are in metres")
+
+
+def foot_side(name: str) -> int:
+    """+1 for a foot named left (``L``, ``left``, ``links``, ``gauche``), -1 for one named
+    right (``R``, ``right``, ``rechts``, ``droite``), 0 otherwise."""
     low = name.lower()
     return 1 if low in _LEFT else -1 if low in _RIGHT else 0
 
@@ -67,7 +107,7 @@ def _check_sides(trial, where, error) -> None:
     centres = [trial.geometry[f].centre[:, :2] for f in trial.feet]
     mid = (centres[0] + centres[1]) / 2
     for foot, centre in zip(trial.feet, centres):
-        side = _side(foot)
+        side = foot_side(foot)
         lateral = float(np.nanmedian((centre - mid) @ left))
         if side and side * lateral < 0:
             said = "left" if side > 0 else "right"
@@ -99,28 +139,9 @@ def _check_plates_under_feet(trial, where, error) -> None:
         if own > MAX_COP_DISTANCE:
             raise error(f"{where}: while the plate of foot {foot} alone carries load, its centre of "
                         f"pressure lies {own:.2f} m from that foot (at most {MAX_COP_DISTANCE:g} m): "
-                        "the force file is another trial's, or the plates' point columns or the "
-                        "frames do not match; check data.trials, data.settings.plates and "
-                        "data.settings.frame")
-
-
-def plates_swapped(trial) -> bool:
-    """Whether the two plates' centres of pressure lie, while each alone carries load,
-    nearer to the other foot than to the one they are given to (``plates: auto``)."""
-    forces, cops = trial.measured.forces, trial.measured.cops
-    if len(trial.feet) != 2:
-        return False
-    own = other = 0.0
-    for k, foot in enumerate(trial.feet):
-        alone = (forces[:, k, 2] > trial.threshold) & (forces[:, 1 - k, 2] < trial.threshold)
-        alone &= np.isfinite(cops[:, k, :2]).all(axis=1)
-        if alone.sum() < MIN_ALONE:
-            continue
-        cop = cops[alone, k, :2]
-        own += float(np.median(np.linalg.norm(cop - trial.geometry[foot].centre[alone, :2], axis=1)))
-        far = trial.geometry[trial.feet[1 - k]].centre[alone, :2]
-        other += float(np.median(np.linalg.norm(cop - far, axis=1)))
-    return other < own
+                        "the force file is another trial's, or the plates' point columns, their "
+                        "units (metres) or the frames do not match; check data.trials, "
+                        "data.settings.plates and data.settings.frame")
 
 
 def _check_pairing(trial, where, error) -> None:
@@ -132,6 +153,7 @@ def _check_pairing(trial, where, error) -> None:
         outside = float((loaded & ~stance[:, k]).sum() / loaded.sum())
         if outside > MAX_LOAD_OUTSIDE_STANCE:
             raise error(f"{where}: the plate of foot {foot} is loaded for {100 * outside:.0f} % of its "
-                        f"loaded time while the markers have that foot in swing: the force file "
-                        "does not belong to this trial (or the clocks differ); pair each marker "
-                        "file with its own force file (data.trials, data.forces)")
+                        f"loaded time while the markers have that foot in swing: the other foot "
+                        "steps on it too (leave the trial out), or the force file does not belong "
+                        "to this trial (or the clocks differ; pair each marker file with its own "
+                        "force file: data.trials, data.forces)")

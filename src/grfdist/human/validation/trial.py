@@ -18,7 +18,7 @@ the same spline and recorded (:class:`MarkerGap`) so that a window with a gap lo
 than ``settings.max_marker_gap`` can be left out.
 
 Checks of :func:`load_trial` / :func:`build_trial` (a :class:`TrialError` naming the
-file and the setting): each foot on exactly one plate, the feet's heel and forefoot
+file and the setting): each foot on at least one plate, the feet's heel and forefoot
 markers in the file, each foot's length within ``settings.foot_length_range``; and that the
 files fit together (:mod:`.consistency`: plates under their feet, feet on their sides,
 the force file's loading at the trial's stances, no force beyond 10 body weights). On a
@@ -50,10 +50,11 @@ from ..recordings.readers import MarkerData, read_mot, read_trc
 from ..recordings.trial_files import FORCES_PATTERN
 from ..recordings.trial_files import forces_path as _forces_path
 from ..recordings.trial_files import plate_columns as _plate_columns
+from ..recordings.trial_files import plates_auto, plates_per_foot
 from ..recordings.settings import LabSettings, PlateColumns
 from ..body.treadmill import DirectionError, belt_shift, resolve_walking
 from ...errors import GrfdistError
-from .consistency import check_trial, plates_swapped
+from .consistency import check_trial, check_up
 from .plates import MeasuredFeet, demand_wrench, measured_feet, plate_wrenches, within_markers
 from .trial_markers import MarkerGap, check_foot_markers, event_forefoot, marker_gaps, sample_marker
 from .windows import WINDOW_CHOICES, Window, longest_run, owned_plate_samples, runs, scored_windows, support_span
@@ -92,6 +93,9 @@ class Trial:
     direction: np.ndarray | None = None
     belt_speed: float = 0.0
     condition: str | None = None
+    source: Path | None = None  # the marker file (None: built from data in memory)
+    ground_height: float = 0.0  # m, the plane of the soles
+    plate_surface: float = float("nan")  # m, the plates' median loaded CoP height
 
     @property
     def plate_loaded(self) -> np.ndarray:
@@ -242,10 +246,11 @@ def forces_path(trc_path, pattern: str = FORCES_PATTERN) -> Path:
 def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
                mass: float | None = None, subject: str | None = None,
                threshold: float = 20.0, gravity: float = 9.81,
-               forces_pattern: str = FORCES_PATTERN) -> Trial:
+               forces_pattern: str = FORCES_PATTERN, name: str | None = None) -> Trial:
     """Read a trial: markers ``trc_path``, plates ``mot_path`` (default: the force file
     of ``forces_pattern``, e.g. ``{stem}_grf.mot``). ``mass`` [kg] expresses the scores
-    in body weight. Each foot must stand on exactly one plate (force channel)."""
+    in body weight. Each foot must stand on a plate (force channel; several add up). ``name``:
+    the trial's name (default: the marker file's stem)."""
     settings = settings or LabSettings()
     trc_path = Path(trc_path)
     mot_path = Path(mot_path) if mot_path else forces_path(trc_path, forces_pattern)
@@ -256,28 +261,89 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
     markers = read_trc(trc_path, units=settings.marker_units)
     table = read_mot(mot_path)
     plates = plate_columns(mot_path, settings)
-    feet = list(settings.feet)
-    counts = {foot: sum(p.foot == foot for p in plates) for foot in feet}
-    if any(n != 1 for n in counts.values()):
-        raise TrialError(f"{mot_path}: each foot needs exactly one plate (force channel); the "
-                         f"plates give {counts} (data.settings.plates or the _grf.xml)")
     forces, cops, torques = plate_wrenches(table, plates, settings.frame, mot_path, TrialError)
-    trial = build_trial(trc_path.stem, subject or trc_path.parent.name, markers, settings.frame,
-                       table["time"].to_numpy(), forces, cops, torques,
-                       [p.foot for p in plates], settings=settings, mass=mass,
-                       threshold=threshold, gravity=gravity)
-    if settings.plates == "auto" and plates_swapped(trial):
-        swapped = [plates[1].foot, plates[0].foot]
-        trial = build_trial(trc_path.stem, subject or trc_path.parent.name, markers, settings.frame,
-                            table["time"].to_numpy(), forces, cops, torques, swapped,
-                            settings=settings, mass=mass, threshold=threshold, gravity=gravity)
-        plates = tuple(dataclasses.replace(p, foot=f) for p, f in zip(plates, swapped))
-    if settings.plates == "auto":
-        trial.notes.append("data.settings.plates auto: " + ", ".join(
-            f"plate {p.force} under foot {p.foot}" for p in plates) + " (where its centre of "
-            "pressure lies while it alone carries load)")
+    trial = finish_trial(name or trc_path.stem, subject or trc_path.parent.name, markers,
+                         settings.frame, table["time"].to_numpy(), forces, cops, torques,
+                         [p.foot for p in plates], [p.force for p in plates],
+                         auto=plates_auto(mot_path, settings), settings=settings, mass=mass,
+                         threshold=threshold, gravity=gravity, forces_file=mot_path)
     check_trial(trial, trc_path, mot_path, TrialError)
+    trial.source = trc_path
     return trial
+
+
+#: m, a loaded plate's centre of pressure this far (median) from both feet is not under them
+FAR_FROM_FEET = 0.5
+#: share of a plate's loaded samples whose centre of pressure may lie nearer to another
+#: foot than to the one it is given to (``plates: auto``); beyond it both feet stand on it
+BOTH_FEET_SHARE = 0.25
+
+
+def finish_trial(name: str, subject: str, markers: MarkerData, marker_frame, plate_time,
+                 forces, cops, torques, plate_feet, plate_names, *, auto: bool,
+                 settings: LabSettings, mass: float | None, threshold: float, gravity: float,
+                 forces_file) -> Trial:
+    """:func:`build_trial` after the plates-per-foot check; with ``auto`` (``plates:
+    auto``) each plate is put under the foot its centre of pressure lies nearest to
+    while it carries load, and plates that never carry more than ``threshold`` N are left
+    out (both said in the trial's notes). ``plate_names`` name the plates in messages."""
+    def build(feet_of_plates, keep):
+        return build_trial(name, subject, markers, marker_frame, plate_time, forces[keep],
+                           cops[keep], torques[keep], [feet_of_plates[i] for i in keep],
+                           settings=settings, mass=mass, threshold=threshold, gravity=gravity)
+    every = list(range(len(plate_feet)))
+    if not auto:
+        plates_per_foot(forces_file, [PlateColumns("", "", "", f) for f in plate_feet],
+                        settings.feet, TrialError)
+        return build(list(plate_feet), every)
+    trial = build(list(plate_feet), every)
+    found = _feet_of_plates(trial, forces, cops, plate_time, plate_names, forces_file)
+    keep = [i for i in every if found[i] is not None]
+    plates_per_foot(forces_file, [PlateColumns("", "", "", found[i]) for i in keep],
+                    settings.feet, TrialError)
+    if found != list(plate_feet):
+        trial = build(found, keep)
+    unused = [plate_names[i] for i in every if found[i] is None]
+    said = "auto" if settings.plates == "auto" else "null and no _grf.xml beside the force file"
+    trial.notes.append(f"data.settings.plates {said}: " + ", ".join(
+        f"plate {plate_names[i]} under foot {found[i]}" for i in keep) + " (where its centre of "
+        "pressure lies while it carries load)"
+        + (f"; plate(s) {', '.join(unused)} never carry {threshold:g} N and are left out"
+           if unused else ""))
+    return trial
+
+
+def _feet_of_plates(trial: Trial, forces, cops, plate_time, plate_names, forces_file) -> list:
+    """The foot of each plate (None: never above the threshold): the foot whose sole
+    centre is nearest its centre of pressure at most of its loaded samples; a plate whose
+    centre of pressure lies nearer the other foot for more than :data:`BOTH_FEET_SHARE`
+    of them carries both feet, a TrialError."""
+    keep = np.isin(np.asarray(plate_time, float), trial.time)
+    centres = np.stack([trial.geometry[f].centre[:, :2] for f in trial.feet], axis=1)
+    found = []
+    for i in range(len(forces)):
+        loaded = forces[i, keep, 2] > trial.threshold
+        if not loaded.any():
+            found.append(None)
+            continue
+        distance = np.linalg.norm(cops[i, keep][loaded, None, :2] - centres[loaded], axis=-1)
+        nearest = float(np.median(distance.min(axis=1)))
+        if nearest > FAR_FROM_FEET:
+            raise TrialError(
+                f"{forces_file}: plate {plate_names[i]}'s centre of pressure lies {nearest:.2f} m "
+                "(median) from the nearest foot while it carries load: its point columns are not "
+                "in metres or not in the markers' frame (data.settings.frame), or the force file "
+                "is another trial's")
+        share = np.bincount(np.argmin(distance, axis=1), minlength=len(trial.feet)) / loaded.sum()
+        k = int(np.argmax(share))
+        if 1.0 - share[k] > BOTH_FEET_SHARE:
+            times = trial.time[loaded]
+            raise TrialError(
+                f"{forces_file}: plate {plate_names[i]} carries both feet ({', '.join(f'{100 * v:.0f} % of its loaded samples under foot {f}' for f, v in zip(trial.feet, share))}, {times[0]:.2f}-{times[-1]:.2f} s); "
+                "a foot's wrench cannot be told apart there: leave the trial out (data.trials)")
+        found.append(trial.feet[k])
+    return found
+
 
 
 def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plate_time,
@@ -292,10 +358,19 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
                                                  TrialError)
     frame = marker_frame
     demand_force, demand_moment = demand_wrench(forces, cops, torques)
+    check_up(demand_force, threshold, f"trial {name} ({markers.source or 'markers'})", TrialError)
+    surface = plate_surface(forces, cops, threshold)
     feet = tuple(settings.feet)
     measured = measured_feet(name, forces, cops, torques, plate_feet, feet, TrialError)
 
     notes: list[str] = []
+    height = settings.ground_height
+    if height == "auto":
+        if not np.isfinite(surface):
+            raise TrialError(f"{name}: data.settings.ground_height auto: no plate carries "
+                             f"{threshold:g} N; give the walkway's height")
+        height = surface
+        notes.append(f"data.settings.ground_height auto: the plates' surface at {surface:.4f} m")
     check_foot_markers(name, markers, settings, TrialError)
     scale = markers.scale_to_metres()
     geometry: dict[str, FootGeometry] = {}
@@ -311,7 +386,7 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
             warnings.simplefilter("always")
             geometry[foot_name] = foot_geometry(foot_name, sampled,
                                                 toe_extension=settings.toe_extension,
-                                                ground_height=settings.ground_height,
+                                                ground_height=height,
                                                 medial=other.get("heel"))
         for w in caught:
             notes.append(str(w.message))
@@ -334,7 +409,15 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
     return Trial(name=name, subject=subject, time=time, force=demand_force,
                  moment=demand_moment, measured=measured,
                  geometry=geometry, events=events, mass=mass, feet=feet, threshold=threshold,
-                 gravity=gravity, notes=notes, gaps=gaps, direction=direction, belt_speed=belt)
+                 gravity=gravity, notes=notes, gaps=gaps, direction=direction, belt_speed=belt,
+                 ground_height=float(height), plate_surface=surface)
+
+
+def plate_surface(forces: np.ndarray, cops: np.ndarray, threshold: float) -> float:
+    """The median height [m] of the plates' centres of pressure (each (P, T, 3)) over the
+    samples where a plate carries more than ``threshold`` N; NaN when none does."""
+    loaded = forces[..., 2] > threshold
+    return float(np.median(cops[..., 2][loaded])) if loaded.any() else float("nan")
 
 
 def _gait_events(name: str, markers: MarkerData, frame, scale: float, frame_markers: dict,
