@@ -222,7 +222,7 @@ CLI_CASES = [
     ("usage-missing-option", ["calibrate", "small.yaml"], "calibrate: the following arguments are required: --strategy", {}),
     ("usage-extra-argument", ["strategies", "min_norm"], "unrecognized arguments: min_norm", {}),
     ("inspect-nowhere", ["inspect", "nowhere"], "nowhere does not exist", {}),
-    ("inspect-no-recordings", ["inspect", "thesis"], "no .trc, .mot or .sto file in thesis", {}),
+    ("inspect-no-recordings", ["inspect", "thesis"], "no .trc, .mot, .sto or .c3d file in thesis", {}),
 ]
 
 

@@ -21,7 +21,6 @@ wrench (:meth:`Problem.from_wrench`) are solved the same way.
 
 from __future__ import annotations
 
-import reprlib
 from dataclasses import dataclass, field
 from functools import partial
 from typing import Sequence
@@ -30,7 +29,8 @@ import numpy as np
 
 from .errors import GrfdistError
 from .problem_arrays import (check_body_side, contact_names, float_array, gravity_magnitude, per_contact,
-                             positive_sizes, real_number, sample_times, shaped_array, sole_frames)
+                             positive_sizes, real_number, sample_times, selected_samples, shaped_array,
+                             sole_frames)
 from .rotations import is_horizontal
 
 __all__ = ["Problem", "ProblemError", "line_of_action_point", "support_mask"]
@@ -351,15 +351,7 @@ class Problem:
         """A Problem made of the samples ``index`` (a slice, an int array or a mask)."""
         if isinstance(index, (int, np.integer)) and not isinstance(index, (bool, np.bool_)):
             index = [int(index)]
-        usage = f"a slice, integers in [-T, T) or a mask of T booleans, T = {self.n_samples}"
-        shown = reprlib.repr(index).replace("\n", " ")
-        try:
-            rotation = self.contact_rotation[index]
-        except (IndexError, TypeError, ValueError) as exc:
-            raise ProblemError(f"select: {shown} does not index the {self.n_samples} samples "
-                               f"({usage}): {exc}") from None
-        if rotation.ndim != 4:  # a lone boolean, a 2-D index: not a choice of samples
-            raise ProblemError(f"select: {shown} does not pick samples along the time axis ({usage})")
+        rotation = selected_samples(self.contact_rotation, index, ProblemError)
         pick = lambda a: None if a is None else a[index]
         horizontal = self.horizontal_soles or is_horizontal(rotation)
         return Problem._build(

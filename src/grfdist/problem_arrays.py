@@ -8,12 +8,15 @@ index. Units are those of the Problem's fields (SI: s, m, N, N m, rad).
 
 from __future__ import annotations
 
+import reprlib
+
 import numpy as np
 
 from .rotations import contact_frames, yaw_rotations
 
-__all__ = ["check_body_side", "contact_names", "float_array", "gravity_magnitude", "per_contact", "positive_sizes",
-           "real_number", "sample_times", "shaped_array", "sole_frames"]
+__all__ = ["check_body_side", "contact_names", "float_array", "gravity_magnitude", "per_contact",
+           "positive_sizes", "real_number", "sample_times", "selected_samples", "shaped_array",
+           "sole_frames"]
 
 
 def float_array(name: str, value, shape_text: str, error) -> np.ndarray:
@@ -154,3 +157,18 @@ def check_body_side(rotation: np.ndarray, positions: np.ndarray, support: np.nda
             f"({n[0]:.3g}, {n[1]:.3g}, {n[2]:.3g}) points away from the body (the CoM is "
             f"{-side[t, k]:.3g} m behind the contact surface); the third column of R is the "
             "outward normal, toward the body")
+
+
+def selected_samples(rotation: np.ndarray, index, error: type[Exception]) -> np.ndarray:
+    """``rotation[index]`` (T, N, 3, 3) of a ``Problem.select`` index, or ``error`` where
+    ``index`` is not a slice, integers in [-T, T) or a mask of T booleans."""
+    n = rotation.shape[0]
+    usage = f"a slice, integers in [-T, T) or a mask of T booleans, T = {n}"
+    shown = reprlib.repr(index).replace("\n", " ")
+    try:
+        picked = rotation[index]
+    except (IndexError, TypeError, ValueError) as exc:
+        raise error(f"select: {shown} does not index the {n} samples ({usage}): {exc}") from None
+    if picked.ndim != 4:  # a lone boolean, a 2-D index: not a choice of samples
+        raise error(f"select: {shown} does not pick samples along the time axis ({usage})")
+    return picked

@@ -42,6 +42,15 @@ Joint centres: :data:`PELVIS_JOINTS` (Dumas & Wojtusch 2018), :data:`TRUNK_JOINT
 (Dumas et al. 2007); the ratios of the estimates made without some markers:
 :data:`HEAD_TO_TORSO`, :data:`ANKLE_TO_KNEE_WIDTH`, :data:`KNEE_TO_PELVIS_WIDTH`
 (how they are used: :mod:`.segments`).
+
+Joint-centre regressions: the cervical values of :mod:`.segments` agree with the
+kineticstoolkit anthropometrics module (F. Chenier; Reed et al. 1999, the female ones in
+a comment there); that module places the male shoulder at ``0.42, -67 deg`` instead, from
+another source: unresolved without the primary table (on the shared data the choice moves
+the double-support ZMP by 0.7 mm and the per-foot RMSE by at most 0.2 % BW). The pelvis
+regressions (Reed et al. 1999 in the ISB pelvis frame, Dumas & Wojtusch 2018) could not
+be checked: the public reproductions found give Reed's values in his own (ASIS-pubic
+symphysis) frame.
 """
 
 __all__ = ["ANKLE_TO_KNEE_WIDTH", "HEAD_TO_TORSO", "KNEE_TO_PELVIS_WIDTH", "PELVIS_JOINTS", "SEXES",

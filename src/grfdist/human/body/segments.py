@@ -27,40 +27,27 @@ Joint centres and segment lengths from the markers (roles of
   ``u`` along C7 -> SJN, ``v`` perpendicular and up in the trunk's sagittal plane
   (plane of C7, SJN and the lumbar joint centre), ``k = 0.55, a = 8 deg`` (male),
   ``0.53, 14 deg`` (female); shoulder centres from the acromion markers likewise with
-  ``0.33, -11 deg`` / ``0.36, -5 deg`` (Dumas et al. 2007). The cervical values agree
-  with the kineticstoolkit anthropometrics module (F. Chenier; Reed et al. 1999, the
-  female ones in a comment there); that module places the male shoulder at
-  ``0.42, -67 deg`` instead, from another source: unresolved without the primary
-  table (on the shared data the choice moves the double-support ZMP by 0.7 mm and the
-  per-foot RMSE by at most 0.2 % BW). The pelvis regressions (Reed et al. 1999 in the
-  ISB pelvis frame, Dumas & Wojtusch 2018) could not be checked: the public
-  reproductions found give Reed's values in his own (ASIS-pubic symphysis) frame;
+  ``0.33, -11 deg`` / ``0.36, -5 deg`` (Dumas et al. 2007; their checks: :mod:`.segment_tables`);
 - head and neck (no head markers in the shared laboratory): an estimate, the head's
   SCS is the torso's (the head moves with the trunk), its length the torso length
   times the table's reference ratio (278 / 477 male, 243 / 429 female);
 - arm, forearm, hand: elbow centre = mid-epicondyles, wrist centre = mid-styloids,
-  hand length to the midpoint of the 2nd and 5th metacarpal heads; without a medial
-  epicondyle marker (Plug-in Gait has none) the elbow centre is the lateral epicondyle
-  moved medially (along the pelvis's z axis made perpendicular to the arm) by half of
-  1.08 times the wrist's styloid width (the median ratio of the shared data's 24 arms);
-- thigh, shank: knee centre = mid-epicondyles, ankle centre = mid-malleoli; without a
-  medial malleolus marker the ankle centre is the lateral malleolus moved medially by
-  half of 0.71 times the knee's epicondyle width (0.71: median malleolar / epicondylar
-  marker width of the ten trials of the shared data that have both), along the knee's
-  lateral-to-medial direction made perpendicular to the shank; without a medial
-  epicondyle marker the knee centre is the lateral epicondyle moved medially (along
-  the pelvis's z axis made perpendicular to the thigh) by half of 0.52 times the
-  inter-ASIS width (the median ratio of the shared data's twenty legs with both);
+  hand length to the midpoint of the 2nd and 5th metacarpal heads; thigh, shank: knee
+  centre = mid-epicondyles, ankle centre = mid-malleoli. Without its medial marker a
+  centre is the lateral one moved medially by half an estimated width, along a direction
+  made perpendicular to the segment: the elbow by 1.08 x the wrist's styloid width along
+  the pelvis's z axis (Plug-in Gait has no medial epicondyle), the knee by 0.52 x the
+  inter-ASIS width along the pelvis's z axis, the ankle by 0.71 x the knee's epicondyle
+  width along the knee's lateral-to-medial direction (medians of the shared data's 24
+  arms, 20 legs and 10 trials with both markers);
 - foot: ankle centre to the midpoint of the 1st and 5th metatarsal heads; x from the
   calcaneus to that midpoint, y normal to the plane of the three markers.
 
 Filtering: every marker is low-pass filtered with a zero-lag Butterworth filter
 (second order, run forward and backward with :func:`scipy.signal.filtfilt`, so fourth
 order in effect, -6 dB at the cut-off) before anything is differentiated; velocities
-and accelerations are derivatives of cubic splines through the filtered frames.
-filtfilt pads each end with its odd extension of 9 frames; on the shared data longer
-(30, 60 frames) or even / constant padding changes no double-support score by more
-than 0.01 % BW or 0.1 mm (the scored windows start at least 0.12 s into the recording).
+and accelerations are derivatives of cubic splines through the filtered frames (odd
+padding of 9 frames; longer or other padding moves no shared score by 0.01 % BW).
 """
 
 from __future__ import annotations
@@ -294,6 +281,14 @@ def _torso(need, lumbar: np.ndarray, sex):
     return np.stack([x_t, y_t, np.cross(x_t, y_t)], axis=-1), cervical, from_trunk
 
 
+def _medial_estimate(lateral: np.ndarray, towards: np.ndarray, axis_end: np.ndarray, width: float):
+    """A joint centre without its medial marker: the lateral marker (F, 3) moved by half of
+    ``width`` [m] along ``towards`` made perpendicular to the segment's axis (from the
+    lateral marker to ``axis_end``); returns the centre and that unit medial direction."""
+    medial = _unit(_perpendicular(towards, _unit(axis_end - lateral)))
+    return lateral + 0.5 * width * medial, medial
+
+
 def _add_limbs(segments: _Segments, side: str, need, has, from_trunk, hip: np.ndarray,
                z_pelvis: np.ndarray, width: float, notes: list) -> None:
     """Add the arm, forearm, hand, thigh, shank and foot of ``side`` (module docstring)
@@ -308,9 +303,7 @@ def _add_limbs(segments: _Segments, side: str, need, has, from_trunk, hip: np.nd
         epicondyles = right * (q("elbow_lateral") - q("elbow_medial"))
     else:
         elbow_width = ELBOW_TO_WRIST_WIDTH * _length(q("wrist_radial"), q("wrist_ulnar"))
-        arm_axis = _unit(shoulder - q("elbow_lateral"))
-        elbow_medial = _unit(_perpendicular(-right * z_pelvis, arm_axis))
-        elbow = q("elbow_lateral") + 0.5 * elbow_width * elbow_medial
+        elbow, elbow_medial = _medial_estimate(q("elbow_lateral"), -right * z_pelvis, shoulder, elbow_width)
         epicondyles = -right * elbow_medial
         notes.append(f"{side} elbow centre estimated: no medial epicondyle marker; lateral "
                      f"epicondyle moved {500 * elbow_width:.0f} mm medially")
@@ -322,22 +315,18 @@ def _add_limbs(segments: _Segments, side: str, need, has, from_trunk, hip: np.nd
         knee = 0.5 * (knee_lat + q("knee_medial"))
     else:
         knee_width = KNEE_TO_PELVIS_WIDTH * width
-        thigh_axis = _unit(hip - knee_lat)
-        knee_medial = _unit(_perpendicular(-right * z_pelvis, thigh_axis))
-        knee = knee_lat + 0.5 * knee_width * knee_medial
+        knee, knee_medial = _medial_estimate(knee_lat, -right * z_pelvis, hip, knee_width)
         notes.append(f"{side} knee centre estimated: no medial epicondyle marker; lateral "
                      f"epicondyle moved {500 * knee_width:.0f} mm medially")
     if has("ankle_medial"):
         ankle = 0.5 * (q("ankle_lateral") + q("ankle_medial"))
         malleoli = right * (q("ankle_lateral") - q("ankle_medial"))
     else:
-        lateral = q("ankle_lateral")
-        medial = _unit(_perpendicular(knee_medial, _unit(knee - lateral)))
-        half = 0.5 * ANKLE_TO_KNEE_WIDTH * knee_width
-        ankle = lateral + half * medial
+        ankle_width = ANKLE_TO_KNEE_WIDTH * knee_width
+        ankle, medial = _medial_estimate(q("ankle_lateral"), knee_medial, knee, ankle_width)
         malleoli = -right * medial
         notes.append(f"{side} ankle centre estimated: no medial malleolus marker; lateral "
-                     f"malleolus moved {1000 * half:.0f} mm medially")
+                     f"malleolus moved {500 * ankle_width:.0f} mm medially")
     metatarsals = 0.5 * (q("mt1") + q("mt5"))
     limbs = {
         "arm": (shoulder, elbow, epicondyles),

@@ -21,7 +21,6 @@ that ``grfdist run`` accepts once the body mass is filled in.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +30,7 @@ from .readers import (UNIT_TO_METRES, ReaderError, read_external_loads, read_mot
                       sample_rate)
 from .inspect_c3d import describe_c3d
 from .inspect_files import guess_pairs, judge_forefoot, list_files, nearest_foot
+from .plate_groups import Plate, plate_groups
 from .settings import FOOT_ROLES, LabSettings
 from ..body.treadmill import MIN_PELVIS_TRAVEL
 
@@ -52,8 +52,6 @@ LANDMARK_NAMES = {
 }
 PELVIS_NAMES = ("ASI", "ASIS", "PSI", "PSIS", "IAS", "IPS", "SACR", "SACRUM", "SACRAL")
 _SIDES = {"L": "L", "LEFT": "L", "R": "R", "RIGHT": "R"}
-_KIND = {"force": ("v", "f", "force", "grf"), "point": ("p", "cop", "point"),
-         "torque": ("m", "t", "torque", "moment")}
 
 
 def _norm(text: str) -> str:
@@ -92,45 +90,6 @@ def recognise_markers(names) -> tuple[dict[str, dict[str, str]], list[str]]:
         if side and role and role not in feet[side]:
             feet[side][role] = name
     return feet, pelvis
-
-
-@dataclass
-class Plate:
-    """Column prefixes of one plate (``force``, ``point``, ``torque``: each
-    ``<prefix>x|y|z``) and what inspecting it found."""
-
-    key: str
-    force: str | None = None
-    point: str | None = None
-    torque: str | None = None
-    foot: str | None = None
-    why: str = ""
-    loads: dict = field(default_factory=dict)
-
-
-def plate_groups(columns) -> list[Plate]:
-    """The plates of a force file's columns: groups ``<prefix>x|y|z``, each a force,
-    point or torque by its last name token (``v``/``force``, ``p``/``cop``,
-    ``m``/``torque``/``moment``), paired by the rest of the prefix."""
-    columns = list(columns)
-    prefixes = sorted({c[:-1] for c in columns if c[-1:].lower() in "xyz" and
-                       all(c[:-1] + a in columns for a in "xyz")},
-                      key=lambda prefix: columns.index(prefix + "x"))
-    plates: dict[str, Plate] = {}
-    for prefix in prefixes:
-        tokens = [t for t in re.split(r"[_.\s]+", prefix.lower()) if t]
-        kind = next((k for k, words in _KIND.items() if tokens and tokens[-1] in words), None)
-        if kind is None and any(t in ("torque", "moment") for t in tokens):
-            kind = "torque"
-        if kind is None:
-            continue
-        rest = [t for t in tokens if t not in ("v", "p", "m", "f", "t", "cop", "point", "torque",
-                                               "moment", "force", "grf")]
-        key = "_".join(rest) or "plate"
-        plate = plates.setdefault(key, Plate(key))
-        if getattr(plate, kind) is None:
-            setattr(plate, kind, prefix)
-    return [p for p in plates.values() if p.force and p.point and p.torque]
 
 
 def _side_token(text: str) -> str | None:

@@ -246,6 +246,27 @@ def without_subject_prefix(names: list[str]) -> list[str]:
     return stripped if all(stripped) and len(set(stripped)) == len(stripped) else list(names)
 
 
+def _trc_names(path, line: str, header: dict) -> list[str]:
+    """The marker names of a ``.trc`` file's line 4 (after ``Frame#`` and ``Time``),
+    without a common ``<subject>:`` prefix, checked against ``NumMarkers``."""
+    cells = [c.strip() for c in line.split("\t")]
+    lowered = [c.lower() for c in cells]
+    if "time" not in lowered:
+        raise ReaderError(f"{path}: line 4: no 'Time' column label (Frame#, Time, marker names)")
+    names = [c for c in cells[lowered.index("time") + 1:] if c]
+    if not names:
+        raise ReaderError(f"{path}: line 4: no marker names")
+    repeated = sorted({x for x in names if names.count(x) > 1})
+    if repeated:
+        raise ReaderError(f"{path}: line 4: repeated marker name(s) {repeated}")
+    names = without_subject_prefix(names)
+    declared = header.get("NumMarkers")
+    if declared and declared.isdigit() and int(declared) != len(names):
+        raise ReaderError(f"{path}: line 4 names {len(names)} markers but NumMarkers "
+                          f"(line 3) is {declared}")
+    return names
+
+
 def read_trc(path, default_units: str = "mm", units: str | None = None) -> MarkerData:
     """A ``.trc`` marker file.
 
@@ -280,21 +301,7 @@ def read_trc(path, default_units: str = "mm", units: str | None = None) -> Marke
         rate = float(header.get("DataRate", "nan"))
     except ValueError:
         raise ReaderError(f"{path}: line 3: DataRate {header.get('DataRate')!r} is not a number") from None
-    cells = [c.strip() for c in lines[3].split("\t")]
-    lowered = [c.lower() for c in cells]
-    if "time" not in lowered:
-        raise ReaderError(f"{path}: line 4: no 'Time' column label (Frame#, Time, marker names)")
-    names = [c for c in cells[lowered.index("time") + 1:] if c]
-    if not names:
-        raise ReaderError(f"{path}: line 4: no marker names")
-    repeated = sorted({x for x in names if names.count(x) > 1})
-    if repeated:
-        raise ReaderError(f"{path}: line 4: repeated marker name(s) {repeated}")
-    names = without_subject_prefix(names)
-    declared = header.get("NumMarkers")
-    if declared and declared.isdigit() and int(declared) != len(names):
-        raise ReaderError(f"{path}: line 4 names {len(names)} markers but NumMarkers "
-                          f"(line 3) is {declared}")
+    names = _trc_names(path, lines[3], header)
     expected = 2 + 3 * len(names)
     what = f"Frame#, Time and X Y Z of the {len(names)} markers named on line 4"
     rows = []

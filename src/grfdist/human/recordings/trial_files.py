@@ -98,7 +98,7 @@ def auto_plates(mot_path, settings: LabSettings,
         columns = [(e.force_identifier, e.point_identifier, e.torque_identifier)
                    for e in read_external_loads(xml)]
     else:
-        from .inspect import plate_groups
+        from .plate_groups import plate_groups
         columns = [(p.force, p.point, p.torque) for p in plate_groups(storage_labels(mot_path))]
     feet = list(settings.feet)
     if len(columns) < len(feet):

@@ -18,7 +18,14 @@ import numpy as np
 from ...problem import line_of_action_point
 from ..recordings.lab_frames import to_z_up
 
-__all__ = ["MeasuredFeet", "demand_wrench", "measured_feet", "plate_wrenches", "within_markers"]
+__all__ = ["BOTH_FEET_SHARE", "FAR_FROM_FEET", "MeasuredFeet", "demand_wrench", "feet_of_plates",
+           "measured_feet", "plate_surface", "plate_wrenches", "within_markers"]
+
+#: m, a loaded plate's centre of pressure this far (median) from both feet is not under them
+FAR_FROM_FEET = 0.5
+#: share of a plate's loaded samples whose centre of pressure may lie nearer to another
+#: foot than to the one it is given to (``plates: auto``); beyond it both feet stand on it
+BOTH_FEET_SHARE = 0.25
 
 
 @dataclass(frozen=True)
@@ -99,3 +106,43 @@ def measured_feet(name: str, forces: np.ndarray, cops: np.ndarray, torques: np.n
         free[on, k] = foot_moment[on, k, 2] - (p[:, 0] * foot_forces[on, k, 1]
                                                - p[:, 1] * foot_forces[on, k, 0])
     return MeasuredFeet(foot_forces, foot_cops, free)
+
+
+def plate_surface(forces: np.ndarray, cops: np.ndarray, threshold: float) -> float:
+    """The median height [m] of the plates' centres of pressure (each (P, T, 3)) over the
+    samples where a plate carries more than ``threshold`` N; NaN when none does."""
+    loaded = forces[..., 2] > threshold
+    return float(np.median(cops[..., 2][loaded])) if loaded.any() else float("nan")
+
+
+def feet_of_plates(trial, forces, cops, plate_time, plate_names, forces_file, error) -> list:
+    """The foot of each plate (None: never above the threshold): the foot whose sole
+    centre is nearest its centre of pressure at most of its loaded samples; a plate whose
+    centre of pressure lies nearer the other foot for more than :data:`BOTH_FEET_SHARE`
+    of them carries both feet: ``error`` (as a plate whose centre of pressure
+    lies beyond :data:`FAR_FROM_FEET` of both feet)."""
+    keep = np.isin(np.asarray(plate_time, float), trial.time)
+    centres = np.stack([trial.geometry[f].centre[:, :2] for f in trial.feet], axis=1)
+    found = []
+    for i in range(len(forces)):
+        loaded = forces[i, keep, 2] > trial.threshold
+        if not loaded.any():
+            found.append(None)
+            continue
+        distance = np.linalg.norm(cops[i, keep][loaded, None, :2] - centres[loaded], axis=-1)
+        nearest = float(np.median(distance.min(axis=1)))
+        if nearest > FAR_FROM_FEET:
+            raise error(
+                f"{forces_file}: plate {plate_names[i]}'s centre of pressure lies {nearest:.2f} m "
+                "(median) from the nearest foot while it carries load: its point columns are not "
+                "in metres or not in the markers' frame (data.settings.frame), or the force file "
+                "is another trial's")
+        share = np.bincount(np.argmin(distance, axis=1), minlength=len(trial.feet)) / loaded.sum()
+        k = int(np.argmax(share))
+        if 1.0 - share[k] > BOTH_FEET_SHARE:
+            times = trial.time[loaded]
+            raise error(
+                f"{forces_file}: plate {plate_names[i]} carries both feet ({', '.join(f'{100 * v:.0f} % of its loaded samples under foot {f}' for f, v in zip(trial.feet, share))}, {times[0]:.2f}-{times[-1]:.2f} s); "
+                "a foot's wrench cannot be told apart there: leave the trial out (data.trials)")
+        found.append(trial.feet[k])
+    return found

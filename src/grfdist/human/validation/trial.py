@@ -34,7 +34,6 @@ moment vanishes on the plate surface) is kept for scoring only (:mod:`.plates`).
 
 from __future__ import annotations
 
-import dataclasses
 import re
 import warnings
 from dataclasses import dataclass, field
@@ -43,20 +42,19 @@ from pathlib import Path
 import numpy as np
 
 from ...problem import Problem
-from ..body.events import detect_events, support_from_events
+from ..body.events import support_from_events
 from ..body.feet import FootGeometry, foot_geometry
-from ..recordings.lab_frames import to_z_up
 from ..recordings.readers import MarkerData, read_mot, read_trc
 from ..recordings.trial_files import FORCES_PATTERN
 from ..recordings.trial_files import forces_path as _forces_path
 from ..recordings.trial_files import plate_columns as _plate_columns
 from ..recordings.trial_files import plates_auto, plates_per_foot
 from ..recordings.settings import LabSettings, PlateColumns
-from ..body.treadmill import DirectionError, belt_shift, resolve_walking
 from ...errors import GrfdistError
 from .consistency import check_trial, check_up
-from .plates import MeasuredFeet, demand_wrench, measured_feet, plate_wrenches, within_markers
-from .trial_markers import MarkerGap, check_foot_markers, event_forefoot, marker_gaps, sample_marker
+from .plates import (MeasuredFeet, demand_wrench, feet_of_plates, measured_feet, plate_surface, plate_wrenches,
+                     within_markers)
+from .trial_markers import MarkerGap, check_foot_markers, event_forefoot, gait_events, marker_gaps, sample_marker
 from .windows import WINDOW_CHOICES, Window, longest_run, owned_plate_samples, runs, scored_windows, support_span
 
 __all__ = ["FORCES_PATTERN", "MarkerGap", "MeasuredFeet", "Trial", "TrialError", "WINDOW_CHOICES",
@@ -272,13 +270,6 @@ def load_trial(trc_path, mot_path=None, *, settings: LabSettings | None = None,
     return trial
 
 
-#: m, a loaded plate's centre of pressure this far (median) from both feet is not under them
-FAR_FROM_FEET = 0.5
-#: share of a plate's loaded samples whose centre of pressure may lie nearer to another
-#: foot than to the one it is given to (``plates: auto``); beyond it both feet stand on it
-BOTH_FEET_SHARE = 0.25
-
-
 def finish_trial(name: str, subject: str, markers: MarkerData, marker_frame, plate_time,
                  forces, cops, torques, plate_feet, plate_names, *, auto: bool,
                  settings: LabSettings, mass: float | None, threshold: float, gravity: float,
@@ -297,7 +288,7 @@ def finish_trial(name: str, subject: str, markers: MarkerData, marker_frame, pla
                         settings.feet, TrialError)
         return build(list(plate_feet), every)
     trial = build(list(plate_feet), every)
-    found = _feet_of_plates(trial, forces, cops, plate_time, plate_names, forces_file)
+    found = feet_of_plates(trial, forces, cops, plate_time, plate_names, forces_file, TrialError)
     keep = [i for i in every if found[i] is not None]
     plates_per_foot(forces_file, [PlateColumns("", "", "", found[i]) for i in keep],
                     settings.feet, TrialError)
@@ -311,39 +302,6 @@ def finish_trial(name: str, subject: str, markers: MarkerData, marker_frame, pla
         + (f"; plate(s) {', '.join(unused)} never carry {threshold:g} N and are left out"
            if unused else ""))
     return trial
-
-
-def _feet_of_plates(trial: Trial, forces, cops, plate_time, plate_names, forces_file) -> list:
-    """The foot of each plate (None: never above the threshold): the foot whose sole
-    centre is nearest its centre of pressure at most of its loaded samples; a plate whose
-    centre of pressure lies nearer the other foot for more than :data:`BOTH_FEET_SHARE`
-    of them carries both feet, a TrialError."""
-    keep = np.isin(np.asarray(plate_time, float), trial.time)
-    centres = np.stack([trial.geometry[f].centre[:, :2] for f in trial.feet], axis=1)
-    found = []
-    for i in range(len(forces)):
-        loaded = forces[i, keep, 2] > trial.threshold
-        if not loaded.any():
-            found.append(None)
-            continue
-        distance = np.linalg.norm(cops[i, keep][loaded, None, :2] - centres[loaded], axis=-1)
-        nearest = float(np.median(distance.min(axis=1)))
-        if nearest > FAR_FROM_FEET:
-            raise TrialError(
-                f"{forces_file}: plate {plate_names[i]}'s centre of pressure lies {nearest:.2f} m "
-                "(median) from the nearest foot while it carries load: its point columns are not "
-                "in metres or not in the markers' frame (data.settings.frame), or the force file "
-                "is another trial's")
-        share = np.bincount(np.argmin(distance, axis=1), minlength=len(trial.feet)) / loaded.sum()
-        k = int(np.argmax(share))
-        if 1.0 - share[k] > BOTH_FEET_SHARE:
-            times = trial.time[loaded]
-            raise TrialError(
-                f"{forces_file}: plate {plate_names[i]} carries both feet ({', '.join(f'{100 * v:.0f} % of its loaded samples under foot {f}' for f, v in zip(trial.feet, share))}, {times[0]:.2f}-{times[-1]:.2f} s); "
-                "a foot's wrench cannot be told apart there: leave the trial out (data.trials)")
-        found.append(trial.feet[k])
-    return found
-
 
 
 def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plate_time,
@@ -402,7 +360,8 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
         heel_frames = sample_marker(markers, roles.heel, frame, scale, markers.time, [])
         fore_frames = event_forefoot(roles.as_dict(), markers, frame, scale, TrialError)
         frame_markers[foot_name] = (heel_frames, fore_frames)
-    events, direction, belt = _gait_events(name, markers, frame, scale, frame_markers, settings, notes)
+    events, direction, belt = gait_events(name, markers, frame, scale, frame_markers, settings, notes,
+                                          TrialError)
     used = [m for roles in settings.feet.values() for m in roles.as_dict().values()]
     gaps = marker_gaps(markers, used + list(settings.pelvis_markers))
 
@@ -411,51 +370,6 @@ def build_trial(name: str, subject: str, markers: MarkerData, marker_frame, plat
                  geometry=geometry, events=events, mass=mass, feet=feet, threshold=threshold,
                  gravity=gravity, notes=notes, gaps=gaps, direction=direction, belt_speed=belt,
                  ground_height=float(height), plate_surface=surface)
-
-
-def plate_surface(forces: np.ndarray, cops: np.ndarray, threshold: float) -> float:
-    """The median height [m] of the plates' centres of pressure (each (P, T, 3)) over the
-    samples where a plate carries more than ``threshold`` N; NaN when none does."""
-    loaded = forces[..., 2] > threshold
-    return float(np.median(cops[..., 2][loaded])) if loaded.any() else float("nan")
-
-
-def _gait_events(name: str, markers: MarkerData, frame, scale: float, frame_markers: dict,
-                 settings: LabSettings, notes: list) -> tuple[list, np.ndarray, float]:
-    """(events, walking direction (3,), belt speed [m/s]) from the feet's heel and
-    forefoot points at the marker frames (``frame_markers``: foot -> (heel, forefoot),
-    (F, 3) m) and the pelvis (mean of ``settings.pelvis_markers``); on a treadmill the
-    markers are moved by the belt's travel first. Warnings go to ``notes`` too."""
-    pelvis_parts = [to_z_up(markers.positions[m], frame, scale) for m in settings.pelvis_markers
-                    if m in markers.positions]
-    pelvis = np.nanmean(pelvis_parts, axis=0) if pelvis_parts else None
-    absent = [m for m in settings.pelvis_markers if m not in markers.positions]
-    if pelvis is None:
-        notes.append(f"no pelvis marker (data.settings.pelvis_markers {list(settings.pelvis_markers)} "
-                     "are not in the file); events use the mean of the heels")
-    elif absent:
-        notes.append(f"pelvis markers {absent} (data.settings.pelvis_markers) are not in the file; "
-                     "the pelvis is the mean of the others")
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        try:
-            direction, belt = resolve_walking(markers.time, frame_markers, pelvis, settings)
-        except DirectionError as exc:
-            raise TrialError(f"{markers.source or name}: {exc}") from None
-    for w in caught:
-        notes.append(str(w.message))
-        warnings.warn(f"{name}: {w.message}", UserWarning, stacklevel=3)
-    if belt > 0:
-        shift = belt_shift(markers.time, direction, belt)
-        frame_markers = {k: (h + shift, f + shift) for k, (h, f) in frame_markers.items()}
-        pelvis = None if pelvis is None else pelvis + shift
-        notes.append(f"treadmill: events on markers moved by the belt's travel, "
-                     f"{belt:.3f} m/s along {np.round(direction, 3).tolist()}")
-    events = detect_events(markers.time, frame_markers, pelvis,
-                           heel_strike=settings.heel_strike_method,
-                           toe_off=settings.toe_off_method,
-                           heel_speed=settings.heel_strike_speed, direction=direction)
-    return events, direction, belt
 
 
 def trial_condition(name: str) -> str:

@@ -12,13 +12,15 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from ..body.events import detect_events
+from ..body.treadmill import DirectionError, belt_shift, resolve_walking
 from ..recordings.lab_frames import to_z_up
 from ..recordings.readers import MarkerData
 from ..recordings.trial_files import check_foot_markers  # noqa: F401 (its home before)
 from ..recordings.settings import LabSettings
 from .windows import runs
 
-__all__ = ["MarkerGap", "check_foot_markers", "event_forefoot", "marker_gaps", "sample_marker"]
+__all__ = ["MarkerGap", "check_foot_markers", "event_forefoot", "gait_events", "marker_gaps", "sample_marker"]
 
 
 @dataclass(frozen=True)
@@ -86,3 +88,42 @@ def event_forefoot(roles: dict, markers: MarkerData, frame, scale: float, error)
             return np.mean(points, axis=0)
     raise error(f"{markers.source}: no forefoot marker (second_met, toe, first_met, "
                 "fifth_met) in the file")
+
+
+def gait_events(name: str, markers: MarkerData, frame, scale: float, frame_markers: dict,
+                settings: LabSettings, notes: list, error) -> tuple[list, np.ndarray, float]:
+    """(events, walking direction (3,), belt speed [m/s]) from the feet's heel and
+    forefoot points at the marker frames (``frame_markers``: foot -> (heel, forefoot),
+    (F, 3) m) and the pelvis (mean of ``settings.pelvis_markers``); on a treadmill the
+    markers are moved by the belt's travel first. Warnings go to ``notes`` too; a walking
+    direction that cannot be found is ``error``."""
+    pelvis_parts = [to_z_up(markers.positions[m], frame, scale) for m in settings.pelvis_markers
+                    if m in markers.positions]
+    pelvis = np.nanmean(pelvis_parts, axis=0) if pelvis_parts else None
+    absent = [m for m in settings.pelvis_markers if m not in markers.positions]
+    if pelvis is None:
+        notes.append(f"no pelvis marker (data.settings.pelvis_markers {list(settings.pelvis_markers)} "
+                     "are not in the file); events use the mean of the heels")
+    elif absent:
+        notes.append(f"pelvis markers {absent} (data.settings.pelvis_markers) are not in the file; "
+                     "the pelvis is the mean of the others")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            direction, belt = resolve_walking(markers.time, frame_markers, pelvis, settings)
+        except DirectionError as exc:
+            raise error(f"{markers.source or name}: {exc}") from None
+    for w in caught:
+        notes.append(str(w.message))
+        warnings.warn(f"{name}: {w.message}", UserWarning, stacklevel=3)
+    if belt > 0:
+        shift = belt_shift(markers.time, direction, belt)
+        frame_markers = {k: (h + shift, f + shift) for k, (h, f) in frame_markers.items()}
+        pelvis = None if pelvis is None else pelvis + shift
+        notes.append(f"treadmill: events on markers moved by the belt's travel, "
+                     f"{belt:.3f} m/s along {np.round(direction, 3).tolist()}")
+    events = detect_events(markers.time, frame_markers, pelvis,
+                           heel_strike=settings.heel_strike_method,
+                           toe_off=settings.toe_off_method,
+                           heel_speed=settings.heel_strike_speed, direction=direction)
+    return events, direction, belt
