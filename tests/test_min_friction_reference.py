@@ -173,12 +173,48 @@ def test_reported_mu_equals_an_independent_bisection(case):
         assert unloaded > 0  # the case of a foot left at rounding-level load does occur
 
 
+def _compiled_declines(monkeypatch, which=lambda code: np.ones(code.size, bool)):
+    """Make the compiled solver hand the samples ``which(code)`` to the Clarabel path."""
+    from grfdist.kernels import corner_friction
+
+    real = corner_friction.least_friction_batch
+
+    def declining(*args):
+        real(*args)
+        code = args[-2]
+        code[which(code)] = corner_friction.FAILED
+
+    monkeypatch.setattr(corner_friction, "least_friction_batch", declining)
+
+
+def test_samples_the_compiled_solver_declines_take_the_clarabel_path(monkeypatch):
+    """Every other sample declined by the compiled solver: those are solved by the
+    Clarabel bisection, counted in ``extras["clarabel"]``, with the same mu (to the
+    bisection's accuracy), statuses and split (to 1e-6 of F_z) as the compiled path."""
+    rng = np.random.default_rng(9)
+    problems = random_samples(rng, 6, [2, 3], 0.3, floor=0.0, pinch=0.5)
+    fast = [grfdist.solve(p, "min_friction") for p in problems]
+    forced = [True, False] * 3
+    flags = iter(forced)
+    _compiled_declines(monkeypatch, lambda code: np.full(code.size, next(flags)))
+    for problem, ours, force in zip(problems, fast, forced):
+        sol = grfdist.solve(problem, "min_friction")
+        assert bool(sol.extras["clarabel"][0]) == (force or bool(ours.extras["clarabel"][0]))
+        assert sol.status[0] == ours.status[0]
+        assert abs(sol.extras["mu"][0] - ours.extras["mu"][0]) <= 1e-6
+        assert np.abs(sol.forces - ours.forces).max() <= 1e-6 * problem.force[0, 2]
+        assert_solution_meets_the_constraints(problem, sol)
+    assert sum(not s.extras["clarabel"][0] for s in fast) >= 4  # the compiled path solved most
+
+
 def test_a_failed_least_norm_solve_widens_the_margin(monkeypatch):
     """When the least-norm solve at the bisection's end fails, the cones are widened
     (tenfold margin) and solved again: the split meets the constraints and the reported
-    mu, the one of the cones used, is still within 1e-4 of the minimum and not below it."""
+    mu, the one of the cones used, is still within 1e-4 of the minimum and not below it
+    (on the Clarabel path, which the compiled solver's declined samples take)."""
     from grfdist import corner_cones
 
+    _compiled_declines(monkeypatch)
     real = corner_cones.LeastFriction.least_norm
     calls = []
 

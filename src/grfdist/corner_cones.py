@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["CORNER_SIGNS", "LeastFriction", "corner_points", "corner_wrench_maps",
-           "least_friction"]
+           "least_friction", "least_friction_compiled"]
 
 #: corner signs (u, v) of a sole, counter-clockwise seen from the normal
 CORNER_SIGNS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
@@ -195,6 +195,7 @@ class LeastFriction:
         sub.equilibrium, sub.demand, sub.scale = (self.equilibrium[index], self.demand[index],
                                                   self.scale[index])
         sub.rotation = self.rotation[index]
+        sub.S = len(index)
         return sub
 
     # ------------------------------------------------------------------ answers
@@ -304,3 +305,40 @@ def least_friction(solver: LeastFriction, lower: np.ndarray, *, cap: float, tol:
             cone[todo] += 9.0 * (cone[todo] - estimate[t[todo]])
     return mu, wrenches, feasible, split_mu
 
+
+
+def least_friction_compiled(solver: LeastFriction, lower: np.ndarray, guess: np.ndarray,
+                            prev: np.ndarray, *, cap: float, tol: float, margin: float):
+    """:func:`least_friction` by the compiled solver (:mod:`grfdist.kernels.corner_friction`:
+    Newton on the slack's root, warm-started from sample ``prev`` (S,) (-1: none),
+    ``guess`` (S,) the first guess elsewhere); the samples it does not solve (no
+    feasible mu up to ``cap``, a solve short of its tolerance) are solved by
+    :func:`least_friction`. Returns its four arrays and the (S,) mask of those samples."""
+    from .kernels.corner_friction import SOLVED, least_friction_batch
+
+    S, n = solver.S, solver.n
+    top = float(np.abs(solver.P).max()) or 1.0
+    blocks = np.ascontiguousarray(np.stack([solver.P[12 * k:12 * k + 12, 12 * k:12 * k + 12]
+                                            for k in range(n)]) / top)
+    mins = np.ascontiguousarray(np.broadcast_to(solver.min_normal, (S, n)) / solver.scale[:, None])
+    g = np.zeros((S, 12 * n))
+    mu, split_mu = np.full(S, np.inf), np.full(S, np.inf)
+    code, evals = np.zeros(S, np.int64), np.zeros(S, np.int64)
+    least_friction_batch(np.ascontiguousarray(solver.equilibrium), np.ascontiguousarray(solver.demand),
+                         mins, blocks, np.asarray(lower, dtype=float), np.asarray(guess, dtype=float),
+                         np.asarray(prev, dtype=np.int64), float(cap), float(margin), g, mu,
+                         split_mu, code, evals)
+    done = np.flatnonzero(code == SOLVED)
+    wrenches = np.zeros((S, n, 6))
+    feasible = np.zeros(S, bool)
+    if done.size:
+        wrenches[done] = solver._subset(done).wrenches(g[done])
+        feasible[done] = True
+    left = np.flatnonzero(code != SOLVED)
+    if left.size:
+        m, w, ok, cone = least_friction(solver._subset(left), np.asarray(lower)[left], cap=cap,
+                                        tol=tol, margin=margin)
+        mu[left], wrenches[left], feasible[left], split_mu[left] = m, w, ok, cone
+    fallback = np.zeros(S, bool)
+    fallback[left] = True
+    return mu, wrenches, feasible, split_mu, fallback

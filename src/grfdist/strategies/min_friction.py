@@ -229,13 +229,14 @@ class MinFriction(ContactQP):
             reduction=parallel_split_null_space(problem, samples, contacts))
 
     def _solve(self, problem) -> SolvedArrays:
-        from ..corner_cones import LeastFriction, corner_points, least_friction
+        from ..corner_cones import LeastFriction, corner_points, least_friction_compiled
 
         T, N = problem.n_samples, problem.n_contacts
         wrenches = np.zeros((T, N, 6))
         status = np.full(T, Status.OK, dtype=np.int8)
         mu = np.full(T, np.inf)
         split_mu = np.full(T, np.inf)
+        clarabel = np.zeros(T, bool)
         force = problem.force
         on_tilt = self._tilted_samples(problem)
         bound = np.where(on_tilt, 0.0, np.hypot(force[:, 0], force[:, 1]) / force[:, 2])
@@ -247,9 +248,13 @@ class MinFriction(ContactQP):
                                    problem.contact_positions[np.ix_(samples, contacts)],
                                    force[samples], problem.moment[samples], corners[contacts],
                                    length, self.min_normal_force, weights)
-            m, w, ok, cone = least_friction(solver, bound[samples], cap=MU_CAP,
-                                            tol=self.bisection_tol, margin=MU_MARGIN)
-            mu[samples], split_mu[samples] = m, cone
+            follows = np.r_[False, np.diff(samples) == 1]  # warm start from the sample before
+            prev = np.where(follows, np.arange(samples.size) - 1, -1)
+            guess = np.hypot(force[samples, 0], force[samples, 1]) / force[samples, 2]
+            m, w, ok, cone, slow = least_friction_compiled(
+                solver, bound[samples], guess, prev, cap=MU_CAP, tol=self.bisection_tol,
+                margin=MU_MARGIN)
+            mu[samples], split_mu[samples], clarabel[samples] = m, cone, slow
             wrenches[np.ix_(samples, contacts)] = w
             status[samples[~ok]] = Status.INFEASIBLE
         infeasible = np.flatnonzero(status == Status.INFEASIBLE)
@@ -262,7 +267,8 @@ class MinFriction(ContactQP):
         too_slippery = (split_mu[:, None] > problem.friction[None, :]) & problem.support
         out.status[too_slippery.any(axis=1) & (out.status == Status.OK)] = Status.INADMISSIBLE
         return out._replace(extras={"mu": mu, "split_mu": split_mu, "mu_bound": bound,
-                                    "violation": violation, "unloaded": unloaded})
+                                    "violation": violation, "unloaded": unloaded,
+                                    "clarabel": clarabel})
 
     @staticmethod
     def _tilted_samples(problem) -> np.ndarray:
