@@ -3,10 +3,12 @@ the corner-cone model, in one run.
 
 Trajectories (:func:`grfdist.testing.random_problem`): ``tilted walk`` (two feet tilted
 up to 0.3 rad, single and double support) and ``four tilted`` (four tilted contacts,
-random support patterns), each made of random independent walks laid end to end up to
+random support patterns) and ``flat walk`` (two horizontal feet), each made of random
+independent walks laid end to end up to
 ``--samples`` samples (default 10000). ``before`` is the strategy of commit
-``--before`` (default 1174d0f, the conic bisection with free yaw), loaded from git
-under the name ``min_friction_before``; it costs ~10 ms per sample, so it runs on the
+``--before`` (default 48a6376, the Clarabel bisection on the corner cones), loaded from
+git under the name ``min_friction_before`` (its module only: the Clarabel path it calls
+is unchanged); it costs ~10 ms per sample, so it runs on the
 first ``--before-samples`` samples (default 200). Each row prints the median
 microseconds per sample over ``--repeats`` solves (the strategy's own
 ``solve_seconds``), the samples solved, and the status counts. Target: the new
@@ -49,7 +51,7 @@ def trajectory(kind: str, samples: int, seed: int = 0):
     rng = np.random.default_rng(seed)
     parts, total = [], 0
     while total < samples:
-        p = random_problem(rng, 2 if kind == "tilted walk" else 4, tilt=0.3)
+        p = random_problem(rng, 4 if kind == "four tilted" else 2, tilt=0.0 if kind == "flat walk" else 0.3)
         parts.append(p)
         total += p.n_samples
     keep = lambda a: np.concatenate(a)[:samples]
@@ -68,11 +70,11 @@ def main(argv=None):
     parser.add_argument("--samples", type=int, default=10000)
     parser.add_argument("--before-samples", type=int, default=200)
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--before", default="1174d0f")
+    parser.add_argument("--before", default="48a6376")
     args = parser.parse_args(argv)
     before = load_before(args.before)
     print(f"{'trajectory':<12} {'strategy':<20} {'samples':>7} {'us/sample':>10}  statuses")
-    for kind in ("tilted walk", "four tilted"):
+    for kind in ("tilted walk", "four tilted", "flat walk"):
         problem = trajectory(kind, args.samples)
         for name, count in ((before, min(args.before_samples, args.samples)), ("min_friction", args.samples)):
             sub = problem.select(np.arange(count))

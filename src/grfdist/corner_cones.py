@@ -11,6 +11,9 @@ lie inside it.
 sum of such contact wrenches, by bisection on the feasibility of a second-order-cone
 program, all samples of a chunk in one block-diagonal Clarabel problem (each block is
 independent: its own ``mu``, its own slack), then picks the least-norm split at that ``mu``.
+:func:`least_friction_compiled` answers the same question by the compiled solver of
+:mod:`grfdist.kernels.corner_friction` and hands the samples it does not solve to
+:func:`least_friction`.
 
 Scaling (so tolerances are relative and the answer does not depend on where the world
 frame is): forces are divided by the sample's ``F_z``, lengths by ``length`` (the largest

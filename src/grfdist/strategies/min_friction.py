@@ -8,15 +8,20 @@ CoP (inside the sole) and the yaw moment by itself. Per sample:
     mu* = least mu such that the demand (F, M) is a sum of the supporting contacts'
           corner-cone wrenches, with sum_j g_n,kj >= min_normal_force per contact.
 
-Algorithm: bisection on mu with the feasibility of a second-order-cone program (the
-least slack ``s`` with ``||g_t|| <= mu g_n + s`` at every corner is zero), all samples of
-one support pattern in block-diagonal Clarabel problems, each block its own mu, so a
-sample's answer does not depend on the others. On horizontal soles the bisection starts
-from the mediant bound ``|F_t| / F_z`` (every split needs at least that), else from 0;
-the upper end starts at ``max(1, 2 |F_t| / F_z)`` and doubles until feasible (up to
-:data:`MU_CAP`). It stops when ``hi - lo <= bisection_tol``.
+Algorithm: per sample, a compiled interior-point solver of the corner-cone program
+and a safeguarded Newton root-finder on its signed slack ``sigma(mu)`` (the least
+common relaxation of every row; ``sigma <= 0`` exactly where the demand fits the cones
+of ``mu``, ``sigma' = -sum_c z_c0 g_n,c`` from the cone multipliers), warm-started from
+the previous sample of the trajectory (:mod:`grfdist.kernels.corner_friction`); the
+lower bound is the mediant ``|F_t| / F_z`` on horizontal soles, else 0, and the answer
+where the demand is feasible there. Samples the compiled solver does not solve to
+tolerance take the Clarabel path below (``extras["clarabel"]`` (T,) marks them): a
+bisection on mu with block-diagonal Clarabel problems, each block its own mu, from the
+same lower bound, the upper end starting at ``max(1, 2 |F_t| / F_z)`` and doubling until
+feasible (up to :data:`MU_CAP`), stopping when ``hi - lo <= bisection_tol``.
 
-Unique answer: the bisection runs to ``bisection_tol``; near its end the slack is of the
+Unique answer: the compiled root-finder reports the Newton point once its step is below
+1e-8; the Clarabel bisection runs to ``bisection_tol``; near its end the slack is of the
 size of the solver's accuracy, so ``extras["mu"]`` is the root of the slack extrapolated
 from two points 1e-6 and 2e-6 below the bisection's feasible end (the slack is linear
 and far above rounding there): a continuous function of the sample's data, the same
