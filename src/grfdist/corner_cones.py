@@ -37,6 +37,11 @@ SLACK_TOLERANCE = 1e-9
 #: distance [mu] below the bisection's end of the two points the least mu is extrapolated from
 ROOT_STEP = 1e-6
 
+#: weight (relative to the largest of the tie-break's) of ``||g||^2`` on the corner forces,
+#: which makes the split's corner forces unique (the wrench norm alone leaves internal
+#: forces between the corners of a sole free)
+RIDGE = 1e-8
+
 #: Clarabel settings of every solve (scaled units)
 SETTINGS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10, "max_iter": 200}
 
@@ -111,6 +116,7 @@ class LeastFriction:
         self.P = np.zeros((12 * n, 12 * n))
         for k in range(n):
             self.P[12 * k:12 * k + 12, 12 * k:12 * k + 12] = p[k]
+        self.P += RIDGE * np.abs(self.P).max() * np.eye(12 * n)
 
     # ------------------------------------------------------------------ assembly
     def _assemble(self, mu: np.ndarray, slack: bool):
@@ -191,6 +197,25 @@ class LeastFriction:
                 x, ok = sub._solve(P, np.zeros(cols), A, b, cones)
             out[i], good[i] = x, ok
         return out, good
+
+    def blocks(self) -> np.ndarray:
+        """(n, 12, 12) diagonal blocks of the tie-break ``P``, scaled to a largest entry of 1."""
+        top = float(np.abs(self.P).max()) or 1.0
+        return np.ascontiguousarray(np.stack([self.P[12 * k:12 * k + 12, 12 * k:12 * k + 12]
+                                              for k in range(self.n)]) / top)
+
+    def polish(self, g: np.ndarray, mu: np.ndarray, index: np.ndarray, good: np.ndarray) -> None:
+        """Polish the least-norm splits ``g`` (S', 12 n) at ``mu`` (S',) of samples ``index``
+        where ``good``, in place (:func:`grfdist.kernels.corner_polish.polish`)."""
+        from .kernels.corner_polish import polish
+
+        blocks = self.blocks()
+        for i in np.flatnonzero(good):
+            s = index[i]
+            row = np.ascontiguousarray(g[i])
+            polish(self.n, np.ascontiguousarray(self.equilibrium[s]), np.ascontiguousarray(self.demand[s]),
+                   blocks, self.min_normal / self.scale[s], float(mu[i]), row, False)
+            g[i] = row
 
     def _subset(self, index):
         sub = object.__new__(LeastFriction)
@@ -299,6 +324,7 @@ def least_friction(solver: LeastFriction, lower: np.ndarray, *, cap: float, tol:
             if not todo.any():
                 break
             g, good = solver.least_norm(cone[todo], idx[t[todo]])
+            solver.polish(g, cone[todo], idx[t[todo]], good)
             done = np.flatnonzero(todo)[good]
             mu[idx[t[done]]] = estimate[t[done]]
             split_mu[idx[t[done]]] = cone[done]
@@ -320,9 +346,7 @@ def least_friction_compiled(solver: LeastFriction, lower: np.ndarray, guess: np.
     from .kernels.corner_friction import SOLVED, least_friction_batch
 
     S, n = solver.S, solver.n
-    top = float(np.abs(solver.P).max()) or 1.0
-    blocks = np.ascontiguousarray(np.stack([solver.P[12 * k:12 * k + 12, 12 * k:12 * k + 12]
-                                            for k in range(n)]) / top)
+    blocks = solver.blocks()
     mins = np.ascontiguousarray(np.broadcast_to(solver.min_normal, (S, n)) / solver.scale[:, None])
     g = np.zeros((S, 12 * n))
     mu, split_mu = np.full(S, np.inf), np.full(S, np.inf)

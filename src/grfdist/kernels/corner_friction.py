@@ -11,9 +11,11 @@ cost. Where the program is smooth (strict complementarity) Newton's step
 leaves the bracket and doubling (up to the cap) while no feasible mu is known.
 
 Unique answer: the iteration stops when the Newton step is below :data:`NEWTON_TOL`
-(relative to ``1 + mu``) and reports that last Newton point, which is the root to
-the solver's accuracy (about 1e-9) whatever the starting point: the same alone, in any
-batch and warm-started from any sample. At the lower bound (``|F_t| / F_z`` on
+(relative to ``1 + mu``) and reports that last Newton point, the root to the solver's
+accuracy (about 1e-9), then polishes it on its active set
+(:func:`grfdist.kernels.corner_polish.polish`), to rounding where the polish passes its
+KKT test: the same alone, in any batch and warm-started from any sample. The
+least-norm split is polished the same way. At the lower bound (``|F_t| / F_z`` on
 horizontal soles, else 0) the rule of the Clarabel path holds: where ``sigma`` there is
 at most :data:`SLACK_TOLERANCE` the bound is the answer.
 
@@ -28,6 +30,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .corner_polish import polish
 from .corner_socp import socp
 
 SOLVED, CAPPED, FAILED = 0, 1, 2
@@ -139,6 +142,8 @@ def least_friction_batch(E, d, mins, P, lower, guess, prev, cap, margin, g, mu, 
         if p >= 0 and code[p] == SOLVED:
             start = lower[i] if at_bound[p] else mu[p]
         c, m, count = least_mu(n, E[i], d[i], h_l, lower[i], start, cap, work)
+        if c == SOLVED and m > lower[i]:  # the root on its active set, to rounding
+            m = polish(n, E[i], d[i], P, mins[i], m, work[1][:12 * n].copy(), True)[1]
         code[i], mu[i], evals[i] = c, m, count
         at_bound[i] = c == SOLVED and m == lower[i]
         if c != SOLVED:
@@ -155,3 +160,4 @@ def least_friction_batch(E, d, mins, P, lower, guess, prev, cap, margin, g, mu, 
             continue
         split[i] = cone
         g[i, :] = work[1][:12 * n]
+        polish(n, E[i], d[i], P, mins[i], cone, g[i], False)

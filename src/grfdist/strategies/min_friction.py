@@ -21,7 +21,8 @@ same lower bound, the upper end starting at ``max(1, 2 |F_t| / F_z)`` and doubli
 feasible (up to :data:`MU_CAP`), stopping when ``hi - lo <= bisection_tol``.
 
 Unique answer: the compiled root-finder reports the Newton point once its step is below
-1e-8; the Clarabel bisection runs to ``bisection_tol``; near its end the slack is of the
+1e-8, polished on its active set (:mod:`grfdist.kernels.corner_polish`) where that
+passes the KKT test; the Clarabel bisection runs to ``bisection_tol``; near its end the slack is of the
 size of the solver's accuracy, so ``extras["mu"]`` is the root of the slack extrapolated
 from two points 1e-6 and 2e-6 below the bisection's feasible end (the slack is linear
 and far above rounding there): a continuous function of the sample's data, the same

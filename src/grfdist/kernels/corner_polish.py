@@ -1,0 +1,279 @@
+"""Newton polish of the corner-cone answers on their active set (numba).
+
+An interior-point solve ends a little inside the cones, where its answer is only as
+accurate as the square root of its tolerance wherever the solution is not strictly
+complementary (a corner at the cone's apex), and the least mu ends where the slack
+has been solved to that accuracy: both would move with rounding (a different world
+frame, a different warm start, the other solver). Both answers are the solution of a
+smooth square system once it is known which corners are unloaded (``g_c = 0``, the
+apex) and which lie on their cone's boundary (``phi_c = mu g_n,c - ||g_t,c|| = 0``):
+
+- the split at a fixed ``mu``: ``min 1/2 g^T P g`` subject to ``E g = d`` and those
+  corners; stationarity ``P g + E^T y - sum_b lambda_b grad phi_b = 0`` on the loaded
+  corners, ``E g = d``, ``phi_b = 0``;
+- the least mu: the same rows without the objective, with ``mu`` an unknown and the
+  certificate normalised by ``sum_b lambda_b = 1`` (``E^T y = sum_b lambda_b grad phi_b``
+  is the Farkas certificate that no smaller mu is feasible).
+
+:func:`polish` classifies the corners from the given ``g`` (apex where ``g_n,c`` is below
+:data:`APEX`, boundary where the cone's slack is below :data:`BOUNDARY`), takes the
+multipliers by least squares, runs Newton's method to a residual of :data:`RESIDUAL`
+(least-norm steps where the active set is degenerate and the matrix singular) and
+accepts the result only where it is optimal (KKT): ``lambda_b >= 0``, every other
+corner inside its cone, the dual of every apex corner in the dual cone
+``mu ||z_t|| <= z_n``, and ``mu`` (and the split's ``g``) moved by at most :data:`MOVE`. Otherwise the input is
+kept. The solution of that system is unique, so two starts (two solvers, two frames)
+that find the same active set agree to rounding.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .cone_algebra import lu_factor, lu_solve
+
+#: a corner is taken as unloaded where its normal force (scaled) is below this
+APEX = 1e-6
+
+#: a loaded corner is on its cone's boundary where ``mu g_n - ||g_t||`` is below this
+BOUNDARY = 1e-6
+
+#: residual (scaled) at which Newton's method has converged
+RESIDUAL = 1e-13
+
+#: the most Newton steps of one polish
+STEPS = 8
+
+#: the largest change of a corner force (scaled) a polish may make
+MOVE = 1e-4
+
+#: slack of the optimality tests (multiplier signs, cone membership), scaled
+SLACK = 1e-9
+
+
+@njit(cache=True)
+def _classify(g, mu, kind):
+    """``kind[c]``: 0 apex, 1 boundary, 2 inside; returns the counts (free, boundary)."""
+    nf, nb = 0, 0
+    for c in range(kind.shape[0]):
+        gn = g[3 * c + 2]
+        r = math.hypot(g[3 * c], g[3 * c + 1])
+        if gn < APEX and r < APEX:
+            kind[c] = 0
+            continue
+        nf += 1
+        if mu * gn - r < BOUNDARY and r > 0.5 * APEX:
+            kind[c] = 1
+            nb += 1
+        else:
+            kind[c] = 2
+    return nf, nb
+
+
+@njit(cache=True)
+def _system(n, E, d, P, mu, g, y, lam, kind, free, bnd, root, F, J):
+    """Residual ``F`` and Jacobian ``J`` of the active-set system at ``(g, mu, y,
+    lambda)``; returns ``max |F|``."""
+    nf, nb = free.shape[0], bnd.shape[0]
+    r0 = 3 * nf
+    ry = r0 + (1 if root else 0)
+    rp = ry + 6
+    F[:] = 0.0
+    J[:, :] = 0.0
+    for i in range(nf):  # stationarity rows: objective and E^T y
+        for a in range(3):
+            v = 3 * free[i] + a
+            row = 3 * i + a
+            if not root:
+                k = v // 12
+                for j in range(nf):
+                    if free[j] // 4 != k:
+                        continue
+                    for b in range(3):
+                        w = 3 * free[j] + b
+                        F[row] += P[k, v - 12 * k, w - 12 * k] * g[w]
+                        J[row, 3 * j + b] += P[k, v - 12 * k, w - 12 * k]
+            for e in range(6):
+                F[row] += E[e, v] * y[e]
+                J[row, ry + e] = E[e, v]
+                J[ry + e, row] = E[e, v]
+    for e in range(6):
+        acc = -d[e]
+        for i in range(nf):
+            for a in range(3):
+                acc += E[e, 3 * free[i] + a] * g[3 * free[i] + a]
+        F[ry + e] = acc
+    for q in range(nb):
+        i = bnd[q]
+        c = free[i]
+        gx, gy, gn = g[3 * c], g[3 * c + 1], g[3 * c + 2]
+        r = math.hypot(gx, gy)
+        tx, ty = gx / r, gy / r
+        grad = (-tx, -ty, mu)
+        col = rp + q
+        F[rp + q] = mu * gn - r
+        for a in range(3):
+            F[3 * i + a] -= lam[q] * grad[a]
+            J[3 * i + a, col] = -grad[a]
+            J[rp + q, 3 * i + a] = grad[a]
+        h = lam[q] / r  # lambda (I - t t^T) / r on the tangential block
+        J[3 * i, 3 * i] += h * (1.0 - tx * tx)
+        J[3 * i + 1, 3 * i + 1] += h * (1.0 - ty * ty)
+        J[3 * i, 3 * i + 1] -= h * tx * ty
+        J[3 * i + 1, 3 * i] -= h * tx * ty
+        if root:
+            J[3 * i + 2, r0] -= lam[q]
+            J[rp + q, r0] = gn
+            J[r0, col] = 1.0
+            F[r0] += lam[q]
+    if root:
+        F[r0] -= 1.0
+    worst = 0.0
+    for v in range(F.shape[0]):
+        worst = max(worst, abs(F[v]))
+    return worst
+
+
+@njit(cache=True)
+def _multipliers(F, J, nf, nb, root, y, lam):
+    """Least-squares ``y`` and ``lambda`` of the stationarity rows ``c + A u = 0`` (``c``
+    and ``A`` from ``F``, ``J`` at zero multipliers); with ``root``, ``A u = 0`` with
+    ``sum lambda = 1``. The least-norm solution where they are not unique."""
+    r0 = 3 * nf
+    ry = r0 + (1 if root else 0)
+    nu = 6 + nb
+    m = nu + (1 if root else 0)
+    N = np.zeros((m, m))
+    rhs = np.zeros(m)
+    for a in range(nu):
+        for b in range(nu):
+            acc = 0.0
+            for v in range(r0):
+                acc += J[v, ry + a] * J[v, ry + b]
+            N[a, b] = acc
+        if not root:
+            acc = 0.0
+            for v in range(r0):
+                acc += J[v, ry + a] * F[v]
+            rhs[a] = -acc
+    if root:
+        for q in range(nb):
+            N[nu, 6 + q] = N[6 + q, nu] = 1.0
+        rhs[nu] = 1.0
+    piv = np.zeros(m, np.int64)
+    factor = N.copy()
+    if lu_factor(factor, piv, m):
+        u = rhs.copy()
+        lu_solve(factor, piv, m, u)
+    else:
+        u = np.linalg.lstsq(N, rhs, 1e-12)[0]
+    y[:] = u[:6]
+    lam[:] = u[6:6 + nb]
+
+
+@njit(cache=True)
+def _optimal(n, E, P, mu, g, y, lam, kind, mins, root) -> bool:
+    """KKT test of a converged polish: multiplier signs, cones, apex duals, least loads."""
+    for q in range(lam.shape[0]):
+        if lam[q] < -SLACK:
+            return False
+    for k in range(n):
+        total = 0.0
+        for j in range(4):
+            c = 4 * k + j
+            total += g[3 * c + 2]
+            if kind[c] == 2 and mu * g[3 * c + 2] - math.hypot(g[3 * c], g[3 * c + 1]) < -SLACK:
+                return False
+            if kind[c] != 0:
+                continue
+            z = np.zeros(3)
+            for a in range(3):
+                v = 3 * c + a
+                for e in range(6):
+                    z[a] += E[e, v] * y[e]
+                if not root:
+                    for w in range(12 * k, 12 * k + 12):
+                        z[a] += P[k, v - 12 * k, w - 12 * k] * g[w]
+            if mu * math.hypot(z[0], z[1]) > z[2] + SLACK:
+                return False
+        if total < mins[k] - SLACK:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _newton(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J):
+    """Newton's method on :func:`_system` from ``(x, nu, y, lambda)`` (updated in place);
+    returns ``(nu, converged)``. A step by LU that does not halve the residual (a
+    degenerate active set: corner forces or multipliers not unique, the matrix singular
+    to rounding) is replaced by the least-norm step."""
+    nf, m = free.shape[0], F.shape[0]
+    r0 = 3 * nf
+    ry = r0 + (1 if root else 0)
+    piv = np.zeros(m, np.int64)
+    least_norm = False
+    worst = _system(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J)
+    for _ in range(STEPS):
+        if worst <= RESIDUAL:
+            return nu, True
+        saved = (x.copy(), y.copy(), lam.copy(), nu)
+        step = -F
+        if least_norm or not lu_factor(J, piv, m):
+            least_norm = True
+            step = np.linalg.lstsq(J, step, 1e-12)[0]
+        else:
+            lu_solve(J, piv, m, step)
+        for i in range(nf):
+            for a in range(3):
+                x[3 * free[i] + a] += step[3 * i + a]
+        if root:
+            nu += step[r0]
+        y += step[ry:ry + 6]
+        lam += step[ry + 6:]
+        new = _system(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J)
+        if not least_norm and not new <= 0.5 * worst:
+            x[:], y[:], lam[:], nu = saved[0], saved[1], saved[2], saved[3]
+            least_norm = True
+            new = _system(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J)
+        worst = new
+    return nu, worst <= RESIDUAL
+
+
+@njit(cache=True)
+def polish(n, E, d, P, mins, mu, g, root):
+    """Polish ``g`` (12 n, scaled corner forces) in place, and with ``root`` also ``mu``:
+    returns ``(accepted, mu)``; ``g`` and ``mu`` are unchanged where not accepted."""
+    kind = np.zeros(4 * n, np.int64)
+    nf, nb = _classify(g, mu, kind)
+    if nb == 0 and root:
+        return False, mu
+    free, bnd = np.zeros(nf, np.int64), np.zeros(nb, np.int64)
+    i, q = 0, 0
+    for c in range(4 * n):
+        if kind[c] != 0:
+            free[i] = c
+            if kind[c] == 1:
+                bnd[q] = i
+                q += 1
+            i += 1
+    r0, m = 3 * nf, 3 * nf + (1 if root else 0) + 6 + nb
+    ry = r0 + (1 if root else 0)
+    F, J = np.zeros(m), np.zeros((m, m))
+    x, y, lam = g.copy(), np.zeros(6), np.zeros(nb)
+    for c in range(4 * n):
+        if kind[c] == 0:
+            x[3 * c:3 * c + 3] = 0.0
+    nu = mu
+    _system(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J)
+    _multipliers(F, J, nf, nb, root, y, lam)
+    nu, done = _newton(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J)
+    # at the root the corner forces need not be unique (only mu is returned)
+    if not done or abs(nu - mu) > MOVE or (not root and np.abs(x - g).max() > MOVE):
+        return False, mu
+    if not _optimal(n, E, P, nu, x, y, lam, kind, mins, root):
+        return False, mu
+    g[:] = x
+    return True, nu
