@@ -44,6 +44,13 @@ NEWTON_TOL = 1e-8
 #: the most slack solves of one sample's root
 MAX_EVALUATIONS = 40
 
+#: the margin of a split widens where a cone multiplier (scaled) exceeds this: the cones
+#: of ``mu* + margin`` then leave a set so thin that its least-norm point moves with
+#: rounding (the multipliers grow as the set shrinks). The multipliers are the same in
+#: any world frame to many digits, so unlike the solver's convergence this decision is
+#: the same in every frame
+THIN_MULTIPLIER = 500.0
+
 #: per-contact bound on the corner normal forces of the slack program (scaled by F_z)
 SQUEEZE_BOUND = 1e3
 
@@ -151,7 +158,10 @@ def least_friction_batch(E, d, mins, P, lower, guess, prev, cap, margin, g, mu, 
         cone = m + margin
         done = False
         for _ in range(4):  # a set too thin for the solver: widen the margin tenfold
-            if least_norm_split(n, E[i], d[i], h_l, P, cone, work):
+            solved = least_norm_split(n, E[i], d[i], h_l, P, cone, work)
+            if _thin(work[6], n):
+                solved = False
+            if solved:
                 done = True
                 break
             cone += 9.0 * (cone - m)
@@ -161,3 +171,12 @@ def least_friction_batch(E, d, mins, P, lower, guess, prev, cap, margin, g, mu, 
         split[i] = cone
         g[i, :] = work[1][:12 * n]
         polish(n, E[i], d[i], P, mins[i], cone, g[i], False)
+
+
+@njit(cache=True)
+def _thin(z_q, n) -> bool:
+    """True where a cone multiplier of the split exceeds :data:`THIN_MULTIPLIER`."""
+    for c in range(4 * n):
+        if z_q[c, 0] > THIN_MULTIPLIER:
+            return True
+    return False
