@@ -17,6 +17,8 @@ from grfdist.sole import cop_margin
 
 clarabel = pytest.importorskip("clarabel")
 
+from test_min_friction_corners import _stack, battery  # noqa: E402 (the tilted battery)
+
 X, Y = 0.11, 0.05  # m, sole half length and half width
 
 
@@ -181,7 +183,7 @@ def _compiled_declines(monkeypatch, which=lambda code: np.ones(code.size, bool))
 
     def declining(*args):
         real(*args)
-        code = args[-2]
+        code = args[13]
         code[which(code)] = corner_friction.FAILED
 
     monkeypatch.setattr(corner_friction, "least_friction_batch", declining)
@@ -191,10 +193,9 @@ def test_samples_the_compiled_solver_declines_take_the_clarabel_path(monkeypatch
     """Every other sample declined by the compiled solver: those are solved by the
     Clarabel bisection, counted in ``extras["clarabel"]``, with the same mu (to the
     bisection's accuracy), statuses and split (to 1e-6 of F_z) as the compiled path."""
-    rng = np.random.default_rng(9)
-    problems = random_samples(rng, 6, [2, 3], 0.3, floor=0.0, pinch=0.5)
+    problems = battery(11, 8)
     fast = [grfdist.solve(p, "min_friction") for p in problems]
-    forced = [True, False] * 3
+    forced = [True, False] * (len(problems) // 2) + [True] * (len(problems) % 2)
     flags = iter(forced)
     _compiled_declines(monkeypatch, lambda code: np.full(code.size, next(flags)))
     for problem, ours, force in zip(problems, fast, forced):
@@ -205,6 +206,53 @@ def test_samples_the_compiled_solver_declines_take_the_clarabel_path(monkeypatch
         assert np.abs(sol.forces - ours.forces).max() <= 1e-6 * problem.force[0, 2]
         assert_solution_meets_the_constraints(problem, sol)
     assert sum(not s.extras["clarabel"][0] for s in fast) >= 4  # the compiled path solved most
+
+
+def _paths(solution):
+    from grfdist.corner_cones import PATH_CLARABEL, PATH_INTERIOR, PATH_NEWTON
+
+    path = solution.extras["path"]
+    return {name: int((path == code).sum()) for name, code in
+            (("newton", PATH_NEWTON), ("interior", PATH_INTERIOR), ("clarabel", PATH_CLARABEL))}
+
+
+@pytest.mark.parametrize("seed", [21, 22])
+def test_the_compiled_paths_give_the_clarabel_answers_on_a_tilted_battery(monkeypatch, seed):
+    """Tilted feet with a hand on a wall and four tilted contacts, each contact count as
+    one trajectory: the compiled solver (interior point, Newton's method where a warm
+    start passes its KKT test) against the Clarabel bisection on every sample, mu to
+    1e-6 and forces to 1e-5 of F_z, statuses equal. (The bisection's extrapolated mu is
+    accurate to ~1e-8, and the split at ``mu + 2e-5`` moves ~100 times faster than its
+    cone: measured differences up to 3e-6 of F_z, most below 1e-8.)"""
+    problems = battery(seed, 16)
+    batches = [_stack([p for p in problems if p.n_contacts == n]) for n in (3, 4)]
+    fast = [grfdist.solve(b, "min_friction") for b in batches]
+    _compiled_declines(monkeypatch)
+    for batch, ours in zip(batches, fast):
+        ref = grfdist.solve(batch, "min_friction")
+        assert ref.extras["clarabel"].all()
+        assert _paths(ours)["clarabel"] <= batch.n_samples // 4, _paths(ours)
+        assert (ref.status == ours.status).all()
+        assert np.abs(ref.extras["mu"] - ours.extras["mu"]).max() <= 1e-6
+        scale = batch.force[:, 2][:, None, None]
+        assert (np.abs(ref.forces - ours.forces) <= 1e-5 * scale).all()
+
+
+def test_a_repeated_sample_takes_the_newton_path_and_keeps_its_answer():
+    """Each sample of a tilted battery twice in a row: the second starts from the first's
+    answer, Newton's method on its active set passes the KKT test there (no
+    interior-point solve), and both answers equal the sample's own alone (mu to 1e-8,
+    forces to 1e-6 of F_z)."""
+    problems = [p for p in battery(7, 16) if p.n_contacts == 3]
+    twice = _stack([p for p in problems for _ in range(2)])
+    sol = grfdist.solve(twice, "min_friction")
+    paths = _paths(sol)
+    assert paths["newton"] >= len(problems) // 2, paths
+    for t, problem in enumerate(problems):
+        alone = grfdist.solve(problem, "min_friction")
+        for r in (2 * t, 2 * t + 1):
+            assert abs(sol.extras["mu"][r] - alone.extras["mu"][0]) <= 1e-8
+            assert np.abs(sol.forces[r] - alone.forces[0]).max() <= 1e-6 * problem.force[0, 2]
 
 
 def test_a_failed_least_norm_solve_widens_the_margin(monkeypatch):

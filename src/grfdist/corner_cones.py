@@ -42,6 +42,9 @@ ROOT_STEP = 1e-6
 #: forces between the corners of a sole free)
 RIDGE = 1e-8
 
+#: how :func:`least_friction_compiled` solved a sample (``extras["path"]`` of min_friction)
+PATH_CLARABEL, PATH_NEWTON, PATH_INTERIOR = 0, 1, 2
+
 #: Clarabel settings of every solve (scaled units)
 SETTINGS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10, "max_iter": 200}
 
@@ -207,14 +210,15 @@ class LeastFriction:
     def polish(self, g: np.ndarray, mu: np.ndarray, index: np.ndarray, good: np.ndarray) -> None:
         """Polish the least-norm splits ``g`` (S', 12 n) at ``mu`` (S',) of samples ``index``
         where ``good``, in place (:func:`grfdist.kernels.corner_polish.polish`)."""
-        from .kernels.corner_polish import polish
+        from .kernels.corner_polish import MOVE, polish
 
         blocks = self.blocks()
         for i in np.flatnonzero(good):
             s = index[i]
             row = np.ascontiguousarray(g[i])
             polish(self.n, np.ascontiguousarray(self.equilibrium[s]), np.ascontiguousarray(self.demand[s]),
-                   blocks, self.min_normal / self.scale[s], float(mu[i]), row, False)
+                   blocks, np.ascontiguousarray(self.min_normal / self.scale[s], dtype=float),
+                   float(mu[i]), row, False, MOVE, -1.0)
             g[i] = row
 
     def _subset(self, index):
@@ -342,19 +346,23 @@ def least_friction_compiled(solver: LeastFriction, lower: np.ndarray, guess: np.
     Newton on the slack's root, warm-started from sample ``prev`` (S,) (-1: none),
     ``guess`` (S,) the first guess elsewhere); the samples it does not solve (no
     feasible mu up to ``cap``, a solve short of its tolerance) are solved by
-    :func:`least_friction`. Returns its four arrays and the (S,) mask of those samples."""
-    from .kernels.corner_friction import SOLVED, least_friction_batch
+    :func:`least_friction`. Returns its four arrays and the (S,) path of each sample:
+    :data:`PATH_NEWTON` (least mu and split by Newton's method on the previous sample's
+    active set, KKT-checked), :data:`PATH_INTERIOR` (an interior-point solve, polished)
+    or :data:`PATH_CLARABEL` (the Clarabel bisection)."""
+    from .kernels.corner_friction import SOLVED, WARM, least_friction_batch
 
     S, n = solver.S, solver.n
     blocks = solver.blocks()
     mins = np.ascontiguousarray(np.broadcast_to(solver.min_normal, (S, n)) / solver.scale[:, None])
-    g = np.zeros((S, 12 * n))
+    g, g_root = np.zeros((S, 12 * n)), np.zeros((S, 12 * n))
     mu, split_mu = np.full(S, np.inf), np.full(S, np.inf)
     code, evals = np.zeros(S, np.int64), np.zeros(S, np.int64)
+    path = np.zeros((S, 2), np.int64)
     least_friction_batch(np.ascontiguousarray(solver.equilibrium), np.ascontiguousarray(solver.demand),
                          mins, blocks, np.asarray(lower, dtype=float), np.asarray(guess, dtype=float),
-                         np.asarray(prev, dtype=np.int64), float(cap), float(margin), g, mu,
-                         split_mu, code, evals)
+                         np.asarray(prev, dtype=np.int64), float(cap), float(margin), g, g_root, mu,
+                         split_mu, code, evals, path)
     done = np.flatnonzero(code == SOLVED)
     wrenches = np.zeros((S, n, 6))
     feasible = np.zeros(S, bool)
@@ -366,6 +374,6 @@ def least_friction_compiled(solver: LeastFriction, lower: np.ndarray, guess: np.
         m, w, ok, cone = least_friction(solver._subset(left), np.asarray(lower)[left], cap=cap,
                                         tol=tol, margin=margin)
         mu[left], wrenches[left], feasible[left], split_mu[left] = m, w, ok, cone
-    fallback = np.zeros(S, bool)
-    fallback[left] = True
-    return mu, wrenches, feasible, split_mu, fallback
+    way = np.where((path == WARM).all(axis=1), PATH_NEWTON, PATH_INTERIOR)
+    way[left] = PATH_CLARABEL
+    return mu, wrenches, feasible, split_mu, way

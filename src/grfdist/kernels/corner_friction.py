@@ -1,5 +1,12 @@
-"""Compiled least friction on the corner-cone model: a safeguarded Newton root-finder on
-the slack ``sigma(mu)`` of :mod:`grfdist.kernels.corner_socp`, then the least-norm split.
+"""Least friction on the corner-cone model by the compiled kernels: a safeguarded Newton
+root-finder on the slack ``sigma(mu)`` of :mod:`grfdist.kernels.corner_socp`, then the
+least-norm split, with Newton's method on an active set
+(:mod:`grfdist.kernels.corner_polish`) wherever it passes its KKT test.
+
+This module is the driver, in Python: it calls the two compiled kernels ``socp`` and
+``polish`` (each compiled once, for one signature). A compiled driver would link and
+optimise both again inside itself (about a minute of compile time more), for a saving of
+a few microseconds of call overhead per solve.
 
 ``sigma(mu)`` (scaled by ``F_z``) is the least common relaxation ``s`` of every row of the
 corner-cone program at ``mu``; it is continuous and nonincreasing, ``sigma <= 0``
@@ -28,12 +35,13 @@ caller solves those samples by its Clarabel path.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
-
-from .corner_polish import polish
+from .corner_polish import MOVE, polish
 from .corner_socp import socp
 
 SOLVED, CAPPED, FAILED = 0, 1, 2
+
+#: how a sample's least mu and split were found (``path`` of :func:`least_friction_batch`)
+WARM, COLD = 1, 2
 
 #: a sample is feasible at mu where sigma(mu) is at most this (scaled by F_z)
 SLACK_TOLERANCE = 1e-9
@@ -55,20 +63,18 @@ THIN_MULTIPLIER = 500.0
 SQUEEZE_BOUND = 1e3
 
 
-@njit(cache=True)
 def _sigma(n, mu, E, d, h_l, P0, x, y, s_l, z_l, s_q, z_q):
     """``(solved, sigma(mu), sigma'(mu))`` of one sample (scaled)."""
     if socp(n, mu, True, P0, E, d, h_l, x, y, s_l, z_l, s_q, z_q) < 0:
         return False, 0.0, 0.0
-    slope = 0.0
-    for c in range(4 * n):
-        slope -= z_q[c, 0] * x[3 * c + 2]
-    return True, x[12 * n], slope
+    slope = -float(z_q[:4 * n, 0] @ x[2:12 * n:3])
+    return True, float(x[12 * n]), slope
 
 
-@njit(cache=True)
-def least_mu(n, E, d, h_l, lower, guess, cap, work):
-    """``(code, mu*, slack solves)`` of one sample from the start ``guess``."""
+def least_mu(n, E, d, h_l, lower, guess, cap, work, root):
+    """``(code, mu*, slack solves)`` of one sample from the start ``guess``; ``root``
+    (12 n) receives the corner forces of the last slack solve (scaled), the start of the
+    root's polish and of the split's warm start."""
     P0, x, y, s_l, z_l, s_q, z_q = work
     lo, hi, lo_seen = lower, np.inf, False
     mu = min(max(guess, lower), cap)
@@ -78,6 +84,7 @@ def least_mu(n, E, d, h_l, lower, guess, cap, work):
             return FAILED, mu, count
         feasible = sg <= SLACK_TOLERANCE
         if mu == lower and feasible:
+            root[:] = x[:12 * n]
             return SOLVED, lower, count
         if feasible:
             hi = mu
@@ -88,6 +95,7 @@ def least_mu(n, E, d, h_l, lower, guess, cap, work):
         cand = mu - sg / slope if slope < -1e-12 else np.nan
         if cand == cand and abs(cand - mu) <= NEWTON_TOL * (1.0 + mu):
             if cand > lower + 1e-7 and _bound_slack(n, x) <= 0.5 * SQUEEZE_BOUND:
+                root[:] = x[:12 * n]
                 return SOLVED, cand, count
             if cand > lower + 1e-7:
                 return FAILED, cand, count
@@ -98,6 +106,7 @@ def least_mu(n, E, d, h_l, lower, guess, cap, work):
             mu = lower
         elif hi < np.inf:
             if lo_seen and hi - lo <= 1e-11 * (1.0 + hi):
+                root[:] = x[:12 * n]
                 return SOLVED, hi, count
             mu = 0.5 * (lo + hi)
         else:
@@ -105,19 +114,11 @@ def least_mu(n, E, d, h_l, lower, guess, cap, work):
     return FAILED, mu, MAX_EVALUATIONS
 
 
-@njit(cache=True)
 def _bound_slack(n, x) -> float:
     """The largest per-contact sum of corner normal forces of ``x``."""
-    worst = 0.0
-    for k in range(n):
-        total = 0.0
-        for j in range(4):
-            total += x[12 * k + 3 * j + 2]
-        worst = max(worst, total)
-    return worst
+    return float(x[2:12 * n:3].reshape(n, 4).sum(axis=1).max())
 
 
-@njit(cache=True)
 def least_norm_split(n, E, d, h_l, P, mu, work) -> bool:
     """The least-norm split at ``mu`` into ``work``'s ``x``; False when not solved."""
     _, x, y, s_l, z_l, s_q, z_q = work
@@ -125,58 +126,89 @@ def least_norm_split(n, E, d, h_l, P, mu, work) -> bool:
                 s_q, z_q) > 0
 
 
-@njit(cache=True)
-def least_friction_batch(E, d, mins, P, lower, guess, prev, cap, margin, g, mu, split, code, evals):
+def _split(n, E, d, h_l, P, mins, m, margin, starts, ats, work, out):
+    """The least-norm split at ``m + margin`` (widened tenfold, up to three times, where a
+    cone multiplier exceeds :data:`THIN_MULTIPLIER`) into ``out`` (12 n); returns
+    ``(path, cone)``: :data:`WARM` where Newton's method on the active set of one of the
+    ``starts`` (rows of corner forces, their active sets read in the cones of ``ats``)
+    passed the KKT test, :data:`COLD` where the
+    interior-point solve (polished) gave it, -1 where neither did."""
+    cone = m + margin
+    for _ in range(4):
+        for r in range(starts.shape[0]):
+            out[:] = starts[r]
+            ok, _, top = polish(n, E, d, P, mins, cone, out, False, np.inf, ats[r])
+            if ok and top <= THIN_MULTIPLIER:
+                return WARM, cone
+        if least_norm_split(n, E, d, h_l, P, cone, work) and not _thin(work[6], n):
+            out[:] = work[1][:12 * n]
+            polish(n, E, d, P, mins, cone, out, False, MOVE, -1.0)
+            return COLD, cone
+        cone += 9.0 * (cone - m)
+    return -1, cone
+
+
+def least_friction_batch(E, d, mins, P, lower, guess, prev, cap, margin, g, g_root, mu, split,
+                         code, evals, path):
     """Every sample of one contact set: ``E`` (S, 6, 12 n) equilibrium rows and ``d``
     (S, 6) demands (scaled), ``mins`` (S, n) scaled least normal forces, ``P`` (n, 12,
     12) the tie-break's blocks, ``lower`` and ``guess`` (S,) the lower bound and a first
     guess, ``prev`` (S,) the sample whose answer warm-starts each (-1: none). Writes
-    the corner forces ``g`` (S, 12 n), ``mu``, ``split`` (the split's cone), ``code``
-    and ``evals`` (slack solves)."""
+    the corner forces of the split ``g`` and of the least mu ``g_root`` (S, 12 n),
+    ``mu``, ``split`` (the split's cone), ``code``, ``evals`` (slack solves) and
+    ``path`` (S, 2): how the least mu and the split were found (:data:`WARM`: Newton's
+    method on the active set of the previous sample's answer, KKT-checked, no
+    interior-point solve; :data:`COLD`: the interior-point solver, polished).
+
+    The warm path solves the same square system as the polish and is accepted on the
+    same KKT test, so where both find the answer they agree to rounding."""
     S, n = E.shape[0], E.shape[2] // 12
     nl = 6 * n
     work = (np.zeros((n, 12, 12)), np.zeros(12 * n + 1), np.zeros(6), np.zeros(nl), np.zeros(nl),
             np.zeros((4 * n, 3)), np.zeros((4 * n, 3)))
     h_l = np.zeros(nl)
     at_bound = np.zeros(S, np.bool_)
+    starts, ats = np.zeros((2, 12 * n)), np.zeros(2)
     for i in range(S):
         h_l[:4 * n] = 0.0
         for k in range(n):
             h_l[4 * n + k] = -mins[i, k]
             h_l[5 * n + k] = SQUEEZE_BOUND
         p = prev[i]
-        start = guess[i]
-        if p >= 0 and code[p] == SOLVED:
-            start = lower[i] if at_bound[p] else mu[p]
-        c, m, count = least_mu(n, E[i], d[i], h_l, lower[i], start, cap, work)
-        if c == SOLVED and m > lower[i]:  # the root on its active set, to rounding
-            m = polish(n, E[i], d[i], P, mins[i], m, work[1][:12 * n].copy(), True)[1]
+        warm = p >= 0 and code[p] == SOLVED and not at_bound[p] and lower[i] == 0.0
+        c, m, count = FAILED, 0.0, 0
+        if warm:  # the previous answer's active set, Newton's method, the KKT test
+            g_root[i, :] = g_root[p]
+            ok, m, _ = polish(n, E[i], d[i], P, mins[i], mu[p], g_root[i], True, np.inf, -1.0)
+            if ok and m <= cap:
+                c = SOLVED
+                path[i, 0] = WARM
+        if c != SOLVED:
+            start = guess[i]
+            if p >= 0 and code[p] == SOLVED:
+                start = lower[i] if at_bound[p] else mu[p]
+            c, m, count = least_mu(n, E[i], d[i], h_l, lower[i], start, cap, work, g_root[i])
+            path[i, 0] = COLD
+            if c == SOLVED and m > lower[i]:  # the root on its active set, to rounding
+                m = polish(n, E[i], d[i], P, mins[i], m, g_root[i], True, MOVE, -1.0)[1]
         code[i], mu[i], evals[i] = c, m, count
         at_bound[i] = c == SOLVED and m == lower[i]
         if c != SOLVED:
             continue
-        cone = m + margin
-        done = False
-        for _ in range(4):  # a set too thin for the solver: widen the margin tenfold
-            solved = least_norm_split(n, E[i], d[i], h_l, P, cone, work)
-            if _thin(work[6], n):
-                solved = False
-            if solved:
-                done = True
-                break
-            cone += 9.0 * (cone - m)
-        if not done:
+        starts[0], ats[0] = g_root[i], m
+        rows = 1
+        if p >= 0 and code[p] == SOLVED:
+            starts[1], ats[1] = g[p], split[p]
+            rows = 2
+        way, cone = _split(n, E[i], d[i], h_l, P, mins[i], m, margin, starts[:rows], ats[:rows],
+                           work, g[i])
+        if way < 0:
             code[i] = FAILED
             continue
+        path[i, 1] = way
         split[i] = cone
-        g[i, :] = work[1][:12 * n]
-        polish(n, E[i], d[i], P, mins[i], cone, g[i], False)
 
 
-@njit(cache=True)
 def _thin(z_q, n) -> bool:
     """True where a cone multiplier of the split exceeds :data:`THIN_MULTIPLIER`."""
-    for c in range(4 * n):
-        if z_q[c, 0] > THIN_MULTIPLIER:
-            return True
-    return False
+    return bool((z_q[:4 * n, 0] > THIN_MULTIPLIER).any())

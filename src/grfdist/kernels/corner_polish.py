@@ -50,6 +50,9 @@ STEPS = 8
 #: the largest change of a corner force (scaled) a polish may make
 MOVE = 1e-4
 
+#: relative damping of the least-norm steps of a singular active-set system
+DAMPING = 1e-13
+
 #: slack of the optimality tests (multiplier signs, cone membership), scaled
 SLACK = 1e-9
 
@@ -169,9 +172,38 @@ def _multipliers(F, J, nf, nb, root, y, lam):
         u = rhs.copy()
         lu_solve(factor, piv, m, u)
     else:
-        u = np.linalg.lstsq(N, rhs, 1e-12)[0]
+        u = _least_norm_solve(N, rhs)
     y[:] = u[:6]
     lam[:] = u[6:6 + nb]
+
+
+@njit(cache=True)
+def _least_norm_solve(A, b):
+    """``A^T (A A^T + eps I)^-1 b`` for a square ``A``, ``eps = DAMPING`` times the largest
+    diagonal entry of ``A A^T``: the least-norm solution of ``A x = b`` where ``A`` is
+    singular to rounding (a degenerate active set), damped so that it stays finite."""
+    m = A.shape[0]
+    G = np.zeros((m, m))
+    top = 0.0
+    for i in range(m):
+        for j in range(i + 1):
+            acc = 0.0
+            for v in range(m):
+                acc += A[i, v] * A[j, v]
+            G[i, j] = G[j, i] = acc
+        top = max(top, G[i, i])
+    for i in range(m):
+        G[i, i] += DAMPING * top + 1e-300
+    piv = np.zeros(m, np.int64)
+    u = b.copy()
+    if not lu_factor(G, piv, m):
+        return np.zeros(m)
+    lu_solve(G, piv, m, u)
+    x = np.zeros(m)
+    for i in range(m):
+        for v in range(m):
+            x[v] += A[i, v] * u[i]
+    return x
 
 
 @njit(cache=True)
@@ -221,11 +253,12 @@ def _newton(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J):
             return nu, True
         saved = (x.copy(), y.copy(), lam.copy(), nu)
         step = -F
-        if least_norm or not lu_factor(J, piv, m):
+        factor = J.copy()
+        if least_norm or not lu_factor(factor, piv, m):
             least_norm = True
-            step = np.linalg.lstsq(J, step, 1e-12)[0]
+            step = _least_norm_solve(J, step)
         else:
-            lu_solve(J, piv, m, step)
+            lu_solve(factor, piv, m, step)
         for i in range(nf):
             for a in range(3):
                 x[3 * free[i] + a] += step[3 * i + a]
@@ -242,14 +275,27 @@ def _newton(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J):
     return nu, worst <= RESIDUAL
 
 
-@njit(cache=True)
-def polish(n, E, d, P, mins, mu, g, root):
+#: the one signature :func:`polish` is compiled for (every caller passes these types, so
+#: numba compiles it once instead of once per literal ``root`` and per omitted argument)
+POLISH_SIGNATURE = ("Tuple((boolean, float64, float64))(int64, float64[:, ::1], float64[::1], "
+                    "float64[:, :, ::1], float64[::1], float64, float64[::1], boolean, float64, float64)")
+
+
+@njit(POLISH_SIGNATURE, cache=True)
+def polish(n, E, d, P, mins, mu, g, root, move, at):
     """Polish ``g`` (12 n, scaled corner forces) in place, and with ``root`` also ``mu``:
-    returns ``(accepted, mu)``; ``g`` and ``mu`` are unchanged where not accepted."""
+    returns ``(accepted, mu, lambda_max)`` with ``lambda_max`` the largest cone
+    multiplier of the accepted point (0 without a boundary corner); ``g`` and ``mu`` are
+    unchanged where not accepted. ``move`` bounds the change of ``mu`` and of the split's
+    corner forces (:data:`MOVE` for a polish of a solver's answer; ``inf`` where ``g`` and ``mu`` are only a
+    start, the previous sample's answer, and the KKT test alone decides). The active set
+    is read from ``g`` in the cones of ``at`` (``mu`` where ``at < 0``): a split at ``mu* +
+    margin`` started from the corner forces of the least mu ``mu*`` takes its active
+    set at ``mu*``."""
     kind = np.zeros(4 * n, np.int64)
-    nf, nb = _classify(g, mu, kind)
+    nf, nb = _classify(g, mu if at < 0.0 else at, kind)
     if nb == 0 and root:
-        return False, mu
+        return False, mu, 0.0
     free, bnd = np.zeros(nf, np.int64), np.zeros(nb, np.int64)
     i, q = 0, 0
     for c in range(4 * n):
@@ -271,9 +317,12 @@ def polish(n, E, d, P, mins, mu, g, root):
     _multipliers(F, J, nf, nb, root, y, lam)
     nu, done = _newton(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J)
     # at the root the corner forces need not be unique (only mu is returned)
-    if not done or abs(nu - mu) > MOVE or (not root and np.abs(x - g).max() > MOVE):
-        return False, mu
-    if not _optimal(n, E, P, nu, x, y, lam, kind, mins, root):
-        return False, mu
+    if not done or abs(nu - mu) > move or (not root and np.abs(x - g).max() > move):
+        return False, mu, 0.0
+    if not nu > 0.0 or not _optimal(n, E, P, nu, x, y, lam, kind, mins, root):
+        return False, mu, 0.0
     g[:] = x
-    return True, nu
+    top = 0.0
+    for q in range(lam.shape[0]):
+        top = max(top, lam[q])
+    return True, nu, top

@@ -321,8 +321,15 @@ def _step(n, mu, has_s, P, E, F, lin, soc, mats, vec, r_x, r_y) -> float:
     return min(1.0, STEP_FRACTION * step)
 
 
-@njit(cache=True)
-def socp(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q) -> int:
+#: the one signature :func:`socp` is compiled for (a literal ``has_s`` would compile the
+#: whole solver twice)
+SOCP_SIGNATURE = ("int64(int64, float64, boolean, float64[:, :, ::1], float64[:, ::1], float64[::1], "
+                  "float64[::1], float64[::1], float64[::1], float64[::1], float64[::1], "
+                  "float64[:, ::1], float64[:, ::1])")
+
+
+@njit(SOCP_SIGNATURE, cache=True)
+def socp(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q):
     """Solve the program of this module at ``mu``; ``h_l`` holds the right-hand sides of
     the nonnegative rows (``0``, ``-m_k``, ``B``). Returns the iterations taken (> 0) with
     ``x, y, s, z`` the primal-dual solution, or ``-1`` when no iterate met

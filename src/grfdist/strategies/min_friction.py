@@ -235,34 +235,43 @@ class MinFriction(ContactQP):
             reduction=parallel_split_null_space(problem, samples, contacts))
 
     def _solve(self, problem) -> SolvedArrays:
-        from ..corner_cones import LeastFriction, corner_points, least_friction_compiled
+        from ..corner_cones import (PATH_CLARABEL, LeastFriction, corner_points, least_friction,
+                                    least_friction_compiled)
 
         T, N = problem.n_samples, problem.n_contacts
         wrenches = np.zeros((T, N, 6))
         status = np.full(T, Status.OK, dtype=np.int8)
         mu = np.full(T, np.inf)
         split_mu = np.full(T, np.inf)
-        clarabel = np.zeros(T, bool)
+        path = np.zeros(T, np.int8)  # PATH_CLARABEL unless the compiled solver found it
         force = problem.force
         on_tilt = self._tilted_samples(problem)
         bound = np.where(on_tilt, 0.0, np.hypot(force[:, 0], force[:, 1]) / force[:, 2])
         corners = corner_points(problem.half_length, problem.half_width)
         length = float(max(problem.half_length.max(), problem.half_width.max()))
         weights = [self.force_weight] * 3 + [self.moment_weight] * 3
-        for samples, contacts in support_groups(problem):
-            solver = LeastFriction(problem.contact_rotation[np.ix_(samples, contacts)],
-                                   problem.contact_positions[np.ix_(samples, contacts)],
-                                   force[samples], problem.moment[samples], corners[contacts],
-                                   length, self.min_normal_force, weights)
-            follows = np.r_[False, np.diff(samples) == 1]  # warm start from the sample before
-            prev = np.where(follows, np.arange(samples.size) - 1, -1)
-            guess = np.hypot(force[samples, 0], force[samples, 1]) / force[samples, 2]
-            m, w, ok, cone, slow = least_friction_compiled(
-                solver, bound[samples], guess, prev, cap=MU_CAP, tol=self.bisection_tol,
-                margin=MU_MARGIN)
-            mu[samples], split_mu[samples], clarabel[samples] = m, cone, slow
-            wrenches[np.ix_(samples, contacts)] = w
-            status[samples[~ok]] = Status.INFEASIBLE
+        for group, contacts in support_groups(problem):
+            for samples in (group[on_tilt[group]], group[~on_tilt[group]]):
+                if samples.size == 0:
+                    continue
+                solver = LeastFriction(problem.contact_rotation[np.ix_(samples, contacts)],
+                                       problem.contact_positions[np.ix_(samples, contacts)],
+                                       force[samples], problem.moment[samples], corners[contacts],
+                                       length, self.min_normal_force, weights)
+                if on_tilt[samples[0]]:  # the compiled solver, warm-started along the trajectory
+                    follows = np.r_[False, np.diff(samples) == 1]
+                    prev = np.where(follows, np.arange(samples.size) - 1, -1)
+                    guess = np.hypot(force[samples, 0], force[samples, 1]) / force[samples, 2]
+                    m, w, ok, cone, way = least_friction_compiled(
+                        solver, bound[samples], guess, prev, cap=MU_CAP, tol=self.bisection_tol,
+                        margin=MU_MARGIN)
+                    path[samples] = way
+                else:  # horizontal soles: the mediant bound is mostly the answer, one solve
+                    m, w, ok, cone = least_friction(solver, bound[samples], cap=MU_CAP,
+                                                    tol=self.bisection_tol, margin=MU_MARGIN)
+                mu[samples], split_mu[samples] = m, cone
+                wrenches[np.ix_(samples, contacts)] = w
+                status[samples[~ok]] = Status.INFEASIBLE
         infeasible = np.flatnonzero(status == Status.INFEASIBLE)
         violation = np.zeros(T)
         if infeasible.size:  # the least-violation parallel split of step 1
@@ -274,7 +283,7 @@ class MinFriction(ContactQP):
         out.status[too_slippery.any(axis=1) & (out.status == Status.OK)] = Status.INADMISSIBLE
         return out._replace(extras={"mu": mu, "split_mu": split_mu, "mu_bound": bound,
                                     "violation": violation, "unloaded": unloaded,
-                                    "clarabel": clarabel})
+                                    "clarabel": path == PATH_CLARABEL, "path": path})
 
     @staticmethod
     def _tilted_samples(problem) -> np.ndarray:
