@@ -5,14 +5,18 @@ Trajectories (:func:`grfdist.testing.random_problem`): ``tilted walk`` (two feet
 up to 0.3 rad, single and double support) and ``four tilted`` (four tilted contacts,
 random support patterns) and ``flat walk`` (two horizontal feet), each made of random
 independent walks laid end to end up to
-``--samples`` samples (default 10000). ``before`` is the strategy of commit
-``--before`` (default 48a6376, the Clarabel bisection on the corner cones), loaded from
-git under the name ``min_friction_before`` (its module only: the Clarabel path it calls
-is unchanged); it costs ~10 ms per sample, so it runs on the
-first ``--before-samples`` samples (default 200). Each row prints the median
-microseconds per sample over ``--repeats`` solves (the strategy's own
-``solve_seconds``), the samples solved, and the status counts. Target: the new
-strategy at most 200 us per sample at T = 1e4.
+``--samples`` samples (default 10000; the samples of a walk are drawn independently, so
+consecutive samples are not close). ``before`` is the strategy of commit ``--before``
+(default 62d107b, the Clarabel bisection on the corner cones), loaded from git with the
+``corner_cones`` module of the same commit under the name ``min_friction_before``; it
+costs 10-20 ms per sample, so it runs on the first ``--before-samples`` samples
+(default 200). Before timing, each strategy solves a few samples of every trajectory
+(numba's compilation, or the loading of its cache, is not timed). Each row prints the
+median microseconds per sample over ``--repeats`` solves (the strategy's own
+``solve_seconds``), the samples solved, how the samples were solved (``extras["path"]``:
+Newton's method on the previous sample's active set, the compiled interior-point
+solver, the Clarabel bisection) and the status counts. Target: the new strategy at most
+200 us per sample at T = 1e4.
 
     python experiments/bench_min_friction.py
     python experiments/bench_min_friction.py --samples 2000 --repeats 1   # quick look
@@ -34,17 +38,39 @@ from grfdist.testing import random_problem
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def load_before(commit: str):
-    """Register the min_friction of ``commit`` as ``min_friction_before``."""
-    source = subprocess.run(["git", "-C", str(ROOT), "show", f"{commit}:src/grfdist/strategies/min_friction.py"],
-                            check=True, capture_output=True, text=True).stdout
-    source = source.replace('name = "min_friction"', 'name = "min_friction_before"')
-    spec = importlib.util.spec_from_loader("grfdist.strategies._min_friction_before", loader=None)
+def _load_module(commit: str, path: str, name: str, package: str, edit=lambda text: text):
+    source = edit(subprocess.run(["git", "-C", str(ROOT), "show", f"{commit}:{path}"],
+                                 check=True, capture_output=True, text=True).stdout)
+    spec = importlib.util.spec_from_loader(name, loader=None)
     module = importlib.util.module_from_spec(spec)
-    module.__package__ = "grfdist.strategies"
+    module.__package__ = package
     sys.modules[spec.name] = module
-    exec(compile(source, f"{commit}:min_friction.py", "exec"), module.__dict__)
+    exec(compile(source, f"{commit}:{path}", "exec"), module.__dict__)
+
+
+def load_before(commit: str):
+    """Register the min_friction of ``commit``, with the corner-cone module of the same
+    commit, as ``min_friction_before``."""
+    _load_module(commit, "src/grfdist/corner_cones.py", "grfdist._corner_cones_before", "grfdist")
+    _load_module(commit, "src/grfdist/strategies/min_friction.py",
+                 "grfdist.strategies._min_friction_before", "grfdist.strategies",
+                 lambda text: text.replace('name = "min_friction"', 'name = "min_friction_before"')
+                 .replace("from ..corner_cones import", "from .._corner_cones_before import"))
     return "min_friction_before"
+
+
+PATHS = ("newton", "interior", "clarabel")
+
+
+def path_counts(solution) -> str:
+    """Samples per way of solving (``extras["path"]``), or '-' for a strategy without it."""
+    from grfdist.corner_cones import PATH_CLARABEL, PATH_INTERIOR, PATH_NEWTON
+
+    path = solution.extras.get("path")
+    if path is None:
+        return "-"
+    codes = (PATH_NEWTON, PATH_INTERIOR, PATH_CLARABEL)
+    return " ".join(f"{name} {int((path == code).sum())}" for name, code in zip(PATHS, codes))
 
 
 def trajectory(kind: str, samples: int, seed: int = 0):
@@ -70,12 +96,17 @@ def main(argv=None):
     parser.add_argument("--samples", type=int, default=10000)
     parser.add_argument("--before-samples", type=int, default=200)
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--before", default="48a6376")
+    parser.add_argument("--before", default="62d107b")
     args = parser.parse_args(argv)
     before = load_before(args.before)
-    print(f"{'trajectory':<12} {'strategy':<20} {'samples':>7} {'us/sample':>10}  statuses")
-    for kind in ("tilted walk", "four tilted", "flat walk"):
-        problem = trajectory(kind, args.samples)
+    kinds = ("tilted walk", "four tilted", "flat walk")
+    problems = {kind: trajectory(kind, args.samples) for kind in kinds}
+    for name in (before, "min_friction"):  # compile (or load numba's cache) untimed
+        for problem in problems.values():
+            grfdist.solve(problem.select(np.arange(20)), name)
+    print(f"{'trajectory':<12} {'strategy':<20} {'samples':>7} {'us/sample':>10}  {'paths':<34} statuses")
+    for kind in kinds:
+        problem = problems[kind]
         for name, count in ((before, min(args.before_samples, args.samples)), ("min_friction", args.samples)):
             sub = problem.select(np.arange(count))
             times, sol = [], None
@@ -83,7 +114,7 @@ def main(argv=None):
                 sol = grfdist.solve(sub, name)
                 times.append(sol.solve_seconds / count * 1e6)
             counts = dict(sol.status_counts()) if hasattr(sol, "status_counts") else {}
-            print(f"{kind:<12} {name:<20} {count:>7} {np.median(times):>10.0f}  {counts}")
+            print(f"{kind:<12} {name:<20} {count:>7} {np.median(times):>10.0f}  {path_counts(sol):<34} {counts}")
 
 
 if __name__ == "__main__":
