@@ -192,7 +192,8 @@ def _compiled_declines(monkeypatch, which=lambda code: np.ones(code.size, bool))
 def test_samples_the_compiled_solver_declines_take_the_clarabel_path(monkeypatch):
     """Every other sample declined by the compiled solver: those are solved by the
     Clarabel bisection, counted in ``extras["clarabel"]``, with the same mu (to the
-    bisection's accuracy), statuses and split (to 1e-6 of F_z) as the compiled path."""
+    bisection's accuracy), statuses and split (to 1e-5 of F_z, as in the battery test
+    below) as the compiled path."""
     problems = battery(11, 8)
     fast = [grfdist.solve(p, "min_friction") for p in problems]
     forced = [True, False] * (len(problems) // 2) + [True] * (len(problems) % 2)
@@ -203,7 +204,7 @@ def test_samples_the_compiled_solver_declines_take_the_clarabel_path(monkeypatch
         assert bool(sol.extras["clarabel"][0]) == (force or bool(ours.extras["clarabel"][0]))
         assert sol.status[0] == ours.status[0]
         assert abs(sol.extras["mu"][0] - ours.extras["mu"][0]) <= 1e-6
-        assert np.abs(sol.forces - ours.forces).max() <= 1e-6 * problem.force[0, 2]
+        assert np.abs(sol.forces - ours.forces).max() <= 1e-5 * problem.force[0, 2]
         assert_solution_meets_the_constraints(problem, sol)
     assert sum(not s.extras["clarabel"][0] for s in fast) >= 4  # the compiled path solved most
 

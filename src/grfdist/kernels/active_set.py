@@ -83,9 +83,10 @@ def qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index) -> int
 
 
 @njit(cache=True)
-def cholesky(S, n) -> bool:
+def cholesky(S, n, relative=1e-12) -> bool:
     """Lower Cholesky factor of ``S[:n, :n]`` in its lower triangle; False when a pivot
-    is negligible (``1e-12`` of the largest diagonal term: a dependent active set)."""
+    is negligible (``relative`` of the largest diagonal term, default 1e-12: a dependent
+    active set; 0: only a pivot that is not positive)."""
     scale = 0.0
     for i in range(n):
         scale = max(scale, abs(S[i, i]))
@@ -93,7 +94,7 @@ def cholesky(S, n) -> bool:
         d = S[j, j]
         for k in range(j):
             d -= S[j, k] * S[j, k]
-        if not d > 1e-12 * scale:
+        if not d > relative * scale:
             return False
         d = math.sqrt(d)
         S[j, j] = d

@@ -12,6 +12,8 @@ import math
 
 from numba import njit
 
+from .active_set import _triangular, cholesky
+
 #: static regularisation of the contact blocks and of the bordered system (the
 #: iterative refinement of :func:`grfdist.kernels.corner_socp._newton` removes it)
 REGULARIZATION = 1e-9
@@ -97,37 +99,11 @@ def nt_scaling(s_l, z_l, s_q, z_q, w_l, lam_l, w_q, wi_q, lam_q) -> bool:
 
 
 @njit(cache=True)
-def cholesky(a, m) -> bool:
-    """In-place lower Cholesky factor of the leading ``m`` x ``m`` block of ``a``."""
-    for j in range(m):
-        v = a[j, j]
-        for p in range(j):
-            v -= a[j, p] * a[j, p]
-        if not v > 1e-300:
-            return False
-        v = math.sqrt(v)
-        a[j, j] = v
-        for i in range(j + 1, m):
-            u = a[i, j]
-            for p in range(j):
-                u -= a[i, p] * a[j, p]
-            a[i, j] = u / v
-    return True
-
-
-@njit(cache=True)
 def cholesky_solve(a, m, r):
-    """``r <- A^-1 r`` with the factor of :func:`cholesky` (``r`` length ``m``)."""
-    for i in range(m):
-        v = r[i]
-        for p in range(i):
-            v -= a[i, p] * r[p]
-        r[i] = v / a[i, i]
-    for i in range(m - 1, -1, -1):
-        v = r[i]
-        for p in range(i + 1, m):
-            v -= a[p, i] * r[p]
-        r[i] = v / a[i, i]
+    """``r <- A^-1 r`` with the factor of :func:`grfdist.kernels.active_set.cholesky`
+    (``r`` length ``m``)."""
+    _triangular(a, r, m, False)
+    _triangular(a, r, m, True)
 
 
 @njit(cache=True)
@@ -207,7 +183,7 @@ def kkt_factor(n, mu, has_s, P, E, d_l, wi2_q, H, C, V, M, piv) -> bool:
         for i in range(6):
             for v in range(12):
                 C[k, v, ns + i] = E[i, 12 * k + v]
-        if not cholesky(H[k], 12):
+        if not cholesky(H[k], 12, 0.0):
             return False
         for col in range(nb):
             for v in range(12):

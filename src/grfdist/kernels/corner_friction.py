@@ -49,6 +49,12 @@ SLACK_TOLERANCE = 1e-9
 #: the root-finder stops when the Newton step is below this, relative to 1 + mu
 NEWTON_TOL = 1e-8
 
+#: relative moves of mu at which a slack solve that broke down is tried again
+RETRY_BUMPS = (1e-6, 1e-3)
+
+#: the most such retries of one sample's root (then the Clarabel path takes it)
+MAX_RETRIES = 2
+
 #: the most slack solves of one sample's root
 MAX_EVALUATIONS = 40
 
@@ -78,8 +84,18 @@ def least_mu(n, E, d, h_l, lower, guess, cap, work, root):
     P0, x, y, s_l, z_l, s_q, z_q = work
     lo, hi, lo_seen = lower, np.inf, False
     mu = min(max(guess, lower), cap)
+    retries = 0
     for count in range(1, MAX_EVALUATIONS + 1):
         ok, sg, slope = _sigma(n, mu, E, d, h_l, P0, x, y, s_l, z_l, s_q, z_q)
+        for bump in RETRY_BUMPS if not ok and mu > lower and retries < MAX_RETRIES else ():
+            retries += 1
+            # a breakdown of the interior-point method is a property of the point: the
+            # root-finder only needs sigma somewhere near mu
+            trial = mu * (1.0 + bump) if mu * (1.0 + bump) <= cap else mu * (1.0 - bump)
+            ok, sg, slope = _sigma(n, trial, E, d, h_l, P0, x, y, s_l, z_l, s_q, z_q)
+            if ok:
+                mu = trial
+                break
         if not ok:
             return FAILED, mu, count
         feasible = sg <= SLACK_TOLERANCE

@@ -55,18 +55,24 @@ REFINEMENTS = 3
 
 
 @njit(cache=True)
+def _add_block_product(n, P, x, out):
+    """``out += P x`` for the block-diagonal ``P`` (n, 12, 12) (one block per contact)."""
+    for k in range(n):
+        for a in range(12):
+            acc = 0.0
+            for b in range(12):
+                acc += P[k, a, b] * x[12 * k + b]
+            out[12 * k + a] += acc
+
+
+@njit(cache=True)
 def _residuals(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q, r_x, r_y, r_l, r_q):
     """``r_x = P x + q + E^T y + G^T z``, ``r_y = E x - d``, ``r = G x + s - h``; returns
     the largest of their magnitudes."""
     nv = 12 * n
     apply_gt(z_l, z_q, n, mu, has_s, r_x)
     worst = 0.0
-    for k in range(n):
-        for a in range(12):
-            acc = 0.0
-            for b in range(12):
-                acc += P[k, a, b] * x[12 * k + b]
-            r_x[12 * k + a] += acc
+    _add_block_product(n, P, x, r_x)
     for i in range(6):
         acc = -d[i]
         for v in range(nv):
@@ -119,12 +125,7 @@ def _newton(n, mu, has_s, F, W, P, E, bx, by, b_l, b_q, dx, dy, dz_l, dz_q, buf_
     for _ in range(REFINEMENTS):
         _scaled(w_l, wi_q, dz_l, dz_q, c_l, c_q, True)  # dz
         apply_gt(c_l, c_q, n, mu, has_s, e_x)
-        for k in range(n):
-            for a in range(12):
-                acc = 0.0
-                for b in range(12):
-                    acc += P[k, a, b] * dx[12 * k + b]
-                e_x[12 * k + a] += acc
+        _add_block_product(n, P, dx, e_x)
         for i in range(6):
             acc = 0.0
             for v in range(12 * n):
