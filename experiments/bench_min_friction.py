@@ -1,12 +1,13 @@
 """Benchmark: ``min_friction`` on tilted and multi-contact trajectories, before and after
 the corner-cone model, in one run.
 
-Trajectories (:func:`grfdist.testing.random_problem`): ``tilted walk`` (two feet tilted
-up to 0.3 rad, single and double support) and ``four tilted`` (four tilted contacts,
+Trajectories: from :func:`grfdist.testing.random_problem`, ``tilted walk`` (two feet
+tilted up to 0.3 rad, single and double support), ``four tilted`` (four tilted contacts,
 random support patterns) and ``flat walk`` (two horizontal feet), each made of random
-independent walks laid end to end up to
-``--samples`` samples (default 10000; the samples of a walk are drawn independently, so
-consecutive samples are not close). ``before`` is the strategy of commit ``--before``
+walks laid end to end up to ``--samples`` samples (default 10000; the samples of a walk
+are drawn independently, so consecutive samples are not close); ``slope walk``, the
+motion of ``configs/slope_walk.yaml`` (a smooth walk on tilted soles, 1721 samples).
+``before`` is the strategy of commit ``--before``
 (default 62d107b, the Clarabel bisection on the corner cones), loaded from git with the
 ``corner_cones`` module of the same commit under the name ``min_friction_before``; it
 costs 10-20 ms per sample, so it runs on the first ``--before-samples`` samples
@@ -91,6 +92,15 @@ def trajectory(kind: str, samples: int, seed: int = 0):
         time=np.arange(samples) * 0.01)
 
 
+def slope_walk():
+    """``configs/slope_walk.yaml``'s motion: a smooth walk up a 10 degree slope (1721
+    samples at 5 ms, consecutive samples close)."""
+    from grfdist.experiment.config import load_config
+
+    cfg = load_config(ROOT / "configs" / "slope_walk.yaml")[0]
+    return cfg.motion.build(cfg.robot, cfg.contacts)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=10000)
@@ -99,15 +109,17 @@ def main(argv=None):
     parser.add_argument("--before", default="62d107b")
     args = parser.parse_args(argv)
     before = load_before(args.before)
-    kinds = ("tilted walk", "four tilted", "flat walk")
-    problems = {kind: trajectory(kind, args.samples) for kind in kinds}
+    kinds = ("tilted walk", "four tilted", "flat walk", "slope walk")
+    problems = {kind: trajectory(kind, args.samples) for kind in kinds[:3]}
+    problems["slope walk"] = slope_walk()
     for name in (before, "min_friction"):  # compile (or load numba's cache) untimed
         for problem in problems.values():
             grfdist.solve(problem.select(np.arange(20)), name)
     print(f"{'trajectory':<12} {'strategy':<20} {'samples':>7} {'us/sample':>10}  {'paths':<34} statuses")
     for kind in kinds:
         problem = problems[kind]
-        for name, count in ((before, min(args.before_samples, args.samples)), ("min_friction", args.samples)):
+        total = min(args.samples, problem.n_samples)
+        for name, count in ((before, min(args.before_samples, total)), ("min_friction", total)):
             sub = problem.select(np.arange(count))
             times, sol = [], None
             for _ in range(args.repeats):
