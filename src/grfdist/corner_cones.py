@@ -266,7 +266,7 @@ def _extrapolated_root(solver: LeastFriction, hi: np.ndarray, t: np.ndarray, idx
 
 
 def least_friction(solver: LeastFriction, lower: np.ndarray, *, cap: float, tol: float,
-                   margin: float, chunk: int = 500):
+                   margin: float, chunk: int = 500, polish: bool = True):
     """Least ``mu`` (S,) of every sample of ``solver`` and a unique split there.
 
     ``lower`` (S,) is a valid lower bound (0, or the mediant bound ``|F_t| / F_z`` on
@@ -280,7 +280,9 @@ def least_friction(solver: LeastFriction, lower: np.ndarray, *, cap: float, tol:
     The split is the one of least weighted norm with every corner in the cone of
     ``mu + margin`` (``margin`` keeps that set from shrinking to a point, where the
     solver's answer is only accurate to the square root of its tolerance); should the
-    solver still fail on it, the margin grows tenfold, up to three times.
+    solver still fail on it, the margin grows tenfold, up to three times. With
+    ``polish`` each split is then polished on its active set
+    (:meth:`LeastFriction.polish`; about 0.1 ms a sample).
 
     Returns ``(mu, wrenches, feasible, split_mu)``: ``mu`` inf, wrenches zero and
     ``feasible`` False where the sample is infeasible even at ``cap`` (or every
@@ -328,7 +330,8 @@ def least_friction(solver: LeastFriction, lower: np.ndarray, *, cap: float, tol:
             if not todo.any():
                 break
             g, good = solver.least_norm(cone[todo], idx[t[todo]])
-            solver.polish(g, cone[todo], idx[t[todo]], good)
+            if polish:  # Newton on the split's active set, to rounding (compiled)
+                solver.polish(g, cone[todo], idx[t[todo]], good)
             done = np.flatnonzero(todo)[good]
             mu[idx[t[done]]] = estimate[t[done]]
             split_mu[idx[t[done]]] = cone[done]

@@ -22,7 +22,15 @@ Unique answer: the iteration stops when the Newton step is below :data:`NEWTON_T
 accuracy (about 1e-9), then polishes it on its active set
 (:func:`grfdist.kernels.corner_polish.polish`), to rounding where the polish passes its
 KKT test: the same alone, in any batch and warm-started from any sample. The
-least-norm split is polished the same way. At the lower bound (``|F_t| / F_z`` on
+least-norm split is polished the same way.
+
+Warm start (:func:`least_friction_batch`): where the previous sample of the trajectory
+was solved, Newton's method on the active set of its answer is tried first, for the
+least mu and then for the split (from this sample's least-mu corner forces, their active
+set read at mu*, or from the previous split); it is accepted only on the polish's KKT
+test, with no bound on how far the answer moves, so where it is accepted it is the same
+point the polish of an interior-point answer gives. ``path`` records which way each was
+found. At the lower bound (``|F_t| / F_z`` on
 horizontal soles, else 0) the rule of the Clarabel path holds: where ``sigma`` there is
 at most :data:`SLACK_TOLERANCE` the bound is the answer.
 
@@ -35,6 +43,7 @@ caller solves those samples by its Clarabel path.
 from __future__ import annotations
 
 import numpy as np
+
 from .corner_polish import MOVE, polish
 from .corner_socp import socp
 

@@ -8,30 +8,41 @@ CoP (inside the sole) and the yaw moment by itself. Per sample:
     mu* = least mu such that the demand (F, M) is a sum of the supporting contacts'
           corner-cone wrenches, with sum_j g_n,kj >= min_normal_force per contact.
 
-Algorithm: per sample, a compiled interior-point solver of the corner-cone program
-and a safeguarded Newton root-finder on its signed slack ``sigma(mu)`` (the least
-common relaxation of every row; ``sigma <= 0`` exactly where the demand fits the cones
-of ``mu``, ``sigma' = -sum_c z_c0 g_n,c`` from the cone multipliers), warm-started from
-the previous sample of the trajectory (:mod:`grfdist.kernels.corner_friction`); the
-lower bound is the mediant ``|F_t| / F_z`` on horizontal soles, else 0, and the answer
-where the demand is feasible there. Samples the compiled solver does not solve to
-tolerance take the Clarabel path below (``extras["clarabel"]`` (T,) marks them): a
-bisection on mu with block-diagonal Clarabel problems, each block its own mu, from the
-same lower bound, the upper end starting at ``max(1, 2 |F_t| / F_z)`` and doubling until
-feasible (up to :data:`MU_CAP`), stopping when ``hi - lo <= bisection_tol``.
+Algorithm. Samples whose supporting soles are all horizontal: the Clarabel path, a
+bisection on mu with block-diagonal Clarabel problems (each block its own mu, so a
+sample's answer does not depend on the others) from the mediant bound ``|F_t| / F_z``
+(the answer where the demand is feasible there), the upper end starting at
+``max(1, 2 |F_t| / F_z)`` and doubling until feasible (up to :data:`MU_CAP`), stopping
+when ``hi - lo <= bisection_tol``. Samples with a tilted supporting sole (lower bound
+0): the compiled path (:mod:`grfdist.kernels.corner_friction`), in trajectory order per
+support pattern. First Newton's method on the active set of the previous sample's answer
+(which corners are unloaded, which lie on their cone's boundary;
+:mod:`grfdist.kernels.corner_polish`), accepted only where its KKT test passes; else a
+compiled interior-point solver of the corner-cone program inside a safeguarded Newton
+root-finder on its signed slack ``sigma(mu)`` (the least common relaxation of every
+row; ``sigma <= 0`` exactly where the demand fits the cones of ``mu``,
+``sigma' = -sum_c z_c0 g_n,c`` from the cone multipliers). Samples neither solves take
+the Clarabel path. ``extras["path"]`` (T,) int8: 0 Clarabel
+(:data:`grfdist.corner_cones.PATH_CLARABEL`; also ``extras["clarabel"]``), 1 Newton for
+both the least mu and the split, 2 an interior-point solve for either.
 
-Unique answer: the compiled root-finder reports the Newton point once its step is below
-1e-8, polished on its active set (:mod:`grfdist.kernels.corner_polish`) where that
-passes the KKT test; the Clarabel bisection runs to ``bisection_tol``; near its end the slack is of the
+Unique answer: a Newton-path answer, and the interior-point root-finder's once its step
+is below 1e-8, is the solution of the active set's square system where that passes the
+KKT test (else the root-finder's last Newton point, ~1e-9); the Clarabel bisection runs
+to ``bisection_tol``; near its end the slack is of the
 size of the solver's accuracy, so ``extras["mu"]`` is the root of the slack extrapolated
 from two points 1e-6 and 2e-6 below the bisection's feasible end (the slack is linear
 and far above rounding there): a continuous function of the sample's data, the same
 alone, in any batch and in any world frame (to ~1e-9). The split is the one of least
 weighted norm ``force_weight ||f_k||^2 + moment_weight ||tau_k||^2`` of the contact
-wrenches about their own sole centres with every corner in the cone of
-``mu + MU_MARGIN`` (2e-5; ``extras["split_mu"]``): at ``mu`` itself the set is often a
-single point, which an interior-point solver finds only to the square root of its
-tolerance, so a split chosen there would move with rounding. The wrenches about the
+wrenches about their own sole centres, plus ``RIDGE`` (1e-8, relative to the largest
+weight) times ``||g||^2`` of the corner forces [N^2, scaled], with every corner in the
+cone of ``mu + MU_MARGIN`` (2e-5; ``extras["split_mu"]``): at ``mu`` itself the set is
+often a single point, which an interior-point solver finds only to the square root of
+its tolerance, so a split chosen there would move with rounding. Where a cone
+multiplier of that split exceeds 500 (scaled by ``F_z``; the set is then too thin for a
+reproducible least-norm point) the margin widens tenfold, up to three times
+(``split_mu - mu`` is then 2e-4, 2e-3 or 2e-2). The wrenches about the
 sole centres and the scaling by ``F_z`` and the largest sole size make the choice
 independent of the world frame.
 
@@ -266,9 +277,10 @@ class MinFriction(ContactQP):
                         solver, bound[samples], guess, prev, cap=MU_CAP, tol=self.bisection_tol,
                         margin=MU_MARGIN)
                     path[samples] = way
-                else:  # horizontal soles: the mediant bound is mostly the answer, one solve
+                else:  # horizontal soles: Clarabel, as before (its split needs no polish there)
                     m, w, ok, cone = least_friction(solver, bound[samples], cap=MU_CAP,
-                                                    tol=self.bisection_tol, margin=MU_MARGIN)
+                                                    tol=self.bisection_tol, margin=MU_MARGIN,
+                                                    polish=False)
                 mu[samples], split_mu[samples] = m, cone
                 wrenches[np.ix_(samples, contacts)] = w
                 status[samples[~ok]] = Status.INFEASIBLE
