@@ -11,8 +11,9 @@ motion of ``configs/slope_walk.yaml`` (a smooth walk on tilted soles, 1721 sampl
 (default 62d107b, the Clarabel bisection on the corner cones), loaded from git with the
 ``corner_cones`` module of the same commit under the name ``min_friction_before``; it
 costs 10-20 ms per sample, so it runs on the first ``--before-samples`` samples
-(default 200). Before timing, each strategy solves a few samples of every trajectory
-(numba's compilation, or the loading of its cache, is not timed). Each row prints the
+(default 200), and the new strategy both on those and on all. Before timing, each
+strategy solves a few samples of every trajectory (numba's compilation, or the loading
+of its cache, is not timed). Each row prints the
 median microseconds per sample over ``--repeats`` solves (the strategy's own
 ``solve_seconds``), the samples solved, how the samples were solved (``extras["path"]``:
 Newton's method on the previous sample's active set, the compiled interior-point
@@ -119,7 +120,8 @@ def main(argv=None):
     for kind in kinds:
         problem = problems[kind]
         total = min(args.samples, problem.n_samples)
-        for name, count in ((before, min(args.before_samples, total)), ("min_friction", total)):
+        first = min(args.before_samples, total)  # the new strategy on the same samples too
+        for name, count in ((before, first), ("min_friction", first), ("min_friction", total)):
             sub = problem.select(np.arange(count))
             times, sol = [], None
             for _ in range(args.repeats):
