@@ -287,3 +287,16 @@ def test_a_failed_least_norm_solve_widens_the_margin(monkeypatch):
 def test_unloaded_share_must_be_a_fraction():
     with pytest.raises(grfdist.StrategyError, match="unloaded_share"):
         grfdist.get_strategy("min_friction", unloaded_share=1.0)
+
+
+@pytest.mark.parametrize("seed, n_contacts", [(2, 2), (4, 4), (5, 4), (7, 2)])
+def test_tilted_walks_give_the_same_split_in_a_shifted_world(seed, n_contacts):
+    """Tilted walks on which an interior-point solve breaks down in one world frame and
+    not in the other (a split at a widened margin, 0.65-13.6 N away, or a least mu off
+    by 5e-8): the contract's translation check holds."""
+    from grfdist.testing import _check_translation, random_problem
+
+    strategy = grfdist.get_strategy("min_friction")
+    problem = random_problem(np.random.default_rng(seed), n_contacts, tilt=0.3)
+    _check_translation(strategy, problem, strategy.solve(problem), [1.75, -0.78, -0.47],
+                       "min_friction", f"tilted walk, seed {seed}")

@@ -343,6 +343,12 @@ def least_friction(solver: LeastFriction, lower: np.ndarray, *, cap: float, tol:
 
 
 
+def _least_norm_row(solver: LeastFriction, i: int, cone: float):
+    """Clarabel's least-norm split of sample ``i`` at ``cone``: ``(g (12 n), solved)``."""
+    g, good = solver.least_norm(np.array([cone]), np.array([i]))
+    return g[0], bool(good[0])
+
+
 def least_friction_compiled(solver: LeastFriction, lower: np.ndarray, guess: np.ndarray,
                             prev: np.ndarray, *, cap: float, tol: float, margin: float):
     """:func:`least_friction` by the compiled solver (:mod:`grfdist.kernels.corner_friction`:
@@ -365,7 +371,7 @@ def least_friction_compiled(solver: LeastFriction, lower: np.ndarray, guess: np.
     least_friction_batch(np.ascontiguousarray(solver.equilibrium), np.ascontiguousarray(solver.demand),
                          mins, blocks, np.asarray(lower, dtype=float), np.asarray(guess, dtype=float),
                          np.asarray(prev, dtype=np.int64), float(cap), float(margin), g, g_root, mu,
-                         split_mu, code, evals, path)
+                         split_mu, code, evals, path, lambda i, cone: _least_norm_row(solver, i, cone))
     done = np.flatnonzero(code == SOLVED)
     wrenches = np.zeros((S, n, 6))
     feasible = np.zeros(S, bool)

@@ -45,9 +45,13 @@ from __future__ import annotations
 import numpy as np
 
 from .corner_polish import MOVE, polish
-from .corner_socp import socp
+from .corner_socp import INEXACT, socp
 
 SOLVED, CAPPED, FAILED = 0, 1, 2
+
+#: :func:`least_mu`'s root from a last slack solve that met only ``ACCEPT``: kept only
+#: where the polish of its active set passes the KKT test (else the Clarabel path)
+INEXACT_ROOT = 3
 
 #: how a sample's least mu and split were found (``path`` of :func:`least_friction_batch`)
 WARM, COLD = 1, 2
@@ -67,23 +71,19 @@ MAX_RETRIES = 2
 #: the most slack solves of one sample's root
 MAX_EVALUATIONS = 40
 
-#: the margin of a split widens where a cone multiplier (scaled) exceeds this: the cones
-#: of ``mu* + margin`` then leave a set so thin that its least-norm point moves with
-#: rounding (the multipliers grow as the set shrinks). The multipliers are the same in
-#: any world frame to many digits, so unlike the solver's convergence this decision is
-#: the same in every frame
-THIN_MULTIPLIER = 500.0
-
 #: per-contact bound on the corner normal forces of the slack program (scaled by F_z)
 SQUEEZE_BOUND = 1e3
 
 
 def _sigma(n, mu, E, d, h_l, P0, x, y, s_l, z_l, s_q, z_q):
-    """``(solved, sigma(mu), sigma'(mu))`` of one sample (scaled)."""
-    if socp(n, mu, True, P0, E, d, h_l, x, y, s_l, z_l, s_q, z_q) < 0:
-        return False, 0.0, 0.0
+    """``(solved, sigma(mu), sigma'(mu), exact)`` of one sample (scaled); ``exact`` is
+    False where the solve met only :data:`grfdist.kernels.corner_socp.ACCEPT` (sigma
+    then known to ~1e-8, which moves the root by as much)."""
+    its = socp(n, mu, True, P0, E, d, h_l, x, y, s_l, z_l, s_q, z_q)
+    if its < 0:
+        return False, 0.0, 0.0, False
     slope = -float(z_q[:4 * n, 0] @ x[2:12 * n:3])
-    return True, float(x[12 * n]), slope
+    return True, float(x[12 * n]), slope, its < INEXACT
 
 
 def least_mu(n, E, d, h_l, lower, guess, cap, work, root):
@@ -95,13 +95,13 @@ def least_mu(n, E, d, h_l, lower, guess, cap, work, root):
     mu = min(max(guess, lower), cap)
     retries = 0
     for count in range(1, MAX_EVALUATIONS + 1):
-        ok, sg, slope = _sigma(n, mu, E, d, h_l, P0, x, y, s_l, z_l, s_q, z_q)
+        ok, sg, slope, exact = _sigma(n, mu, E, d, h_l, P0, x, y, s_l, z_l, s_q, z_q)
         for bump in RETRY_BUMPS if not ok and mu > lower and retries < MAX_RETRIES else ():
             retries += 1
             # a breakdown of the interior-point method is a property of the point: the
             # root-finder only needs sigma somewhere near mu
             trial = mu * (1.0 + bump) if mu * (1.0 + bump) <= cap else mu * (1.0 - bump)
-            ok, sg, slope = _sigma(n, trial, E, d, h_l, P0, x, y, s_l, z_l, s_q, z_q)
+            ok, sg, slope, exact = _sigma(n, trial, E, d, h_l, P0, x, y, s_l, z_l, s_q, z_q)
             if ok:
                 mu = trial
                 break
@@ -121,7 +121,7 @@ def least_mu(n, E, d, h_l, lower, guess, cap, work, root):
         if cand == cand and abs(cand - mu) <= NEWTON_TOL * (1.0 + mu):
             if cand > lower + 1e-7 and _bound_slack(n, x) <= 0.5 * SQUEEZE_BOUND:
                 root[:] = x[:12 * n]
-                return SOLVED, cand, count
+                return (SOLVED if exact else INEXACT_ROOT), cand, count
             if cand > lower + 1e-7:
                 return FAILED, cand, count
             cand = lower
@@ -145,36 +145,47 @@ def _bound_slack(n, x) -> float:
 
 
 def least_norm_split(n, E, d, h_l, P, mu, work) -> bool:
-    """The least-norm split at ``mu`` into ``work``'s ``x``; False when not solved."""
+    """The least-norm split at ``mu`` into ``work``'s ``x``; False when not solved to
+    :data:`grfdist.kernels.corner_socp.TOLERANCE`."""
     _, x, y, s_l, z_l, s_q, z_q = work
-    return socp(n, mu, False, P, E, d, h_l[:5 * n], x[:12 * n], y, s_l[:5 * n], z_l[:5 * n],
-                s_q, z_q) > 0
+    return 0 < socp(n, mu, False, P, E, d, h_l[:5 * n], x[:12 * n], y, s_l[:5 * n], z_l[:5 * n],
+                    s_q, z_q) < INEXACT
 
 
-def _split(n, E, d, h_l, P, mins, m, margin, starts, ats, work, out):
-    """The least-norm split at ``m + margin`` (widened tenfold, up to three times, where a
-    cone multiplier exceeds :data:`THIN_MULTIPLIER`) into ``out`` (12 n); returns
-    ``(path, cone)``: :data:`WARM` where Newton's method on the active set of one of the
-    ``starts`` (rows of corner forces, their active sets read in the cones of ``ats``)
-    passed the KKT test, :data:`COLD` where the
-    interior-point solve (polished) gave it, -1 where neither did."""
+def _split(n, E, d, h_l, P, mins, m, margin, starts, ats, work, out, fallback):
+    """The least-norm split at ``m + margin`` (widened tenfold, up to three times, where
+    no solver solves it) into ``out`` (12 n); returns ``(path, cone)``: :data:`WARM` where Newton's method on the active
+    set of one of the ``starts`` (rows of corner forces, their active sets read in the
+    cones of ``ats``) passed the KKT test, :data:`COLD` where the interior-point solve
+    (polished) gave it, or, where that broke down, ``fallback(cone)`` (the Clarabel
+    least-norm solve, polished; ``(g, solved)``, None: no fallback), -1 where none did.
+
+    A breakdown of the interior-point solve is not a property of the sample (the same
+    sample may converge in another world frame), so it does not widen the margin while
+    the fallback solves that cone."""
     cone = m + margin
     for _ in range(4):
         for r in range(starts.shape[0]):
             out[:] = starts[r]
-            ok, _, top = polish(n, E, d, P, mins, cone, out, False, np.inf, ats[r])
-            if ok and top <= THIN_MULTIPLIER:
+            if polish(n, E, d, P, mins, cone, out, False, np.inf, ats[r])[0]:
                 return WARM, cone
-        if least_norm_split(n, E, d, h_l, P, cone, work) and not _thin(work[6], n):
+        solved = least_norm_split(n, E, d, h_l, P, cone, work)
+        if solved:
             out[:] = work[1][:12 * n]
             polish(n, E, d, P, mins, cone, out, False, MOVE, -1.0)
             return COLD, cone
+        if fallback is not None:
+            row, good = fallback(cone)
+            if good:
+                out[:] = row
+                polish(n, E, d, P, mins, cone, out, False, MOVE, -1.0)
+                return COLD, cone
         cone += 9.0 * (cone - m)
     return -1, cone
 
 
 def least_friction_batch(E, d, mins, P, lower, guess, prev, cap, margin, g, g_root, mu, split,
-                         code, evals, path):
+                         code, evals, path, fallback=None):
     """Every sample of one contact set: ``E`` (S, 6, 12 n) equilibrium rows and ``d``
     (S, 6) demands (scaled), ``mins`` (S, n) scaled least normal forces, ``P`` (n, 12,
     12) the tie-break's blocks, ``lower`` and ``guess`` (S,) the lower bound and a first
@@ -184,6 +195,9 @@ def least_friction_batch(E, d, mins, P, lower, guess, prev, cap, margin, g, g_ro
     ``path`` (S, 2): how the least mu and the split were found (:data:`WARM`: Newton's
     method on the active set of the previous sample's answer, KKT-checked, no
     interior-point solve; :data:`COLD`: the interior-point solver, polished).
+    ``fallback(i, cone)`` (optional) is the least-norm split of sample ``i`` at ``cone``
+    by another solver, ``(g (12 n), solved)``, for a split the interior-point solver
+    breaks down on.
 
     The warm path solves the same square system as the polish and is accepted on the
     same KKT test, so where both find the answer they agree to rounding."""
@@ -214,8 +228,10 @@ def least_friction_batch(E, d, mins, P, lower, guess, prev, cap, margin, g, g_ro
                 start = lower[i] if at_bound[p] else mu[p]
             c, m, count = least_mu(n, E[i], d[i], h_l, lower[i], start, cap, work, g_root[i])
             path[i, 0] = COLD
-            if c == SOLVED and m > lower[i]:  # the root on its active set, to rounding
-                m = polish(n, E[i], d[i], P, mins[i], m, g_root[i], True, MOVE, -1.0)[1]
+            if c in (SOLVED, INEXACT_ROOT) and m > lower[i]:  # the root on its active set
+                polished, m, _ = polish(n, E[i], d[i], P, mins[i], m, g_root[i], True, MOVE, -1.0)
+                if c == INEXACT_ROOT:  # a root from a slack known to ~1e-8 only if polished
+                    c = SOLVED if polished else FAILED
         code[i], mu[i], evals[i] = c, m, count
         at_bound[i] = c == SOLVED and m == lower[i]
         if c != SOLVED:
@@ -226,14 +242,9 @@ def least_friction_batch(E, d, mins, P, lower, guess, prev, cap, margin, g, g_ro
             starts[1], ats[1] = g[p], split[p]
             rows = 2
         way, cone = _split(n, E[i], d[i], h_l, P, mins[i], m, margin, starts[:rows], ats[:rows],
-                           work, g[i])
+                           work, g[i], None if fallback is None else lambda c: fallback(i, c))
         if way < 0:
             code[i] = FAILED
             continue
         path[i, 1] = way
         split[i] = cone
-
-
-def _thin(z_q, n) -> bool:
-    """True where a cone multiplier of the split exceeds :data:`THIN_MULTIPLIER`."""
-    return bool((z_q[:4 * n, 0] > THIN_MULTIPLIER).any())

@@ -50,6 +50,10 @@ STEP_FRACTION = 0.99
 #: the loosest residual and gap of an iterate returned when the iterations break down
 ACCEPT = 1e-8
 
+#: added to the iteration count :func:`socp` returns where its iterate meets only
+#: :data:`ACCEPT` (the iterations broke down before :data:`TOLERANCE`)
+INEXACT = 1000
+
 #: iterative-refinement steps of every Newton solve
 REFINEMENTS = 3
 
@@ -335,7 +339,8 @@ def socp(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q):
     the nonnegative rows (``0``, ``-m_k``, ``B``). Returns the iterations taken (> 0) with
     ``x, y, s, z`` the primal-dual solution, or ``-1`` when no iterate met
     :data:`ACCEPT`. Stops at :data:`TOLERANCE`; when the iterations break down before
-    it (the Newton system grows too ill-conditioned), the best iterate is returned."""
+    it (the Newton system grows too ill-conditioned), the best iterate is returned, and
+    the count is :data:`INEXACT` plus its iterations."""
     nl = h_l.shape[0]
     F, vec, lin, soc, mats = _workspace(n, has_s, nl)
     if not _start(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q, F, lin, soc, mats):
@@ -374,5 +379,5 @@ def socp(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q):
     if best_gap <= ACCEPT:
         x[:], y[:], s_l[:], z_l[:] = best[0], best[1], best[2], best[3]
         s_q[:, :], z_q[:, :] = best[4], best[5]
-        return best_it
+        return INEXACT + best_it
     return -1

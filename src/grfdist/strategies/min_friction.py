@@ -39,10 +39,11 @@ wrenches about their own sole centres, plus ``RIDGE`` (1e-8, relative to the lar
 weight) times ``||g||^2`` of the corner forces [N^2, scaled], with every corner in the
 cone of ``mu + MU_MARGIN`` (2e-5; ``extras["split_mu"]``): at ``mu`` itself the set is
 often a single point, which an interior-point solver finds only to the square root of
-its tolerance, so a split chosen there would move with rounding. Where a cone
-multiplier of that split exceeds 500 (scaled by ``F_z``; the set is then too thin for a
-reproducible least-norm point) the margin widens tenfold, up to three times
-(``split_mu - mu`` is then 2e-4, 2e-3 or 2e-2). The wrenches about the
+its tolerance, so a split chosen there would move with rounding. The compiled split is
+kept only where its interior-point solve reached its tolerance (else Clarabel's
+least-norm solve at the same cone); only where no solver solves that cone does the
+margin widen tenfold, up to three times (``split_mu - mu`` then 2e-4, 2e-3 or 2e-2).
+The wrenches about the
 sole centres and the scaling by ``F_z`` and the largest sole size make the choice
 independent of the world frame.
 
