@@ -11,6 +11,9 @@ lie inside it.
 sum of such contact wrenches, by bisection on the feasibility of a second-order-cone
 program, all samples of a chunk in one block-diagonal Clarabel problem (each block is
 independent: its own ``mu``, its own slack), then picks the least-norm split at that ``mu``.
+:func:`least_friction_compiled` answers the same question by the compiled solver of
+:mod:`grfdist.kernels.corner_friction` and hands the samples it does not solve to
+:func:`least_friction`.
 
 Scaling (so tolerances are relative and the answer does not depend on where the world
 frame is): forces are divided by the sample's ``F_z``, lengths by ``length`` (the largest
@@ -23,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["CORNER_SIGNS", "LeastFriction", "corner_points", "corner_wrench_maps",
-           "least_friction"]
+           "least_friction", "least_friction_compiled"]
 
 #: corner signs (u, v) of a sole, counter-clockwise seen from the normal
 CORNER_SIGNS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
@@ -33,6 +36,14 @@ SLACK_TOLERANCE = 1e-9
 
 #: distance [mu] below the bisection's end of the two points the least mu is extrapolated from
 ROOT_STEP = 1e-6
+
+#: weight (relative to the largest of the tie-break's) of ``||g||^2`` on the corner forces,
+#: which makes the split's corner forces unique (the wrench norm alone leaves internal
+#: forces between the corners of a sole free)
+RIDGE = 1e-8
+
+#: how :func:`least_friction_compiled` solved a sample (``extras["path"]`` of min_friction)
+PATH_CLARABEL, PATH_NEWTON, PATH_INTERIOR = 0, 1, 2
 
 #: Clarabel settings of every solve (scaled units)
 SETTINGS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10, "max_iter": 200}
@@ -108,6 +119,7 @@ class LeastFriction:
         self.P = np.zeros((12 * n, 12 * n))
         for k in range(n):
             self.P[12 * k:12 * k + 12, 12 * k:12 * k + 12] = p[k]
+        self.P += RIDGE * np.abs(self.P).max() * np.eye(12 * n)
 
     # ------------------------------------------------------------------ assembly
     def _assemble(self, mu: np.ndarray, slack: bool):
@@ -189,12 +201,33 @@ class LeastFriction:
             out[i], good[i] = x, ok
         return out, good
 
+    def blocks(self) -> np.ndarray:
+        """(n, 12, 12) diagonal blocks of the tie-break ``P``, scaled to a largest entry of 1."""
+        top = float(np.abs(self.P).max()) or 1.0
+        return np.ascontiguousarray(np.stack([self.P[12 * k:12 * k + 12, 12 * k:12 * k + 12]
+                                              for k in range(self.n)]) / top)
+
+    def polish(self, g: np.ndarray, mu: np.ndarray, index: np.ndarray, good: np.ndarray) -> None:
+        """Polish the least-norm splits ``g`` (S', 12 n) at ``mu`` (S',) of samples ``index``
+        where ``good``, in place (:func:`grfdist.kernels.corner_polish.polish`)."""
+        from .kernels.corner_polish import MOVE, polish
+
+        blocks = self.blocks()
+        for i in np.flatnonzero(good):
+            s = index[i]
+            row = np.ascontiguousarray(g[i])
+            polish(self.n, np.ascontiguousarray(self.equilibrium[s]), np.ascontiguousarray(self.demand[s]),
+                   blocks, np.ascontiguousarray(self.min_normal / self.scale[s], dtype=float),
+                   float(mu[i]), row, False, MOVE, -1.0)
+            g[i] = row
+
     def _subset(self, index):
         sub = object.__new__(LeastFriction)
         sub.__dict__.update(self.__dict__)
         sub.equilibrium, sub.demand, sub.scale = (self.equilibrium[index], self.demand[index],
                                                   self.scale[index])
         sub.rotation = self.rotation[index]
+        sub.S = len(index)
         return sub
 
     # ------------------------------------------------------------------ answers
@@ -233,7 +266,7 @@ def _extrapolated_root(solver: LeastFriction, hi: np.ndarray, t: np.ndarray, idx
 
 
 def least_friction(solver: LeastFriction, lower: np.ndarray, *, cap: float, tol: float,
-                   margin: float, chunk: int = 500):
+                   margin: float, chunk: int = 500, polish: bool = True):
     """Least ``mu`` (S,) of every sample of ``solver`` and a unique split there.
 
     ``lower`` (S,) is a valid lower bound (0, or the mediant bound ``|F_t| / F_z`` on
@@ -247,7 +280,9 @@ def least_friction(solver: LeastFriction, lower: np.ndarray, *, cap: float, tol:
     The split is the one of least weighted norm with every corner in the cone of
     ``mu + margin`` (``margin`` keeps that set from shrinking to a point, where the
     solver's answer is only accurate to the square root of its tolerance); should the
-    solver still fail on it, the margin grows tenfold, up to three times.
+    solver still fail on it, the margin grows tenfold, up to three times. With
+    ``polish`` each split is then polished on its active set
+    (:meth:`LeastFriction.polish`; about 0.1 ms a sample).
 
     Returns ``(mu, wrenches, feasible, split_mu)``: ``mu`` inf, wrenches zero and
     ``feasible`` False where the sample is infeasible even at ``cap`` (or every
@@ -295,6 +330,8 @@ def least_friction(solver: LeastFriction, lower: np.ndarray, *, cap: float, tol:
             if not todo.any():
                 break
             g, good = solver.least_norm(cone[todo], idx[t[todo]])
+            if polish:  # Newton on the split's active set, to rounding (compiled)
+                solver.polish(g, cone[todo], idx[t[todo]], good)
             done = np.flatnonzero(todo)[good]
             mu[idx[t[done]]] = estimate[t[done]]
             split_mu[idx[t[done]]] = cone[done]
@@ -304,3 +341,48 @@ def least_friction(solver: LeastFriction, lower: np.ndarray, *, cap: float, tol:
             cone[todo] += 9.0 * (cone[todo] - estimate[t[todo]])
     return mu, wrenches, feasible, split_mu
 
+
+
+def _least_norm_row(solver: LeastFriction, i: int, cone: float):
+    """Clarabel's least-norm split of sample ``i`` at ``cone``: ``(g (12 n), solved)``."""
+    g, good = solver.least_norm(np.array([cone]), np.array([i]))
+    return g[0], bool(good[0])
+
+
+def least_friction_compiled(solver: LeastFriction, lower: np.ndarray, guess: np.ndarray,
+                            prev: np.ndarray, *, cap: float, tol: float, margin: float):
+    """:func:`least_friction` by the compiled solver (:mod:`grfdist.kernels.corner_friction`:
+    Newton on the slack's root, warm-started from sample ``prev`` (S,) (-1: none),
+    ``guess`` (S,) the first guess elsewhere); the samples it does not solve (no
+    feasible mu up to ``cap``, a solve short of its tolerance) are solved by
+    :func:`least_friction`. Returns its four arrays and the (S,) path of each sample:
+    :data:`PATH_NEWTON` (least mu and split by Newton's method on the previous sample's
+    active set, KKT-checked), :data:`PATH_INTERIOR` (an interior-point solve, polished)
+    or :data:`PATH_CLARABEL` (the Clarabel bisection)."""
+    from .kernels.corner_friction import SOLVED, WARM, least_friction_batch
+
+    S, n = solver.S, solver.n
+    blocks = solver.blocks()
+    mins = np.ascontiguousarray(np.broadcast_to(solver.min_normal, (S, n)) / solver.scale[:, None])
+    g, g_root = np.zeros((S, 12 * n)), np.zeros((S, 12 * n))
+    mu, split_mu = np.full(S, np.inf), np.full(S, np.inf)
+    code, evals = np.zeros(S, np.int64), np.zeros(S, np.int64)
+    path = np.zeros((S, 2), np.int64)
+    least_friction_batch(np.ascontiguousarray(solver.equilibrium), np.ascontiguousarray(solver.demand),
+                         mins, blocks, np.asarray(lower, dtype=float), np.asarray(guess, dtype=float),
+                         np.asarray(prev, dtype=np.int64), float(cap), float(margin), g, g_root, mu,
+                         split_mu, code, evals, path, lambda i, cone: _least_norm_row(solver, i, cone))
+    done = np.flatnonzero(code == SOLVED)
+    wrenches = np.zeros((S, n, 6))
+    feasible = np.zeros(S, bool)
+    if done.size:
+        wrenches[done] = solver._subset(done).wrenches(g[done])
+        feasible[done] = True
+    left = np.flatnonzero(code != SOLVED)
+    if left.size:
+        m, w, ok, cone = least_friction(solver._subset(left), np.asarray(lower)[left], cap=cap,
+                                        tol=tol, margin=margin)
+        mu[left], wrenches[left], feasible[left], split_mu[left] = m, w, ok, cone
+    way = np.where((path == WARM).all(axis=1), PATH_NEWTON, PATH_INTERIOR)
+    way[left] = PATH_CLARABEL
+    return mu, wrenches, feasible, split_mu, way

@@ -8,24 +8,42 @@ CoP (inside the sole) and the yaw moment by itself. Per sample:
     mu* = least mu such that the demand (F, M) is a sum of the supporting contacts'
           corner-cone wrenches, with sum_j g_n,kj >= min_normal_force per contact.
 
-Algorithm: bisection on mu with the feasibility of a second-order-cone program (the
-least slack ``s`` with ``||g_t|| <= mu g_n + s`` at every corner is zero), all samples of
-one support pattern in block-diagonal Clarabel problems, each block its own mu, so a
-sample's answer does not depend on the others. On horizontal soles the bisection starts
-from the mediant bound ``|F_t| / F_z`` (every split needs at least that), else from 0;
-the upper end starts at ``max(1, 2 |F_t| / F_z)`` and doubles until feasible (up to
-:data:`MU_CAP`). It stops when ``hi - lo <= bisection_tol``.
+Algorithm. Samples whose supporting soles are all horizontal: the Clarabel path, a
+bisection on mu with block-diagonal Clarabel problems (each block its own mu, so a
+sample's answer does not depend on the others) from the mediant bound ``|F_t| / F_z``
+(the answer where the demand is feasible there), the upper end starting at
+``max(1, 2 |F_t| / F_z)`` and doubling until feasible (up to :data:`MU_CAP`), stopping
+when ``hi - lo <= bisection_tol``. Samples with a tilted supporting sole (lower bound
+0): the compiled path (:mod:`grfdist.kernels.corner_friction`), in trajectory order per
+support pattern. First Newton's method on the active set of the previous sample's answer
+(which corners are unloaded, which lie on their cone's boundary;
+:mod:`grfdist.kernels.corner_polish`), accepted only where its KKT test passes; else a
+compiled interior-point solver of the corner-cone program inside a safeguarded Newton
+root-finder on its signed slack ``sigma(mu)`` (the least common relaxation of every
+row; ``sigma <= 0`` exactly where the demand fits the cones of ``mu``,
+``sigma' = -sum_c z_c0 g_n,c`` from the cone multipliers). Samples neither solves take
+the Clarabel path. ``extras["path"]`` (T,) int8: 0 Clarabel
+(:data:`grfdist.corner_cones.PATH_CLARABEL`; also ``extras["clarabel"]``), 1 Newton for
+both the least mu and the split, 2 an interior-point solve for either.
 
-Unique answer: the bisection runs to ``bisection_tol``; near its end the slack is of the
+Unique answer: a Newton-path answer, and the interior-point root-finder's once its step
+is below 1e-8, is the solution of the active set's square system where that passes the
+KKT test (else the root-finder's last Newton point, ~1e-9); the Clarabel bisection runs
+to ``bisection_tol``; near its end the slack is of the
 size of the solver's accuracy, so ``extras["mu"]`` is the root of the slack extrapolated
 from two points 1e-6 and 2e-6 below the bisection's feasible end (the slack is linear
 and far above rounding there): a continuous function of the sample's data, the same
 alone, in any batch and in any world frame (to ~1e-9). The split is the one of least
 weighted norm ``force_weight ||f_k||^2 + moment_weight ||tau_k||^2`` of the contact
-wrenches about their own sole centres with every corner in the cone of
-``mu + MU_MARGIN`` (2e-5; ``extras["split_mu"]``): at ``mu`` itself the set is often a
-single point, which an interior-point solver finds only to the square root of its
-tolerance, so a split chosen there would move with rounding. The wrenches about the
+wrenches about their own sole centres, plus ``RIDGE`` (1e-8, relative to the largest
+weight) times ``||g||^2`` of the corner forces [N^2, scaled], with every corner in the
+cone of ``mu + MU_MARGIN`` (2e-5; ``extras["split_mu"]``): at ``mu`` itself the set is
+often a single point, which an interior-point solver finds only to the square root of
+its tolerance, so a split chosen there would move with rounding. The compiled split is
+kept only where its interior-point solve reached its tolerance (else Clarabel's
+least-norm solve at the same cone); only where no solver solves that cone does the
+margin widen tenfold, up to three times (``split_mu - mu`` then 2e-4, 2e-3 or 2e-2).
+The wrenches about the
 sole centres and the scaling by ``F_z`` and the largest sole size make the choice
 independent of the world frame.
 
@@ -228,29 +246,44 @@ class MinFriction(ContactQP):
             reduction=parallel_split_null_space(problem, samples, contacts))
 
     def _solve(self, problem) -> SolvedArrays:
-        from ..corner_cones import LeastFriction, corner_points, least_friction
+        from ..corner_cones import (PATH_CLARABEL, LeastFriction, corner_points, least_friction,
+                                    least_friction_compiled)
 
         T, N = problem.n_samples, problem.n_contacts
         wrenches = np.zeros((T, N, 6))
         status = np.full(T, Status.OK, dtype=np.int8)
         mu = np.full(T, np.inf)
         split_mu = np.full(T, np.inf)
+        path = np.zeros(T, np.int8)  # PATH_CLARABEL unless the compiled solver found it
         force = problem.force
         on_tilt = self._tilted_samples(problem)
         bound = np.where(on_tilt, 0.0, np.hypot(force[:, 0], force[:, 1]) / force[:, 2])
         corners = corner_points(problem.half_length, problem.half_width)
         length = float(max(problem.half_length.max(), problem.half_width.max()))
         weights = [self.force_weight] * 3 + [self.moment_weight] * 3
-        for samples, contacts in support_groups(problem):
-            solver = LeastFriction(problem.contact_rotation[np.ix_(samples, contacts)],
-                                   problem.contact_positions[np.ix_(samples, contacts)],
-                                   force[samples], problem.moment[samples], corners[contacts],
-                                   length, self.min_normal_force, weights)
-            m, w, ok, cone = least_friction(solver, bound[samples], cap=MU_CAP,
-                                            tol=self.bisection_tol, margin=MU_MARGIN)
-            mu[samples], split_mu[samples] = m, cone
-            wrenches[np.ix_(samples, contacts)] = w
-            status[samples[~ok]] = Status.INFEASIBLE
+        for group, contacts in support_groups(problem):
+            for samples in (group[on_tilt[group]], group[~on_tilt[group]]):
+                if samples.size == 0:
+                    continue
+                solver = LeastFriction(problem.contact_rotation[np.ix_(samples, contacts)],
+                                       problem.contact_positions[np.ix_(samples, contacts)],
+                                       force[samples], problem.moment[samples], corners[contacts],
+                                       length, self.min_normal_force, weights)
+                if on_tilt[samples[0]]:  # the compiled solver, warm-started along the trajectory
+                    follows = np.r_[False, np.diff(samples) == 1]
+                    prev = np.where(follows, np.arange(samples.size) - 1, -1)
+                    guess = np.hypot(force[samples, 0], force[samples, 1]) / force[samples, 2]
+                    m, w, ok, cone, way = least_friction_compiled(
+                        solver, bound[samples], guess, prev, cap=MU_CAP, tol=self.bisection_tol,
+                        margin=MU_MARGIN)
+                    path[samples] = way
+                else:  # horizontal soles: Clarabel, as before (its split needs no polish there)
+                    m, w, ok, cone = least_friction(solver, bound[samples], cap=MU_CAP,
+                                                    tol=self.bisection_tol, margin=MU_MARGIN,
+                                                    polish=False)
+                mu[samples], split_mu[samples] = m, cone
+                wrenches[np.ix_(samples, contacts)] = w
+                status[samples[~ok]] = Status.INFEASIBLE
         infeasible = np.flatnonzero(status == Status.INFEASIBLE)
         violation = np.zeros(T)
         if infeasible.size:  # the least-violation parallel split of step 1
@@ -261,7 +294,8 @@ class MinFriction(ContactQP):
         too_slippery = (split_mu[:, None] > problem.friction[None, :]) & problem.support
         out.status[too_slippery.any(axis=1) & (out.status == Status.OK)] = Status.INADMISSIBLE
         return out._replace(extras={"mu": mu, "split_mu": split_mu, "mu_bound": bound,
-                                    "violation": violation, "unloaded": unloaded})
+                                    "violation": violation, "unloaded": unloaded,
+                                    "clarabel": path == PATH_CLARABEL, "path": path})
 
     @staticmethod
     def _tilted_samples(problem) -> np.ndarray:
