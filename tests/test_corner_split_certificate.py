@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from grfdist.corner_split import bilinear_split_fits, corner_split_verdict
+from grfdist.corner_split import corner_split_verdict
 from grfdist.wrench_cone import sole_wrench_cone
 
 X, Y, MU = 0.12, 0.05, 0.7
@@ -46,7 +46,7 @@ def corner_cone_slack(wrench: np.ndarray) -> float:
 def test_every_certified_wrench_is_inside_the_corner_cones():
     rng = np.random.default_rng(3)
     w = random_wrenches(rng, 160)
-    fits = bilinear_split_fits(w, np.full(160, MU), np.full(160, X), np.full(160, Y))
+    fits = corner_split_verdict(w, np.full(160, MU), np.full(160, X), np.full(160, Y)) == 1
     assert 0.2 < fits.mean() < 0.95  # the battery has both answers
     slack = np.array([corner_cone_slack(wrench) for wrench in w])
     assert (slack[fits] <= 1e-7 * w[fits, 2]).all()
@@ -59,7 +59,7 @@ def test_wrenches_outside_the_force_cone_or_the_sole_are_never_certified():
     f = np.array([[0.71 * 100, 0.0, 100.0, 0.0, 0.0, 0.0],  # shear above mu f_n
                   [0.0, 0.0, 100.0, 0.0, -100.0 * (X + 1e-3), 0.0],  # CoP beyond the toe
                   [0.0, 0.0, -100.0, 0.0, 0.0, 0.0]])  # pulling
-    assert not bilinear_split_fits(f, np.full(3, MU), np.full(3, X), np.full(3, Y)).any()
+    assert not (corner_split_verdict(f, np.full(3, MU), np.full(3, X), np.full(3, Y)) == 1).any()
 
 
 def between_pyramids(w: np.ndarray) -> np.ndarray:

@@ -8,8 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["REFUTE_MARGIN", "SEARCH_REACH_STEPS", "SPLIT_SEARCH_STEPS", "bilinear_split_fits",
-           "corner_split_verdict"]
+__all__ = ["REFUTE_MARGIN", "SEARCH_REACH_STEPS", "SPLIT_SEARCH_STEPS", "corner_split_verdict"]
 
 #: golden-section steps over the normal split's free parameter (after the bilinear split)
 SPLIT_SEARCH_STEPS = 6
@@ -127,12 +126,6 @@ def _search_splits(reach, lo, hi, best, best_lam):
         x1, y1, l1, x2, y2, l2 = (np.where(right, x2, new), np.where(right, y2, y_new), np.where(r2, l2, l_new),
                                   np.where(right, new, x1), np.where(right, y_new, y1), np.where(r2, l_new, l1))
     return keep(y2, l2, *keep(y1, l1, best, best_lam))
-
-
-def bilinear_split_fits(w: np.ndarray, mu, half_length, half_width) -> np.ndarray:
-    """(S,) True where :func:`corner_split_verdict` certifies the sole-frame centre
-    wrenches ``w`` (S, 6) inside the four corner cones of ``mu`` (False says nothing)."""
-    return corner_split_verdict(w, mu, half_length, half_width) == 1
 
 
 def _yaw_reach(q, reach, ft, limit, steps: int = 30, start=None):

@@ -14,7 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .corner_split import bilinear_split_fits, corner_split_verdict
+from .corner_split import corner_split_verdict
 from .problem import Problem
 
 __all__ = [
