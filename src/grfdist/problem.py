@@ -29,7 +29,7 @@ import numpy as np
 
 from .errors import GrfdistError
 from .problem_arrays import (check_body_side, contact_names, float_array, gravity_magnitude, per_contact,
-                             positive_sizes, real_number, sample_times, selected_samples, shaped_array,
+                             positive_mass, positive_sizes, sample_times, selected_samples, shaped_array,
                              sole_frames)
 from .rotations import is_horizontal
 
@@ -132,9 +132,7 @@ class Problem:
             A shape, a non-finite value, a non-positive size or mass, or a matrix that
             is not a rotation; the message names the argument (and sample, contact).
         """
-        mass = real_number("mass", mass, "kg", ProblemError)
-        if not np.isfinite(mass) or mass <= 0:
-            raise ProblemError(f"mass must be positive and finite, got {mass} kg")
+        mass = positive_mass(mass, "kg", ProblemError)
         gravity = _check_gravity(gravity)
         com_arr = _float_array("com", com, "(T, 3)")
         if com_arr.ndim != 2:
@@ -201,9 +199,7 @@ class Problem:
             As in :meth:`from_arrays`.
         """
         if mass is not None:
-            mass = real_number("mass", mass, "kg or None", ProblemError)
-            if not np.isfinite(mass) or mass <= 0:
-                raise ProblemError(f"mass must be positive and finite, got {mass} kg")
+            mass = positive_mass(mass, "kg or None", ProblemError)
         problem = cls._build(
             force=force, moment=moment, contact_positions=contact_positions, support=support,
             half_length=half_length, half_width=half_width, friction=friction,

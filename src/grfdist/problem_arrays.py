@@ -15,8 +15,8 @@ import numpy as np
 from .rotations import contact_frames, yaw_rotations
 
 __all__ = ["check_body_side", "contact_names", "float_array", "gravity_magnitude", "per_contact",
-           "positive_sizes", "real_number", "sample_times", "selected_samples", "shaped_array",
-           "sole_frames"]
+           "positive_mass", "positive_sizes", "real_number", "sample_times", "selected_samples",
+           "shaped_array", "sole_frames"]
 
 
 def float_array(name: str, value, shape_text: str, error) -> np.ndarray:
@@ -83,6 +83,15 @@ def real_number(name: str, value, unit: str, error) -> float:
         return float(value)
     except (TypeError, ValueError):
         raise error(f"{name} must be a number in {unit}, got {value!r}") from None
+
+
+def positive_mass(mass, accepted: str, error) -> float:
+    """``mass`` as a positive finite float [kg]; ``accepted`` (e.g. ``"kg or None"``) is
+    what the message says the argument takes."""
+    mass = real_number("mass", mass, accepted, error)
+    if not np.isfinite(mass) or mass <= 0:
+        raise error(f"mass must be positive and finite, got {mass} kg")
+    return mass
 
 
 def gravity_magnitude(gravity, error) -> float:
