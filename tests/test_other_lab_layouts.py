@@ -5,6 +5,8 @@ same motion must score the same."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -404,3 +406,27 @@ def test_inspect_of_one_flat_folder_takes_the_subjects_from_the_names(tmp_path):
     assert [t["subject"] for t in config["data"]["trials"]] == ["P01", "P01", "P02"]
     assert flat_subject_pattern([Path("a/P01_x.trc"), Path("b/P01_y.trc")]) is None  # folders
     assert flat_subject_pattern([Path("P01_x.trc"), Path("P02_x.trc")]) is None  # one each
+
+
+BAD_LAB_SETTINGS = [  # (case, --set override, expected part of the one-line message)
+    ("subject-pattern-not-a-regex", "data.subject_pattern=(", "data.subject_pattern '(' is not a regular expression"),
+    ("ik-frame-word", "data.inverse_dynamics.frame=sideways", "data.inverse_dynamics.frame: Input should be a valid tuple"),
+    ("ik-frame-axis-twice", "data.inverse_dynamics.frame=[x, x, y]", "must use each laboratory axis exactly once"),
+    ("ground-height-word", "data.settings.ground_height=high", "data.settings.ground_height"),
+    ("ground-height-infinite", "data.settings.ground_height=-.inf", "must be a finite height [m] or auto"),
+]
+
+
+@needs_data
+@pytest.mark.parametrize("override, expect", [c[1:] for c in BAD_LAB_SETTINGS], ids=[c[0] for c in BAD_LAB_SETTINGS])
+def test_bad_values_of_the_other_lab_settings_are_one_line_errors(tmp_path, capsys, monkeypatch, override, expect):
+    from grfdist.cli import main
+
+    config = Path(__file__).resolve().parents[1] / "configs" / "human_joint_moments.yaml"
+    monkeypatch.chdir(tmp_path)
+    rc = main(["check", str(config), "--set", f"data.dir={SHARED}", "--set", override])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2, err
+    assert len(err) == 1 and err[0].startswith("grfdist: error: ") and "Traceback" not in err[0], err
+    assert expect in err[0], err[0]
+    assert list(tmp_path.iterdir()) == []  # nothing written
