@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grfdist.human import detect_events, load_trial, support_from_events
+from grfdist.human import GaitEvent, detect_events, load_trial, support_from_events
 
 V = 1.0  # m/s pelvis speed
 D, T_OFF, T_SW = 0.8, 0.4, 0.4  # step [m], lift-off [s], swing duration [s]
@@ -151,3 +151,20 @@ def test_default_stances_cover_the_plate_contact(trial):
             assert 0.0 < nearest - release < 0.1, (foot, nearest, release)
             checked += 1
     assert checked >= 3
+
+
+@pytest.mark.parametrize("clock", [0.0, 1.37, 12.345, 301.9])
+def test_support_on_an_event_sample_does_not_depend_on_round_off(clock):
+    """Events on a 1 ms grid built from the marker clock, plate samples at 1 kHz from
+    their own clock: a sample at an event's instant is at it, whatever the clock's
+    origin (the two grids agree only to round-off)."""
+    plate_time = clock + np.arange(3000) / 1000.0
+    fine = np.arange(clock, clock + 3.0, 0.001)  # the detector's grid
+    events = [GaitEvent("R", "heel_strike", float(fine[i])) for i in (400, 1400, 2400)]
+    events += [GaitEvent("R", "toe_off", float(fine[i])) for i in (1000, 2000)]
+    events.sort(key=lambda e: e.time)
+    support = support_from_events(plate_time, events, ["R"])[:, 0]
+    index = np.arange(3000)
+    expected = (((index >= 400) & (index < 1000)) | ((index >= 1400) & (index < 2000))
+                | (index >= 2400))
+    assert np.array_equal(support, expected), np.flatnonzero(support != expected)

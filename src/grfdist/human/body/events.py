@@ -49,6 +49,10 @@ extremum per step, and its events are unchanged.
 Without pelvis markers the mean of the two heels stands in for ``P``.
 The support of a foot is the set of samples between one of its heel strikes and the
 next toe off; before the first event it is in support iff that event is a toe off.
+A sample within :data:`EVENT_TIME_SLACK` of an event counts as at it (on the event's
+side): events lie on a 1 ms grid that often falls on the samples of a 1 kHz force
+plate, where round-off alone would otherwise decide the side, and so would a shift of
+the trial's clock.
 """
 
 from __future__ import annotations
@@ -101,6 +105,11 @@ def _lowpass(time: np.ndarray, xyz: np.ndarray, cutoff: float) -> np.ndarray:
     b, a = butter(2, cutoff / (rate / 2))
     return filtfilt(b, a, xyz, axis=0)
 
+
+#: a sample this close [s] to an event (before it or after it) counts as at the event;
+#: far above the round-off of a clock of a few hundred seconds (~1e-13 s), far below
+#: any sampling period (1e-4 s at 10 kHz)
+EVENT_TIME_SLACK = 1e-7
 
 #: Zeni candidates of one foot closer than this [s] to a larger one are not events
 ZENI_SEPARATION = 0.15
@@ -192,7 +201,10 @@ def _first_below(fine: np.ndarray, speed: np.ndarray, anchor: int, threshold: fl
 
 
 def support_from_events(time: np.ndarray, events: list[GaitEvent], feet) -> np.ndarray:
-    """(T, N) kinematic support of the feet (in the order of ``feet``) at ``time``."""
+    """(T, N) kinematic support of the feet (in the order of ``feet``) at ``time`` [s]:
+    a foot is in support from each heel strike (inclusive) to its next toe off
+    (exclusive), a sample at ``t >= event.time - EVENT_TIME_SLACK`` being at or after
+    the event."""
     time = np.asarray(time, dtype=float)
     support = np.zeros((time.size, len(feet)), dtype=bool)
     for k, name in enumerate(feet):
@@ -201,6 +213,6 @@ def support_from_events(time: np.ndarray, events: list[GaitEvent], feet) -> np.n
             continue
         state = np.full(time.size, own[0].kind == "toe_off")
         for event in own:
-            state[time >= event.time] = event.kind == "heel_strike"
+            state[time >= event.time - EVENT_TIME_SLACK] = event.kind == "heel_strike"
         support[:, k] = state
     return support
