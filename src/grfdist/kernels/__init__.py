@@ -61,7 +61,7 @@ def _kernel(strategy, problem, size: float, batch: bool = False):
         kernel = kajita.kajita_batch if batch else kajita.kajita_sample
     elif type(strategy) is ZielinskaTrojnacki and problem.n_contacts == 2:
         from . import zielinska
-        head = [problem.mass, problem.gravity, float(strategy.yaw_moment), strategy.min_lateral_separation,
+        head = [problem.mass, problem.gravity, float(strategy.yaw_moment), strategy.lateral_threshold(problem),
                 strategy.min_share, size]
         sole.append(problem.ankle_offset.ravel())
         kernel = zielinska.zielinska_batch if batch else zielinska.zielinska_sample

@@ -27,8 +27,11 @@ as in double support. ``yaw_moment=True`` (not in the paper) closes
 it with a vertical free moment at each CoP, shared in proportion to ``s_k``.
 
 Per-sample statuses: ``singular`` where the feet are in line
-(``|y_A1 - y_A2| < min_lateral_separation``; the shares then come from the ZMP's
-projection on the segment A_1 A_2, clamped) or a share vanishes
+(``|y_A1 - y_A2| < min_lateral_separation``, by default the mean half-width of the two
+soles: the soles then overlap laterally by more than half their width and (10) divides
+the ZMP's lateral offset by a length comparable to its own uncertainty, so the shares
+grow without bound; they then come from the ZMP's projection on the segment A_1 A_2,
+clamped) or a share vanishes
 (``|s_k| < min_share``; that foot then gets no offset and the other takes the whole
 mismatch); ``inadmissible`` where a foot pulls (ZMP outside [y_A2, y_A1]), a contact
 point leaves its sole, or the friction demand (16) exceeds the coefficient.
@@ -58,17 +61,25 @@ class ZielinskaTrojnacki(Strategy):
     max_contacts = 2
     assumes_flat_coplanar = True
 
-    def __init__(self, *, yaw_moment: bool = False, min_lateral_separation: float = 1e-6,
+    def __init__(self, *, yaw_moment: bool = False, min_lateral_separation: float | None = None,
                  min_share: float = 1e-6):
-        if not min_lateral_separation >= 0:
+        if min_lateral_separation is not None and not min_lateral_separation >= 0:
             raise StrategyError("zielinska_trojnacki min_lateral_separation must be >= 0 m, got "
                                 f"{min_lateral_separation}")
         if not 0 < min_share < 0.5:
             raise StrategyError("zielinska_trojnacki min_share is a fraction of F_z in (0, 0.5), "
                                 f"got {min_share}")
         self.yaw_moment = bool(yaw_moment)
-        self.min_lateral_separation = float(min_lateral_separation)  # m
+        self.min_lateral_separation = (None if min_lateral_separation is None
+                                       else float(min_lateral_separation))  # m
         self.min_share = float(min_share)  # fraction of F_z
+
+    def lateral_threshold(self, problem: Problem) -> float:
+        """Lateral ankle separation [m] below which the feet count as in line:
+        ``min_lateral_separation``, or by default the mean of the two soles' half-widths."""
+        if self.min_lateral_separation is not None:
+            return self.min_lateral_separation
+        return float(np.mean(problem.half_width[:2]))
 
     def _solve(self, problem: Problem) -> SolvedArrays:
         forces, cops, _ = single_support_split(problem)
@@ -100,7 +111,7 @@ class ZielinskaTrojnacki(Strategy):
         y_ankle = np.einsum("dkj,dj->dk", ankles[..., :2], lateral)
         y_zmp = np.einsum("dj,dj->d", zmp[:, :2], lateral)
         separation = y_ankle[:, 0] - y_ankle[:, 1]
-        in_line = np.abs(separation) < self.min_lateral_separation
+        in_line = np.abs(separation) < self.lateral_threshold(problem)
         s1 = (y_zmp - y_ankle[:, 1]) / np.where(in_line, 1.0, separation)  # eq. (10)
         if in_line.any():
             s1[in_line] = segment_share(ankles[in_line, 0, :2], ankles[in_line, 1, :2],
