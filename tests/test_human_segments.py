@@ -135,3 +135,10 @@ def test_body_markers_and_cut_off_are_lab_settings():
         LabSettings.from_dict({"body_markers": {"left": {"elbw": "X"}}})
     with pytest.raises(SettingsError, match="marker_cutoff"):
         LabSettings(marker_cutoff=0.0)
+
+
+@pytest.mark.parametrize("cutoff", [1e-6, 0.5])
+def test_a_marker_cutoff_below_the_step_frequency_is_refused(cutoff):
+    with pytest.raises(SettingsError, match=r"marker_cutoff.*greater than or equal to 1"):
+        LabSettings(marker_cutoff=cutoff)
+    assert LabSettings(marker_cutoff=1.0).marker_cutoff == 1.0

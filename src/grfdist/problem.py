@@ -28,9 +28,10 @@ from typing import Sequence
 import numpy as np
 
 from .errors import GrfdistError
-from .problem_arrays import (check_body_side, contact_names, float_array, gravity_magnitude, per_contact,
-                             positive_mass, positive_sizes, sample_times, selected_samples, shaped_array,
-                             sole_frames)
+from .problem_arrays import (check_ankle_heights, check_ankles_below_com, check_body_side,
+                             contact_names, float_array, gravity_magnitude, per_contact,
+                             positive_mass, positive_sizes, sample_times, selected_samples,
+                             shaped_array, sole_frames)
 from .rotations import is_horizontal
 
 __all__ = ["Problem", "ProblemError", "line_of_action_point", "support_mask"]
@@ -258,12 +259,14 @@ class Problem:
         if ankle_offset is None:
             ankle_offset = np.zeros((n, 3))
         ankle_offset = _as_float_array("ankle_offset", ankle_offset, (n, 3), "(N, 3)")
+        check_ankle_heights(ankle_offset, ProblemError)
 
         names = contact_names(names, n, ProblemError)
         time = sample_times(time, t, ProblemError)
 
         if com is not None:
             check_body_side(rotation, positions, support_arr, com, ProblemError)
+            check_ankles_below_com(rotation, positions, ankle_offset, support_arr, com, ProblemError)
 
         not_pushing = force[:, 2] <= 0
         if not_pushing.any():

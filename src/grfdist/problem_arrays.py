@@ -168,6 +168,31 @@ def check_body_side(rotation: np.ndarray, positions: np.ndarray, support: np.nda
             "outward normal, toward the body")
 
 
+def check_ankle_heights(ankle_offset: np.ndarray, error: type[Exception]) -> None:
+    """``error`` naming the first contact whose ankle lies below its sole surface:
+    ``ankle_offset[k, 2]`` is the ankle's height ``h_0`` along the sole normal [m], >= 0."""
+    below = np.flatnonzero(ankle_offset[:, 2] < 0)
+    if below.size:
+        k = int(below[0])
+        raise error(f"ankle_offset of contact {k}: height {ankle_offset[k, 2]:.6g} m is below the "
+                    "sole surface; the third component is the ankle's height along the sole normal, >= 0")
+
+
+def check_ankles_below_com(rotation: np.ndarray, positions: np.ndarray, ankle_offset: np.ndarray,
+                           support: np.ndarray, com: np.ndarray, error: type[Exception]) -> None:
+    """``error`` naming the first supporting (sample, contact) whose ankle point
+    ``a = o + R ankle_offset`` is not between the sole and the CoM along the normal:
+    ``(c - a) . n <= 0`` (an ankle height above the CoM, in wrong units or on the wrong axis)."""
+    ankles = positions + np.einsum("tnij,nj->tni", rotation, ankle_offset)
+    side = np.einsum("tnj,tnj->tn", com[:, None, :] - ankles, rotation[..., 2])
+    bad = support & (side <= 0)
+    if bad.any():
+        t, k = np.argwhere(bad)[0]
+        raise error(f"ankle_offset of contact {k} at sample {t}: the ankle ({ankle_offset[k, 2]:.6g} m "
+                    f"above the sole) is {-side[t, k]:.3g} m beyond the CoM along the sole normal; "
+                    "the ankle must lie between the sole and the CoM")
+
+
 def selected_samples(rotation: np.ndarray, index, error: type[Exception]) -> np.ndarray:
     """``rotation[index]`` (T, N, 3, 3) of a ``Problem.select`` index, or ``error`` where
     ``index`` is not a slice, integers in [-T, T) or a mask of T booleans."""

@@ -30,6 +30,7 @@ __all__ = ["BODY_SIDE_ROLES", "BODY_TRUNK_ROLES", "DEFAULT_PRESET", "FootMarkers
 
 #: values of :attr:`LabSettings.walking_direction` (axes of grfdist's z-up frame)
 WALKING_DIRECTIONS = ("auto", "+x", "-x", "+y", "-y")
+MIN_MARKER_CUTOFF = 1.0  #: the lowest ``marker_cutoff`` [Hz]: walking's steps are at ~2 Hz
 
 #: foot landmark roles a FootMarkers entry may name (None: not recorded)
 FOOT_ROLES = ("heel", "first_met", "second_met", "fifth_met", "toe",
@@ -210,7 +211,8 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
       :data:`BODY_SIDE_ROLES`. The roles given replace the preset's one by one; a
       role set to None is not recorded.
     - ``marker_cutoff``: cut-off [Hz] of the zero-lag Butterworth low-pass applied to
-      the markers before the segment model differentiates them (default 6 Hz).
+      the markers before the segment model differentiates them (default 6 Hz; at
+      least 1 Hz: a lower one filters away walking's steps, at about 2 Hz).
     - ``marker_lead``: time [s] by which the marker recording leads the plates'
       clock; the body demand at plate time t is the markers' at t - marker_lead
       (default 0: the files' own time stamps). ``auto`` estimates it per trial from
@@ -248,7 +250,7 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
     toe_off_method: Literal[EVENT_METHODS] = "acceleration"
     heel_strike_speed: float | None = Field(None, gt=0.0, allow_inf_nan=False)  # m/s
     body_markers: dict[str, dict[str, str | None]]
-    marker_cutoff: float = Field(6.0, gt=0.0, allow_inf_nan=False)  # Hz
+    marker_cutoff: float = Field(6.0, ge=MIN_MARKER_CUTOFF, allow_inf_nan=False)  # Hz
     marker_lead: float | Literal["auto", "subject"] = 0.0  # s
     marker_lead_bound: float = Field(0.05, ge=0.001, le=1.0)  # s
     marker_lead_min_correlation: float = Field(0.9, ge=-1.0, le=1.0)
