@@ -119,7 +119,8 @@ class Problem:
         contact_yaw, contact_rotation : array_like, optional
             (T, N) yaw of horizontal soles [rad]; (T, N, 3, 3) or (N, 3, 3) rotations.
         ankle_offset : array_like, optional
-            (N, 3) ankle point in the sole frame [m].
+            (N, 3) ankle point in the sole frame [m]; its height (z) is >= 0 and puts
+            the ankle between the sole and the CoM along the sole's normal.
         gravity, names, time : optional
             g [m/s^2] along -z; contact names; (T,) sample times [s] (None: 0, 1, ...).
 
