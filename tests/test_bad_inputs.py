@@ -413,6 +413,9 @@ LIBRARY_CASES = [
     ("select-two-dimensional", lambda: PROBLEM.select(np.zeros((2, 2), int)), ProblemError, "does not pick samples along the time axis"),
     ("select-short-mask", lambda: PROBLEM.select(np.array([True])), ProblemError, "does not index the 3 samples"),
     ("distributor-contacts-bool", lambda: Distributor("pseudo_inverse", mass=4.0, half_length=0.05, half_width=0.03, friction=0.6, n_contacts=True), DistributorError, "n_contacts must be a positive integer, got True"),
+    ("distributor-com-below-soles", lambda: Distributor("min_norm", mass=4.0, half_length=0.05, half_width=0.03, friction=0.6, n_contacts=2).step(
+        -GOOD["com"][0], GOOD["com_acc"][0], GOOD["contact_positions"][0], GOOD["support"][0]),
+     DistributorError, "contact 0: the sole normal (0, 0, 1) points away from the body (the CoM is 0.25 m behind"),
     ("distributor-reflection", lambda: Distributor("pseudo_inverse", mass=4.0, half_length=0.05, half_width=0.03, friction=0.6, n_contacts=2).step(
         GOOD["com"][0], GOOD["com_acc"][0], GOOD["contact_positions"][0], GOOD["support"][0], contact_rotation=np.tile(np.diag([1.0, 1.0, -1.0]), (2, 1, 1))),
      DistributorError, "contact 0 is not a rotation: its determinant is -1, not +1 (a reflection)"),

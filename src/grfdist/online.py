@@ -190,7 +190,7 @@ class Distributor:
             contact_rotation = _array("contact_rotation", contact_rotation, (n, 3, 3))
             if np.isfinite(contact_rotation).all():  # a reflection is named as such, before its side
                 check_rotations(contact_rotation[None], DistributorError)
-            _check_body_side(com, positions, support, contact_rotation)
+        _check_body_side(com, positions, support, self._eye if contact_rotation is None else contact_rotation)
         if self._kernel is not None:
             status = self._kernel(com, com_acc, positions, support,
                                   self._zero if angmom_rate is None else angmom_rate,

@@ -358,7 +358,19 @@ def sample_start(com, acc, pos, sup, L, R, out, mass, g, nrm, F, M) -> int:
     if code < 0:
         return code
     flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
-    return DECLINE if flat < 0 else flat
+    return DECLINE if flat < 0 or not body_side(com, pos, sup, nrm) else flat
+
+
+@njit(cache=True)
+def body_side(com, pos, sup, nrm) -> bool:
+    """Whether every supporting sole's normal points toward the body,
+    ``(c - o_k) . n_k > 0`` (else the checked path of Distributor.step names it)."""
+    for k in range(pos.shape[0]):
+        side = ((com[0] - pos[k, 0]) * nrm[k, 0] + (com[1] - pos[k, 1]) * nrm[k, 1]
+                + (com[2] - pos[k, 2]) * nrm[k, 2])
+        if sup[k] and not side > 0.0:
+            return False
+    return True
 
 
 @njit(cache=True)

@@ -9,7 +9,7 @@ import numpy as np
 from numba import njit
 
 from .active_set import active_set, qp_rows, write_wrenches
-from .contract import DECLINE, check_inputs, sample_demand
+from .contract import DECLINE, body_side, check_inputs, sample_demand
 from .kajita import ankle_points, segment_share
 
 
@@ -60,7 +60,7 @@ def cop_in_foot_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     hl, hw, mu, offset = c[8:10] - margin, c[10:12] - margin, c[12:14], c[14:20].reshape((2, 3))
     nrm, F, M = np.empty((2, 3)), np.empty(3), np.empty(3)
     flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
-    if flat < 0:
+    if flat < 0 or not body_side(com, pos, sup, nrm):
         return DECLINE
     G, h = np.empty((34, 12)), np.empty(34)
     A, b = np.empty((6, 12)), np.empty(6)
