@@ -22,6 +22,8 @@ solver, the Clarabel bisection) and the status counts. Target: the new strategy 
 
     python experiments/bench_min_friction.py
     python experiments/bench_min_friction.py --samples 2000 --repeats 1   # quick look
+    # two source trees in one run (e.g. a release's src beside this one's):
+    for src in /path/to/other/src src; do PYTHONPATH=$src python experiments/bench_min_friction.py --skip-before; done
 """
 
 from __future__ import annotations
@@ -108,12 +110,15 @@ def main(argv=None):
     parser.add_argument("--before-samples", type=int, default=200)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--before", default="62d107b")
+    parser.add_argument("--skip-before", action="store_true",
+                        help="time the current strategy only (to compare two source trees, "
+                             "run the bench once per tree with its PYTHONPATH)")
     args = parser.parse_args(argv)
-    before = load_before(args.before)
+    before = None if args.skip_before else load_before(args.before)
     kinds = ("tilted walk", "four tilted", "flat walk", "slope walk")
     problems = {kind: trajectory(kind, args.samples) for kind in kinds[:3]}
     problems["slope walk"] = slope_walk()
-    for name in (before, "min_friction"):  # compile (or load numba's cache) untimed
+    for name in (before, "min_friction")[args.skip_before:]:  # compile or load numba's cache, untimed
         for problem in problems.values():
             grfdist.solve(problem.select(np.arange(20)), name)
     print(f"{'trajectory':<12} {'strategy':<20} {'samples':>7} {'us/sample':>10}  {'paths':<34} statuses")
@@ -121,7 +126,8 @@ def main(argv=None):
         problem = problems[kind]
         total = min(args.samples, problem.n_samples)
         first = min(args.before_samples, total)  # the new strategy on the same samples too
-        for name, count in ((before, first), ("min_friction", first), ("min_friction", total)):
+        rows = ((before, first), ("min_friction", first), ("min_friction", total))
+        for name, count in rows[2 * args.skip_before:]:
             sub = problem.select(np.arange(count))
             times, sol = [], None
             for _ in range(args.repeats):

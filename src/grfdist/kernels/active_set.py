@@ -83,10 +83,13 @@ def qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index) -> int
 
 
 @njit(cache=True)
-def cholesky(S, n, relative=1e-12) -> bool:
+def cholesky(S, n, relative=1e-12, regularize=False) -> bool:
     """Lower Cholesky factor of ``S[:n, :n]`` in its lower triangle; False when a pivot
     is negligible (``relative`` of the largest diagonal term, default 1e-12: a dependent
-    active set; 0: only a pivot that is not positive)."""
+    active set; 0: only a pivot that is not positive). With ``regularize`` such a pivot
+    is replaced by ``relative`` times that term instead (dynamic regularisation: the
+    factor of a nearby positive definite matrix, for a solve that is iteratively
+    refined) and the factor never fails."""
     scale = 0.0
     for i in range(n):
         scale = max(scale, abs(S[i, i]))
@@ -95,7 +98,9 @@ def cholesky(S, n, relative=1e-12) -> bool:
         for k in range(j):
             d -= S[j, k] * S[j, k]
         if not d > relative * scale:
-            return False
+            if not regularize or not 0.0 < scale < math.inf:
+                return False
+            d = relative * scale
         d = math.sqrt(d)
         S[j, j] = d
         for i in range(j + 1, n):

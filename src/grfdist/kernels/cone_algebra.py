@@ -18,8 +18,14 @@ from .active_set import _triangular, cholesky
 #: iterative refinement of :func:`grfdist.kernels.corner_socp._newton` removes it)
 REGULARIZATION = 1e-9
 
+#: a pivot of a contact block's Cholesky factor below this fraction of the block's
+#: largest diagonal term (lost to rounding as the scaling grows ill-conditioned near
+#: the solution) is replaced by it: dynamic regularisation, which the iterative
+#: refinement of :func:`grfdist.kernels.corner_socp._newton` corrects
+PIVOT = 1e-13
 
-@njit(cache=True)
+
+@njit(cache=True, error_model="numpy")
 def apply_g(x, n, mu, has_s, out_l, out_q):
     """``G x`` of the rows ``G x + s = h``: nonnegative rows ``out_l``, cones ``out_q``."""
     nv = 12 * n
@@ -39,7 +45,7 @@ def apply_g(x, n, mu, has_s, out_l, out_q):
             out_l[5 * n + k] = total
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def apply_gt(z_l, z_q, n, mu, has_s, out):
     """``G^T z`` into ``out`` (length 12 n, + 1 with ``s``)."""
     nv = 12 * n
@@ -58,7 +64,7 @@ def apply_gt(z_l, z_q, n, mu, has_s, out):
             out[nv] -= z_l[4 * n + k]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def nt_scaling(s_l, z_l, s_q, z_q, w_l, lam_l, w_q, wi_q, lam_q) -> bool:
     """Nesterov-Todd scaling at ``(s, z)``: ``W`` (``w_l`` diagonal, ``w_q`` 3 x 3 per
     cone, ``wi_q`` its inverse) with ``W z = W^-1 s = lambda``; False off the cone."""
@@ -98,7 +104,7 @@ def nt_scaling(s_l, z_l, s_q, z_q, w_l, lam_l, w_q, wi_q, lam_q) -> bool:
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def cholesky_solve(a, m, r):
     """``r <- A^-1 r`` with the factor of :func:`grfdist.kernels.active_set.cholesky`
     (``r`` length ``m``)."""
@@ -106,7 +112,7 @@ def cholesky_solve(a, m, r):
     _triangular(a, r, m, True)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def lu_factor(a, piv, m) -> bool:
     """In-place LU with partial pivoting of the ``m`` x ``m`` matrix ``a``."""
     scale = 0.0
@@ -131,7 +137,7 @@ def lu_factor(a, piv, m) -> bool:
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def lu_solve(a, piv, m, r):
     """``r <- A^-1 r`` with the factor of :func:`lu_factor`."""
     for j in range(m):
@@ -147,7 +153,7 @@ def lu_solve(a, piv, m, r):
         r[j] /= a[j, j]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def kkt_factor(n, mu, has_s, P, E, d_l, wi2_q, H, C, V, M, piv) -> bool:
     """Factor the Newton system with ``W^-2`` (``d_l`` diagonal, ``wi2_q`` per cone):
     the contact blocks ``H_k`` (Cholesky), ``V_k = H_k^-1 C_k`` with ``C_k`` the columns
@@ -183,7 +189,7 @@ def kkt_factor(n, mu, has_s, P, E, d_l, wi2_q, H, C, V, M, piv) -> bool:
         for i in range(6):
             for v in range(12):
                 C[k, v, ns + i] = E[i, 12 * k + v]
-        if not cholesky(H[k], 12, 0.0):
+        if not cholesky(H[k], 12, PIVOT, True):
             return False
         for col in range(nb):
             for v in range(12):
@@ -202,7 +208,7 @@ def kkt_factor(n, mu, has_s, P, E, d_l, wi2_q, H, C, V, M, piv) -> bool:
     return lu_factor(M, piv, nb)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def kkt_solve(n, has_s, H, C, V, M, piv, rx, ry, dx, dy, u, t):
     """Solve ``[H E^T; E 0] (dx, dy) = (rx, ry)`` with the factors of :func:`kkt_factor`."""
     ns = 1 if has_s else 0
@@ -236,7 +242,7 @@ def kkt_solve(n, has_s, H, C, V, M, piv, rx, ry, dx, dy, u, t):
         dy[i] = u[ns + i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def jordan_div(lam_l, lam_q, r_l, r_q, out_l, out_q):
     """``u`` with ``lambda o u = r`` (the inverse of the Jordan product)."""
     for i in range(lam_l.shape[0]):
@@ -250,7 +256,7 @@ def jordan_div(lam_l, lam_q, r_l, r_q, out_l, out_q):
         out_q[c, 2] = (r_q[c, 2] - u0 * l2) / l0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def max_step(lam_l, lam_q, d_l, d_q) -> float:
     """Largest ``alpha`` (at most 1e30) with ``lambda + alpha d`` in the cone."""
     alpha = 1e30

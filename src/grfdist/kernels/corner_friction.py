@@ -78,7 +78,7 @@ SQUEEZE_BOUND = 1e3
 def _sigma(n, mu, E, d, h_l, P0, x, y, s_l, z_l, s_q, z_q):
     """``(solved, sigma(mu), sigma'(mu), exact)`` of one sample (scaled); ``exact`` is
     False where the solve met only :data:`grfdist.kernels.corner_socp.ACCEPT` (sigma
-    then known to ~1e-8, which moves the root by as much)."""
+    then known to ~1e-7, which moves the root by about that over |sigma'|)."""
     its = socp(n, mu, True, P0, E, d, h_l, x, y, s_l, z_l, s_q, z_q)
     if its < 0:
         return False, 0.0, 0.0, False

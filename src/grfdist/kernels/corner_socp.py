@@ -25,7 +25,8 @@ Newton system ``[H E^T; E 0]`` with ``H = P + G^T W^-2 G`` is block diagonal per
 which form a bordered system of size 6 + 1, solved by LU with pivoting after the
 contact blocks are eliminated: about 5k flops an iteration for two contacts.
 Everything is scaled (forces by ``F_z``, lengths by the largest sole half-size), so the
-tolerances are absolute: residuals and duality gap below :data:`TOLERANCE`.
+tolerances are absolute: residuals below :data:`TOLERANCE`, duality gap below
+:data:`GAP_TOLERANCE`.
 """
 
 from __future__ import annotations
@@ -38,8 +39,15 @@ from numba import njit
 from .cone_algebra import (apply_g, apply_gt, jordan_div, kkt_factor, kkt_solve, max_step,
                            nt_scaling)
 
-#: residuals and duality gap (scaled units) at which a solve is converged
+#: residuals (scaled units) at which a solve is converged
 TOLERANCE = 1e-11
+
+#: duality gap (scaled units) at which a solve is converged: the value (the slack
+#: ``sigma``) is then within it of the optimum, which moves the root in mu by about
+#: ``GAP_TOLERANCE / |sigma'|``, well inside the root-finder's step tolerance once the
+#: active-set polish has run; a tighter gap drives the Nesterov-Todd scaling of corners
+#: at the apex to a conditioning the Newton system no longer resolves
+GAP_TOLERANCE = 1e-9
 
 #: the most interior-point iterations of one solve
 MAX_ITERATIONS = 60
@@ -48,17 +56,24 @@ MAX_ITERATIONS = 60
 STEP_FRACTION = 0.99
 
 #: the loosest residual and gap of an iterate returned when the iterations break down
-ACCEPT = 1e-8
+#: (where the dual residual stalls on a sole's warping direction of corner normal forces,
+#: a null direction of equilibrium the Newton system no longer resolves near the apex)
+ACCEPT = 1e-7
 
 #: added to the iteration count :func:`socp` returns where its iterate meets only
 #: :data:`ACCEPT` (the iterations broke down before :data:`TOLERANCE`)
 INEXACT = 1000
 
-#: iterative-refinement steps of every Newton solve
-REFINEMENTS = 3
+#: the most iterative-refinement steps of one Newton solve
+REFINEMENTS = 4
+
+#: a Newton solve is refined only while the residual of its unreduced system is above
+#: this, relative to ``1 +`` the largest right-hand side of its rows (the stationarity
+#: and equality rows apart from the cone rows), and while refinement more than halves it
+REFINE_TOL = 1e-13
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _add_block_product(n, P, x, out):
     """``out += P x`` for the block-diagonal ``P`` (n, 12, 12) (one block per contact)."""
     for k in range(n):
@@ -69,7 +84,7 @@ def _add_block_product(n, P, x, out):
             out[12 * k + a] += acc
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _residuals(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q, r_x, r_y, r_l, r_q):
     """``r_x = P x + q + E^T y + G^T z``, ``r_y = E x - d``, ``r = G x + s - h``; returns
     the largest of their magnitudes."""
@@ -99,7 +114,7 @@ def _residuals(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q, r_x, r_y, r
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _newton_once(n, mu, has_s, F, W, bx, by, b_l, b_q, dx, dy, dz_l, dz_q, buf_l, buf_q):
     """One solve of :func:`_newton`'s system by the factors; ``dz`` holds ``W dz``."""
     H, C, V, M, piv, u, t, gx = F[:8]
@@ -116,16 +131,20 @@ def _newton_once(n, mu, has_s, F, W, bx, by, b_l, b_q, dx, dy, dz_l, dz_q, buf_l
     _scaled(w_l, wi_q, buf_l, buf_q, dz_l, dz_q, True)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _newton(n, mu, has_s, F, W, P, E, bx, by, b_l, b_q, dx, dy, dz_l, dz_q, buf_l, buf_q):
     """Solve ``P dx + E^T dy + G^T dz = bx``, ``E dx = by``, ``G dx - W^2 dz = b`` for
     ``dx, dy`` and ``W dz`` (into ``dz``) with the factored system ``F`` and the scaling
     ``W = (W diagonal, W per cone, W^-1 per cone)``, then again on the residual of the
-    unreduced system (iterative refinement: the reduced system loses accuracy as ``W``
-    grows ill-conditioned)."""
+    unreduced system where it is above :data:`REFINE_TOL` (iterative refinement: the
+    reduced system loses accuracy as ``W`` grows ill-conditioned, and the factor is
+    regularised)."""
     _newton_once(n, mu, has_s, F, W, bx, by, b_l, b_q, dx, dy, dz_l, dz_q, buf_l, buf_q)
     e_x, e_y, e_l, e_q, c_x, c_y, c_l, c_q = F[8:]
     w_l, w_q, wi_q = W
+    size_x = 1.0 + max(np.abs(bx).max(), np.abs(by).max())
+    size_z = 1.0 + max(np.abs(b_l).max(), np.abs(b_q).max())
+    last = np.inf
     for _ in range(REFINEMENTS):
         _scaled(w_l, wi_q, dz_l, dz_q, c_l, c_q, True)  # dz
         apply_gt(c_l, c_q, n, mu, has_s, e_x)
@@ -140,19 +159,23 @@ def _newton(n, mu, has_s, F, W, P, E, bx, by, b_l, b_q, dx, dy, dz_l, dz_q, buf_
         for v in range(e_x.shape[0]):
             e_x[v] = bx[v] - e_x[v]
             worst = max(worst, abs(e_x[v]))
+        for i in range(6):
+            worst = max(worst, abs(e_y[i]))
+        worst /= size_x
         apply_g(dx, n, mu, has_s, e_l, e_q)
         _scaled(w_l, w_q, dz_l, dz_q, c_l, c_q, False)  # W (W dz)
         e_l[:] = b_l - (e_l - c_l)
         e_q[:, :] = b_q - (e_q - c_q)
-        for i in range(6):
-            worst = max(worst, abs(e_y[i]))
+        worst_z = 0.0
         for i in range(e_l.shape[0]):
-            worst = max(worst, abs(e_l[i]))
+            worst_z = max(worst_z, abs(e_l[i]))
         for c in range(e_q.shape[0]):
             for a in range(3):
-                worst = max(worst, abs(e_q[c, a]))
-        if worst <= 1e-15:
+                worst_z = max(worst_z, abs(e_q[c, a]))
+        worst = max(worst, worst_z / size_z)
+        if worst <= REFINE_TOL or worst > 0.5 * last:
             break
+        last = worst
         _newton_once(n, mu, has_s, F, W, e_x, e_y, e_l, e_q, c_x, c_y, c_l, c_q, buf_l, buf_q)
         dx += c_x
         dy += c_y
@@ -160,7 +183,7 @@ def _newton(n, mu, has_s, F, W, P, E, bx, by, b_l, b_q, dx, dy, dz_l, dz_q, buf_
         dz_q += c_q
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _shift_into_cone(u_l, u_q):
     """``u + (1 + a) e`` where ``a = -min eigenvalue(u) >= 0``, else ``u`` unchanged."""
     a = -1e300
@@ -175,7 +198,7 @@ def _shift_into_cone(u_l, u_q):
             u_q[c, 0] += 1.0 + a
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _scaled(W_l, Wq, u_l, u_q, out_l, out_q, inverse):
     """``W u`` (or with ``inverse``, where ``W_l`` and ``Wq`` hold the inverse, ``W^-1 u``)."""
     for i in range(u_l.shape[0]):
@@ -185,7 +208,7 @@ def _scaled(W_l, Wq, u_l, u_q, out_l, out_q, inverse):
             out_q[c, a] = Wq[c, a, 0] * u_q[c, 0] + Wq[c, a, 1] * u_q[c, 1] + Wq[c, a, 2] * u_q[c, 2]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _combined_rhs(lam_l, lam_q, as_l, as_q, az_l, az_q, sigma_mu, r_l, r_q):
     """``-lambda o lambda - ds~ o dz~ + sigma mu e`` of the affine scaled directions."""
     for i in range(lam_l.shape[0]):
@@ -199,7 +222,7 @@ def _combined_rhs(lam_l, lam_q, as_l, as_q, az_l, az_q, sigma_mu, r_l, r_q):
         r_q[c, 2] = -2.0 * l0 * l2 - (a0 * b2 + b0 * a2)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _dot(a_l, a_q, b_l, b_q, alpha_a, alpha_b, base_l, base_q) -> float:
     """``(base + alpha_a a) . (base + alpha_b b)`` over every cone."""
     acc = 0.0
@@ -211,7 +234,7 @@ def _dot(a_l, a_q, b_l, b_q, alpha_a, alpha_b, base_l, base_q) -> float:
     return acc
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _workspace(n, has_s, nl):
     nx = 12 * n + (1 if has_s else 0)
     nb = 7 if has_s else 6
@@ -228,7 +251,7 @@ def _workspace(n, has_s, nl):
     return F, vec, lin, soc, mats
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _start(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q, F, lin, soc, mats) -> bool:
     """CVXOPT's default start: the Newton system with ``W = I`` (the least-squares
     point), ``s = -z`` shifted into the cone, and ``z`` likewise."""
@@ -257,7 +280,7 @@ def _start(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q, F, lin, soc, ma
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _direction(n, mu, has_s, F, W, P, E, r_x, r_y, r_l, r_q, t_l, t_q, lin, soc, mats, vec):
     """Newton direction for the scaled right-hand side ``t`` (``lambda o`` of the
     complementarity row): leaves ``dx, dy`` in ``vec``, ``W dz`` in ``lin[5], soc[5]``,
@@ -278,7 +301,7 @@ def _direction(n, mu, has_s, F, W, P, E, r_x, r_y, r_l, r_q, t_l, t_q, lin, soc,
     _scaled(w_l, w_q, lin[6], soc[6], lin[1], soc[1], False)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _gap(s_l, z_l, s_q, z_q) -> float:
     gap = 0.0
     for i in range(s_l.shape[0]):
@@ -288,7 +311,7 @@ def _gap(s_l, z_l, s_q, z_q) -> float:
     return gap
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _scaling_matrices(lin, mats):
     """``W^-2`` of the nonnegative rows (``lin[0]`` from ``W`` in ``lin[3]``), and
     ``W^-2``, ``W^2`` of every cone from ``W`` and ``W^-1``."""
@@ -304,7 +327,7 @@ def _scaling_matrices(lin, mats):
                                  + w_q[c, a, 2] * w_q[c, 2, b])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _step(n, mu, has_s, P, E, F, lin, soc, mats, vec, r_x, r_y) -> float:
     """One predictor-corrector step direction at the current scaling (``lin[4], soc[4]``
     hold lambda); returns the step length to take."""
@@ -333,12 +356,12 @@ SOCP_SIGNATURE = ("int64(int64, float64, boolean, float64[:, :, ::1], float64[:,
                   "float64[:, ::1], float64[:, ::1])")
 
 
-@njit(SOCP_SIGNATURE, cache=True)
+@njit(SOCP_SIGNATURE, cache=True, error_model="numpy")
 def socp(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q):
     """Solve the program of this module at ``mu``; ``h_l`` holds the right-hand sides of
     the nonnegative rows (``0``, ``-m_k``, ``B``). Returns the iterations taken (> 0) with
     ``x, y, s, z`` the primal-dual solution, or ``-1`` when no iterate met
-    :data:`ACCEPT`. Stops at :data:`TOLERANCE`; when the iterations break down before
+    :data:`ACCEPT`. Stops at :data:`TOLERANCE` and :data:`GAP_TOLERANCE`; when the iterations break down before
     it (the Newton system grows too ill-conditioned), the best iterate is returned, and
     the count is :data:`INEXACT` plus its iterations."""
     nl = h_l.shape[0]
@@ -347,20 +370,20 @@ def socp(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q):
         return -1
     r_x, r_y = np.zeros(x.shape[0]), np.zeros(6)
     best = (x.copy(), y.copy(), s_l.copy(), z_l.copy(), s_q.copy(), z_q.copy())
-    best_gap, best_it = np.inf, -1
+    best_merit, best_it = np.inf, -1
     for it in range(1, MAX_ITERATIONS + 1):
         worst = _residuals(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q, r_x, r_y,
                            lin[2], soc[2])
         gap = _gap(s_l, z_l, s_q, z_q)
-        if worst <= TOLERANCE and gap <= TOLERANCE:
+        if worst <= TOLERANCE and gap <= GAP_TOLERANCE:
             return it
-        if worst <= ACCEPT and gap < best_gap:
-            best_gap, best_it = gap, it
+        if max(worst, gap) <= ACCEPT and max(worst, gap) < best_merit:
+            best_merit, best_it = max(worst, gap), it
             for a, b in ((best[0], x), (best[1], y), (best[2], s_l), (best[3], z_l)):
                 a[:] = b
             best[4][:, :], best[5][:, :] = s_q, z_q
-        if worst > 1e3 * ACCEPT and best_it > 0:
-            break
+        if best_it > 0 and (worst > 1e3 * ACCEPT or gap <= 1e-3 * GAP_TOLERANCE):
+            break  # the residual grows, or stalls while the gap closes: keep the best
         if not nt_scaling(s_l, z_l, s_q, z_q, lin[3], lin[4], mats[0], mats[1], soc[4]):
             break
         _scaling_matrices(lin, mats)
@@ -376,7 +399,7 @@ def socp(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q):
         z_l += alpha * lin[8]
         s_q += alpha * soc[1]
         z_q += alpha * soc[8]
-    if best_gap <= ACCEPT:
+    if best_merit <= ACCEPT:
         x[:], y[:], s_l[:], z_l[:] = best[0], best[1], best[2], best[3]
         s_q[:, :], z_q[:, :] = best[4], best[5]
         return INEXACT + best_it
