@@ -132,7 +132,8 @@ def _newton_once(n, mu, has_s, F, W, bx, by, b_l, b_q, dx, dy, dz_l, dz_q, buf_l
 
 
 @njit(cache=True, error_model="numpy")
-def _newton(n, mu, has_s, F, W, P, E, bx, by, b_l, b_q, dx, dy, dz_l, dz_q, buf_l, buf_q):
+def _newton(n, mu, has_s, F, W, P, E, bx, by, b_l, b_q, dx, dy, dz_l, dz_q, buf_l, buf_q,
+            refinements):
     """Solve ``P dx + E^T dy + G^T dz = bx``, ``E dx = by``, ``G dx - W^2 dz = b`` for
     ``dx, dy`` and ``W dz`` (into ``dz``) with the factored system ``F`` and the scaling
     ``W = (W diagonal, W per cone, W^-1 per cone)``, then again on the residual of the
@@ -145,7 +146,7 @@ def _newton(n, mu, has_s, F, W, P, E, bx, by, b_l, b_q, dx, dy, dz_l, dz_q, buf_
     size_x = 1.0 + max(np.abs(bx).max(), np.abs(by).max())
     size_z = 1.0 + max(np.abs(b_l).max(), np.abs(b_q).max())
     last = np.inf
-    for _ in range(REFINEMENTS):
+    for _ in range(refinements):
         _scaled(w_l, wi_q, dz_l, dz_q, c_l, c_q, True)  # dz
         apply_gt(c_l, c_q, n, mu, has_s, e_x)
         _add_block_product(n, P, dx, e_x)
@@ -245,8 +246,8 @@ def _workspace(n, has_s, nl):
          np.zeros(nx), np.zeros(6), np.zeros(nl_), np.zeros((nq, 3)),
          np.zeros(nx), np.zeros(6), np.zeros(nl_), np.zeros((nq, 3)))
     vec = (np.zeros(nx), np.zeros(nx), np.zeros(6), np.zeros(6))
-    lin = np.zeros((12, nl))
-    soc = np.zeros((12, nq, 3))
+    lin = np.zeros((13, nl))
+    soc = np.zeros((13, nq, 3))
     mats = (np.zeros((nq, 3, 3)), np.zeros((nq, 3, 3)), np.zeros((nq, 3, 3)), np.zeros((nq, 3, 3)))
     return F, vec, lin, soc, mats
 
@@ -272,7 +273,7 @@ def _start(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q, F, lin, soc, ma
         bx[12 * n] = -1.0
     b_q = np.zeros(s_q.shape)
     _newton(n, mu, has_s, F, (lin[3], w_q, wi_q), P, E, bx, d, h_l, b_q, x, y, z_l, z_q,
-            lin[1], soc[1])
+            lin[1], soc[1], REFINEMENTS)
     s_l[:] = -z_l
     s_q[:, :] = -z_q
     _shift_into_cone(s_l, s_q)
@@ -281,7 +282,8 @@ def _start(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q, F, lin, soc, ma
 
 
 @njit(cache=True, error_model="numpy")
-def _direction(n, mu, has_s, F, W, P, E, r_x, r_y, r_l, r_q, t_l, t_q, lin, soc, mats, vec):
+def _direction(n, mu, has_s, F, W, P, E, r_x, r_y, r_l, r_q, t_l, t_q, lin, soc, mats, vec,
+               refinements):
     """Newton direction for the scaled right-hand side ``t`` (``lambda o`` of the
     complementarity row): leaves ``dx, dy`` in ``vec``, ``W dz`` in ``lin[5], soc[5]``,
     ``dz`` in ``lin[8], soc[8]``, ``W^-1 ds = t - W dz`` in ``lin[6], soc[6]`` and ``ds``
@@ -294,7 +296,8 @@ def _direction(n, mu, has_s, F, W, P, E, r_x, r_y, r_l, r_q, t_l, t_q, lin, soc,
     b_q[:, :] = -r_q - b_q
     bx[:] = -r_x
     by[:] = -r_y
-    _newton(n, mu, has_s, F, W, P, E, bx, by, b_l, b_q, dx, dy, lin[5], soc[5], lin[1], soc[1])
+    _newton(n, mu, has_s, F, W, P, E, bx, by, b_l, b_q, dx, dy, lin[5], soc[5], lin[1], soc[1],
+            refinements)
     _scaled(w_l, wi_q, lin[5], soc[5], lin[8], soc[8], True)
     lin[6, :] = t_l - lin[5]
     soc[6, :, :] = t_q - soc[5]
@@ -334,7 +337,8 @@ def _step(n, mu, has_s, P, E, F, lin, soc, mats, vec, r_x, r_y) -> float:
     nl, nq = lin.shape[1], soc.shape[1]
     lam_l, lam_q, r_l, r_q = lin[4], soc[4], lin[2], soc[2]
     W = (lin[3], mats[0], mats[1])
-    _direction(n, mu, has_s, F, W, P, E, r_x, r_y, r_l, r_q, -lam_l, -lam_q, lin, soc, mats, vec)
+    # the affine direction sets only the centring and is not refined
+    _direction(n, mu, has_s, F, W, P, E, r_x, r_y, r_l, r_q, -lam_l, -lam_q, lin, soc, mats, vec, 0)
     alpha = min(1.0, max_step(lam_l, lam_q, lin[6], soc[6]), max_step(lam_l, lam_q, lin[5], soc[5]))
     lin[9, :], soc[9, :, :], lin[10, :], soc[10, :, :] = lin[6], soc[6], lin[5], soc[5]
     gap = _dot(lam_l, lam_q, lam_l, lam_q, 0.0, 0.0, lam_l, lam_q)
@@ -342,9 +346,10 @@ def _step(n, mu, has_s, P, E, F, lin, soc, mats, vec, r_x, r_y) -> float:
     sigma = min(1.0, max(0.0, aff / gap)) ** 3
     _combined_rhs(lam_l, lam_q, lin[9], soc[9], lin[10], soc[10], sigma * gap / (nl + nq),
                   lin[11], soc[11])
-    t_l, t_q = lin[7].copy(), soc[7].copy()
+    t_l, t_q = lin[12], soc[12]
     jordan_div(lam_l, lam_q, lin[11], soc[11], t_l, t_q)
-    _direction(n, mu, has_s, F, W, P, E, r_x, r_y, r_l, r_q, t_l, t_q, lin, soc, mats, vec)
+    _direction(n, mu, has_s, F, W, P, E, r_x, r_y, r_l, r_q, t_l, t_q, lin, soc, mats, vec,
+               REFINEMENTS)
     step = min(max_step(lam_l, lam_q, lin[6], soc[6]), max_step(lam_l, lam_q, lin[5], soc[5]))
     return min(1.0, STEP_FRACTION * step)
 
