@@ -1,7 +1,8 @@
 """Linear algebra of :mod:`grfdist.kernels.corner_socp` (numba): the row operators
 ``G x`` and ``G^T z`` of the corner-cone program, the Nesterov-Todd scaling of the
-nonnegative orthant and of 3-d second-order cones, the Jordan-product inverse and the
-step to the cone boundary, and the factorisation of the Newton system (a Cholesky
+nonnegative orthant and of 3-d second-order cones, the Jordan-product inverse, the
+step to the cone boundary, the shift into the cone of the start, Mehrotra's combined
+right-hand side, the duality gap, and the factorisation of the Newton system (a Cholesky
 factor per contact block, an LU of the bordered system of ``s`` and the equality
 multipliers).
 """
@@ -281,3 +282,43 @@ def max_step(lam_l, lam_q, d_l, d_q) -> float:
             if r > 0.0:
                 alpha = min(alpha, r)
     return alpha
+
+
+@njit(cache=True, error_model="numpy")
+def shift_into_cone(u_l, u_q):
+    """``u + (1 + a) e`` where ``a = -min eigenvalue(u) >= 0``, else ``u`` unchanged."""
+    a = -1e300
+    for i in range(u_l.shape[0]):
+        a = max(a, -u_l[i])
+    for c in range(u_q.shape[0]):
+        a = max(a, math.hypot(u_q[c, 1], u_q[c, 2]) - u_q[c, 0])
+    if a >= 0.0:
+        for i in range(u_l.shape[0]):
+            u_l[i] += 1.0 + a
+        for c in range(u_q.shape[0]):
+            u_q[c, 0] += 1.0 + a
+
+
+@njit(cache=True, error_model="numpy")
+def combined_rhs(lam_l, lam_q, as_l, as_q, az_l, az_q, sigma_mu, r_l, r_q):
+    """``-lambda o lambda - ds~ o dz~ + sigma mu e`` of the affine scaled directions."""
+    for i in range(lam_l.shape[0]):
+        r_l[i] = -lam_l[i] * lam_l[i] - as_l[i] * az_l[i] + sigma_mu
+    for c in range(lam_q.shape[0]):
+        l0, l1, l2 = lam_q[c, 0], lam_q[c, 1], lam_q[c, 2]
+        a0, a1, a2 = as_q[c, 0], as_q[c, 1], as_q[c, 2]
+        b0, b1, b2 = az_q[c, 0], az_q[c, 1], az_q[c, 2]
+        r_q[c, 0] = -(l0 * l0 + l1 * l1 + l2 * l2) - (a0 * b0 + a1 * b1 + a2 * b2) + sigma_mu
+        r_q[c, 1] = -2.0 * l0 * l1 - (a0 * b1 + b0 * a1)
+        r_q[c, 2] = -2.0 * l0 * l2 - (a0 * b2 + b0 * a2)
+
+
+@njit(cache=True, error_model="numpy")
+def duality_gap(s_l, z_l, s_q, z_q) -> float:
+    """``s . z`` over every cone."""
+    gap = 0.0
+    for i in range(s_l.shape[0]):
+        gap += s_l[i] * z_l[i]
+    for c in range(s_q.shape[0]):
+        gap += s_q[c, 0] * z_q[c, 0] + s_q[c, 1] * z_q[c, 1] + s_q[c, 2] * z_q[c, 2]
+    return gap

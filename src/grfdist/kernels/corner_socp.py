@@ -36,8 +36,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .cone_algebra import (apply_g, apply_gt, jordan_div, kkt_factor, kkt_solve, max_step,
-                           nt_scaling)
+from .cone_algebra import (apply_g, apply_gt, combined_rhs, duality_gap, jordan_div, kkt_factor,
+                           kkt_solve, max_step, nt_scaling, shift_into_cone)
 
 #: residuals (scaled units) at which a solve is converged
 TOLERANCE = 1e-11
@@ -185,21 +185,6 @@ def _newton(n, mu, has_s, F, W, P, E, bx, by, b_l, b_q, dx, dy, dz_l, dz_q, buf_
 
 
 @njit(cache=True, error_model="numpy")
-def _shift_into_cone(u_l, u_q):
-    """``u + (1 + a) e`` where ``a = -min eigenvalue(u) >= 0``, else ``u`` unchanged."""
-    a = -1e300
-    for i in range(u_l.shape[0]):
-        a = max(a, -u_l[i])
-    for c in range(u_q.shape[0]):
-        a = max(a, math.hypot(u_q[c, 1], u_q[c, 2]) - u_q[c, 0])
-    if a >= 0.0:
-        for i in range(u_l.shape[0]):
-            u_l[i] += 1.0 + a
-        for c in range(u_q.shape[0]):
-            u_q[c, 0] += 1.0 + a
-
-
-@njit(cache=True, error_model="numpy")
 def _scaled(W_l, Wq, u_l, u_q, out_l, out_q, inverse):
     """``W u`` (or with ``inverse``, where ``W_l`` and ``Wq`` hold the inverse, ``W^-1 u``)."""
     for i in range(u_l.shape[0]):
@@ -207,20 +192,6 @@ def _scaled(W_l, Wq, u_l, u_q, out_l, out_q, inverse):
     for c in range(u_q.shape[0]):
         for a in range(3):
             out_q[c, a] = Wq[c, a, 0] * u_q[c, 0] + Wq[c, a, 1] * u_q[c, 1] + Wq[c, a, 2] * u_q[c, 2]
-
-
-@njit(cache=True, error_model="numpy")
-def _combined_rhs(lam_l, lam_q, as_l, as_q, az_l, az_q, sigma_mu, r_l, r_q):
-    """``-lambda o lambda - ds~ o dz~ + sigma mu e`` of the affine scaled directions."""
-    for i in range(lam_l.shape[0]):
-        r_l[i] = -lam_l[i] * lam_l[i] - as_l[i] * az_l[i] + sigma_mu
-    for c in range(lam_q.shape[0]):
-        l0, l1, l2 = lam_q[c, 0], lam_q[c, 1], lam_q[c, 2]
-        a0, a1, a2 = as_q[c, 0], as_q[c, 1], as_q[c, 2]
-        b0, b1, b2 = az_q[c, 0], az_q[c, 1], az_q[c, 2]
-        r_q[c, 0] = -(l0 * l0 + l1 * l1 + l2 * l2) - (a0 * b0 + a1 * b1 + a2 * b2) + sigma_mu
-        r_q[c, 1] = -2.0 * l0 * l1 - (a0 * b1 + b0 * a1)
-        r_q[c, 2] = -2.0 * l0 * l2 - (a0 * b2 + b0 * a2)
 
 
 @njit(cache=True, error_model="numpy")
@@ -276,8 +247,8 @@ def _start(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q, F, lin, soc, ma
             lin[1], soc[1], REFINEMENTS)
     s_l[:] = -z_l
     s_q[:, :] = -z_q
-    _shift_into_cone(s_l, s_q)
-    _shift_into_cone(z_l, z_q)
+    shift_into_cone(s_l, s_q)
+    shift_into_cone(z_l, z_q)
     return True
 
 
@@ -302,16 +273,6 @@ def _direction(n, mu, has_s, F, W, P, E, r_x, r_y, r_l, r_q, t_l, t_q, lin, soc,
     lin[6, :] = t_l - lin[5]
     soc[6, :, :] = t_q - soc[5]
     _scaled(w_l, w_q, lin[6], soc[6], lin[1], soc[1], False)
-
-
-@njit(cache=True, error_model="numpy")
-def _gap(s_l, z_l, s_q, z_q) -> float:
-    gap = 0.0
-    for i in range(s_l.shape[0]):
-        gap += s_l[i] * z_l[i]
-    for c in range(s_q.shape[0]):
-        gap += s_q[c, 0] * z_q[c, 0] + s_q[c, 1] * z_q[c, 1] + s_q[c, 2] * z_q[c, 2]
-    return gap
 
 
 @njit(cache=True, error_model="numpy")
@@ -344,7 +305,7 @@ def _step(n, mu, has_s, P, E, F, lin, soc, mats, vec, r_x, r_y) -> float:
     gap = _dot(lam_l, lam_q, lam_l, lam_q, 0.0, 0.0, lam_l, lam_q)
     aff = _dot(lin[9], soc[9], lin[10], soc[10], alpha, alpha, lam_l, lam_q)
     sigma = min(1.0, max(0.0, aff / gap)) ** 3
-    _combined_rhs(lam_l, lam_q, lin[9], soc[9], lin[10], soc[10], sigma * gap / (nl + nq),
+    combined_rhs(lam_l, lam_q, lin[9], soc[9], lin[10], soc[10], sigma * gap / (nl + nq),
                   lin[11], soc[11])
     t_l, t_q = lin[12], soc[12]
     jordan_div(lam_l, lam_q, lin[11], soc[11], t_l, t_q)
@@ -379,7 +340,7 @@ def socp(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q):
     for it in range(1, MAX_ITERATIONS + 1):
         worst = _residuals(n, mu, has_s, P, E, d, h_l, x, y, s_l, z_l, s_q, z_q, r_x, r_y,
                            lin[2], soc[2])
-        gap = _gap(s_l, z_l, s_q, z_q)
+        gap = duality_gap(s_l, z_l, s_q, z_q)
         if worst <= TOLERANCE and gap <= GAP_TOLERANCE:
             return it
         if max(worst, gap) <= ACCEPT and max(worst, gap) < best_merit:
