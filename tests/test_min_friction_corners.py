@@ -249,3 +249,50 @@ def test_parallel_soles_carry_bounded_yaw_moments():
     ok = sol.status == Status.OK
     assert ok.sum() >= T // 2
     assert (np.abs(yaw[ok]) <= (mu * (X + Y) * fn)[ok] + 1e-6).all()
+
+
+@pytest.mark.parametrize("contacts", [2, 4])
+def test_tilted_walks_stay_on_the_compiled_path(contacts):
+    """Random tilted walks: the compiled slack solve does not break down near the
+    solution (a pivot lost to rounding is regularised, a stalled dual residual keeps the
+    best iterate), so at most 2 % of the samples take the Clarabel bisection (3-5 % of
+    these did while a lost pivot failed the solve); the compiled answers stay in
+    equilibrium."""
+    from grfdist.corner_cones import PATH_CLARABEL
+    from grfdist.testing import random_problem
+
+    rng = np.random.default_rng(11)
+    problem = random_problem(rng, contacts, tilt=0.3)
+    while problem.n_samples < 150:
+        more = random_problem(rng, contacts, tilt=0.3)
+        problem = Problem.from_wrench(
+            force=np.concatenate([problem.force, more.force]),
+            moment=np.concatenate([problem.moment, more.moment]),
+            contact_positions=np.concatenate([problem.contact_positions, more.contact_positions]),
+            support=np.concatenate([problem.support, more.support]),
+            contact_rotation=np.concatenate([problem.contact_rotation, more.contact_rotation]),
+            half_length=problem.half_length, half_width=problem.half_width,
+            friction=problem.friction)
+    sol = grfdist.solve(problem, "min_friction")
+    path = sol.extras["path"]
+    assert (path == PATH_CLARABEL).sum() <= 0.02 * problem.n_samples, np.bincount(path)
+    compiled = np.flatnonzero(path != PATH_CLARABEL)
+    force = sol.forces[compiled].sum(axis=1)
+    assert np.abs(force - problem.force[compiled]).max() <= 1e-6 * problem.force[:, 2].max()
+    assert np.isfinite(sol.extras["mu"][compiled]).all()
+
+
+def test_cholesky_regularises_a_pivot_lost_to_rounding():
+    """The factor of the interior-point blocks: a pivot at or below ``relative`` of the
+    largest diagonal term fails the factor, or with ``regularize`` is replaced by that
+    bound, the factor then being that of the matrix with the bound added on the pivot."""
+    from grfdist.kernels.active_set import cholesky
+
+    S = np.array([[4.0, 2.0, 0.0], [2.0, 1.0, 0.0], [0.0, 0.0, 3.0]])  # second pivot 0
+    assert not cholesky(S.copy(), 3, 1e-13, False)
+    L = S.copy()
+    assert cholesky(L, 3, 1e-13, True)
+    L = np.tril(L)
+    expected = S.copy()
+    expected[1, 1] += 4.0 * 1e-13
+    assert np.allclose(L @ L.T, expected, rtol=0, atol=1e-15)
