@@ -3,6 +3,7 @@ and a sweep from the command line.
 
     python experiments/bench_latency.py            # full run: 1e4 calls, T = 1e5, 100 points
     python experiments/bench_latency.py --quick    # 500 calls, T = 1e4, 10 points
+    python experiments/bench_latency.py --only batched --samples 100000   # table 2 alone
 
 Four tables, all measured in this run (the machine is shared: compare within a run, and
 read the sweep's load average):
@@ -21,7 +22,9 @@ read the sweep's load average):
 2. batched: every strategy's ``Strategy.solve`` on T = ``--samples`` random double-support
    samples (the numpy path), the compiled batched kernel where there is one
    (:func:`grfdist.kernels.solve_batched`, on one thread and on ``--threads``; its
-   largest deviation from the numpy path and whether the statuses agree), and min_norm
+   largest deviation from the numpy path and whether the statuses agree; the compiled
+   columns are medians of ``--batch-repeats`` runs, wall clock and, on one thread, the
+   thread's CPU time, which other work on a shared machine inflates less), and min_norm
    through DAQP called directly per sample (``daqp-raw``, on at most ``--daqp-samples``
    samples); us per sample. Target: at most 1 us per sample.
 3. start-up: ``python -m grfdist --help`` and ``python -m grfdist strategies`` in fresh
@@ -50,6 +53,7 @@ from grfdist.demo_problems import random_double_support
 CLOSED_FORMS = ("pseudo_inverse", "zielinska_trojnacki", "kajita_ratio", "smooth_transition", "rocker_lever",
                 "rocker_anchored")
 QPS = ("min_norm", "cop_in_foot", "min_friction")
+TABLES = ("per-call", "batched", "start-up", "sweep")
 ROBOT = dict(mass=60.0, half_length=0.11, half_width=0.05, friction=0.8, n_contacts=2,
              ankle_offset=[[0.0, 0.0, 0.05]] * 2)
 
@@ -121,7 +125,7 @@ def per_call(calls: int) -> list[list]:
     return rows
 
 
-def batched(n_samples: int, daqp_samples: int, threads: int) -> list[list]:
+def batched(n_samples: int, daqp_samples: int, threads: int, repeats: int = 3) -> list[list]:
     from grfdist.kernels import solve_batched
     problem = random_double_support(n_samples, seed=2)
     rows = []
@@ -131,21 +135,27 @@ def batched(n_samples: int, daqp_samples: int, threads: int) -> list[list]:
         ref = strategy.solve(problem)
         numpy_us = (time.perf_counter() - start) / n_samples * 1e6
         if solve_batched(strategy, problem.select(slice(0, 10))) is None:  # compile or load the cache
-            rows.append([name, numpy_us, "-", "-", "-", "-", "yes" if numpy_us <= 1 else "no"])
+            rows.append([name, numpy_us, "-", "-", "-", "-", "-", "yes" if numpy_us <= 1 else "no"])
             continue
         timed = []
         for count in (1, threads):
-            start = time.perf_counter()
-            out = solve_batched(strategy, problem, threads=count)
-            timed.append((time.perf_counter() - start) / n_samples * 1e6)
+            walls, cpus = [], []
+            for _ in range(repeats):
+                start, cpu = time.perf_counter(), time.thread_time()
+                out = solve_batched(strategy, problem, threads=count)
+                walls.append(time.perf_counter() - start)
+                cpus.append(time.thread_time() - cpu)
+            timed.append(float(np.median(walls)) / n_samples * 1e6)
+            if count == 1:
+                timed.append(float(np.median(cpus)) / n_samples * 1e6)
         dev = max(float(np.abs(a - b).max()) for a, b in zip(out[:3], (ref.forces, ref.cops, ref.moments)))
         same = "yes" if (out[3] == ref.status).all() else "no"
-        rows.append([name, numpy_us, *timed, dev, same, "yes" if min(numpy_us, *timed) <= 1 else "no"])
+        rows.append([name, numpy_us, *timed, dev, same, "yes" if min(numpy_us, timed[0], timed[2]) <= 1 else "no"])
     part = problem.select(slice(0, min(daqp_samples, n_samples)))
     start = time.perf_counter()
     grfdist.get_strategy("min_norm", solver="daqp-raw").solve(part)
     raw = (time.perf_counter() - start) / part.n_samples * 1e6
-    rows.append([f"min_norm daqp-raw (T = {part.n_samples})", raw, "-", "-", "-", "-", "-"])
+    rows.append([f"min_norm daqp-raw (T = {part.n_samples})", raw, "-", "-", "-", "-", "-", "-"])
     return rows
 
 
@@ -215,29 +225,38 @@ def main(argv=None) -> int:
     parser.add_argument("--daqp-samples", type=int, default=10000, help="samples of the raw DAQP row")
     parser.add_argument("--repeats", type=int, default=5, help="start-up runs per command (table 3)")
     parser.add_argument("--threads", type=int, default=2, help="threads of the second compiled column")
+    parser.add_argument("--batch-repeats", type=int, default=3,
+                        help="runs of each compiled batched solve (table 2: their median)")
     parser.add_argument("--sweep-points", type=int, default=100, help="points of the sweep (table 4)")
     parser.add_argument("--jobs", type=int, default=2, help="pool workers of the sweep (table 4)")
     parser.add_argument("--quick", action="store_true",
                         help="500 calls, T = 1e4, 3 start-up runs, a 10-point sweep")
+    parser.add_argument("--only", action="append", choices=TABLES,
+                        help="run only this table (repeatable; default: all four)")
     args = parser.parse_args(argv)
     if args.quick:
         args.calls, args.samples, args.daqp_samples, args.repeats, args.sweep_points = 500, 10000, 2000, 3, 10
-    if min(args.calls, args.samples, args.daqp_samples, args.repeats) < 1:
-        parser.error("--calls, --samples, --daqp-samples and --repeats must be positive")
-    _show(f"Per call through grfdist.Distributor ({args.calls} calls, us)",
-          ["strategy", "path", "median us", "p99 us", "p99/median", "target us", "met",
-           "p99 us, GC off", "walk median us", "walk p99 us", "build s"],
-          per_call(args.calls))
-    _show(f"Batched, T = {args.samples} (us per sample)",
-          ["strategy", "numpy path", "compiled", f"compiled, {args.threads} threads", "max dev",
-           "same statuses", "<= 1 us"],
-          batched(args.samples, args.daqp_samples, args.threads))
-    _show(f"Start-up (s, median of {args.repeats})", ["command", "median s", "min s", "<= 0.5 s"],
-          start_up(args.repeats))
-    _show(f"Sweep from the command line against in process (s; target: ratio to the in-process "
-          f"cost / {args.jobs} at most 1.5)",
-          ["runner", "wall s", "ratio", "<= 1.5", "CPU s", "CPU ratio", "load average"],
-          sweep(args.sweep_points, args.jobs))
+    if min(args.calls, args.samples, args.daqp_samples, args.repeats, args.batch_repeats) < 1:
+        parser.error("--calls, --samples, --daqp-samples, --repeats and --batch-repeats must be positive")
+    tables = args.only or TABLES
+    if "per-call" in tables:
+        _show(f"Per call through grfdist.Distributor ({args.calls} calls, us)",
+              ["strategy", "path", "median us", "p99 us", "p99/median", "target us", "met",
+               "p99 us, GC off", "walk median us", "walk p99 us", "build s"],
+              per_call(args.calls))
+    if "batched" in tables:
+        _show(f"Batched, T = {args.samples} (us per sample)",
+              ["strategy", "numpy path", "compiled", "compiled, CPU", f"compiled, {args.threads} threads",
+               "max dev", "same statuses", "<= 1 us"],
+              batched(args.samples, args.daqp_samples, args.threads, args.batch_repeats))
+    if "start-up" in tables:
+        _show(f"Start-up (s, median of {args.repeats})", ["command", "median s", "min s", "<= 0.5 s"],
+              start_up(args.repeats))
+    if "sweep" in tables:
+        _show(f"Sweep from the command line against in process (s; target: ratio to the in-process "
+              f"cost / {args.jobs} at most 1.5)",
+              ["runner", "wall s", "ratio", "<= 1.5", "CPU s", "CPU ratio", "load average"],
+              sweep(args.sweep_points, args.jobs))
     return 0
 
 
