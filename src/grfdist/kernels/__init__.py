@@ -222,12 +222,15 @@ def _clock(strategy, problem) -> tuple:
 
 
 def _priors(strategy, problem) -> np.ndarray:
-    """(T, 6) rocker_anchored's CoP priors ``(p_T, p_L(0), gain)`` of the double-support
-    samples (:meth:`~grfdist.strategies.rocker_lever.RockerLever.priors`); NaN
-    elsewhere and for rocker_lever, whose kernel computes its own."""
+    """(T, 6) rocker_anchored's CoP priors ``(p_T, p_L(0), gain)`` of the samples of its
+    anchored double supports (:meth:`~grfdist.strategies.rocker_lever.RockerLever.priors`);
+    NaN elsewhere, where they are rocker_lever's sole-fraction priors, which the kernel
+    computes itself (and for rocker_lever)."""
     priors = np.full((problem.n_samples, 6), np.nan)
     if strategy.name == "rocker_anchored":
-        double = np.flatnonzero(problem.n_support == 2)
-        if double.size:
-            priors[double] = np.concatenate(strategy.priors(problem, double)[0], axis=1)
+        from ..strategies.rocker_anchored import _anchored_runs
+        runs = _anchored_runs(problem)
+        if runs:
+            anchored = np.concatenate([np.arange(start, stop) for start, stop, _, _ in runs])
+            priors[anchored] = np.concatenate(strategy.priors(problem, anchored)[0], axis=1)
     return priors
