@@ -21,7 +21,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import DECLINE, OK, cop_from_centre, finite, hold_to_contract, sample_start
+from .contract import DECLINE, OK, carve, cop_from_centre, finite, hold_to_contract, sample_start, scratch
 from .least_norm import min_norm_closed
 
 MAX_ITERATIONS = 40
@@ -162,12 +162,13 @@ def _range_space(W, L, M, e, nv, s, g, dx, dnu, dense) -> None:
 
 
 @njit(cache=True)
-def _kkt(A, G, P, active, W, L, r, e, nv, x, nu, M, refine) -> bool:
+def _kkt(A, G, P, active, W, L, r, e, nv, x, nu, M, refine, vectors) -> bool:
     """Optimum ``x`` and multipliers ``nu`` (e) of the active set (rows ``A`` and
     ``G[active]``, right-hand side ``r``; ``W = L^-1 K^T``, ``P = L L^T``): the range-space
     form of the KKT system, ``(W^T W) nu = r`` and ``x = L^-T W nu``; with ``refine``
     one step of iterative refinement on the whole system (the range space squares the
-    condition of ``P``: needed where ``P`` is not diagonal)."""
+    condition of ``P``: needed where ``P`` is not diagonal); ``vectors`` (4, nv or
+    more): scratch."""
     for i in range(e):
         for j in range(i + 1):
             t = 0.0
@@ -176,11 +177,11 @@ def _kkt(A, G, P, active, W, L, r, e, nv, x, nu, M, refine) -> bool:
             M[i, j] = t
     if not cholesky(M, e):
         return False
-    g, s = np.zeros(nv), np.empty(e)
+    g, s, dx, dnu = vectors[0], vectors[1], vectors[2], vectors[3]
+    g[:nv] = 0.0
     _range_space(W, L, M, e, nv, r, g, x, nu, refine)
     if not refine:
         return True
-    dx, dnu = np.empty(nv), np.empty(e)
     for v in range(nv):  # residuals: g = K^T nu - P x, s = r - K x
         t = 0.0
         for u in range(nv):
@@ -207,12 +208,12 @@ def _kkt(A, G, P, active, W, L, r, e, nv, x, nu, M, refine) -> bool:
 
 
 @njit(cache=True)
-def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine, steps) -> int:
+def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine, steps, qp) -> int:
     """At most ``steps`` active-set steps from the rows ``active[:n_active]`` (``L`` the
     Cholesky factor of the Hessian): the final number of active rows, or -1 where the
-    optimum is not reached (see the module)."""
-    W, r = np.empty((nv, nv)), np.empty(nv)
-    M, nu = np.empty((nv, nv)), np.empty(nv)
+    optimum is not reached (see the module); ``qp`` the scratch of :func:`qp_scratch`."""
+    W, M, vectors = qp[6], qp[8], qp[9]
+    r, nu = vectors[4], vectors[5]
     for i in range(6):
         _column(L, A[i], nv, W, i, refine)
         r[i] = b[i]
@@ -220,13 +221,15 @@ def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine, ste
         _column(L, G[active[a]], nv, W, 6 + a, refine)
         r[6 + a] = h[active[a]]
     for _ in range(steps):
-        if n_active > nv - 6 or not _kkt(A, G, P, active, W, L, r, 6 + n_active, nv, x, nu, M, refine):
+        if n_active > nv - 6 or not _kkt(A, G, P, active, W, L, r, 6 + n_active, nv, x, nu, M, refine, vectors):
             return -1
-        worst, drop = 0.0, -1
+        worst, drop, largest = 0.0, -1, 0.0
+        for a in range(6 + n_active):
+            largest = max(largest, abs(nu[a]))
         for a in range(n_active):  # nu of an active row is minus its (non-negative) multiplier
             if nu[6 + a] > worst:
                 worst, drop = nu[6 + a], a
-        if drop >= 0 and worst > 1e-12 * (1.0 + np.abs(nu[:6 + n_active]).max()):
+        if drop >= 0 and worst > 1e-12 * (1.0 + largest):
             n_active -= 1
             active[drop] = active[n_active]
             W[:, 6 + drop], r[6 + drop] = W[:, 6 + n_active], r[6 + n_active]
@@ -252,18 +255,19 @@ def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine, ste
 
 
 @njit(cache=True)
-def active_set(A, b, G, h, P, nv, n_rows, x, tol, state, refine) -> bool:
+def active_set(A, b, G, h, P, nv, n_rows, x, tol, state, refine, qp) -> bool:
     """The QP's optimum into ``x``; False where it is not reached (``refine``: ``P`` is
     not diagonal, see :func:`_kkt`; False: ``P`` is diagonal and the triangular solves
     skip its zeros). ``state`` (int64,
     ``state[0]`` rows then the rows) holds the active set of the previous solve: the
     warm start, tried first for :data:`WARM_STEPS` steps; the cold start (no active row)
     follows if it fails. The
-    active set found is written back."""
-    L = P[:nv, :nv].copy()
+    active set found is written back. ``qp``: the scratch of :func:`qp_scratch`."""
+    L = qp[7]
+    L[:nv, :nv] = P[:nv, :nv]
     if not cholesky(L, nv):
         return False
-    active = np.empty(n_rows, np.int64)
+    active = qp[10]
     warm = state[0]
     if 0 < warm <= min(nv - 6, n_rows):
         valid = True
@@ -272,12 +276,12 @@ def active_set(A, b, G, h, P, nv, n_rows, x, tol, state, refine) -> bool:
             valid = valid and 0 <= active[a] < n_rows
         found = -1
         if valid:
-            found = _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, warm, refine, WARM_STEPS)
+            found = _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, warm, refine, WARM_STEPS, qp)
         if found >= 0:
             state[0] = found
             state[1:1 + found] = active[:found]
             return True
-    found = _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, 0, refine, MAX_ITERATIONS)
+    found = _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, 0, refine, MAX_ITERATIONS, qp)
     state[0] = max(found, 0)
     if found > 0:
         state[1:1 + found] = active[:found]
@@ -285,41 +289,60 @@ def active_set(A, b, G, h, P, nv, n_rows, x, tol, state, refine) -> bool:
 
 
 @njit(cache=True)
-def min_norm_active_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
-    """``min_norm`` of one sample: the closed form where no inequality is active
-    (:func:`.least_norm.min_norm_closed`), else the active-set solve above; constants as
-    there."""
-    n = pos.shape[0]
-    mass, g, wf, wm, size, min_normal = c[0], c[1], c[2], c[3], c[4], c[5]
-    hl, hw, mu = c[6:6 + n], c[6 + n:6 + 2 * n], c[6 + 2 * n:]
-    nrm, F, M = np.empty((n, 3)), np.empty(3), np.empty(3)
-    flat = sample_start(com, acc, pos, sup, L, R, out, mass, g, nrm, F, M)
-    if flat < 0:
-        return flat
-    code = min_norm_closed(F, M, nrm, flat, com, pos, sup, R, c, out, state)
-    if code != DECLINE:
-        return code
-    G, h = np.empty((17 * n, 6 * n)), np.empty(17 * n)
-    A, b = np.empty((6, 6 * n)), np.empty(6)
-    index = np.empty(n, np.int64)
-    ns = qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index)
-    nv = 6 * ns
-    P = np.zeros((nv, nv))
-    for v in range(nv):
-        P[v, v] = wf if v % 6 < 3 else wm
-    x = np.empty(nv)
-    if not active_set(A, b, G, h, P, nv, 17 * ns, x, 1e-9 * F[2], state, False):  # P diagonal
-        return DECLINE
-    return write_wrenches(x, index, ns, pos, nrm, flat == 1, mass * g, size, F, M, com, sup, out)
+def qp_scratch(n):
+    """The scratch of one sample's QP over ``n`` contacts (6 n variables, 17 n rows),
+    allocated once per batch (or per step): ``(G, h, A, b, P, x, W, L, M, vectors (6, 6
+    n), active (17 n,) int, index (n,) int)``; the active-set solve reads their leading
+    blocks of the sample's size."""
+    nv = 6 * n
+    return (np.empty((17 * n, nv)), np.empty(17 * n), np.empty((6, nv)), np.empty(6), np.empty((nv, nv)),
+            np.empty(nv), np.empty((nv, nv)), np.empty((nv, nv)), np.empty((nv, nv)), np.empty((6, nv)),
+            np.empty(17 * n, np.int64), np.empty(n, np.int64))
 
 
 @njit(cache=True)
-def write_wrenches(x, index, ns, pos, nrm, flat, weight, size, F, M, com, sup, out) -> int:
+def min_norm_split(com, acc, pos, sup, L, R, c, out, state, work, qp, checked) -> int:
+    """``min_norm`` of one sample: the closed form where no inequality is active
+    (:func:`.least_norm.min_norm_closed`), else the active-set solve above; constants as
+    there; ``work`` and ``qp`` the scratch of :func:`.contract.scratch` and
+    :func:`qp_scratch`, ``checked`` as in :func:`.contract.sample_start`."""
+    n = pos.shape[0]
+    mass, g, wf, wm, size, min_normal = c[0], c[1], c[2], c[3], c[4], c[5]
+    hl, hw, mu = c[6:6 + n], c[6 + n:6 + 2 * n], c[6 + 2 * n:]
+    nrm, F, M, rest = carve(work, n)
+    flat = sample_start(com, acc, pos, sup, L, R, out, mass, g, nrm, F, M, checked)
+    if flat < 0:
+        return flat
+    code = min_norm_closed(F, M, nrm, flat, com, pos, sup, R, c, out, state, rest)
+    if code != DECLINE:
+        return code
+    G, h, A, b, P, x, index = qp[0], qp[1], qp[2], qp[3], qp[4], qp[5], qp[11]
+    ns = qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index)
+    nv = 6 * ns
+    P[:nv, :nv] = 0.0
+    for v in range(nv):
+        P[v, v] = wf if v % 6 < 3 else wm
+    if not active_set(A, b, G, h, P, nv, 17 * ns, x, 1e-9 * F[2], state, False, qp):  # P diagonal
+        return DECLINE
+    return write_wrenches(x, index, ns, pos, nrm, flat == 1, mass * g, size, F, M, com, sup, out, rest)
+
+
+@njit(cache=True)
+def min_norm_active_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
+    """:func:`min_norm_split` of one sample (its own scratch)."""
+    n = pos.shape[0]
+    return min_norm_split(com, acc, pos, sup, L, R, c, out, state, scratch(n), qp_scratch(n), False)
+
+
+@njit(cache=True)
+def write_wrenches(x, index, ns, pos, nrm, flat, weight, size, F, M, com, sup, out, rest) -> int:
     """The QP's centre wrenches ``x`` as forces, CoPs and free moments in ``out``, held
-    to the contract; returns the status (``ok`` unless the contract says otherwise)."""
+    to the contract; returns the status (``ok`` unless the contract says otherwise).
+    ``rest``: scratch of 3 N floats."""
     n = pos.shape[0]
     f, p, m = out[0], out[1], out[2]
-    tau = np.zeros((n, 3))
+    tau = rest[:3 * n].reshape((n, 3))
+    tau[:, :] = 0.0
     f[:, :] = 0.0
     for j in range(ns):
         for i in range(3):
@@ -333,6 +356,9 @@ def write_wrenches(x, index, ns, pos, nrm, flat, weight, size, F, M, com, sup, o
 
 @njit(cache=True, nogil=True)
 def min_norm_active_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
-    """:func:`min_norm_active_sample` of every sample t of (T, ...) arrays."""
+    """:func:`min_norm_split` of every sample t of (T, ...) arrays of a built Problem,
+    one scratch for all."""
+    n = pos.shape[1]
+    work, qp = scratch(n), qp_scratch(n)
     for t in range(com.shape[0]):
-        status[t] = min_norm_active_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], state)
+        status[t] = min_norm_split(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], state, work, qp, True)

@@ -1,5 +1,6 @@
 """Compiled per-sample pieces shared by the kernels: input checks, contact frames, the
-CoP of a centre wrench, admissibility and the contract of :meth:`grfdist.Strategy.solve`.
+CoP of a centre wrench, the scratch of a sample and the contract of
+:meth:`grfdist.Strategy.solve` (its admissibility tests in :mod:`.admissibility`).
 
 Each function is the one-sample transcription of the batched numpy function it names
 (same formulas in the same order, so the answers agree to rounding). Arrays: ``pos``
@@ -11,29 +12,33 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
-from .corner_split import corner_split_verdict
+from .admissibility import INADMISSIBLE, OK, admissible, final_verdict
 
 #: return codes of a kernel below zero: -1 .. -6 a non-finite argument (in the order of
 #: Distributor.step), SHAPE .. SHAPE - 5 an argument of the wrong shape, DECLINE a
-#: sample the kernel leaves to the generic path, UNSURE an ``ok`` sample whose answer is
-#: written but whose corner-cone test needs the second-order-cone solve of
-#: :func:`grfdist.sole.corner_cone_membership` (the caller runs it: ok or inadmissible)
+#: sample the kernel leaves to the generic path, :data:`.admissibility.UNSURE` an ``ok``
+#: sample whose answer is written but whose corner-cone test needs the second-order-cone
+#: solve of :func:`grfdist.sole.corner_cone_membership` (the caller runs it: ok or
+#: inadmissible)
 SHAPE = -11
 DECLINE = -100
-UNSURE = -101
-OK, INADMISSIBLE, SINGULAR, FALLBACK, UNBALANCED = 0, 1, 2, 4, 6  # grfdist.Status codes
+SINGULAR, FALLBACK, UNBALANCED = 2, 4, 6  # grfdist.Status codes (OK and INADMISSIBLE: .admissibility)
 ROTATION_TOLERANCE = 1e-6
 HORIZONTAL_TOLERANCE = 1e-9
 
 
 @njit(cache=True)
 def finite(a) -> bool:
+    """Whether every entry of ``a`` is finite: ``sum(x * 0)`` is 0 unless some ``x`` is
+    NaN or infinite (one pass without a branch per entry: an early exit from ``a.flat``
+    costs more than the 18-element arrays it scans)."""
+    total = 0.0
     for x in a.flat:
-        if not math.isfinite(x):
-            return False
-    return True
+        total += x * 0.0
+    return total == 0.0
 
 
 @njit(cache=True)
@@ -68,10 +73,9 @@ def check_inputs(com, acc, pos, sup, L, R, out) -> int:
 
 
 @njit(cache=True)
-def solve3(A, b):
-    """``A^-1 b`` of a 3 x 3 system by LU with partial pivoting (as LAPACK's dgesv)."""
-    a = A.copy()
-    x = b.copy()
+def solve3(a, x) -> None:
+    """``x <- A^-1 x`` of a 3 x 3 system ``a`` by LU with partial pivoting (as LAPACK's
+    dgesv), in place: ``a`` is overwritten by its factors."""
     for j in range(3):
         piv = j
         for i in range(j + 1, 3):
@@ -91,27 +95,34 @@ def solve3(A, b):
         for col in range(j + 1, 3):
             x[j] -= a[j, col] * x[col]
         x[j] /= a[j, j]
-    return x
 
 
 @njit(cache=True)
-def frames(R, nrm) -> int:
+def _is_rotation(R, k) -> bool:
+    """Whether ``R[k]`` is a rotation within ROTATION_TOLERANCE: ``|R^T R - I|`` entry by
+    entry and ``|det R - 1|``."""
+    for i in range(3):
+        for j in range(3):
+            g = R[k, 0, i] * R[k, 0, j] + R[k, 1, i] * R[k, 1, j] + R[k, 2, i] * R[k, 2, j]
+            if abs(g - (1.0 if i == j else 0.0)) > ROTATION_TOLERANCE:
+                return False
+    det = (R[k, 0, 0] * (R[k, 1, 1] * R[k, 2, 2] - R[k, 1, 2] * R[k, 2, 1])
+           - R[k, 0, 1] * (R[k, 1, 0] * R[k, 2, 2] - R[k, 1, 2] * R[k, 2, 0])
+           + R[k, 0, 2] * (R[k, 1, 0] * R[k, 2, 1] - R[k, 1, 1] * R[k, 2, 0]))
+    return abs(det - 1.0) <= ROTATION_TOLERANCE
+
+
+@njit(cache=True)
+def frames(R, nrm, checked=False) -> int:
     """Normals of ``R`` into ``nrm``; 1 when every sole is exactly horizontal (the
     canonical ``Rz(yaw)``), 0 when some sole is tilted, DECLINE for a matrix that is not
-    a rotation or one horizontal only within the tolerance (the generic path checks and
-    canonicalises those)."""
+    a rotation (not tested when ``checked``: the frames of a built Problem, which
+    :func:`grfdist.rotations.check_rotations` passed) or one horizontal only within the
+    tolerance (the generic path checks and canonicalises those)."""
     n = R.shape[0]
     flat = 1
     for k in range(n):
-        for i in range(3):
-            for j in range(3):
-                g = R[k, 0, i] * R[k, 0, j] + R[k, 1, i] * R[k, 1, j] + R[k, 2, i] * R[k, 2, j]
-                if abs(g - (1.0 if i == j else 0.0)) > ROTATION_TOLERANCE:
-                    return DECLINE
-        det = (R[k, 0, 0] * (R[k, 1, 1] * R[k, 2, 2] - R[k, 1, 2] * R[k, 2, 1])
-               - R[k, 0, 1] * (R[k, 1, 0] * R[k, 2, 2] - R[k, 1, 2] * R[k, 2, 0])
-               + R[k, 0, 2] * (R[k, 1, 0] * R[k, 2, 1] - R[k, 1, 1] * R[k, 2, 0]))
-        if abs(det - 1.0) > ROTATION_TOLERANCE:
+        if not checked and not _is_rotation(R, k):
             return DECLINE
         for i in range(3):
             nrm[k, i] = R[k, i, 2]
@@ -136,12 +147,12 @@ def demand(mass, g, com, acc, L, F, M) -> None:
 
 
 @njit(cache=True)
-def sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M) -> int:
+def sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M, checked=False) -> int:
     """The sole normals into ``nrm`` and the demand ``F``, ``M`` (:func:`demand`) of one
-    sample; returns :func:`frames`' code (1 every sole horizontal, 0 some tilted), or
-    DECLINE when the frames need the generic path, the demand does not press
-    (``F_z <= 0``) or no contact supports."""
-    flat = frames(R, nrm)
+    sample; returns :func:`frames`' code (1 every sole horizontal, 0 some tilted; its
+    ``checked`` as there), or DECLINE when the frames need the generic path, the demand
+    does not press (``F_z <= 0``) or no contact supports."""
+    flat = frames(R, nrm, checked)
     demand(mass, g, com, acc, L, F, M)
     if flat < 0 or not F[2] > 0 or not sup.any():
         return DECLINE
@@ -173,49 +184,6 @@ def cop_from_centre(pos, f, tau, min_normal, nrm, flat, cops, free) -> None:
             twist = (tau[k, 0] * f[k, 0] + tau[k, 1] * f[k, 1] + tau[k, 2] * f[k, 2]) / fn
             for i in range(3):
                 free[k, i] = twist * nrm[k, i]
-
-
-@njit(cache=True)
-def _normal_tangential(f, nrm, flat, k):
-    if flat:
-        return f[k, 2], math.hypot(f[k, 0], f[k, 1])
-    fn = f[k, 0] * nrm[k, 0] + f[k, 1] * nrm[k, 1] + f[k, 2] * nrm[k, 2]
-    t0, t1, t2 = f[k, 0] - fn * nrm[k, 0], f[k, 1] - fn * nrm[k, 1], f[k, 2] - fn * nrm[k, 2]
-    return fn, math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
-
-
-@njit(cache=True)
-def _margin(pos, R, flat, hl, hw, p, k) -> float:
-    """:func:`grfdist.sole.cop_margin` of contact k's CoP ``p[k]``."""
-    if flat:
-        dx, dy = p[k, 0] - pos[k, 0], p[k, 1] - pos[k, 1]
-        c, s = R[k, 0, 0], R[k, 1, 0]
-        u, v = c * dx + s * dy, -s * dx + c * dy
-    else:
-        d0, d1, d2 = p[k, 0] - pos[k, 0], p[k, 1] - pos[k, 1], p[k, 2] - pos[k, 2]
-        u = R[k, 0, 0] * d0 + R[k, 1, 0] * d1 + R[k, 2, 0] * d2
-        v = R[k, 0, 1] * d0 + R[k, 1, 1] * d1 + R[k, 2, 1] * d2
-    du, dv = abs(u) - hl[k], abs(v) - hw[k]
-    if du <= 0 and dv <= 0:
-        return min(-du, -dv)
-    return -math.hypot(max(du, 0.0), max(dv, 0.0))
-
-
-@njit(cache=True)
-def admissible(pos, sup, R, nrm, flat, hl, hw, mu, f, p) -> bool:
-    """:func:`grfdist.sole.admissibility` of the sample (default tolerances)."""
-    for k in range(pos.shape[0]):
-        if not sup[k]:
-            continue
-        fn, ft = _normal_tangential(f, nrm, flat, k)
-        if not fn >= -1e-6:
-            return False
-        margin = _margin(pos, R, flat, hl, hw, p, k)
-        if not (margin >= -1e-6 or -margin * abs(fn) <= 1e-6):
-            return False
-        if not ft <= mu[k] * (1.0 + 1e-6) * abs(fn) + 1e-6:
-            return False
-    return True
 
 
 @njit(cache=True)
@@ -295,69 +263,38 @@ def hold_to_contract(status, weight, size, F, M, com, pos, sup, nrm, flat, f, p,
     return status
 
 
-@njit(cache=True)
-def _cone_rows(w0, w1, w2, w3, w4, w5, mu, x, y) -> float:
-    """Largest row of :func:`grfdist.wrench_cone.sole_wrench_cone` (coefficient ``mu``,
-    half sizes ``x``, ``y``) at the sole-frame centre wrench ``w``."""
-    worst = max(w0 - mu * w2, -w0 - mu * w2, w1 - mu * w2, -w1 - mu * w2,
-                w3 - y * w2, -w3 - y * w2, w4 - x * w2, -w4 - x * w2)
-    for side in (-1.0, 1.0):
-        for s1 in (1.0, -1.0):
-            for s2 in (1.0, -1.0):
-                row = (s1 * y * w0 + s2 * x * w1 + s1 * side * mu * w3 + s2 * side * mu * w4
-                       - mu * (x + y) * w2 + side * w5)
-                worst = max(worst, row)
-    return worst
+#: length of :func:`scratch` per contact and fixed: the normals, the demand and the
+#: temporaries of the closed forms (:func:`carve`)
+SCRATCH_PER_CONTACT, SCRATCH_FIXED = 12, 48
 
 
 @njit(cache=True)
-def final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m) -> int:
-    """The last test of :meth:`grfdist.Strategy.solve` on an ``ok`` sample: the limits of
-    :func:`admissible` at the final CoPs and the corner-cone test of the whole wrench, yaw
-    moment included (:func:`grfdist.sole.corner_cone_membership`, default tolerances);
-    returns the status, or UNSURE where only its second-order-cone solve can tell."""
-    if status != OK:
-        return status
-    if not admissible(pos, sup, R, nrm, flat, hl, hw, mu, f, p):
-        return INADMISSIBLE
-    unsure = False
-    for k in range(pos.shape[0]):
-        if not sup[k]:
-            continue
-        lx, ly, lz = p[k, 0] - pos[k, 0], p[k, 1] - pos[k, 1], p[k, 2] - pos[k, 2]
-        c0 = m[k, 0] + (ly * f[k, 2] - lz * f[k, 1])
-        c1 = m[k, 1] + (lz * f[k, 0] - lx * f[k, 2])
-        c2 = m[k, 2] + (lx * f[k, 1] - ly * f[k, 0])
-        if (math.sqrt(f[k, 0] * f[k, 0] + f[k, 1] * f[k, 1] + f[k, 2] * f[k, 2]) <= 1e-6
-                and math.sqrt(c0 * c0 + c1 * c1 + c2 * c2) <= 1e-6):
-            continue  # a rounding-size wrench passes
-        w0 = R[k, 0, 0] * f[k, 0] + R[k, 1, 0] * f[k, 1] + R[k, 2, 0] * f[k, 2]
-        w1 = R[k, 0, 1] * f[k, 0] + R[k, 1, 1] * f[k, 1] + R[k, 2, 1] * f[k, 2]
-        w2 = R[k, 0, 2] * f[k, 0] + R[k, 1, 2] * f[k, 1] + R[k, 2, 2] * f[k, 2]
-        w3 = R[k, 0, 0] * c0 + R[k, 1, 0] * c1 + R[k, 2, 0] * c2
-        w4 = R[k, 0, 1] * c0 + R[k, 1, 1] * c1 + R[k, 2, 1] * c2
-        w5 = R[k, 0, 2] * c0 + R[k, 1, 2] * c1 + R[k, 2, 2] * c2
-        coefficient = mu[k] * (1.0 + 1e-6)
-        if _cone_rows(w0, w1, w2, w3, w4, w5, coefficient / math.sqrt(2.0), hl[k], hw[k]) <= 1e-6:
-            continue  # inside the inner pyramid, so inside the outer one
-        if _cone_rows(w0, w1, w2, w3, w4, w5, coefficient, hl[k], hw[k]) > 1e-6:
-            return INADMISSIBLE
-        verdict = corner_split_verdict(w0, w1, w2, w3, w4, w5, coefficient, hl[k], hw[k])
-        if verdict < 0:
-            return INADMISSIBLE
-        if verdict == 0:
-            unsure = True
-    return UNSURE if unsure else OK
+def scratch(n):
+    """The float64 scratch of one sample of ``n`` contacts, allocated once per batch
+    (or per step) and reused by every sample (the kernels allocate nothing else)."""
+    return np.empty(SCRATCH_PER_CONTACT * n + SCRATCH_FIXED)
 
 
 @njit(cache=True)
-def sample_start(com, acc, pos, sup, L, R, out, mass, g, nrm, F, M) -> int:
+def carve(work, n):
+    """``(nrm (n, 3), F (3,), M (3,), rest)``: views of :func:`scratch` ``work``, the sole
+    normals, the demand and the rest (``9 n + 42`` floats, each kernel's temporaries)."""
+    nrm = work[:3 * n].reshape((n, 3))
+    return nrm, work[3 * n:3 * n + 3], work[3 * n + 3:3 * n + 6], work[3 * n + 6:]
+
+
+@njit(cache=True)
+def sample_start(com, acc, pos, sup, L, R, out, mass, g, nrm, F, M, checked=False) -> int:
     """:func:`check_inputs` and :func:`sample_demand` of a closed-form kernel's sample:
-    their negative code, else 1 when every sole is horizontal, 0 when one is tilted."""
-    code = check_inputs(com, acc, pos, sup, L, R, out)
-    if code < 0:
-        return code
-    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M)
+    their negative code, else 1 when every sole is horizontal, 0 when one is tilted.
+    ``checked``: the sample of a built Problem, whose shapes, finiteness and rotations
+    its constructor checked (the batched kernels): only the demand and the frames' kind
+    are left to find."""
+    if not checked:
+        code = check_inputs(com, acc, pos, sup, L, R, out)
+        if code < 0:
+            return code
+    flat = sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M, checked)
     return DECLINE if flat < 0 else flat
 
 
@@ -365,14 +302,20 @@ def sample_start(com, acc, pos, sup, L, R, out, mass, g, nrm, F, M) -> int:
 def finish(status, weight, size, F, M, com, pos, sup, R, nrm, flat, hl, hw, mu, out) -> int:
     """A closed form's split in ``out`` held to the contract of
     :meth:`grfdist.Strategy.solve`: ``mark_inadmissible`` on an ``ok`` sample,
-    :func:`hold_to_contract` and :func:`final_verdict`; DECLINE for a non-finite answer."""
+    :func:`hold_to_contract` and :func:`final_verdict`; DECLINE for a non-finite answer.
+    On horizontal soles whose supporting contacts carry no in-plane moment the contract
+    moves no CoP, so the admissibility found before it stands for the final verdict."""
     f, p, m = out[0], out[1], out[2]
     if status == OK and not admissible(pos, sup, R, nrm, flat, hl, hw, mu, f, p):
         status = INADMISSIBLE
     if not finite(out):
         return DECLINE
+    unmoved = flat
+    for k in range(pos.shape[0]):
+        if sup[k] and (m[k, 0] != 0.0 or m[k, 1] != 0.0):
+            unmoved = False
     status = hold_to_contract(status, weight, size, F, M, com, pos, sup, nrm, flat, f, p, m)
-    return final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m)
+    return final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m, unmoved)
 
 
 @njit(cache=True)

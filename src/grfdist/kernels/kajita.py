@@ -10,7 +10,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import OK, SINGULAR, cop_from_centre, finish
+from .contract import OK, SINGULAR, cop_from_centre, finish, scratch
 from .least_norm import rule_start
 
 _SIGNS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
@@ -78,13 +78,14 @@ def segment_share(a1x, a1y, a2x, a2y, px, py) -> float:
 
 
 @njit(cache=True)
-def _alpha(F, M, pos, R, hl, hw, min_sep):
-    """``(alpha, touching)`` of a double-support sample."""
-    corners = np.empty((2, 4, 2))
+def _alpha(F, M, pos, R, hl, hw, min_sep, rest):
+    """``(alpha, touching)`` of a double-support sample (``rest``: 21 floats of scratch)."""
+    corners = rest[:16].reshape((2, 4, 2))
     _corners(pos, R, hl, hw, 0, corners[0])
     _corners(pos, R, hl, hw, 1, corners[1])
     a, b = corners[0], corners[1]
-    near = np.full(5, np.inf)
+    near = rest[16:21]
+    near[:] = np.inf
     _nearest(a, b, near, True)
     _nearest(b, a, near, False)
     distance = 0.0 if _overlapping(a, b) else math.sqrt(near[0])
@@ -96,10 +97,10 @@ def _alpha(F, M, pos, R, hl, hw, min_sep):
 
 
 @njit(cache=True)
-def ankle_points(pos, R, flat, offset):
-    """(N, 3) ankle points ``o_k + R_k offset_k`` (:attr:`grfdist.Problem.ankle_points`)."""
+def ankle_points(pos, R, flat, offset, ankle):
+    """The (N, 3) ankle points ``o_k + R_k offset_k`` (:attr:`grfdist.Problem.ankle_points`)
+    into ``ankle``; returns it."""
     n = pos.shape[0]
-    ankle = np.empty((n, 3))
     for k in range(n):
         ox, oy, oz = offset[k, 0], offset[k, 1], offset[k, 2]
         if flat:
@@ -113,11 +114,12 @@ def ankle_points(pos, R, flat, offset):
 
 
 @njit(cache=True)
-def ankle_split(F, M, pos, R, nrm, flat, sup, shares, offset, min_share, f, p, m) -> bool:
-    """Forces ``s_k F`` and ankle moments ``s_k tau_0`` (:func:`ankle_wrenches`); True
-    where a supporting contact keeps an in-plane free moment (status ``singular``)."""
+def ankle_split(F, M, pos, R, nrm, flat, sup, shares, offset, min_share, f, p, m, ankle) -> bool:
+    """Forces ``s_k F`` and ankle moments ``s_k tau_0`` (:func:`ankle_wrenches`; ``ankle``
+    (N, 3) receives the ankle points); True where a supporting contact keeps an in-plane
+    free moment (status ``singular``)."""
     n = pos.shape[0]
-    ankle = ankle_points(pos, R, flat, offset)
+    ankle_points(pos, R, flat, offset, ankle)
     for k in range(n):
         for i in range(3):
             f[k, i] = shares[k] * F[i]
@@ -167,32 +169,42 @@ def ankle_wrenches(pos, nrm, flat, sup, ankle, threshold, f, p, m) -> bool:
 
 
 @njit(cache=True)
-def kajita_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
+def kajita_split(com, acc, pos, sup, L, R, c, out, work, checked) -> int:
     """Status of a two-contact sample, or a negative code (:mod:`.contract`). ``c``: the
     constants ``(mass, gravity, min_separation, size, half_length (2), half_width (2),
-    friction (2), ankle_offset (2 x 3))``; ``out`` (3, 2, 3): forces, CoPs, free moments."""
+    friction (2), ankle_offset (2 x 3))``; ``out`` (3, 2, 3): forces, CoPs, free moments;
+    ``work`` the scratch (:func:`.contract.scratch`); ``checked`` as in
+    :func:`.contract.sample_start`."""
     mass, g, min_sep, size = c[0], c[1], c[2], c[3]
     hl, hw, mu, offset = c[4:6], c[6:8], c[8:10], c[10:16].reshape((2, 3))
     f, p, m = out[0], out[1], out[2]
-    flat, status, nrm, F, M = rule_start(com, acc, pos, sup, L, R, out, mass, g)
+    flat, status, nrm, F, M, rest = rule_start(com, acc, pos, sup, L, R, out, mass, g, work, checked)
     if flat < 0:
         return flat
     if status == OK:  # else outside the rule: the least-norm substitute
-        shares = np.empty(2)
+        ankle, shares = rest[:6].reshape((2, 3)), rest[6:8]
         for k in range(2):
             shares[k] = 1.0 if sup[k] else 0.0
         if sup[0] and sup[1]:
-            alpha, touching = _alpha(F, M, pos, R, hl, hw, min_sep)
+            alpha, touching = _alpha(F, M, pos, R, hl, hw, min_sep, rest[8:])
             shares[0], shares[1] = 1.0 - alpha, alpha
             if touching:
                 status = SINGULAR
-        if ankle_split(F, M, pos, R, nrm, flat == 1, sup, shares, offset, 1e-9, f, p, m):
+        if ankle_split(F, M, pos, R, nrm, flat == 1, sup, shares, offset, 1e-9, f, p, m, ankle):
             status = SINGULAR
     return finish(status, mass * g, size, F, M, com, pos, sup, R, nrm, flat == 1, hl, hw, mu, out)
 
 
+@njit(cache=True)
+def kajita_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
+    """:func:`kajita_split` of one sample (its own scratch)."""
+    return kajita_split(com, acc, pos, sup, L, R, c, out, scratch(pos.shape[0]), False)
+
+
 @njit(cache=True, nogil=True)
 def kajita_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
-    """:func:`kajita_sample` of every sample t of (T, ...) arrays."""
+    """:func:`kajita_split` of every sample t of (T, ...) arrays of a built Problem, one
+    scratch for all."""
+    work = scratch(pos.shape[1])
     for t in range(com.shape[0]):
-        status[t] = kajita_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], state)
+        status[t] = kajita_split(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], work, True)

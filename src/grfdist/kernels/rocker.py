@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import DECLINE, OK, SINGULAR, at_centres, finish
+from .contract import DECLINE, OK, SINGULAR, at_centres, finish, scratch
 from .kajita import segment_share
 from .least_norm import rule_start
 from .zielinska import single_cop
@@ -159,18 +159,19 @@ def _single(F, M, pos, nrm, flat, k, f, p, m) -> None:
 
 
 @njit(cache=True)
-def rocker_split(com, acc, pos, sup, L, R, c, out, ramp, landed, prior) -> int:
+def rocker_split(com, acc, pos, sup, L, R, c, out, ramp, landed, prior, work, checked) -> int:
     """Status of a two-contact sample with the phase prior's ``ramp`` and ``landed``
     foot and the CoP ``prior`` (see :func:`_double`), or a negative code
     (:mod:`.contract`). ``c``: the
     constants ``(mass, gravity, trailing_cop, leading_cop_start, leading_cop_gain,
     pivot_height, min_separation, phase_weight, size, half_length (2), half_width (2),
     friction (2), shear_exchange, exchange_ap_weight, cop_contraction)``; ``out`` (3, 2, 3):
-    forces, CoPs, free moments."""
+    forces, CoPs, free moments; ``work`` the scratch (:func:`.contract.scratch`); ``checked``
+    as in :func:`.contract.sample_start`."""
     mass, g, rule, size = c[0], c[1], c[2:8], c[8]
     hl, hw, mu, shear = c[9:11], c[11:13], c[13:15], c[15:18]
     f, p, m = out[0], out[1], out[2]
-    flat, status, nrm, F, M = rule_start(com, acc, pos, sup, L, R, out, mass, g)
+    flat, status, nrm, F, M, _ = rule_start(com, acc, pos, sup, L, R, out, mass, g, work, checked)
     if flat < 0:
         return flat
     k = 0 if sup[0] else 1  # the supporting contact of single support
@@ -187,15 +188,17 @@ def rocker_split(com, acc, pos, sup, L, R, c, out, ramp, landed, prior) -> int:
 @njit(cache=True)
 def rocker_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """:func:`rocker_split` of a lone sample: no transition, so no phase prior."""
-    return rocker_split(com, acc, pos, sup, L, R, c, out, math.nan, -1, _OWN_PRIORS)
+    return rocker_split(com, acc, pos, sup, L, R, c, out, math.nan, -1, _OWN_PRIORS, scratch(pos.shape[0]), False)
 
 
 @njit(cache=True, nogil=True)
 def rocker_batch(com, acc, pos, sup, L, R, c, out, status, state, clock) -> None:
-    """:func:`rocker_split` of every sample t of (T, ...) arrays, ``clock`` = (ramp,
-    landed foot, priors (T, 6)) per sample (the phase prior, NaN and -1 outside
-    transitions; the CoP priors, NaN: the sole-fraction ones)."""
+    """:func:`rocker_split` of every sample t of (T, ...) arrays of a built Problem,
+    ``clock`` = (ramp, landed foot, priors (T, 6)) per sample (the phase prior, NaN and
+    -1 outside transitions; the CoP priors, NaN: the sole-fraction ones); one scratch for
+    all."""
     ramp, landed, priors = clock
+    work = scratch(pos.shape[1])
     for t in range(com.shape[0]):
         status[t] = rocker_split(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], ramp[t], landed[t],
-                                 priors[t])
+                                 priors[t], work, True)

@@ -17,7 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .contract import FALLBACK, OK, SINGULAR, finish
+from .contract import FALLBACK, OK, SINGULAR, finish, scratch
 from .kajita import ankle_points, ankle_split, ankle_wrenches, segment_share
 from .least_norm import rule_start
 
@@ -75,32 +75,33 @@ def _transition(F, M, R, sup, ankle, x, trail, ref, instantaneous, ren, f, tau) 
 
 
 @njit(cache=True)
-def smooth_split(com, acc, pos, sup, L, R, c, out, reason, x, trail, ref) -> int:
+def smooth_split(com, acc, pos, sup, L, R, c, out, reason, x, trail, ref, work, checked) -> int:
     """Status of a two-contact sample with the clock ``reason`` (an index of
     :data:`grfdist.strategies.transition_clock.REASONS`, -1 outside double support),
     ``x`` and ``trail`` (a transition's; ``ref`` as in :func:`_transition`), or a
     negative code (:mod:`.contract`). ``c``: ``(mass, gravity, min_normal_share, size,
     instantaneous, ren, half_length (2), half_width (2), friction (2), ankle_offset (2 x
-    3))``; ``out`` (3, 2, 3): forces, CoPs, free moments."""
+    3))``; ``out`` (3, 2, 3): forces, CoPs, free moments; ``work`` the scratch
+    (:func:`.contract.scratch`); ``checked`` as in :func:`.contract.sample_start`."""
     mass, g, min_share, size, instantaneous, ren = c[0], c[1], c[2], c[3], c[4] > 0, c[5] > 0
     hl, hw, mu, offset = c[6:8], c[8:10], c[10:12], c[12:18].reshape((2, 3))
     f, p, m = out[0], out[1], out[2]
-    flat, status, nrm, F, M = rule_start(com, acc, pos, sup, L, R, out, mass, g)
+    flat, status, nrm, F, M, rest = rule_start(com, acc, pos, sup, L, R, out, mass, g, work, checked)
     if flat < 0:
         return flat
+    ankle, shares = rest[:6].reshape((2, 3)), rest[6:8]
     if status == OK and reason == 0:  # a transition
-        ankle = ankle_points(pos, R, flat == 1, offset)
+        ankle_points(pos, R, flat == 1, offset, ankle)
         _transition(F, M, R, sup, ankle, x, trail, ref, instantaneous, ren, f, m)
         if ankle_wrenches(pos, nrm, flat == 1, sup, ankle, min_share * F[2], f, p, m):
             status = SINGULAR
     elif status == OK:  # single support, or the ZMP lever outside a transition
-        shares = np.empty(2)
         for k in range(2):
             shares[k] = 1.0 if sup[k] else 0.0
         if reason > 0:
             _lever_shares(F, M, pos, shares)
             status = FALLBACK
-        if ankle_split(F, M, pos, R, nrm, flat == 1, sup, shares, offset, min_share, f, p, m):
+        if ankle_split(F, M, pos, R, nrm, flat == 1, sup, shares, offset, min_share, f, p, m, ankle):
             status = SINGULAR
     return finish(status, mass * g, size, F, M, com, pos, sup, R, nrm, flat == 1, hl, hw, mu, out)
 
@@ -110,15 +111,18 @@ def smooth_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """:func:`smooth_split` of a lone sample: no transition (``no_events`` in double
     support)."""
     reason = 3 if sup[0] and sup[1] else -1
-    return smooth_split(com, acc, pos, sup, L, R, c, out, reason, 0.0, 0, _NO_REFERENCE)
+    return smooth_split(com, acc, pos, sup, L, R, c, out, reason, 0.0, 0, _NO_REFERENCE, scratch(pos.shape[0]),
+                        False)
 
 
 @njit(cache=True, nogil=True)
 def smooth_batch(com, acc, pos, sup, L, R, c, out, status, state, clock) -> None:
-    """:func:`smooth_split` of every sample t of (T, ...) arrays with the transition
-    clock of the whole trajectory, ``clock`` = (reason, x, trailing, reference (T, 7):
-    the ``ref`` of :func:`_transition` per sample)."""
+    """:func:`smooth_split` of every sample t of (T, ...) arrays of a built Problem with
+    the transition clock of the whole trajectory, ``clock`` = (reason, x, trailing,
+    reference (T, 7): the ``ref`` of :func:`_transition` per sample); one scratch for
+    all."""
     reason, xs, trailing, reference = clock
+    work = scratch(pos.shape[1])
     for t in range(com.shape[0]):
         status[t] = smooth_split(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], reason[t], xs[t],
-                                 max(trailing[t], 0), reference[t])
+                                 max(trailing[t], 0), reference[t], work, True)

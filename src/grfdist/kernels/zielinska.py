@@ -10,7 +10,7 @@ import math
 
 from numba import njit
 
-from .contract import OK, SINGULAR, at_centres, finish
+from .contract import OK, SINGULAR, at_centres, finish, scratch
 from .kajita import ankle_points, segment_share
 from .least_norm import rule_start
 
@@ -33,9 +33,10 @@ def single_cop(F, M, pos, nrm, flat, k, f, p) -> None:
 
 
 @njit(cache=True)
-def _double(F, M, pos, R, flat, offset, min_lat, min_share, f, p) -> bool:
-    """Eqs. (7), (9)-(11), (14) of a double-support sample; True where singular."""
-    ankle = ankle_points(pos, R, flat, offset)
+def _double(F, M, pos, R, flat, offset, min_lat, min_share, f, p, ankle) -> bool:
+    """Eqs. (7), (9)-(11), (14) of a double-support sample (``ankle`` (2, 3) receives the
+    ankle points); True where singular."""
+    ankle_points(pos, R, flat, offset, ankle)
     psi = math.atan2(R[0, 1, 0] + R[1, 1, 0], R[0, 0, 0] + R[1, 0, 0])
     lx, ly = -math.sin(psi), math.cos(psi)
     zm = (pos[0, 2] + pos[1, 2]) / 2.0
@@ -64,21 +65,22 @@ def _double(F, M, pos, R, flat, offset, min_lat, min_share, f, p) -> bool:
 
 
 @njit(cache=True)
-def zielinska_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
+def zielinska_split(com, acc, pos, sup, L, R, c, out, work, checked) -> int:
     """Status of a two-contact sample, or a negative code (:mod:`.contract`). ``c``: the
     constants ``(mass, gravity, yaw_moment, min_lateral_separation, min_share, size,
     half_length (2), half_width (2), friction (2), ankle_offset (2 x 3))``; ``out`` (3, 2,
-    3): forces, CoPs, free moments."""
+    3): forces, CoPs, free moments; ``work`` the scratch (:func:`.contract.scratch`); ``checked`` as in
+    :func:`.contract.sample_start`."""
     mass, g, yaw_moment, min_lat, min_share, size = c[0], c[1], c[2], c[3], c[4], c[5]
     hl, hw, mu, offset = c[6:8], c[8:10], c[10:12], c[12:18].reshape((2, 3))
     f, p, m = out[0], out[1], out[2]
-    flat, status, nrm, F, M = rule_start(com, acc, pos, sup, L, R, out, mass, g)
+    flat, status, nrm, F, M, rest = rule_start(com, acc, pos, sup, L, R, out, mass, g, work, checked)
     if flat < 0:
         return flat
     if status == OK:  # else outside the rule: the least-norm substitute
         at_centres(pos, out)
         if sup[0] and sup[1]:
-            if _double(F, M, pos, R, flat == 1, offset, min_lat, min_share, f, p):
+            if _double(F, M, pos, R, flat == 1, offset, min_lat, min_share, f, p, rest[:6].reshape((2, 3))):
                 status = SINGULAR
         else:
             single_cop(F, M, pos, nrm, flat == 1, 0 if sup[0] else 1, f, p)
@@ -89,8 +91,16 @@ def zielinska_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     return finish(status, mass * g, size, F, M, com, pos, sup, R, nrm, flat == 1, hl, hw, mu, out)
 
 
+@njit(cache=True)
+def zielinska_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
+    """:func:`zielinska_split` of one sample (its own scratch)."""
+    return zielinska_split(com, acc, pos, sup, L, R, c, out, scratch(pos.shape[0]), False)
+
+
 @njit(cache=True, nogil=True)
 def zielinska_batch(com, acc, pos, sup, L, R, c, out, status, state) -> None:
-    """:func:`zielinska_sample` of every sample t of (T, ...) arrays."""
+    """:func:`zielinska_split` of every sample t of (T, ...) arrays of a built Problem, one
+    scratch for all."""
+    work = scratch(pos.shape[1])
     for t in range(com.shape[0]):
-        status[t] = zielinska_sample(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], state)
+        status[t] = zielinska_split(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], work, True)
