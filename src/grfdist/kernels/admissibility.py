@@ -61,7 +61,7 @@ def admissible(pos, sup, R, nrm, flat, hl, hw, mu, f, p) -> bool:
 
 
 @njit(cache=True)
-def _cone_rows(w0, w1, w2, w3, w4, w5, mu, x, y) -> float:
+def cone_rows(w0, w1, w2, w3, w4, w5, mu, x, y) -> float:
     """Largest row of :func:`grfdist.wrench_cone.sole_wrench_cone` (coefficient ``mu``,
     half sizes ``x``, ``y``) at the sole-frame centre wrench ``w``."""
     worst = max(w0 - mu * w2, -w0 - mu * w2, w1 - mu * w2, -w1 - mu * w2,
@@ -104,9 +104,9 @@ def final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m, checked=F
         w4 = R[k, 0, 1] * c0 + R[k, 1, 1] * c1 + R[k, 2, 1] * c2
         w5 = R[k, 0, 2] * c0 + R[k, 1, 2] * c1 + R[k, 2, 2] * c2
         coefficient = mu[k] * (1.0 + 1e-6)
-        if _cone_rows(w0, w1, w2, w3, w4, w5, coefficient / math.sqrt(2.0), hl[k], hw[k]) <= 1e-6:
+        if cone_rows(w0, w1, w2, w3, w4, w5, coefficient / math.sqrt(2.0), hl[k], hw[k]) <= 1e-6:
             continue  # inside the inner pyramid, so inside the outer one
-        if _cone_rows(w0, w1, w2, w3, w4, w5, coefficient, hl[k], hw[k]) > 1e-6:
+        if cone_rows(w0, w1, w2, w3, w4, w5, coefficient, hl[k], hw[k]) > 1e-6:
             return INADMISSIBLE
         verdict = corner_split_verdict(w0, w1, w2, w3, w4, w5, coefficient, hl[k], hw[k])
         if verdict < 0:

@@ -10,6 +10,7 @@ import math
 
 from numba import njit
 
+from .admissibility import cone_rows
 from .contract import (DECLINE, FALLBACK, HORIZONTAL_TOLERANCE, OK, carve, cop_from_centre, finish, finite,
                        hold_to_contract, sample_start, scratch, solve3)
 
@@ -147,14 +148,7 @@ def _inside_cone(f, tau, R, sup, mu, hl, hw, min_normal, margin) -> bool:
         w3 = R[k, 0, 0] * tau[k, 0] + R[k, 1, 0] * tau[k, 1] + R[k, 2, 0] * tau[k, 2]
         w4 = R[k, 0, 1] * tau[k, 0] + R[k, 1, 1] * tau[k, 1] + R[k, 2, 1] * tau[k, 2]
         w5 = R[k, 0, 2] * tau[k, 0] + R[k, 1, 2] * tau[k, 1] + R[k, 2, 2] * tau[k, 2]
-        m, x, y = mu[k] / math.sqrt(2.0), hl[k], hw[k]
-        worst = max(abs(w0) - m * w2, abs(w1) - m * w2, abs(w3) - y * w2, abs(w4) - x * w2, min_normal - w2)
-        for side in (-1.0, 1.0):
-            for s1 in (1.0, -1.0):
-                for s2 in (1.0, -1.0):
-                    row = (s1 * y * w0 + s2 * x * w1 + s1 * side * m * w3 + s2 * side * m * w4
-                           - m * (x + y) * w2 + side * w5)
-                    worst = max(worst, row)
+        worst = max(cone_rows(w0, w1, w2, w3, w4, w5, mu[k] / math.sqrt(2.0), hl[k], hw[k]), min_normal - w2)
         if worst > -margin:
             return False
     return True
