@@ -83,6 +83,11 @@ def _text_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def _calibrate(args) -> int:
+    from .experiment.calibrate import main as calibrate_main
+    return calibrate_main(args)
+
+
 def _inspect(args) -> int:
     from .human.recordings.inspect import inspect_paths, suggested_yaml
     from .human.recordings.readers import ReaderError
@@ -130,8 +135,14 @@ def build_parser() -> argparse.ArgumentParser:
     inspect = sub.add_parser("inspect", help="describe marker and force files and suggest a data: section")
     inspect.add_argument("paths", nargs="+", metavar="PATH", help="a .trc, .mot or .sto file, or a folder")
     inspect.set_defaults(func=_inspect)
-    from .experiment.calibrate import add_parser as add_calibrate
-    add_calibrate(sub)
+    cal = sub.add_parser("calibrate", help="fit a strategy's declared parameters on a lab's own "
+                         "plate trials, held out by subject")
+    cal.add_argument("config", help="YAML configuration with a data: section")
+    cal.add_argument("--strategy", required=True)
+    cal.add_argument("--out", default="params.yaml")
+    cal.add_argument("--points", type=int, default=5, help="values per parameter and pass")
+    cal.add_argument("--set", action="append", metavar="KEY=VALUE")
+    cal.set_defaults(func=_calibrate)
     return parser
 
 

@@ -178,15 +178,3 @@ def _main(args) -> int:
           f"{report.shipped_vertical.mean():.3f} % BW shipped (per-foot vertical RMSE over the "
           f"measured double support)\n{args.strategy}: {params}\nwritten {out} and {report_path}")
     return 0
-
-
-def add_parser(sub) -> None:
-    """The ``calibrate`` subparser (``sub`` from ``add_subparsers``)."""
-    cal = sub.add_parser("calibrate", help="fit a strategy's declared parameters on a lab's own "
-                         "plate trials, held out by subject")
-    cal.add_argument("config", help="YAML configuration with a data: section")
-    cal.add_argument("--strategy", required=True)
-    cal.add_argument("--out", default="params.yaml")
-    cal.add_argument("--points", type=int, default=5, help="values per parameter and pass")
-    cal.add_argument("--set", action="append", metavar="KEY=VALUE")
-    cal.set_defaults(func=main)
