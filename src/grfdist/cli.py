@@ -15,8 +15,6 @@ import logging
 import signal
 import sys
 
-from . import __version__
-
 log = logging.getLogger("grfdist")
 
 
@@ -113,10 +111,21 @@ class _Parser(argparse.ArgumentParser):
                   f"(see {self.prog} --help)\n")
 
 
+class _Version(argparse.Action):
+    """``--version``: ``grfdist VERSION`` on stdout, exit 0; the version is read only when
+    asked for (:mod:`importlib.metadata` would be a good part of ``--help``'s start-up)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from .version import __version__
+        print(f"grfdist {__version__}")
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="grfdist", description="Ground-reaction-force distribution "
                                      "strategies compared on the same equilibrium equations.")
-    parser.add_argument("--version", action="version", version=f"grfdist {__version__}")
+    parser.add_argument("--version", action=_Version, nargs=0, default=argparse.SUPPRESS,
+                        help="show program's version number and exit")
     parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logging")
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run an experiment (default: the packaged default experiment, configs/default.yaml)")
