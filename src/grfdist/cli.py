@@ -40,9 +40,11 @@ def _run(args) -> int:
 
 def _check(args) -> int:
     from .experiment.config import load_config
-    from .experiment.sweep import sweep_points
     cfg, raw = load_config(args.config, args.set or [])
-    points = len(sweep_points(cfg, raw)) if cfg.sweep else 0  # each point validated as run would
+    points = 0
+    if cfg.sweep:  # each point validated as run would
+        from .experiment.sweep_plan import sweep_points
+        points = len(sweep_points(cfg, raw))
     notes = []
     if cfg.data is not None:  # the files' headers, as run would read them
         from .experiment.data_check import check_data

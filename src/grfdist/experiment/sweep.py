@@ -12,13 +12,13 @@ into it nor a sweep into a single run's folder (:mod:`.output`). The aggregate
 ``summary.csv`` / ``summary.md`` (swept keys as the first columns) and the final
 ``manifest.json`` are written last, each file atomically (temporary file + rename).
 
-The points run one after the other, on a process pool or on a dask cluster
-(:mod:`.sweep_executors`).
+The points and their hashes are :mod:`.sweep_plan`'s (``grfdist check`` validates them
+without this module's imports); they run one after the other, on a process pool or on a
+dask cluster (:mod:`.sweep_executors`).
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
 import logging
 import time
@@ -28,11 +28,10 @@ from typing import TYPE_CHECKING
 from ..metrics import SUMMARY_COLUMNS
 from .config import ExperimentConfig
 from .guards import check_memory, estimate_memory
-from .config_errors import line_of, validate
-from .loading import ConfigError, set_dotted
 from .output import (changed_files, check_target, environment_versions, git_commit, read_manifest,
                      result_kind, write_atomic, write_manifest)
 from .results import Result, RunError, progress_bar
+from .sweep_plan import config_hash, sweep_points
 from .dask_cluster import connect, scheduler_address
 from .sweep_executors import (_finished_points, _run_on_dask, _run_on_pool, _run_point,  # noqa: F401
                               _SharedBlas, _threads_per_host, blas_threads, chunk_sizes)
@@ -43,63 +42,6 @@ if TYPE_CHECKING:  # pandas, and the single run's solvers and figures, are impor
 __all__ = ["blas_threads", "chunk_sizes", "config_hash", "run_sweep", "sweep_points"]
 
 log = logging.getLogger("grfdist")
-
-
-def config_hash(cfg: ExperimentConfig | dict) -> str:
-    """SHA-256 of the resolved config's canonical JSON (sections that do not change the
-    numbers, ``output`` and ``limits``, excluded); ``cfg`` a config or its JSON dump."""
-    data = cfg.model_dump(mode="json") if isinstance(cfg, ExperimentConfig) else dict(cfg)
-    data = {k: v for k, v in data.items() if k not in ("output", "limits")}
-    return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
-
-
-def sweep_points(cfg: ExperimentConfig, raw: dict) -> list[tuple[dict, ExperimentConfig]]:
-    """``(point, config)`` of every sweep point, each config validated as a run would
-    (strategy parameters included); errors name the file and the line of the swept key."""
-    source = getattr(raw, "source", "config")
-    lines = getattr(raw, "lines", {})
-    base = {k: v for k, v in raw.items() if k != "sweep"}
-    points = []
-    for i, point in enumerate(cfg.sweep.expand()):
-        data = base
-        point_lines = {k: v for k, v in lines.items() if not k.startswith("sweep.")}
-        for key, value in point.items():
-            where = line_of(f"sweep.grid.{key}", lines) if key in cfg.sweep.grid else \
-                line_of(f"sweep.points.{i - _grid_size(cfg)}.{key}", lines)
-            try:
-                data = set_dotted(data, key, value)
-            except ConfigError as exc:
-                place = f"{source}:{where}" if where else source
-                raise ConfigError(f"{place}: sweep key {key!r}: {str(exc).split(': ', 1)[-1]}") from None
-            point_lines = {k: v for k, v in point_lines.items() if not (k == key or k.startswith(key + "."))}
-            if where:  # errors at the swept key or a section holding it: the sweep's line
-                parts = key.split(".")
-                for end in range(1, len(parts) + 1):
-                    point_lines[".".join(parts[:end])] = where
-        label = "sweep point " + ", ".join(f"{k}={v!r}" for k, v in point.items())
-        points.append((point, validate(ExperimentConfig, data, source, point_lines, label)))
-    _refuse_repeated_points(points, source)
-    return points
-
-
-def _refuse_repeated_points(points: list[tuple[dict, ExperimentConfig]], source: str) -> None:
-    """Two sweep points of one resolved config would run twice into one folder."""
-    first: dict[str, dict] = {}
-    for point, cfg in points:
-        digest = config_hash(cfg)
-        if digest in first:
-            def shown(p):
-                return ", ".join(f"{k}={v!r}" for k, v in p.items()) or "(the base config)"
-            raise ConfigError(f"{source}: sweep point {shown(point)} is the same run as sweep "
-                              f"point {shown(first[digest])}; list each point once")
-        first[digest] = point
-
-
-def _grid_size(cfg: ExperimentConfig) -> int:
-    size = 1
-    for values in cfg.sweep.grid.values():
-        size *= len(values)
-    return size if cfg.sweep.grid else 0
 
 
 def point_done(folder: Path, cfg: ExperimentConfig) -> bool:

@@ -7,18 +7,20 @@ which becomes the core :class:`~grfdist.Problem` through :meth:`Gait.to_problem`
 - :func:`multibody_gait`: a pinocchio robot (:func:`build_biped`, :func:`load_urdf`,
   :func:`load_talos`) tracking a gait, demand with Ldot_G; :func:`demand_gap`.
 
-The pinocchio-based names are imported on first use.
+Every name is imported from its module on first use (the pinocchio-based ones need it most).
 """
 
-from .footsteps import FootstepPlan, PlanError
-from .gait import Gait
-from .lipm import (HUMAN, HUMAN_PLAN, SMALL_BIPED, SMALL_BIPED_PLAN, TALOS, TALOS_PLAN, PointMassBiped,
-                   human_walk, lipm_walk)
-from .preview_gait import preview_gait
-from .quadruped import QUADRUPED, QUADRUPED_NAMES, TROT_PLAN, Quadruped, trot
-from .springs import FootSpring
+from ..lazy_names import lazy_attributes
 
+# every name is loaded on first use: a config's motion section (grfdist check) needs
+# the parameter classes, not the generators
 _LAZY = {
+    "FootstepPlan": "footsteps", "PlanError": "footsteps", "Gait": "gait",
+    **dict.fromkeys(["HUMAN", "HUMAN_PLAN", "SMALL_BIPED", "SMALL_BIPED_PLAN", "TALOS", "TALOS_PLAN",
+                     "PointMassBiped", "human_walk", "lipm_walk"], "lipm"),
+    "preview_gait": "preview_gait",
+    **dict.fromkeys(["QUADRUPED", "QUADRUPED_NAMES", "TROT_PLAN", "Quadruped", "trot"], "quadruped"),
+    "FootSpring": "springs",
     "BipedParameters": "biped_model", "build_biped": "biped_model",
     "RobotModel": "robot", "RobotModelError": "robot", "RobotUnavailable": "robot",
     "load_urdf": "robot", "load_talos": "robot", "talos_available": "robot",
@@ -27,13 +29,6 @@ _LAZY = {
     "DemandGap": "multibody", "finite_difference_motion": "multibody",
 }
 
-__all__ = ["FootSpring", "FootstepPlan", "Gait", "HUMAN", "HUMAN_PLAN", "PlanError",
-           "PointMassBiped", "QUADRUPED", "QUADRUPED_NAMES", "Quadruped", "SMALL_BIPED", "SMALL_BIPED_PLAN", "TALOS",
-           "TALOS_PLAN", "TROT_PLAN", "human_walk", "lipm_walk", "preview_gait", "trot", *_LAZY]
+__all__ = sorted(_LAZY)
 
-
-def __getattr__(name):
-    if name in _LAZY:
-        import importlib
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__, __dir__ = lazy_attributes(__name__, _LAZY, __all__)
