@@ -15,8 +15,6 @@ import logging
 import signal
 import sys
 
-from . import __version__
-
 log = logging.getLogger("grfdist")
 
 
@@ -42,9 +40,11 @@ def _run(args) -> int:
 
 def _check(args) -> int:
     from .experiment.config import load_config
-    from .experiment.sweep import sweep_points
     cfg, raw = load_config(args.config, args.set or [])
-    points = len(sweep_points(cfg, raw)) if cfg.sweep else 0  # each point validated as run would
+    points = 0
+    if cfg.sweep:  # each point validated as run would
+        from .experiment.sweep_plan import sweep_points
+        points = len(sweep_points(cfg, raw))
     notes = []
     if cfg.data is not None:  # the files' headers, as run would read them
         from .experiment.data_check import check_data
@@ -83,6 +83,11 @@ def _text_table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def _calibrate(args) -> int:
+    from .experiment.calibrate import main as calibrate_main
+    return calibrate_main(args)
+
+
 def _inspect(args) -> int:
     from .human.recordings.inspect import inspect_paths, suggested_yaml
     from .human.recordings.readers import ReaderError
@@ -108,10 +113,21 @@ class _Parser(argparse.ArgumentParser):
                   f"(see {self.prog} --help)\n")
 
 
+class _Version(argparse.Action):
+    """``--version``: ``grfdist VERSION`` on stdout, exit 0; the version is read only when
+    asked for (:mod:`importlib.metadata` would be a good part of ``--help``'s start-up)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from .version import __version__
+        print(f"grfdist {__version__}")
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="grfdist", description="Ground-reaction-force distribution "
                                      "strategies compared on the same equilibrium equations.")
-    parser.add_argument("--version", action="version", version=f"grfdist {__version__}")
+    parser.add_argument("--version", action=_Version, nargs=0, default=argparse.SUPPRESS,
+                        help="show program's version number and exit")
     parser.add_argument("--debug", action="store_true", help="show tracebacks and debug logging")
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run an experiment (default: the packaged default experiment, configs/default.yaml)")
@@ -130,8 +146,14 @@ def build_parser() -> argparse.ArgumentParser:
     inspect = sub.add_parser("inspect", help="describe marker and force files and suggest a data: section")
     inspect.add_argument("paths", nargs="+", metavar="PATH", help="a .trc, .mot or .sto file, or a folder")
     inspect.set_defaults(func=_inspect)
-    from .experiment.calibrate import add_parser as add_calibrate
-    add_calibrate(sub)
+    cal = sub.add_parser("calibrate", help="fit a strategy's declared parameters on a lab's own "
+                         "plate trials, held out by subject")
+    cal.add_argument("config", help="YAML configuration with a data: section")
+    cal.add_argument("--strategy", required=True)
+    cal.add_argument("--out", default="params.yaml")
+    cal.add_argument("--points", type=int, default=5, help="values per parameter and pass")
+    cal.add_argument("--set", action="append", metavar="KEY=VALUE")
+    cal.set_defaults(func=_calibrate)
     return parser
 
 
