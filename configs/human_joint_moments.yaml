@@ -7,8 +7,9 @@
 # moments are compared for both sources: inverse_dynamics.demands loads and solves the
 # markers' demand too, with the markers' chain of configs/human_markers.yaml (marker_lead:
 # subject, 15 Hz low-pass; those settings do not touch the plates' demand).
-# Patterns relative to data.dir: {subject} the subject's folder, {stem} the marker file
-# without its suffix (relative to data.dir, so 2014001/2014001_C4_05).
+# Patterns relative to the folder holding the subject folders (data.dir, or deeper):
+# {subject} the subject's folder, {stem} the marker file from there without its suffix
+# (so 2014001/2014001_C4_05).
 name: human_joint_moments
 description: >
   Twelve trials of six subjects (preferred and fast speed); ankle, knee and hip sagittal

@@ -430,3 +430,23 @@ def test_bad_values_of_the_other_lab_settings_are_one_line_errors(tmp_path, caps
     assert len(err) == 1 and err[0].startswith("grfdist: error: ") and "Traceback" not in err[0], err
     assert expect in err[0], err[0]
     assert list(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_inverse_dynamics_patterns_are_relative_to_the_folder_of_the_subject_folders(tmp_path):
+    """data.dir one level above the dataset (``lab/<subject>/...`` under it): the patterns
+    ``{subject}/...`` and ``{stem}`` resolve in ``lab``, as with data.dir = ``lab``."""
+    from types import SimpleNamespace
+
+    from grfdist.experiment.inverse_dynamics_config import InverseDynamicsConfig
+    from grfdist.experiment.joint_moments import resolve_files
+    subject = tmp_path / "lab" / "S01"
+    subject.mkdir(parents=True)
+    for name in ("S01_model.osim", "walk01_ik.mot", "walk01.trc"):
+        (subject / name).write_text("x")
+    spec = InverseDynamicsConfig(model="{subject}/{subject}_model.osim", coordinates="{stem}_ik.mot")
+    for source in (subject / "walk01.trc", None):  # a trial read from its file, or found by name
+        trial = SimpleNamespace(name="walk01", subject="S01", source=source)
+        for root in (tmp_path, tmp_path / "lab"):
+            assert resolve_files(spec, root, trial) == (subject / "S01_model.osim", subject / "walk01_ik.mot")
+    with pytest.raises(FileNotFoundError, match=r"data.inverse_dynamics.model .*S02_model.osim does not exist"):
+        resolve_files(spec, tmp_path, SimpleNamespace(name="walk01", subject="S02", source=None))

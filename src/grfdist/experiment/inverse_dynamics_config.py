@@ -18,10 +18,11 @@ class InverseDynamicsConfig(BaseModel):
     """OpenSim's inverse dynamics of each recorded trial with the measured loads and with
     each strategy's whole-trial loads (the ``opensim`` extra: ``pip install -e
     '.[opensim]'``); writes ``joint_moments.csv`` and ``joint_moments_summary.csv`` /
-    ``.md``. Patterns are relative to ``data.dir`` and may hold ``{subject}`` (the trial's
-    subject, its folder's name) and ``{stem}`` (the marker file's name without suffix,
-    with its subject folder when the trials sit in subject folders, e.g.
-    ``{subject}/{stem}_ik.mot``)."""
+    ``.md``. Patterns are relative to ``data.dir``, or where the trial's marker file sits in
+    a folder named after its subject at any depth under it, to that folder's parent; they
+    may hold ``{subject}`` (the trial's subject, its folder's name) and ``{stem}`` (the
+    marker file's path from that base without suffix, so with its subject folder when the
+    trials sit in subject folders)."""
 
     model_config = ConfigDict(extra="forbid", allow_inf_nan=False)  # every number finite
 

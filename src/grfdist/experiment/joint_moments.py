@@ -77,13 +77,15 @@ def write_trial_loads(outcome, folder: Path, entries, bodies: dict, frame, heigh
 
 
 def resolve_files(spec, folder: Path, trial) -> tuple[Path, Path]:
-    """(model, coordinates) of a trial from the ``data.inverse_dynamics`` patterns;
-    FileNotFoundError naming the file and the pattern when one is missing."""
-    fill = {"subject": trial.subject, "stem": _stem(folder, trial)}
+    """(model, coordinates) of a trial from the ``data.inverse_dynamics`` patterns,
+    relative to :func:`pattern_base`; FileNotFoundError naming the file and the pattern
+    when one is missing."""
+    base = pattern_base(folder, trial)
+    fill = {"subject": trial.subject, "stem": _stem(base, trial)}
     found = []
     for key in ("model", "coordinates"):
         pattern = getattr(spec, key)
-        path = folder / pattern.format(**fill)
+        path = base / pattern.format(**fill)
         if not path.is_file():
             raise FileNotFoundError(f"data.inverse_dynamics.{key} {pattern!r}: {path} does not "
                                     f"exist (trial {trial.name})")
@@ -91,17 +93,38 @@ def resolve_files(spec, folder: Path, trial) -> tuple[Path, Path]:
     return found[0], found[1]
 
 
-def _stem(folder: Path, trial) -> str:
-    """The trial's marker file relative to ``folder``, without its suffix."""
+def pattern_base(folder: Path, trial) -> Path:
+    """The folder the ``data.inverse_dynamics`` patterns are relative to: the one holding
+    the trial's subject folder (a marker file in a folder named after its subject, at
+    any depth under ``data.dir``: ``data.dir`` itself when the subject folders sit in it),
+    else ``folder`` (``data.dir``)."""
+    source = _marker_file(folder, trial)
+    if source is not None:
+        parent = source.resolve().parent
+        root = folder.resolve()
+        if parent.name == trial.subject and parent != root and root in parent.parents:
+            return parent.parent
+    return folder
+
+
+def _marker_file(folder: Path, trial) -> Path | None:
+    """The trial's marker file: its ``source``, else the first ``.trc`` / ``.c3d`` of its
+    name under ``folder``, else None."""
     source = getattr(trial, "source", None)
     if source is not None:
-        try:
-            return Path(source).resolve().relative_to(folder.resolve()).with_suffix("").as_posix()
-        except ValueError:  # a marker file outside data.dir: its own stem
-            return Path(source).stem
+        return Path(source)
     found = sorted(p for p in folder.rglob(f"{trial.name}.*") if p.suffix.lower() in (".trc", ".c3d"))
-    if found:
-        return found[0].relative_to(folder).with_suffix("").as_posix()
+    return found[0] if found else None
+
+
+def _stem(folder: Path, trial) -> str:
+    """The trial's marker file relative to ``folder``, without its suffix."""
+    source = _marker_file(folder, trial)
+    if source is not None:
+        try:
+            return source.resolve().relative_to(folder.resolve()).with_suffix("").as_posix()
+        except ValueError:  # a marker file outside data.dir: its own stem
+            return source.stem
     return f"{trial.subject}/{trial.name}" if (folder / trial.subject).is_dir() else trial.name
 
 
