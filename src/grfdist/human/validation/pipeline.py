@@ -10,6 +10,7 @@ validation run are written by :mod:`grfdist.experiment.recorded`.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import pandas as pd
@@ -26,14 +27,15 @@ __all__ = ["ValidationResult", "case_keys", "evaluate", "event_errors", "validat
 @dataclass
 class ValidationResult:
     """``validation`` (one row per strategy x window x component; excluded trials as
-    rows with an ``error``), ``summary`` (one row per strategy), ``traces`` per scored
+    rows with an ``error``), ``summary`` (one row per strategy, :func:`.rows.summarise`
+    of ``validation``, computed when first read: a fit that scores thousands of
+    parameter sets reads only ``validation``), ``traces`` per scored
     window for the figures, ``notes`` (warnings, skipped windows), ``excluded``
     (:class:`~.specs.Exclusion`), ``citation`` of the data (None: none given),
     ``solutions`` (window key, label) -> (problem, solution) when kept (the key as in
     ``traces``: :func:`case_keys`), ``cases`` the scored windows."""
 
     validation: pd.DataFrame
-    summary: pd.DataFrame
     traces: dict = field(default_factory=dict)
     notes: list = field(default_factory=list)
     excluded: list = field(default_factory=list)
@@ -41,6 +43,10 @@ class ValidationResult:
     skipped: list = field(default_factory=list)
     solutions: dict = field(default_factory=dict)
     cases: list = field(default_factory=list)
+
+    @cached_property
+    def summary(self) -> pd.DataFrame:
+        return summarise(self.validation)
 
     def case_solutions(self):
         """``(case, key, {label: solution})`` of every scored window in order, from the kept
@@ -100,7 +106,7 @@ def evaluate(prepared: list[PreparedTrial], strategies=None, excluded: list | No
             rows += failed_rows(exc.trial, exc.subject, "", entry.label, support,
                                 f"excluded: {exc.reason}", exc.window, demand)
     validation = pd.DataFrame(rows)
-    return ValidationResult(validation, summarise(validation), traces, notes,
+    return ValidationResult(validation, traces, notes,
                             list(excluded or []), solutions=solutions, cases=list(prepared))
 
 
