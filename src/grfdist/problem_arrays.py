@@ -173,11 +173,16 @@ def selected_samples(rotation: np.ndarray, index, error: type[Exception]) -> np.
     ``index`` is not a slice, integers in [-T, T) or a mask of T booleans."""
     n = rotation.shape[0]
     usage = f"a slice, integers in [-T, T) or a mask of T booleans, T = {n}"
-    shown = reprlib.repr(index).replace("\n", " ")
     try:
         picked = rotation[index]
     except (IndexError, TypeError, ValueError) as exc:
-        raise error(f"select: {shown} does not index the {n} samples ({usage}): {exc}") from None
+        raise error(f"select: {_shown(index)} does not index the {n} samples ({usage}): {exc}") from None
     if picked.ndim != 4:  # a lone boolean, a 2-D index: not a choice of samples
-        raise error(f"select: {shown} does not pick samples along the time axis ({usage})")
+        raise error(f"select: {_shown(index)} does not pick samples along the time axis ({usage})")
     return picked
+
+
+def _shown(index) -> str:
+    """A short one-line repr of a bad ``select`` index (formed only for the error: the
+    repr of a long mask costs more than the selection itself)."""
+    return reprlib.repr(index).replace("\n", " ")
