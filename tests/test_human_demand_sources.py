@@ -10,6 +10,7 @@ import pytest
 from grfdist.studies.demand_study import CLOCKS, clock_comparison, split_error_sources
 from grfdist.human.recordings.settings import LabSettings
 from grfdist.human.validation import default_data_dir, evaluate, prepare
+from grfdist.studies.fitting import fit_phase_prior
 
 DATA = default_data_dir()
 pytestmark = pytest.mark.skipif(DATA is None, reason="gait data folder not found (set GRFDIST_GAIT_DATA)")
@@ -91,26 +92,62 @@ def test_a_held_out_subjects_cut_off_is_the_one_the_other_subject_scores_best():
 PHASE_GRID = {"phase_weight": [0.2, 0.4, 0.6], "phase_start": [0.2, 0.3], "phase_end": [0.8, 0.9]}
 
 
+def _case_key(case):
+    return case.trial.name, case.window
+
+
+def _same_case(fitted, prepared) -> None:
+    """``fitted`` (a window a fit was given) is ``prepared`` (the same window prepared
+    here): the same trial, clock and demand, Problem and plates."""
+    assert (fitted.trial.name, fitted.demand, fitted.marker_lead, fitted.window) == (
+        prepared.trial.name, prepared.demand, prepared.marker_lead, prepared.window)
+    np.testing.assert_array_equal(fitted.index, prepared.index)
+    np.testing.assert_array_equal(fitted.scored_mask, prepared.scored_mask)
+    for name in ("force", "moment", "contact_positions", "support"):
+        np.testing.assert_array_equal(getattr(fitted.problem, name), getattr(prepared.problem, name))
+    np.testing.assert_array_equal(fitted.trial.measured.forces, prepared.trial.measured.forces)
+
+
 @pytest.mark.parametrize("which", ["rocker", "phase prior"])
-def test_fits_to_the_markers_hold_each_subject_out_of_its_own_fit(which):
+def test_fits_to_the_markers_hold_each_subject_out_of_its_own_fit(which, monkeypatch):
     """rocker_lever's parameters, or its phase prior alone: each fold's parameters are
-    the fit to the other subject, and its score that fit on the held-out trials."""
+    the fit to the other subject, and its score that fit on the held-out trials.
+    rocker_lever's fit is deterministic in its trials and costs seconds per call, so the
+    folds' fits are recorded as they run and each is checked to have been given exactly
+    the other subject's trials as prepared here (the phase prior's folds choose among
+    rows scored once, so its fit is simply repeated)."""
     from grfdist.studies.demand_study import phase_prior_fitted_to_markers, rocker_fitted_to_markers
-    from grfdist.studies.fitting import fit_phase_prior, fit_rocker
+    import grfdist.studies.fitting as fitting
     settings = LabSettings(marker_lead="auto")
+    fits = []
     if which == "rocker":
-        table, fit = rocker_fitted_to_markers(DATA, settings, trials=_trials()), fit_rocker
+        fit_rocker = fitting.fit_rocker
+
+        def recorded(train):
+            fits.append((list(train), fit_rocker(train)))
+            return fits[-1][1]
+        monkeypatch.setattr(fitting, "fit_rocker", recorded)
+        table = rocker_fitted_to_markers(DATA, settings, trials=_trials())
     else:
         table = phase_prior_fitted_to_markers(DATA, settings, trials=_trials(), grid=PHASE_GRID)
-        fit = lambda train: fit_phase_prior(train, grid=PHASE_GRID)  # noqa: E731
     table = table.set_index("held_out")
     assert list(table.in_sample) == [False, False, True]
     prepared = prepare(DATA, trials=_trials(), demand="markers", settings=settings)
     for held_out in ("2014050", "2015026"):
         train = [p for p in prepared if p.trial.subject != held_out]
         test = [p for p in prepared if p.trial.subject == held_out]
-        params = fit(train)
+        if which == "rocker":
+            (given, params), = [(g, f) for g, f in fits
+                                if sorted(p.trial.name for p in g) == sorted(p.trial.name for p in train)]
+            assert len(given) == len(train)
+            for fitted, case in zip(sorted(given, key=_case_key), sorted(train, key=_case_key)):
+                _same_case(fitted, case)
+        else:
+            params = fit_phase_prior(train, grid=PHASE_GRID)
         assert {k: table.loc[held_out, k] for k in params} == params
         scored = evaluate(test, [("rocker_lever", params)]).validation
         assert table.loc[held_out, "vertical"] == pytest.approx(
             scored[scored.component == "vertical"]["value"].mean(), rel=1e-12)
+    if which == "rocker":  # two folds and the in-sample fit, on every trial
+        assert len(fits) == 3 and sorted(p.trial.name for p in fits[2][0]) == sorted(
+            p.trial.name for p in prepared)
