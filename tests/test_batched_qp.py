@@ -15,16 +15,37 @@ from states import double_support_states, problem_from_states
 QP_STRATEGIES = ["min_norm", "cop_in_foot", "min_friction"]
 
 
+def _force_gap(a, b):
+    """Largest per-sample force gap of (T, N, 3) forces ``a`` and ``b``, relative to the
+    sample's largest component of ``b``."""
+    scale = np.abs(b).max(axis=(1, 2))
+    return (np.abs(a - b).max(axis=(1, 2)) / scale).max()
+
+
 def _relative_force_gap(a, b):
-    scale = np.abs(b.forces).max(axis=(1, 2))
-    return (np.abs(a.forces - b.forces).max(axis=(1, 2)) / scale).max()
+    return _force_gap(a.forces, b.forces)
 
 
-def _assert_same(problem, name, **params):
+#: min_friction's split is its corner-cone solve whichever QP backend it is given (the
+#: backend solves only the least-violation split of its infeasible samples), so on large
+#: problems its DAQP reference is solved on every MIN_FRICTION_STRIDE-th sample and every
+#: infeasible one (``problem.select``): every sample where the backends can differ, and a
+#: check that a sample's answer does not depend on the batch it is solved in
+MIN_FRICTION_STRIDE = 5
+
+
+def _assert_same(problem, name, stride=1, **params):
+    """The batched split and statuses equal DAQP's (forces to 1e-8 of the sample's
+    largest) on every ``stride``-th sample and every infeasible one, the batched split
+    balances the demand on every sample (1e-9 of the weight); returns both solutions
+    (``dense`` of the compared samples only)."""
     fast = grfdist.solve(problem, name, solver="batched", **params)
-    dense = grfdist.solve(problem, name, solver="daqp", **params)
-    np.testing.assert_array_equal(fast.status, dense.status)
-    assert _relative_force_gap(fast, dense) <= 1e-8
+    picked = np.union1d(np.arange(0, problem.n_samples, stride),
+                        np.flatnonzero(fast.status == Status.INFEASIBLE))
+    whole = picked.size == problem.n_samples
+    dense = grfdist.solve(problem if whole else problem.select(picked), name, solver="daqp", **params)
+    np.testing.assert_array_equal(fast.status[picked], dense.status)
+    assert _force_gap(fast.forces[picked], dense.forces) <= 1e-8
     residual = grfdist.equilibrium_residual(problem, fast)
     assert np.abs(residual).max() <= 1e-9 * problem.mass * problem.gravity
     return fast, dense
@@ -175,7 +196,7 @@ def test_independent_samples_with_many_active_sets(name):
     """Samples unrelated to their neighbours: the active sets vary from sample to sample
     (the dual steps of the batched rounds have to find each one), same answers."""
     problem = _tilted_ankle_problem()
-    fast, dense = _assert_same(problem, name)
+    fast, dense = _assert_same(problem, name, MIN_FRICTION_STRIDE if name == "min_friction" else 1)
     assert (fast.status == Status.OK).all()
     # constraints engage on some samples and not on others
     c, s = np.cos(problem.contact_yaw), np.sin(problem.contact_yaw)
@@ -455,7 +476,7 @@ def test_three_and_four_feet_down(name):
     inequality rows change the answer on many samples but not on all."""
     problem = _random_four_feet_problem()
     assert set(problem.n_support) == {3, 4}
-    fast, dense = _assert_same(problem, name)
+    fast, dense = _assert_same(problem, name, MIN_FRICTION_STRIDE if name == "min_friction" else 1)
     if name == "min_norm":
         free = grfdist.solve(problem, "pseudo_inverse")  # the same QP without inequalities
         ok = fast.status == Status.OK
