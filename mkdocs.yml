@@ -24,6 +24,7 @@ nav:
       - Adding a solver backend: extend-solver.md
       - Adding a motion source: extend-motion-source.md
   - Code layout: layout.md
+  - Running the tests: testing.md
   - API reference:
       - Core: api/core.md
       - Metrics: api/metrics.md
