@@ -182,7 +182,7 @@ def test_a_recorded_split_exported_in_the_lab_frame_loads_back_as_plates(tmp_pat
 @pytest.mark.parametrize("args,message", [
     (["--clock", "soon"], "a clock is 'auto', 'subject' or a lead in seconds, got 'soon'"),
     (["--fit-clock", "0.3"], "marker_lead 0.3 s lies beyond +-marker_lead_bound"),
-    (["--cutoff", "-1"], "marker_cutoff: Input should be greater than 0")])
+    (["--cutoff", "-1"], "marker_cutoff: Input should be greater than or equal to 1")])
 def test_the_study_script_refuses_a_bad_clock_or_cut_off_in_one_line(tmp_path, args, message):
     script = Path(__file__).resolve().parents[1] / "experiments" / "marker_demand.py"
     done = subprocess.run([sys.executable, str(script), "--data", str(tmp_path), *args],
