@@ -150,21 +150,33 @@ def sample_times(time, t: int, error) -> np.ndarray:
     return time
 
 
+def _first_behind(points: np.ndarray, rotation: np.ndarray, support: np.ndarray,
+                  com: np.ndarray):
+    """``(t, k, side)`` of the first supporting (sample, contact) whose point ``points[t,
+    k]`` is not behind the CoM along its sole normal, ``side = (c - point) . n <= 0``
+    [m]; None when there is none."""
+    side = np.einsum("tnj,tnj->tn", com[:, None, :] - points, rotation[..., 2])
+    bad = support & (side <= 0)
+    if not bad.any():
+        return None
+    t, k = np.argwhere(bad)[0]
+    return t, k, side[t, k]
+
+
 def check_body_side(rotation: np.ndarray, positions: np.ndarray, support: np.ndarray,
                     com: np.ndarray, error: type[Exception]) -> None:
     """``error`` naming the first supporting (sample, contact) whose outward normal
     points away from the body: the CoM behind the contact surface, ``(c - o) . n <= 0``
     (DESIGN section 7: the normal points toward the body). ``diag(1, -1, -1)`` is a proper
     rotation, but under a standing body its normal points into the ground."""
-    side = np.einsum("tnj,tnj->tn", com[:, None, :] - positions, rotation[..., 2])
-    bad = support & (side <= 0)
-    if bad.any():
-        t, k = np.argwhere(bad)[0]
+    found = _first_behind(positions, rotation, support, com)
+    if found is not None:
+        t, k, side = found
         n = rotation[t, k, :, 2]
         raise error(
             f"contact_rotation at sample {t}, contact {k}: the sole normal "
             f"({n[0]:.3g}, {n[1]:.3g}, {n[2]:.3g}) points away from the body (the CoM is "
-            f"{-side[t, k]:.3g} m behind the contact surface); the third column of R is the "
+            f"{-side:.3g} m behind the contact surface); the third column of R is the "
             "outward normal, toward the body")
 
 
@@ -184,12 +196,11 @@ def check_ankles_below_com(rotation: np.ndarray, positions: np.ndarray, ankle_of
     ``a = o + R ankle_offset`` is not between the sole and the CoM along the normal:
     ``(c - a) . n <= 0`` (an ankle height above the CoM, in wrong units or on the wrong axis)."""
     ankles = positions + np.einsum("tnij,nj->tni", rotation, ankle_offset)
-    side = np.einsum("tnj,tnj->tn", com[:, None, :] - ankles, rotation[..., 2])
-    bad = support & (side <= 0)
-    if bad.any():
-        t, k = np.argwhere(bad)[0]
+    found = _first_behind(ankles, rotation, support, com)
+    if found is not None:
+        t, k, side = found
         raise error(f"ankle_offset of contact {k} at sample {t}: the ankle ({ankle_offset[k, 2]:.6g} m "
-                    f"above the sole) is {-side[t, k]:.3g} m beyond the CoM along the sole normal; "
+                    f"above the sole) is {-side:.3g} m beyond the CoM along the sole normal; "
                     "the ankle must lie between the sole and the CoM")
 
 
