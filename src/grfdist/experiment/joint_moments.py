@@ -80,8 +80,9 @@ def resolve_files(spec, folder: Path, trial) -> tuple[Path, Path]:
     """(model, coordinates) of a trial from the ``data.inverse_dynamics`` patterns,
     relative to :func:`pattern_base`; FileNotFoundError naming the file and the pattern
     when one is missing."""
-    base = pattern_base(folder, trial)
-    fill = {"subject": trial.subject, "stem": _stem(base, trial)}
+    source = _marker_file(folder, trial)
+    base = pattern_base(folder, trial, source)
+    fill = {"subject": trial.subject, "stem": _stem(base, trial, source)}
     found = []
     for key in ("model", "coordinates"):
         pattern = getattr(spec, key)
@@ -93,12 +94,11 @@ def resolve_files(spec, folder: Path, trial) -> tuple[Path, Path]:
     return found[0], found[1]
 
 
-def pattern_base(folder: Path, trial) -> Path:
+def pattern_base(folder: Path, trial, source: Path | None) -> Path:
     """The folder the ``data.inverse_dynamics`` patterns are relative to: the one holding
-    the trial's subject folder (a marker file in a folder named after its subject, at
-    any depth under ``data.dir``: ``data.dir`` itself when the subject folders sit in it),
-    else ``folder`` (``data.dir``)."""
-    source = _marker_file(folder, trial)
+    the trial's subject folder (its marker file ``source`` in a folder named after its
+    subject, at any depth under ``data.dir``: ``data.dir`` itself when the subject folders
+    sit in it), else ``folder`` (``data.dir``)."""
     if source is not None:
         parent = source.resolve().parent
         root = folder.resolve()
@@ -117,9 +117,8 @@ def _marker_file(folder: Path, trial) -> Path | None:
     return found[0] if found else None
 
 
-def _stem(folder: Path, trial) -> str:
-    """The trial's marker file relative to ``folder``, without its suffix."""
-    source = _marker_file(folder, trial)
+def _stem(folder: Path, trial, source: Path | None) -> str:
+    """The marker file ``source`` relative to ``folder``, without its suffix."""
     if source is not None:
         try:
             return source.resolve().relative_to(folder.resolve()).with_suffix("").as_posix()
