@@ -305,8 +305,7 @@ def polish(n, E, d, P, mins, mu, g, root, move, at):
                 bnd[q] = i
                 q += 1
             i += 1
-    r0, m = 3 * nf, 3 * nf + (1 if root else 0) + 6 + nb
-    ry = r0 + (1 if root else 0)
+    m = 3 * nf + (1 if root else 0) + 6 + nb
     F, J = np.zeros(m), np.zeros((m, m))
     x, y, lam = g.copy(), np.zeros(6), np.zeros(nb)
     for c in range(4 * n):

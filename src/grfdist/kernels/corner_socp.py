@@ -31,8 +31,6 @@ tolerances are absolute: residuals below :data:`TOLERANCE`, duality gap below
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 

@@ -74,8 +74,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..rotations import tilted
-from ..qp.sole_frame import to_sole_columns, to_world_wrenches
-from ..sole import admissibility, friction_demand, normal_force, sole_normals
+from ..sole import normal_force, sole_normals
 from ..qp import DEFAULT_SOLVER, ContactQP, support_groups, wrench_solution
 from ..qp.contact_qp import equilibrium_rows
 from ..registry import register
@@ -203,7 +202,6 @@ class MinFriction(ContactQP):
         self.bisection_tol = float(bisection_tol)
         self.unloaded_share = float(unloaded_share)
         self._set_solver(solver)
-        self._conic: dict[int, _ConicFriction] = {}
 
     # step 1: the QP over parallel splits
     def _objective(self, problem, samples, contacts):
