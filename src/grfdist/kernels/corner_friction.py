@@ -144,12 +144,14 @@ def _bound_slack(n, x) -> float:
     return float(x[2:12 * n:3].reshape(n, 4).sum(axis=1).max())
 
 
-def least_norm_split(n, E, d, h_l, P, mu, work) -> bool:
-    """The least-norm split at ``mu`` into ``work``'s ``x``; False when not solved to
-    :data:`grfdist.kernels.corner_socp.TOLERANCE`."""
+def least_norm_split(n, E, d, h_l, P, mu, work) -> int:
+    """The least-norm split at ``mu`` into ``work``'s ``x``: the interior-point count of
+    :func:`grfdist.kernels.corner_socp.socp` (below
+    :data:`grfdist.kernels.corner_socp.INEXACT`: solved to its tolerance; at or above:
+    an iterate that met only its ``ACCEPT``; -1: none)."""
     _, x, y, s_l, z_l, s_q, z_q = work
-    return 0 < socp(n, mu, False, P, E, d, h_l[:5 * n], x[:12 * n], y, s_l[:5 * n], z_l[:5 * n],
-                    s_q, z_q) < INEXACT
+    return socp(n, mu, False, P, E, d, h_l[:5 * n], x[:12 * n], y, s_l[:5 * n], z_l[:5 * n],
+                s_q, z_q)
 
 
 def _split(n, E, d, h_l, P, mins, m, margin, starts, ats, work, out, fallback):
@@ -157,7 +159,8 @@ def _split(n, E, d, h_l, P, mins, m, margin, starts, ats, work, out, fallback):
     no solver solves it) into ``out`` (12 n); returns ``(path, cone)``: :data:`WARM` where Newton's method on the active
     set of one of the ``starts`` (rows of corner forces, their active sets read in the
     cones of ``ats``) passed the KKT test, :data:`COLD` where the interior-point solve
-    (polished) gave it, or, where that broke down, ``fallback(cone)`` (the Clarabel
+    (polished) gave it (an iterate that met only ``ACCEPT`` counts where its polish
+    passes the KKT test), or, where that broke down, ``fallback(cone)`` (the Clarabel
     least-norm solve, polished; ``(g, solved)``, None: no fallback), -1 where none did.
 
     A breakdown of the interior-point solve is not a property of the sample (the same
@@ -169,11 +172,15 @@ def _split(n, E, d, h_l, P, mins, m, margin, starts, ats, work, out, fallback):
             out[:] = starts[r]
             if polish(n, E, d, P, mins, cone, out, False, np.inf, ats[r])[0]:
                 return WARM, cone
-        solved = least_norm_split(n, E, d, h_l, P, cone, work)
-        if solved:
+        its = least_norm_split(n, E, d, h_l, P, cone, work)
+        if 0 < its < INEXACT:
             out[:] = work[1][:12 * n]
             polish(n, E, d, P, mins, cone, out, False, MOVE, -1.0)
             return COLD, cone
+        if its >= INEXACT:  # an iterate within ACCEPT: kept only where its polish passes the KKT test
+            out[:] = work[1][:12 * n]
+            if polish(n, E, d, P, mins, cone, out, False, MOVE, -1.0)[0]:
+                return COLD, cone
         if fallback is not None:
             row, good = fallback(cone)
             if good:

@@ -315,6 +315,11 @@ def polish(n, E, d, P, mins, mu, g, root, move, at):
     _system(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J)
     _multipliers(F, J, nf, nb, root, y, lam)
     nu, done = _newton(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J)
+    # a residual test drops NaN (``max`` keeps its finite operand): a non-finite point
+    # from a singular step is refused here
+    if not (np.isfinite(x).all() and np.isfinite(y).all() and np.isfinite(lam).all()
+            and math.isfinite(nu)):
+        return False, mu, 0.0
     # at the root the corner forces need not be unique (only mu is returned)
     if not done or abs(nu - mu) > move or (not root and np.abs(x - g).max() > move):
         return False, mu, 0.0
