@@ -243,6 +243,11 @@ def least_friction_batch(E, d, mins, P, lower, guess, prev, cap, margin, g, g_ro
         at_bound[i] = c == SOLVED and m == lower[i]
         if c != SOLVED:
             continue
+        if n == 1:  # one contact carries the whole demand: its wrench needs no split
+            g[i, :] = g_root[i]
+            path[i, 1] = path[i, 0]
+            split[i] = m + margin
+            continue
         starts[0], ats[0] = g_root[i], m
         rows = 1
         if p >= 0 and code[p] == SOLVED:

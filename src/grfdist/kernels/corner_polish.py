@@ -16,13 +16,16 @@ apex) and which lie on their cone's boundary (``phi_c = mu g_n,c - ||g_t,c|| = 0
   is the Farkas certificate that no smaller mu is feasible).
 
 :func:`polish` classifies the corners from the given ``g`` (apex where ``g_n,c`` is below
-:data:`APEX`, boundary where the cone's slack is below :data:`BOUNDARY`), takes the
+:data:`grfdist.kernels.corner_kkt.APEX`, boundary where the cone's slack is below :data:`~grfdist.kernels.corner_kkt.BOUNDARY`), takes the
 multipliers by least squares, runs Newton's method to a residual of :data:`RESIDUAL`
-(least-norm steps where the active set is degenerate and the matrix singular) and
+(least-norm steps where the active set is degenerate and the matrix singular); for the
+split it revises the active set where that solution leaves a cone or has a negative
+boundary multiplier, and solves again (at most :data:`REVISIONS` times: the previous
+sample's split, a warm start, differs from this one's by a corner or two). It
 accepts the result only where it is optimal (KKT): ``lambda_b >= 0``, every other
 corner inside its cone, the dual of every apex corner in the dual cone
-``mu ||z_t|| <= z_n``, and ``mu`` (and the split's ``g``) moved by at most :data:`MOVE`. Otherwise the input is
-kept. The solution of that system is unique, so two starts (two solvers, two frames)
+``mu ||z_t|| <= z_n``, and ``mu`` (and the split, in the tie-break's norm) moved by at
+most :data:`MOVE`. Otherwise the input is kept. The solution of that system is unique, so two starts (two solvers, two frames)
 that find the same active set agree to rounding.
 """
 
@@ -34,12 +37,7 @@ import numpy as np
 from numba import njit
 
 from .cone_algebra import lu_factor, lu_solve
-
-#: a corner is taken as unloaded where its normal force (scaled) is below this
-APEX = 1e-6
-
-#: a loaded corner is on its cone's boundary where ``mu g_n - ||g_t||`` is below this
-BOUNDARY = 1e-6
+from .corner_kkt import classify, optimal, revise, tie_break_move
 
 #: residual (scaled) at which Newton's method has converged
 RESIDUAL = 1e-13
@@ -50,31 +48,11 @@ STEPS = 8
 #: the largest change of a corner force (scaled) a polish may make
 MOVE = 1e-4
 
+#: the most revisions of a split's active set in one polish (:func:`grfdist.kernels.corner_kkt.revise`)
+REVISIONS = 3
+
 #: relative damping of the least-norm steps of a singular active-set system
 DAMPING = 1e-13
-
-#: slack of the optimality tests (multiplier signs, cone membership), scaled
-SLACK = 1e-9
-
-
-@njit(cache=True)
-def _classify(g, mu, kind):
-    """``kind[c]``: 0 apex, 1 boundary, 2 inside; returns the counts (free, boundary)."""
-    nf, nb = 0, 0
-    for c in range(kind.shape[0]):
-        gn = g[3 * c + 2]
-        r = math.hypot(g[3 * c], g[3 * c + 1])
-        if gn < APEX and r < APEX:
-            kind[c] = 0
-            continue
-        nf += 1
-        if mu * gn - r < BOUNDARY and r > 0.5 * APEX:
-            kind[c] = 1
-            nb += 1
-        else:
-            kind[c] = 2
-    return nf, nb
-
 
 @njit(cache=True)
 def _system(n, E, d, P, mu, g, y, lam, kind, free, bnd, root, F, J):
@@ -207,33 +185,29 @@ def _least_norm_solve(A, b):
 
 
 @njit(cache=True)
-def _optimal(n, E, P, mu, g, y, lam, kind, mins, root) -> bool:
-    """KKT test of a converged polish: multiplier signs, cones, apex duals, least loads."""
-    for q in range(lam.shape[0]):
-        if lam[q] < -SLACK:
-            return False
-    for k in range(n):
-        total = 0.0
-        for j in range(4):
-            c = 4 * k + j
-            total += g[3 * c + 2]
-            if kind[c] == 2 and mu * g[3 * c + 2] - math.hypot(g[3 * c], g[3 * c + 1]) < -SLACK:
-                return False
-            if kind[c] != 0:
-                continue
-            z = np.zeros(3)
-            for a in range(3):
-                v = 3 * c + a
-                for e in range(6):
-                    z[a] += E[e, v] * y[e]
-                if not root:
-                    for w in range(12 * k, 12 * k + 12):
-                        z[a] += P[k, v - 12 * k, w - 12 * k] * g[w]
-            if mu * math.hypot(z[0], z[1]) > z[2] + SLACK:
-                return False
-        if total < mins[k] - SLACK:
-            return False
-    return True
+def _solve_on(n, E, d, P, mu, x, kind, root):
+    """Newton's method on the active set ``kind`` from ``x`` (updated in place), with
+    least-squares multipliers to start: returns ``(nu, converged, y, lambda)``."""
+    nf, nb = 0, 0
+    for c in range(kind.shape[0]):
+        nf += kind[c] != 0
+        nb += kind[c] == 1
+    free, bnd = np.zeros(nf, np.int64), np.zeros(nb, np.int64)
+    i, q = 0, 0
+    for c in range(kind.shape[0]):
+        if kind[c] != 0:
+            free[i] = c
+            if kind[c] == 1:
+                bnd[q] = i
+                q += 1
+            i += 1
+    m = 3 * nf + (1 if root else 0) + 6 + nb
+    F, J = np.zeros(m), np.zeros((m, m))
+    y, lam = np.zeros(6), np.zeros(nb)
+    _system(n, E, d, P, mu, x, y, lam, kind, free, bnd, root, F, J)
+    _multipliers(F, J, nf, nb, root, y, lam)
+    nu, done = _newton(n, E, d, P, mu, x, y, lam, kind, free, bnd, root, F, J)
+    return nu, done, y, lam
 
 
 @njit(cache=True)
@@ -288,42 +262,35 @@ def polish(n, E, d, P, mins, mu, g, root, move, at):
     multiplier of the accepted point (0 without a boundary corner); ``g`` and ``mu`` are
     unchanged where not accepted. ``move`` bounds the change of ``mu`` and of the split's
     corner forces (:data:`MOVE` for a polish of a solver's answer; ``inf`` where ``g`` and ``mu`` are only a
-    start, the previous sample's answer, and the KKT test alone decides). The active set
+    start, the previous sample's answer, and the KKT test alone decides); the split's
+    move is measured in the tie-break's norm (:func:`grfdist.kernels.corner_kkt.tie_break_move`). The active set
     is read from ``g`` in the cones of ``at`` (``mu`` where ``at < 0``): a split at ``mu* +
     margin`` started from the corner forces of the least mu ``mu*`` takes its active
     set at ``mu*``."""
     kind = np.zeros(4 * n, np.int64)
-    nf, nb = _classify(g, mu if at < 0.0 else at, kind)
+    nf, nb = classify(g, mu if at < 0.0 else at, kind)
     if nb == 0 and root:
         return False, mu, 0.0
-    free, bnd = np.zeros(nf, np.int64), np.zeros(nb, np.int64)
-    i, q = 0, 0
-    for c in range(4 * n):
-        if kind[c] != 0:
-            free[i] = c
-            if kind[c] == 1:
-                bnd[q] = i
-                q += 1
-            i += 1
-    m = 3 * nf + (1 if root else 0) + 6 + nb
-    F, J = np.zeros(m), np.zeros((m, m))
-    x, y, lam = g.copy(), np.zeros(6), np.zeros(nb)
+    x = g.copy()
     for c in range(4 * n):
         if kind[c] == 0:
             x[3 * c:3 * c + 3] = 0.0
     nu = mu
-    _system(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J)
-    _multipliers(F, J, nf, nb, root, y, lam)
-    nu, done = _newton(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J)
-    # a residual test drops NaN (``max`` keeps its finite operand): a non-finite point
-    # from a singular step is refused here
-    if not (np.isfinite(x).all() and np.isfinite(y).all() and np.isfinite(lam).all()
-            and math.isfinite(nu)):
-        return False, mu, 0.0
+    # the root's active set is taken as read; the split's is revised where its solution
+    # leaves a cone or a boundary multiplier is negative (at most ``REVISIONS`` times)
+    for _ in range(1 if root else REVISIONS + 1):
+        nu, done, y, lam = _solve_on(n, E, d, P, mu, x, kind, root)
+        # a residual test drops NaN (``max`` keeps its finite operand): a non-finite
+        # point from a singular step is refused here
+        if not (done and np.isfinite(x).all() and np.isfinite(y).all()
+                and np.isfinite(lam).all() and math.isfinite(nu)):
+            return False, mu, 0.0
+        if root or not revise(n, E, P, nu, x, y, lam, kind):
+            break
     # at the root the corner forces need not be unique (only mu is returned)
-    if not done or abs(nu - mu) > move or (not root and np.abs(x - g).max() > move):
+    if abs(nu - mu) > move or (not root and tie_break_move(n, P, x, g) > move):
         return False, mu, 0.0
-    if not nu > 0.0 or not _optimal(n, E, P, nu, x, y, lam, kind, mins, root):
+    if not nu > 0.0 or not optimal(n, E, P, nu, x, y, lam, kind, mins, root):
         return False, mu, 0.0
     g[:] = x
     top = 0.0
