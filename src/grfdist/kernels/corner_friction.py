@@ -26,8 +26,8 @@ least-norm split is polished the same way.
 
 Warm start (:func:`least_friction_batch`): where the previous sample of the trajectory
 was solved, Newton's method on the active set of its answer is tried first, for the
-least mu and then for the split (from this sample's least-mu corner forces, their active
-set read at mu*, or from the previous split); it is accepted only on the polish's KKT
+least mu and then for the split (from the previous split, or from this sample's least-mu
+corner forces, their active set read at mu*); it is accepted only on the polish's KKT
 test, with no bound on how far the answer moves, so where it is accepted it is the same
 point the polish of an interior-point answer gives. ``path`` records which way each was
 found. At the lower bound (``|F_t| / F_z`` on
@@ -248,11 +248,12 @@ def least_friction_batch(E, d, mins, P, lower, guess, prev, cap, margin, g, g_ro
             path[i, 1] = path[i, 0]
             split[i] = m + margin
             continue
-        starts[0], ats[0] = g_root[i], m
-        rows = 1
-        if p >= 0 and code[p] == SOLVED:
-            starts[1], ats[1] = g[p], split[p]
-            rows = 2
+        rows = 0
+        if p >= 0 and code[p] == SOLVED:  # the previous split first: along a trajectory
+            starts[0], ats[0] = g[p], split[p]  # its active set is the likelier one
+            rows = 1
+        starts[rows], ats[rows] = g_root[i], m
+        rows += 1
         way, cone = _split(n, E[i], d[i], h_l, P, mins[i], m, margin, starts[:rows], ats[:rows],
                            work, g[i], None if fallback is None else lambda c: fallback(i, c))
         if way < 0:
