@@ -71,6 +71,10 @@ MAX_RETRIES = 2
 #: the most slack solves of one sample's root
 MAX_EVALUATIONS = 40
 
+#: the Newton step (relative to ``1 + mu``) below which :func:`least_mu` tries the root's
+#: polish from the last slack solve
+SHORTCUT_STEP = 0.1
+
 #: per-contact bound on the corner normal forces of the slack program (scaled by F_z)
 SQUEEZE_BOUND = 1e3
 
@@ -86,10 +90,15 @@ def _sigma(n, mu, E, d, h_l, P0, x, y, s_l, z_l, s_q, z_q):
     return True, float(x[12 * n]), slope, its < INEXACT
 
 
-def least_mu(n, E, d, h_l, lower, guess, cap, work, root):
+def least_mu(n, E, d, h_l, lower, guess, cap, work, root, P, mins):
     """``(code, mu*, slack solves)`` of one sample from the start ``guess``; ``root``
     (12 n) receives the corner forces of the last slack solve (scaled), the start of the
-    root's polish and of the split's warm start."""
+    root's polish and of the split's warm start.
+
+    Once a Newton step is below :data:`SHORTCUT_STEP` (relative to ``1 + mu``), the
+    root's polish is tried from that slack solve's corner forces at the Newton point: where it passes
+    the KKT test inside the bracket its root is the answer, without the last slack
+    solves."""
     P0, x, y, s_l, z_l, s_q, z_q = work
     lo, hi, lo_seen = lower, np.inf, False
     mu = min(max(guess, lower), cap)
@@ -118,6 +127,13 @@ def least_mu(n, E, d, h_l, lower, guess, cap, work, root):
             if mu >= cap:
                 return CAPPED, mu, count
         cand = mu - sg / slope if slope < -1e-12 else np.nan
+        if (cand == cand and max(lo, lower + 1e-7) < cand <= min(hi, cap)
+                and abs(cand - mu) <= SHORTCUT_STEP * (1.0 + mu)):
+            trial = x[:12 * n].copy()
+            ok, m, _ = polish(n, E, d, P, mins, cand, trial, True, np.inf, -1.0)
+            if ok and lo < m <= hi:
+                root[:] = trial
+                return SOLVED, m, count
         if cand == cand and abs(cand - mu) <= NEWTON_TOL * (1.0 + mu):
             if cand > lower + 1e-7 and _bound_slack(n, x) <= 0.5 * SQUEEZE_BOUND:
                 root[:] = x[:12 * n]
@@ -233,7 +249,8 @@ def least_friction_batch(E, d, mins, P, lower, guess, prev, cap, margin, g, g_ro
             start = guess[i]
             if p >= 0 and code[p] == SOLVED:
                 start = lower[i] if at_bound[p] else mu[p]
-            c, m, count = least_mu(n, E[i], d[i], h_l, lower[i], start, cap, work, g_root[i])
+            c, m, count = least_mu(n, E[i], d[i], h_l, lower[i], start, cap, work, g_root[i], P,
+                                    mins[i])
             path[i, 0] = COLD
             if c in (SOLVED, INEXACT_ROOT) and m > lower[i]:  # the root on its active set
                 polished, m, _ = polish(n, E[i], d[i], P, mins[i], m, g_root[i], True, MOVE, -1.0)

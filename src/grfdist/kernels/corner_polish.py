@@ -185,7 +185,7 @@ def _least_norm_solve(A, b):
 
 
 @njit(cache=True)
-def _solve_on(n, E, d, P, mu, x, kind, root):
+def _solve_on(n, E, d, P, mu, x, kind, root, patient):
     """Newton's method on the active set ``kind`` from ``x`` (updated in place), with
     least-squares multipliers to start: returns ``(nu, converged, y, lambda)``."""
     nf, nb = 0, 0
@@ -206,16 +206,19 @@ def _solve_on(n, E, d, P, mu, x, kind, root):
     y, lam = np.zeros(6), np.zeros(nb)
     _system(n, E, d, P, mu, x, y, lam, kind, free, bnd, root, F, J)
     _multipliers(F, J, nf, nb, root, y, lam)
-    nu, done = _newton(n, E, d, P, mu, x, y, lam, kind, free, bnd, root, F, J)
+    nu, done = _newton(n, E, d, P, mu, x, y, lam, kind, free, bnd, root, F, J, patient)
     return nu, done, y, lam
 
 
 @njit(cache=True)
-def _newton(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J):
+def _newton(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J, patient):
     """Newton's method on :func:`_system` from ``(x, nu, y, lambda)`` (updated in place);
-    returns ``(nu, converged)``. A step by LU that does not halve the residual (a
-    degenerate active set: corner forces or multipliers not unique, the matrix singular
-    to rounding) is replaced by the least-norm step."""
+    returns ``(nu, converged)``. A step by LU that does not halve the residual, or a
+    singular matrix (a degenerate active set: corner forces or multipliers not unique),
+    is replaced by the least-norm step. Unless ``patient``, a least-norm step that does
+    not halve the residual either ends the method (the start is only a guess, such as
+    the previous sample's answer: from outside Newton's basin those steps seldom
+    converge, at several times the cost of the solve that replaces them)."""
     nf, m = free.shape[0], F.shape[0]
     r0 = 3 * nf
     ry = r0 + (1 if root else 0)
@@ -241,10 +244,13 @@ def _newton(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J):
         y += step[ry:ry + 6]
         lam += step[ry + 6:]
         new = _system(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J)
-        if not least_norm and not new <= 0.5 * worst:
-            x[:], y[:], lam[:], nu = saved[0], saved[1], saved[2], saved[3]
-            least_norm = True
-            new = _system(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J)
+        if not new <= 0.5 * worst:
+            if least_norm and not patient:
+                return nu, False
+            if not least_norm:
+                x[:], y[:], lam[:], nu = saved[0], saved[1], saved[2], saved[3]
+                least_norm = True
+                new = _system(n, E, d, P, nu, x, y, lam, kind, free, bnd, root, F, J)
         worst = new
     return nu, worst <= RESIDUAL
 
@@ -279,7 +285,7 @@ def polish(n, E, d, P, mins, mu, g, root, move, at):
     # the root's active set is taken as read; the split's is revised where its solution
     # leaves a cone or a boundary multiplier is negative (at most ``REVISIONS`` times)
     for _ in range(1 if root else REVISIONS + 1):
-        nu, done, y, lam = _solve_on(n, E, d, P, mu, x, kind, root)
+        nu, done, y, lam = _solve_on(n, E, d, P, mu, x, kind, root, move < np.inf)
         # a residual test drops NaN (``max`` keeps its finite operand): a non-finite
         # point from a singular step is refused here
         if not (done and np.isfinite(x).all() and np.isfinite(y).all()
