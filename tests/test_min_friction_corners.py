@@ -296,3 +296,28 @@ def test_cholesky_regularises_a_pivot_lost_to_rounding():
     expected = S.copy()
     expected[1, 1] += 4.0 * 1e-13
     assert np.allclose(L @ L.T, expected, rtol=0, atol=1e-15)
+
+
+def test_a_smooth_walk_s_warm_started_answers_equal_each_sample_alone():
+    """Along a smooth tilted walk each sample is warm-started from the previous one's
+    active set (the least mu, then the split); where that start is accepted (on the KKT
+    test), and where the split is polished from an interior-point answer, the answer
+    is the same point as the sample's own cold solve, to rounding, not to a solver's
+    tolerance: in double support the split is unique through its tie-break."""
+    from pathlib import Path
+
+    from grfdist.experiment.config import load_config
+
+    cfg = load_config(Path(__file__).resolve().parents[1] / "configs" / "slope_walk.yaml")[0]
+    walk = cfg.motion.build(cfg.robot, cfg.contacts)
+    window = walk.select(np.arange(120, 480))
+    together = grfdist.solve(window, "min_friction")
+    assert (together.status == Status.OK).all()
+    double = np.flatnonzero(window.support.sum(axis=1) == 2)
+    assert double.size >= 60
+    for t in double[::4]:
+        alone = grfdist.solve(window.select(np.array([t])), "min_friction")
+        assert abs(alone.extras["mu"][0] - together.extras["mu"][t]) <= 1e-10
+        assert np.abs(alone.forces[0] - together.forces[t]).max() <= 1e-10 * window.force[t, 2], t
+        assert np.abs(alone.moments[0] - together.moments[t]).max() <= 1e-10 * window.force[t, 2], t
+
