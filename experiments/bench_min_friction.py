@@ -15,7 +15,7 @@ costs 10-20 ms per sample, so it runs on the first ``--before-samples`` samples
 strategy solves a few samples of every trajectory (numba's compilation, or the loading
 of its cache, is not timed). Each row prints the
 median microseconds per sample over ``--repeats`` solves (the strategy's own
-``solve_seconds``), the samples solved, how the samples were solved (``extras["path"]``:
+``solve_seconds``, and the process's CPU time, which a loaded machine inflates less), the samples solved, how the samples were solved (``extras["path"]``:
 Newton's method on the previous sample's active set, the compiled interior-point
 solver, the Clarabel bisection) and the status counts. Target: the new strategy at most
 200 us per sample at T = 1e4.
@@ -32,6 +32,7 @@ import argparse
 import importlib.util
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -121,7 +122,7 @@ def main(argv=None):
     for name in (before, "min_friction")[args.skip_before:]:  # compile or load numba's cache, untimed
         for problem in problems.values():
             grfdist.solve(problem.select(np.arange(20)), name)
-    print(f"{'trajectory':<12} {'strategy':<20} {'samples':>7} {'us/sample':>10}  {'paths':<34} statuses")
+    print(f"{'trajectory':<12} {'strategy':<20} {'samples':>7} {'us/sample':>10} {'CPU us':>8}  {'paths':<34} statuses")
     for kind in kinds:
         problem = problems[kind]
         total = min(args.samples, problem.n_samples)
@@ -129,12 +130,15 @@ def main(argv=None):
         rows = ((before, first), ("min_friction", first), ("min_friction", total))
         for name, count in rows[2 * args.skip_before:]:
             sub = problem.select(np.arange(count))
-            times, sol = [], None
+            times, cpu, sol = [], [], None
             for _ in range(args.repeats):
+                start = time.process_time()
                 sol = grfdist.solve(sub, name)
+                cpu.append((time.process_time() - start) / count * 1e6)
                 times.append(sol.solve_seconds / count * 1e6)
             counts = dict(sol.status_counts()) if hasattr(sol, "status_counts") else {}
-            print(f"{kind:<12} {name:<20} {count:>7} {np.median(times):>10.0f}  {path_counts(sol):<34} {counts}")
+            print(f"{kind:<12} {name:<20} {count:>7} {np.median(times):>10.0f} {np.median(cpu):>8.0f}  "
+                  f"{path_counts(sol):<34} {counts}")
 
 
 if __name__ == "__main__":
