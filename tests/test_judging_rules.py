@@ -44,6 +44,22 @@ def test_from_wrench_checks_the_body_side_when_given_the_com():
     assert Problem.from_wrench(**args, com=[[0, 0, 0.9]] * 2).com is None
 
 
+def test_from_wrench_checks_the_ankles_below_the_com_when_given_it():
+    """An ankle height beyond the CoM along the sole normal (metres given in centimetres)
+    is refused by from_wrench as by from_arrays, once the CoM is known; at a height
+    below the CoM the same problem is built."""
+    args = dict(force=[[0, 0, 600.0]] * 2, moment=[[0, 0, 0]] * 2,
+                contact_positions=[[[0, 0.1, 0], [0, -0.1, 0]]] * 2, support=[[1, 1], [1, 0]],
+                half_length=0.1, half_width=0.05, friction=0.8)
+    high = np.array([[0.0, 0.0, 0.08], [0.0, 0.0, 8.0]])
+    Problem.from_wrench(**args, ankle_offset=high)  # no CoM: the ankles cannot be checked
+    with pytest.raises(ProblemError, match=r"ankle_offset of contact 1 at sample 0: .* beyond the CoM"):
+        Problem.from_wrench(**args, ankle_offset=high, com=[[0, 0, 0.9]] * 2)
+    low = high.copy()
+    low[1, 2] = 0.08
+    Problem.from_wrench(**args, ankle_offset=low, com=[[0, 0, 0.9]] * 2)
+
+
 def test_a_wall_contact_whose_normal_faces_the_body_is_accepted():
     wall = np.array([[0.0, 0, -1], [0, 1, 0], [1, 0, 0]])  # normal -x, the body at x < 0.5
     rotation = np.stack([np.stack([np.eye(3), np.eye(3), wall])] * 1)

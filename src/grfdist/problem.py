@@ -189,7 +189,8 @@ class Problem:
             Body mass [kg], used only to express results in body weight.
         com : array_like, optional
             (T, 3) centre of mass [m], only to refuse a supporting sole whose normal points
-            away from it, as :meth:`from_arrays` does (not stored; without it, unchecked).
+            away from it, or an ankle beyond it along the sole normal, as
+            :meth:`from_arrays` does (not stored; without it, unchecked).
 
         Returns
         -------
@@ -210,6 +211,8 @@ class Problem:
         if com is not None:
             com = _as_float_array("com", _float_array("com", com, "(T, 3)"), (problem.n_samples, 3), "(T, 3)")
             check_body_side(problem.contact_rotation, problem.contact_positions, problem.support, com, ProblemError)
+            check_ankles_below_com(problem.contact_rotation, problem.contact_positions, problem.ankle_offset,
+                                   problem.support, com, ProblemError)
         return problem
 
     @classmethod
