@@ -58,3 +58,15 @@ def test_calibrate_refuses_bad_arguments_before_reading_any_trial(tmp_path, monk
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and expect in err[0], err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.yaml", "folder"]
+
+
+def test_a_hand_written_parameter_file_is_read_as_a_configuration(tmp_path):
+    """``5e-2`` is a number there too; a duplicate key or a missing file is one line naming it."""
+    path = tmp_path / "params.yaml"
+    path.write_text("strategy: rocker_anchored\nparams: {speed_window: 5e-2, leading_speed_gain: 0.7}\n")
+    assert read_params_file(path, "rocker_anchored") == {"speed_window": 0.05, "leading_speed_gain": 0.7}
+    path.write_text("strategy: rocker_anchored\nparams: {speed_window: 0.05}\nparams: {}\n")
+    with pytest.raises(CalibrationError, match=r"params_file .*params.yaml:3:1: .*duplicate key 'params'"):
+        read_params_file(path)
+    with pytest.raises(CalibrationError, match=r"params_file .*nowhere.yaml: no such"):
+        read_params_file(tmp_path / "nowhere.yaml")

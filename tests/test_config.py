@@ -47,6 +47,20 @@ def test_bad_values_name_the_key(overrides, message):
         load_config(BASE, overrides)
 
 
+def test_exponent_numbers_without_a_dot_are_numbers_in_files_and_overrides(tmp_path):
+    """``5e-2`` is a float (YAML 1.2); YAML 1.1 reads it as text, which a strictly
+    numeric field refused ("must be a number") while others coerced it."""
+    path = tmp_path / "sci.yaml"
+    path.write_text("name: t\nmotion:\n  source: generator\n  dt: 5e-3\n"
+                    "  plan: {n_steps: 2, step_length: 6E-2}\n")
+    cfg, _ = load_config(path, ["robot.mass=4e0"])
+    assert cfg.motion.dt == 0.005 and cfg.motion.plan.step_length == 0.06 and cfg.robot.mass == 4.0
+    with pytest.raises(ConfigError, match=r"contacts.friction: Input should be greater than 0 \(got -0.7\)"):
+        load_config(path, ["contacts.friction=-7e-1"])
+    cfg, _ = load_config(BASE, ["motion.plan.step_length=5e-2"])
+    assert cfg.motion.plan.step_length == 0.05
+
+
 def test_yaml_syntax_error_names_file_and_line(tmp_path):
     path = tmp_path / "broken.yaml"
     path.write_text("name: x\nmotion:\n  source: generator\n  plan: {n_steps: 2\n")

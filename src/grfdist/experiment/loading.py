@@ -4,7 +4,9 @@
 The YAML reader is strict: a binary or non-UTF-8 file, a duplicate key, nesting deeper
 than :data:`MAX_DEPTH` levels, more than :data:`MAX_NODES` values once aliases are
 expanded, or a file above :data:`MAX_BYTES` is refused, and a YAML boolean where a
-number is expected (pydantic would read ``true`` as 1) is an error."""
+number is expected (pydantic would read ``true`` as 1) is an error. A number in
+exponent form without a dot (``5e-3``) is a float, as in YAML 1.2 (YAML 1.1 reads it as
+text)."""
 
 from __future__ import annotations
 
@@ -75,6 +77,10 @@ class _StrictLoader(yaml.SafeLoader):
 
 
 _StrictLoader.add_constructor("tag:yaml.org,2002:int", _StrictLoader.construct_yaml_int)
+# ``5e-3``, ``1E9``: floats in YAML 1.2 and in every configuration writer's habit, but
+# text to YAML 1.1 (which wants a dot), which some fields coerce and others refuse
+_StrictLoader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(r"^[-+]?[0-9][0-9_]*[eE][-+]?[0-9]+$"),
+                                    list("-+0123456789"))
 
 
 class RawConfig(dict):

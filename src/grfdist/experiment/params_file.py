@@ -17,13 +17,15 @@ class CalibrationError(GrfdistError, ValueError):
 
 
 def read_params_file(path, name: str | None = None) -> dict:
-    """The ``params`` of a parameter file (checked against ``name`` when given)."""
-    import yaml
+    """The ``params`` of a parameter file (checked against ``name`` when given), read as
+    a configuration is (:func:`grfdist.experiment.loading.read_yaml`: duplicate keys
+    refused, ``5e-3`` a number)."""
+    from .loading import ConfigError, read_yaml
     try:
-        content = yaml.safe_load(Path(path).read_text()) or {}
-    except (OSError, yaml.YAMLError) as exc:
-        raise CalibrationError(f"params_file {path}: {exc}") from None
-    if not isinstance(content, dict) or not isinstance(content.get("params", {}), dict):
+        content = read_yaml(Path(path))
+    except ConfigError as exc:
+        raise CalibrationError(f"params_file {exc}") from None
+    if not isinstance(content.get("params", {}), dict):
         raise CalibrationError(f"params_file {path}: expected a mapping with `params`")
     if name is not None and content.get("strategy") not in (None, name):
         raise CalibrationError(f"params_file {path} is for strategy {content.get('strategy')!r}, "
