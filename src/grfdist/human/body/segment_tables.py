@@ -39,9 +39,9 @@ to the metatarsal heads, the 2018 one, used here, from the calcaneus; the hand h
 ends at the metacarpal heads); the values follow the frames built below.
 
 Joint centres: :data:`PELVIS_JOINTS` (Dumas & Wojtusch 2018), :data:`TRUNK_JOINTS`
-(Dumas et al. 2007); the ratios of the estimates made without some markers:
-:data:`HEAD_TO_TORSO`, :data:`ANKLE_TO_KNEE_WIDTH`, :data:`KNEE_TO_PELVIS_WIDTH`
-(how they are used: :mod:`.segments`).
+(Dumas et al. 2007); the head's length without head markers: :data:`HEAD_TO_TORSO`
+(how it is used: :mod:`.segments`; the width ratios that place a joint centre without its
+medial marker are a laboratory setting, :mod:`.medial_widths`).
 
 Joint-centre regressions: the cervical values of :mod:`.segments` agree with the
 kineticstoolkit anthropometrics module (F. Chenier; Reed et al. 1999, the female ones in
@@ -53,8 +53,7 @@ be checked: the public reproductions found give Reed's values in his own (ASIS-p
 symphysis) frame.
 """
 
-__all__ = ["ANKLE_TO_KNEE_WIDTH", "HEAD_TO_TORSO", "KNEE_TO_PELVIS_WIDTH", "PELVIS_JOINTS", "SEXES",
-           "TABLES", "TRUNK_JOINTS", "mean_entry"]
+__all__ = ["HEAD_TO_TORSO", "PELVIS_JOINTS", "SEXES", "TABLES", "TRUNK_JOINTS", "mean_entry"]
 
 SEXES = ("male", "female")
 
@@ -87,12 +86,6 @@ TRUNK_JOINTS = {"cervical": {"male": (0.55, 8.0), "female": (0.53, 14.0)},
                 "shoulder": {"male": (0.33, -11.0), "female": (0.36, -5.0)}}
 #: reference lengths [mm] of head and torso (head length = torso length x their ratio)
 HEAD_TO_TORSO = {"male": 278.0 / 477.0, "female": 243.0 / 429.0}
-#: malleolar / epicondylar marker width (median of the shared data's ten trials with both)
-ANKLE_TO_KNEE_WIDTH = 0.71
-#: epicondylar marker width / inter-ASIS width (median of the shared data's 20 legs with both)
-KNEE_TO_PELVIS_WIDTH = 0.52
-#: humeral epicondylar / wrist styloid marker width (median of the shared data's 24 arms)
-ELBOW_TO_WRIST_WIDTH = 1.08
 
 
 def mean_entry(a, b):

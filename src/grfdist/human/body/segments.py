@@ -31,17 +31,12 @@ Joint centres and segment lengths from the markers (roles of
 - head and neck (no head markers in the shared laboratory): an estimate, the head's
   SCS is the torso's (the head moves with the trunk), its length the torso length
   times the table's reference ratio (278 / 477 male, 243 / 429 female);
-- arm, forearm, hand: elbow centre = mid-epicondyles, wrist centre = mid-styloids,
-  hand length to the midpoint of the 2nd and 5th metacarpal heads; thigh, shank: knee
-  centre = mid-epicondyles, ankle centre = mid-malleoli. Without its medial marker a
-  centre is the lateral one moved medially by half an estimated width, along a direction
-  made perpendicular to the segment: the elbow by 1.08 x the wrist's styloid width along
-  the pelvis's z axis (Plug-in Gait has no medial epicondyle), the knee by 0.52 x the
-  inter-ASIS width along the pelvis's z axis, the ankle by 0.71 x the knee's epicondyle
-  width along the knee's lateral-to-medial direction (medians of the shared data's 24
-  arms, 20 legs and 10 trials with both markers);
-- foot: ankle centre to the midpoint of the 1st and 5th metatarsal heads; x from the
-  calcaneus to that midpoint, y normal to the plane of the three markers.
+- arms and legs (:mod:`.limbs`): elbow, wrist, knee and ankle centres at the midpoints of
+  their lateral and medial markers, hand and foot to the metacarpal / metatarsal heads;
+  without its medial marker a centre is the lateral one moved medially by half a width
+  estimated from another width of the subject with the ratios of
+  :attr:`LabSettings.medial_widths <grfdist.human.recordings.settings.LabSettings>`
+  (:class:`.medial_widths.MedialWidths`: the shared laboratory's medians by default).
 
 Filtering: every marker is low-pass filtered with a zero-lag Butterworth filter
 (second order, run forward and backward with :func:`scipy.signal.filtfilt`, so fourth
@@ -52,7 +47,7 @@ padding of 9 frames; longer or other padding moves no shared score by 0.01 % BW)
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
@@ -62,9 +57,10 @@ from scipy.signal import butter, filtfilt
 from ..recordings.lab_frames import to_z_up
 from ..recordings.readers import MarkerData
 from ...errors import GrfdistError
-from .segment_tables import (ANKLE_TO_KNEE_WIDTH, ELBOW_TO_WRIST_WIDTH, HEAD_TO_TORSO,
-                             KNEE_TO_PELVIS_WIDTH, PELVIS_JOINTS, SEXES, TABLES, TRUNK_JOINTS,
-                             mean_entry)
+from .geometry import median_length, unit
+from .limbs import add_limbs
+from .medial_widths import MedialWidths
+from .segment_tables import HEAD_TO_TORSO, PELVIS_JOINTS, SEXES, TABLES, TRUNK_JOINTS, mean_entry
 
 __all__ = ["BodyDemand", "BodyModel", "SegmentError", "TABLES", "body_demand", "body_model", "low_pass"]
 
@@ -99,34 +95,14 @@ def low_pass(signal: np.ndarray, rate: float, cutoff: float) -> np.ndarray:
     return filtfilt(b, a, signal, axis=0)
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-def _frame_from_yz(y: np.ndarray, z_hint: np.ndarray) -> np.ndarray:
-    """(T, 3, 3) rotations with columns x, y, z: y along ``y``, z the part of
-    ``z_hint`` perpendicular to it, x = y x z."""
-    y = _unit(y)
-    z = _unit(_perpendicular(z_hint, y))
-    return np.stack([np.cross(y, z), y, z], axis=-1)
-
-
-def _perpendicular(v: np.ndarray, axis: np.ndarray) -> np.ndarray:
-    """The part of ``v`` perpendicular to the unit vectors ``axis`` (both (T, 3))."""
-    return v - (v * axis).sum(axis=1, keepdims=True) * axis
-
-
-def _length(a: np.ndarray, b: np.ndarray) -> float:
-    return float(np.median(np.linalg.norm(a - b, axis=1)))
-
-
 @dataclass(frozen=True)
 class BodyModel:
     """The segments at the marker frames: ``time`` (F,) s; per segment name (``pelvis``,
     ``torso``, ``head``, ``left_thigh``, ...): ``masses`` [kg], ``coms`` (F, 3) m,
     ``rotations`` (F, 3, 3) (columns: segment x, y, z in grfdist's frame),
     ``inertias`` (3, 3) kg m^2 central inertia in the segment frame; ``notes`` the
-    estimates taken."""
+    estimates taken; ``origins`` (F, 3) m the segment's proximal joint centre (the
+    ``left_shank``'s is the left knee centre, the ``left_foot``'s the left ankle's)."""
 
     time: np.ndarray
     masses: dict
@@ -134,6 +110,7 @@ class BodyModel:
     rotations: dict
     inertias: dict
     notes: tuple = ()
+    origins: dict = field(default_factory=dict)
 
     @property
     def mass(self) -> float:
@@ -190,11 +167,14 @@ def _markers_z_up(markers: MarkerData, body: Mapping, frame, cutoff: float | Non
 
 
 def body_model(markers: MarkerData, body_markers: Mapping, frame, mass: float,
-               sex: str | None = None, cutoff: float | None = 6.0) -> BodyModel:
+               sex: str | None = None, cutoff: float | None = 6.0,
+               widths: MedialWidths | None = None) -> BodyModel:
     """The 15-segment model of a subject of ``mass`` [kg] and ``sex`` ('male',
     'female', None: mean tables) from ``markers`` (laboratory ``frame``, see
     :mod:`.frames`); ``body_markers`` maps parts and roles to marker names
-    (:attr:`LabSettings.body_markers`); ``cutoff`` [Hz] of the low-pass (None: none)."""
+    (:attr:`LabSettings.body_markers`); ``cutoff`` [Hz] of the low-pass (None: none);
+    ``widths``: the ratios that place a joint centre without its medial marker
+    (:attr:`LabSettings.medial_widths`; None: :class:`.medial_widths.MedialWidths`'s defaults)."""
     if not (np.isfinite(mass) and mass > 0):
         raise SegmentError(f"mass must be a positive body mass in kg, got {mass}")
     notes: list[str] = []
@@ -212,18 +192,19 @@ def body_model(markers: MarkerData, body_markers: Mapping, frame, mass: float,
     pelvis_r, width, lumbar, hips, pelvis_length = _pelvis(need, sex)
     segments.add("pelvis", "pelvis", pelvis_r, lumbar, pelvis_length)
     torso_r, cervical, from_trunk = _torso(need, lumbar, sex)
-    segments.add("torso", "torso", torso_r, cervical, _length(cervical, lumbar))
+    segments.add("torso", "torso", torso_r, cervical, median_length(cervical, lumbar))
     ratio = HEAD_TO_TORSO[sex] if sex in SEXES else mean_entry(*HEAD_TO_TORSO.values())
     head_length = segments.lengths["torso"] * ratio
     segments.add("head", "head", torso_r, cervical, head_length)
     notes.append("head and neck estimated: no head markers; moves with the torso, "
                  f"length {head_length:.3f} m from the torso length")
     for side in SIDES:
-        _add_limbs(segments, side, need, lambda role, side=side: f"{side}.{role}" in p,
-                   from_trunk, hips[side], pelvis_r[..., 2], width, notes)
+        add_limbs(segments, side, need, lambda role, side=side: f"{side}.{role}" in p,
+                  from_trunk, hips[side], pelvis_r[..., 2], width, widths or MedialWidths(), notes)
     masses, coms, inertias = _inertial_parameters(segments, mass, sex)
     return BodyModel(time=np.asarray(markers.time, float), masses=masses, coms=coms,
-                     rotations=segments.rotations, inertias=inertias, notes=tuple(notes))
+                     rotations=segments.rotations, inertias=inertias, notes=tuple(notes),
+                     origins=segments.origins)
 
 
 class _Segments:
@@ -248,10 +229,10 @@ def _pelvis(need, sex):
     l_asis, r_asis = need("left.asis"), need("right.asis")
     mid_asis = 0.5 * (l_asis + r_asis)
     mid_psis = 0.5 * (need("left.psis") + need("right.psis"))
-    z_p = _unit(r_asis - l_asis)
-    y_p = _unit(np.cross(z_p, mid_asis - mid_psis))
+    z_p = unit(r_asis - l_asis)
+    y_p = unit(np.cross(z_p, mid_asis - mid_psis))
     pelvis_r = np.stack([np.cross(y_p, z_p), y_p, z_p], axis=-1)
-    width = _length(l_asis, r_asis)
+    width = median_length(l_asis, r_asis)
     hip_c, lumbar_c = (np.array(_param(PELVIS_JOINTS[j], sex)) for j in ("hip", "lumbar"))
     lumbar = mid_asis + width * np.einsum("tij,j->ti", pelvis_r, lumbar_c)
     hips = {s: mid_asis + width * np.einsum("tij,j->ti", pelvis_r, hip_c * _MIRROR[s]) for s in SIDES}
@@ -265,9 +246,9 @@ def _torso(need, lumbar: np.ndarray, sex):
     joint)`` = ``point + t k (cos a u + sin a v)`` [m], ``t = |SJN - C7|``, ``u`` along
     C7 -> SJN, ``v`` perpendicular and up, ``(k, a)`` of :data:`TRUNK_JOINTS`."""
     c7, sjn = need("trunk.c7"), need("trunk.jugular_notch")
-    t_width = _length(c7, sjn)
-    u = _unit(sjn - c7)
-    z_t = _unit(np.cross(u, c7 - lumbar))
+    t_width = median_length(c7, sjn)
+    u = unit(sjn - c7)
+    z_t = unit(np.cross(u, c7 - lumbar))
     v = np.cross(z_t, u)
 
     def from_trunk(point, joint):
@@ -276,73 +257,9 @@ def _torso(need, lumbar: np.ndarray, sex):
         return point + t_width * k * (np.cos(a) * u + np.sin(a) * v)
 
     cervical = from_trunk(c7, "cervical")
-    y_t = _unit(cervical - lumbar)
-    x_t = _unit(np.cross(y_t, z_t))
+    y_t = unit(cervical - lumbar)
+    x_t = unit(np.cross(y_t, z_t))
     return np.stack([x_t, y_t, np.cross(x_t, y_t)], axis=-1), cervical, from_trunk
-
-
-def _medial_estimate(lateral: np.ndarray, towards: np.ndarray, axis_end: np.ndarray, width: float):
-    """A joint centre without its medial marker: the lateral marker (F, 3) moved by half of
-    ``width`` [m] along ``towards`` made perpendicular to the segment's axis (from the
-    lateral marker to ``axis_end``); returns the centre and that unit medial direction."""
-    medial = _unit(_perpendicular(towards, _unit(axis_end - lateral)))
-    return lateral + 0.5 * width * medial, medial
-
-
-def _add_limbs(segments: _Segments, side: str, need, has, from_trunk, hip: np.ndarray,
-               z_pelvis: np.ndarray, width: float, notes: list) -> None:
-    """Add the arm, forearm, hand, thigh, shank and foot of ``side`` (module docstring)
-    to ``segments``; ``has(role)``: that marker is there; ``z_pelvis`` (F, 3) and
-    ``width`` [m] (pelvis z axis, inter-ASIS width) place a knee without a medial marker."""
-    right = 1.0 if side == "right" else -1.0
-    q = lambda role: need(f"{side}.{role}")  # noqa: E731
-    shoulder = from_trunk(q("acromion"), "shoulder")
-    wrist = 0.5 * (q("wrist_radial") + q("wrist_ulnar"))
-    if has("elbow_medial"):
-        elbow = 0.5 * (q("elbow_lateral") + q("elbow_medial"))
-        epicondyles = right * (q("elbow_lateral") - q("elbow_medial"))
-    else:
-        elbow_width = ELBOW_TO_WRIST_WIDTH * _length(q("wrist_radial"), q("wrist_ulnar"))
-        elbow, elbow_medial = _medial_estimate(q("elbow_lateral"), -right * z_pelvis, shoulder, elbow_width)
-        epicondyles = -right * elbow_medial
-        notes.append(f"{side} elbow centre estimated: no medial epicondyle marker; lateral "
-                     f"epicondyle moved {500 * elbow_width:.0f} mm medially")
-    knuckles = 0.5 * (q("mc2") + q("mc5"))
-    knee_lat = q("knee_lateral")
-    if has("knee_medial"):
-        knee_width = _length(knee_lat, q("knee_medial"))
-        knee_medial = _unit(q("knee_medial") - knee_lat)
-        knee = 0.5 * (knee_lat + q("knee_medial"))
-    else:
-        knee_width = KNEE_TO_PELVIS_WIDTH * width
-        knee, knee_medial = _medial_estimate(knee_lat, -right * z_pelvis, hip, knee_width)
-        notes.append(f"{side} knee centre estimated: no medial epicondyle marker; lateral "
-                     f"epicondyle moved {500 * knee_width:.0f} mm medially")
-    if has("ankle_medial"):
-        ankle = 0.5 * (q("ankle_lateral") + q("ankle_medial"))
-        malleoli = right * (q("ankle_lateral") - q("ankle_medial"))
-    else:
-        ankle_width = ANKLE_TO_KNEE_WIDTH * knee_width
-        ankle, medial = _medial_estimate(q("ankle_lateral"), knee_medial, knee, ankle_width)
-        malleoli = -right * medial
-        notes.append(f"{side} ankle centre estimated: no medial malleolus marker; lateral "
-                     f"malleolus moved {500 * ankle_width:.0f} mm medially")
-    metatarsals = 0.5 * (q("mt1") + q("mt5"))
-    limbs = {
-        "arm": (shoulder, elbow, epicondyles),
-        "forearm": (elbow, wrist, right * (q("wrist_radial") - q("wrist_ulnar"))),
-        "hand": (wrist, knuckles, right * (q("mc2") - q("mc5"))),
-        "thigh": (hip, knee, -right * knee_medial),
-        "shank": (knee, ankle, malleoli),
-    }
-    for seg, (prox, dist, z_hint) in limbs.items():
-        segments.add(f"{side}_{seg}", seg, _frame_from_yz(prox - dist, z_hint), prox, _length(prox, dist))
-    forward = metatarsals - q("heel")
-    z_hint = right * (q("mt5") - q("mt1"))
-    y_f = _unit(np.cross(z_hint, forward))
-    x_f = _unit(np.cross(y_f, z_hint))
-    segments.add(f"{side}_foot", "foot", np.stack([x_f, y_f, np.cross(x_f, y_f)], axis=-1),
-                 ankle, _length(ankle, metatarsals))
 
 
 def _inertial_parameters(segments: _Segments, mass: float, sex) -> tuple[dict, dict, dict]:
