@@ -46,6 +46,8 @@ class MedialWidths(BaseModel):
     @field_validator("ankle_to_knee", "knee_to_pelvis", "elbow_to_wrist", mode="before")
     @classmethod
     def _a_number(cls, value):
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ValueError(f"expected a number (a width ratio), got {type(value).__name__}")
+        if isinstance(value, bool):
+            raise ValueError("expected a number (a width ratio), got a boolean")
+        if not isinstance(value, (int, float)):
+            raise ValueError("expected a number (a width ratio)")
         return value

@@ -60,8 +60,8 @@ def unknown_preset(name) -> str:
 
 def over_preset(values: Mapping[str, Any]) -> dict:
     """``values`` over the preset they name: each key given replaces the preset's, but
-    ``body_markers`` replaces it role by role. An unknown preset name fills in the
-    default one, so that the name alone is reported."""
+    ``body_markers`` replaces it role by role and ``medial_widths`` ratio by ratio. An
+    unknown preset name fills in the default one, so that the name alone is reported."""
     values = dict(values)
     name = values.get("preset", DEFAULT_PRESET)
     if name is None:
@@ -77,4 +77,7 @@ def over_preset(values: Mapping[str, Any]) -> dict:
             else:
                 body[part] = roles  # not a mapping of roles: its validation says so
         merged["body_markers"] = body
+    given, preset_widths = values.get("medial_widths"), base.get("medial_widths")
+    if isinstance(given, Mapping) and isinstance(preset_widths, Mapping):
+        merged["medial_widths"] = {**preset_widths, **given}
     return merged

@@ -18,91 +18,22 @@ import math
 from typing import Any, Literal, Mapping
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
-from pydantic.dataclasses import dataclass
 
 from ..body.events import EVENT_METHODS
+from ..body.medial_widths import MedialWidths
 from .lab_frames import frame_matrix
 from .lab_presets import DEFAULT_PRESET, SettingsError, did_you_mean, over_preset, preset_names, \
     read_preset, unknown_preset
+from .marker_roles import (BODY_SIDE_ROLES, BODY_TRUNK_ROLES, FOOT_ROLES, FootMarkers, PlateColumns,
+                           check_body_markers)
 
-__all__ = ["BODY_SIDE_ROLES", "BODY_TRUNK_ROLES", "DEFAULT_PRESET", "FootMarkers", "LabSettings",
-           "PlateColumns", "SettingsError", "WALKING_DIRECTIONS", "preset_names", "read_preset"]
+__all__ = ["BODY_SIDE_ROLES", "BODY_TRUNK_ROLES", "DEFAULT_PRESET", "FOOT_ROLES", "FootMarkers",
+           "LabSettings", "MedialWidths", "PlateColumns", "SettingsError", "WALKING_DIRECTIONS",
+           "preset_names", "read_preset"]
 
 #: values of :attr:`LabSettings.walking_direction` (axes of grfdist's z-up frame)
 WALKING_DIRECTIONS = ("auto", "+x", "-x", "+y", "-y")
 MIN_MARKER_CUTOFF = 1.0  #: the lowest ``marker_cutoff`` [Hz]: walking's steps are at ~2 Hz
-
-#: foot landmark roles a FootMarkers entry may name (None: not recorded)
-FOOT_ROLES = ("heel", "first_met", "second_met", "fifth_met", "toe",
-              "lateral_malleolus", "medial_malleolus")
-
-_FORBID = ConfigDict(extra="forbid")
-
-
-@dataclass(frozen=True, config=_FORBID)
-class FootMarkers:
-    """Marker names of one foot's landmarks (None where the laboratory has none).
-
-    ``heel``: posterior calcaneus; ``first_met`` / ``second_met`` / ``fifth_met``:
-    metatarsal heads; ``toe``: toe tip; ``lateral_malleolus`` / ``medial_malleolus``.
-    """
-
-    heel: str | None = None
-    first_met: str | None = None
-    second_met: str | None = None
-    fifth_met: str | None = None
-    toe: str | None = None
-    lateral_malleolus: str | None = None
-    medial_malleolus: str | None = None
-
-    @classmethod
-    def with_prefix(cls, prefix: str, **names: str | None) -> "FootMarkers":
-        """Markers named ``prefix + name`` for every role given in ``names``."""
-        unknown = sorted(set(names) - set(FOOT_ROLES))
-        if unknown:
-            raise SettingsError(f"unknown foot marker role(s) {unknown}; roles: {FOOT_ROLES}")
-        return cls(**{role: None if name is None else prefix + name for role, name in names.items()})
-
-    def as_dict(self) -> dict[str, str | None]:
-        return {role: getattr(self, role) for role in FOOT_ROLES}
-
-
-@dataclass(frozen=True, config=_FORBID)
-class PlateColumns:
-    """``.mot`` column identifiers of one plate: force ``<force>x|y|z`` [N], centre of
-    pressure ``<point>x|y|z`` [m], moment ``<torque>x|y|z`` [N m] (OpenSim stores the
-    plate's free moment at the CoP there), and the foot (a key of
-    :attr:`LabSettings.feet`) that stands on it."""
-
-    force: str
-    point: str
-    torque: str
-    foot: str
-
-
-#: landmark roles of the body-segment model (:mod:`grfdist.human.body.segments`): the trunk's
-#: ``c7`` (7th cervical spinous process) and ``jugular_notch`` (suprasternal notch) ...
-BODY_TRUNK_ROLES = ("c7", "jugular_notch")
-#: ... and, per side (``left`` / ``right``): anterior / posterior superior iliac spines,
-#: acromion, humeral epicondyles, radial / ulnar styloids, 2nd / 5th metacarpal heads,
-#: femoral epicondyles, malleoli, calcaneus, 1st / 5th metatarsal heads
-BODY_SIDE_ROLES = ("asis", "psis", "acromion", "elbow_lateral", "elbow_medial", "wrist_radial",
-                   "wrist_ulnar", "mc2", "mc5", "knee_lateral", "knee_medial", "ankle_lateral",
-                   "ankle_medial", "heel", "mt1", "mt5")
-
-_BODY_PARTS = {"trunk": BODY_TRUNK_ROLES, "left": BODY_SIDE_ROLES, "right": BODY_SIDE_ROLES}
-
-
-def _check_body_markers(body: Mapping) -> None:
-    for part in body:
-        if part not in _BODY_PARTS:
-            raise ValueError(f"unknown part {part!r}{did_you_mean(part, _BODY_PARTS)} "
-                             f"(parts: {', '.join(_BODY_PARTS)})")
-    for part, roles in _BODY_PARTS.items():
-        for role in body.get(part, {}):
-            if role not in roles:
-                raise ValueError(f"{part}: unknown role {role!r}{did_you_mean(role, roles)} "
-                                 f"(roles: {', '.join(roles)})")
 
 
 def _is_branch(part) -> bool:
@@ -118,7 +49,8 @@ def _one_line(exc: ValidationError) -> str:
     loc = ".".join(str(p) for p in err["loc"] if not _is_branch(p))
     more = f" (+{len(errors) - 1} more)" if len(errors) > 1 else ""
     if err["type"] in ("extra_forbidden", "unexpected_keyword_argument"):
-        known = {"feet": FOOT_ROLES, "plates": PlateColumns.__dataclass_fields__}.get(
+        known = {"feet": FOOT_ROLES, "plates": PlateColumns.__dataclass_fields__,
+                 "medial_widths": MedialWidths.model_fields}.get(
             err["loc"][0], ()) if len(err["loc"]) > 1 else LabSettings.model_fields
         return (f"unknown settings key {loc!r}{did_you_mean(err['loc'][-1], known)}{more} "
                 f"(valid keys here: {', '.join(known)})")
@@ -227,6 +159,11 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
       the ``auto`` leads of the *same subject's other* trials (a clock calibrated once
       per session, as a laboratory would; the scored trial's own plates are not used):
       a trial whose subject has no other trial with a lead is excluded with the reason.
+    - ``medial_widths``: the width ratios that place a knee, ankle or elbow centre whose
+      medial marker is not recorded (:class:`~grfdist.human.body.medial_widths.MedialWidths`:
+      ``ankle_to_knee``, ``knee_to_pelvis``, ``elbow_to_wrist``, each in [0.2, 3]);
+      the keys given replace the preset's one by one, the defaults are the shared
+      laboratory's medians.
     """
 
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -254,6 +191,7 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
     marker_lead: float | Literal["auto", "subject"] = 0.0  # s
     marker_lead_bound: float = Field(0.05, ge=0.001, le=1.0)  # s
     marker_lead_min_correlation: float = Field(0.9, ge=-1.0, le=1.0)
+    medial_widths: MedialWidths = Field(default_factory=MedialWidths)
 
     @model_validator(mode="before")
     @classmethod
@@ -347,7 +285,7 @@ class LabSettings(BaseModel, metaclass=_OneLineErrors):
     @field_validator("body_markers")
     @classmethod
     def _known_roles(cls, body):
-        _check_body_markers(body)
+        check_body_markers(body)
         return body
 
     @field_validator("marker_lead", mode="before")

@@ -193,7 +193,7 @@ def _body_model(loaded: _Loaded, settings: LabSettings, sex, out: Prepared) -> b
     try:
         markers, frame = read_markers(spec.markers, settings)
         loaded.model = body_model(markers, settings.body_markers, frame, loaded.mass, sex,
-                                  settings.marker_cutoff)
+                                  settings.marker_cutoff, settings.medial_widths)
     except TRIAL_ERRORS as exc:
         out.excluded.append(loaded.exclusion(f"body-segment demand: {exc}"))
         return False
@@ -287,7 +287,8 @@ def load_cases(data_dir, oracle: bool = False, *, settings: LabSettings | None =
     total wrench is the plates' sum; 'markers': the body-segment model of the markers
     (tables chosen by ``sexes`` subject -> 'male' / 'female', default from the
     ``anthropometrics.csv`` under ``data_dir``; cut-off ``settings.marker_cutoff``, clock
-    ``settings.marker_lead``). ``named_masses`` (``data.masses``): each key must name a
+    ``settings.marker_lead``, joint centres without medial markers
+    ``settings.medial_widths``). ``named_masses`` (``data.masses``): each key must name a
     subject of the trials or of the anthropometrics. ``subject_pattern``: the subject of a
     trial not given one, from its marker file's name (``data.subject_pattern``). Raises :class:`ValidationError` only for what stops every
     trial (no trial found, a missing mass or file of a listed trial)."""
