@@ -182,3 +182,42 @@ def test_the_ratios_are_frozen():
     widths = LabSettings().medial_widths
     with pytest.raises(Exception, match="frozen"):
         widths.ankle_to_knee = 0.9
+
+
+def test_a_trials_width_ratios_are_its_median_marker_widths_over_each_other():
+    """The posture's widths by hand: malleoli 0.12 - 0.05, epicondyles 0.14 - 0.04,
+    inter-ASIS 2 x 0.12, humeral epicondyles 0.22 - 0.16, styloids 0.03 + 0.02 (m); a
+    moving body keeps them, a unit does not change them, a missing marker drops its side,
+    and frames where a marker is not seen are left out."""
+    from grfdist.human.body.medial_widths import trial_width_ratios
+    body = LabSettings().body_markers
+    positions = markers(_sway).positions
+    expected = {"ankle_to_knee": 0.07 / 0.10, "knee_to_pelvis": 0.10 / 0.24, "elbow_to_wrist": 0.06 / 0.05}
+    got = trial_width_ratios(positions, body)
+    for key, value in expected.items():
+        assert got[key] == pytest.approx([value, value], rel=1e-9), key
+    in_mm = {name: 1000.0 * xyz for name, xyz in positions.items()}
+    in_mm_ratios = trial_width_ratios(in_mm, body)
+    for key, values in got.items():
+        assert in_mm_ratios[key] == pytest.approx(values, rel=1e-12), key
+    fewer = {name: xyz for name, xyz in positions.items() if name != "R_TAM"}
+    gaps = {**fewer, "L_HME": np.where(np.arange(len(fewer["L_HME"]))[:, None] < 50, np.nan, fewer["L_HME"])}
+    partial = trial_width_ratios(gaps, body)
+    assert partial["ankle_to_knee"] == pytest.approx([0.7]) and len(partial["elbow_to_wrist"]) == 2
+    assert trial_width_ratios({}, body) == {key: [] for key in expected}
+
+
+@needs_data
+def test_the_measuring_script_gives_the_shared_labs_ratios_near_the_defaults(capsys):
+    import importlib.util
+    from pathlib import Path
+    path = Path(__file__).resolve().parents[1] / "experiments" / "medial_widths.py"
+    spec = importlib.util.spec_from_file_location("medial_widths_script", path)
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    assert script.main(["--data", str(DATA)]) == 0
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    import yaml
+    measured = LabSettings(medial_widths=yaml.safe_load(last)["medial_widths"]).medial_widths
+    for key, value in MedialWidths():
+        assert abs(getattr(measured, key) - value) <= 0.02, (key, getattr(measured, key), value)
