@@ -77,37 +77,34 @@ def test_the_ankle_ratio_moves_the_ankle_centre_by_half_the_width_difference_med
             f"moved {500 * 0.9 * knee_width:.0f} mm medially") in changed.notes
 
 
+#: (dropped role, ratio, its value here, default, lateral marker, reference width markers
+#: ("{p}": the side's prefix), proximal and distal segment of the joint)
+PELVIS_Z_JOINTS = {
+    "knee": ("knee_medial", "knee_to_pelvis", 0.7, 0.52, "FLE", ("L_IAS", "R_IAS"), "thigh", "shank"),
+    "elbow": ("elbow_medial", "elbow_to_wrist", 1.5, 1.08, "HLE", ("{p}RSP", "{p}UHE"), "arm", "forearm"),
+}
+
+
 @pytest.mark.parametrize("side", SIDES)
-def test_the_knee_ratio_moves_the_knee_centre_by_half_the_width_difference_medially(side):
+@pytest.mark.parametrize("joint", PELVIS_Z_JOINTS)
+def test_the_knee_and_elbow_ratios_move_the_centre_by_half_the_width_difference_medially(joint, side):
+    """Along the pelvis's left-to-right axis made perpendicular to the segment (from the
+    lateral marker to the hip or shoulder centre, which do not depend on the ratio)."""
+    role, key, value, default_value, lateral, reference, upper, lower = PELVIS_Z_JOINTS[joint]
     prefix, right = SIDES[side]
-    pos, default, changed = _models("knee_medial", knee_to_pelvis=0.7)
-    pelvis_width = _width(pos, "L_IAS", "R_IAS")
-    hip = default.origins[f"{side}_thigh"]  # the hip centre does not depend on the ratio
-    np.testing.assert_array_equal(changed.origins[f"{side}_thigh"], hip)
-    medial = _medial(-right * _unit(pos["R_IAS"] - pos["L_IAS"]), pos[prefix + "FLE"], hip)
-    knee = f"{side}_shank"
-    np.testing.assert_allclose(changed.origins[knee] - default.origins[knee],
-                               0.5 * (0.7 - 0.52) * pelvis_width * medial, atol=1e-12)
-    np.testing.assert_allclose(default.origins[knee],
-                               pos[prefix + "FLE"] + 0.5 * 0.52 * pelvis_width * medial, atol=1e-12)
+    pos, default, changed = _models(role, **{key: value})
+    width = _width(pos, *(name.format(p=prefix) for name in reference))
+    proximal = default.origins[f"{side}_{upper}"]
+    np.testing.assert_array_equal(changed.origins[f"{side}_{upper}"], proximal)
+    medial = _medial(-right * _unit(pos["R_IAS"] - pos["L_IAS"]), pos[prefix + lateral], proximal)
+    centre = f"{side}_{lower}"
+    np.testing.assert_allclose(changed.origins[centre] - default.origins[centre],
+                               0.5 * (value - default_value) * width * medial, atol=1e-12)
+    np.testing.assert_allclose(default.origins[centre],
+                               pos[prefix + lateral] + 0.5 * default_value * width * medial, atol=1e-12)
     # the medial malleolus is recorded: the ankle centre stays the malleoli's midpoint
     np.testing.assert_allclose(changed.origins[f"{side}_foot"],
                                0.5 * (pos[prefix + "FAL"] + pos[prefix + "TAM"]), atol=1e-12)
-
-
-@pytest.mark.parametrize("side", SIDES)
-def test_the_elbow_ratio_moves_the_elbow_centre_by_half_the_width_difference_medially(side):
-    prefix, right = SIDES[side]
-    pos, default, changed = _models("elbow_medial", elbow_to_wrist=1.5)
-    wrist_width = _width(pos, prefix + "RSP", prefix + "UHE")
-    shoulder = default.origins[f"{side}_arm"]
-    np.testing.assert_array_equal(changed.origins[f"{side}_arm"], shoulder)
-    medial = _medial(-right * _unit(pos["R_IAS"] - pos["L_IAS"]), pos[prefix + "HLE"], shoulder)
-    elbow = f"{side}_forearm"
-    np.testing.assert_allclose(changed.origins[elbow] - default.origins[elbow],
-                               0.5 * (1.5 - 1.08) * wrist_width * medial, atol=1e-12)
-    np.testing.assert_allclose(default.origins[elbow],
-                               pos[prefix + "HLE"] + 0.5 * 1.08 * wrist_width * medial, atol=1e-12)
 
 
 def test_the_ratios_do_not_touch_a_body_with_every_medial_marker():
