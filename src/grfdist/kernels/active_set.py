@@ -22,6 +22,7 @@ import numpy as np
 from numba import njit
 
 from .contract import DECLINE, OK, carve, cop_from_centre, finite, hold_to_contract, sample_start, scratch
+from .inlining import in_batch
 from .least_norm import min_norm_closed
 
 MAX_ITERATIONS = 40
@@ -30,7 +31,7 @@ MAX_ITERATIONS = 40
 WARM_STEPS = 2
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index) -> int:
     """World-frame rows of the supporting contacts (their indices into ``index``):
     ``G x <= h`` (17 per contact) and ``A x = b`` (equilibrium about the origin); returns
@@ -82,7 +83,7 @@ def qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index) -> int
     return ns
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def cholesky(S, n, relative=1e-12, regularize=False) -> bool:
     """Lower Cholesky factor of ``S[:n, :n]`` in its lower triangle; False when a pivot
     is negligible (``relative`` of the largest diagonal term, default 1e-12: a dependent
@@ -111,7 +112,7 @@ def cholesky(S, n, relative=1e-12, regularize=False) -> bool:
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _column(L, row, nv, W, c, dense) -> None:
     """Column ``c`` of ``W = L^-1 K^T``: ``L^-1 row`` (forward substitution; ``dense``
     False: ``L`` is diagonal and its zeros are skipped)."""
@@ -123,7 +124,7 @@ def _column(L, row, nv, W, c, dense) -> None:
         W[i, c] = t / L[i, i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _triangular(L, v, n, transposed, dense=True) -> None:
     """``L^-1 v`` (or ``L^-T v``) in place, ``L`` lower triangular (n, n); ``dense``
     False: ``L`` is diagonal."""
@@ -145,7 +146,7 @@ def _triangular(L, v, n, transposed, dense=True) -> None:
         v[i] = t / L[i, i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _range_space(W, L, M, e, nv, s, g, dx, dnu, dense) -> None:
     """``(dx, dnu)`` with ``P dx - K^T dnu = g`` and ``K dx = s`` (``W = L^-1 K^T``, ``M``
     the Cholesky factor of ``W^T W``; ``dense`` False: ``L`` diagonal); ``g`` is
@@ -166,7 +167,7 @@ def _range_space(W, L, M, e, nv, s, g, dx, dnu, dense) -> None:
     _triangular(L, dx, nv, True, dense)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _kkt(A, G, P, active, W, L, r, e, nv, x, nu, M, refine, vectors) -> bool:
     """Optimum ``x`` and multipliers ``nu`` (e) of the active set (rows ``A`` and
     ``G[active]``, right-hand side ``r``; ``W = L^-1 K^T``, ``P = L L^T``): the range-space
@@ -212,7 +213,7 @@ def _kkt(A, G, P, active, W, L, r, e, nv, x, nu, M, refine, vectors) -> bool:
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine, steps, qp) -> int:
     """At most ``steps`` active-set steps from the rows ``active[:n_active]`` (``L`` the
     Cholesky factor of the Hessian): the final number of active rows, or -1 where the
@@ -259,7 +260,7 @@ def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine, ste
     return -1
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def active_set(A, b, G, h, P, nv, n_rows, x, tol, state, refine, qp) -> bool:
     """The QP's optimum into ``x``; False where it is not reached (``refine``: ``P`` is
     not diagonal, see :func:`_kkt`; False: ``P`` is diagonal and the triangular solves
@@ -305,7 +306,7 @@ def qp_scratch(n):
             np.empty(17 * n, np.int64), np.empty(n, np.int64))
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def min_norm_split(com, acc, pos, sup, L, R, c, out, state, work, qp, checked) -> int:
     """``min_norm`` of one sample: the closed form where no inequality is active
     (:func:`.least_norm.min_norm_closed`), else the active-set solve above; constants as
@@ -332,14 +333,14 @@ def min_norm_split(com, acc, pos, sup, L, R, c, out, state, work, qp, checked) -
     return write_wrenches(x, index, ns, pos, nrm, flat == 1, mass * g, size, F, M, com, sup, out, rest)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def min_norm_active_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """:func:`min_norm_split` of one sample (its own scratch)."""
     n = pos.shape[0]
     return min_norm_split(com, acc, pos, sup, L, R, c, out, state, scratch(n), qp_scratch(n), False)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def write_wrenches(x, index, ns, pos, nrm, flat, weight, size, F, M, com, sup, out, rest) -> int:
     """The QP's centre wrenches ``x`` as forces, CoPs and free moments in ``out``, held
     to the contract; returns the status (``ok`` unless the contract says otherwise).

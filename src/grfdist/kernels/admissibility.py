@@ -10,6 +10,7 @@ import math
 from numba import njit
 
 from .corner_split import corner_split_verdict
+from .inlining import in_batch
 
 OK, INADMISSIBLE = 0, 1  # grfdist.Status codes
 #: a kernel's code for an ``ok`` sample whose corner-cone test needs the second-order-cone
@@ -17,7 +18,7 @@ OK, INADMISSIBLE = 0, 1  # grfdist.Status codes
 UNSURE = -101
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _normal_tangential(f, nrm, flat, k):
     if flat:
         return f[k, 2], math.hypot(f[k, 0], f[k, 1])
@@ -26,7 +27,7 @@ def _normal_tangential(f, nrm, flat, k):
     return fn, math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _margin(pos, R, flat, hl, hw, p, k) -> float:
     """:func:`grfdist.sole.cop_margin` of contact k's CoP ``p[k]``."""
     if flat:
@@ -43,7 +44,7 @@ def _margin(pos, R, flat, hl, hw, p, k) -> float:
     return -math.hypot(max(du, 0.0), max(dv, 0.0))
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def admissible(pos, sup, R, nrm, flat, hl, hw, mu, f, p) -> bool:
     """:func:`grfdist.sole.admissibility` of the sample (default tolerances)."""
     for k in range(pos.shape[0]):
@@ -75,7 +76,7 @@ def cone_rows(w0, w1, w2, w3, w4, w5, mu, x, y) -> float:
     return worst
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m, checked=False) -> int:
     """The last test of :meth:`grfdist.Strategy.solve` on an ``ok`` sample: the limits of
     :func:`admissible` at the final CoPs (skipped when ``checked``: the caller found them

@@ -16,6 +16,7 @@ import numpy as np
 from numba import njit
 
 from .admissibility import INADMISSIBLE, OK, admissible, final_verdict
+from .inlining import in_batch
 
 #: return codes of a kernel below zero: -1 .. -6 a non-finite argument (in the order of
 #: Distributor.step), SHAPE .. SHAPE - 5 an argument of the wrong shape, DECLINE a
@@ -30,7 +31,7 @@ ROTATION_TOLERANCE = 1e-6
 HORIZONTAL_TOLERANCE = 1e-9
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def finite(a) -> bool:
     """Whether every entry of ``a`` is finite: ``sum(x * 0)`` is 0 unless some ``x`` is
     NaN or infinite (one pass without a branch per entry: an early exit from ``a.flat``
@@ -41,7 +42,7 @@ def finite(a) -> bool:
     return total == 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def check_inputs(com, acc, pos, sup, L, R, out) -> int:
     """0, or ``SHAPE - i`` for the first argument i of Distributor.step whose shape is
     not that of the robot of ``out`` (3, N, 3), else ``-(i + 1)`` for the first
@@ -72,7 +73,7 @@ def check_inputs(com, acc, pos, sup, L, R, out) -> int:
     return 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def solve3(a, x) -> None:
     """``x <- A^-1 x`` of a 3 x 3 system ``a`` by LU with partial pivoting (as LAPACK's
     dgesv), in place: ``a`` is overwritten by its factors."""
@@ -97,7 +98,7 @@ def solve3(a, x) -> None:
         x[j] /= a[j, j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _is_rotation(R, k) -> bool:
     """Whether ``R[k]`` is a rotation within ROTATION_TOLERANCE: ``|R^T R - I|`` entry by
     entry and ``|det R - 1|``."""
@@ -112,7 +113,7 @@ def _is_rotation(R, k) -> bool:
     return abs(det - 1.0) <= ROTATION_TOLERANCE
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def frames(R, nrm, checked=False) -> int:
     """Normals of ``R`` into ``nrm``; 1 when every sole is exactly horizontal (the
     canonical ``Rz(yaw)``), 0 when some sole is tilted, DECLINE for a matrix that is not
@@ -135,7 +136,7 @@ def frames(R, nrm, checked=False) -> int:
     return flat
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def demand(mass, g, com, acc, L, F, M) -> None:
     """``F = m (c'' - g)`` and ``M_O = c x F + Ldot_G`` into ``F``, ``M``."""
     F[0] = mass * (acc[0] - 0.0)
@@ -146,7 +147,7 @@ def demand(mass, g, com, acc, L, F, M) -> None:
     M[2] = com[0] * F[1] - com[1] * F[0] + L[2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M, checked=False) -> int:
     """The sole normals into ``nrm`` and the demand ``F``, ``M`` (:func:`demand`) of one
     sample; returns :func:`frames`' code (1 every sole horizontal, 0 some tilted; its
@@ -159,7 +160,7 @@ def sample_demand(mass, g, com, acc, L, R, sup, nrm, F, M, checked=False) -> int
     return flat
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def cop_from_centre(pos, f, tau, min_normal, nrm, flat, cops, free) -> None:
     """:func:`grfdist.sole.cop_from_centre_wrench` of every contact."""
     for k in range(pos.shape[0]):
@@ -186,7 +187,7 @@ def cop_from_centre(pos, f, tau, min_normal, nrm, flat, cops, free) -> None:
                 free[k, i] = twist * nrm[k, i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _size(pos, com) -> float:
     """:func:`grfdist.equilibrium.trajectory_size` of one sample."""
     total = 0.0
@@ -199,7 +200,7 @@ def _size(pos, com) -> float:
     return max(1.0, math.sqrt(total))
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _equivalent_cop(f, p, m, pos, nrm, flat, k) -> None:
     """:func:`grfdist.sole.equivalent_cop` of pressing contact k, in place."""
     if flat:
@@ -225,7 +226,7 @@ def _equivalent_cop(f, p, m, pos, nrm, flat, k) -> None:
         m[k, i] = twist * nrm[k, i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def hold_to_contract(status, weight, size, F, M, com, pos, sup, nrm, flat, f, p, m) -> int:
     """The equivalent CoPs and the equilibrium verdict of :mod:`grfdist.strategy` for a
     sample with a known mass (tolerances 1e-6 W and 1e-6 W L about the CoM, L = ``size``
@@ -275,7 +276,7 @@ def scratch(n):
     return np.empty(SCRATCH_PER_CONTACT * n + SCRATCH_FIXED)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def carve(work, n):
     """``(nrm (n, 3), F (3,), M (3,), rest)``: views of :func:`scratch` ``work``, the sole
     normals, the demand and the rest (``9 n + 42`` floats, each kernel's temporaries)."""
@@ -283,7 +284,7 @@ def carve(work, n):
     return nrm, work[3 * n:3 * n + 3], work[3 * n + 3:3 * n + 6], work[3 * n + 6:]
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def sample_start(com, acc, pos, sup, L, R, out, mass, g, nrm, F, M, checked=False) -> int:
     """:func:`check_inputs` and :func:`sample_demand` of a closed-form kernel's sample:
     their negative code, else 1 when every sole is horizontal, 0 when one is tilted.
@@ -298,7 +299,7 @@ def sample_start(com, acc, pos, sup, L, R, out, mass, g, nrm, F, M, checked=Fals
     return DECLINE if flat < 0 or not (checked or body_side(com, pos, sup, nrm)) else flat
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def body_side(com, pos, sup, nrm) -> bool:
     """Whether every supporting sole's normal points toward the body,
     ``(c - o_k) . n_k > 0`` (else the checked path of Distributor.step names it)."""
@@ -310,7 +311,7 @@ def body_side(com, pos, sup, nrm) -> bool:
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def finish(status, weight, size, F, M, com, pos, sup, R, nrm, flat, hl, hw, mu, out) -> int:
     """A closed form's split in ``out`` held to the contract of
     :meth:`grfdist.Strategy.solve`: ``mark_inadmissible`` on an ``ok`` sample,
@@ -330,7 +331,7 @@ def finish(status, weight, size, F, M, com, pos, sup, R, nrm, flat, hl, hw, mu, 
     return final_verdict(status, pos, sup, R, nrm, flat, hl, hw, mu, f, p, m, unmoved)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def at_centres(pos, out) -> None:
     """Zero forces and free moments, the CoPs at the sole centres, into ``out``."""
     for k in range(pos.shape[0]):

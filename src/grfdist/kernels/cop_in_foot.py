@@ -9,10 +9,11 @@ from numba import njit
 
 from .active_set import active_set, qp_rows, qp_scratch, write_wrenches
 from .contract import DECLINE, body_side, carve, check_inputs, sample_demand, scratch
+from .inlining import in_batch
 from .kajita import ankle_points, segment_share
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _hessian(pos, R, ankle, index, ns, wa, wp, ww, F, M, P, rest) -> None:
     """The Hessian of the objective into ``P[:6 ns, :6 ns]`` (``rest``: 24 floats of
     scratch)."""
@@ -47,7 +48,7 @@ def _hessian(pos, R, ankle, index, ns, wa, wp, ww, F, M, P, rest) -> None:
         P[u, u] += ww
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def cop_in_foot_split(com, acc, pos, sup, L, R, c, out, state, work, qp, checked) -> int:
     """Status of a two-contact sample, or a negative code (:mod:`.contract`). ``c``: the
     constants ``(mass, gravity, ankle_torque_weight, pressure_ratio_weight, wrench_weight,
@@ -75,7 +76,7 @@ def cop_in_foot_split(com, acc, pos, sup, L, R, c, out, state, work, qp, checked
     return write_wrenches(x, index, ns, pos, nrm, flat == 1, mass * g, size, F, M, com, sup, out, rest[10:])
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def cop_in_foot_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """:func:`cop_in_foot_split` of one sample (its own scratch)."""
     return cop_in_foot_split(com, acc, pos, sup, L, R, c, out, state, scratch(2), qp_scratch(2), False)

@@ -11,12 +11,13 @@ import numpy as np
 from numba import njit
 
 from .contract import OK, SINGULAR, cop_from_centre, finish, scratch
+from .inlining import in_batch
 from .least_norm import rule_start
 
 _SIGNS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _corners(pos, R, hl, hw, k, out) -> None:
     """The (4, 2) horizontal corners of sole k (:func:`grfdist.sole.sole_corners`) into
     ``out``."""
@@ -26,7 +27,7 @@ def _corners(pos, R, hl, hw, k, out) -> None:
         out[v, 1] = pos[k, 1] + (u * R[k, 1, 0] + w * R[k, 1, 1])
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _nearest(vertices, poly, near, vertex_first):
     """Vertex-edge pairs of :func:`grfdist.strategies.kajita_ratio.closest_points`, in
     its order; updates ``near``: the squared distance, then the two points."""
@@ -48,7 +49,7 @@ def _nearest(vertices, poly, near, vertex_first):
                     near[1], near[2], near[3], near[4] = fx, fy, vertices[v, 0], vertices[v, 1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _overlapping(a, b) -> bool:
     """Separating-axis test of two convex quadrilaterals."""
     for poly in (a, b):
@@ -67,7 +68,7 @@ def _overlapping(a, b) -> bool:
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def segment_share(a1x, a1y, a2x, a2y, px, py) -> float:
     """:func:`grfdist.strategies.closed_form.segment_share` of one point."""
     ux, uy = a1x - a2x, a1y - a2y
@@ -77,7 +78,7 @@ def segment_share(a1x, a1y, a2x, a2y, px, py) -> float:
     return min(max(((px - a2x) * ux + (py - a2y) * uy) / length2, 0.0), 1.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _alpha(F, M, pos, R, hl, hw, min_sep, rest):
     """``(alpha, touching)`` of a double-support sample (``rest``: 21 floats of scratch)."""
     corners = rest[:16].reshape((2, 4, 2))
@@ -96,7 +97,7 @@ def _alpha(F, M, pos, R, hl, hw, min_sep, rest):
     return segment_share(near[3], near[4], near[1], near[2], zx, zy), False
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def ankle_points(pos, R, flat, offset, ankle):
     """The (N, 3) ankle points ``o_k + R_k offset_k`` (:attr:`grfdist.Problem.ankle_points`)
     into ``ankle``; returns it."""
@@ -113,7 +114,7 @@ def ankle_points(pos, R, flat, offset, ankle):
     return ankle
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def ankle_split(F, M, pos, R, nrm, flat, sup, shares, offset, min_share, f, p, m, ankle) -> bool:
     """Forces ``s_k F`` and ankle moments ``s_k tau_0`` (:func:`ankle_wrenches`; ``ankle``
     (N, 3) receives the ankle points); True where a supporting contact keeps an in-plane
@@ -133,7 +134,7 @@ def ankle_split(F, M, pos, R, nrm, flat, sup, shares, offset, min_share, f, p, m
     return ankle_wrenches(pos, nrm, flat, sup, ankle, min_share * F[2], f, p, m)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def ankle_wrenches(pos, nrm, flat, sup, ankle, threshold, f, p, m) -> bool:
     """The wrenches (``f``, ankle moments ``m``) at the ``ankle`` points written as CoPs
     ``p`` and free moments ``m`` in place
@@ -168,7 +169,7 @@ def ankle_wrenches(pos, nrm, flat, sup, ankle, threshold, f, p, m) -> bool:
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def kajita_split(com, acc, pos, sup, L, R, c, out, work, checked) -> int:
     """Status of a two-contact sample, or a negative code (:mod:`.contract`). ``c``: the
     constants ``(mass, gravity, min_separation, size, half_length (2), half_width (2),
@@ -195,7 +196,7 @@ def kajita_split(com, acc, pos, sup, L, R, c, out, work, checked) -> int:
     return finish(status, mass * g, size, F, M, com, pos, sup, R, nrm, flat == 1, hl, hw, mu, out)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def kajita_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """:func:`kajita_split` of one sample (its own scratch)."""
     return kajita_split(com, acc, pos, sup, L, R, c, out, scratch(pos.shape[0]), False)

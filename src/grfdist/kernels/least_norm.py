@@ -13,9 +13,10 @@ from numba import njit
 from .admissibility import cone_rows
 from .contract import (DECLINE, FALLBACK, HORIZONTAL_TOLERANCE, OK, carve, cop_from_centre, finish, finite,
                        hold_to_contract, sample_start, scratch, solve3)
+from .inlining import in_batch
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def least_norm(F, M, pos, sup, wf, wm, f, tau, rest) -> None:
     """Minimum-norm centre wrenches ``f``, ``tau`` (N, 3) of the sample (zero on swing);
     ``rest`` scratch of at least 3 N + 15 floats (the lever arms, the 3 x 3 system)."""
@@ -60,7 +61,7 @@ def least_norm(F, M, pos, sup, wf, wm, f, tau, rest) -> None:
             tau[k, i] = lam[i] / wm
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def tilted_double_support(F, M, pos, sup, R, nrm, f, p, m, rest) -> bool:
     """The substitute :meth:`grfdist.Strategy.solve` gives a rule of flat coplanar ground
     on a sample of two or more supporting contacts of which one is tilted: the least-norm
@@ -82,7 +83,7 @@ def tilted_double_support(F, M, pos, sup, R, nrm, f, p, m, rest) -> bool:
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def rule_start(com, acc, pos, sup, L, R, out, mass, g, work, checked):
     """The start of a rule of flat coplanar ground on one sample: ``(flat, status, nrm,
     F, M, rest)`` with ``flat`` the code of :func:`.contract.sample_start` (negative:
@@ -97,7 +98,7 @@ def rule_start(com, acc, pos, sup, L, R, out, mass, g, work, checked):
     return flat, OK, nrm, F, M, rest
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def pseudo_inverse_split(com, acc, pos, sup, L, R, c, out, work, checked) -> int:
     """Status of the sample, or a negative code (:mod:`.contract`). ``c``: the constants
     ``(mass, gravity, force_weight, moment_weight, size, half_length (N), half_width (N),
@@ -118,7 +119,7 @@ def pseudo_inverse_split(com, acc, pos, sup, L, R, c, out, work, checked) -> int
     return finish(OK, mass * g, size, F, M, com, pos, sup, R, nrm, flat == 1, hl, hw, mu, out)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def pseudo_inverse_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """:func:`pseudo_inverse_split` of one sample (its own scratch)."""
     return pseudo_inverse_split(com, acc, pos, sup, L, R, c, out, scratch(pos.shape[0]), False)
@@ -134,7 +135,7 @@ def pseudo_inverse_batch(com, acc, pos, sup, L, R, c, out, status, state) -> Non
         status[t] = pseudo_inverse_split(com[t], acc[t], pos[t], sup[t], L[t], R[t], c, out[t], work, True)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _inside_cone(f, tau, R, sup, mu, hl, hw, min_normal, margin) -> bool:
     """Whether every supporting contact's sole-frame centre wrench meets the 16 rows of
     :func:`grfdist.wrench_cone.sole_wrench_cone` (inner pyramid ``mu / sqrt(2)``) and
@@ -154,7 +155,7 @@ def _inside_cone(f, tau, R, sup, mu, hl, hw, min_normal, margin) -> bool:
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def min_norm_closed(F, M, nrm, flat, com, pos, sup, R, c, out, state, rest) -> int:
     """``min_norm`` of a sample whose demand ``F``, ``M`` and normals ``nrm`` are known
     (``flat`` as :func:`.contract.frames`) where no inequality is active: the least-norm

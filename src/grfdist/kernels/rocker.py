@@ -21,6 +21,7 @@ import numpy as np
 from numba import njit
 
 from .contract import DECLINE, OK, SINGULAR, at_centres, finish, scratch
+from .inlining import in_batch
 from .kajita import segment_share
 from .least_norm import rule_start
 from .zielinska import single_cop
@@ -28,7 +29,7 @@ from .zielinska import single_cop
 _OWN_PRIORS = np.full(6, np.nan)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _quadratic_share(a, b, c) -> float:
     """``rocker_lever._quadratic_share`` of one sample (``b > 0``)."""
     disc = b * b - 4.0 * a * c
@@ -37,7 +38,7 @@ def _quadratic_share(a, b, c) -> float:
     return -b / (2.0 * a)  # disc < 0 needs a c > 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _clamp(p, pos, R, hl, hw, k):
     """``(along, across, outside, cx, cy)``: CoP k of ``p`` in its sole's frame, whether it
     is outside the rectangle and the clamped point."""
@@ -49,7 +50,7 @@ def _clamp(p, pos, R, hl, hw, k):
     return outside, a * u0 + b * -u1 + pos[k, 0], a * u1 + b * u0 + pos[k, 1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _keep_in_soles(p, s, pos, R, hl, hw) -> None:
     """``rocker_lever._keep_in_soles`` of one sample on the planar CoPs ``p[:, :2]`` in
     place (``s`` the shares, the soles' long axes the first columns of ``R``)."""
@@ -68,7 +69,7 @@ def _keep_in_soles(p, s, pos, R, hl, hw) -> None:
             p[k, 0], p[k, 1], p[j, 0], p[j, 1] = cx, cy, o0, o1
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _double(F, M, pos, R, rule, shear, hl, hw, ramp, landed, prior, f, p, m) -> bool:
     """``RockerLever._double_support`` of one horizontal sample (``rule``: trailing_cop,
     leading_cop_start, leading_cop_gain, pivot_height, min_separation, phase_weight;
@@ -118,7 +119,7 @@ def _double(F, M, pos, R, rule, shear, hl, hw, ramp, landed, prior, f, p, m) -> 
     return clamped
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _pivot_forces(F, M, pos, s, qx, qy, qz, h0, h1, pivot, exchange, trail, f, p, m) -> None:
     """Forces through the virtual pivot plus the ``exchange`` of antero-posterior force
     to the ``trail`` foot, the common CoP shift closing the horizontal moment and the
@@ -145,7 +146,7 @@ def _pivot_forces(F, M, pos, s, qx, qy, qz, h0, h1, pivot, exchange, trail, f, p
         m[k, 0], m[k, 1], m[k, 2] = 0.0, 0.0, s[k] * (M[2] - yaw)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _single(F, M, pos, nrm, flat, k, f, p, m) -> None:
     """The whole demand on contact k at the ZMP of its sole's plane with the free moment
     along its normal that closes the moment equations (``demand_at_zmp``)."""
@@ -158,7 +159,7 @@ def _single(F, M, pos, nrm, flat, k, f, p, m) -> None:
         m[k, i] = twist * nrm[k, i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def rocker_split(com, acc, pos, sup, L, R, c, out, ramp, landed, prior, work, checked) -> int:
     """Status of a two-contact sample with the phase prior's ``ramp`` and ``landed``
     foot and the CoP ``prior`` (see :func:`_double`), or a negative code
@@ -185,7 +186,7 @@ def rocker_split(com, acc, pos, sup, L, R, c, out, ramp, landed, prior, work, ch
     return finish(status, mass * g, size, F, M, com, pos, sup, R, nrm, flat == 1, hl, hw, mu, out)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def rocker_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """:func:`rocker_split` of a lone sample: no transition, so no phase prior."""
     return rocker_split(com, acc, pos, sup, L, R, c, out, math.nan, -1, _OWN_PRIORS, scratch(pos.shape[0]), False)

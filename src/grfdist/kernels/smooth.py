@@ -18,6 +18,7 @@ import numpy as np
 from numba import njit
 
 from .contract import FALLBACK, OK, SINGULAR, finish, scratch
+from .inlining import in_batch
 from .kajita import ankle_points, ankle_split, ankle_wrenches, segment_share
 from .least_norm import rule_start
 
@@ -26,7 +27,7 @@ K2 = K1 / 2.0 * math.exp(-16.0 / 9.0)
 _NO_REFERENCE = np.zeros(7)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _lever_shares(F, M, pos, shares) -> None:
     """The ZMP lever between the two sole centres (``zmp_lever_shares``)."""
     z = (pos[0, 2] + pos[1, 2]) / 2.0
@@ -35,7 +36,7 @@ def _lever_shares(F, M, pos, shares) -> None:
     shares[1] = 1.0 - shares[0]
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _heading(R, sup) -> float:
     """:attr:`grfdist.Problem.heading_yaw` of one sample."""
     s = c = 0.0
@@ -46,7 +47,7 @@ def _heading(R, sup) -> float:
     return math.atan2(s, c)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _transition(F, M, R, sup, ankle, x, trail, ref, instantaneous, ren, f, tau) -> None:
     """Forces ``f`` and ankle moments ``tau`` (2, 3) of a transition sample at ``x`` with
     the ``trail`` foot trailing; ``ref`` (7,): the reference force, the trailing ankle
@@ -74,7 +75,7 @@ def _transition(F, M, R, sup, ankle, x, trail, ref, instantaneous, ren, f, tau) 
         tau[lead, i] = t0[i] - tau[trail, i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def smooth_split(com, acc, pos, sup, L, R, c, out, reason, x, trail, ref, work, checked) -> int:
     """Status of a two-contact sample with the clock ``reason`` (an index of
     :data:`grfdist.strategies.transition_clock.REASONS`, -1 outside double support),
@@ -106,7 +107,7 @@ def smooth_split(com, acc, pos, sup, L, R, c, out, reason, x, trail, ref, work, 
     return finish(status, mass * g, size, F, M, com, pos, sup, R, nrm, flat == 1, hl, hw, mu, out)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def smooth_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """:func:`smooth_split` of a lone sample: no transition (``no_events`` in double
     support)."""

@@ -11,11 +11,12 @@ import math
 from numba import njit
 
 from .contract import OK, SINGULAR, at_centres, finish, scratch
+from .inlining import in_batch
 from .kajita import ankle_points, segment_share
 from .least_norm import rule_start
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def single_cop(F, M, pos, nrm, flat, k, f, p) -> None:
     """The whole demand on contact k at the ZMP of its sole's plane."""
     for i in range(3):
@@ -32,7 +33,7 @@ def single_cop(F, M, pos, nrm, flat, k, f, p) -> None:
     p[k, 2] = ((n0 * M[1] - n1 * M[0]) + no * F[2]) / fn
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def _double(F, M, pos, R, flat, offset, min_lat, min_share, f, p, ankle) -> bool:
     """Eqs. (7), (9)-(11), (14) of a double-support sample (``ankle`` (2, 3) receives the
     ankle points); True where singular."""
@@ -64,7 +65,7 @@ def _double(F, M, pos, R, flat, offset, min_lat, min_share, f, p, ankle) -> bool
     return in_line or vanishing[0] or vanishing[1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def zielinska_split(com, acc, pos, sup, L, R, c, out, work, checked) -> int:
     """Status of a two-contact sample, or a negative code (:mod:`.contract`). ``c``: the
     constants ``(mass, gravity, yaw_moment, min_lateral_separation, min_share, size,
@@ -91,7 +92,7 @@ def zielinska_split(com, acc, pos, sup, L, R, c, out, work, checked) -> int:
     return finish(status, mass * g, size, F, M, com, pos, sup, R, nrm, flat == 1, hl, hw, mu, out)
 
 
-@njit(cache=True)
+@njit(cache=True, inline=in_batch)
 def zielinska_sample(com, acc, pos, sup, L, R, c, out, state) -> int:
     """:func:`zielinska_split` of one sample (its own scratch)."""
     return zielinska_split(com, acc, pos, sup, L, R, c, out, scratch(pos.shape[0]), False)
