@@ -32,10 +32,11 @@ WARM_STEPS = 2
 
 
 @njit(cache=True, inline=in_batch)
-def qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index) -> int:
+def qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index, U) -> int:
     """World-frame rows of the supporting contacts (their indices into ``index``):
     ``G x <= h`` (17 per contact) and ``A x = b`` (equilibrium about the origin); returns
-    the number of supporting contacts."""
+    the number of supporting contacts. ``U`` (17, 6): scratch for a contact's sole-frame
+    rows."""
     ns = 0
     for k in range(pos.shape[0]):
         if sup[k]:
@@ -44,7 +45,6 @@ def qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index) -> int
     G[:, :] = 0.0
     h[:] = 0.0
     A[:, :] = 0.0
-    U = np.zeros((17, 6))
     for j in range(ns):
         k = index[j]
         m, x, y = mu[k] / math.sqrt(2.0), hl[k], hw[k]
@@ -298,12 +298,12 @@ def active_set(A, b, G, h, P, nv, n_rows, x, tol, state, refine, qp) -> bool:
 def qp_scratch(n):
     """The scratch of one sample's QP over ``n`` contacts (6 n variables, 17 n rows),
     allocated once per batch (or per step): ``(G, h, A, b, P, x, W, L, M, vectors (6, 6
-    n), active (17 n,) int, index (n,) int)``; the active-set solve reads their leading
-    blocks of the sample's size."""
+    n), active (17 n,) int, index (n,) int, U (17, 6))``; the active-set solve reads
+    their leading blocks of the sample's size."""
     nv = 6 * n
     return (np.empty((17 * n, nv)), np.empty(17 * n), np.empty((6, nv)), np.empty(6), np.empty((nv, nv)),
             np.empty(nv), np.empty((nv, nv)), np.empty((nv, nv)), np.empty((nv, nv)), np.empty((6, nv)),
-            np.empty(17 * n, np.int64), np.empty(n, np.int64))
+            np.empty(17 * n, np.int64), np.empty(n, np.int64), np.empty((17, 6)))
 
 
 @njit(cache=True, inline=in_batch)
@@ -323,7 +323,7 @@ def min_norm_split(com, acc, pos, sup, L, R, c, out, state, work, qp, checked) -
     if code != DECLINE:
         return code
     G, h, A, b, P, x, index = qp[0], qp[1], qp[2], qp[3], qp[4], qp[5], qp[11]
-    ns = qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index)
+    ns = qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index, qp[12])
     nv = 6 * ns
     P[:nv, :nv] = 0.0
     for v in range(nv):

@@ -69,7 +69,7 @@ def cop_in_foot_split(com, acc, pos, sup, L, R, c, out, state, work, qp, checked
     if flat < 0 or not (checked or body_side(com, pos, sup, nrm)):
         return DECLINE
     G, h, A, b, P, x, index = qp[0], qp[1], qp[2], qp[3], qp[4], qp[5], qp[11]
-    ns = qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index)
+    ns = qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index, qp[12])
     _hessian(pos, R, ankle_points(pos, R, flat == 1, offset, ankle), index, ns, wa, wp, ww, F, M, P, rest[10:])
     if not active_set(A, b, G, h, P, 6 * ns, 17 * ns, x, 1e-9 * F[2], state, True, qp):
         return DECLINE
