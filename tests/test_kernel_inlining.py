@@ -1,0 +1,44 @@
+"""The batched loops inline the kernels' functions, the Distributor's step kernels do
+not: the decision, and the two compilations of the same functions against each other."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import grfdist
+
+CLOSED_FORMS = ["pseudo_inverse", "zielinska_trojnacki", "kajita_ratio", "rocker_lever"]
+
+
+def _ir(name):
+    return SimpleNamespace(func_id=SimpleNamespace(func_name=name))
+
+
+def test_only_a_batched_kernel_inlines():
+    from grfdist.kernels.inlining import in_batch
+    assert in_batch(None, _ir("pseudo_inverse_batch"), _ir("finish"))
+    assert not in_batch(None, _ir("pseudo_inverse_sample"), _ir("finish"))
+    assert not in_batch(None, _ir("pseudo_inverse_split"), _ir("finish"))
+    assert not in_batch(None, _ir("batched_helper"), _ir("finish"))
+
+
+@pytest.mark.parametrize("name", CLOSED_FORMS)
+def test_the_inlined_batched_loop_gives_the_steps_answers(name):
+    """The batched kernel (every function inlined) against Distributor.step (the same
+    functions, called) on the same random double-support samples: the same statuses,
+    the forces, CoPs and free moments to 1e-12."""
+    from grfdist.demo_problems import random_double_support
+    from grfdist.kernels import solve_batched
+    problem = random_double_support(60, seed=7)
+    forces, cops, moments, status = solve_batched(grfdist.get_strategy(name), problem)
+    dist = grfdist.Distributor(name, mass=problem.mass, half_length=0.11, half_width=0.05, friction=0.8,
+                               n_contacts=2, ankle_offset=[[0.0, 0.0, 0.05]] * 2)
+    assert dist.compiled
+    for t in range(problem.n_samples):
+        step = dist.step(problem.com[t], problem.com_acc[t], problem.contact_positions[t], problem.support[t],
+                         problem.angmom_rate[t], problem.contact_rotation[t])
+        assert step.status == status[t], t
+        np.testing.assert_allclose(step.forces, forces[t], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(step.cops, cops[t], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(step.moments, moments[t], rtol=0, atol=1e-12)
