@@ -6,7 +6,7 @@ For an active set W the optimum of ``1/2 x^T P x`` under ``A x = b`` and the row
 held at equality solves the KKT system ``[P K^T; K 0] (x, -nu) = (0, (b, h_W))``,
 ``K = (A; G_W)`` (so ``P x = K^T nu``), here in its range-space form: with ``P = L L^T``
 (factored once per sample) and ``W = L^-1 K^T`` (a column per row, kept from step to
-step), ``(W^T W) nu = (b, h_W)`` and ``x = L^-T W nu``.
+step, and the factor of ``W^T W`` a row per added row), ``(W^T W) nu = (b, h_W)`` and ``x = L^-T W nu``.
 Rows are dropped while a multiplier of W has the wrong sign and the most violated row is
 added otherwise. An answer is accepted only where the KKT conditions hold (every row met
 to ``1e-9 F_z``, every multiplier of W of the right sign): with P positive definite that
@@ -33,10 +33,9 @@ WARM_STEPS = 2
 
 @njit(cache=True, inline=in_batch)
 def qp_rows(pos, R, sup, mu, hl, hw, min_normal, G, h, A, b, F, M, index, U) -> int:
-    """World-frame rows of the supporting contacts (their indices into ``index``):
-    ``G x <= h`` (17 per contact) and ``A x = b`` (equilibrium about the origin); returns
-    the number of supporting contacts. ``U`` (17, 6): scratch for a contact's sole-frame
-    rows."""
+    """World-frame rows of the supporting contacts (their indices into ``index``): ``G x
+    <= h`` (17 per contact) and ``A x = b`` (equilibrium about the origin); returns their
+    number. ``U`` (17, 6): scratch, a contact's sole-frame rows."""
     ns = 0
     for k in range(pos.shape[0]):
         if sup[k]:
@@ -88,9 +87,8 @@ def cholesky(S, n, relative=1e-12, regularize=False) -> bool:
     """Lower Cholesky factor of ``S[:n, :n]`` in its lower triangle; False when a pivot
     is negligible (``relative`` of the largest diagonal term, default 1e-12: a dependent
     active set; 0: only a pivot that is not positive). With ``regularize`` such a pivot
-    is replaced by ``relative`` times that term instead (dynamic regularisation: the
-    factor of a nearby positive definite matrix, for a solve that is iteratively
-    refined) and the factor never fails."""
+    is replaced by ``relative`` times that term (dynamic regularisation: the factor of a
+    nearby positive definite matrix, for an iteratively refined solve), never failing."""
     scale = 0.0
     for i in range(n):
         scale = max(scale, abs(S[i, i]))
@@ -168,20 +166,49 @@ def _range_space(W, L, M, e, nv, s, g, dx, dnu, dense) -> None:
 
 
 @njit(cache=True, inline=in_batch)
-def _kkt(A, G, P, active, W, L, r, e, nv, x, nu, M, refine, vectors) -> bool:
-    """Optimum ``x`` and multipliers ``nu`` (e) of the active set (rows ``A`` and
-    ``G[active]``, right-hand side ``r``; ``W = L^-1 K^T``, ``P = L L^T``): the range-space
-    form of the KKT system, ``(W^T W) nu = r`` and ``x = L^-T W nu``; with ``refine``
-    one step of iterative refinement on the whole system (the range space squares the
-    condition of ``P``: needed where ``P`` is not diagonal); ``vectors`` (4, nv or
-    more): scratch."""
-    for i in range(e):
+def _gram_factor(W, M, e, nv, done, diag, pivot) -> bool:
+    """Cholesky factor of ``W^T W`` (``e`` columns) in ``M``: rows ``:done`` kept (their
+    columns unchanged), rows ``done:e`` by :func:`cholesky`'s formula and order, so the
+    same factor to the bit (``diag``, ``pivot``: each ``S_ii`` and pivot); False as there
+    (a pivot, kept ones too, not above 1e-12 of the largest ``S_ii``)."""
+    for i in range(done, e):
         for j in range(i + 1):
             t = 0.0
             for v in range(nv):
                 t += W[v, i] * W[v, j]
             M[i, j] = t
-    if not cholesky(M, e):
+        diag[i] = M[i, i]
+    scale = 0.0
+    for i in range(e):
+        scale = max(scale, abs(diag[i]))
+    for j in range(done):
+        if not pivot[j] > 1e-12 * scale:
+            return False
+    for i in range(done, e):
+        for j in range(i):
+            t = M[i, j]
+            for k in range(j):
+                t -= M[i, k] * M[j, k]
+            M[i, j] = t / M[j, j]
+        d = M[i, i]
+        for k in range(i):
+            d -= M[i, k] * M[i, k]
+        pivot[i] = d
+        if not d > 1e-12 * scale:
+            return False
+        M[i, i] = math.sqrt(d)
+    return True
+
+
+@njit(cache=True, inline=in_batch)
+def _kkt(A, G, P, active, W, L, r, e, nv, x, nu, M, refine, vectors, done) -> bool:
+    """Optimum ``x`` and multipliers ``nu`` (e) of the active set (rows ``A`` and
+    ``G[active]``, right-hand side ``r``; ``W = L^-1 K^T``, ``P = L L^T``): the range-space
+    form of the KKT system, ``(W^T W) nu = r`` (factor from row ``done``: :func:`_gram_factor`)
+    and ``x = L^-T W nu``; ``refine``: one step of iterative refinement on the whole system
+    (the range space squares the condition of ``P``: needed where ``P`` is not
+    diagonal); ``vectors`` (8, nv or more): scratch."""
+    if not _gram_factor(W, M, e, nv, done, vectors[6], vectors[7]):
         return False
     g, s, dx, dnu = vectors[0], vectors[1], vectors[2], vectors[3]
     g[:nv] = 0.0
@@ -219,7 +246,7 @@ def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine, ste
     Cholesky factor of the Hessian): the final number of active rows, or -1 where the
     optimum is not reached (see the module); ``qp`` the scratch of :func:`qp_scratch`."""
     W, M, vectors = qp[6], qp[8], qp[9]
-    r, nu = vectors[4], vectors[5]
+    r, nu, done = vectors[4], vectors[5], 0  # done: the rows of the factor of W^T W that stand
     for i in range(6):
         _column(L, A[i], nv, W, i, refine)
         r[i] = b[i]
@@ -227,8 +254,10 @@ def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine, ste
         _column(L, G[active[a]], nv, W, 6 + a, refine)
         r[6 + a] = h[active[a]]
     for _ in range(steps):
-        if n_active > nv - 6 or not _kkt(A, G, P, active, W, L, r, 6 + n_active, nv, x, nu, M, refine, vectors):
+        e = 6 + n_active
+        if n_active > nv - 6 or not _kkt(A, G, P, active, W, L, r, e, nv, x, nu, M, refine, vectors, done):
             return -1
+        done = e
         worst, drop, largest = 0.0, -1, 0.0
         for a in range(6 + n_active):
             largest = max(largest, abs(nu[a]))
@@ -239,6 +268,7 @@ def _iterate(A, b, G, h, P, L, nv, n_rows, x, tol, active, n_active, refine, ste
             n_active -= 1
             active[drop] = active[n_active]
             W[:, 6 + drop], r[6 + drop] = W[:, 6 + n_active], r[6 + n_active]
+            done = 6 + drop  # the last column moved into the dropped one's place
             continue
         violation, add = tol, -1
         for row in range(n_rows):  # the 17 rows of contact j act on its 6 variables only
@@ -297,12 +327,12 @@ def active_set(A, b, G, h, P, nv, n_rows, x, tol, state, refine, qp) -> bool:
 @njit(cache=True)
 def qp_scratch(n):
     """The scratch of one sample's QP over ``n`` contacts (6 n variables, 17 n rows),
-    allocated once per batch (or per step): ``(G, h, A, b, P, x, W, L, M, vectors (6, 6
+    allocated once per batch (or per step): ``(G, h, A, b, P, x, W, L, M, vectors (8, 6
     n), active (17 n,) int, index (n,) int, U (17, 6))``; the active-set solve reads
     their leading blocks of the sample's size."""
     nv = 6 * n
     return (np.empty((17 * n, nv)), np.empty(17 * n), np.empty((6, nv)), np.empty(6), np.empty((nv, nv)),
-            np.empty(nv), np.empty((nv, nv)), np.empty((nv, nv)), np.empty((nv, nv)), np.empty((6, nv)),
+            np.empty(nv), np.empty((nv, nv)), np.empty((nv, nv)), np.empty((nv, nv)), np.empty((8, nv)),
             np.empty(17 * n, np.int64), np.empty(n, np.int64), np.empty((17, 6)))
 
 
