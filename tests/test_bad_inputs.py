@@ -495,8 +495,12 @@ def test_sweep_workers_die_with_their_parent(tmp_path, sig):
     (tmp_path / "slow.yaml").write_text(SLOW_SWEEP)
     src = Path(__file__).resolve().parents[1] / "src"
     env = dict(os.environ, PYTHONPATH=f"{src}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+    # Ctrl-C reaches a foreground run whose SIGINT is at its default; a process started
+    # with SIGINT ignored (a background job, or a test runner's worker that ignores it)
+    # keeps ignoring it, as POSIX and Python want, so the run is started with the default
     proc = subprocess.Popen([sys.executable, "-m", "grfdist", "run", "slow.yaml", "--out", "s", "--quiet"],
-                            cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     deadline = time.monotonic() + 60
     workers: list[int] = []
     while time.monotonic() < deadline and len(workers) < 2:
