@@ -189,13 +189,10 @@ def _split(n, E, d, h_l, P, mins, m, margin, starts, ats, work, out, fallback):
             if polish(n, E, d, P, mins, cone, out, False, np.inf, ats[r])[0]:
                 return WARM, cone
         its = least_norm_split(n, E, d, h_l, P, cone, work)
-        if 0 < its < INEXACT:
+        if its > 0:  # an iterate that met only ACCEPT is kept only where its polish passes the KKT test
             out[:] = work[1][:12 * n]
-            polish(n, E, d, P, mins, cone, out, False, MOVE, -1.0)
-            return COLD, cone
-        if its >= INEXACT:  # an iterate within ACCEPT: kept only where its polish passes the KKT test
-            out[:] = work[1][:12 * n]
-            if polish(n, E, d, P, mins, cone, out, False, MOVE, -1.0)[0]:
+            polished = polish(n, E, d, P, mins, cone, out, False, MOVE, -1.0)[0]
+            if its < INEXACT or polished:
                 return COLD, cone
         if fallback is not None:
             row, good = fallback(cone)
